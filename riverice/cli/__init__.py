@@ -1,0 +1,50 @@
+"""The ``riverice`` command line.
+
+Each subcommand is a module ``riverice.cli.<name>`` defining ``HELP`` (one line),
+``add_arguments(parser)`` and ``run(args) -> int``. To add one, write the module
+and add its name to :data:`COMMANDS`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+COMMANDS: tuple[str, ...] = ("list",)
+
+
+def _command_module(name: str):
+    return importlib.import_module(f"riverice.cli.{name}")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser with every registered subcommand."""
+    parser = argparse.ArgumentParser(
+        prog="riverice", description="SPH simulation of river ice dynamics (SI units)."
+    )
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name in COMMANDS:
+        mod = _command_module(name)
+        p = sub.add_parser(name.replace("_", "-"), help=mod.HELP, description=mod.HELP)
+        mod.add_arguments(p)
+        p.set_defaults(_run=mod.run)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``riverice`` command; returns the exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "_run", None):
+        parser.print_help()
+        return 2
+    try:
+        return int(args._run(args) or 0)
+    except (ValueError, FileNotFoundError, PermissionError) as exc:
+        print(f"riverice {args.command}: error: {exc}", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

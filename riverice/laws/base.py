@@ -1,0 +1,72 @@
+"""The constitutive-law contract: stress from velocity gradient and ice state."""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+
+import numpy as np
+
+from riverice.parcels import Parcels
+from riverice.registry import Registry
+
+
+@dataclass(frozen=True)
+class StrainRates:
+    """Velocity gradient of each parcel (eqs. 25-28), 1/s."""
+
+    dudx: np.ndarray
+    dudy: np.ndarray
+    dvdx: np.ndarray
+    dvdy: np.ndarray
+
+    @property
+    def exx(self) -> np.ndarray:
+        """Normal strain rate du/dx, 1/s."""
+        return self.dudx
+
+    @property
+    def eyy(self) -> np.ndarray:
+        """Normal strain rate dv/dy, 1/s."""
+        return self.dvdy
+
+    @property
+    def exy(self) -> np.ndarray:
+        """Shear strain rate (dv/dx + du/dy)/2, 1/s."""
+        return 0.5 * (self.dvdx + self.dudy)
+
+    @property
+    def divergence(self) -> np.ndarray:
+        """D_I = du/dx + dv/dy, 1/s."""
+        return self.dudx + self.dvdy
+
+
+class ConstitutiveLaw(ABC):
+    """Maps strain rates and ice state to the stress of each parcel.
+
+    A law object holds only parameters (set in the constructor). Anything that
+    evolves with the run (critical-stoppage memory, stopped flags) lives in the
+    :class:`~riverice.parcels.Parcels` arrays, so a law can be swapped or a run
+    checkpointed without hidden state.
+    """
+
+    @abstractmethod
+    def ice_strength(self, thickness: np.ndarray, concentration: np.ndarray) -> np.ndarray:
+        """Ice strength P, Pa (eq. 7 for the paper's law)."""
+
+    @abstractmethod
+    def stress(
+        self, rates: StrainRates, pressure: np.ndarray, parcels: Parcels | None = None
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Return ``(sxx, syy, sxy)`` in Pa.
+
+        A law with memory (the critical stoppage of eq. 50) reads and updates the
+        memory arrays of ``parcels`` in place; a memoryless law ignores it.
+        """
+
+    def __repr__(self) -> str:
+        params = ", ".join(f"{k}={v!r}" for k, v in vars(self).items() if not k.startswith("_"))
+        return f"{type(self).__name__}({params})"
+
+
+LAWS: Registry[ConstitutiveLaw] = Registry("constitutive law")

@@ -1,0 +1,83 @@
+"""Input checks that raise errors naming the parameter, the value and what is allowed."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+
+def check_positive(name: str, value: float, *, allow_zero: bool = False) -> float:
+    """Return ``value`` as float if it is finite and > 0 (or >= 0).
+
+    Raises
+    ------
+    ValueError
+        Naming ``name``, the value and the allowed range.
+    """
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number, got {value!r}") from None
+    ok = math.isfinite(v) and (v >= 0.0 if allow_zero else v > 0.0)
+    if not ok:
+        allowed = "[0, inf)" if allow_zero else "(0, inf)"
+        raise ValueError(f"{name} = {value!r} is outside the allowed range {allowed}")
+    return v
+
+
+def check_range(
+    name: str,
+    value: float,
+    low: float,
+    high: float,
+    *,
+    low_open: bool = False,
+    high_open: bool = False,
+) -> float:
+    """Return ``value`` as float if it lies in the stated interval.
+
+    Raises
+    ------
+    ValueError
+        Naming ``name``, the value and the interval.
+    """
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number, got {value!r}") from None
+    below = v <= low if low_open else v < low
+    above = v >= high if high_open else v > high
+    if math.isnan(v) or below or above:
+        lb = "(" if low_open else "["
+        hb = ")" if high_open else "]"
+        raise ValueError(f"{name} = {value!r} is outside the allowed range {lb}{low}, {high}{hb}")
+    return v
+
+
+def check_choice(name: str, value: str, choices: Sequence[str]) -> str:
+    """Return ``value`` if it is one of ``choices``; otherwise raise ValueError listing them."""
+    if value not in choices:
+        raise ValueError(f"{name} = {value!r} is not one of {', '.join(map(repr, choices))}")
+    return value
+
+
+def check_finite_array(name: str, array: np.ndarray) -> None:
+    """Raise ValueError naming the first non-finite entry of ``array``."""
+    a = np.asarray(array)
+    bad = ~np.isfinite(a)
+    if bad.any():
+        idx = np.argwhere(bad)[0]
+        where = int(idx[0]) if idx.size == 1 else tuple(int(k) for k in idx)
+        raise ValueError(f"{name}[{where}] = {a[tuple(idx)].item()!r} is not finite")
+
+
+def check_positive_array(name: str, array: np.ndarray) -> None:
+    """Raise ValueError naming the first entry of ``array`` that is not finite and > 0."""
+    a = np.asarray(array)
+    bad = ~(np.isfinite(a) & (a > 0))
+    if bad.any():
+        idx = np.argwhere(bad)[0]
+        where = int(idx[0]) if idx.size == 1 else tuple(int(k) for k in idx)
+        raise ValueError(f"{name}[{where}] = {a[tuple(idx)].item()!r}; must be finite and > 0")
