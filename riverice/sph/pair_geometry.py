@@ -1,0 +1,177 @@
+"""Pair geometry: separations, the symmetrised kernel W_kj and its gradient (eq. 18).
+
+Computed once per step from the pairs of any neighbour search and reused by
+every SPH sum (density, interpolation, velocity gradient, internal force).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from riverice.kernels.base import Kernel
+from riverice.neighbours.base import Pairs
+
+
+@dataclass(frozen=True)
+class PairGeometry:
+    """Per-pair geometry for ``n_total`` particles of which the first ``n_real`` are real.
+
+    Attributes
+    ----------
+    i, j : ndarray of intp, shape (p,)
+        Particle indices of each unordered pair (each pair once). Pairs between two
+        ghosts (both indices ``>= n_real``) have been dropped.
+    dx, dy : ndarray, shape (p,)
+        Separation ``r_i - r_j``, m.
+    r : ndarray, shape (p,)
+        Distance ``|r_i - r_j|``, m.
+    w : ndarray, shape (p,)
+        Symmetrised kernel ``W_ij = [W(r_ij, l_i) + W(r_ij, l_j)] / 2`` (eq. 18), 1/m^2.
+    gx, gy : ndarray, shape (p,)
+        Its gradient with respect to ``r_i``, ``[grad W(r_ij, l_i) + grad W(r_ij, l_j)] / 2``,
+        1/m^3. The gradient with respect to ``r_j`` is ``-(gx, gy)``.
+    w_self : ndarray, shape (n_real,)
+        Self term ``W(0, l_k)`` of each real particle, 1/m^2.
+    n_real : int
+        Number of real particles (rows ``0 .. n_real-1``); results of the sums are
+        returned for these only.
+    n_total : int
+        Number of real plus ghost particles.
+    """
+
+    i: np.ndarray
+    j: np.ndarray
+    dx: np.ndarray
+    dy: np.ndarray
+    r: np.ndarray
+    w: np.ndarray
+    gx: np.ndarray
+    gy: np.ndarray
+    w_self: np.ndarray
+    n_real: int
+    n_total: int
+
+    def __len__(self) -> int:
+        return int(self.i.shape[0])
+
+    def scatter(self, to_i: np.ndarray, to_j: np.ndarray) -> np.ndarray:
+        """Sum pair values onto particles: ``out[i] += to_i``, ``out[j] += to_j``.
+
+        Returns the sums of the real particles, shape ``(n_real,)``.
+        """
+        n = self.n_total
+        out = np.bincount(self.i, weights=to_i, minlength=n)
+        out += np.bincount(self.j, weights=to_j, minlength=n)
+        return out[: self.n_real]
+
+
+def _as_index_arrays(pairs: Pairs | tuple[np.ndarray, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    if isinstance(pairs, Pairs):
+        i, j = pairs.i, pairs.j
+    else:
+        i, j = pairs
+    i = np.asarray(i, dtype=np.intp)
+    j = np.asarray(j, dtype=np.intp)
+    if i.shape != j.shape or i.ndim != 1:
+        raise ValueError(
+            f"pairs.i and pairs.j must be 1-D of equal length, got {i.shape} and {j.shape}"
+        )
+    return i, j
+
+
+def pair_geometry(
+    positions: np.ndarray,
+    smoothing_length: np.ndarray | float,
+    pairs: Pairs | tuple[np.ndarray, np.ndarray],
+    kernel: Kernel,
+    n_real: int | None = None,
+) -> PairGeometry:
+    """Separations and the symmetrised kernel of eq. 18 for every pair.
+
+    ``W_kj = [W(r_kj, l_k) + W(r_kj, l_j)] / 2`` and
+    ``grad_k W_kj = [grad W(r_kj, l_k) + grad W(r_kj, l_j)] / 2`` (eq. 18 text,
+    after Hernquist & Katz), evaluated through :meth:`Kernel.value_and_gradient`
+    so that a square window (the paper's 4l x 4l) is applied per smoothing
+    length. When every smoothing length is equal the kernel is evaluated once.
+
+    Parameters
+    ----------
+    positions : ndarray, shape (n_total, 2)
+        Positions of the real particles followed by any ghosts, m.
+    smoothing_length : float or ndarray, shape (n_total,)
+        Smoothing length l of each particle, m.
+    pairs : Pairs or (i, j)
+        Each unordered pair once, over the ``n_total`` particles (e.g. from
+        ``NeighbourSearch.pairs(positions, kernel.search_radius(l), kernel.window)``).
+    kernel : Kernel
+        The smoothing kernel.
+    n_real : int, optional
+        Number of real particles; the rest are ghosts, which contribute to the
+        sums of real particles but get no sums themselves. Default: all real.
+
+    Returns
+    -------
+    PairGeometry
+
+    Raises
+    ------
+    ValueError
+        For a wrong shape of ``positions`` or ``smoothing_length``, an ``n_real``
+        outside ``[0, n_total]`` or a pair index outside ``[0, n_total)``.
+    """
+    pos = np.asarray(positions, dtype=np.float64)
+    if pos.ndim != 2 or pos.shape[1] != 2:
+        raise ValueError(f"positions must have shape (n, 2), got {pos.shape}")
+    n_total = pos.shape[0]
+    l = np.asarray(smoothing_length, dtype=np.float64)
+    if l.ndim == 0:
+        l = np.full(n_total, float(l))
+    if l.shape != (n_total,):
+        raise ValueError(f"smoothing_length must have shape ({n_total},), got {l.shape}")
+    n_real = n_total if n_real is None else int(n_real)
+    if not 0 <= n_real <= n_total:
+        raise ValueError(f"n_real = {n_real} is outside the allowed range [0, {n_total}]")
+    i, j = _as_index_arrays(pairs)
+    if i.size:
+        lo = min(int(i.min()), int(j.min()))
+        hi = max(int(i.max()), int(j.max()))
+        if lo < 0 or hi >= n_total:
+            bad = lo if lo < 0 else hi
+            raise ValueError(f"pair index {bad} is outside the allowed range [0, {n_total})")
+    if n_real < n_total:
+        keep = (i < n_real) | (j < n_real)
+        if not keep.all():
+            i, j = i[keep], j[keep]
+
+    x = pos[:, 0]
+    y = pos[:, 1]
+    dx = x[i] - x[j]
+    dy = y[i] - y[j]
+    r = np.sqrt(dx * dx + dy * dy)
+    uniform = n_total == 0 or bool(l.min() == l.max())
+    if uniform:
+        lu = l[0] if n_total else 1.0
+        w, gx, gy = kernel.value_and_gradient(dx, dy, r, lu)
+    else:
+        wi, gxi, gyi = kernel.value_and_gradient(dx, dy, r, l[i])
+        wj, gxj, gyj = kernel.value_and_gradient(dx, dy, r, l[j])
+        w = 0.5 * (wi + wj)
+        gx = 0.5 * (gxi + gxj)
+        gy = 0.5 * (gyi + gyj)
+    zero = np.zeros(n_real)
+    w_self = np.asarray(kernel.value(zero, zero, zero, l[:n_real]), dtype=np.float64)
+    return PairGeometry(
+        i=i,
+        j=j,
+        dx=dx,
+        dy=dy,
+        r=r,
+        w=np.asarray(w, dtype=np.float64),
+        gx=np.asarray(gx, dtype=np.float64),
+        gy=np.asarray(gy, dtype=np.float64),
+        w_self=w_self,
+        n_real=n_real,
+        n_total=n_total,
+    )
