@@ -62,7 +62,8 @@ class PairGeometry:
         Returns the sums of the real particles, shape ``(n_real,)``.
         """
         n = self.n_total
-        out = np.bincount(self.i, weights=to_i, minlength=n)
+        # astype: np.bincount returns integers when there are no pairs at all.
+        out = np.bincount(self.i, weights=to_i, minlength=n).astype(np.float64, copy=False)
         out += np.bincount(self.j, weights=to_j, minlength=n)
         return out[: self.n_real]
 
