@@ -1,6 +1,11 @@
 """Tests of the SPH operators (eqs. 16, 18, 20-21, 25-28) over pair arrays."""
 
+import json
 import math
+import os
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -20,6 +25,8 @@ from riverice.sph import (
     pair_geometry,
     velocity_gradient,
 )
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def brute_pairs(positions: np.ndarray, radius, window: str = "circle") -> Pairs:
@@ -387,3 +394,65 @@ def test_empty_pairs_leave_only_self_terms():
     assert len(geom) == 0
     np.testing.assert_allclose(mass_density(np.array([2.0, 3.0]), geom),
                                np.array([2.0, 3.0]) / math.pi)
+
+
+def all_operators(s, kernel, backend, n_real=None):
+    pos, l = s["positions"], s["l"]
+    pairs = brute_pairs(pos, kernel.search_radius(l), kernel.window)
+    g = pair_geometry(pos, l, pairs, kernel, n_real=n_real, backend=backend)
+    assert g.backend == backend
+    m, rho = s["mass"], s["density"]
+    rates = velocity_gradient(s["velocity"], m, rho, g)
+    return {
+        "density": mass_density(m, g),
+        "interp": interpolate(s["N"], m, rho, g),
+        "rates": np.stack([rates.dudx, rates.dudy, rates.dvdx, rates.dvdy]),
+        "force": internal_force(s["sxx"], s["syy"], s["sxy"], s["N"], s["t"], m, rho, g),
+    }
+
+
+@given(seed=st.integers(0, 2**32 - 1), n=st.integers(1, 40), ghosts=st.integers(0, 10),
+       name=st.sampled_from(kernels.available()))
+def test_numba_and_numpy_paths_agree(seed, n, ghosts, name):
+    kernel = kernels.get(name)()
+    s = random_state(seed, n + ghosts)
+    a = all_operators(s, kernel, "numpy", n_real=n)
+    b = all_operators(s, kernel, "numba", n_real=n)
+    for key in a:
+        scale = np.abs(a[key]).max() if a[key].size else 0.0
+        np.testing.assert_allclose(b[key], a[key], rtol=1e-12, atol=1e-13 * scale, err_msg=key)
+
+
+def test_default_backend_is_numba_and_bad_backend_is_named():
+    pos = lattice(3, 1.0)
+    assert geometry_for(pos, 1.0, Gaussian()).backend == "numba"
+    with pytest.raises(ValueError, match=r"backend = 'cuda' is not one of 'auto', 'numpy'"):
+        pair_geometry(pos, 1.0, brute_pairs(pos, 2.0), Gaussian(), backend="cuda")
+
+
+def test_operators_run_with_numba_disabled():
+    # NUMBA_DISABLE_JIT=1 runs the compiled loops as plain Python: same numbers.
+    code = (
+        "import numpy as np, json\n"
+        "from riverice.kernels import Gaussian\n"
+        "from riverice.sph import pair_geometry, mass_density, internal_force\n"
+        "rng = np.random.default_rng(5)\n"
+        "p = rng.uniform(0, 4, (25, 2)); i, j = np.triu_indices(25, 1)\n"
+        "out = {}\n"
+        "for be in ('numpy', 'numba'):\n"
+        "    g = pair_geometry(p, 1.0, (i, j), Gaussian(), backend=be)\n"
+        "    m = np.ones(25); M = mass_density(m, g)\n"
+        "    s = rng.normal(size=25)\n"
+        "    f = internal_force(s, s, s, m, m, m, M, g)\n"
+        "    out[be] = [M.tolist(), f.tolist()]\n"
+        "    rng = np.random.default_rng(5); rng.uniform(0, 4, (25, 2))\n"
+        "import numba; print(json.dumps([numba.config.DISABLE_JIT, out]))\n"
+    )
+    env = dict(os.environ, NUMBA_DISABLE_JIT="1", PYTHONPATH=str(ROOT))
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env,
+                          cwd=ROOT, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    disabled, out = json.loads(proc.stdout)
+    assert disabled
+    np.testing.assert_allclose(out["numba"][0], out["numpy"][0], rtol=1e-13)
+    np.testing.assert_allclose(out["numba"][1], out["numpy"][1], rtol=1e-12, atol=1e-14)

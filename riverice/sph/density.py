@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from riverice.sph import _compiled
 from riverice.sph.pair_geometry import PairGeometry
 
 
@@ -31,6 +32,9 @@ def mass_density(mass: np.ndarray, geometry: PairGeometry) -> np.ndarray:
     if m.shape != (geometry.n_total,):
         raise ValueError(f"mass must have shape ({geometry.n_total},), got {m.shape}")
     g = geometry
-    out = g.scatter(m[g.j] * g.w, m[g.i] * g.w)
+    if g.backend == "numba":
+        out = _compiled.scatter_weighted(g.i, g.j, g.w, m, g.n_total)[: g.n_real]
+    else:
+        out = g.scatter(m[g.j] * g.w, m[g.i] * g.w)
     out += m[: g.n_real] * g.w_self
     return out

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from riverice.sph import _compiled
 from riverice.sph.pair_geometry import PairGeometry
 
 
@@ -74,6 +75,9 @@ def internal_acceleration(
     ayy = arrays["syy"] * nt_over_m2
     axy = arrays["sxy"] * nt_over_m2
     m = arrays["mass"]
+    if g.backend == "numba":
+        ax, ay = _compiled.scatter_internal_force(g.i, g.j, g.gx, g.gy, axx, ayy, axy, m, n)
+        return np.stack([ax[: g.n_real], ay[: g.n_real]], axis=1)
     i, j = g.i, g.j
     sxx_p = axx[i] + axx[j]
     syy_p = ayy[i] + ayy[j]

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from riverice.kernels.base import Kernel
+from riverice.sph import _compiled
 from riverice.sph.pair_geometry import PairGeometry
 
 
@@ -58,7 +59,10 @@ def _volume(mass: np.ndarray, density: np.ndarray, n_total: int) -> np.ndarray:
 
 def _interpolate_1d(f: np.ndarray, vol: np.ndarray, g: PairGeometry) -> np.ndarray:
     a = f * vol
-    out = g.scatter(a[g.j] * g.w, a[g.i] * g.w)
+    if g.backend == "numba":
+        out = _compiled.scatter_weighted(g.i, g.j, g.w, a, g.n_total)[: g.n_real]
+    else:
+        out = g.scatter(a[g.j] * g.w, a[g.i] * g.w)
     out += a[: g.n_real] * g.w_self
     return out
 

@@ -12,6 +12,9 @@ import numpy as np
 
 from riverice.kernels.base import Kernel
 from riverice.neighbours.base import Pairs
+from riverice.validation import check_choice
+
+BACKENDS = ("auto", "numpy", "numba")
 
 
 @dataclass(frozen=True)
@@ -39,6 +42,8 @@ class PairGeometry:
         returned for these only.
     n_total : int
         Number of real plus ghost particles.
+    backend : {"numpy", "numba"}
+        Which implementation the operators use for their pair sums.
     """
 
     i: np.ndarray
@@ -52,6 +57,7 @@ class PairGeometry:
     w_self: np.ndarray
     n_real: int
     n_total: int
+    backend: str = "numpy"
 
     def __len__(self) -> int:
         return int(self.i.shape[0])
@@ -88,6 +94,7 @@ def pair_geometry(
     pairs: Pairs | tuple[np.ndarray, np.ndarray],
     kernel: Kernel,
     n_real: int | None = None,
+    backend: str = "auto",
 ) -> PairGeometry:
     """Separations and the symmetrised kernel of eq. 18 for every pair.
 
@@ -111,6 +118,12 @@ def pair_geometry(
     n_real : int, optional
         Number of real particles; the rest are ghosts, which contribute to the
         sums of real particles but get no sums themselves. Default: all real.
+    backend : {"auto", "numpy", "numba"}, default "auto"
+        How the operators do their pair sums: ``"numba"`` with fused compiled
+        loops, ``"numpy"`` with gathers and ``np.bincount`` (the readable
+        reference); ``"auto"`` is ``"numba"``. Both give the same numbers to
+        round-off. The geometry itself is always computed with vectorised
+        numpy (its exponentials vectorise there, and not in a numba loop).
 
     Returns
     -------
@@ -120,7 +133,8 @@ def pair_geometry(
     ------
     ValueError
         For a wrong shape of ``positions`` or ``smoothing_length``, an ``n_real``
-        outside ``[0, n_total]`` or a pair index outside ``[0, n_total)``.
+        outside ``[0, n_total]``, a pair index outside ``[0, n_total)`` or an
+        unknown ``backend``.
     """
     pos = np.asarray(positions, dtype=np.float64)
     if pos.ndim != 2 or pos.shape[1] != 2:
@@ -131,6 +145,9 @@ def pair_geometry(
         l = np.full(n_total, float(l))
     if l.shape != (n_total,):
         raise ValueError(f"smoothing_length must have shape ({n_total},), got {l.shape}")
+    check_choice("backend", backend, BACKENDS)
+    if backend == "auto":
+        backend = "numba"
     n_real = n_total if n_real is None else int(n_real)
     if not 0 <= n_real <= n_total:
         raise ValueError(f"n_real = {n_real} is outside the allowed range [0, {n_total}]")
@@ -146,12 +163,14 @@ def pair_geometry(
         if not keep.all():
             i, j = i[keep], j[keep]
 
+    uniform = n_total == 0 or bool(l.min() == l.max())
+    zero = np.zeros(n_real)
+    w_self = np.asarray(kernel.value(zero, zero, zero, l[:n_real]), dtype=np.float64)
     x = pos[:, 0]
     y = pos[:, 1]
     dx = x[i] - x[j]
     dy = y[i] - y[j]
     r = np.sqrt(dx * dx + dy * dy)
-    uniform = n_total == 0 or bool(l.min() == l.max())
     if uniform:
         lu = l[0] if n_total else 1.0
         w, gx, gy = kernel.value_and_gradient(dx, dy, r, lu)
@@ -161,8 +180,6 @@ def pair_geometry(
         w = 0.5 * (wi + wj)
         gx = 0.5 * (gxi + gxj)
         gy = 0.5 * (gyi + gyj)
-    zero = np.zeros(n_real)
-    w_self = np.asarray(kernel.value(zero, zero, zero, l[:n_real]), dtype=np.float64)
     return PairGeometry(
         i=i,
         j=j,
@@ -175,4 +192,5 @@ def pair_geometry(
         w_self=w_self,
         n_real=n_real,
         n_total=n_total,
+        backend=backend,
     )

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from riverice.laws.base import StrainRates
+from riverice.sph import _compiled
 from riverice.sph.pair_geometry import PairGeometry
 
 
@@ -46,6 +47,12 @@ def velocity_gradient(
     rho = np.asarray(density, dtype=np.float64)[: g.n_real]
     if rho.shape != (g.n_real,):
         raise ValueError(f"density must have at least {g.n_real} entries, got {rho.shape}")
+    if g.backend == "numba":
+        u = np.ascontiguousarray(vel[:, 0])
+        v = np.ascontiguousarray(vel[:, 1])
+        sums = _compiled.scatter_velocity_gradient(g.i, g.j, g.gx, g.gy, u, v, m, g.n_total)
+        dudx, dudy, dvdx, dvdy = (s[: g.n_real] / rho for s in sums)
+        return StrainRates(dudx=dudx, dudy=dudy, dvdx=dvdx, dvdy=dvdy)
     mi = m[g.i]
     mj = m[g.j]
     # For pair (i, j): i receives m_j (u_j - u_i) dW/dx_i, and j receives
