@@ -396,14 +396,15 @@ def test_empty_pairs_leave_only_self_terms():
                                np.array([2.0, 3.0]) / math.pi)
 
 
-def all_operators(s, kernel, backend, n_real=None):
-    pos, l = s["positions"], s["l"]
+def all_operators(s, kernel, backend, n_real=None, uniform=False):
+    pos, l = s["positions"], (1.1 if uniform else s["l"])
     pairs = brute_pairs(pos, kernel.search_radius(l), kernel.window)
     g = pair_geometry(pos, l, pairs, kernel, n_real=n_real, backend=backend)
     assert g.backend == backend
     m, rho = s["mass"], s["density"]
     rates = velocity_gradient(s["velocity"], m, rho, g)
     return {
+        "geometry": np.stack([g.dx, g.dy, g.r, g.w, g.gx, g.gy]),
         "density": mass_density(m, g),
         "interp": interpolate(s["N"], m, rho, g),
         "rates": np.stack([rates.dudx, rates.dudy, rates.dvdx, rates.dvdy]),
@@ -412,12 +413,12 @@ def all_operators(s, kernel, backend, n_real=None):
 
 
 @given(seed=st.integers(0, 2**32 - 1), n=st.integers(1, 40), ghosts=st.integers(0, 10),
-       name=st.sampled_from(kernels.available()))
-def test_numba_and_numpy_paths_agree(seed, n, ghosts, name):
+       name=st.sampled_from(kernels.available()), uniform=st.booleans())
+def test_numba_and_numpy_paths_agree(seed, n, ghosts, name, uniform):
     kernel = kernels.get(name)()
     s = random_state(seed, n + ghosts)
-    a = all_operators(s, kernel, "numpy", n_real=n)
-    b = all_operators(s, kernel, "numba", n_real=n)
+    a = all_operators(s, kernel, "numpy", n_real=n, uniform=uniform)
+    b = all_operators(s, kernel, "numba", n_real=n, uniform=uniform)
     for key in a:
         scale = np.abs(a[key]).max() if a[key].size else 0.0
         np.testing.assert_allclose(b[key], a[key], rtol=1e-12, atol=1e-13 * scale, err_msg=key)

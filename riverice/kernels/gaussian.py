@@ -106,6 +106,15 @@ class Gaussian(Kernel):
         )
 
     @property
+    def normalisation(self) -> float:
+        """Prefactor c of ``W = c exp(-r^2/l^2) / l^2``: ``1/pi`` or, renormalised, ``1/(pi I)``.
+
+        ``I`` is the integral of the truncated eq. 17 (``1 - truncation error``
+        before renormalisation).
+        """
+        return float(self._scale)
+
+    @property
     def search_radius_factor(self) -> float:
         """Search radius in units of l: the square half-width (with margin) or the circle radius."""
         return float(self._edge)

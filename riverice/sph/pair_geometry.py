@@ -122,8 +122,8 @@ def pair_geometry(
         How the operators do their pair sums: ``"numba"`` with fused compiled
         loops, ``"numpy"`` with gathers and ``np.bincount`` (the readable
         reference); ``"auto"`` is ``"numba"``. Both give the same numbers to
-        round-off. The geometry itself is always computed with vectorised
-        numpy (its exponentials vectorise there, and not in a numba loop).
+        round-off. With ``"numba"`` the geometry of the built-in kernels is
+        computed by compiled loops too (other kernels use the numpy path).
 
     Returns
     -------
@@ -166,6 +166,14 @@ def pair_geometry(
     uniform = n_total == 0 or bool(l.min() == l.max())
     zero = np.zeros(n_real)
     w_self = np.asarray(kernel.value(zero, zero, zero, l[:n_real]), dtype=np.float64)
+    if backend == "numba":
+        # Lazy import: the compiled module imports the kernel classes.
+        from riverice.sph._compiled_geometry import compiled_geometry
+
+        parts = compiled_geometry(kernel, pos, l, i, j, uniform)
+        if parts is not None:
+            dx, dy, r, w, gx, gy = parts
+            return PairGeometry(i, j, dx, dy, r, w, gx, gy, w_self, n_real, n_total, backend)
     x = pos[:, 0]
     y = pos[:, 1]
     dx = x[i] - x[j]
