@@ -143,6 +143,24 @@ def test_velocity_gradient_of_a_linear_field_inside_a_lattice(kernel, l_over_dx)
                                rtol=0, atol=GRADIENT_ACCURACY * np.abs(grad).max())
 
 
+@pytest.mark.parametrize(
+    ("kernel", "cut"), [(Gaussian(), lambda a, b: max(abs(a), abs(b)) <= 2),
+                        (GaussianCircle(), lambda a, b: a * a + b * b < 4)],
+    ids=["square", "circle"],
+)
+def test_gradient_accuracy_of_the_two_gaussian_windows_on_the_papers_lattice(kernel, cut):
+    """Documented in riverice.kernels.gaussian: 0.4 % low (square), 15 % low (circle)."""
+    pos, l, geom, mass, density, inner = lattice_setup(kernel, 1.0)
+    vel = np.stack([0.01 * pos[:, 0], np.zeros(pos.shape[0])], axis=1)
+    ratio = velocity_gradient(vel, mass, density, geom).dudx[inner] / 0.01
+    # expected: sum of 2 a^2 exp(-(a^2+b^2)) over sum of exp(-(a^2+b^2)), lattice terms in the cut
+    cells = [(a, b) for a in range(-3, 4) for b in range(-3, 4) if cut(a, b)]
+    num = math.fsum(2 * a * a * math.exp(-(a * a + b * b)) for a, b in cells)
+    den = math.fsum(math.exp(-(a * a + b * b)) for a, b in cells)
+    np.testing.assert_allclose(ratio, num / den, rtol=1e-9)
+    assert (num / den) == pytest.approx(0.9956 if kernel.window == "square" else 0.8478, abs=1e-4)
+
+
 @pytest.mark.parametrize(("kernel", "l_over_dx"), LATTICE_CASES, ids=LATTICE_IDS)
 def test_stress_divergence_of_constant_and_linear_stress_inside_a_lattice(kernel, l_over_dx):
     pos, l, geom, mass, density, inner = lattice_setup(kernel, l_over_dx)

@@ -15,7 +15,9 @@ pieces of information:
     with ``window``, so that every pair with a non-zero kernel value is found.
     For a circular kernel it equals ``support``; for a square window it is the
     half-width (the search's square test then reaches the corners at
-    ``sqrt(2)`` times that radius).
+    ``sqrt(2)`` times that radius). A circular search of radius
+    ``support * l`` also finds every needed pair (a superset, since ``support``
+    reaches the square's corners); the kernel's own mask discards the rest.
 :meth:`Kernel.value`
     ``W`` evaluated from the separation components ``(dx, dy)``; identical to
     :meth:`Kernel.w` for circular kernels, and applying the square mask for a

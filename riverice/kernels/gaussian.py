@@ -21,6 +21,13 @@ kernel used in practice is *truncated*. Two truncations are offered:
     N_max (see the reading notes on eq. 45). Search with ``window="circle"``
     and radius ``T l``.
 
+Gradient sums feel the cut more than the density does. On the spacing-l
+lattice, the SPH gradient of a linear field (eqs. 25-28, and likewise the
+stress divergence of eqs. 20-21) comes out 0.4 % low with the square window
+but 15 % low (factor 0.848) with the circle ``r < 2l``, whose cut removes the
+ring at ``r = 2l`` that carries much of the gradient weight; ``T = 3`` brings
+the circle within 1 %. The tests check both figures.
+
 ``renormalise=True`` divides W by the truncated integral, so that the integral
 of the truncated kernel is 1 to round-off. Note that this does *not* improve a
 lattice sum that already overshoots the continuous integral: with the square

@@ -12,7 +12,7 @@ from numba import njit
 
 
 @njit(cache=True)
-def scatter_weighted(i, j, w, a, n):  # noqa: D103
+def scatter_weighted(i, j, w, a, n):
     """``out[i] += a[j] w``, ``out[j] += a[i] w`` (eqs. 16 and 18)."""
     out = np.zeros(n)
     for k in range(i.shape[0]):
@@ -24,7 +24,7 @@ def scatter_weighted(i, j, w, a, n):  # noqa: D103
 
 
 @njit(cache=True)
-def scatter_velocity_gradient(i, j, gx, gy, u, v, m, n):  # noqa: D103
+def scatter_velocity_gradient(i, j, gx, gy, u, v, m, n):
     """Sums of eqs. 25-28 before the division by (M_i)_k."""
     dudx = np.zeros(n)
     dudy = np.zeros(n)
@@ -51,7 +51,7 @@ def scatter_velocity_gradient(i, j, gx, gy, u, v, m, n):  # noqa: D103
 
 
 @njit(cache=True)
-def scatter_internal_force(i, j, gx, gy, axx, ayy, axy, m, n):  # noqa: D103
+def scatter_internal_force(i, j, gx, gy, axx, ayy, axy, m, n):
     """Sums of eqs. 20-21: the acceleration R_k / (M_i)_k."""
     ax = np.zeros(n)
     ay = np.zeros(n)
