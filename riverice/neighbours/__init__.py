@@ -1,8 +1,32 @@
-"""Neighbour searches behind one :class:`NeighbourSearch` contract."""
+"""Neighbour searches behind one :class:`NeighbourSearch` contract.
 
-from riverice.neighbours.base import NEIGHBOUR_SEARCHES, NeighbourSearch, Pairs
+Methods (registry names): ``brute-force`` (the reference), ``heapsort`` (the
+sorted list of §3.5), ``linked-list`` (Hockney & Eastwood cells), ``quadtree``
+and ``kdtree`` (an adapter over ``scipy.spatial.cKDTree``).
+"""
+
+from riverice.neighbours import brute_force, kdtree, linked_list  # noqa: F401
+from riverice.neighbours.base import (
+    NEIGHBOUR_SEARCHES,
+    WINDOWS,
+    NeighbourSearch,
+    Pairs,
+    SearchInput,
+    empty_pairs,
+    validate_search_input,
+)
 
 get = NEIGHBOUR_SEARCHES.get
 available = NEIGHBOUR_SEARCHES.available
 
-__all__ = ["NEIGHBOUR_SEARCHES", "NeighbourSearch", "Pairs", "available", "get"]
+__all__ = [
+    "NEIGHBOUR_SEARCHES",
+    "WINDOWS",
+    "NeighbourSearch",
+    "Pairs",
+    "SearchInput",
+    "available",
+    "empty_pairs",
+    "get",
+    "validate_search_input",
+]

@@ -8,6 +8,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from riverice.registry import Registry
+from riverice.validation import check_choice
+
+WINDOWS: tuple[str, ...] = ("circle", "square")
+"""The search-window shapes every method supports."""
 
 
 @dataclass(frozen=True)
@@ -65,3 +69,113 @@ class NeighbourSearch(ABC):
 
 
 NEIGHBOUR_SEARCHES: Registry[NeighbourSearch] = Registry("neighbour search")
+
+
+def empty_pairs() -> Pairs:
+    """A :class:`Pairs` holding no pair (int64 arrays of length 0)."""
+    return Pairs(np.empty(0, dtype=np.int64), np.empty(0, dtype=np.int64))
+
+
+@dataclass(frozen=True)
+class SearchInput:
+    """Validated input of a neighbour search.
+
+    Attributes
+    ----------
+    positions : ndarray, shape (n, 2), float64, C-contiguous
+        Positions shifted by ``origin`` (the minimum coordinate of each axis), m.
+        Every method computes ``dx = x_j - x_i`` from this same array, so that
+        all methods take the same floating-point decision at the window edge,
+        and grids stay small for coordinates near 1e6 m.
+    radius : ndarray, shape (n,), float64
+        Search radius of each parcel, m (finite, > 0).
+    origin : ndarray, shape (2,)
+        The subtracted minimum coordinate, m.
+    max_radius : float
+        The largest radius, m (0.0 when n == 0).
+    square : bool
+        True for the square window |dx|, |dy| < R, False for the circle r < R.
+    """
+
+    positions: np.ndarray
+    radius: np.ndarray
+    origin: np.ndarray
+    max_radius: float
+    square: bool
+
+    @property
+    def n(self) -> int:
+        """Number of parcels."""
+        return int(self.positions.shape[0])
+
+
+def validate_search_input(
+    positions: np.ndarray, radius: float | np.ndarray, window: str = "circle"
+) -> SearchInput:
+    """Check and normalise the arguments of :meth:`NeighbourSearch.pairs`.
+
+    Parameters
+    ----------
+    positions : array_like, shape (n, 2)
+        Parcel positions, m; every entry finite.
+    radius : float or array_like, shape (n,)
+        Search radius, m; finite and > 0 (a scalar applies to every parcel).
+    window : {"circle", "square"}
+        Shape of the search window.
+
+    Returns
+    -------
+    SearchInput
+        Shifted float64 positions, per-parcel radius and the window flag.
+
+    Raises
+    ------
+    ValueError
+        For a wrong shape (naming the shape received), the first non-finite
+        position (naming its index and value), the first radius that is not
+        finite and > 0 (naming its index and value), or an unknown window.
+    """
+    check_choice("window", window, WINDOWS)
+    try:
+        pos = np.asarray(positions, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(
+            f"positions must be a numeric array of shape (n, 2), got {positions!r:.80}"
+        ) from None
+    if pos.ndim != 2 or pos.shape[1] != 2:
+        raise ValueError(f"positions must have shape (n, 2), got shape {pos.shape}")
+    n = pos.shape[0]
+    bad = ~np.isfinite(pos)
+    if bad.any():
+        k, axis = (int(v) for v in np.argwhere(bad)[0])
+        raise ValueError(
+            f"positions[{k}] = {pos[k].tolist()!r} is not finite (axis {axis}); "
+            "positions must be finite, m"
+        )
+    try:
+        rad = np.asarray(radius, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"radius must be a number or an array of shape ({n},), got {radius!r:.80}") from None
+    if rad.ndim == 0:
+        if not (np.isfinite(rad) and rad > 0.0):
+            raise ValueError(f"radius = {rad.item()!r}; must be finite and > 0, m")
+        rad = np.full(n, float(rad))
+    elif rad.shape != (n,):
+        raise ValueError(
+            f"radius must be a scalar or have shape ({n},) to match positions, got shape {rad.shape}"
+        )
+    else:
+        bad_r = ~(np.isfinite(rad) & (rad > 0.0))
+        if bad_r.any():
+            k = int(np.argmax(bad_r))
+            raise ValueError(f"radius[{k}] = {rad[k].item()!r}; must be finite and > 0, m")
+        rad = np.ascontiguousarray(rad)
+    if n == 0:
+        origin = np.zeros(2)
+        shifted = np.empty((0, 2))
+        max_radius = 0.0
+    else:
+        origin = pos.min(axis=0)
+        shifted = np.ascontiguousarray(pos - origin)
+        max_radius = float(rad.max())
+    return SearchInput(shifted, rad, origin, max_radius, window == "square")
