@@ -13,7 +13,6 @@ from collections.abc import Callable
 import numpy as np
 from numba import njit
 
-
 #: Relative widening of cells/strips beyond the largest radius, so that the
 #: floating-point rounding of ``x / cell_size`` can never hide a pair from the
 #: one-cell stencil (see :func:`safe_cell_size`).

@@ -155,14 +155,17 @@ def validate_search_input(
     try:
         rad = np.asarray(radius, dtype=np.float64)
     except (TypeError, ValueError):
-        raise ValueError(f"radius must be a number or an array of shape ({n},), got {radius!r:.80}") from None
+        raise ValueError(
+            f"radius must be a number or an array of shape ({n},), got {radius!r:.80}"
+        ) from None
     if rad.ndim == 0:
         if not (np.isfinite(rad) and rad > 0.0):
             raise ValueError(f"radius = {rad.item()!r}; must be finite and > 0, m")
         rad = np.full(n, float(rad))
     elif rad.shape != (n,):
         raise ValueError(
-            f"radius must be a scalar or have shape ({n},) to match positions, got shape {rad.shape}"
+            f"radius must be a scalar or have shape ({n},) to match positions, "
+            f"got shape {rad.shape}"
         )
     else:
         bad_r = ~(np.isfinite(rad) & (rad > 0.0))
