@@ -5,7 +5,7 @@ sorted list of §3.5), ``linked-list`` (Hockney & Eastwood cells), ``quadtree``
 and ``kdtree`` (an adapter over ``scipy.spatial.cKDTree``).
 """
 
-from riverice.neighbours import brute_force, kdtree, linked_list  # noqa: F401
+from riverice.neighbours import brute_force, heapsort, kdtree, linked_list, quadtree  # noqa: F401
 from riverice.neighbours.base import (
     NEIGHBOUR_SEARCHES,
     WINDOWS,

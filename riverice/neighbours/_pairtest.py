@@ -8,8 +8,10 @@ form runs unchanged under ``NUMBA_DISABLE_JIT=1`` (and is reachable as ``.py_fun
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 
+import numba
 import numpy as np
 from numba import njit
 
@@ -17,6 +19,41 @@ from numba import njit
 #: floating-point rounding of ``x / cell_size`` can never hide a pair from the
 #: one-cell stencil (see :func:`safe_cell_size`).
 CELL_MARGIN = 1e-9
+
+
+#: Below this many parcels the compiled passes run on one thread: waking the
+#: worker threads costs more than it saves, and much more on a busy machine.
+PARALLEL_MIN_PARCELS = 100_000
+
+
+def check_threads(threads: int | None) -> int | None:
+    """Validate a ``threads`` option: None (automatic) or an integer >= 1."""
+    if threads is None:
+        return None
+    if isinstance(threads, bool) or int(threads) != threads or threads < 1:
+        raise ValueError(f"threads = {threads!r}; must be None (automatic) or an integer >= 1")
+    return int(threads)
+
+
+@contextmanager
+def thread_limit(n: int, threads: int | None) -> Iterator[int]:
+    """Run the enclosed numba parallel loops on a chosen number of threads.
+
+    ``threads=None`` picks one thread below :data:`PARALLEL_MIN_PARCELS`
+    parcels and numba's default above; an integer is capped at the number of
+    threads numba started. The previous setting is restored on exit.
+    """
+    available = numba.config.NUMBA_NUM_THREADS
+    if threads is None:
+        use = 1 if n < PARALLEL_MIN_PARCELS else numba.get_num_threads()
+    else:
+        use = min(threads, available)
+    before = numba.get_num_threads()
+    numba.set_num_threads(use)
+    try:
+        yield use
+    finally:
+        numba.set_num_threads(before)
 
 
 @njit(cache=True, inline="always")
@@ -74,4 +111,13 @@ def emit(out_i: np.ndarray, out_j: np.ndarray, k: int, i: int, j: int) -> None:
         out_j[k] = i
 
 
-__all__ = ["CELL_MARGIN", "in_window", "emit", "run_two_pass", "safe_cell_size"]
+__all__ = [
+    "CELL_MARGIN",
+    "PARALLEL_MIN_PARCELS",
+    "check_threads",
+    "thread_limit",
+    "in_window",
+    "emit",
+    "run_two_pass",
+    "safe_cell_size",
+]

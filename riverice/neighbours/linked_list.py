@@ -18,7 +18,14 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from riverice.neighbours._pairtest import emit, in_window, run_two_pass, safe_cell_size
+from riverice.neighbours._pairtest import (
+    check_threads,
+    emit,
+    in_window,
+    run_two_pass,
+    safe_cell_size,
+    thread_limit,
+)
 from riverice.neighbours.base import (
     NEIGHBOUR_SEARCHES,
     NeighbourSearch,
@@ -138,10 +145,19 @@ class LinkedListSearch(NeighbourSearch):
 
     Cost O(n) for a bounded density; memory O(n) (at most four cells per
     parcel, see :func:`grid_shape`).
+
+    Parameters
+    ----------
+    threads : int or None
+        Threads for the pair passes; None (default) uses one below
+        ``PARALLEL_MIN_PARCELS`` parcels and all of numba's above.
     """
 
+    def __init__(self, threads: int | None = None) -> None:
+        self.threads = check_threads(threads)
+
     def __repr__(self) -> str:
-        return "LinkedListSearch()"
+        return f"LinkedListSearch(threads={self.threads!r})"
 
     def pairs(
         self, positions: np.ndarray, radius: float | np.ndarray, window: str = "circle"
@@ -155,17 +171,18 @@ class LinkedListSearch(NeighbourSearch):
         size, ncx, ncy = grid_shape(s.positions.max(axis=0), s.max_radius, s.n)
         head, nxt, cell = build_chains(x, y, size, ncx, ncy)
         order, cell_start = walk_chains(head, nxt)
-        i, j = run_two_pass(
-            cell_pass,
-            s.n,
-            x[order],
-            y[order],
-            s.radius[order],
-            order,
-            cell[order],
-            cell_start,
-            ncx,
-            ncy,
-            s.square,
-        )
+        with thread_limit(s.n, self.threads):
+            i, j = run_two_pass(
+                cell_pass,
+                s.n,
+                x[order],
+                y[order],
+                s.radius[order],
+                order,
+                cell[order],
+                cell_start,
+                ncx,
+                ncy,
+                s.square,
+            )
         return Pairs(i, j)
