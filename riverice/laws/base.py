@@ -56,13 +56,28 @@ class ConstitutiveLaw(ABC):
 
     @abstractmethod
     def stress(
-        self, rates: StrainRates, pressure: np.ndarray, parcels: Parcels | None = None
+        self,
+        rates: StrainRates,
+        pressure: np.ndarray,
+        parcels: Parcels | None = None,
+        *,
+        dt: float | None = None,
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Return ``(sxx, syy, sxy)`` in Pa.
 
         A law with memory (the critical stoppage of eq. 50) reads and updates the
         memory arrays of ``parcels`` in place; a memoryless law ignores it.
+
+        ``dt`` (s) is the time step over which the stress is advanced. Only laws
+        with a prognostic stress (e.g. ``"elastic-viscous-plastic"``) need it; the
+        others ignore it. It is keyword-only and optional, so a caller written
+        for the three-argument form keeps working.
         """
+
+    @property
+    def needs_time_step(self) -> bool:
+        """True if :meth:`stress` requires the keyword ``dt`` (prognostic stress)."""
+        return False
 
     def __repr__(self) -> str:
         params = ", ".join(f"{k}={v!r}" for k, v in vars(self).items() if not k.startswith("_"))

@@ -1,0 +1,92 @@
+"""Linear viscous law with constant viscosities, for comparison with Hibler's law."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from riverice.constants import GRAVITY, RHO_ICE, RHO_WATER
+from riverice.laws.base import LAWS, ConstitutiveLaw, StrainRates
+from riverice.laws.strength import ice_strength_eq7
+from riverice.laws.viscous_plastic import viscous_stress
+from riverice.parcels import Parcels
+from riverice.validation import check_positive, check_range
+
+
+@LAWS.register("linear-viscous")
+class LinearViscousLaw(ConstitutiveLaw):
+    """``sigma = 2 eta eps + (zeta - eta) D_I I - P/2 I`` with constant zeta, eta.
+
+    This is eq. 5 with the viscosities of eq. 6 replaced by constants: the law
+    the paper's section 4 warns about ("a large limiting value for zeta and
+    upsilon ... changes the constitutive relationship to a linear viscous
+    law"). At rest it gives ``-(P/2) I`` and no shear strength, so it cannot
+    hold a jam at rest the way eq. 47 assumes.
+
+    Parameters
+    ----------
+    zeta : float
+        Bulk viscosity, Pa s (N s/m^2 per unit thickness), default 1e6.
+    eta : float or None
+        Shear viscosity, Pa s; None means ``zeta / e**2``.
+    e : float
+        Axis ratio used for the default eta, default 2.
+    friction_angle_deg, max_concentration, exponent : float
+        phi (deg), N_max and j of the ice strength, eq. 7.
+    rho_water, rho_ice, gravity : float
+        rho, rho_i (kg/m^3) and g (m/s^2) of eq. 7.
+    """
+
+    def __init__(
+        self,
+        zeta: float = 1e6,
+        eta: float | None = None,
+        e: float = 2.0,
+        friction_angle_deg: float = 46.0,
+        max_concentration: float = 0.6,
+        exponent: float = 15.0,
+        rho_water: float = RHO_WATER,
+        rho_ice: float = RHO_ICE,
+        gravity: float = GRAVITY,
+    ) -> None:
+        self.zeta = check_positive("zeta", zeta)
+        self.e = check_positive("e", e)
+        self.eta = self.zeta / self.e**2 if eta is None else check_positive("eta", eta)
+        self.friction_angle_deg = check_range(
+            "friction_angle_deg", friction_angle_deg, 0.0, 90.0, low_open=True, high_open=True
+        )
+        self.max_concentration = check_range(
+            "max_concentration", max_concentration, 0.0, 1.0, low_open=True
+        )
+        self.exponent = check_positive("exponent", exponent, allow_zero=True)
+        self.rho_water = check_positive("rho_water", rho_water)
+        self.rho_ice = check_range("rho_ice", rho_ice, 0.0, self.rho_water, low_open=True)
+        self.gravity = check_positive("gravity", gravity)
+
+    def ice_strength(self, thickness: np.ndarray, concentration: np.ndarray) -> np.ndarray:
+        """Ice strength P of eq. 7, Pa."""
+        return ice_strength_eq7(
+            thickness,
+            concentration,
+            friction_angle_deg=self.friction_angle_deg,
+            max_concentration=self.max_concentration,
+            exponent=self.exponent,
+            rho_water=self.rho_water,
+            rho_ice=self.rho_ice,
+            gravity=self.gravity,
+        )
+
+    def stress(
+        self,
+        rates: StrainRates,
+        pressure: np.ndarray,
+        parcels: Parcels | None = None,
+        *,
+        dt: float | None = None,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Eq. 5 with constant viscosities (component form of the corrected eqs. 22-24), Pa.
+
+        ``parcels`` and ``dt`` are ignored (no memory, diagnostic stress).
+        """
+        zeta = np.full_like(rates.divergence, self.zeta, dtype=np.float64)
+        eta = np.full_like(zeta, self.eta)
+        return viscous_stress(rates, pressure, zeta, eta)

@@ -1,0 +1,67 @@
+"""Ice strength of the paper's eq. 7 (the isotropic compressive strength P)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from riverice.constants import GRAVITY, RHO_ICE, RHO_WATER
+
+
+def passive_coefficient(friction_angle_deg: float) -> float:
+    """Passive Rankine coefficient K_p = tan^2(pi/4 + phi/2) of eqs. 7 and 47.
+
+    Parameters
+    ----------
+    friction_angle_deg : float
+        Internal friction angle phi of the ice accumulation, degrees.
+
+    Returns
+    -------
+    float
+        K_p, dimensionless (6.13 for phi = 46 deg).
+    """
+    phi = math.radians(friction_angle_deg)
+    return math.tan(math.pi / 4.0 + phi / 2.0) ** 2
+
+
+def ice_strength_eq7(
+    thickness: np.ndarray,
+    concentration: np.ndarray,
+    *,
+    friction_angle_deg: float = 46.0,
+    max_concentration: float = 0.6,
+    exponent: float = 15.0,
+    rho_water: float = RHO_WATER,
+    rho_ice: float = RHO_ICE,
+    gravity: float = GRAVITY,
+) -> np.ndarray:
+    """Ice strength P of eq. 7, Pa.
+
+    ``P = tan^2(pi/4 + phi/2) (1 - rho_i/rho) rho_i g t / 2 (N/N_max)^j``.
+
+    Parameters
+    ----------
+    thickness : ndarray
+        Ice thickness t_i, m.
+    concentration : ndarray
+        Area concentration N, dimensionless. It is used as given (the caller
+        caps it at N_max, section 3.1).
+    friction_angle_deg, max_concentration, exponent : float
+        phi (degrees), N_max and j of eq. 7.
+    rho_water, rho_ice, gravity : float
+        rho, rho_i (kg/m^3) and g (m/s^2).
+
+    Returns
+    -------
+    ndarray
+        P, Pa. With the factor 1/2 of eq. 7 and the -P/2 of eq. 5 this P is
+        the isotropic compressive strength: Hibler's law gives sigma = -P I at
+        yield under isotropic compression (see ``docs``/PAPER_NOTES).
+    """
+    t = np.asarray(thickness, dtype=np.float64)
+    n = np.asarray(concentration, dtype=np.float64)
+    kp = passive_coefficient(friction_angle_deg)
+    buoyancy = 1.0 - rho_ice / rho_water
+    return kp * buoyancy * rho_ice * gravity * t / 2.0 * (n / max_concentration) ** exponent

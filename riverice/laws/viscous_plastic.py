@@ -1,0 +1,334 @@
+"""Hibler's viscous-plastic law (eqs. 5-7, corrected 22-24) with the stoppage of eq. 50.
+
+Viscosity cap
+-------------
+Eq. 6 gives ``zeta = P / (2 Delta)``, which is infinite at rest. The cap used
+here is Hibler's (1979) one written as a floor on Delta:
+``zeta = P / (2 max(Delta, Delta_min))``, ``eta = zeta / e^2``. Hibler's
+``zeta_max = 2.5e8 s * P`` is the same as ``Delta_min = 2e-9 1/s``. Below the
+cap the law is linear viscous, and it relaxes to ``sigma = -(P/2) I`` as the
+strain rates vanish (PAPER_NOTES pitfall 1). The default ``Delta_min =
+1e-4 1/s`` equals the paper's stoppage threshold delta_c, so the law is plastic
+wherever the stoppage of eq. 50 does not take over; it keeps the explicit
+viscous time step (``dt ~ l^2 M Delta_min / P``, pitfall 5) usable. Lower it
+for a stiffer, more nearly plastic law at the cost of a smaller time step.
+
+Critical stoppage (eq. 50 and section 4)
+----------------------------------------
+A parcel enters the *critical* state when (1) its speed is below
+``critical_speed`` (0.001 m/s), (2) its speed is below its speed at the
+previous step (``parcels.prev_speed``) and (3) ``delta = |eps1 - eps2|`` (the
+difference of the principal strain rates, equal to D_II) is below
+``critical_strain_rate`` (delta_c = 1e-4 1/s). Its stress sigma_ijc and P_c
+are stored in ``parcels.sxx_c, syy_c, sxy_c, pressure_c``; thereafter
+``sigma_ij = sigma_ijc P / P_c`` (eq. 50). A critical parcel slower than
+``stop_speed`` (0.5 mm/s) is flagged ``parcels.stopped``; the integrator holds
+stopped parcels at rest.
+
+What is frozen is the design choice (``stoppage``):
+
+``"paper"``
+    The stress the (capped) law gives at that moment, as literally specified.
+    With a cap, that stress lies inside the yield ellipse (near ``-P/2`` at
+    small strain rates), so a jam held by it settles short of eq. 47
+    (PAPER_NOTES pitfall 1).
+``"plastic"``
+    The plastic stress for the current strain-rate direction: eq. 5 with the
+    uncapped ``zeta = P/(2 Delta)``, which lies on the yield ellipse. Where the
+    strain rate is exactly zero the direction is undefined and ``-P I`` is used.
+``"isotropic"``
+    ``-P I``, the isotropic compressive corner of the ellipse: the rest stress
+    from which eq. 47 follows exactly (``R_x = -d(P N t)/dx``).
+``"off"``
+    No stoppage: the plain capped law.
+
+Release (``release``): with ``"strain-rate"`` (default) a critical or stopped
+parcel returns to the plain law as soon as ``delta`` exceeds
+``release_strain_rate`` (default delta_c) or its speed exceeds
+``critical_speed`` again, i.e. when its neighbours deform it or it is moving
+again. With ``"never"`` the critical state is permanent (the paper says
+nothing about release). An integrator may also release parcels itself, e.g.
+when the net force on a stopped parcel would accelerate it, by calling
+:meth:`ViscousPlasticLaw.release_parcels`.
+
+Bookkeeping: when ``parcels`` is given and the stoppage is on, :meth:`stress`
+stores the current speed in ``parcels.prev_speed`` after using it, so it must be
+called once per time step (condition (2) compares with the previous call).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from riverice.constants import GRAVITY, RHO_ICE, RHO_WATER
+from riverice.laws.base import LAWS, ConstitutiveLaw, StrainRates
+from riverice.laws.strength import ice_strength_eq7
+from riverice.parcels import Parcels
+from riverice.validation import check_choice, check_positive, check_range
+
+STOPPAGE_MODES: tuple[str, ...] = ("off", "paper", "plastic", "isotropic")
+"""Allowed values of ``ViscousPlasticLaw(stoppage=...)``."""
+
+RELEASE_MODES: tuple[str, ...] = ("strain-rate", "never")
+"""Allowed values of ``ViscousPlasticLaw(release=...)``."""
+
+
+def deformation_invariants(
+    rates: StrainRates, e: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Strain-rate invariants of eq. 6: ``(D_I, D_II, Delta)``, all 1/s.
+
+    ``D_I = eps_xx + eps_yy``, ``D_II = ((eps_xx - eps_yy)^2 + 4 eps_xy^2)^(1/2)``
+    and ``Delta = (D_I^2 + (D_II/e)^2)^(1/2)``. D_II equals the difference of the
+    principal strain rates, ``|eps1 - eps2|`` (stoppage condition (3)).
+    """
+    d1 = rates.divergence
+    d2 = np.hypot(rates.exx - rates.eyy, 2.0 * rates.exy)
+    return d1, d2, np.hypot(d1, d2 / e)
+
+
+def hibler_viscosities(
+    rates: StrainRates, pressure: np.ndarray, e: float, delta_min: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Bulk and shear viscosities ``(zeta, eta)`` of eq. 6 with a floor on Delta, Pa s.
+
+    ``zeta = P / (2 max(Delta, Delta_min))`` and ``eta = zeta / e^2``. With
+    ``delta_min = 0`` the uncapped (plastic) viscosities are returned; they are
+    infinite where Delta = 0.
+    """
+    _, _, delta = deformation_invariants(rates, e)
+    p = np.asarray(pressure, dtype=np.float64)
+    with np.errstate(divide="ignore"):
+        zeta = p / (2.0 * np.maximum(delta, delta_min))
+    return zeta, zeta / e**2
+
+
+def viscous_stress(
+    rates: StrainRates, pressure: np.ndarray, zeta: np.ndarray, eta: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Stress of eq. 5 written out as the corrected eqs. 22-24, Pa.
+
+    ``sigma_xx = 2 eta du/dx + (zeta - eta)(du/dx + dv/dy) - P/2`` (eq. 22,
+    corrected: derivative and sign, see errata),
+    ``sigma_yy = 2 eta dv/dy + (zeta - eta)(du/dx + dv/dy) - P/2`` (eq. 23,
+    corrected: sign), ``sigma_xy = eta (dv/dx + du/dy)`` (eq. 24, corrected:
+    derivatives).
+    """
+    p = np.asarray(pressure, dtype=np.float64)
+    bulk = (zeta - eta) * rates.divergence - 0.5 * p
+    sxx = 2.0 * eta * rates.dudx + bulk
+    syy = 2.0 * eta * rates.dvdy + bulk
+    sxy = eta * (rates.dvdx + rates.dudy)
+    return sxx, syy, sxy
+
+
+def plastic_stress(
+    rates: StrainRates, pressure: np.ndarray, e: float = 2.0
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Plastic (uncapped) stress of eqs. 5-6 for the given strain-rate direction, Pa.
+
+    The result lies on the yield ellipse
+    (:func:`riverice.laws.tensors.yield_ellipse_residual` = 0) and depends only
+    on the direction of the strain rate. Where the strain rate is exactly zero
+    the direction is undefined and ``-P I`` (the isotropic compression corner)
+    is returned.
+    """
+    d1, d2, delta = deformation_invariants(rates, e)
+    p = np.asarray(pressure, dtype=np.float64) * np.ones_like(delta)
+    moving = delta > 0.0
+    safe = np.where(moving, delta, 1.0)
+    zeta = p / (2.0 * safe)
+    sxx, syy, sxy = viscous_stress(rates, p, zeta, zeta / e**2)
+    sxx = np.where(moving, sxx, -p)
+    syy = np.where(moving, syy, -p)
+    sxy = np.where(moving, sxy, 0.0)
+    return sxx, syy, sxy
+
+
+@LAWS.register("viscous-plastic")
+class ViscousPlasticLaw(ConstitutiveLaw):
+    """Hibler's viscous-plastic law (eqs. 5-7) with the critical stoppage of eq. 50.
+
+    Parameters
+    ----------
+    e : float
+        Axis ratio of the elliptical yield curve (eq. 6), default 2.
+    friction_angle_deg : float
+        Internal friction angle phi in eq. 7, degrees, default 46.
+    max_concentration : float
+        N_max of eq. 7, default 0.6.
+    exponent : float
+        j of eq. 7, default 15.
+    delta_min : float
+        Floor on Delta in eq. 6 (the viscosity cap), 1/s, default 1e-4;
+        ``zeta_max = P / (2 delta_min)``. See the module docstring.
+    stoppage : {"paper", "plastic", "isotropic", "off"}
+        What the critical stoppage freezes (module docstring), default "paper".
+    critical_speed : float
+        Stoppage condition (1), m/s, default 0.001.
+    critical_strain_rate : float
+        delta_c of condition (3), 1/s, default 1e-4.
+    stop_speed : float
+        A critical parcel slower than this is stopped, m/s, default 5e-4.
+    release : {"strain-rate", "never"}
+        How a critical/stopped parcel returns to the plain law, default
+        "strain-rate".
+    release_strain_rate : float or None
+        delta above which a critical parcel is released, 1/s; None means
+        ``critical_strain_rate``; must not be below it.
+    rho_water, rho_ice, gravity : float
+        rho, rho_i (kg/m^3) and g (m/s^2) of eq. 7.
+    """
+
+    def __init__(
+        self,
+        e: float = 2.0,
+        friction_angle_deg: float = 46.0,
+        max_concentration: float = 0.6,
+        exponent: float = 15.0,
+        delta_min: float = 1e-4,
+        stoppage: str = "paper",
+        critical_speed: float = 1e-3,
+        critical_strain_rate: float = 1e-4,
+        stop_speed: float = 5e-4,
+        release: str = "strain-rate",
+        release_strain_rate: float | None = None,
+        rho_water: float = RHO_WATER,
+        rho_ice: float = RHO_ICE,
+        gravity: float = GRAVITY,
+    ) -> None:
+        self.e = check_positive("e", e)
+        self.friction_angle_deg = check_range(
+            "friction_angle_deg", friction_angle_deg, 0.0, 90.0, low_open=True, high_open=True
+        )
+        self.max_concentration = check_range(
+            "max_concentration", max_concentration, 0.0, 1.0, low_open=True
+        )
+        self.exponent = check_positive("exponent", exponent, allow_zero=True)
+        self.delta_min = check_positive("delta_min", delta_min)
+        self.stoppage = check_choice("stoppage", stoppage, STOPPAGE_MODES)
+        self.critical_speed = check_positive("critical_speed", critical_speed)
+        self.critical_strain_rate = check_positive("critical_strain_rate", critical_strain_rate)
+        self.stop_speed = check_positive("stop_speed", stop_speed)
+        self.release = check_choice("release", release, RELEASE_MODES)
+        self.release_strain_rate = (
+            self.critical_strain_rate
+            if release_strain_rate is None
+            else check_positive("release_strain_rate", release_strain_rate)
+        )
+        if self.release_strain_rate < self.critical_strain_rate:
+            raise ValueError(
+                f"release_strain_rate = {release_strain_rate!r} must be >= "
+                f"critical_strain_rate = {critical_strain_rate!r} (else a released parcel "
+                "would re-enter the critical state at once)"
+            )
+        self.rho_water = check_positive("rho_water", rho_water)
+        self.rho_ice = check_range("rho_ice", rho_ice, 0.0, self.rho_water, low_open=True)
+        self.gravity = check_positive("gravity", gravity)
+
+    def ice_strength(self, thickness: np.ndarray, concentration: np.ndarray) -> np.ndarray:
+        """Ice strength P of eq. 7, Pa (see :func:`~riverice.laws.strength.ice_strength_eq7`)."""
+        return ice_strength_eq7(
+            thickness,
+            concentration,
+            friction_angle_deg=self.friction_angle_deg,
+            max_concentration=self.max_concentration,
+            exponent=self.exponent,
+            rho_water=self.rho_water,
+            rho_ice=self.rho_ice,
+            gravity=self.gravity,
+        )
+
+    def plain_stress(
+        self, rates: StrainRates, pressure: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Stress of the capped law without stoppage (eqs. 5-6, corrected 22-24), Pa."""
+        zeta, eta = hibler_viscosities(rates, pressure, self.e, self.delta_min)
+        return viscous_stress(rates, pressure, zeta, eta)
+
+    def stress(
+        self,
+        rates: StrainRates,
+        pressure: np.ndarray,
+        parcels: Parcels | None = None,
+        *,
+        dt: float | None = None,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Stress of each parcel, Pa: eqs. 5-6 (capped), then eq. 50 for critical parcels.
+
+        Parameters
+        ----------
+        rates : StrainRates
+            Velocity gradient of each parcel (eqs. 25-28), 1/s.
+        pressure : ndarray
+            Ice strength P of eq. 7, Pa.
+        parcels : Parcels, optional
+            Needed for the critical stoppage: its velocity, ``prev_speed``,
+            ``critical``/``stopped`` flags and memory arrays are read and
+            updated in place (module docstring). Without it, or with
+            ``stoppage="off"``, the plain capped law is returned.
+        dt : float, optional
+            Ignored (the stress is diagnostic).
+        """
+        sxx, syy, sxy = self.plain_stress(rates, pressure)
+        if parcels is None or self.stoppage == "off":
+            return sxx, syy, sxy
+        p = np.asarray(pressure, dtype=np.float64) * np.ones_like(sxx)
+        speed = np.hypot(parcels.velocity[:, 0], parcels.velocity[:, 1])
+        _, delta, _ = deformation_invariants(rates, self.e)
+
+        if self.release == "strain-rate":
+            held = parcels.critical | parcels.stopped
+            leave = held & ((delta > self.release_strain_rate) | (speed > self.critical_speed))
+            self.release_parcels(parcels, leave)
+
+        enter = (
+            ~parcels.critical
+            & (speed < self.critical_speed)
+            & (speed < parcels.prev_speed)
+            & (delta < self.critical_strain_rate)
+        )
+        if enter.any():
+            if self.stoppage == "paper":
+                cxx, cyy, cxy = sxx, syy, sxy
+            elif self.stoppage == "plastic":
+                cxx, cyy, cxy = plastic_stress(rates, p, self.e)
+            else:  # "isotropic"
+                cxx, cyy, cxy = -p, -p, np.zeros_like(p)
+            parcels.sxx_c[enter] = cxx[enter]
+            parcels.syy_c[enter] = cyy[enter]
+            parcels.sxy_c[enter] = cxy[enter]
+            parcels.pressure_c[enter] = p[enter]
+            parcels.critical[enter] = True
+
+        crit = parcels.critical
+        if crit.any():
+            pc = parcels.pressure_c[crit]
+            ratio = np.where(pc > 0.0, p[crit] / np.where(pc > 0.0, pc, 1.0), 0.0)
+            sxx = sxx.copy()
+            syy = syy.copy()
+            sxy = sxy.copy()
+            sxx[crit] = parcels.sxx_c[crit] * ratio  # eq. 50
+            syy[crit] = parcels.syy_c[crit] * ratio
+            sxy[crit] = parcels.sxy_c[crit] * ratio
+        parcels.stopped |= crit & (speed < self.stop_speed)
+        parcels.prev_speed[:] = speed
+        return sxx, syy, sxy
+
+    @staticmethod
+    def release_parcels(parcels: Parcels, mask: np.ndarray) -> None:
+        """Return the parcels selected by ``mask`` to the plain law.
+
+        Clears ``critical`` and ``stopped`` and resets the eq. 50 memory to NaN.
+        An integrator can call this, e.g. for stopped parcels on which the net
+        force would accelerate them.
+        """
+        mask = np.asarray(mask, dtype=bool)
+        if not mask.any():
+            return
+        parcels.critical[mask] = False
+        parcels.stopped[mask] = False
+        parcels.sxx_c[mask] = np.nan
+        parcels.syy_c[mask] = np.nan
+        parcels.sxy_c[mask] = np.nan
+        parcels.pressure_c[mask] = np.nan
