@@ -1,0 +1,200 @@
+"""Analytical solutions: free drift (eqs. 19, 31-32), static jam eq. 47, Pariset & Hausser 48-49."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+from scipy.integrate import quad, solve_ivp
+
+from riverice import analytic as A
+from riverice.laws import ViscousPlasticLaw
+
+PAPER = dict(t_io=0.2, v_water=0.6, c_w=0.02)
+PAPER_VOLUME = A.ice_volume_per_width(0.6, 0.2, 4500.0)
+
+
+# --------------------------------------------------------------------- free drift
+
+
+def test_free_drift_coefficient():
+    assert A.free_drift_coefficient(0.02, 0.2) == pytest.approx(1000 * 0.02 / (917 * 0.2))
+    with pytest.raises(ValueError, match="thickness"):
+        A.free_drift_coefficient(0.02, 0.0)
+
+
+@pytest.mark.parametrize("v0", [0.0, 0.3, 0.6, 1.5, -0.4], ids=lambda v: f"v0={v}")
+def test_free_drift_1d_against_solve_ivp(v0):
+    vw, k = 0.6, A.free_drift_coefficient(0.02, 0.2)
+    times = np.linspace(0.0, 600.0, 61)
+
+    def rhs(_t, y):
+        return [y[1], k * abs(vw - y[1]) * (vw - y[1])]
+
+    sol = solve_ivp(rhs, (0, times[-1]), [10.0, v0], t_eval=times, rtol=1e-11, atol=1e-12)
+    np.testing.assert_allclose(A.free_drift_velocity(times, v0, vw, k), sol.y[1], atol=1e-9)
+    np.testing.assert_allclose(A.free_drift_position(times, v0, vw, k, x0=10.0), sol.y[0],
+                               atol=1e-7)
+
+
+@given(
+    v0=st.lists(st.floats(-2, 2), min_size=2, max_size=2),
+    vw=st.lists(st.floats(-2, 2), min_size=2, max_size=2),
+    k=st.floats(1e-3, 1.0),
+)
+def test_free_drift_2d_against_solve_ivp(v0, vw, k):
+    vw_a = np.array(vw)
+    times = np.linspace(0.0, 50.0, 11)
+
+    def rhs(_t, y):
+        u = vw_a - y[2:]
+        return [*y[2:], *(k * np.linalg.norm(u) * u)]
+
+    sol = solve_ivp(rhs, (0, 50.0), [1.0, -2.0, *v0], t_eval=times, rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(A.free_drift_velocity(times, v0, vw, k), sol.y[2:].T, atol=1e-7)
+    np.testing.assert_allclose(A.free_drift_position(times, v0, vw, k, x0=[1.0, -2.0]),
+                               sol.y[:2].T, atol=1e-6)
+
+
+def test_free_drift_limits():
+    k = 0.1
+    assert A.free_drift_velocity(1e9, 0.0, 0.6, k) == pytest.approx(0.6, abs=1e-8)
+    assert A.free_drift_position(100.0, 0.6, 0.6, k) == pytest.approx(60.0)
+    # a braked parcel (V0 > Vw) stays faster than the current and travels further
+    assert A.free_drift_position(100.0, 1.0, 0.6, k) > 60.0 > A.free_drift_position(
+        100.0, 0.0, 0.6, k)
+
+
+# --------------------------------------------------------------------- eq. 47
+
+
+def test_eq47_satisfies_eq46():
+    """d(P N_max t)/dx_j = N_max rho C_w V^2 with P of eq. 7 (the law's ice_strength)."""
+    law = ViscousPlasticLaw()
+    x = np.linspace(0.0, 800.0, 4001)
+    t = A.jam_thickness_eq47(x, **PAPER)
+    assert t[0] == pytest.approx(0.2)
+    resistance = law.ice_strength(t, np.full_like(t, 0.6)) * 0.6 * t
+    drag = 0.6 * 1000.0 * 0.02 * 0.6**2
+    np.testing.assert_allclose(np.gradient(resistance, x)[1:-1], drag, rtol=1e-6)
+
+
+def test_eq47_closed_form_slope():
+    kp = math.tan(math.radians(45 + 23)) ** 2
+    a = 2 * 1000 * 0.02 * 0.36 / (kp * 0.083 * 917 * 9.81)
+    assert A.eq47_slope(v_water=0.6, c_w=0.02) == pytest.approx(a, rel=1e-12)
+    assert A.eq47_slope(v_water=0.6, c_w=0.02, rest_stress_factor=0.5) == pytest.approx(2 * a)
+
+
+def test_eq47_paper_case_length_and_toe():
+    """PAPER_NOTES: roughly 820 m with about 1.6 m at the boom (540 m^2 of ice per metre)."""
+    assert PAPER_VOLUME == pytest.approx(540.0)
+    length, toe = A.jam_length_eq47(PAPER_VOLUME, **PAPER)
+    assert length == pytest.approx(820.0, rel=0.01)
+    assert toe == pytest.approx(1.6, rel=0.02)
+    assert toe == pytest.approx(float(A.jam_thickness_eq47(length, **PAPER)))
+    # the plain capped law's rest stress -P/2 (pitfall 1): about 655 m, about 20 % shorter
+    short, _ = A.jam_length_eq47(PAPER_VOLUME, rest_stress_factor=0.5, **PAPER)
+    assert short == pytest.approx(655.0, rel=0.01)
+    assert 0.75 < short / length < 0.85
+
+
+@given(
+    vol=st.floats(1.0, 5000.0),
+    t_io=st.floats(0.05, 2.0),
+    v=st.floats(0.05, 3.0),
+    c_w=st.floats(1e-3, 0.1),
+    n_max=st.floats(0.2, 1.0),
+    phi=st.floats(20.0, 60.0),
+)
+def test_eq47_volume_bookkeeping_closes(vol, t_io, v, c_w, n_max, phi):
+    length, toe = A.jam_length_eq47(vol, t_io=t_io, v_water=v, c_w=c_w, max_concentration=n_max,
+                                    friction_angle_deg=phi)
+    integral, _ = quad(lambda x: float(A.jam_thickness_eq47(
+        x, t_io=t_io, v_water=v, c_w=c_w, friction_angle_deg=phi)), 0.0, length)
+    assert n_max * integral == pytest.approx(vol, rel=1e-7)
+    assert toe >= t_io
+
+
+def test_static_jam_profile_eq47_along_channel():
+    x = np.linspace(0.0, 5000.0, 50001)
+    prof = A.static_jam_profile(x, boom_x=4500.0, ice_per_width=PAPER_VOLUME, theory="eq47",
+                                **PAPER)
+    assert prof.toe == 4500.0 and prof.head == pytest.approx(4500.0 - prof.length)
+    assert np.all(prof.thickness[x < prof.head - 1e-9] == 0)
+    assert np.all(prof.thickness[x > 4500.0] == 0)
+    inside = prof.in_jam()
+    first = np.argmax(inside)
+    assert prof.thickness[first] == pytest.approx(
+        float(A.jam_thickness_eq47(x[first] - prof.head, **PAPER)), rel=1e-12)
+    assert 0.2 <= prof.thickness[inside].min() < 0.201
+    assert prof.thickness[inside].max() == pytest.approx(prof.toe_thickness, rel=1e-6)
+    # the ice volume along the channel is the volume we put in
+    assert np.trapezoid(prof.concentration * prof.thickness, x) == pytest.approx(540.0, rel=2e-3)
+    with pytest.raises(ValueError, match="t_io"):
+        A.static_jam_profile(x, boom_x=4500.0, ice_per_width=540.0, v_water=0.6, c_w=0.02)
+    with pytest.raises(ValueError, match="theory"):
+        A.static_jam_profile(x, boom_x=4500.0, ice_per_width=540.0, v_water=0.6, c_w=0.02,
+                             t_io=0.2, theory="eq99")
+
+
+# --------------------------------------------------------------------- eqs. 48-49
+
+
+def test_pariset_hausser_coefficients_at_46_degrees():
+    mu1, mu2 = A.pariset_hausser_coefficients(46.0, 0.6)
+    assert mu1 == pytest.approx(0.29, abs=0.005)
+    assert mu2 == pytest.approx(1.068, abs=0.0005)
+
+
+def test_eq49_paper_case():
+    t_eq = A.equilibrium_thickness_eq49(width=500.0, v_water=0.6, c_w=0.02)
+    assert t_eq == pytest.approx(1.65, abs=0.01)
+    # N cancels; t_eq scales with V (B C_w)^(1/2)
+    assert A.equilibrium_thickness_eq49(width=500.0, v_water=0.6, c_w=0.02,
+                                        concentration=0.9) == pytest.approx(t_eq)
+    assert A.equilibrium_thickness_eq49(width=2000.0, v_water=1.2, c_w=0.02) == pytest.approx(
+        4 * t_eq)
+
+
+def test_eq48_satisfies_its_ode():
+    """d(t^2)/dx = (2 mu_1 / B)(t_eq^2 - t^2), t(0) = 0, t -> t_eq."""
+    mu1, _ = A.pariset_hausser_coefficients()
+    t_eq = A.equilibrium_thickness_eq49(width=500.0, v_water=0.6, c_w=0.02)
+    x = np.linspace(0.0, 3000.0, 30001)
+    t = A.jam_thickness_eq48(x, width=500.0, v_water=0.6, c_w=0.02)
+    assert t[0] == 0.0
+    far = A.jam_thickness_eq48(30000.0, width=500.0, v_water=0.6, c_w=0.02)
+    assert far == pytest.approx(t_eq, rel=1e-12)
+    np.testing.assert_allclose(np.gradient(t**2, x)[1:-1],
+                               (2 * mu1 / 500.0 * (t_eq**2 - t**2))[1:-1], rtol=1e-6,
+                               atol=1e-12)
+
+
+@given(vol=st.floats(1.0, 3000.0), b=st.floats(50.0, 2000.0), v=st.floats(0.1, 2.0))
+def test_eq48_volume_bookkeeping_closes(vol, b, v):
+    length, toe = A.jam_length_eq48(vol, width=b, v_water=v, c_w=0.02)
+    # x = s^2 removes the sqrt(x) behaviour at the head that quad resolves poorly
+    integral, _ = quad(lambda s: 2 * s * float(A.jam_thickness_eq48(s * s, width=b, v_water=v,
+                                                                    c_w=0.02)),
+                       0.0, math.sqrt(length), limit=200)
+    assert 0.6 * integral == pytest.approx(vol, rel=1e-6)
+    assert toe == pytest.approx(float(A.jam_thickness_eq48(length, width=b, v_water=v,
+                                                           c_w=0.02)), rel=1e-9)
+
+
+def test_eq48_paper_case_and_profile():
+    length, toe = A.jam_length_eq48(PAPER_VOLUME, width=500.0, v_water=0.6, c_w=0.02)
+    assert 547.0 < length  # longer than 900 m^2 / t_eq: thinner than t_eq everywhere
+    assert toe < A.equilibrium_thickness_eq49(width=500.0, v_water=0.6, c_w=0.02)
+    x = np.linspace(0.0, 5000.0, 50001)
+    prof = A.static_jam_profile(x, boom_x=4500.0, ice_per_width=PAPER_VOLUME, theory="eq48",
+                                width=500.0, v_water=0.6, c_w=0.02)
+    assert prof.length == pytest.approx(length)
+    assert np.trapezoid(prof.concentration * prof.thickness, x) == pytest.approx(540.0, rel=2e-3)
+    with pytest.raises(ValueError, match="width"):
+        A.static_jam_profile(x, boom_x=4500.0, ice_per_width=540.0, v_water=0.6, c_w=0.02,
+                             theory="eq48")
