@@ -68,11 +68,15 @@ class BoundaryTreatment(ABC):
         walls: list[Polyline],
         internal_force: np.ndarray,
         other_force: np.ndarray,
+        dt: float | None = None,
     ) -> np.ndarray:
         """Extra force on each parcel, shape (n, 2), N.
 
         ``internal_force`` is R of eqs. 20-21 (times parcel area, N) and
-        ``other_force`` the sum of drag and gravity on each parcel, N.
+        ``other_force`` the sum of drag and gravity on each parcel, N. ``dt``
+        (s, optional, keyword) is the coming time step: a treatment with bank
+        friction uses it to keep the friction from reversing the tangential
+        motion within one step (eq. 40 with the rule of eq. 39).
         """
         return np.zeros((parcels.n, 2))
 
