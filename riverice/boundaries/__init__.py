@@ -1,10 +1,25 @@
-"""Boundary treatments (section 3.3): method of images, repulsive wall force, fixed particles."""
+"""Boundary treatments (section 3.3): method of images, repulsive wall force, fixed particles.
 
-from riverice.boundaries import images  # noqa: F401  (fills the registry)
+Importing this package fills the registry :data:`BOUNDARIES`:
+``"images"`` (:class:`ImageBoundary`, the paper's choice), ``"repulsive"``
+(:class:`RepulsiveBoundary`) and ``"fixed"`` (:class:`FixedParticleBoundary`).
+"""
+
 from riverice.boundaries.base import BOUNDARIES, BoundaryTreatment, Ghosts
+from riverice.boundaries.fixed import FixedParticleBoundary
 from riverice.boundaries.images import ImageBoundary
+from riverice.boundaries.repulsive import RepulsiveBoundary
 
 get = BOUNDARIES.get
 available = BOUNDARIES.available
 
-__all__ = ["BOUNDARIES", "BoundaryTreatment", "Ghosts", "ImageBoundary", "available", "get"]
+__all__ = [
+    "BOUNDARIES",
+    "BoundaryTreatment",
+    "FixedParticleBoundary",
+    "Ghosts",
+    "ImageBoundary",
+    "RepulsiveBoundary",
+    "available",
+    "get",
+]

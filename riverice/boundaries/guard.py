@@ -92,3 +92,28 @@ def put_back(
             near = pr.distance < 2.0 * smoothing_length[still]
             velocity[still] -= np.where(near, vn, 0.0)[:, None] * n
     return np.array(sorted(corrected), dtype=np.int64)
+
+
+class CrossingCounter:
+    """Counts wall crossings without undoing them (treatments with no guard).
+
+    Attributes
+    ----------
+    crossings : int
+        Number of parcel moves so far that crossed a wall.
+    crossed_ids : set of int
+        ``Parcels.ids`` of the parcels that ever crossed a wall.
+    """
+
+    def reset_counters(self) -> None:
+        """Zero the crossing counter."""
+        self.crossings = 0
+        self.crossed_ids: set[int] = set()
+
+    def count_crossings(self, ids: np.ndarray, old: np.ndarray, new: np.ndarray,
+                        walls: list[Polyline]) -> int:
+        """Record the moves ``old -> new`` that cross a wall; return how many did."""
+        hit = np.flatnonzero(crossing_mask(old, new, walls))
+        self.crossings += int(hit.size)
+        self.crossed_ids.update(np.asarray(ids)[hit].tolist())
+        return int(hit.size)
