@@ -11,7 +11,7 @@ import argparse
 import importlib
 import sys
 
-COMMANDS: tuple[str, ...] = ("list",)
+COMMANDS: tuple[str, ...] = ("list", "run", "resume", "plot")
 
 
 def _command_module(name: str):

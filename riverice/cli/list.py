@@ -29,8 +29,25 @@ def families() -> dict[str, list[str]]:
     }
 
 
+def scenarios() -> dict[str, str]:
+    """Built-in scenario names with their one-line descriptions."""
+    import tomllib
+
+    from riverice.scenario import builtin_names, builtin_text
+
+    out = {}
+    for name in builtin_names():
+        meta = tomllib.loads(builtin_text(name)).get("scenario", {})
+        out[name] = str(meta.get("description", "")).strip().splitlines()[0:1]
+        out[name] = out[name][0] if out[name] else ""
+    return out
+
+
 def run(args: argparse.Namespace) -> int:
-    """Print each family and its methods."""
+    """Print the built-in scenarios, then each family and its methods."""
+    print("built-in scenarios (riverice run NAME):")
+    for name, description in scenarios().items():
+        print(f"  {name:<16} {description}")
     for family, names in families().items():
         print(f"{family}: {', '.join(names) if names else '(none yet)'}")
     return 0

@@ -1,0 +1,80 @@
+"""Atomic file writes: write a temporary file in the same folder, then rename it.
+
+A reader (or a run killed mid-write) never sees a half-written file: the
+final name either does not exist yet or holds the complete previous or new
+content, because :func:`os.replace` is atomic within one file system.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import tempfile
+from collections.abc import Callable, Iterator
+from pathlib import Path
+
+
+def ensure_writable_dir(path: str | Path, what: str = "output folder") -> Path:
+    """Create ``path`` (and parents) if needed and check that files can be written in it.
+
+    Raises
+    ------
+    PermissionError
+        Naming the folder and the reason, if it cannot be created or written
+        (for example because a parent is a regular file, or permissions forbid it).
+    """
+    path = Path(path).expanduser()
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=path, prefix=".write-test-", delete=True):
+            pass
+    except OSError as exc:
+        raise PermissionError(
+            f"{what} {str(path)!r} is not writable: {exc.strerror or exc}. "
+            "Choose another folder with --out DIR."
+        ) from None
+    return path
+
+
+@contextlib.contextmanager
+def atomic_path(final: str | Path) -> Iterator[Path]:
+    """Yield a temporary path beside ``final``; on success rename it to ``final``.
+
+    On an exception the temporary file is removed and ``final`` is untouched.
+    """
+    final = Path(final)
+    fd, tmp = tempfile.mkstemp(dir=final.parent, prefix=f".{final.name}.", suffix=".tmp")
+    os.close(fd)
+    tmp_path = Path(tmp)
+    try:
+        yield tmp_path
+        os.chmod(tmp_path, 0o644)
+        os.replace(tmp_path, final)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            tmp_path.unlink()
+        raise
+
+
+def atomic_write(final: str | Path, writer: Callable[[Path], None]) -> Path:
+    """Call ``writer(tmp_path)`` and rename the result to ``final`` atomically."""
+    with atomic_path(final) as tmp:
+        writer(tmp)
+    return Path(final)
+
+
+def atomic_write_text(final: str | Path, text: str) -> Path:
+    """Write ``text`` (UTF-8) to ``final`` atomically."""
+    return atomic_write(final, lambda p: p.write_text(text, encoding="utf-8"))
+
+
+def atomic_write_bytes(final: str | Path, data: bytes) -> Path:
+    """Write ``data`` to ``final`` atomically, flushed to disk before the rename."""
+
+    def write(p: Path) -> None:
+        with open(p, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+
+    return atomic_write(final, write)

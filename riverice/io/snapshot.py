@@ -1,0 +1,232 @@
+"""netCDF snapshots of the ice parcels (and the water mesh), readable with xarray.
+
+One file per output time, ``snapshots/snapshot_<step>.nc``, holding
+
+* dimension ``time`` (length 1) and ``parcel``: the particle variables ``x``,
+  ``y``, ``u``, ``v``, ``mass``, ``thickness``, ``concentration``, ``density``,
+  ``smoothing_length``, ``sxx``, ``syy``, ``sxy``, ``pressure``, ``stopped``,
+  ``critical``, ``grounded``, ``parcel_id``;
+* dimension ``profile``: along-channel profiles on the centreline
+  (``profile_x``, water-surface elevation ``profile_eta``, ice volume per unit
+  area ``profile_ice_volume_per_area`` = width-averaged N t);
+* when the water model has a triangle mesh: a UGRID-1.0 mesh topology
+  variable ``mesh`` with ``mesh_node_x``/``mesh_node_y`` and
+  ``mesh_face_nodes``, and node fields (depth, surface elevation, discharge,
+  under-ice depth, grounded flag, ...) on dimension ``mesh_node``.
+
+Units follow CF (``m``, ``m s-1``, ``kg``, ``Pa``, ``1``). CF standard names
+are given where one exists for the quantity (time, water-surface height);
+the CF "sea_ice_*" names are deliberately not used for river ice. Booleans are
+stored as ``int8`` with ``flag_values``/``flag_meanings``. Files are written to
+a temporary name and renamed, so a reader never sees half a file.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import xarray as xr
+
+import riverice
+from riverice.constants import RHO_ICE
+from riverice.io.atomic import atomic_write
+from riverice.io.state import (
+    NODE_FIELDS,
+    hydro_of,
+    mesh_of,
+    node_fields_of,
+    sim_dt,
+    sim_step,
+    sim_time,
+)
+
+#: Particle variable -> (Parcels attribute or callable, attributes).
+PARCEL_VARIABLES: dict[str, tuple[Any, dict[str, str]]] = {
+    "x": (lambda p: p.position[:, 0], {"units": "m", "long_name": "parcel centre, x"}),
+    "y": (lambda p: p.position[:, 1], {"units": "m", "long_name": "parcel centre, y"}),
+    "u": (lambda p: p.velocity[:, 0],
+          {"units": "m s-1", "long_name": "parcel velocity, x (half step, eq. 35)"}),
+    "v": (lambda p: p.velocity[:, 1],
+          {"units": "m s-1", "long_name": "parcel velocity, y (half step, eq. 35)"}),
+    "mass": ("mass", {"units": "kg", "long_name": "parcel mass m (eq. 43)"}),
+    "thickness": ("thickness", {"units": "m", "long_name": "ice thickness t"}),
+    "concentration": ("concentration", {"units": "1", "long_name": "ice area concentration N"}),
+    "density": ("density", {"units": "kg m-2", "long_name": "2-D mass density M (eq. 18)"}),
+    "smoothing_length": ("smoothing_length",
+                         {"units": "m", "long_name": "smoothing length l (eqs. 41-42)"}),
+    "sxx": ("sxx", {"units": "Pa", "long_name": "ice stress sigma_xx (eq. 5)"}),
+    "syy": ("syy", {"units": "Pa", "long_name": "ice stress sigma_yy (eq. 5)"}),
+    "sxy": ("sxy", {"units": "Pa", "long_name": "ice stress sigma_xy (eq. 5)"}),
+    "pressure": ("pressure", {"units": "Pa", "long_name": "ice strength P (eq. 7)"}),
+    "stopped": ("stopped", {"units": "1", "long_name": "parcel held at rest",
+                            "flag_values": "0 1", "flag_meanings": "moving stopped"}),
+    "critical": ("critical", {"units": "1", "long_name": "critical stoppage state (eq. 50)",
+                              "flag_values": "0 1", "flag_meanings": "free critical"}),
+    "grounded": ("grounded", {"units": "1", "long_name": "parcel grounded on the bed",
+                              "flag_values": "0 1", "flag_meanings": "floating grounded"}),
+    "parcel_id": ("ids", {"long_name": "stable parcel identifier"}),
+}
+
+
+def _parcel_array(parcels: Any, source: Any) -> np.ndarray:
+    arr = np.asarray(source(parcels) if callable(source) else getattr(parcels, source))
+    return arr.astype(np.int8) if arr.dtype == bool else arr
+
+
+def channel_outline(geometry: dict[str, Any] | None) -> tuple[float, float, Any]:
+    """(x_min, x_max, width(x)) of the channel described by a scenario's ``[geometry]``."""
+    if not geometry:
+        return 0.0, 1.0, lambda x: np.ones_like(np.asarray(x, float))
+    left, right = geometry.get("left_bank"), geometry.get("right_bank")
+    if left is None or right is None:
+        length, width = float(geometry["length"]), float(geometry["width"])
+        return 0.0, length, lambda x: np.full_like(np.asarray(x, float), width)
+    lb, rb = np.asarray(left, float), np.asarray(right, float)
+    lb, rb = lb[np.argsort(lb[:, 0])], rb[np.argsort(rb[:, 0])]
+    x0, x1 = max(lb[0, 0], rb[0, 0]), min(lb[-1, 0], rb[-1, 0])
+
+    def width(x: np.ndarray) -> np.ndarray:
+        return np.abs(np.interp(x, lb[:, 0], lb[:, 1]) - np.interp(x, rb[:, 0], rb[:, 1]))
+
+    return float(x0), float(x1), width
+
+
+def centreline(geometry: dict[str, Any] | None, n: int) -> np.ndarray:
+    """``n`` points along the channel centreline, shape (n, 2), m."""
+    x0, x1, _ = channel_outline(geometry)
+    x = np.linspace(x0, x1, n)
+    if geometry and geometry.get("left_bank") is not None:
+        lb, rb = np.asarray(geometry["left_bank"], float), np.asarray(geometry["right_bank"], float)
+        lb, rb = lb[np.argsort(lb[:, 0])], rb[np.argsort(rb[:, 0])]
+        y = 0.5 * (np.interp(x, lb[:, 0], lb[:, 1]) + np.interp(x, rb[:, 0], rb[:, 1]))
+    elif geometry:
+        y = np.full(n, 0.5 * float(geometry["width"]))
+    else:
+        y = np.zeros(n)
+    return np.column_stack([x, y])
+
+
+def ice_volume_profile(
+    parcels: Any, geometry: dict[str, Any] | None, n: int, rho_ice: float = RHO_ICE
+) -> tuple[np.ndarray, np.ndarray]:
+    """Width-averaged ice volume per unit area (N t, m) in ``n`` bins along x.
+
+    Each parcel's ice volume ``m / rho_i`` (eq. 43) is binned by x and divided
+    by the bin area ``dx * width(x)``. Under a jam at N = N_max this is
+    ``N_max * t``. Returns (bin centres, values).
+    """
+    x0, x1, width = channel_outline(geometry)
+    edges = np.linspace(x0, x1, n + 1)
+    centres = 0.5 * (edges[:-1] + edges[1:])
+    vol, _ = np.histogram(parcels.position[:, 0], bins=edges, weights=parcels.mass / rho_ice)
+    area = np.diff(edges) * width(centres)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return centres, np.where(area > 0, vol / area, np.nan)
+
+
+def snapshot_dataset(
+    sim: Any, scenario: dict[str, Any] | None = None, attrs: dict[str, Any] | None = None
+) -> xr.Dataset:
+    """The state of ``sim`` as an :class:`xarray.Dataset` (see the module docstring).
+
+    Parameters
+    ----------
+    sim : object
+        A simulation (see :mod:`riverice.io.state` for what is read).
+    scenario : dict, optional
+        The resolved scenario data; used for the channel outline of the profiles
+        and stored as global attributes ``scenario_name``.
+    attrs : dict, optional
+        Extra global attributes (e.g. an error message on a failure snapshot).
+    """
+    parcels = sim.parcels
+    time = sim_time(sim)
+    data_vars: dict[str, Any] = {}
+    for name, (source, var_attrs) in PARCEL_VARIABLES.items():
+        arr = _parcel_array(parcels, source)[np.newaxis, :]
+        data_vars[name] = (("time", "parcel"), arr, dict(var_attrs))
+    geometry = (scenario or {}).get("geometry")
+    n_prof = int((scenario or {}).get("output", {}).get("profile_points", 200))
+    rho_i = float((scenario or {}).get("ice", {}).get("density", RHO_ICE))
+    xc, vpa = ice_volume_profile(parcels, geometry, n_prof, rho_i)
+    data_vars["profile_ice_volume_per_area"] = (
+        ("time", "profile"), vpa[np.newaxis, :],
+        {"units": "m", "long_name": "width-averaged ice volume per unit area (N t)"},
+    )
+    coords: dict[str, Any] = {
+        "time": ("time", [time], {"units": "s", "standard_name": "time",
+                                  "long_name": "simulated time since the start of the run"}),
+        "profile_x": ("profile", xc, {"units": "m", "long_name": "x of the profile points"}),
+    }
+    hydro = hydro_of(sim)
+    if hydro is not None:
+        pts = centreline(geometry, n_prof)
+        pts[:, 0] = xc
+        if geometry and geometry.get("left_bank") is None:
+            pts[:, 1] = 0.5 * float(geometry["width"])
+        sample = hydro.sample(pts, time)
+        data_vars["profile_eta"] = (
+            ("time", "profile"), np.asarray(sample.eta, float).reshape(1, -1),
+            {"units": "m", "standard_name": "water_surface_height_above_reference_datum",
+             "long_name": "water-surface elevation on the centreline"},
+        )
+        for comp in ("u", "v"):
+            data_vars[f"profile_current_{comp}"] = (
+                ("time", "profile"), np.asarray(getattr(sample, comp), float).reshape(1, -1),
+                {"units": "m s-1", "long_name": f"depth-averaged current {comp} on the centreline"},
+            )
+    mesh = mesh_of(hydro)
+    if mesh is not None:
+        data_vars["mesh"] = ((), np.int32(0), {
+            "cf_role": "mesh_topology", "topology_dimension": 2,
+            "node_coordinates": "mesh_node_x mesh_node_y",
+            "face_node_connectivity": "mesh_face_nodes", "face_dimension": "mesh_face",
+            "long_name": "finite-element mesh of the water model",
+        })
+        coords["mesh_node_x"] = ("mesh_node", mesh.nodes[:, 0], {"units": "m",
+                                 "long_name": "node x"})
+        coords["mesh_node_y"] = ("mesh_node", mesh.nodes[:, 1], {"units": "m",
+                                 "long_name": "node y"})
+        data_vars["mesh_face_nodes"] = (("mesh_face", "mesh_max_face_nodes"), mesh.triangles, {
+            "cf_role": "face_node_connectivity", "start_index": 0,
+            "long_name": "nodes of each triangle (counter-clockwise)",
+        })
+        for name, arr in node_fields_of(hydro, mesh.nodes.shape[0]).items():
+            var_attrs = dict(NODE_FIELDS[name][1])
+            var_attrs.update({"mesh": "mesh", "location": "node",
+                              "coordinates": "mesh_node_x mesh_node_y"})
+            data_vars[f"node_{name}"] = (("time", "mesh_node"), arr[np.newaxis, :], var_attrs)
+    global_attrs = {
+        "Conventions": "CF-1.8 UGRID-1.0" if mesh is not None else "CF-1.8",
+        "title": "riverice snapshot: SPH river-ice parcels (Shen, Su & Liu 2000)",
+        "source": f"riverice {riverice.__version__}",
+        "step": sim_step(sim),
+        "dt": sim_dt(sim),
+        "n_parcels": int(parcels.n),
+    }
+    if scenario:
+        global_attrs["scenario_name"] = str(scenario["scenario"]["name"])
+    global_attrs.update(attrs or {})
+    return xr.Dataset(data_vars=data_vars, coords=coords, attrs=global_attrs)
+
+
+def write_snapshot(
+    path: str | Path, sim: Any, scenario: dict[str, Any] | None = None,
+    attrs: dict[str, Any] | None = None,
+) -> Path:
+    """Write :func:`snapshot_dataset` to ``path`` (netCDF4) atomically; return the path."""
+    ds = snapshot_dataset(sim, scenario, attrs)
+    return atomic_write(path, lambda tmp: ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4"))
+
+
+def read_snapshot(path: str | Path) -> xr.Dataset:
+    """Open a snapshot with xarray and load it into memory (the file is closed again)."""
+    with xr.open_dataset(path) as ds:
+        return ds.load()
+
+
+def snapshot_files(folder: str | Path) -> list[Path]:
+    """Snapshot files of an output folder, in step order."""
+    return sorted((Path(folder) / "snapshots").glob("snapshot_*.nc"))

@@ -1,0 +1,334 @@
+"""Run a scenario into an output folder, resume it from a checkpoint, report failures.
+
+Output folder layout (all files written atomically)::
+
+    <out>/scenario.toml              the resolved scenario (re-run it to reproduce)
+    <out>/snapshots/snapshot_<step>.nc   netCDF snapshots (see riverice.io.snapshot)
+    <out>/timeseries.nc              ice volumes and boom loads over time
+    <out>/checkpoints/checkpoint_<step>.pkl   the newest checkpoints (riverice resume)
+    <out>/vtk/                       ParaView files, if output.vtk = true
+    <out>/figures/*.png              the standard figures, if output.figures = true
+    <out>/summary.txt                what ran, how long, where the files are
+    <out>/FAILED.txt                 only if the run failed: the diagnosis
+
+The loop is: ``observer.start`` for every observer, then repeat ``sim.step()``
+and call every observer, until ``time.end`` (or ``time.max_steps``) is reached,
+then ``observer.finish``. Observers never change the time step, so output and
+checkpoint settings cannot change the results, and a run resumed from a
+checkpoint repeats the uninterrupted run's arithmetic exactly.
+"""
+
+from __future__ import annotations
+
+import time as wallclock
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from riverice.io.atomic import atomic_write_text, ensure_writable_dir
+from riverice.io.checkpoint import latest_checkpoint, load_checkpoint, save_checkpoint
+from riverice.io.state import sim_dt, sim_step, sim_time
+from riverice.observers import (
+    CheckpointObserver,
+    ProgressObserver,
+    SnapshotObserver,
+    TimeSeriesObserver,
+    finite_state_problem,
+    observers_state,
+    restore_observers,
+)
+from riverice.scenario.load import RESOLVED_NAME, Scenario
+
+
+class SimulationFailure(RuntimeError):
+    """A run stopped by a numerical or physical failure; the message is the diagnosis.
+
+    Attributes
+    ----------
+    step : int
+        Step at which the failure was detected.
+    time : float
+        Simulated time, s.
+    snapshot : Path or None
+        The last snapshot written on failure.
+    """
+
+    def __init__(self, message: str, step: int, time: float, snapshot: Path | None) -> None:
+        super().__init__(message)
+        self.step = step
+        self.time = time
+        self.snapshot = snapshot
+
+
+@dataclass
+class RunResult:
+    """What a run produced.
+
+    Attributes
+    ----------
+    folder : Path
+        The output folder.
+    simulation : object
+        The simulation in its final state.
+    steps : int
+        Steps taken in total (including those before a resume).
+    time : float
+        Final simulated time, s.
+    wall_time : float
+        Wall-clock time of this invocation, s.
+    files : dict
+        Main outputs by kind.
+    """
+
+    folder: Path
+    simulation: Any
+    steps: int
+    time: float
+    wall_time: float
+    files: dict[str, Any] = field(default_factory=dict)
+
+
+def default_output_folder(scenario: Scenario) -> Path:
+    """``output.directory`` if set, else ``./riverice-output/<scenario.name>``."""
+    given = scenario["output"]["directory"]
+    return Path(given) if given else Path("riverice-output") / scenario.name
+
+
+def build_simulation(scenario: Scenario) -> Any:
+    """Build the coupled simulation a scenario describes (see :mod:`riverice.scenario.build`)."""
+    from riverice.scenario.build import build_simulation as build
+
+    return build(scenario)
+
+
+def make_observers(
+    data: dict[str, Any], folder: Path, progress: bool, stream: Any = None
+) -> list[Any]:
+    """The standard observers of a run, in their fixed order (checkpoint last)."""
+    t, out = data["time"], data["output"]
+    observers: list[Any] = [ProgressObserver(t["end"], stream=stream, disable=not progress)]
+    if out["snapshots"]:
+        observers.append(SnapshotObserver(folder, t["output_interval"], data, vtk=out["vtk"]))
+    sample = min(t["output_interval"], t["end"]) / 10.0
+    observers.append(
+        TimeSeriesObserver(folder / "timeseries.nc", sample, rho_ice=data["ice"]["density"])
+    )
+    observers.append(
+        CheckpointObserver(
+            folder / "checkpoints", t["checkpoint_interval"], scenario=data,
+            keep=out["checkpoints_kept"],
+        )
+    )
+    observers[-1].observers = observers
+    return observers
+
+
+def _bank_problem(sim: Any, data: dict[str, Any]) -> str | None:
+    geo = data["geometry"]
+    if geo.get("left_bank") is not None:
+        return None
+    y = sim.parcels.position[:, 1]
+    width = float(geo["width"])
+    outside = (y < 0.0) | (y > width)
+    if outside.any():
+        k = int(np.argmax(outside))
+        return (
+            f"parcel {k} (id {int(sim.parcels.ids[k])}) is at y = {y[k]:.4g} m, outside the "
+            f"banks y in [0, {width}] m"
+        )
+    return None
+
+
+def _likely_cause(sim: Any, data: dict[str, Any], what: str) -> str:
+    dt = sim_dt(sim)
+    causes = []
+    if "outside the banks" in what:
+        causes.append(
+            "parcels leaving through a bank: the time step is too large for the boundary "
+            "treatment (speed * dt comparable to the smoothing length) or the boundary "
+            "method lets parcels cross (try methods.boundary = \"images\")"
+        )
+    else:
+        causes.append(
+            f"the time step (last dt = {dt:.4g} s) is above the stability limit: lower "
+            "time.courant or set time.max_dt"
+        )
+        causes.append("a parcel with (nearly) no neighbours or a vanishing smoothing length")
+    return "; or ".join(causes)
+
+
+def _fail(
+    sim: Any, data: dict[str, Any], folder: Path, what: str, cause: str | None = None
+) -> SimulationFailure:
+    from riverice.io.snapshot import write_snapshot
+
+    step, t = sim_step(sim), sim_time(sim)
+    cause = cause or _likely_cause(sim, data, what)
+    message = (
+        f"run failed at step {step}, simulated time t = {t:.6g} s: {what}. "
+        f"Likely cause: {cause}."
+    )
+    snap = None
+    try:
+        (folder / "snapshots").mkdir(parents=True, exist_ok=True)
+        snap = write_snapshot(
+            folder / "snapshots" / f"failure_{step:09d}.nc", sim, data, attrs={"error": message}
+        )
+        message += f" Last state written to {snap}."
+    except Exception as exc:  # the diagnosis matters more than the snapshot
+        message += f" (Writing the failure snapshot failed too: {exc}.)"
+    atomic_write_text(folder / "FAILED.txt", message + "\n")
+    return SimulationFailure(message, step, t, snap)
+
+
+def _loop(sim: Any, data: dict[str, Any], folder: Path, observers: list[Any]) -> None:
+    end = float(data["time"]["end"])
+    max_steps = int(data["time"]["max_steps"])
+    for obs in observers:
+        getattr(obs, "start", lambda s: None)(sim)
+    try:
+        while sim_time(sim) < end * (1.0 - 1e-12) and (max_steps == 0 or sim_step(sim) < max_steps):
+            try:
+                sim.step()
+            except Exception as exc:  # any failure inside a step gets a diagnosis
+                raise _fail(sim, data, folder, f"{type(exc).__name__}: {exc}") from exc
+            problem = finite_state_problem(sim) or _bank_problem(sim, data)
+            if problem:
+                raise _fail(sim, data, folder, problem)
+            for obs in observers:
+                obs(sim)
+    except KeyboardInterrupt:
+        save_checkpoint(folder / "checkpoints", sim, observers_state(observers), data)
+        for obs in observers:
+            if isinstance(obs, ProgressObserver):
+                obs.finish(sim)
+        raise
+    for obs in observers:
+        getattr(obs, "finish", lambda s: None)(sim)
+
+
+def _finish(
+    sim: Any, data: dict[str, Any], folder: Path, started: float, figures: bool
+) -> RunResult:
+    files: dict[str, Any] = {
+        "scenario": folder / RESOLVED_NAME,
+        "snapshots": sorted((folder / "snapshots").glob("snapshot_*.nc")),
+        "timeseries": folder / "timeseries.nc",
+        "checkpoints": sorted((folder / "checkpoints").glob("checkpoint_*.pkl")),
+    }
+    if figures and data["output"]["figures"]:
+        from riverice.plotting import standard_figures
+
+        files["figures"] = standard_figures(folder)
+    result = RunResult(
+        folder, sim, sim_step(sim), sim_time(sim), wallclock.perf_counter() - started, files
+    )
+    atomic_write_text(folder / "summary.txt", summary_text(result, data))
+    (folder / "FAILED.txt").unlink(missing_ok=True)
+    return result
+
+
+def run_scenario(
+    scenario: Scenario,
+    folder: str | Path | None = None,
+    *,
+    progress: bool = True,
+    figures: bool = True,
+    build: Callable[[Scenario], Any] | None = None,
+    stream: Any = None,
+) -> RunResult:
+    """Run ``scenario`` and write its outputs into ``folder``.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        A validated scenario (:func:`riverice.scenario.load_scenario`).
+    folder : path, optional
+        Output folder (default :func:`default_output_folder`).
+    progress : bool
+        Show the progress bar.
+    figures : bool
+        Draw the standard figures at the end (if ``output.figures`` is true too).
+    build : callable, optional
+        ``build(scenario) -> simulation``; default :func:`build_simulation`.
+    stream : file-like, optional
+        Where the progress bar goes (default stderr).
+
+    Raises
+    ------
+    PermissionError
+        If the output folder cannot be written (checked before anything runs).
+    SimulationFailure
+        If the run fails; a last snapshot and ``FAILED.txt`` are written first.
+    """
+    started = wallclock.perf_counter()
+    folder = ensure_writable_dir(folder if folder is not None else default_output_folder(scenario))
+    scenario.write(folder / RESOLVED_NAME)
+    sim = (build or build_simulation)(scenario)
+    observers = make_observers(scenario.data, folder, progress, stream)
+    _loop(sim, scenario.data, folder, observers)
+    return _finish(sim, scenario.data, folder, started, figures)
+
+
+def resume_run(
+    folder: str | Path,
+    *,
+    end: float | None = None,
+    progress: bool = True,
+    figures: bool = True,
+    stream: Any = None,
+) -> RunResult:
+    """Continue the run in ``folder`` from its newest checkpoint.
+
+    Parameters
+    ----------
+    folder : path
+        An output folder written by :func:`run_scenario`.
+    end : float, optional
+        New end time, s (default: the scenario's ``time.end``).
+
+    Raises
+    ------
+    FileNotFoundError
+        If the folder has no checkpoint.
+    """
+    started = wallclock.perf_counter()
+    folder = ensure_writable_dir(folder, "run folder")
+    payload = load_checkpoint(latest_checkpoint(folder / "checkpoints"))
+    sim, data = payload["simulation"], payload["scenario"]
+    if end is not None:
+        data["time"]["end"] = float(end)
+    observers = make_observers(data, folder, progress, stream)
+    restore_observers(observers, payload["observers"])
+    _loop(sim, data, folder, observers)
+    return _finish(sim, data, folder, started, figures)
+
+
+def summary_text(result: RunResult, data: dict[str, Any]) -> str:
+    """A short human-readable account of a finished run."""
+    sim = result.simulation
+    p = sim.parcels
+    rho = float(data["ice"]["density"])
+    lines = [
+        f"riverice run of scenario {data['scenario']['name']!r} finished.",
+        f"  simulated time  {result.time:.6g} s in {result.steps} steps "
+        f"(last dt {sim_dt(sim):.4g} s)",
+        f"  wall time       {result.wall_time:.1f} s",
+        f"  parcels         {p.n}, ice volume in domain {np.sum(p.mass) / rho:.6g} m^3, "
+        f"max thickness {np.max(p.thickness, initial=0.0):.4g} m",
+        f"  output folder   {result.folder.resolve()}",
+    ]
+    f = result.files
+    lines.append(f"    scenario      {f['scenario'].name} (resolved; re-run with riverice run)")
+    lines.append(f"    snapshots     snapshots/ ({len(f['snapshots'])} netCDF files)")
+    lines.append("    time series   timeseries.nc")
+    if f["checkpoints"]:
+        lines.append(f"    checkpoints   checkpoints/ (newest {f['checkpoints'][-1].name})")
+    if data["output"]["vtk"]:
+        lines.append("    ParaView      vtk/parcels.pvd")
+    for fig in f.get("figures", []):
+        lines.append(f"    figure        figures/{Path(fig).name}")
+    return "\n".join(lines) + "\n"

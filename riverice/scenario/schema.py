@@ -1,0 +1,255 @@
+"""The scenario schema: every section, key, type, default, unit and allowed range.
+
+A scenario is a TOML document with the sections below. Every key has a
+default, so an empty file is a valid scenario (the Fig. 3 channel with a
+coarse parcel size); a scenario file only states what differs. The schema is
+data (:data:`SCHEMA`), so that validation, ``riverice list``, the resolved
+scenario writer and the documentation all read the same table.
+
+Units are SI: m, s, m/s, m^3/s, kg/m^3.
+
+Sections
+--------
+``[scenario]``
+    name and description (free text).
+``[geometry]``
+    a straight channel (``length`` x ``width``) or two bank polylines, the ice
+    booms (``booms``: a list of polylines, each holding all ice) and an optional
+    ``outflow_x`` section.
+``[hydraulics]``
+    the prescribed current (``current_u``, ``current_v``, ``surface_slope``,
+    ``depth``) or the finite-element settings (``bathymetry`` file, ``discharge``,
+    ``downstream_stage``, Manning coefficients, mesh spacing), and the
+    ice-water ``coupling_interval``.
+``[ice]``
+    initial cover (``thickness``, ``concentration``, ``parcel_size``, extent),
+    material (``max_concentration``, ``friction_angle``, ``drag_coefficient``,
+    ``bank_friction``) and the upstream inflow.
+``[methods]``
+    one registered method per family, by name.
+``[options.<family>]``
+    keyword arguments for the constructor of the chosen method (checked
+    against its signature).
+``[time]``
+    ``end``, ``output_interval``, ``checkpoint_interval``, ``courant``,
+    ``max_steps``.
+``[output]``
+    ``directory``, which files to write (snapshots, VTK, figures) and how many
+    checkpoints to keep.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+#: Families whose method is chosen by name in ``[methods]``: key -> (module, registry attribute).
+METHOD_FAMILIES: dict[str, tuple[str, str]] = {
+    "kernel": ("riverice.kernels", "KERNELS"),
+    "neighbour_search": ("riverice.neighbours", "NEIGHBOUR_SEARCHES"),
+    "law": ("riverice.laws", "LAWS"),
+    "boundary": ("riverice.boundaries", "BOUNDARIES"),
+    "hydrodynamics": ("riverice.hydro", "HYDRODYNAMICS"),
+    "integrator": ("riverice.integrators", "INTEGRATORS"),
+}
+
+
+@dataclass(frozen=True)
+class Key:
+    """One scenario key: its type, default, unit, allowed range and meaning.
+
+    Parameters
+    ----------
+    kind : str
+        ``"float"``, ``"int"``, ``"bool"``, ``"str"``, ``"path"`` (a file name,
+        relative to the scenario file; empty = none), ``"method"`` (a registered
+        name), ``"polyline"`` (a list of at least two ``[x, y]`` points, m),
+        ``"polylines"`` (a list of polylines), ``"pair"`` (two numbers
+        ``[a, b]`` with ``a < b``).
+    default : object
+        Value used when the scenario does not set the key. ``None`` means
+        "not set" (the key is then derived from others; see ``doc``).
+    doc : str
+        One-line meaning, with the unit.
+    low, high : float, optional
+        Allowed interval for numbers (``None`` = unbounded).
+    low_open, high_open : bool
+        Whether the interval excludes its ends.
+    choices : tuple of str, optional
+        Allowed strings.
+    """
+
+    kind: str
+    default: Any
+    doc: str
+    low: float | None = None
+    high: float | None = None
+    low_open: bool = False
+    high_open: bool = False
+    choices: tuple[str, ...] | None = None
+
+    def allowed(self) -> str:
+        """Human-readable allowed values, e.g. ``"(0, inf)"`` or ``"one of 'a', 'b'"``."""
+        if self.choices is not None:
+            return "one of " + ", ".join(repr(c) for c in self.choices)
+        if self.kind in ("float", "int"):
+            lo = "-inf" if self.low is None else repr(self.low)
+            hi = "inf" if self.high is None else repr(self.high)
+            lb = "(" if (self.low_open or self.low is None) else "["
+            hb = ")" if (self.high_open or self.high is None) else "]"
+            return f"a{'n integer' if self.kind == 'int' else ' number'} in {lb}{lo}, {hi}{hb}"
+        return {
+            "bool": "true or false",
+            "str": "a string",
+            "path": "a file name (string; empty for none)",
+            "method": "a registered method name",
+            "polyline": "a list of at least two [x, y] points",
+            "polylines": "a list of polylines, each a list of at least two [x, y] points",
+            "pair": "two numbers [a, b] with a < b",
+        }[self.kind]
+
+
+def _pos(doc: str, default: Any, **kw: Any) -> Key:
+    return Key("float", default, doc, low=0.0, low_open=True, **kw)
+
+
+def _nonneg(doc: str, default: Any, **kw: Any) -> Key:
+    return Key("float", default, doc, low=0.0, **kw)
+
+
+#: The scenario schema: section -> key -> :class:`Key`.
+SCHEMA: dict[str, dict[str, Key]] = {
+    "scenario": {
+        "name": Key("str", "scenario", "Short name; the default output folder is named after it."),
+        "description": Key("str", "", "Free text shown by `riverice list`."),
+    },
+    "geometry": {
+        "length": _pos("Channel length along x for a straight channel, m.", 5000.0),
+        "width": _pos("Channel width along y for a straight channel, m.", 500.0),
+        "left_bank": Key(
+            "polyline", None, "Left bank (y large) as [[x, y], ...], m; overrides length/width."
+        ),
+        "right_bank": Key(
+            "polyline", None, "Right bank (y = 0 side) as [[x, y], ...], m; with left_bank."
+        ),
+        "booms": Key(
+            "polylines",
+            [[[4500.0, 0.0], [4500.0, 500.0]]],
+            "Ice booms, each a polyline [[x, y], ...] across the channel, m (hold all ice).",
+        ),
+        "outflow_x": Key(
+            "float", None, "x of the outflow section where parcels leave, m (default: length)."
+        ),
+    },
+    "hydraulics": {
+        "current_u": Key("float", 0.6, "Prescribed current, x component, m/s."),
+        "current_v": Key("float", 0.0, "Prescribed current, y component, m/s."),
+        "surface_slope": Key(
+            "float", 0.0, "Prescribed water-surface slope d(eta)/dx (dimensionless, eqs. 33-34)."
+        ),
+        "depth": _pos("Prescribed water depth, m (for grounding).", 10.0),
+        "bathymetry": Key(
+            "path", "", "Bathymetry file for the finite-element model (relative to the scenario)."
+        ),
+        "bed_elevation": Key("float", 0.0, "Flat bed elevation when no bathymetry file, m."),
+        "bed_slope": _nonneg("Bed slope along x (drop per metre) without a bathymetry file.", 0.0),
+        "discharge": _nonneg("Upstream water discharge, m^3/s (finite-element model).", 0.0),
+        "downstream_stage": Key(
+            "float", None, "Downstream water-surface elevation, m (finite-element model)."
+        ),
+        "manning_bed": _pos("Manning coefficient of the bed, s/m^(1/3).", 0.03),
+        "manning_ice": Key(
+            "float", 0.03, "Manning coefficient n_i of the ice underside (Table I: 0.02-0.06).",
+            low=0.0, low_open=True, high=1.0,
+        ),
+        "mesh_spacing": _pos("Target node spacing of the generated mesh, m.", 50.0),
+        "coupling_interval": Key(
+            "float", None,
+            "Ice-water coupling interval, s (default: every ice step).", low=0.0, low_open=True,
+        ),
+    },
+    "ice": {
+        "thickness": _pos("Initial (and inflow) single-layer thickness t_io, m.", 0.2),
+        "concentration": Key(
+            "float", 0.6, "Initial area concentration N (dimensionless).",
+            low=0.0, low_open=True, high=1.0,
+        ),
+        "parcel_size": _pos("Initial parcel spacing sqrt(dA_0) = l_0, m.", 50.0),
+        "extent": Key(
+            "pair", None, "Initial cover from x = a to x = b, m (default: 0 to the first boom)."
+        ),
+        "max_concentration": Key(
+            "float", 0.6, "N_max, maximum concentration (Table I: 0.6).",
+            low=0.0, low_open=True, high=1.0,
+        ),
+        "friction_angle": Key(
+            "float", 46.0, "Internal friction angle phi, degrees (Table I: 46).",
+            low=0.0, low_open=True, high=90.0, high_open=True,
+        ),
+        "drag_coefficient": _nonneg("Water drag coefficient C_w (eqs. 31-32; paper: 0.02).", 0.02),
+        "bank_friction": _nonneg(
+            "Bank friction coefficient tan(phi_B) of eq. 40 (0 = frictionless; paper: 1.04).", 0.0
+        ),
+        "density": _pos("Ice density rho_i, kg/m^3.", 917.0),
+        "inflow_discharge": _nonneg("Upstream ice inflow, m^3/s of ice (0 = none).", 0.0),
+        "inflow_concentration": Key(
+            "float", 0.6, "Concentration of the inflowing ice.", low=0.0, low_open=True, high=1.0
+        ),
+        "inflow_thickness": _pos("Thickness of the inflowing ice, m.", 0.2),
+    },
+    "methods": {
+        "kernel": Key("method", "gaussian", "Smoothing kernel (riverice list: kernels)."),
+        "neighbour_search": Key("method", "heapsort", "Neighbour search (paper section 3.5)."),
+        "law": Key("method", "viscous-plastic", "Constitutive law (eqs. 5-7, 50)."),
+        "boundary": Key("method", "images", "Boundary treatment (section 3.3)."),
+        "hydrodynamics": Key(
+            "method", "uniform", "Hydrodynamic model: a prescribed current or 'finite-element'."
+        ),
+        "integrator": Key("method", "leapfrog", "Time integrator (eq. 35)."),
+    },
+    "time": {
+        "end": _pos("Simulated time at which the run stops, s.", 3600.0),
+        "output_interval": _pos("Simulated time between snapshots, s.", 300.0),
+        "checkpoint_interval": _pos("Simulated time between checkpoints, s.", 600.0),
+        "courant": Key(
+            "float", 1.0, "Courant number beta of eq. 36.", low=0.0, low_open=True, high=10.0
+        ),
+        "max_dt": Key("float", None, "Upper bound on the time step, s.", low=0.0, low_open=True),
+        "max_steps": Key(
+            "int", 0, "Stop after this many steps (0 = no limit; for tests and quick looks).",
+            low=0,
+        ),
+    },
+    "output": {
+        "directory": Key(
+            "str", "", "Output folder (default: ./riverice-output/<scenario.name>)."
+        ),
+        "snapshots": Key("bool", True, "Write netCDF snapshots at every output_interval."),
+        "vtk": Key("bool", False, "Also write VTK (.vtp parcels, .vtu mesh) for ParaView."),
+        "figures": Key("bool", True, "Draw the standard figures (PNG) at the end of the run."),
+        "checkpoints_kept": Key("int", 2, "How many checkpoints to keep (oldest removed).", low=1),
+        "profile_points": Key(
+            "int", 200, "Points of the along-channel profiles stored in snapshots.", low=2
+        ),
+    },
+}
+
+#: Sections holding free-form tables (method options), checked against constructor signatures.
+OPEN_SECTIONS: tuple[str, ...] = ("options",)
+
+
+def defaults() -> dict[str, dict[str, Any]]:
+    """The scenario with every key at its default (``None`` keys omitted)."""
+    out: dict[str, dict[str, Any]] = {}
+    for section, keys in SCHEMA.items():
+        out[section] = {k: _copy(key.default) for k, key in keys.items() if key.default is not None}
+    out["options"] = {}
+    return out
+
+
+def _copy(value: Any) -> Any:
+    if isinstance(value, list):
+        return [_copy(v) for v in value]
+    if isinstance(value, dict):
+        return {k: _copy(v) for k, v in value.items()}
+    return value

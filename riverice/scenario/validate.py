@@ -1,0 +1,297 @@
+"""Validate a scenario dictionary against :data:`~riverice.scenario.schema.SCHEMA`.
+
+Everything is checked before anything runs: unknown sections and keys (with
+the closest known key suggested), types, ranges, registered method names
+(the error lists the known names), method options against the chosen class's
+constructor, files named by the scenario, and the consistency of the
+geometry. The result is a new, fully resolved dictionary with every default
+filled in.
+"""
+
+from __future__ import annotations
+
+import difflib
+import importlib
+import inspect
+import math
+from pathlib import Path
+from typing import Any
+
+from riverice.scenario.errors import ScenarioError, ScenarioFileNotFoundError
+from riverice.scenario.schema import METHOD_FAMILIES, OPEN_SECTIONS, SCHEMA, Key, defaults
+
+
+def default_registries() -> dict[str, Any]:
+    """The registry of each method family, importing the built-in methods first.
+
+    A family whose package does not exist (yet) maps to ``None``; its method
+    name is then accepted unchecked.
+    """
+    import riverice.methods  # noqa: F401  (fills the registries)
+
+    out: dict[str, Any] = {}
+    for family, (module, attr) in METHOD_FAMILIES.items():
+        try:
+            out[family] = getattr(importlib.import_module(module), attr)
+        except (ImportError, AttributeError):
+            out[family] = None
+    return out
+
+
+def _suggest(word: str, candidates: list[str]) -> str:
+    close = difflib.get_close_matches(word, candidates, n=1, cutoff=0.6)
+    return f" Did you mean {close[0]!r}?" if close else ""
+
+
+def _all_keys() -> dict[str, str]:
+    return {key: section for section, keys in SCHEMA.items() for key in keys}
+
+
+def _unknown_key(section: str, key: str) -> ScenarioError:
+    known = list(SCHEMA[section])
+    hint = _suggest(key, known)
+    if not hint:
+        elsewhere = _all_keys()
+        if key in elsewhere:
+            hint = f" Did you mean '{elsewhere[key]}.{key}'?"
+        else:
+            dotted = [f"{s}.{k}" for k, s in elsewhere.items()]
+            close = difflib.get_close_matches(f"{section}.{key}", dotted, n=1, cutoff=0.6)
+            hint = f" Did you mean {close[0]!r}?" if close else ""
+    return ScenarioError(
+        f"unknown key '{section}.{key}'.{hint} Known keys in [{section}]: {', '.join(known)}",
+        key=f"{section}.{key}",
+    )
+
+
+def _type_error(name: str, value: Any, spec: Key) -> ScenarioError:
+    return ScenarioError(
+        f"{name} = {value!r} has the wrong type ({type(value).__name__}); "
+        f"allowed: {spec.allowed()}",
+        key=name,
+    )
+
+
+def _number(name: str, value: Any, spec: Key) -> float | int:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise _type_error(name, value, spec)
+    if spec.kind == "int" and not isinstance(value, int):
+        raise _type_error(name, value, spec)
+    if isinstance(value, float) and not math.isfinite(value):
+        raise ScenarioError(f"{name} = {value!r} is not finite; allowed: {spec.allowed()}", name)
+    lo, hi = spec.low, spec.high
+    bad = (
+        (lo is not None and (value <= lo if spec.low_open else value < lo))
+        or (hi is not None and (value >= hi if spec.high_open else value > hi))
+    )
+    if bad:
+        raise ScenarioError(f"{name} = {value!r} is out of range; allowed: {spec.allowed()}", name)
+    return float(value) if spec.kind == "float" else int(value)
+
+
+def _polyline(name: str, value: Any, spec: Key) -> list[list[float]]:
+    if not isinstance(value, list) or len(value) < 2:
+        raise _type_error(name, value, spec)
+    points = []
+    for k, p in enumerate(value):
+        ok = (
+            isinstance(p, list)
+            and len(p) == 2
+            and all(isinstance(c, int | float) and not isinstance(c, bool) for c in p)
+        )
+        if not ok or not all(math.isfinite(c) for c in p):
+            raise ScenarioError(
+                f"{name}[{k}] = {p!r} is not a point; allowed: {spec.allowed()} (finite numbers)",
+                name,
+            )
+        points.append([float(p[0]), float(p[1])])
+    for k in range(len(points) - 1):
+        if points[k] == points[k + 1]:
+            raise ScenarioError(f"{name}: points {k} and {k + 1} coincide ({points[k]})", name)
+    return points
+
+
+def _convert(name: str, value: Any, spec: Key, base_dir: Path | None, registry: Any) -> Any:
+    kind = spec.kind
+    if kind in ("float", "int"):
+        return _number(name, value, spec)
+    if kind == "bool":
+        if not isinstance(value, bool):
+            raise _type_error(name, value, spec)
+        return value
+    if kind in ("str", "path", "method"):
+        if not isinstance(value, str):
+            raise _type_error(name, value, spec)
+        if spec.choices is not None and value not in spec.choices:
+            raise ScenarioError(f"{name} = {value!r} is not allowed; {spec.allowed()}", name)
+        if kind == "path" and value:
+            path = Path(value).expanduser()
+            if not path.is_absolute() and base_dir is not None:
+                path = base_dir / path
+            if not path.is_file():
+                raise ScenarioFileNotFoundError(
+                    f"{name} = {value!r}: file not found (looked for {path.resolve()})", name
+                )
+            return str(path.resolve())
+        if kind == "method" and registry is not None:
+            try:
+                registry.get(value)
+            except (ValueError, TypeError) as exc:
+                raise ScenarioError(f"{name}: {exc}", name) from None
+            return value.lower()
+        return value
+    if kind == "polyline":
+        return _polyline(name, value, spec)
+    if kind == "polylines":
+        if not isinstance(value, list):
+            raise _type_error(name, value, spec)
+        return [_polyline(f"{name}[{k}]", v, spec) for k, v in enumerate(value)]
+    if kind == "pair":
+        if not (isinstance(value, list) and len(value) == 2):
+            raise _type_error(name, value, spec)
+        a, b = (_number(name, v, Key("float", None, "")) for v in value)
+        if not a < b:
+            raise ScenarioError(f"{name} = {value!r}: need a < b; allowed: {spec.allowed()}", name)
+        return [a, b]
+    raise AssertionError(f"unknown key kind {kind!r}")  # pragma: no cover
+
+
+def _check_options(
+    options: Any, methods: dict[str, str], registries: dict[str, Any]
+) -> dict[str, dict[str, Any]]:
+    if not isinstance(options, dict):
+        raise ScenarioError(f"[options] must be a table, got {options!r}", "options")
+    out: dict[str, dict[str, Any]] = {}
+    for family, table in options.items():
+        if family not in METHOD_FAMILIES:
+            raise ScenarioError(
+                f"unknown section '[options.{family}]'.{_suggest(family, list(METHOD_FAMILIES))} "
+                f"Known: {', '.join(f'options.{f}' for f in METHOD_FAMILIES)}",
+                f"options.{family}",
+            )
+        if not isinstance(table, dict):
+            raise ScenarioError(
+                f"options.{family} must be a table of constructor arguments, got {table!r}",
+                f"options.{family}",
+            )
+        registry = registries.get(family)
+        if registry is not None:
+            cls = registry.get(methods[family])
+            params = inspect.signature(cls).parameters
+            takes_any = any(p.kind is inspect.Parameter.VAR_KEYWORD for p in params.values())
+            kinds = (inspect.Parameter.POSITIONAL_OR_KEYWORD, inspect.Parameter.KEYWORD_ONLY)
+            named = [n for n, p in params.items() if p.kind in kinds]
+            for key in table:
+                if not takes_any and key not in named:
+                    raise ScenarioError(
+                        f"unknown key 'options.{family}.{key}': {cls.__name__} "
+                        f"({methods[family]!r}) takes {', '.join(named) or 'no options'}."
+                        f"{_suggest(key, named)}",
+                        f"options.{family}.{key}",
+                    )
+        out[family] = dict(table)
+    return out
+
+
+def _first_boom_x(booms: list[list[list[float]]]) -> float | None:
+    if not booms:
+        return None
+    return min(min(p[0] for p in boom) for boom in booms)
+
+
+def _check_geometry(geo: dict[str, Any], ice: dict[str, Any]) -> None:
+    left, right = geo.get("left_bank"), geo.get("right_bank")
+    if (left is None) != (right is None):
+        given = "geometry.left_bank" if left is not None else "geometry.right_bank"
+        raise ScenarioError(
+            f"{given} is set but not its partner: give both banks or neither", given
+        )
+    if left is None:
+        length, width = geo["length"], geo["width"]
+        for k, boom in enumerate(geo["booms"]):
+            for p in boom:
+                if not (0.0 <= p[0] <= length and 0.0 <= p[1] <= width):
+                    raise ScenarioError(
+                        f"geometry.booms[{k}] point {p} lies outside the channel "
+                        f"[0, {length}] x [0, {width}] m",
+                        "geometry.booms",
+                    )
+        if ice["parcel_size"] > width:
+            raise ScenarioError(
+                f"ice.parcel_size = {ice['parcel_size']!r} m exceeds geometry.width = {width!r} m; "
+                "allowed: (0, width]",
+                "ice.parcel_size",
+            )
+    else:
+        xs = [p[0] for p in left + right]
+        geo.setdefault("length", max(xs) - min(xs))
+    if geo.get("outflow_x") is None:
+        geo["outflow_x"] = max(p[0] for p in (left + right)) if left is not None else geo["length"]
+    if ice.get("extent") is None:
+        x0 = min(p[0] for p in left + right) if left is not None else 0.0
+        x1 = _first_boom_x(geo["booms"])
+        ice["extent"] = [x0, x1 if x1 is not None else geo["outflow_x"]]
+
+
+def validate(
+    raw: dict[str, Any],
+    base_dir: Path | None = None,
+    registries: dict[str, Any] | None = None,
+) -> dict[str, Any]:
+    """Check a scenario dictionary and return it resolved, with every default filled in.
+
+    Parameters
+    ----------
+    raw : dict
+        The scenario as read from TOML (sections of keys), after ``--set`` overrides.
+    base_dir : Path, optional
+        Folder relative file names (``hydraulics.bathymetry``) are resolved against.
+    registries : dict, optional
+        Registry per method family (default: :func:`default_registries`); ``None``
+        for a family means its names are not checked.
+
+    Returns
+    -------
+    dict
+        A new dictionary; the input is not modified.
+
+    Raises
+    ------
+    ScenarioError
+        For the first problem found, naming the key, the value and what is allowed
+        (a :class:`ScenarioFileNotFoundError` for a missing file).
+    """
+    if registries is None:
+        registries = default_registries()
+    if not isinstance(raw, dict):
+        raise ScenarioError(f"a scenario must be a table of sections, got {type(raw).__name__}")
+    known_sections = [*SCHEMA, *OPEN_SECTIONS]
+    for section, body in raw.items():
+        if section not in known_sections:
+            hint = _suggest(section, known_sections)
+            if not hint and section in _all_keys():
+                hint = f" Did you mean '{_all_keys()[section]}.{section}'?"
+            raise ScenarioError(
+                f"unknown section [{section}].{hint} Known sections: {', '.join(known_sections)}",
+                section,
+            )
+        if section in SCHEMA and not isinstance(body, dict):
+            raise ScenarioError(
+                f"'{section}' must be a table ([{section}]) of keys, got {body!r}", section
+            )
+    resolved = defaults()
+    for section, keys in SCHEMA.items():
+        body = raw.get(section, {})
+        for key, value in body.items():
+            if key not in keys:
+                raise _unknown_key(section, key)
+            name = f"{section}.{key}"
+            resolved[section][key] = _convert(name, value, keys[key], base_dir, registries.get(key))
+    resolved["options"] = _check_options(
+        raw.get("options", {}), resolved["methods"], registries
+    )
+    _check_geometry(resolved["geometry"], resolved["ice"])
+    t = resolved["time"]
+    if t["output_interval"] > t["end"]:
+        t["output_interval"] = t["end"]
+    return resolved
