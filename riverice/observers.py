@@ -141,11 +141,11 @@ class ProgressObserver(Observer):
             return
         self._last_refresh = now
         t = min(sim_time(sim), self.end_time)
+        self._bar.set_postfix_str(
+            f"step {sim_step(sim)}, dt {sim_dt(sim):.3g} s, {sim.parcels.n} parcels", refresh=False
+        )
         self._bar.update(t - self._shown)
         self._shown = t
-        self._bar.set_postfix_str(
-            f"step {sim_step(sim)}, dt {sim_dt(sim):.3g} s, {sim.parcels.n} parcels", refresh=True
-        )
 
     def __call__(self, sim: Any) -> None:
         self._update(sim)

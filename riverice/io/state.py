@@ -13,8 +13,10 @@ and optionally
   when it has a triangle mesh (``mesh.nodes`` (n, 2) and ``mesh.triangles``
   (m, 3), or ``nodes``/``triangles`` on the model itself) its node fields are
   written UGRID-style (see :data:`NODE_FIELDS`);
-* ``booms`` — objects with ``polyline`` (or ``vertices``) and ``load`` (N/m per
-  station) or ``load_per_length()``; ``boom_loads()`` on the simulation instead;
+* ``booms`` (or ``channel.booms``) — objects with ``load_history`` and
+  ``bin_edges`` (the last record is written), or ``load`` (N/m per station) or
+  ``load_per_length()``; or ``boom_loads()`` on the simulation returning
+  ``[{"station": ..., "load": ...}, ...]``;
 * ``ice_volume_in`` / ``ice_volume_out`` — cumulative inflow/outflow of ice, m^3.
 
 These are read with :func:`getattr` and fall back gracefully, so that the
@@ -165,11 +167,18 @@ def boom_loads_of(sim: Any) -> list[dict[str, np.ndarray]]:
         raw = sim.boom_loads()
     elif getattr(sim, "booms", None) is not None:
         raw = sim.booms
+    elif getattr(getattr(sim, "channel", None), "booms", None) is not None:
+        raw = sim.channel.booms
     if raw is None:
         return []
     out = []
     for boom in raw:
-        if isinstance(boom, dict):
+        if hasattr(boom, "load_history") and hasattr(boom, "bin_edges"):
+            edges = np.asarray(boom.bin_edges, float)
+            station = 0.5 * (edges[:-1] + edges[1:])
+            history = boom.load_history
+            load = np.asarray(history[-1], float) if history else np.zeros(station.size)
+        elif isinstance(boom, dict):
             load = np.asarray(boom.get("load", []), float)
             station = np.asarray(boom.get("station", np.arange(load.size)), float)
         else:

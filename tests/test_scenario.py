@@ -1,0 +1,238 @@
+"""Scenario files: loading, defaults, validation messages, --set overrides, resolved writer."""
+
+import math
+import tomllib
+
+import pytest
+from _riverice_toy import NO_REGISTRIES
+from hypothesis import given
+from hypothesis import strategies as st
+
+from riverice.registry import Registry
+from riverice.scenario import (
+    SCHEMA,
+    ScenarioError,
+    ScenarioFileNotFoundError,
+    builtin_names,
+    defaults,
+    from_dict,
+    load_scenario,
+    parse_override,
+    validate,
+)
+from riverice.scenario.toml_writer import dumps, format_value
+
+
+def load(raw, overrides=(), **kw):
+    return from_dict(raw, overrides, registries=NO_REGISTRIES, **kw)
+
+
+def write(tmp_path, text, name="s.toml"):
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def test_builtin_scenarios_exist_and_are_valid():
+    names = builtin_names()
+    assert {"default", "fig3", "fig4"} <= set(names)
+    for name in names:
+        s = load_scenario(name, registries=NO_REGISTRIES)
+        assert s.name == name
+        assert s.source == f"builtin:{name}"
+
+
+def test_fig3_and_fig4_are_the_papers_cases():
+    fig3 = load_scenario("fig3", registries=NO_REGISTRIES)
+    fig4 = load_scenario("fig4", registries=NO_REGISTRIES)
+    assert fig3["geometry"]["length"] == 5000.0 and fig3["geometry"]["width"] == 500.0
+    assert fig3["geometry"]["booms"] == [[[4500.0, 0.0], [4500.0, 500.0]]]
+    assert fig3["hydraulics"]["current_u"] == 0.6
+    assert fig3["ice"]["thickness"] == 0.2 and fig3["ice"]["concentration"] == 0.6
+    assert fig3["ice"]["drag_coefficient"] == 0.02
+    # 900 parcels of 50 m x 50 m between the upstream end and the boom
+    x0, x1 = fig3["ice"]["extent"]
+    assert (x1 - x0) / 50.0 * (500.0 / 50.0) == 900
+    assert fig3["ice"]["bank_friction"] == 0.0
+    assert fig4["ice"]["bank_friction"] == 1.04
+    fig4.data["ice"]["bank_friction"] = 0.0
+    fig4.data["scenario"] = fig3["scenario"]
+    assert fig4.data == fig3.data
+
+
+def test_empty_scenario_gets_every_default():
+    s = load({})
+    for section, keys in SCHEMA.items():
+        for key, spec in keys.items():
+            if spec.default is not None:
+                assert s[section][key] == spec.default
+    # derived keys are filled in
+    assert s["ice"]["extent"] == [0.0, 4500.0]
+    assert s["geometry"]["outflow_x"] == 5000.0
+
+
+def test_resolved_scenario_round_trips(tmp_path):
+    s = load_scenario("fig4", ["ice.thickness=0.3", "options.law.e=2.0"], registries=NO_REGISTRIES)
+    path = s.write(tmp_path / "scenario.toml")
+    again = load_scenario(str(path), registries=NO_REGISTRIES)
+    assert again.data == s.data
+    assert tomllib.loads(path.read_text())["ice"]["thickness"] == 0.3
+
+
+def test_malformed_toml_names_file_and_line(tmp_path):
+    path = write(tmp_path, "[ice]\nthickness = 0.2\nconcentration = = 0.6\n")
+    with pytest.raises(ScenarioError, match=r"not valid TOML.*line 3"):
+        load_scenario(str(path), registries=NO_REGISTRIES)
+
+
+def test_unknown_key_suggests_the_closest():
+    with pytest.raises(ScenarioError, match=r"ice\.thicknes.*Did you mean 'thickness'") as e:
+        load({"ice": {"thicknes": 0.3}})
+    assert e.value.key == "ice.thicknes"
+
+
+def test_key_in_the_wrong_section_suggests_its_section():
+    with pytest.raises(ScenarioError, match=r"Did you mean 'ice.parcel_size'"):
+        load({"geometry": {"parcel_size": 10.0}})
+
+
+def test_unknown_section_suggests_the_closest():
+    with pytest.raises(ScenarioError, match=r"unknown section \[ise\].*Did you mean 'ice'"):
+        load({"ise": {"thickness": 0.3}})
+
+
+@pytest.mark.parametrize(
+    "section, key, value, pattern",
+    [
+        ("ice", "thickness", -0.2,
+         r"ice\.thickness = -0\.2 is out of range; allowed: a number in \(0\.0, inf\)"),
+        ("ice", "concentration", 1.5, r"ice\.concentration = 1\.5 .*\(0\.0, 1\.0\]"),
+        ("ice", "friction_angle", 90.0, r"ice\.friction_angle = 90\.0 .*\(0\.0, 90\.0\)"),
+        ("time", "end", 0, r"time\.end = 0 is out of range"),
+        ("time", "max_steps", -1, r"time\.max_steps = -1 .*an integer in \[0, inf\)"),
+        ("ice", "thickness", "thick", r"ice\.thickness = 'thick' has the wrong type \(str\)"),
+        ("ice", "thickness", True, r"ice\.thickness = True has the wrong type"),
+        ("time", "max_steps", 2.5, r"time\.max_steps = 2\.5 has the wrong type"),
+        ("output", "vtk", 1, r"output\.vtk = 1 has the wrong type .*true or false"),
+        ("ice", "thickness", math.nan, r"ice\.thickness = nan is not finite"),
+        ("geometry", "booms", [[[1.0, 2.0]]], r"geometry\.booms\[0\] .*at least two"),
+        ("ice", "extent", [5.0, 1.0], r"ice\.extent .*a < b"),
+    ],
+)
+def test_wrong_type_or_range_names_key_value_and_allowed(section, key, value, pattern):
+    with pytest.raises(ScenarioError, match=pattern):
+        load({section: {key: value}})
+
+
+def test_boom_outside_the_channel_is_refused():
+    with pytest.raises(ScenarioError, match=r"geometry\.booms\[0\] point \[6000\.0, 0\.0\]"):
+        load({"geometry": {"booms": [[[6000.0, 0.0], [6000.0, 500.0]]]}})
+
+
+def test_one_bank_without_the_other_is_refused():
+    with pytest.raises(ScenarioError, match="left_bank is set but not its partner"):
+        load({"geometry": {"left_bank": [[0.0, 100.0], [1000.0, 100.0]]}})
+
+
+class _Gauss:
+    def __init__(self, support: float = 3.0) -> None:
+        self.support = support
+
+
+def _registries():
+    kernels = Registry("kernel")
+    kernels.register("gaussian")(_Gauss)
+    kernels.register("wendland-c2")(_Gauss.__class__("W", (_Gauss,), {}))
+    return {**NO_REGISTRIES, "kernel": kernels}
+
+
+def test_method_names_are_checked_against_the_registry():
+    expected = (r"methods\.kernel: unknown kernel 'gausian'; "
+                r"known: gaussian, wendland-c2\. Did you mean 'gaussian'")
+    with pytest.raises(ScenarioError, match=expected):
+        from_dict({"methods": {"kernel": "gausian"}}, registries=_registries())
+    s = from_dict({"methods": {"kernel": "Gaussian"}}, registries=_registries())
+    assert s["methods"]["kernel"] == "gaussian"
+
+
+def test_method_options_are_checked_against_the_constructor():
+    s = from_dict({"options": {"kernel": {"support": 2.0}}}, registries=_registries())
+    assert s["options"]["kernel"] == {"support": 2.0}
+    with pytest.raises(ScenarioError, match=r"options\.kernel\.suport.*takes support.*"
+                                           r"Did you mean 'support'"):
+        from_dict({"options": {"kernel": {"suport": 2.0}}}, registries=_registries())
+    with pytest.raises(ScenarioError, match=r"options\.kernal.*Did you mean 'kernel'"):
+        from_dict({"options": {"kernal": {}}}, registries=_registries())
+
+
+def test_missing_bathymetry_file(tmp_path):
+    path = write(tmp_path, '[hydraulics]\nbathymetry = "reach.xyz"\n')
+    with pytest.raises(ScenarioFileNotFoundError, match=r"hydraulics\.bathymetry = 'reach\.xyz'"
+                                                        r": file not found") as e:
+        load_scenario(str(path), registries=NO_REGISTRIES)
+    assert isinstance(e.value, FileNotFoundError)
+    assert str(tmp_path / "reach.xyz") in str(e.value)
+    (tmp_path / "reach.xyz").write_text("0 0 0\n")
+    s = load_scenario(str(path), registries=NO_REGISTRIES)
+    assert s["hydraulics"]["bathymetry"] == str((tmp_path / "reach.xyz").resolve())
+
+
+def test_missing_scenario_file_and_unknown_builtin(tmp_path):
+    with pytest.raises(ScenarioFileNotFoundError, match="does not exist"):
+        load_scenario(str(tmp_path / "nope.toml"), registries=NO_REGISTRIES)
+    with pytest.raises(ScenarioFileNotFoundError, match=r"Did you mean 'fig3'.*default, fig3"):
+        load_scenario("fig33", registries=NO_REGISTRIES)
+
+
+def test_set_overrides():
+    s = load({}, ["ice.thickness=0.3", "methods.kernel=wendland-c2", "output.vtk=true",
+                  "geometry.booms=[[[100, 0], [100, 500]]]", "scenario.name=my run"])
+    assert s["ice"]["thickness"] == 0.3
+    assert s["methods"]["kernel"] == "wendland-c2"
+    assert s["output"]["vtk"] is True
+    assert s["geometry"]["booms"] == [[[100.0, 0.0], [100.0, 500.0]]]
+    assert s["scenario"]["name"] == "my run"
+    assert s.overrides[0] == "ice.thickness=0.3"
+
+
+def test_bad_overrides():
+    with pytest.raises(ScenarioError, match="expected KEY=VALUE"):
+        parse_override("ice.thickness")
+    with pytest.raises(ScenarioError, match="section.key"):
+        parse_override("thickness=0.3")
+    with pytest.raises(ScenarioError, match="Did you mean 'thickness'"):
+        load({}, ["ice.thicknes=0.3"])
+    with pytest.raises(ScenarioError, match="out of range"):
+        load({}, ["ice.thickness=-1"])
+
+
+def test_validate_does_not_modify_its_input():
+    raw = {"ice": {"thickness": 1}}
+    out = validate(raw, registries=NO_REGISTRIES)
+    assert raw == {"ice": {"thickness": 1}}
+    assert out["ice"]["thickness"] == 1.0 and isinstance(out["ice"]["thickness"], float)
+
+
+def test_defaults_are_fresh_copies():
+    d = defaults()
+    d["geometry"]["booms"][0][0][0] = -1.0
+    assert defaults()["geometry"]["booms"][0][0][0] == 4500.0
+
+
+scalars = st.one_of(
+    st.booleans(), st.integers(-(2**63), 2**63 - 1), st.floats(allow_nan=False),
+    st.text(max_size=20),
+)
+values = st.recursive(scalars, lambda inner: st.lists(inner, max_size=4), max_leaves=8)
+keys = st.text(st.characters(codec="utf-8", exclude_categories=("Cs",)), min_size=1, max_size=8)
+
+
+@given(st.dictionaries(keys, st.dictionaries(keys, values, max_size=4), max_size=3))
+def test_toml_writer_round_trips(document):
+    assert tomllib.loads(dumps(document)) == document
+
+
+def test_format_value_special_floats():
+    assert format_value(float("inf")) == "inf"
+    assert format_value(-float("inf")) == "-inf"
+    assert math.isnan(tomllib.loads(f"v = {format_value(float('nan'))}")["v"])
