@@ -1,0 +1,392 @@
+"""Sphinx extension for the riverice docs: pages generated from the repository.
+
+At ``builder-inited`` it writes, under ``docs/generated/`` (not in git):
+
+* ``tutorials/*.ipynb`` -- copies of ``tutorials/*.ipynb`` so that myst-nb renders
+  (and executes) them inside the source tree;
+* ``gallery/<script>.md`` -- one page per method-comparison script listed in
+  ``riverice_gallery``: the script's docstring, the figures it writes when run
+  with ``--quick --output DIR``, its ``summary.md`` and its source;
+* ``invariants.rst`` -- the table of every hypothesis ``@given`` test under
+  ``tests/``, with the invariant it checks (the test's docstring) and its place.
+
+A comparison script that fails or writes no figure is a build warning, hence an
+error under ``sphinx-build -W``.
+"""
+
+from __future__ import annotations
+
+import ast
+import hashlib
+import os
+import re
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from docutils import nodes
+from docutils.parsers.rst import directives
+from docutils.statemachine import StringList
+from sphinx.application import Sphinx
+from sphinx.util import logging
+from sphinx.util.docutils import SphinxDirective
+
+logger = logging.getLogger(__name__)
+
+
+def _write_if_changed(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` unless it already holds exactly that text."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    if not path.exists() or path.read_text(encoding="utf-8") != text:
+        path.write_text(text, encoding="utf-8")
+
+
+# --- tutorials ------------------------------------------------------------------
+
+
+def copy_tutorials(root: Path, generated: Path) -> list[str]:
+    """Copy the tutorial notebooks into the docs source tree; return their names."""
+    target = generated / "tutorials"
+    target.mkdir(parents=True, exist_ok=True)
+    names = []
+    for nb in sorted((root / "tutorials").glob("*.ipynb")):
+        names.append(nb.name)
+        dest = target / nb.name
+        if not dest.exists() or dest.read_bytes() != nb.read_bytes():
+            shutil.copyfile(nb, dest)
+    for stale in target.glob("*.ipynb"):
+        if stale.name not in names:
+            stale.unlink()
+    return names
+
+
+# --- method-comparison gallery --------------------------------------------------
+
+
+def _source_key(script: Path, root: Path) -> str:
+    """Hash of the script and of the library it runs (re-run when either changes)."""
+    h = hashlib.sha256(script.read_bytes())
+    for path in sorted((root / "riverice").rglob("*.py")):
+        h.update(path.read_bytes())
+    return h.hexdigest()
+
+
+def _docstring(script: Path) -> str:
+    tree = ast.parse(script.read_text(encoding="utf-8"))
+    return ast.get_docstring(tree) or ""
+
+
+def run_comparison(script: Path, outdir: Path, root: Path, timeout: float) -> tuple[bool, str]:
+    """Run one comparison script in quick mode (cached by source hash)."""
+    key = _source_key(script, root)
+    stamp = outdir / ".source-key"
+    if stamp.exists() and stamp.read_text() == key and any(outdir.glob("*.png")):
+        return True, "cached"
+    if outdir.exists():
+        shutil.rmtree(outdir)
+    outdir.mkdir(parents=True)
+    env = dict(os.environ, PYTHONPATH=str(root), MPLBACKEND="Agg")
+    start = time.perf_counter()
+    try:
+        proc = subprocess.run(
+            [sys.executable, str(script), "--quick", "--output", str(outdir)],
+            cwd=root,
+            env=env,
+            capture_output=True,
+            text=True,
+            timeout=timeout,
+        )
+    except subprocess.TimeoutExpired:
+        return False, f"timed out after {timeout:.0f} s"
+    if proc.returncode != 0:
+        return (
+            False,
+            f"exit status {proc.returncode}:\n{proc.stdout[-2000:]}\n{proc.stderr[-2000:]}",
+        )
+    if not any(outdir.glob("*.png")):
+        return False, "wrote no PNG figure"
+    stamp.write_text(key)
+    return True, f"ran in {time.perf_counter() - start:.1f} s"
+
+
+def gallery_page(script: Path, outdir: Path, ran: bool) -> str:
+    """MyST page for one comparison script."""
+    doc = _docstring(script).strip()
+    title, _, body = doc.partition("\n")
+    title = title.strip().rstrip(".") or script.stem
+    lines = [f"# {title}", "", body.strip(), ""]
+    rel = f"../../../verification/{script.name}"
+    lines += [
+        f"Script: `verification/{script.name}`. Reproduce with "
+        f"`PYTHONPATH=. python verification/{script.name} --quick --output out/` "
+        "(drop `--quick` for the full-size comparison).",
+        "",
+    ]
+    if ran:
+        for png in sorted(outdir.glob("*.png")):
+            lines += [f"```{{image}} {outdir.name}/{png.name}", ":width: 90%", "```", ""]
+        summary = outdir / "summary.md"
+        if summary.exists():
+            lines += ["## Numbers from this build", "", summary.read_text(encoding="utf-8"), ""]
+    else:
+        lines += [
+            "```{note}",
+            "This build did not run the script (``RIVERICE_DOCS_GALLERY=off``), so no",
+            "figure is shown.",
+            "```",
+            "",
+        ]
+    lines += ["## Source", "", f"```{{literalinclude}} {rel}", ":language: python", "```", ""]
+    return "\n".join(lines)
+
+
+def build_gallery(app: Sphinx, root: Path, generated: Path) -> None:
+    """Run the configured comparison scripts and write their pages."""
+    target = generated / "gallery"
+    target.mkdir(parents=True, exist_ok=True)
+    wanted = set()
+    for name in app.config.riverice_gallery:
+        script = root / "verification" / name
+        stem = Path(name).stem
+        wanted.add(stem)
+        if not script.exists():
+            logger.warning("gallery: verification/%s does not exist", name)
+            continue
+        outdir = target / stem
+        ran = False
+        if app.config.riverice_gallery_mode == "run":
+            ok, message = run_comparison(script, outdir, root, app.config.riverice_gallery_timeout)
+            if not ok:
+                logger.warning("gallery: verification/%s failed: %s", name, message)
+            else:
+                logger.info("gallery: verification/%s %s", name, message)
+            ran = ok
+        _write_if_changed(target / f"{stem}.md", gallery_page(script, outdir, ran))
+    for stale in target.glob("*.md"):
+        if stale.stem not in wanted:
+            stale.unlink()
+
+
+# --- property-test invariants ---------------------------------------------------
+
+
+def _is_given(decorator: ast.expr) -> bool:
+    func = decorator.func if isinstance(decorator, ast.Call) else decorator
+    return (isinstance(func, ast.Name) and func.id == "given") or (
+        isinstance(func, ast.Attribute) and func.attr == "given"
+    )
+
+
+def find_property_tests(tests_dir: Path) -> list[dict[str, str | int]]:
+    """Every ``@given``-decorated test function under ``tests_dir``.
+
+    Returns
+    -------
+    list of dict
+        One entry per test with keys ``file``, ``name`` (``Class.test`` inside a
+        class), ``line`` and ``invariant`` (the docstring's first paragraph, or
+        the test name in words when there is no docstring).
+    """
+    found: list[dict[str, str | int]] = []
+    for path in sorted(tests_dir.rglob("test_*.py")):
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+
+        def visit(node: ast.AST, prefix: str, path: Path = path) -> None:
+            for child in ast.iter_child_nodes(node):
+                if isinstance(child, ast.ClassDef):
+                    visit(child, f"{prefix}{child.name}.")
+                elif isinstance(child, ast.FunctionDef | ast.AsyncFunctionDef):
+                    if any(_is_given(d) for d in child.decorator_list):
+                        doc = ast.get_docstring(child) or ""
+                        text = " ".join(doc.split("\n\n")[0].split())
+                        if not text:
+                            text = child.name.removeprefix("test_").replace("_", " ") + "."
+                        found.append(
+                            {
+                                "file": path.relative_to(tests_dir.parent).as_posix(),
+                                "name": prefix + child.name,
+                                "line": child.lineno,
+                                "invariant": text,
+                            }
+                        )
+
+        visit(tree, "")
+    return found
+
+
+def invariants_page(tests: list[dict[str, str | int]]) -> str:
+    """The reST table of property tests, grouped by test file."""
+    lines = [
+        ".. This file is generated by docs/_ext/riverice_docs.py; do not edit.",
+        "",
+        f"The suite has **{len(tests)}** property-based tests "
+        f"in {len({t['file'] for t in tests})} files.",
+        "",
+    ]
+    if not tests:
+        return "\n".join(lines + ["No ``@given`` test exists yet.", ""])
+    current = None
+    for t in tests:
+        if t["file"] != current:
+            current = t["file"]
+            lines += [
+                "",
+                f"``{current}``",
+                "",
+                ".. list-table::",
+                "   :header-rows: 1",
+                "   :widths: 35 65",
+                "",
+                "   * - test (line)",
+                "     - invariant",
+            ]
+        invariant = str(t["invariant"]).replace("|", "\\|")
+        lines += [f"   * - ``{t['name']}`` ({t['line']})", f"     - {invariant}"]
+    return "\n".join(lines) + "\n"
+
+
+# --- docstrings: |x| is an absolute value, not a substitution --------------------
+
+_INLINE_LITERAL = re.compile(r"(``.+?``|:[\w:]+:`.+?`|`[^`]+?`_?)")
+
+
+def _escape_bars(line: str) -> str:
+    """Escape ``|`` outside inline literals and roles, so that ``|V|`` stays text."""
+    parts = _INLINE_LITERAL.split(line)
+    for k in range(0, len(parts), 2):
+        parts[k] = re.sub(r"(?<!\\)\|", r"\\|", parts[k])
+    return "".join(parts)
+
+
+def escape_absolute_values(app, what, name, obj, options, lines: list[str]) -> None:
+    """``autodoc-process-docstring`` hook: treat ``|...|`` in docstrings as plain text.
+
+    Docstrings write magnitudes as ``|V|`` or ``|dx|``; reST would read them as
+    substitution references and fail the build. Literal blocks (after ``::``) and
+    doctest lines are left alone.
+    """
+    literal_indent: int | None = None
+    for k, line in enumerate(lines):
+        stripped = line.lstrip()
+        indent = len(line) - len(stripped)
+        if literal_indent is not None:
+            if stripped and indent <= literal_indent:
+                literal_indent = None
+            else:
+                continue
+        if stripped.startswith((">>>", "... ")):
+            continue
+        lines[k] = _escape_bars(line)
+        if line.rstrip().endswith("::"):
+            literal_indent = indent
+
+
+# --- directives -----------------------------------------------------------------
+
+
+class MethodsTable(SphinxDirective):
+    """``.. riverice-methods::`` -- a table of the registered methods of each family.
+
+    Built from :func:`riverice.cli.list.families` at build time, so it always shows
+    what the code registers.
+    """
+
+    has_content = False
+
+    def run(self) -> list[nodes.Node]:
+        """Return the table as parsed reST."""
+        from riverice.cli.list import families
+
+        rows = [".. list-table::", "   :header-rows: 1", "", "   * - family", "     - registered"]
+        for family, names in families().items():
+            shown = ", ".join(f"``{n}``" for n in names) if names else "(none yet)"
+            rows += [f"   * - {family}", f"     - {shown}"]
+        return self._parse(rows)
+
+    def _parse(self, rows: list[str]) -> list[nodes.Node]:
+        container = nodes.container()
+        self.state.nested_parse(StringList(rows, source="riverice-methods"), 0, container)
+        return container.children
+
+
+class AutoModules(SphinxDirective):
+    """``.. riverice-automodules:: package`` -- automodule a package and its submodules.
+
+    Every public submodule that exists is documented, so an API page grows as the
+    code lands. With ``:skip:`` a comma-separated list of submodule names is left out.
+    """
+
+    required_arguments = 1
+    option_spec = {"skip": directives.unchanged}
+
+    def run(self) -> list[nodes.Node]:
+        """Return the automodule directives as parsed reST."""
+        import importlib
+        import pkgutil
+
+        name = self.arguments[0]
+        skip = {s.strip() for s in self.options.get("skip", "").split(",") if s.strip()}
+        package = importlib.import_module(name)
+        modules = [name]
+        if hasattr(package, "__path__"):
+            for info in sorted(pkgutil.iter_modules(package.__path__), key=lambda m: m.name):
+                if not info.name.startswith("_") and info.name not in skip:
+                    modules.append(f"{name}.{info.name}")
+        rows: list[str] = []
+        for mod in modules:
+            rows += [f".. rubric:: ``{mod}``", "", f".. automodule:: {mod}", ""]
+        container = nodes.container()
+        self.state.nested_parse(
+            StringList(rows, source=f"riverice-automodules {name}"), 0, container
+        )
+        return container.children
+
+
+# --- wiring ---------------------------------------------------------------------
+
+
+def toctree(entries: list[str], empty: str) -> str:
+    """A hidden-free toctree of ``entries``, or the sentence ``empty`` when there are none."""
+    if not entries:
+        return empty + "\n"
+    return "\n".join([".. toctree::", "   :maxdepth: 1", "", *[f"   {e}" for e in entries], ""])
+
+
+def on_builder_inited(app: Sphinx) -> None:
+    """Generate every page that is built from the repository."""
+    root = Path(app.config.riverice_root)
+    generated = Path(app.srcdir) / "generated"
+    notebooks = copy_tutorials(root, generated)
+    _write_if_changed(
+        generated / "tutorials_toc.rst",
+        toctree(
+            [f"generated/tutorials/{Path(n).stem}" for n in notebooks],
+            "No tutorial notebook is in this build yet.",
+        ),
+    )
+    build_gallery(app, root, generated)
+    pages = sorted(p.stem for p in (generated / "gallery").glob("*.md"))
+    _write_if_changed(
+        generated / "gallery_toc.rst",
+        toctree(
+            [f"generated/gallery/{p}" for p in pages], "No comparison script is in this build yet."
+        ),
+    )
+    _write_if_changed(
+        generated / "invariants.rst", invariants_page(find_property_tests(root / "tests"))
+    )
+
+
+def setup(app: Sphinx) -> dict[str, object]:
+    """Register the configuration values and the generator hook."""
+    app.add_config_value("riverice_root", "", "env")
+    app.add_config_value("riverice_gallery", [], "env")
+    app.add_config_value("riverice_gallery_mode", "run", "env")
+    app.add_config_value("riverice_gallery_timeout", 90, "env")
+    app.connect("builder-inited", on_builder_inited)
+    app.connect("autodoc-process-docstring", escape_absolute_values, priority=600)
+    app.add_directive("riverice-methods", MethodsTable)
+    app.add_directive("riverice-automodules", AutoModules)
+    return {"version": "0.1", "parallel_read_safe": True, "parallel_write_safe": True}

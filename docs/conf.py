@@ -1,0 +1,88 @@
+"""Sphinx configuration for the riverice documentation.
+
+Build with ``python -m sphinx -W -b html docs docs/_build/html`` (a warning is an
+error; ``tests/test_docs.py`` does the same into a temporary directory).
+
+Environment switches (all optional):
+
+``RIVERICE_DOCS_EXECUTE``
+    How myst-nb executes the tutorial notebooks: ``cache`` (default: execute once,
+    reuse until the notebook changes), ``force`` or ``off`` (render without outputs;
+    the test suite uses this because ``tests/test_notebooks.py`` already executes
+    every notebook).
+``RIVERICE_DOCS_GALLERY``
+    ``run`` (default) runs each method-comparison script in quick mode and
+    includes its figures; ``off`` includes the scripts without running them.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+DOCS = Path(__file__).resolve().parent
+ROOT = DOCS.parent
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(DOCS / "_ext"))
+
+import riverice  # noqa: E402
+
+project = "riverice"
+author = "riverice developers"
+copyright = "2026, riverice developers"
+version = release = riverice.__version__
+
+extensions = [
+    "sphinx.ext.autodoc",
+    "sphinx.ext.mathjax",
+    "sphinx.ext.viewcode",
+    "numpydoc",
+    "myst_nb",
+    "riverice_docs",
+]
+
+exclude_patterns = [
+    "_build",
+    "generated/gallery/*/*",
+    "generated/*_toc.rst",
+    "generated/invariants.rst",
+    "snippets",
+    "**.ipynb_checkpoints",
+    "jupyter_execute",
+]
+templates_path: list[str] = []
+html_static_path: list[str] = []
+html_theme = "alabaster"
+html_theme_options = {
+    "description": "SPH simulation of river ice dynamics",
+    "fixed_sidebar": True,
+}
+nitpicky = False
+suppress_warnings = ["mystnb.unknown_mime_type"]
+
+# --- autodoc + numpydoc -----------------------------------------------------
+autodoc_default_options = {"members": True, "show-inheritance": True}
+autodoc_member_order = "bysource"
+autodoc_typehints = "none"  # numpydoc sections carry the types
+numpydoc_show_class_members = False
+numpydoc_class_members_toctree = False
+numpydoc_xref_param_type = False
+
+# --- myst / myst-nb ---------------------------------------------------------
+myst_enable_extensions = ["dollarmath", "amsmath"]
+nb_execution_mode = os.environ.get("RIVERICE_DOCS_EXECUTE", "cache")
+nb_execution_timeout = 120
+nb_execution_raise_on_error = True
+nb_execution_cache_path = str(DOCS / "generated" / ".jupyter_cache")
+
+# --- riverice_docs extension (docs/_ext/riverice_docs.py) -------------------
+riverice_root = str(ROOT)
+riverice_gallery_mode = os.environ.get("RIVERICE_DOCS_GALLERY", "run")
+#: Method-comparison scripts shown in the gallery, in order. Each is run as
+#: ``python verification/<script> --quick --output <dir>`` and must write PNGs into
+#: ``<dir>`` (and may write ``summary.md`` there) within ``riverice_gallery_timeout``.
+riverice_gallery = [
+    "compare_kernels.py",
+]
+riverice_gallery_timeout = 90

@@ -1,0 +1,84 @@
+"""The documentation builds without a single warning, and its worked example works.
+
+The build runs ``sphinx-build -W`` into a temporary directory. Notebooks are rendered
+without executing them here (``RIVERICE_DOCS_EXECUTE=off``) because
+``tests/test_notebooks.py`` executes every one of them; the method-comparison gallery
+runs its scripts in quick mode, as a full build does.
+"""
+
+from __future__ import annotations
+
+import os
+import runpy
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+DOCS = ROOT / "docs"
+
+
+def test_docs_build_without_warnings(tmp_path):
+    pytest.importorskip("sphinx")
+    pytest.importorskip("numpydoc")
+    pytest.importorskip("myst_nb")
+    env = dict(os.environ, RIVERICE_DOCS_EXECUTE="off", PYTHONPATH=str(ROOT), MPLBACKEND="Agg")
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "sphinx",
+            "-W",
+            "--keep-going",
+            "-q",
+            "-b",
+            "html",
+            "-d",
+            str(tmp_path / "doctrees"),
+            str(DOCS),
+            str(tmp_path / "html"),
+        ],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=600,
+    )
+    assert proc.returncode == 0, proc.stdout[-5000:] + proc.stderr[-5000:]
+    for page in ("index", "theory", "errata", "design", "property_tests", "api/kernels"):
+        assert (tmp_path / "html" / f"{page}.html").exists(), page
+
+
+@pytest.fixture
+def add_kernel_snippet():
+    """Run ``docs/snippets/add_kernel.py`` and unregister its kernel afterwards."""
+    from riverice.kernels.base import KERNELS
+
+    namespace = runpy.run_path(str(DOCS / "snippets" / "add_kernel.py"))
+    try:
+        yield namespace
+    finally:
+        KERNELS._classes.pop("parabolic", None)
+
+
+def test_design_snippet_registers_a_kernel_that_integrates_to_one(add_kernel_snippet):
+    import riverice.kernels
+
+    source = (DOCS / "snippets" / "add_kernel.py").read_text().splitlines()
+    assert len(source) < 30, "the design page promises a kernel in under 30 lines"
+    cls = riverice.kernels.get("parabolic")
+    assert cls is add_kernel_snippet["ParabolicKernel"]
+    kernel = cls()
+    l = 3.0
+    r = np.linspace(0.0, kernel.support * l * 1.2, 200_001)
+    integrand = kernel.w(r, l) * 2.0 * np.pi * r
+    integral = np.sum(0.5 * (integrand[1:] + integrand[:-1]) * np.diff(r))
+    assert integral == pytest.approx(1.0, abs=1e-8)
+    assert np.all(kernel.w(r[r >= kernel.support * l], l) == 0.0)
+    # dW/dr agrees with a central difference of W inside the support
+    rr = np.linspace(0.1, 0.9, 9) * kernel.support * l
+    h = 1e-6
+    fd = (kernel.w(rr + h, l) - kernel.w(rr - h, l)) / (2 * h)
+    np.testing.assert_allclose(kernel.dw_dr(rr, l), fd, rtol=1e-6)
