@@ -86,3 +86,16 @@ riverice_gallery = [
     "compare_kernels.py",
 ]
 riverice_gallery_timeout = 90
+
+
+def _skip_foreign_members(app, what, name, obj, skip, options):
+    """Skip members imported from other packages (e.g. scipy's cKDTree in our adapters)."""
+    module = getattr(obj, "__module__", None)
+    if isinstance(module, str) and not module.startswith("riverice") and what == "module":
+        return True
+    return None
+
+
+def setup(app):
+    """Connect the local autodoc hooks."""
+    app.connect("autodoc-skip-member", _skip_foreign_members)
