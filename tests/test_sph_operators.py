@@ -13,6 +13,7 @@ from hypothesis import assume, given
 from hypothesis import strategies as st
 
 import riverice.kernels as kernels
+import riverice.neighbours as neighbours
 from riverice.kernels import Gaussian, GaussianCircle, Kernel
 from riverice.neighbours import Pairs
 from riverice.sph import (
@@ -475,3 +476,25 @@ def test_operators_run_with_numba_disabled():
     assert disabled
     np.testing.assert_allclose(out["numba"][0], out["numpy"][0], rtol=1e-13)
     np.testing.assert_allclose(out["numba"][1], out["numpy"][1], rtol=1e-12, atol=1e-14)
+
+
+@pytest.mark.parametrize("search_name", neighbours.available())
+@pytest.mark.parametrize("kernel", [Gaussian(), GaussianCircle(), kernels.get("quintic_spline")()],
+                         ids=["square", "circle", "quintic"])
+def test_every_neighbour_search_feeds_the_operators(search_name, kernel):
+    # The kernel's window and search radius, passed to any registered search, give the
+    # same density as the reference pairs; on the paper's lattice the square window
+    # finds the edge parcels of eq. 45.
+    search = neighbours.get(search_name)()
+    dx = 50.0
+    pos = lattice(15, dx)
+    pos = pos + np.random.default_rng(1).uniform(-0.1, 0.1, pos.shape) * (kernel.window == "circle")
+    l = np.full(pos.shape[0], dx)
+    mass = np.full(pos.shape[0], 2500.0)
+    pairs = search.pairs(pos, kernel.search_radius(l), window=kernel.window)
+    got = mass_density(mass, pair_geometry(pos, l, pairs, kernel))
+    ref = mass_density(mass, geometry_for(pos, l, kernel))
+    np.testing.assert_allclose(got, ref, rtol=1e-13)
+    if kernel.window == "square":
+        inner = interior(pos, 2 * kernel.support * dx)
+        np.testing.assert_allclose(got[inner], 0.999928, atol=1e-6)
