@@ -394,6 +394,8 @@ def test_bad_input_names_the_parameter():
         geometry_for(pos, 1.0, kernel, n_real=12)
     with pytest.raises(ValueError, match=r"pair index 9 is outside"):
         pair_geometry(pos, 1.0, (np.array([0]), np.array([9])), kernel)
+    with pytest.raises(ValueError, match=r"pairs\[1\] = \(2, 2\) pairs a particle with itself"):
+        pair_geometry(pos, 1.0, (np.array([0, 2]), np.array([1, 2])), kernel)
     with pytest.raises(ValueError, match=r"smoothing_length must have shape \(9,\)"):
         pair_geometry(pos, np.ones(4), (np.array([0]), np.array([1])), kernel)
     geom = geometry_for(pos, 1.0, kernel)

@@ -11,8 +11,13 @@ Workflow for one step::
     force = internal_force(...)                           # same, times m_k: N
 
 Every sum runs over the unordered pairs ``(i, j)`` of any neighbour search
-(each pair once) and is scattered onto both members with ``np.bincount``;
-self terms are added where the equation has them (eqs. 16 and 18).
+(each pair once, ``i != j``) and is scattered onto both members; self terms
+are added where the equation has them (eqs. 16 and 18). Two implementations
+give the same numbers to round-off (tested): ``backend="numpy"`` (gathers and
+``np.bincount``, the readable reference) and ``backend="numba"`` (fused
+compiled loops, the default), chosen once in :func:`pair_geometry` and
+followed by every operator. ``NUMBA_DISABLE_JIT=1`` runs the numba path as
+plain Python.
 
 Ghost particles (method of images, section 3.3)
 -----------------------------------------------

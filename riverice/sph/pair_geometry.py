@@ -133,8 +133,9 @@ def pair_geometry(
     ------
     ValueError
         For a wrong shape of ``positions`` or ``smoothing_length``, an ``n_real``
-        outside ``[0, n_total]``, a pair index outside ``[0, n_total)`` or an
-        unknown ``backend``.
+        outside ``[0, n_total]``, a pair index outside ``[0, n_total)``, a pair
+        ``(k, k)`` or an unknown ``backend``. (A pair listed twice is not
+        detected; the neighbour-search contract lists each pair once.)
     """
     pos = np.asarray(positions, dtype=np.float64)
     if pos.ndim != 2 or pos.shape[1] != 2:
@@ -158,6 +159,13 @@ def pair_geometry(
         if lo < 0 or hi >= n_total:
             bad = lo if lo < 0 else hi
             raise ValueError(f"pair index {bad} is outside the allowed range [0, {n_total})")
+        same = np.flatnonzero(i == j)
+        if same.size:
+            k = int(same[0])
+            raise ValueError(
+                f"pairs[{k}] = ({int(i[k])}, {int(j[k])}) pairs a particle with itself; "
+                "self terms are added by the operators, pairs must have i != j"
+            )
     if n_real < n_total:
         keep = (i < n_real) | (j < n_real)
         if not keep.all():
