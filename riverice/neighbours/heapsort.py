@@ -26,16 +26,9 @@ Two layouts are offered (``strips``):
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
-from riverice.neighbours._pairtest import (
-    check_threads,
-    emit,
-    in_window,
-    run_two_pass,
-    safe_cell_size,
-    thread_limit,
-)
+from riverice.neighbours._pairtest import run_two_pass, safe_cell_size
 from riverice.neighbours.base import (
     NEIGHBOUR_SEARCHES,
     NeighbourSearch,
@@ -44,6 +37,33 @@ from riverice.neighbours.base import (
     empty_pairs,
     validate_search_input,
 )
+
+
+# Kept in this module (not imported) so that numba's cache, which tracks only
+# this file, recompiles the kernels below when the pair rule changes.
+@njit(cache=True, inline="always")
+def in_window(dx: float, dy: float, r_a: float, r_b: float, square: bool) -> bool:
+    """True when parcels a, b at offset (dx, dy), m, are neighbours.
+
+    The contract's pair rule: with R = max(r_a, r_b), a circle pair has
+    dx² + dy² < R², a square pair (the paper's window, §3.4) has |dx| < R and
+    |dy| < R.
+    """
+    r = r_a if r_a > r_b else r_b
+    if square:
+        return abs(dx) < r and abs(dy) < r
+    return dx * dx + dy * dy < r * r
+
+
+@njit(cache=True, inline="always")
+def emit(out_i: np.ndarray, out_j: np.ndarray, k: int, i: int, j: int) -> None:
+    """Write pair (i, j) at slot ``k`` with the smaller index first."""
+    if i < j:
+        out_i[k] = i
+        out_j[k] = j
+    else:
+        out_i[k] = j
+        out_j[k] = i
 
 
 @njit(cache=True)
@@ -103,11 +123,11 @@ def suffix_max(values: np.ndarray) -> np.ndarray:
     return out
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def x_window_pass(x, y, r, order, r_after, square, counts, offsets, out_i, out_j, write):
     """The paper's list: scan forward in x within each parcel's window, test y."""
     n = x.shape[0]
-    for a in prange(n):
+    for a in range(n):
         reach = max(r[a], r_after[a + 1])
         k = offsets[a]
         found = 0
@@ -151,14 +171,14 @@ def strip_runs(x_sorted: np.ndarray, width: float):
     return run_start, run_strip
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def sort_strips_on_y(y_keys: np.ndarray, order: np.ndarray, run_start: np.ndarray) -> None:
     """Heap sort every strip of the x-sorted list on y, in place."""
-    for u in prange(run_start.shape[0] - 1):
+    for u in range(run_start.shape[0] - 1):
         heapsort_segment(y_keys, order, run_start[u], run_start[u + 1])
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def strip_pass(
     x, y, r, order, run_start, run_strip, run_rmax, square,
     counts, offsets, out_i, out_j, write,
@@ -172,7 +192,7 @@ def strip_pass(
     the strip searched)``, ends its scan.
     """
     nruns = run_start.shape[0] - 1
-    for u in prange(nruns):
+    for u in range(nruns):
         v = u + 1
         has_next = v < nruns and run_strip[v] == run_strip[u] + 1
         lo = run_start[v] if has_next else 0
@@ -227,17 +247,13 @@ class HeapsortSearch(NeighbourSearch):
         O(n^1.5) in a square one). True (default): the x-sorted list cut into
         strips at least one largest radius wide, each heap sorted on y (see the
         module docstring).
-    threads : int or None
-        Threads for the strip sorts and pair passes; None (default) uses one
-        below ``PARALLEL_MIN_PARCELS`` parcels and all of numba's above.
     """
 
-    def __init__(self, strips: bool = True, threads: int | None = None) -> None:
+    def __init__(self, strips: bool = True) -> None:
         self.strips = bool(strips)
-        self.threads = check_threads(threads)
 
     def __repr__(self) -> str:
-        return f"HeapsortSearch(strips={self.strips}, threads={self.threads!r})"
+        return f"HeapsortSearch(strips={self.strips})"
 
     def pairs(
         self, positions: np.ndarray, radius: float | np.ndarray, window: str = "circle"
@@ -246,8 +262,7 @@ class HeapsortSearch(NeighbourSearch):
         s = validate_search_input(positions, radius, window)
         if s.n < 2:
             return empty_pairs()
-        with thread_limit(s.n, self.threads):
-            return self._search(s)
+        return self._search(s)
 
     def _search(self, s: SearchInput) -> Pairs:
         x_keys = np.ascontiguousarray(s.positions[:, 0])

@@ -16,16 +16,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
-from riverice.neighbours._pairtest import (
-    check_threads,
-    emit,
-    in_window,
-    run_two_pass,
-    safe_cell_size,
-    thread_limit,
-)
+from riverice.neighbours._pairtest import run_two_pass, safe_cell_size
 from riverice.neighbours.base import (
     NEIGHBOUR_SEARCHES,
     NeighbourSearch,
@@ -33,6 +26,33 @@ from riverice.neighbours.base import (
     empty_pairs,
     validate_search_input,
 )
+
+
+# Kept in this module (not imported) so that numba's cache, which tracks only
+# this file, recompiles the kernels below when the pair rule changes.
+@njit(cache=True, inline="always")
+def in_window(dx: float, dy: float, r_a: float, r_b: float, square: bool) -> bool:
+    """True when parcels a, b at offset (dx, dy), m, are neighbours.
+
+    The contract's pair rule: with R = max(r_a, r_b), a circle pair has
+    dx² + dy² < R², a square pair (the paper's window, §3.4) has |dx| < R and
+    |dy| < R.
+    """
+    r = r_a if r_a > r_b else r_b
+    if square:
+        return abs(dx) < r and abs(dy) < r
+    return dx * dx + dy * dy < r * r
+
+
+@njit(cache=True, inline="always")
+def emit(out_i: np.ndarray, out_j: np.ndarray, k: int, i: int, j: int) -> None:
+    """Write pair (i, j) at slot ``k`` with the smaller index first."""
+    if i < j:
+        out_i[k] = i
+        out_j[k] = j
+    else:
+        out_i[k] = j
+        out_j[k] = i
 
 
 def grid_shape(extent: np.ndarray, max_radius: float, n: int, max_cells_per_parcel: float = 4.0):
@@ -103,7 +123,7 @@ def walk_chains(head: np.ndarray, nxt: np.ndarray):
     return order, cell_start
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def cell_pass(
     x, y, r, order, cell, cell_start, ncx, ncy, square, counts, offsets, out_i, out_j, write
 ):
@@ -112,7 +132,7 @@ def cell_pass(
     Arrays are in sorted (cell) order; pairs are written as original indices.
     """
     n = x.shape[0]
-    for a in prange(n):
+    for a in range(n):
         c = cell[a]
         cy = c // ncx
         cx = c - cy * ncx
@@ -144,20 +164,12 @@ class LinkedListSearch(NeighbourSearch):
     """Linked-list cell search (Hockney & Eastwood), cells sized by the largest radius.
 
     Cost O(n) for a bounded density; memory O(n) (at most four cells per
-    parcel, see :func:`grid_shape`).
-
-    Parameters
-    ----------
-    threads : int or None
-        Threads for the pair passes; None (default) uses one below
-        ``PARALLEL_MIN_PARCELS`` parcels and all of numba's above.
+    parcel, see :func:`grid_shape`). Runs on one thread (numba ``parallel``
+    was measured not to pay on the shared two-core machine).
     """
 
-    def __init__(self, threads: int | None = None) -> None:
-        self.threads = check_threads(threads)
-
     def __repr__(self) -> str:
-        return f"LinkedListSearch(threads={self.threads!r})"
+        return "LinkedListSearch()"
 
     def pairs(
         self, positions: np.ndarray, radius: float | np.ndarray, window: str = "circle"
@@ -171,18 +183,17 @@ class LinkedListSearch(NeighbourSearch):
         size, ncx, ncy = grid_shape(s.positions.max(axis=0), s.max_radius, s.n)
         head, nxt, cell = build_chains(x, y, size, ncx, ncy)
         order, cell_start = walk_chains(head, nxt)
-        with thread_limit(s.n, self.threads):
-            i, j = run_two_pass(
-                cell_pass,
-                s.n,
-                x[order],
-                y[order],
-                s.radius[order],
-                order,
-                cell[order],
-                cell_start,
-                ncx,
-                ncy,
-                s.square,
-            )
+        i, j = run_two_pass(
+            cell_pass,
+            s.n,
+            x[order],
+            y[order],
+            s.radius[order],
+            order,
+            cell[order],
+            cell_start,
+            ncx,
+            ncy,
+            s.square,
+        )
         return Pairs(i, j)

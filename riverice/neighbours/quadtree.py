@@ -16,15 +16,9 @@ before L's in tree order (each pair is emitted once, by the earlier parcel).
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
-from riverice.neighbours._pairtest import (
-    check_threads,
-    emit,
-    in_window,
-    run_two_pass,
-    thread_limit,
-)
+from riverice.neighbours._pairtest import run_two_pass
 from riverice.neighbours.base import (
     NEIGHBOUR_SEARCHES,
     NeighbourSearch,
@@ -32,6 +26,33 @@ from riverice.neighbours.base import (
     empty_pairs,
     validate_search_input,
 )
+
+
+# Kept in this module (not imported) so that numba's cache, which tracks only
+# this file, recompiles the kernels below when the pair rule changes.
+@njit(cache=True, inline="always")
+def in_window(dx: float, dy: float, r_a: float, r_b: float, square: bool) -> bool:
+    """True when parcels a, b at offset (dx, dy), m, are neighbours.
+
+    The contract's pair rule: with R = max(r_a, r_b), a circle pair has
+    dx² + dy² < R², a square pair (the paper's window, §3.4) has |dx| < R and
+    |dy| < R.
+    """
+    r = r_a if r_a > r_b else r_b
+    if square:
+        return abs(dx) < r and abs(dy) < r
+    return dx * dx + dy * dy < r * r
+
+
+@njit(cache=True, inline="always")
+def emit(out_i: np.ndarray, out_j: np.ndarray, k: int, i: int, j: int) -> None:
+    """Write pair (i, j) at slot ``k`` with the smaller index first."""
+    if i < j:
+        out_i[k] = i
+        out_j[k] = j
+    else:
+        out_i[k] = j
+        out_j[k] = i
 
 
 @njit(cache=True)
@@ -138,7 +159,7 @@ def _boxes_apart(box, a: int, b: int, reach: float, square: bool) -> bool:
     return gx * gx + gy * gy >= reach * reach
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def tree_pass(
     x, y, r, order, start, stop, child, box, rmax, leaves, depth, square,
     counts, offsets, out_i, out_j, write,
@@ -147,7 +168,7 @@ def tree_pass(
 
     Arrays x, y, r, order are in tree order; pairs are written as original indices.
     """
-    for t in prange(leaves.shape[0]):
+    for t in range(leaves.shape[0]):
         leaf = leaves[t]
         stack = np.empty(3 * depth + 4, dtype=np.int64)
         top = 0
@@ -204,19 +225,15 @@ class QuadtreeSearch(NeighbourSearch):
     ----------
     leaf_size : int
         Largest number of parcels in a leaf that can still be split.
-    threads : int or None
-        Threads for the pair passes; None (default) uses one below
-        ``PARALLEL_MIN_PARCELS`` parcels and all of numba's above.
     """
 
-    def __init__(self, leaf_size: int = 12, threads: int | None = None) -> None:
+    def __init__(self, leaf_size: int = 12) -> None:
         if isinstance(leaf_size, bool) or int(leaf_size) != leaf_size or leaf_size < 1:
             raise ValueError(f"leaf_size = {leaf_size!r}; must be an integer >= 1")
         self.leaf_size = int(leaf_size)
-        self.threads = check_threads(threads)
 
     def __repr__(self) -> str:
-        return f"QuadtreeSearch(leaf_size={self.leaf_size}, threads={self.threads!r})"
+        return f"QuadtreeSearch(leaf_size={self.leaf_size})"
 
     def pairs(
         self, positions: np.ndarray, radius: float | np.ndarray, window: str = "circle"
@@ -229,9 +246,8 @@ class QuadtreeSearch(NeighbourSearch):
         y = np.ascontiguousarray(s.positions[:, 1])
         perm, start, stop, child, box, rmax, depth = build_quadtree(x, y, s.radius, self.leaf_size)
         leaves = leaf_nodes(child)
-        with thread_limit(s.n, self.threads):
-            i, j = run_two_pass(
-                tree_pass, s.n, x[perm], y[perm], s.radius[perm], perm,
-                start, stop, child, box, rmax, leaves, depth, s.square,
-            )  # fmt: skip
+        i, j = run_two_pass(
+            tree_pass, s.n, x[perm], y[perm], s.radius[perm], perm,
+            start, stop, child, box, rmax, leaves, depth, s.square,
+        )  # fmt: skip
         return Pairs(i, j)
