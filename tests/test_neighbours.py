@@ -23,6 +23,7 @@ from riverice.neighbours import (
     NeighbourSearch,
     Pairs,
     heapsort,
+    jittered_lattice,
     linked_list,
     quadtree,
     validate_search_input,
@@ -101,13 +102,6 @@ def point_sets(draw, max_n: int = 150):
             radius = scale * rng.integers(1, 3, n) * 0.5
     window = draw(st.sampled_from(["circle", "square"]))
     return p, radius, window
-
-
-def jittered_lattice(n: int, seed: int = 0) -> np.ndarray:
-    """Lattice of spacing 1 with ±0.25 jitter (the benchmark workload), m."""
-    m = int(np.ceil(np.sqrt(n)))
-    grid = np.stack(np.meshgrid(np.arange(m), np.arange(m)), axis=-1).reshape(-1, 2)[:n]
-    return grid + np.random.default_rng(seed).uniform(-0.25, 0.25, (n, 2))
 
 
 class NeighbourSearchContract:

@@ -15,6 +15,7 @@ from riverice.neighbours.base import (
     empty_pairs,
     validate_search_input,
 )
+from riverice.neighbours.workload import jittered_lattice
 
 get = NEIGHBOUR_SEARCHES.get
 available = NEIGHBOUR_SEARCHES.available
@@ -28,5 +29,6 @@ __all__ = [
     "available",
     "empty_pairs",
     "get",
+    "jittered_lattice",
     "validate_search_input",
 ]
