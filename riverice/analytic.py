@@ -173,10 +173,16 @@ def eq47_slope(
     v_water = check_positive("v_water", v_water, allow_zero=True)
     c_w = check_positive("c_w", c_w)
     c = check_positive("rest_stress_factor", rest_stress_factor)
-    kp = passive_coefficient(check_range("friction_angle_deg", friction_angle_deg, 0, 90,
-                                         low_open=True, high_open=True))
-    return 2.0 * rho_water * c_w * v_water**2 / (c * kp * (1.0 - rho_ice / rho_water)
-                                                 * rho_ice * gravity)
+    kp = passive_coefficient(
+        check_range("friction_angle_deg", friction_angle_deg, 0, 90, low_open=True, high_open=True)
+    )
+    return (
+        2.0
+        * rho_water
+        * c_w
+        * v_water**2
+        / (c * kp * (1.0 - rho_ice / rho_water) * rho_ice * gravity)
+    )
 
 
 def jam_thickness_eq47(x_j, *, t_io: float, v_water: float, c_w: float, **params) -> np.ndarray:
@@ -251,8 +257,7 @@ def pariset_hausser_coefficients(
     ``mu_2 = N tan phi (1 + sin phi)`` (0.29 and 1.068 for phi = 46 deg, N = 0.6).
     """
     phi = math.radians(
-        check_range("friction_angle_deg", friction_angle_deg, 0, 90, low_open=True,
-                    high_open=True)
+        check_range("friction_angle_deg", friction_angle_deg, 0, 90, low_open=True, high_open=True)
     )
     n = check_range("concentration", concentration, 0.0, 1.0, low_open=True)
     return math.tan(phi) * (1.0 - math.sin(phi)), n * math.tan(phi) * (1.0 + math.sin(phi))
@@ -283,8 +288,14 @@ def equilibrium_thickness_eq49(
 
 
 def jam_thickness_eq48(
-    x_j, *, width: float, v_water: float, c_w: float, concentration: float = 0.6,
-    friction_angle_deg: float = 46.0, **params
+    x_j,
+    *,
+    width: float,
+    v_water: float,
+    c_w: float,
+    concentration: float = 0.6,
+    friction_angle_deg: float = 46.0,
+    **params,
 ) -> np.ndarray:
     """Jam thickness with bank friction, eq. 48 (Pariset & Hausser), m.
 
@@ -294,9 +305,14 @@ def jam_thickness_eq48(
     continuum assumption: not limited by t_io).
     """
     mu1, _ = pariset_hausser_coefficients(friction_angle_deg, concentration)
-    t_eq = equilibrium_thickness_eq49(width=width, v_water=v_water, c_w=c_w,
-                                      concentration=concentration,
-                                      friction_angle_deg=friction_angle_deg, **params)
+    t_eq = equilibrium_thickness_eq49(
+        width=width,
+        v_water=v_water,
+        c_w=c_w,
+        concentration=concentration,
+        friction_angle_deg=friction_angle_deg,
+        **params,
+    )
     x = np.asarray(x_j, dtype=np.float64)
     return t_eq * np.sqrt(-np.expm1(-2.0 * mu1 * x / width))
 
@@ -321,9 +337,14 @@ def jam_length_eq48(
     vol = check_positive("ice_per_width", ice_per_width) / concentration
     mu1, _ = pariset_hausser_coefficients(friction_angle_deg, concentration)
     c = 2.0 * mu1 / check_positive("width", width)
-    t_eq = equilibrium_thickness_eq49(width=width, v_water=v_water, c_w=c_w,
-                                      concentration=concentration,
-                                      friction_angle_deg=friction_angle_deg, **params)
+    t_eq = equilibrium_thickness_eq49(
+        width=width,
+        v_water=v_water,
+        c_w=c_w,
+        concentration=concentration,
+        friction_angle_deg=friction_angle_deg,
+        **params,
+    )
     scale = 2.0 * t_eq / c
 
     def excess(length: float) -> float:
@@ -433,24 +454,48 @@ def static_jam_profile(
     if theory == "eq47":
         if t_io is None:
             raise ValueError("t_io = None: theory 'eq47' needs the single-layer thickness t_io")
-        length, t_toe = jam_length_eq47(ice_per_width, t_io=t_io, v_water=v_water, c_w=c_w,
-                                        max_concentration=max_concentration,
-                                        friction_angle_deg=friction_angle_deg, **params)
+        length, t_toe = jam_length_eq47(
+            ice_per_width,
+            t_io=t_io,
+            v_water=v_water,
+            c_w=c_w,
+            max_concentration=max_concentration,
+            friction_angle_deg=friction_angle_deg,
+            **params,
+        )
 
         def thick(xj):
-            return jam_thickness_eq47(xj, t_io=t_io, v_water=v_water, c_w=c_w,
-                                      friction_angle_deg=friction_angle_deg, **params)
+            return jam_thickness_eq47(
+                xj,
+                t_io=t_io,
+                v_water=v_water,
+                c_w=c_w,
+                friction_angle_deg=friction_angle_deg,
+                **params,
+            )
     else:
         if width is None:
             raise ValueError("width = None: theory 'eq48' needs the channel width B")
-        length, t_toe = jam_length_eq48(ice_per_width, width=width, v_water=v_water, c_w=c_w,
-                                        concentration=max_concentration,
-                                        friction_angle_deg=friction_angle_deg, **params)
+        length, t_toe = jam_length_eq48(
+            ice_per_width,
+            width=width,
+            v_water=v_water,
+            c_w=c_w,
+            concentration=max_concentration,
+            friction_angle_deg=friction_angle_deg,
+            **params,
+        )
 
         def thick(xj):
-            return jam_thickness_eq48(xj, width=width, v_water=v_water, c_w=c_w,
-                                      concentration=max_concentration,
-                                      friction_angle_deg=friction_angle_deg, **params)
+            return jam_thickness_eq48(
+                xj,
+                width=width,
+                v_water=v_water,
+                c_w=c_w,
+                concentration=max_concentration,
+                friction_angle_deg=friction_angle_deg,
+                **params,
+            )
 
     head = float(boom_x) - length
     inside = (xs >= head) & (xs <= boom_x)

@@ -126,8 +126,13 @@ class ProgressObserver(Observer):
 
         self._shown = sim_time(sim)
         self._bar = tqdm(
-            total=self.end_time, initial=self._shown, unit="s sim", unit_scale=False,
-            file=self.stream or sys.stderr, disable=self.disable, dynamic_ncols=True,
+            total=self.end_time,
+            initial=self._shown,
+            unit="s sim",
+            unit_scale=False,
+            file=self.stream or sys.stderr,
+            disable=self.disable,
+            dynamic_ncols=True,
             bar_format="{l_bar}{bar}| {n:.0f}/{total:.0f} s simulated [{elapsed} wall, "
             "eta {remaining}{postfix}]",
         )
@@ -179,7 +184,10 @@ class SnapshotObserver(IntervalObserver):
     """
 
     def __init__(
-        self, folder: str | Path, interval: float, scenario: dict[str, Any] | None = None,
+        self,
+        folder: str | Path,
+        interval: float,
+        scenario: dict[str, Any] | None = None,
         vtk: bool = False,
     ) -> None:
         super().__init__(interval)
@@ -206,10 +214,18 @@ class SnapshotObserver(IntervalObserver):
         folder.mkdir(parents=True, exist_ok=True)
         p, step = sim.parcels, sim_step(sim)
         fields = {
-            "velocity": p.velocity, "mass": p.mass, "thickness": p.thickness,
-            "concentration": p.concentration, "smoothing_length": p.smoothing_length,
-            "sxx": p.sxx, "syy": p.syy, "sxy": p.sxy, "pressure": p.pressure,
-            "stopped": p.stopped, "grounded": p.grounded, "id": p.ids,
+            "velocity": p.velocity,
+            "mass": p.mass,
+            "thickness": p.thickness,
+            "concentration": p.concentration,
+            "smoothing_length": p.smoothing_length,
+            "sxx": p.sxx,
+            "syy": p.syy,
+            "sxy": p.sxy,
+            "pressure": p.pressure,
+            "stopped": p.stopped,
+            "grounded": p.grounded,
+            "id": p.ids,
         }
         write_vtp(folder / f"parcels_{step:09d}.vtp", p.position, fields)
         entries = [(t, f"parcels_{n[9:18]}.vtp") for t, n in self.written]
@@ -285,8 +301,12 @@ class CheckpointObserver(IntervalObserver):
     """
 
     def __init__(
-        self, folder: str | Path, interval: float, observers: Iterable[Any] = (),
-        scenario: dict[str, Any] | None = None, keep: int = 2,
+        self,
+        folder: str | Path,
+        interval: float,
+        observers: Iterable[Any] = (),
+        scenario: dict[str, Any] | None = None,
+        keep: int = 2,
     ) -> None:
         super().__init__(interval)
         self.folder = Path(folder)
@@ -337,8 +357,18 @@ def callback(function: Callable[[Any], None]) -> Observer:
 def finite_state_problem(sim: Any) -> str | None:
     """Describe the first non-finite parcel quantity of ``sim``, or ``None`` if all are finite."""
     p = sim.parcels
-    for name in ("position", "velocity", "mass", "thickness", "concentration",
-                 "smoothing_length", "sxx", "syy", "sxy", "pressure"):
+    for name in (
+        "position",
+        "velocity",
+        "mass",
+        "thickness",
+        "concentration",
+        "smoothing_length",
+        "sxx",
+        "syy",
+        "sxy",
+        "pressure",
+    ):
         arr = np.asarray(getattr(p, name))
         bad = ~np.isfinite(arr)
         if bad.any():

@@ -66,8 +66,11 @@ def _marker_size(ax: Any, fig: Any, ds: Any) -> float:
 
 
 def parcel_map(
-    snapshot: Any, variable: str, scenario: dict[str, Any] | None = None,
-    label: str | None = None, cmap: str = "viridis",
+    snapshot: Any,
+    variable: str,
+    scenario: dict[str, Any] | None = None,
+    label: str | None = None,
+    cmap: str = "viridis",
 ) -> Any:
     """Parcels of one snapshot coloured by ``variable``."""
     plt = _pyplot()
@@ -92,11 +95,20 @@ def velocity_map(snapshot: Any, scenario: dict[str, Any] | None = None) -> Any:
     _map_axes(ax, scenario)
     u, v = ds["u"].values, ds["v"].values
     speed = np.hypot(u, v)
-    q = ax.quiver(ds["x"].values, ds["y"].values, u, v, speed, cmap="plasma",
-                  angles="xy", scale_units="xy",
-                  scale=max(float(np.nanmax(speed, initial=0.0)), 1e-9)
-                  / max(float(np.nanmean(ds["smoothing_length"].values))
-                        if ds.sizes["parcel"] else 1.0, 1e-9))
+    q = ax.quiver(
+        ds["x"].values,
+        ds["y"].values,
+        u,
+        v,
+        speed,
+        cmap="plasma",
+        angles="xy",
+        scale_units="xy",
+        scale=max(float(np.nanmax(speed, initial=0.0)), 1e-9)
+        / max(
+            float(np.nanmean(ds["smoothing_length"].values)) if ds.sizes["parcel"] else 1.0, 1e-9
+        ),
+    )
     fig.colorbar(q, ax=ax, label="speed (m/s)", shrink=0.9)
     t = float(snapshot["time"].values.ravel()[0])
     ax.set_title(f"ice velocity, t = {t:.0f} s")
@@ -107,19 +119,28 @@ def profile_figure(snapshots: list[Any]) -> Any:
     """Along-channel profiles of water surface and width-averaged ice volume per area."""
     plt = _pyplot()
     has_eta = any("profile_eta" in s for s in snapshots)
-    fig, axes = plt.subplots(2 if has_eta else 1, 1, figsize=(9, 6 if has_eta else 3.5),
-                             sharex=True, constrained_layout=True, squeeze=False)
+    fig, axes = plt.subplots(
+        2 if has_eta else 1,
+        1,
+        figsize=(9, 6 if has_eta else 3.5),
+        sharex=True,
+        constrained_layout=True,
+        squeeze=False,
+    )
     axes = axes[:, 0]
-    pick = snapshots if len(snapshots) <= 5 else [
-        snapshots[int(round(k))] for k in np.linspace(0, len(snapshots) - 1, 5)
-    ]
+    pick = (
+        snapshots
+        if len(snapshots) <= 5
+        else [snapshots[int(round(k))] for k in np.linspace(0, len(snapshots) - 1, 5)]
+    )
     colours = plt.cm.viridis(np.linspace(0, 1, max(len(pick), 1)))
     for s, colour in zip(pick, colours, strict=True):
         t = float(s["time"].values.ravel()[0])
         x = s["profile_x"].values
         ax_ice = axes[-1]
-        ax_ice.plot(x, s["profile_ice_volume_per_area"].values.ravel(), color=colour,
-                    label=f"t = {t:.0f} s")
+        ax_ice.plot(
+            x, s["profile_ice_volume_per_area"].values.ravel(), color=colour, label=f"t = {t:.0f} s"
+        )
         if has_eta and "profile_eta" in s:
             axes[0].plot(x, s["profile_eta"].values.ravel(), color=colour)
     if has_eta:
@@ -156,8 +177,11 @@ def ice_budget_figure(timeseries: Any) -> Any:
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(8, 3.5), constrained_layout=True)
     t = timeseries["time"].values
-    for name, label in (("ice_volume_domain", "in the domain"), ("ice_volume_in", "entered"),
-                        ("ice_volume_out", "left")):
+    for name, label in (
+        ("ice_volume_domain", "in the domain"),
+        ("ice_volume_in", "entered"),
+        ("ice_volume_out", "left"),
+    ):
         ax.plot(t, timeseries[name].values, label=label)
     ax.set_xlabel("simulated time (s)")
     ax.set_ylabel("ice volume (m$^3$)")
@@ -194,8 +218,9 @@ def standard_figures(folder: str | Path, dpi: int = 110) -> list[Path]:
     plt = _pyplot()
     figures = {
         "thickness.png": parcel_map(last, "thickness", scenario, "ice thickness t (m)"),
-        "concentration.png": parcel_map(last, "concentration", scenario, "concentration N",
-                                        cmap="Blues"),
+        "concentration.png": parcel_map(
+            last, "concentration", scenario, "concentration N", cmap="Blues"
+        ),
         "velocity.png": velocity_map(last, scenario),
         "profile.png": profile_figure(snaps),
     }

@@ -352,3 +352,34 @@ def test_numba_disabled_path_gives_the_same_pairs():
         compiled = NEIGHBOUR_SEARCHES.create(name, **params).pairs(np.array(p), radius, window)
         assert sorted(map(list, compiled.as_set())) == expected, (name, params, window)
         assert len(expected) > 100  # the case is not trivially empty
+
+
+def test_comparison_command_agrees_and_plots(tmp_path, capsys):
+    """``riverice compare-searches --max-n 1000`` times, compares and plots."""
+    from riverice.cli import main
+
+    status = main(["compare-searches", "--max-n", "1000", "--repeats", "1", "--out", str(tmp_path)])
+    out = capsys.readouterr().out
+    assert status == 0, out
+    assert "identical pair set" in out
+    assert (tmp_path / "neighbour_search_times.png").stat().st_size > 1000
+    table = json.loads((tmp_path / "neighbour_search_times.json").read_text())
+    assert table[0]["n"] == 1000 and table[0]["agree"] is True
+    assert set(table[0]["seconds"]) >= {"brute-force", "heapsort", "linked-list", "quadtree"}
+
+
+def test_comparison_detects_a_disagreeing_method(monkeypatch):
+    """The agreement check is real: a search that drops a pair is reported."""
+    from riverice.neighbours import comparison
+    from riverice.neighbours.brute_force import BruteForceSearch
+
+    class DropsOnePair(BruteForceSearch):
+        def pairs(self, positions, radius, window="circle"):
+            found = super().pairs(positions, radius, window)
+            return Pairs(found.i[1:], found.j[1:])
+
+    monkeypatch.setitem(NEIGHBOUR_SEARCHES._classes, "test-drops-one", DropsOnePair)
+    variants = (comparison.Variant("brute-force", "brute-force"),
+                comparison.Variant("drops", "test-drops-one"))  # fmt: skip
+    result = comparison.compare_at(200, variants, repeats=1)
+    assert not result.agree and result.disagreeing == ["drops"]

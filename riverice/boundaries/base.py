@@ -44,8 +44,20 @@ class Ghosts:
     def empty(cls) -> Ghosts:
         """No ghosts."""
         z = np.zeros(0)
-        return cls(np.zeros((0, 2)), np.zeros((0, 2)), z, z, z, z, z, z, z, z, z,
-                   np.zeros(0, dtype=np.int64))
+        return cls(
+            np.zeros((0, 2)),
+            np.zeros((0, 2)),
+            z,
+            z,
+            z,
+            z,
+            z,
+            z,
+            z,
+            z,
+            z,
+            np.zeros(0, dtype=np.int64),
+        )
 
 
 class BoundaryTreatment(ABC):

@@ -184,8 +184,13 @@ class FixedParticleBoundary(CrossingCounter, BoundaryTreatment):
             )
             if self.friction_coefficient > 0 and np.any(f_n > 0):
                 total += coulomb_friction(
-                    f_n, frame.tangent, parcels.velocity, driving + total,
-                    parcels.mass, self.friction_coefficient, dt,
+                    f_n,
+                    frame.tangent,
+                    parcels.velocity,
+                    driving + total,
+                    parcels.mass,
+                    self.friction_coefficient,
+                    dt,
                 )
             per_wall.append(f_n)
             normal_total += f_n

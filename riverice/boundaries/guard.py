@@ -110,8 +110,9 @@ class CrossingCounter:
         self.crossings = 0
         self.crossed_ids: set[int] = set()
 
-    def count_crossings(self, ids: np.ndarray, old: np.ndarray, new: np.ndarray,
-                        walls: list[Polyline]) -> int:
+    def count_crossings(
+        self, ids: np.ndarray, old: np.ndarray, new: np.ndarray, walls: list[Polyline]
+    ) -> int:
         """Record the moves ``old -> new`` that cross a wall; return how many did."""
         hit = np.flatnonzero(crossing_mask(old, new, walls))
         self.crossings += int(hit.size)

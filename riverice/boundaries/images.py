@@ -131,8 +131,9 @@ class ImageBoundary(BoundaryTreatment):
             sel = np.flatnonzero(frame.distance < self.image_range * parcels.smoothing_length)
             if sel.size == 0:
                 continue
-            parts.append(self._images(parcels, sel, frame.foot[sel], frame.normal[sel],
-                                      frame.distance[sel]))
+            parts.append(
+                self._images(parcels, sel, frame.foot[sel], frame.normal[sel], frame.distance[sel])
+            )
         if not parts:
             return Ghosts.empty()
         return _concatenate(parts)
@@ -197,8 +198,13 @@ class ImageBoundary(BoundaryTreatment):
                 )
                 if self.friction_coefficient > 0 and np.any(f_n > 0):
                     friction = coulomb_friction(
-                        f_n, frame.tangent, parcels.velocity, driving + total,
-                        parcels.mass, self.friction_coefficient, dt,
+                        f_n,
+                        frame.tangent,
+                        parcels.velocity,
+                        driving + total,
+                        parcels.mass,
+                        self.friction_coefficient,
+                        dt,
                     )
                     total += friction
             per_wall.append(f_n)
@@ -215,8 +221,12 @@ class ImageBoundary(BoundaryTreatment):
         Counts the corrections in :attr:`guard_actions` and :attr:`guarded_ids`.
         """
         fixed = put_back(
-            np.asarray(old_position, float), parcels.position, parcels.velocity,
-            parcels.smoothing_length, walls, self.guard_inset,
+            np.asarray(old_position, float),
+            parcels.position,
+            parcels.velocity,
+            parcels.smoothing_length,
+            walls,
+            self.guard_inset,
         )
         self.guard_actions += int(fixed.size)
         self.guarded_ids.update(parcels.ids[fixed].tolist())

@@ -149,8 +149,13 @@ class RepulsiveBoundary(CrossingCounter, BoundaryTreatment):
             for frame, f_n in zip(frames, per_wall, strict=True):
                 if np.any(f_n > 0):
                     friction_total += coulomb_friction(
-                        f_n, frame.tangent, parcels.velocity, driving + friction_total,
-                        parcels.mass, self.friction_coefficient, dt,
+                        f_n,
+                        frame.tangent,
+                        parcels.velocity,
+                        driving + friction_total,
+                        parcels.mass,
+                        self.friction_coefficient,
+                        dt,
                     )
         self.last_normal_force = np.sum(per_wall, axis=0) if per_wall else np.zeros(n)
         self.last_friction = friction_total

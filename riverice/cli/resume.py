@@ -11,7 +11,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     """DIR, --end, --no-progress, --no-figures."""
     parser.add_argument("folder", metavar="DIR", help="output folder of an earlier `riverice run`")
     parser.add_argument(
-        "--end", type=float, default=None, metavar="SECONDS",
+        "--end",
+        type=float,
+        default=None,
+        metavar="SECONDS",
         help="new end time in s (default: the scenario's time.end)",
     )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -27,7 +30,9 @@ def run(args: argparse.Namespace) -> int:
 
     def action():
         result = resume_run(
-            args.folder, end=args.end, progress=not args.no_progress,
+            args.folder,
+            end=args.end,
+            progress=not args.no_progress,
             figures=not args.no_figures,
         )
         from riverice.io.checkpoint import latest_checkpoint, load_checkpoint

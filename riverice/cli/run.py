@@ -11,16 +11,24 @@ HELP = "Run a scenario (a built-in name or a TOML file; default: the built-in 'd
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """SCENARIO, --set, --out, --no-progress, --no-figures."""
     parser.add_argument(
-        "scenario", nargs="?", default="default",
+        "scenario",
+        nargs="?",
+        default="default",
         help="built-in scenario name (see `riverice list`) or path to a TOML file "
         "(default: %(default)s)",
     )
     parser.add_argument(
-        "--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+        "--set",
+        dest="overrides",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
         help="override a scenario key, e.g. --set ice.thickness=0.3 (repeatable)",
     )
     parser.add_argument(
-        "--out", metavar="DIR", default=None,
+        "--out",
+        metavar="DIR",
+        default=None,
         help="output folder (default: output.directory, else ./riverice-output/<name>)",
     )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")

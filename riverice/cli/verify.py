@@ -10,15 +10,27 @@ HELP = "Run the verification cases (verification/*.py) and write a Markdown + JS
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Case names, --out, --quick, --list, --cases-dir."""
-    parser.add_argument("cases", nargs="*", metavar="CASE",
-                        help="cases to run (default: all); see --list")
-    parser.add_argument("--out", type=Path, default=Path("verification") / "report",
-                        help="report folder (default: verification/report)")
-    parser.add_argument("--quick", action="store_true",
-                        help="cheaper runs (coarser, shorter) with their own stated tolerances")
+    parser.add_argument(
+        "cases", nargs="*", metavar="CASE", help="cases to run (default: all); see --list"
+    )
+    parser.add_argument(
+        "--out",
+        type=Path,
+        default=Path("verification") / "report",
+        help="report folder (default: verification/report)",
+    )
+    parser.add_argument(
+        "--quick",
+        action="store_true",
+        help="cheaper runs (coarser, shorter) with their own stated tolerances",
+    )
     parser.add_argument("--list", action="store_true", help="list the cases and exit")
-    parser.add_argument("--cases-dir", type=Path, default=None,
-                        help="folder of case scripts (default: the repository's verification/)")
+    parser.add_argument(
+        "--cases-dir",
+        type=Path,
+        default=None,
+        help="folder of case scripts (default: the repository's verification/)",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -38,8 +50,7 @@ def run(args: argparse.Namespace) -> int:
     if not cases:
         print(f"riverice verify: no cases found in {folder}")
         return 1
-    results, md, js = run_cases(cases, args.out, quick=args.quick, cases_dir=folder,
-                                progress=print)
+    results, md, js = run_cases(cases, args.out, quick=args.quick, cases_dir=folder, progress=print)
     bad = [r.name for r in results if r.is_failure]
     print(f"report: {md} and {js}")
     if bad:

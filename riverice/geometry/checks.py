@@ -108,8 +108,7 @@ def channel_polygon(banks: Sequence[Polyline]) -> np.ndarray:
         check_wall_simple(Polyline(np.vstack([poly, poly[:1]])), "channel outline")
     except ValueError as err:
         raise ValueError(
-            "the inflow/outflow sections joining the ends of the banks cut a bank "
-            f"({err})"
+            f"the inflow/outflow sections joining the ends of the banks cut a bank ({err})"
         ) from None
     return poly
 

@@ -157,8 +157,10 @@ class Polyline:
         for a in range(m):
             for b in range(a + 2, m):
                 if _segments_intersect(
-                    self._start[a], self._start[a] + self._seg[a],
-                    self._start[b], self._start[b] + self._seg[b],
+                    self._start[a],
+                    self._start[a] + self._seg[a],
+                    self._start[b],
+                    self._start[b] + self._seg[b],
                 ):
                     return True
         return False

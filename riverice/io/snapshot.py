@@ -46,26 +46,53 @@ from riverice.io.state import (
 PARCEL_VARIABLES: dict[str, tuple[Any, dict[str, str]]] = {
     "x": (lambda p: p.position[:, 0], {"units": "m", "long_name": "parcel centre, x"}),
     "y": (lambda p: p.position[:, 1], {"units": "m", "long_name": "parcel centre, y"}),
-    "u": (lambda p: p.velocity[:, 0],
-          {"units": "m s-1", "long_name": "parcel velocity, x (half step, eq. 35)"}),
-    "v": (lambda p: p.velocity[:, 1],
-          {"units": "m s-1", "long_name": "parcel velocity, y (half step, eq. 35)"}),
+    "u": (
+        lambda p: p.velocity[:, 0],
+        {"units": "m s-1", "long_name": "parcel velocity, x (half step, eq. 35)"},
+    ),
+    "v": (
+        lambda p: p.velocity[:, 1],
+        {"units": "m s-1", "long_name": "parcel velocity, y (half step, eq. 35)"},
+    ),
     "mass": ("mass", {"units": "kg", "long_name": "parcel mass m (eq. 43)"}),
     "thickness": ("thickness", {"units": "m", "long_name": "ice thickness t"}),
     "concentration": ("concentration", {"units": "1", "long_name": "ice area concentration N"}),
     "density": ("density", {"units": "kg m-2", "long_name": "2-D mass density M (eq. 18)"}),
-    "smoothing_length": ("smoothing_length",
-                         {"units": "m", "long_name": "smoothing length l (eqs. 41-42)"}),
+    "smoothing_length": (
+        "smoothing_length",
+        {"units": "m", "long_name": "smoothing length l (eqs. 41-42)"},
+    ),
     "sxx": ("sxx", {"units": "Pa", "long_name": "ice stress sigma_xx (eq. 5)"}),
     "syy": ("syy", {"units": "Pa", "long_name": "ice stress sigma_yy (eq. 5)"}),
     "sxy": ("sxy", {"units": "Pa", "long_name": "ice stress sigma_xy (eq. 5)"}),
     "pressure": ("pressure", {"units": "Pa", "long_name": "ice strength P (eq. 7)"}),
-    "stopped": ("stopped", {"units": "1", "long_name": "parcel held at rest",
-                            "flag_values": "0 1", "flag_meanings": "moving stopped"}),
-    "critical": ("critical", {"units": "1", "long_name": "critical stoppage state (eq. 50)",
-                              "flag_values": "0 1", "flag_meanings": "free critical"}),
-    "grounded": ("grounded", {"units": "1", "long_name": "parcel grounded on the bed",
-                              "flag_values": "0 1", "flag_meanings": "floating grounded"}),
+    "stopped": (
+        "stopped",
+        {
+            "units": "1",
+            "long_name": "parcel held at rest",
+            "flag_values": "0 1",
+            "flag_meanings": "moving stopped",
+        },
+    ),
+    "critical": (
+        "critical",
+        {
+            "units": "1",
+            "long_name": "critical stoppage state (eq. 50)",
+            "flag_values": "0 1",
+            "flag_meanings": "free critical",
+        },
+    ),
+    "grounded": (
+        "grounded",
+        {
+            "units": "1",
+            "long_name": "parcel grounded on the bed",
+            "flag_values": "0 1",
+            "flag_meanings": "floating grounded",
+        },
+    ),
     "parcel_id": ("ids", {"long_name": "stable parcel identifier"}),
 }
 
@@ -152,12 +179,20 @@ def snapshot_dataset(
     rho_i = float((scenario or {}).get("ice", {}).get("density", RHO_ICE))
     xc, vpa = ice_volume_profile(parcels, geometry, n_prof, rho_i)
     data_vars["profile_ice_volume_per_area"] = (
-        ("time", "profile"), vpa[np.newaxis, :],
+        ("time", "profile"),
+        vpa[np.newaxis, :],
         {"units": "m", "long_name": "width-averaged ice volume per unit area (N t)"},
     )
     coords: dict[str, Any] = {
-        "time": ("time", [time], {"units": "s", "standard_name": "time",
-                                  "long_name": "simulated time since the start of the run"}),
+        "time": (
+            "time",
+            [time],
+            {
+                "units": "s",
+                "standard_name": "time",
+                "long_name": "simulated time since the start of the run",
+            },
+        ),
         "profile_x": ("profile", xc, {"units": "m", "long_name": "x of the profile points"}),
     }
     hydro = hydro_of(sim)
@@ -168,35 +203,58 @@ def snapshot_dataset(
             pts[:, 1] = 0.5 * float(geometry["width"])
         sample = hydro.sample(pts, time)
         data_vars["profile_eta"] = (
-            ("time", "profile"), np.asarray(sample.eta, float).reshape(1, -1),
-            {"units": "m", "standard_name": "water_surface_height_above_reference_datum",
-             "long_name": "water-surface elevation on the centreline"},
+            ("time", "profile"),
+            np.asarray(sample.eta, float).reshape(1, -1),
+            {
+                "units": "m",
+                "standard_name": "water_surface_height_above_reference_datum",
+                "long_name": "water-surface elevation on the centreline",
+            },
         )
         for comp in ("u", "v"):
             data_vars[f"profile_current_{comp}"] = (
-                ("time", "profile"), np.asarray(getattr(sample, comp), float).reshape(1, -1),
+                ("time", "profile"),
+                np.asarray(getattr(sample, comp), float).reshape(1, -1),
                 {"units": "m s-1", "long_name": f"depth-averaged current {comp} on the centreline"},
             )
     mesh = mesh_of(hydro)
     if mesh is not None:
-        data_vars["mesh"] = ((), np.int32(0), {
-            "cf_role": "mesh_topology", "topology_dimension": 2,
-            "node_coordinates": "mesh_node_x mesh_node_y",
-            "face_node_connectivity": "mesh_face_nodes", "face_dimension": "mesh_face",
-            "long_name": "finite-element mesh of the water model",
-        })
-        coords["mesh_node_x"] = ("mesh_node", mesh.nodes[:, 0], {"units": "m",
-                                 "long_name": "node x"})
-        coords["mesh_node_y"] = ("mesh_node", mesh.nodes[:, 1], {"units": "m",
-                                 "long_name": "node y"})
-        data_vars["mesh_face_nodes"] = (("mesh_face", "mesh_max_face_nodes"), mesh.triangles, {
-            "cf_role": "face_node_connectivity", "start_index": 0,
-            "long_name": "nodes of each triangle (counter-clockwise)",
-        })
+        data_vars["mesh"] = (
+            (),
+            np.int32(0),
+            {
+                "cf_role": "mesh_topology",
+                "topology_dimension": 2,
+                "node_coordinates": "mesh_node_x mesh_node_y",
+                "face_node_connectivity": "mesh_face_nodes",
+                "face_dimension": "mesh_face",
+                "long_name": "finite-element mesh of the water model",
+            },
+        )
+        coords["mesh_node_x"] = (
+            "mesh_node",
+            mesh.nodes[:, 0],
+            {"units": "m", "long_name": "node x"},
+        )
+        coords["mesh_node_y"] = (
+            "mesh_node",
+            mesh.nodes[:, 1],
+            {"units": "m", "long_name": "node y"},
+        )
+        data_vars["mesh_face_nodes"] = (
+            ("mesh_face", "mesh_max_face_nodes"),
+            mesh.triangles,
+            {
+                "cf_role": "face_node_connectivity",
+                "start_index": 0,
+                "long_name": "nodes of each triangle (counter-clockwise)",
+            },
+        )
         for name, arr in node_fields_of(hydro, mesh.nodes.shape[0]).items():
             var_attrs = dict(NODE_FIELDS[name][1])
-            var_attrs.update({"mesh": "mesh", "location": "node",
-                              "coordinates": "mesh_node_x mesh_node_y"})
+            var_attrs.update(
+                {"mesh": "mesh", "location": "node", "coordinates": "mesh_node_x mesh_node_y"}
+            )
             data_vars[f"node_{name}"] = (("time", "mesh_node"), arr[np.newaxis, :], var_attrs)
     global_attrs = {
         "Conventions": "CF-1.8 UGRID-1.0" if mesh is not None else "CF-1.8",
@@ -213,7 +271,9 @@ def snapshot_dataset(
 
 
 def write_snapshot(
-    path: str | Path, sim: Any, scenario: dict[str, Any] | None = None,
+    path: str | Path,
+    sim: Any,
+    scenario: dict[str, Any] | None = None,
     attrs: dict[str, Any] | None = None,
 ) -> Path:
     """Write :func:`snapshot_dataset` to ``path`` (netCDF4) atomically; return the path."""

@@ -73,8 +73,12 @@ NODE_FIELDS: dict[str, tuple[tuple[str, ...], dict[str, str]]] = {
     ),
     "grounded": (
         ("grounded", "grounded_flag", "node_grounded"),
-        {"units": "1", "long_name": "ice grounded on the bed at the node", "flag_values": "0 1",
-         "flag_meanings": "floating grounded"},
+        {
+            "units": "1",
+            "long_name": "ice grounded on the bed at the node",
+            "flag_values": "0 1",
+            "flag_meanings": "floating grounded",
+        },
     ),
 }
 
@@ -122,8 +126,11 @@ def mesh_of(hydro: Any) -> Mesh | None:
         None,
     )
     tris = next(
-        (getattr(holder, n) for n in ("triangles", "elements", "cells", "faces")
-         if hasattr(holder, n)),
+        (
+            getattr(holder, n)
+            for n in ("triangles", "elements", "cells", "faces")
+            if hasattr(holder, n)
+        ),
         None,
     )
     if nodes is None or tris is None:

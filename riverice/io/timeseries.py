@@ -59,8 +59,13 @@ class TimeSeries:
     def dataset(self) -> xr.Dataset:
         """The records as an :class:`xarray.Dataset` with dimension ``time``."""
         recs = self.records
-        coords = {"time": ("time", np.array([r["time"] for r in recs], float),
-                           {"units": "s", "standard_name": "time"})}
+        coords = {
+            "time": (
+                "time",
+                np.array([r["time"] for r in recs], float),
+                {"units": "s", "standard_name": "time"},
+            )
+        }
         data: dict[str, Any] = {}
         for name, attrs in _ATTRS.items():
             dtype = np.int64 if name in ("step", "n_parcels") else float
@@ -78,21 +83,38 @@ class TimeSeries:
                 trapezoid = np.sum(0.5 * (q[1:] + q[:-1]) * np.diff(s))
                 total.append(float(trapezoid) if q.size > 1 else float(q[0]))
                 peak.append(float(np.max(np.abs(q))))
-            data[f"boom{k}_total_load"] = ("time", np.array(total), {
-                "units": "N", "long_name": f"boom {k}: load integrated along the boom"})
-            data[f"boom{k}_max_load_per_length"] = ("time", np.array(peak), {
-                "units": "N m-1", "long_name": f"boom {k}: largest load per unit length"})
+            data[f"boom{k}_total_load"] = (
+                "time",
+                np.array(total),
+                {"units": "N", "long_name": f"boom {k}: load integrated along the boom"},
+            )
+            data[f"boom{k}_max_load_per_length"] = (
+                "time",
+                np.array(peak),
+                {"units": "N m-1", "long_name": f"boom {k}: largest load per unit length"},
+            )
             sizes = {b["load"].size for b in loads if b is not None}
             if len(sizes) == 1 and sizes.pop() > 1:
                 st = next(b["station"] for b in loads if b is not None)
-                dist = np.array([b["load"] if b is not None else np.full(st.size, np.nan)
-                                 for b in loads])
-                coords[f"boom{k}_station"] = (f"boom{k}_station", st, {
-                    "units": "m", "long_name": f"boom {k}: distance along the boom"})
-                data[f"boom{k}_load"] = (("time", f"boom{k}_station"), dist, {
-                    "units": "N m-1", "long_name": f"boom {k}: load per unit length along it"})
-        attrs = {"Conventions": "CF-1.8", "title": "riverice time series",
-                 "source": f"riverice {riverice.__version__}", "n_booms": n_booms}
+                dist = np.array(
+                    [b["load"] if b is not None else np.full(st.size, np.nan) for b in loads]
+                )
+                coords[f"boom{k}_station"] = (
+                    f"boom{k}_station",
+                    st,
+                    {"units": "m", "long_name": f"boom {k}: distance along the boom"},
+                )
+                data[f"boom{k}_load"] = (
+                    ("time", f"boom{k}_station"),
+                    dist,
+                    {"units": "N m-1", "long_name": f"boom {k}: load per unit length along it"},
+                )
+        attrs = {
+            "Conventions": "CF-1.8",
+            "title": "riverice time series",
+            "source": f"riverice {riverice.__version__}",
+            "n_booms": n_booms,
+        }
         return xr.Dataset(data, coords=coords, attrs=attrs)
 
     def write(self, path: str | Path) -> Path:

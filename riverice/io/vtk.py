@@ -47,20 +47,29 @@ def write_vtp(path: str | Path, points: np.ndarray, point_data: dict[str, np.nda
             arrays.append(_data_array(name, _points3(a), 3))
         else:
             arrays.append(_data_array(name, a))
-    text = "\n".join([
-        '<?xml version="1.0"?>',
-        '<VTKFile type="PolyData" version="1.0" byte_order="LittleEndian">',
-        "<PolyData>",
-        f'<Piece NumberOfPoints="{n}" NumberOfVerts="{n}" NumberOfLines="0" '
-        'NumberOfStrips="0" NumberOfPolys="0">',
-        "<PointData>", *arrays, "</PointData>",
-        "<Points>", _data_array("Points", pts, 3), "</Points>",
-        "<Verts>",
-        _data_array("connectivity", np.arange(n, dtype=np.int64)),
-        _data_array("offsets", np.arange(1, n + 1, dtype=np.int64)),
-        "</Verts>",
-        "</Piece>", "</PolyData>", "</VTKFile>", "",
-    ])
+    text = "\n".join(
+        [
+            '<?xml version="1.0"?>',
+            '<VTKFile type="PolyData" version="1.0" byte_order="LittleEndian">',
+            "<PolyData>",
+            f'<Piece NumberOfPoints="{n}" NumberOfVerts="{n}" NumberOfLines="0" '
+            'NumberOfStrips="0" NumberOfPolys="0">',
+            "<PointData>",
+            *arrays,
+            "</PointData>",
+            "<Points>",
+            _data_array("Points", pts, 3),
+            "</Points>",
+            "<Verts>",
+            _data_array("connectivity", np.arange(n, dtype=np.int64)),
+            _data_array("offsets", np.arange(1, n + 1, dtype=np.int64)),
+            "</Verts>",
+            "</Piece>",
+            "</PolyData>",
+            "</VTKFile>",
+            "",
+        ]
+    )
     return atomic_write_text(path, text)
 
 
@@ -71,29 +80,41 @@ def write_vtu(
     pts = _points3(nodes)
     tris = np.asarray(triangles, np.int64)
     arrays = [_data_array(name, np.asarray(a)) for name, a in point_data.items()]
-    text = "\n".join([
-        '<?xml version="1.0"?>',
-        '<VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian">',
-        "<UnstructuredGrid>",
-        f'<Piece NumberOfPoints="{pts.shape[0]}" NumberOfCells="{tris.shape[0]}">',
-        "<PointData>", *arrays, "</PointData>",
-        "<Points>", _data_array("Points", pts, 3), "</Points>",
-        "<Cells>",
-        _data_array("connectivity", tris.ravel()),
-        _data_array("offsets", 3 * np.arange(1, tris.shape[0] + 1, dtype=np.int64)),
-        _data_array("types", np.full(tris.shape[0], 5, dtype=np.int64)),  # VTK_TRIANGLE
-        "</Cells>",
-        "</Piece>", "</UnstructuredGrid>", "</VTKFile>", "",
-    ])
+    text = "\n".join(
+        [
+            '<?xml version="1.0"?>',
+            '<VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian">',
+            "<UnstructuredGrid>",
+            f'<Piece NumberOfPoints="{pts.shape[0]}" NumberOfCells="{tris.shape[0]}">',
+            "<PointData>",
+            *arrays,
+            "</PointData>",
+            "<Points>",
+            _data_array("Points", pts, 3),
+            "</Points>",
+            "<Cells>",
+            _data_array("connectivity", tris.ravel()),
+            _data_array("offsets", 3 * np.arange(1, tris.shape[0] + 1, dtype=np.int64)),
+            _data_array("types", np.full(tris.shape[0], 5, dtype=np.int64)),  # VTK_TRIANGLE
+            "</Cells>",
+            "</Piece>",
+            "</UnstructuredGrid>",
+            "</VTKFile>",
+            "",
+        ]
+    )
     return atomic_write_text(path, text)
 
 
 def write_pvd(path: str | Path, entries: list[tuple[float, str]]) -> Path:
     """Write a ParaView collection of (time in s, relative file name) entries."""
-    lines = ['<?xml version="1.0"?>',
-             '<VTKFile type="Collection" version="1.0" byte_order="LittleEndian">',
-             "<Collection>"]
-    lines += [f'<DataSet timestep="{t!r}" group="" part="0" file={quoteattr(f)}/>'
-              for t, f in entries]
+    lines = [
+        '<?xml version="1.0"?>',
+        '<VTKFile type="Collection" version="1.0" byte_order="LittleEndian">',
+        "<Collection>",
+    ]
+    lines += [
+        f'<DataSet timestep="{t!r}" group="" part="0" file={quoteattr(f)}/>' for t, f in entries
+    ]
     lines += ["</Collection>", "</VTKFile>", ""]
     return atomic_write_text(path, "\n".join(lines))

@@ -68,9 +68,7 @@ class Kernel(ABC):
     def dw_dr(self, r: np.ndarray, l: np.ndarray) -> np.ndarray:
         """Radial derivative dW/dr, 1/m^3."""
 
-    def value(
-        self, dx: np.ndarray, dy: np.ndarray, r: np.ndarray, l: np.ndarray
-    ) -> np.ndarray:
+    def value(self, dx: np.ndarray, dy: np.ndarray, r: np.ndarray, l: np.ndarray) -> np.ndarray:
         """Kernel value for separation ``(dx, dy)`` with ``r = |(dx, dy)|``, 1/m^2.
 
         Equal to :meth:`w` for circular kernels; a square window applies its mask.

@@ -142,9 +142,7 @@ class Gaussian(Kernel):
             return (np.abs(dx) <= edge) & (np.abs(dy) <= edge)
         return r < self._edge * l
 
-    def value(
-        self, dx: np.ndarray, dy: np.ndarray, r: np.ndarray, l: np.ndarray
-    ) -> np.ndarray:
+    def value(self, dx: np.ndarray, dy: np.ndarray, r: np.ndarray, l: np.ndarray) -> np.ndarray:
         """Truncated kernel of eq. 17 for separation ``(dx, dy)``, 1/m^2."""
         r = np.asarray(r, dtype=np.float64)
         l = np.asarray(l, dtype=np.float64)

@@ -19,6 +19,6 @@ def build_simulation(scenario: Scenario) -> Any:
         from riverice.simulation import Simulation  # noqa: F401
     except ImportError as exc:
         raise RuntimeError(
-            "the coupled Simulation (riverice.simulation) is not available yet: " f"{exc}"
+            f"the coupled Simulation (riverice.simulation) is not available yet: {exc}"
         ) from None
     raise NotImplementedError("wiring of the scenario to Simulation is not written yet")

@@ -118,7 +118,9 @@ def make_observers(
     )
     observers.append(
         CheckpointObserver(
-            folder / "checkpoints", t["checkpoint_interval"], scenario=data,
+            folder / "checkpoints",
+            t["checkpoint_interval"],
+            scenario=data,
             keep=out["checkpoints_kept"],
         )
     )
@@ -149,7 +151,7 @@ def _likely_cause(sim: Any, data: dict[str, Any], what: str) -> str:
         causes.append(
             "parcels leaving through a bank: the time step is too large for the boundary "
             "treatment (speed * dt comparable to the smoothing length) or the boundary "
-            "method lets parcels cross (try methods.boundary = \"images\")"
+            'method lets parcels cross (try methods.boundary = "images")'
         )
     else:
         causes.append(
@@ -168,8 +170,7 @@ def _fail(
     step, t = sim_step(sim), sim_time(sim)
     cause = cause or _likely_cause(sim, data, what)
     message = (
-        f"run failed at step {step}, simulated time t = {t:.6g} s: {what}. "
-        f"Likely cause: {cause}."
+        f"run failed at step {step}, simulated time t = {t:.6g} s: {what}. Likely cause: {cause}."
     )
     snap = None
     try:

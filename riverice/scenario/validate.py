@@ -80,9 +80,8 @@ def _number(name: str, value: Any, spec: Key) -> float | int:
     if isinstance(value, float) and not math.isfinite(value):
         raise ScenarioError(f"{name} = {value!r} is not finite; allowed: {spec.allowed()}", name)
     lo, hi = spec.low, spec.high
-    bad = (
-        (lo is not None and (value <= lo if spec.low_open else value < lo))
-        or (hi is not None and (value >= hi if spec.high_open else value > hi))
+    bad = (lo is not None and (value <= lo if spec.low_open else value < lo)) or (
+        hi is not None and (value >= hi if spec.high_open else value > hi)
     )
     if bad:
         raise ScenarioError(f"{name} = {value!r} is out of range; allowed: {spec.allowed()}", name)
@@ -287,9 +286,7 @@ def validate(
                 raise _unknown_key(section, key)
             name = f"{section}.{key}"
             resolved[section][key] = _convert(name, value, keys[key], base_dir, registries.get(key))
-    resolved["options"] = _check_options(
-        raw.get("options", {}), resolved["methods"], registries
-    )
+    resolved["options"] = _check_options(raw.get("options", {}), resolved["methods"], registries)
     _check_geometry(resolved["geometry"], resolved["ice"])
     t = resolved["time"]
     if t["output_interval"] > t["end"]:

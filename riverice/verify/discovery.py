@@ -56,8 +56,12 @@ def _load_error_case(name: str, path: Path, message: str) -> Case:
     def failing(_out: Path, _quick: bool) -> CaseResult:
         return CaseResult(error=message)
 
-    return Case(name=name, description=f"(could not be loaded from {path.name})",
-                function=failing, source=path)
+    return Case(
+        name=name,
+        description=f"(could not be loaded from {path.name})",
+        function=failing,
+        source=path,
+    )
 
 
 def load_cases_from_file(path: Path) -> list[Case]:

@@ -26,8 +26,9 @@ def _fmt(x: float) -> str:
     return f"{x:.4g}"
 
 
-def report_dict(results: list[CaseResult], out_dir: Path, *, quick: bool,
-                cases_dir: Path | None) -> dict[str, Any]:
+def report_dict(
+    results: list[CaseResult], out_dir: Path, *, quick: bool, cases_dir: Path | None
+) -> dict[str, Any]:
     """The JSON report as a dict."""
     import riverice
 
@@ -43,8 +44,13 @@ def report_dict(results: list[CaseResult], out_dir: Path, *, quick: bool,
     }
 
 
-def markdown_report(results: list[CaseResult], out_dir: Path, *, quick: bool,
-                    descriptions: dict[str, str] | None = None) -> str:
+def markdown_report(
+    results: list[CaseResult],
+    out_dir: Path,
+    *,
+    quick: bool,
+    descriptions: dict[str, str] | None = None,
+) -> str:
     """The Markdown report: a summary table, then each case's metrics, figures and notes."""
     descriptions = descriptions or {}
     counts = summarize(results)
@@ -57,8 +63,9 @@ def markdown_report(results: list[CaseResult], out_dir: Path, *, quick: bool,
     lines += ["", "| case | status | metrics passed | wall time (s) |", "|---|---|---|---|"]
     for r in results:
         ok = sum(m.passed for m in r.metrics)
-        lines.append(f"| {r.name} | {_SYMBOL[r.status]} | {ok}/{len(r.metrics)} | "
-                     f"{r.wall_time:.2f} |")
+        lines.append(
+            f"| {r.name} | {_SYMBOL[r.status]} | {ok}/{len(r.metrics)} | {r.wall_time:.2f} |"
+        )
     for r in results:
         d = r.to_dict(relative_to=out_dir)
         lines += ["", f"## {r.name}: {_SYMBOL[r.status]}", ""]
@@ -67,8 +74,10 @@ def markdown_report(results: list[CaseResult], out_dir: Path, *, quick: bool,
         if r.expected_failure:
             lines += [f"**Expected failure:** {r.xfail_reason}", ""]
         if r.metrics:
-            lines += ["| metric | value | tolerance | unit | result | reason for the tolerance |",
-                      "|---|---|---|---|---|---|"]
+            lines += [
+                "| metric | value | tolerance | unit | result | reason for the tolerance |",
+                "|---|---|---|---|---|---|",
+            ]
             for m in r.metrics:
                 lines.append(
                     f"| {m.name} | {_fmt(m.value)} | {m.comparison} {_fmt(m.tolerance)} | "
@@ -86,16 +95,30 @@ def markdown_report(results: list[CaseResult], out_dir: Path, *, quick: bool,
     return "\n".join(lines).rstrip() + "\n"
 
 
-def write_report(results: list[CaseResult], out_dir: Path | str, *, quick: bool = False,
-                 cases_dir: Path | None = None,
-                 descriptions: dict[str, str] | None = None) -> tuple[Path, Path]:
+def write_report(
+    results: list[CaseResult],
+    out_dir: Path | str,
+    *,
+    quick: bool = False,
+    cases_dir: Path | None = None,
+    descriptions: dict[str, str] | None = None,
+) -> tuple[Path, Path]:
     """Write ``report.md`` and ``report.json`` into ``out_dir``; return their paths."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     md = out / "report.md"
     js = out / "report.json"
-    md.write_text(markdown_report(results, out, quick=quick, descriptions=descriptions),
-                  encoding="utf-8")
-    js.write_text(json.dumps(report_dict(results, out, quick=quick, cases_dir=cases_dir),
-                             indent=2, default=str, allow_nan=False) + "\n", encoding="utf-8")
+    md.write_text(
+        markdown_report(results, out, quick=quick, descriptions=descriptions), encoding="utf-8"
+    )
+    js.write_text(
+        json.dumps(
+            report_dict(results, out, quick=quick, cases_dir=cases_dir),
+            indent=2,
+            default=str,
+            allow_nan=False,
+        )
+        + "\n",
+        encoding="utf-8",
+    )
     return md, js

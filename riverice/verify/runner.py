@@ -45,8 +45,13 @@ def run_cases(
         results.append(result)
         if progress:
             progress(f"{case.name}: {result.status.upper()} ({result.wall_time:.1f} s)")
-    md, js = write_report(results, out, quick=quick, cases_dir=cases_dir,
-                          descriptions={c.name: c.description for c in cases})
+    md, js = write_report(
+        results,
+        out,
+        quick=quick,
+        cases_dir=cases_dir,
+        descriptions={c.name: c.description for c in cases},
+    )
     return results, md, js
 
 

@@ -1,0 +1,60 @@
+"""``riverice compare-searches``: time every neighbour search and check they agree."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+HELP = (
+    "Time every neighbour search for N = 1e3 .. 3e5 (1e6 with --full), check the pair sets agree."
+)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """--full, --max-n, --repeats, --out."""
+    parser.add_argument("--full", action="store_true", help="also time N = 1e6 (slower)")
+    parser.add_argument(
+        "--max-n", type=int, default=None, help="largest N to time (default: 3e5, 1e6 with --full)"
+    )
+    parser.add_argument("--repeats", type=int, default=3, help="repeats per timing (best taken)")
+    parser.add_argument(
+        "--out",
+        type=Path,
+        default=Path("out") / "compare_searches",
+        help="folder for the PNG plot and the JSON table (default: out/compare_searches)",
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the comparison; 1 if any method's pair set differs, else 0."""
+    from riverice.neighbours.comparison import (
+        DEFAULT_SIZES,
+        FULL_SIZES,
+        format_table,
+        plot_times,
+        run_comparison,
+    )
+    from riverice.validation import check_positive
+
+    sizes = FULL_SIZES if args.full else DEFAULT_SIZES
+    if args.max_n is not None:
+        check_positive("max_n", args.max_n)
+        sizes = tuple(n for n in FULL_SIZES if n <= args.max_n) or (int(args.max_n),)
+    repeats = int(check_positive("repeats", args.repeats))
+    print("Neighbour searches, jittered lattice (spacing 1 m, jitter ±0.25 m), radius 2 m")
+    print(f"N = {', '.join(map(str, sizes))}; time = best of {repeats}\n")
+    results = run_comparison(sizes, repeats, progress=lambda r: print(f"  N = {r.n} done"))
+    print()
+    print(format_table(results))
+    out = Path(args.out)
+    png = plot_times(results, out / "neighbour_search_times.png")
+    table = [{"n": r.n, "pairs": r.pairs, "seconds": r.times, "agree": r.agree} for r in results]
+    (out / "neighbour_search_times.json").write_text(json.dumps(table, indent=2) + "\n")
+    print(f"\nplot: {png}\ntable: {out / 'neighbour_search_times.json'}")
+    bad = [r.n for r in results if not r.agree]
+    if bad:
+        print(f"pair sets DIFFER at N = {bad}")
+        return 1
+    print("every method returned the identical pair set at every N")
+    return 0
