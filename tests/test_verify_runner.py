@@ -187,3 +187,11 @@ def test_cli_verify_exit_status_and_list(tmp_path, capsys):
     assert main(["verify", "nope", "--cases-dir", str(folder)]) == 1
     assert "unknown verification case 'nope'" in capsys.readouterr().err
     assert main(["verify", "--cases-dir", str(tmp_path / "absent")]) == 1
+
+
+def test_repository_cases_are_found_and_free_drift_passes_quick(tmp_path):
+    cases = discover_cases()  # the repository's verification/ folder
+    assert "free_drift" in [c.name for c in cases]
+    result = select_cases(cases, ["free_drift"])[0].run(tmp_path, quick=True)
+    assert result.status == "pass", [(m.name, m.value, m.tolerance) for m in result.metrics]
+    assert result.figures and result.figures[0].exists()
