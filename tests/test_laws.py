@@ -400,6 +400,13 @@ def test_stoppage_is_per_parcel():
     np.testing.assert_allclose(sxx[1:], plain[1:])
 
 
+def test_plastic_stress_of_rigid_rotation_is_minus_p():
+    sxx, syy, sxy = plastic_stress(gradient(dudy=1e-3, dvdx=-1e-3), np.array([7.0]))
+    np.testing.assert_allclose([sxx[0], syy[0], sxy[0]], [-7.0, -7.0, 0.0])
+    sxx, _, _ = plastic_stress(gradient(dudx=-1e-300), np.array([1.0]))
+    assert sxx[0] == pytest.approx(-0.5 * math.sqrt(1.25) - 0.5)  # tiny rates: same direction
+
+
 def test_principal_values():
     s1, s2 = principal_values(np.array([3.0]), np.array([1.0]), np.array([0.0]))
     assert (s1[0], s2[0]) == (3.0, 1.0)
@@ -444,3 +451,44 @@ def test_evp_requires_dt_and_parcels():
         evp.stress(gradient(), np.array([1.0]), dt=1.0)
     with pytest.raises(ValueError, match="dt"):
         evp.stress(gradient(), np.array([1.0]), make_parcels(), dt=-1.0)
+
+
+# --------------------------------------------------------------------- viscosities
+
+
+@pytest.mark.parametrize("law", [ViscousPlasticLaw(stoppage="off"), LinearViscousLaw(zeta=2e5)],
+                         ids=["viscous-plastic", "linear-viscous"])
+def test_viscosities_reproduce_the_stress(law):
+    grad = gradient(dudx=-3e-5, dvdy=1e-5, dudy=2e-5, dvdx=-1e-5)  # below the VP cap
+    p = np.array([40.0])
+    zeta, eta = law.viscosities(grad, p)
+    from riverice.laws import viscous_stress
+
+    np.testing.assert_allclose(viscous_stress(grad, p, zeta, eta), law.stress(grad, p))
+
+
+def test_viscosities_zero_for_critical_parcels_and_default():
+    law, parcels, _ = freeze("plastic", gradient(dudx=-SLOW))
+    zeta, eta = law.viscosities(gradient(dudx=-SLOW), np.array([100.0]), parcels)
+    assert zeta[0] == 0.0 and eta[0] == 0.0
+    assert ViscousPlasticLaw(stoppage="off").viscosities(gradient(), np.array([100.0]),
+                                                         parcels)[0][0] == pytest.approx(5e5)
+
+
+@given(dt=st.floats(0.01, 1000.0), g=st.lists(st.floats(-1e-5, 1e-5), min_size=4, max_size=4))
+def test_evp_effective_viscosities_are_the_stress_derivative(dt, g):
+    """Below the cap zeta is constant and one EVP step is affine in the rates: its linear
+    part is eq. 5 with the effective viscosities."""
+    from riverice.laws import viscous_stress
+
+    evp = ElasticViscousPlasticLaw(elastic_time_scale=10.0, delta_min=1e-3)
+    p = np.array([300.0])
+    rates = rates_of(np.array(g).reshape(2, 2))
+    zeta, eta = evp.viscosities(rates, p, dt=dt)
+    step = np.array(evp.advance([0.0], [0.0], [0.0], rates, p, dt))
+    at_rest = np.array(evp.advance([0.0], [0.0], [0.0], gradient(), p, dt))
+    np.testing.assert_allclose(step - at_rest,
+                               np.array(viscous_stress(rates, np.zeros(1), zeta, eta)),
+                               rtol=1e-9, atol=1e-12)
+    z_vp, e_vp = evp.viscosities(rates, p)
+    assert z_vp[0] == pytest.approx(300.0 / 2e-3) and e_vp[0] == pytest.approx(z_vp[0] / 4)

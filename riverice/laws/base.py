@@ -74,6 +74,25 @@ class ConstitutiveLaw(ABC):
         for the three-argument form keeps working.
         """
 
+    def viscosities(
+        self,
+        rates: StrainRates,
+        pressure: np.ndarray,
+        parcels: Parcels | None = None,
+        *,
+        dt: float | None = None,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Bulk and shear viscosities ``(zeta, eta)`` linearising the law at ``rates``, Pa s.
+
+        With ``sigma = 2 eta eps + (zeta - eta) D_I I + sigma_0`` (the form of
+        eq. 5) these are the coefficients an integrator needs for the explicit
+        viscous time-step limit or an implicit viscous step. The default is
+        zero viscosity (the stress is then treated as a frozen explicit force);
+        laws override it.
+        """
+        n = np.asarray(rates.divergence).shape[0]
+        return np.zeros(n), np.zeros(n)
+
     @property
     def needs_time_step(self) -> bool:
         """True if :meth:`stress` requires the keyword ``dt`` (prognostic stress)."""

@@ -106,6 +106,27 @@ class ElasticViscousPlasticLaw(ConstitutiveLaw):
             gravity=self.gravity,
         )
 
+    def viscosities(
+        self,
+        rates: StrainRates,
+        pressure: np.ndarray,
+        parcels: Parcels | None = None,
+        *,
+        dt: float | None = None,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Effective ``(zeta, eta)`` of one EVP step of length ``dt``, Pa s.
+
+        The derivative of the new stress with respect to the strain rate, in
+        the form of eq. 5: with ``a = dt / T``, ``zeta_eff = a zeta / (2 + a)``
+        and ``eta_eff = a e^2 eta / (2 + a e^2)`` (zeta, eta of eq. 6). Without
+        ``dt`` the limit ``dt / T -> inf``, Hibler's zeta and eta, is returned.
+        """
+        zeta, eta = hibler_viscosities(rates, pressure, self.e, self.delta_min)
+        if dt is None:
+            return zeta, eta
+        a = check_positive("dt", dt) / self.elastic_time_scale
+        return a * zeta / (2.0 + a), a * self.e**2 * eta / (2.0 + a * self.e**2)
+
     def advance(
         self,
         sxx: np.ndarray,

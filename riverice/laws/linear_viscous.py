@@ -75,6 +75,18 @@ class LinearViscousLaw(ConstitutiveLaw):
             gravity=self.gravity,
         )
 
+    def viscosities(
+        self,
+        rates: StrainRates,
+        pressure: np.ndarray,
+        parcels: Parcels | None = None,
+        *,
+        dt: float | None = None,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The constant ``(zeta, eta)``, Pa s, one value per parcel."""
+        n = np.asarray(rates.divergence).shape[0]
+        return np.full(n, self.zeta), np.full(n, self.eta)
+
     def stress(
         self,
         rates: StrainRates,

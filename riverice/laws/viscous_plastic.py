@@ -129,16 +129,24 @@ def plastic_stress(
 
     The result lies on the yield ellipse
     (:func:`riverice.laws.tensors.yield_ellipse_residual` = 0) and depends only
-    on the direction of the strain rate. Where the strain rate is exactly zero
-    the direction is undefined and ``-P I`` (the isotropic compression corner)
-    is returned.
+    on the direction of the strain rate. Where the strain rate is zero (at
+    rest, or a rigid rotation) the direction is undefined and ``-P I`` (the
+    isotropic compression corner) is returned.
     """
-    d1, d2, delta = deformation_invariants(rates, e)
+    # Work with the unit strain-rate direction eps/Delta, so that tiny (even
+    # subnormal) rates give the same stress as large ones without overflow.
+    scale = np.maximum.reduce([np.abs(rates.dudx), np.abs(rates.dudy), np.abs(rates.dvdx),
+                               np.abs(rates.dvdy)])
+    s = np.where(scale > 0.0, scale, 1.0)
+    scaled = StrainRates(rates.dudx / s, rates.dudy / s, rates.dvdx / s, rates.dvdy / s)
+    _, _, delta = deformation_invariants(scaled, e)
+    # a rigid rotation (antisymmetric gradient) has no strain rate either
+    moving = (scale > 0.0) & (delta > 1e-12)
+    d = np.where(moving, delta, 1.0)
+    unit = StrainRates(*(getattr(scaled, c) / d for c in ("dudx", "dudy", "dvdx", "dvdy")))
     p = np.asarray(pressure, dtype=np.float64) * np.ones_like(delta)
-    moving = delta > 0.0
-    safe = np.where(moving, delta, 1.0)
-    zeta = p / (2.0 * safe)
-    sxx, syy, sxy = viscous_stress(rates, p, zeta, zeta / e**2)
+    zeta = 0.5 * p  # P / (2 Delta) with Delta = 1 for the unit direction
+    sxx, syy, sxy = viscous_stress(unit, p, zeta, zeta / e**2)
     sxx = np.where(moving, sxx, -p)
     syy = np.where(moving, syy, -p)
     sxy = np.where(moving, sxy, 0.0)
@@ -245,6 +253,25 @@ class ViscousPlasticLaw(ConstitutiveLaw):
         """Stress of the capped law without stoppage (eqs. 5-6, corrected 22-24), Pa."""
         zeta, eta = hibler_viscosities(rates, pressure, self.e, self.delta_min)
         return viscous_stress(rates, pressure, zeta, eta)
+
+    def viscosities(
+        self,
+        rates: StrainRates,
+        pressure: np.ndarray,
+        parcels: Parcels | None = None,
+        *,
+        dt: float | None = None,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """``(zeta, eta)`` of eq. 6 with the floor Delta_min, Pa s.
+
+        Parcels in the critical state of eq. 50 (when the stoppage is on) get
+        zero: their stress does not depend on the strain rate. ``dt`` is ignored.
+        """
+        zeta, eta = hibler_viscosities(rates, pressure, self.e, self.delta_min)
+        if parcels is not None and self.stoppage != "off":
+            zeta = np.where(parcels.critical, 0.0, zeta)
+            eta = np.where(parcels.critical, 0.0, eta)
+        return zeta, eta
 
     def stress(
         self,
