@@ -195,3 +195,18 @@ def test_repository_cases_are_found_and_free_drift_passes_quick(tmp_path):
     result = select_cases(cases, ["free_drift"])[0].run(tmp_path, quick=True)
     assert result.status == "pass", [(m.name, m.value, m.tolerance) for m in result.metrics]
     assert result.figures and result.figures[0].exists()
+
+
+def test_error_norms_and_order():
+    from riverice.verify import observed_order, relative_l2_error, relative_linf_error
+
+    assert relative_l2_error([1.0, 2.0], [1.0, 2.0]) == 0.0
+    assert relative_l2_error([2.0, 0.0], [1.0, 0.0]) == pytest.approx(1.0)
+    assert relative_l2_error([1.0, 3.0], [1.0, 2.0], weights=[0.0, 1.0]) == pytest.approx(0.5)
+    assert relative_linf_error([1.0, 2.5], [1.0, 2.0]) == pytest.approx(0.25)
+    assert observed_order(0.4, 0.1) == pytest.approx(2.0)
+    assert math.isnan(observed_order(0.4, 0.0))
+    with pytest.raises(ValueError, match="shape"):
+        relative_l2_error([1.0], [1.0, 2.0])
+    with pytest.raises(ValueError, match="zero"):
+        relative_linf_error([1.0], [0.0])

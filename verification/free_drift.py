@@ -33,7 +33,7 @@ import numpy as np
 
 from riverice import analytic
 from riverice.constants import RHO_ICE, RHO_WATER
-from riverice.verify import Case, CaseResult, Metric
+from riverice.verify import Case, CaseResult, Metric, observed_order
 
 # Set-up (section 4 parameters): a 0.2 m thick parcel, C_w = 0.02, current 0.6 m/s.
 THICKNESS = 0.2  # m
@@ -90,10 +90,6 @@ def run_errors(v0: np.ndarray, k: float, dt: float, duration: float) -> dict[str
     }
 
 
-def _order(e_coarse: float, e_fine: float) -> float:
-    return math.log2(e_coarse / e_fine) if e_fine > 0 and e_coarse > 0 else math.nan
-
-
 def run(out_dir: Path, quick: bool) -> CaseResult:
     """Integrate each run at several time steps, measure errors and orders, plot."""
     import matplotlib
@@ -128,14 +124,14 @@ def run(out_dir: Path, quick: bool) -> CaseResult:
         ))
         metrics.append(Metric(
             f"{name}: observed order of the velocity error (dt 10 -> 5 s)",
-            _order(errs[0]["velocity_error"], errs[1]["velocity_error"]), 3.5, unit="1",
+            observed_order(errs[0]["velocity_error"], errs[1]["velocity_error"]), 3.5, unit="1",
             comparison=">=", reason="RK4 is fourth order; 3.5 allows for the pre-asymptotic "
                                     "range at k|u|dt = 0.65",
         ))
         metrics.append(Metric(
             f"{name}: observed order of the position error (dt {steps[-2]:g} -> "
             f"{steps[-1]:g} s)",
-            _order(errs[-2]["position_error"], errs[-1]["position_error"]), 1.8, unit="1",
+            observed_order(errs[-2]["position_error"], errs[-1]["position_error"]), 1.8, unit="1",
             comparison=">=", reason="eq. 35 with V_0 as the first velocity is the "
                                     "trapezoidal rule: second order",
         ))

@@ -14,6 +14,7 @@ from riverice.verify.discovery import (
     load_cases_from_file,
     select_cases,
 )
+from riverice.verify.metrics import observed_order, relative_l2_error, relative_linf_error
 from riverice.verify.report import markdown_report, report_dict, summarize, write_report
 from riverice.verify.runner import exit_status, run_cases
 
@@ -30,6 +31,9 @@ __all__ = [
     "find_cases_dir",
     "load_cases_from_file",
     "markdown_report",
+    "observed_order",
+    "relative_l2_error",
+    "relative_linf_error",
     "report_dict",
     "run_cases",
     "select_cases",
