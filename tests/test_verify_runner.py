@@ -210,3 +210,11 @@ def test_error_norms_and_order():
         relative_l2_error([1.0], [1.0, 2.0])
     with pytest.raises(ValueError, match="zero"):
         relative_linf_error([1.0], [0.0])
+
+
+def test_viscous_plastic_yield_case_passes(tmp_path):
+    case = select_cases(discover_cases(), ["viscous_plastic_yield"])[0]
+    result = case.run(tmp_path, quick=True)
+    assert result.status == "pass", [(m.name, m.value) for m in result.metrics if not m.passed]
+    frozen = result.data["frozen"]
+    assert frozen["plastic"]["sigma_xx_over_P"] < -1.0 < frozen["paper"]["sigma_xx_over_P"]

@@ -1,7 +1,8 @@
 """Elastic-viscous-plastic law of Hunke & Dukowicz (1997), beyond the paper.
 
 Hunke, E. C. & Dukowicz, J. K. (1997), "An elastic-viscous-plastic model for sea
-ice dynamics", J. Phys. Oceanogr. 27, 1849-1867, eq. 4 (their notation):
+ice dynamics", J. Phys. Oceanogr. 27, 1849-1867, whose constitutive equation reads
+(in their notation)
 
     (1/E) d(sigma_ij)/dt + sigma_ij / (2 eta) + (eta - zeta)/(4 eta zeta) sigma_kk delta_ij
         + P/(4 zeta) delta_ij = eps_ij,
@@ -21,7 +22,7 @@ i.e. each part relaxes to Hibler's stress with the time scale 2T (trace) or
 2T/e^2 (deviator), whatever zeta is: that is what lets an explicit momentum
 step use a time step independent of the viscosity cap (PAPER_NOTES pitfall 5).
 The relaxation terms are integrated backward-Euler over the step dt (the
-semi-implicit treatment of Hunke & Dukowicz 1997, section 3), which is stable
+semi-implicit treatment of Hunke & Dukowicz 1997), which is stable
 for any dt / T and tends to Hibler's stress as dt / T grows.
 
 The stress is prognostic: it is read from and written back to
