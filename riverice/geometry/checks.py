@@ -35,6 +35,21 @@ def _intersection_point(p1, p2, q1, q2) -> np.ndarray:
     return p1 + t * d1
 
 
+def _candidate_pairs(va: np.ndarray, vb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Index pairs (i, j) of segments of va and vb whose bounding boxes overlap (vectorised)."""
+    a0, a1 = va[:-1], va[1:]
+    b0, b1 = vb[:-1], vb[1:]
+    amin, amax = np.minimum(a0, a1), np.maximum(a0, a1)
+    bmin, bmax = np.minimum(b0, b1), np.maximum(b0, b1)
+    scale = 1e-9 * max(np.abs(va).max(), np.abs(vb).max(), 1.0)
+    overlap = np.all(
+        (amin[:, None, :] <= bmax[None, :, :] + scale)
+        & (bmin[None, :, :] <= amax[:, None, :] + scale),
+        axis=2,
+    )
+    return np.nonzero(overlap)
+
+
 def check_wall_simple(wall: Polyline, name: str = "wall") -> None:
     """Raise ValueError if ``wall`` crosses itself, naming the segments and the point.
 
@@ -44,24 +59,24 @@ def check_wall_simple(wall: Polyline, name: str = "wall") -> None:
     v = wall.vertices
     m = wall.n_segments
     closed = m >= 3 and np.allclose(v[0], v[-1])
-    for a in range(m):
-        for b in range(a + 2, m):
-            if closed and a == 0 and b == m - 1:
-                continue
-            if _segments_intersect(v[a], v[a + 1], v[b], v[b + 1]):
-                x = _intersection_point(v[a], v[a + 1], v[b], v[b + 1])
-                raise ValueError(
-                    f"{name} self-intersects: segment {a} ({_fmt(v[a])}-{_fmt(v[a + 1])}) "
-                    f"crosses segment {b} ({_fmt(v[b])}-{_fmt(v[b + 1])}) near {_fmt(x)}"
-                )
+    ii, jj = _candidate_pairs(v, v)
+    keep = jj >= ii + 2
+    for a, b in zip(ii[keep], jj[keep], strict=True):
+        if closed and a == 0 and b == m - 1:
+            continue
+        if _segments_intersect(v[a], v[a + 1], v[b], v[b + 1]):
+            x = _intersection_point(v[a], v[a + 1], v[b], v[b + 1])
+            raise ValueError(
+                f"{name} self-intersects: segment {a} ({_fmt(v[a])}-{_fmt(v[a + 1])}) "
+                f"crosses segment {b} ({_fmt(v[b])}-{_fmt(v[b + 1])}) near {_fmt(x)}"
+            )
 
 
 def _first_crossing(a: Polyline, b: Polyline) -> tuple[int, int, np.ndarray] | None:
     va, vb = a.vertices, b.vertices
-    for i in range(a.n_segments):
-        for j in range(b.n_segments):
-            if _segments_intersect(va[i], va[i + 1], vb[j], vb[j + 1]):
-                return i, j, _intersection_point(va[i], va[i + 1], vb[j], vb[j + 1])
+    for i, j in zip(*_candidate_pairs(va, vb), strict=True):
+        if _segments_intersect(va[i], va[i + 1], vb[j], vb[j + 1]):
+            return int(i), int(j), _intersection_point(va[i], va[i + 1], vb[j], vb[j + 1])
     return None
 
 

@@ -171,9 +171,40 @@ def _orient(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> float:
     return float((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]))
 
 
+def _on_segment(a, b, c, tol: float) -> bool:
+    """For (nearly) collinear a, b, c: whether c lies on segment a-b, within ``tol``."""
+    return bool(
+        min(a[0], b[0]) - tol <= c[0] <= max(a[0], b[0]) + tol
+        and min(a[1], b[1]) - tol <= c[1] <= max(a[1], b[1]) + tol
+    )
+
+
 def _segments_intersect(p1, p2, q1, q2) -> bool:
+    """Whether closed segments p1-p2 and q1-q2 share a point (touching counts).
+
+    Orientations within a relative round-off tolerance (1e-10 of the longer
+    segment, as a distance) count as collinear, and collinear segments
+    intersect only if they overlap (checked on the bounding boxes). An earlier
+    version called any two collinear segments intersecting, so every straight
+    bank with more than two vertices "self-intersected".
+    """
+    lp = float(np.hypot(p2[0] - p1[0], p2[1] - p1[1]))
+    lq = float(np.hypot(q2[0] - q1[0], q2[1] - q1[1]))
+    scale = max(lp, lq)
+    tol = 1e-10 * scale
     d1 = _orient(q1, q2, p1)
     d2 = _orient(q1, q2, p2)
     d3 = _orient(p1, p2, q1)
     d4 = _orient(p1, p2, q2)
-    return (d1 * d2 <= 0) and (d3 * d4 <= 0)
+    # orient(a, b, c) = |b - a| * (signed distance of c from line a-b)
+    z1, z2 = abs(d1) <= tol * lq, abs(d2) <= tol * lq
+    z3, z4 = abs(d3) <= tol * lp, abs(d4) <= tol * lp
+    if not (z1 or z2 or z3 or z4):
+        return (d1 > 0) != (d2 > 0) and (d3 > 0) != (d4 > 0)
+    return (
+        (z1 and _on_segment(q1, q2, p1, tol))
+        or (z2 and _on_segment(q1, q2, p2, tol))
+        or (z3 and _on_segment(p1, p2, q1, tol))
+        or (z4 and _on_segment(p1, p2, q2, tol))
+        or ((d1 > 0) != (d2 > 0) and not (z1 or z2) and (d3 > 0) != (d4 > 0) and not (z3 or z4))
+    )

@@ -1,0 +1,443 @@
+"""Tests of the boundary treatments (section 3.3) and the channel checks.
+
+Bank shapes used throughout: straight (any direction), curved (a circular
+arc), a bend (one vertex turning by up to 60 degrees) and a narrowing (the
+width shrinking linearly to half).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import assume, given
+from hypothesis import strategies as st
+
+from riverice.boundaries import BOUNDARIES, Ghosts, available, get
+from riverice.boundaries.friction import coulomb_friction, normal_bank_force
+from riverice.boundaries.guard import crossing_mask
+from riverice.boundaries.repulsive import lennard_jones_acceleration
+from riverice.boundaries.walls import (
+    mirror_stress,
+    normal_stress,
+    shear_stress,
+    wall_frame,
+)
+from riverice.geometry import Polyline
+from riverice.geometry.checks import (
+    channel_polygon,
+    check_boom,
+    check_friction_coefficient,
+    check_parcels_inside,
+    points_in_polygon,
+)
+from riverice.parcels import Parcels
+
+WIDTH = 100.0
+LENGTH = 400.0
+SHAPES = ["straight", "curved", "bend", "narrowing"]
+
+
+def channel(shape: str, angle: float = 0.0, amount: float = 0.5) -> tuple[Polyline, Polyline]:
+    """Left and right banks of a channel of the given shape, rotated by ``angle`` (rad).
+
+    ``amount`` in [0, 1] sets the curvature / bend angle / narrowing.
+    """
+    s = np.linspace(0.0, LENGTH, 21)
+    if shape == "straight":
+        left = np.column_stack([s, np.full_like(s, WIDTH)])
+        right = np.column_stack([s, np.zeros_like(s)])
+    elif shape == "curved":
+        # centreline: a left-turning arc of radius rc from the origin, heading +x
+        rc = 300.0 + 1200.0 * (1.0 - amount)
+        theta = s / rc
+        arc = np.column_stack([np.sin(theta), -np.cos(theta)])
+        centre = np.array([0.0, rc + WIDTH / 2])
+        left = centre + (rc - WIDTH / 2) * arc
+        right = centre + (rc + WIDTH / 2) * arc
+    elif shape == "bend":
+        turn = np.deg2rad(60.0) * amount
+        half = LENGTH / 2
+        d = np.array([np.cos(turn), np.sin(turn)])
+        nrm = np.array([-d[1], d[0]])
+        # right bank: straight to the corner, then along d; left bank offset by WIDTH
+        corner_r = np.array([half, 0.0])
+        # left corner: intersection of y = WIDTH with the line through corner_r + WIDTH*nrm along d
+        base = corner_r + WIDTH * nrm
+        tl = (WIDTH - base[1]) / d[1] if abs(d[1]) > 1e-12 else 0.0
+        corner_l = base + tl * d
+        right = np.array([[0.0, 0.0], corner_r, corner_r + half * d])
+        left = np.array([[0.0, WIDTH], corner_l, corner_l + half * d])
+    elif shape == "narrowing":
+        w = WIDTH * (1.0 - 0.5 * amount * np.clip((s - LENGTH / 4) / (LENGTH / 2), 0, 1))
+        left = np.column_stack([s, WIDTH / 2 + w / 2])
+        right = np.column_stack([s, WIDTH / 2 - w / 2])
+    else:
+        raise ValueError(shape)
+    c, sn = np.cos(angle), np.sin(angle)
+    rot = np.array([[c, -sn], [sn, c]])
+    return Polyline(left @ rot.T), Polyline(right @ rot.T)
+
+
+def parcels_at(points: np.ndarray, l: float = 10.0, velocity=None) -> Parcels:
+    p = Parcels.from_arrays(points, mass=l * l * 917 * 0.6 * 0.2, smoothing_length=l,
+                            thickness=0.2, concentration=0.6, velocity=velocity)
+    return p
+
+
+def inside_points(banks, rng, n: int, margin: float) -> np.ndarray:
+    """Random points inside the channel, at least ``margin`` from either bank."""
+    poly = channel_polygon(banks)
+    lo, hi = poly.min(axis=0), poly.max(axis=0)
+    out = []
+    while len(out) < n:
+        p = lo + rng.random((4 * n, 2)) * (hi - lo)
+        ok = points_in_polygon(p, poly)
+        for b in banks:
+            ok &= b.project(p).distance > margin
+        # stay away from the open inflow/outflow ends
+        s = banks[1].project(p).arclength
+        ok &= (s > 0.1 * banks[1].length) & (s < 0.9 * banks[1].length)
+        out.extend(p[ok].tolist())
+    return np.array(out[:n])
+
+
+# --- registry -----------------------------------------------------------------
+
+def test_registry_has_the_three_treatments():
+    assert available() == ["fixed", "images", "repulsive"]
+    with pytest.raises(ValueError, match="known: fixed, images, repulsive"):
+        get("mirror")
+    for name in available():
+        assert isinstance(BOUNDARIES.create(name), BOUNDARIES.get(name))
+
+
+# --- image rules ----------------------------------------------------------------
+
+@given(
+    shape=st.sampled_from(SHAPES),
+    angle=st.floats(-np.pi, np.pi),
+    amount=st.floats(0.0, 1.0),
+    seed=st.integers(0, 2**31),
+)
+def test_image_rules_hold_exactly_in_the_wall_frame(shape, angle, amount, seed):
+    rng = np.random.default_rng(seed)
+    banks = list(channel(shape, angle, amount))
+    l = 10.0
+    pts = inside_points(banks, rng, 30, margin=0.5 * l + 1e-6)
+    p = parcels_at(pts, l, velocity=rng.normal(size=(30, 2)))
+    p.sxx[:], p.syy[:], p.sxy[:] = rng.normal(size=(3, 30)) * 1e3
+    p.pressure[:] = rng.random(30) * 1e3
+    p.concentration[:] = rng.random(30) * 0.6 + 0.01
+    treatment = get("images")(min_image_depth=0.5)
+    g = treatment.ghosts(p, banks)
+    # every parcel within 2l of a bank has exactly one image per such bank
+    expected = sum(int(np.sum(b.project(pts).distance < 2 * l)) for b in banks)
+    assert g.n == expected
+    for k in range(g.n):
+        s = g.source[k]
+        # which bank mirrored it: the one whose nearest point is the midpoint
+        mid = 0.5 * (g.position[k] + p.position[s])
+        frames = [wall_frame(b, p.position[s : s + 1]) for b in banks]
+        fr = min(frames, key=lambda f: np.hypot(*(f.foot[0] - mid)))
+        np.testing.assert_allclose(mid, fr.foot[0], atol=1e-9 * LENGTH)
+        n = fr.normal
+        np.testing.assert_allclose(g.position[k] - p.position[s], -2 * fr.distance[0] * n[0],
+                                   atol=1e-9 * LENGTH)
+        v, vs = p.velocity[s], g.velocity[k]
+        t = fr.tangent[0]
+        assert np.isclose(vs @ t, v @ t, atol=1e-12)
+        assert np.isclose(vs @ n[0], -(v @ n[0]), atol=1e-12)
+        a = (p.sxx[s : s + 1], p.syy[s : s + 1], p.sxy[s : s + 1])
+        b = (g.sxx[k : k + 1], g.syy[k : k + 1], g.sxy[k : k + 1])
+        assert np.isclose(normal_stress(*b, n), normal_stress(*a, n), rtol=1e-12, atol=1e-9)
+        tn = np.array([t[1], -t[0]])[None, :]  # normal of the tangent direction: sigma_tt
+        assert np.isclose(normal_stress(*b, tn), normal_stress(*a, tn), rtol=1e-12, atol=1e-9)
+        assert np.isclose(shear_stress(*b, n), -shear_stress(*a, n), rtol=1e-12, atol=1e-9)
+        for name in ("mass", "concentration", "pressure", "thickness", "density",
+                     "smoothing_length"):
+            assert getattr(g, name)[k] == getattr(p, name)[s]
+
+
+def test_image_rules_for_a_wall_along_x_are_the_papers():
+    wall = Polyline([[0.0, 0.0], [100.0, 0.0]])
+    p = parcels_at(np.array([[30.0, 12.0]]), 10.0, velocity=np.array([[0.3, -0.2]]))
+    p.sxx[:], p.syy[:], p.sxy[:] = -5.0, -7.0, 2.0
+    g = get("images")().ghosts(p, [wall])
+    np.testing.assert_allclose(g.position, [[30.0, -12.0]])
+    np.testing.assert_allclose(g.velocity, [[0.3, 0.2]])
+    assert (g.sxx[0], g.syy[0], g.sxy[0]) == (-5.0, -7.0, -2.0)
+
+
+def test_image_of_a_parcel_near_the_wall_keeps_the_minimum_depth():
+    # pitfall 4: a parcel on the wall must not sit on its own image
+    wall = Polyline([[0.0, 0.0], [100.0, 0.0]])
+    p = parcels_at(np.array([[30.0, 0.5], [40.0, 0.0]]), 10.0)
+    g = get("images")(min_image_depth=0.5).ghosts(p, [wall])
+    np.testing.assert_allclose(g.position[:, 1], [-5.0, -5.0])
+    g0 = get("images")(min_image_depth=0.0).ghosts(p, [wall])
+    np.testing.assert_allclose(g0.position[:, 1], [-0.5, 0.0])
+
+
+def test_mirror_stress_is_an_involution_and_keeps_invariants():
+    rng = np.random.default_rng(1)
+    ang = rng.uniform(-np.pi, np.pi, 50)
+    n = np.column_stack([np.cos(ang), np.sin(ang)])
+    s = rng.normal(size=(3, 50))
+    m = mirror_stress(*s, n)
+    back = mirror_stress(*m, n)
+    np.testing.assert_allclose(back, s, atol=1e-12)
+    np.testing.assert_allclose(m[0] + m[1], s[0] + s[1], atol=1e-12)  # trace
+    np.testing.assert_allclose(m[0] * m[1] - m[2] ** 2, s[0] * s[1] - s[2] ** 2, atol=1e-12)
+
+
+# --- crossing guard -------------------------------------------------------------
+
+@given(
+    shape=st.sampled_from(SHAPES),
+    angle=st.floats(-np.pi, np.pi),
+    amount=st.floats(0.0, 1.0),
+    courant=st.floats(0.01, 1.0),
+    seed=st.integers(0, 2**31),
+)
+def test_images_never_let_a_parcel_cross_a_bank(shape, angle, amount, courant, seed):
+    """Ballistic moves of up to one smoothing length per step (|v| dt / l <= 1, eq. 36 with
+    beta = 1), aimed at the banks from random angles, over 10 steps."""
+    rng = np.random.default_rng(seed)
+    banks = list(channel(shape, angle, amount))
+    l, dt = 10.0, 1.0
+    poly = channel_polygon(banks)
+    pts, vel = [], []
+    for i in range(40):
+        b = banks[i % 2]
+        foot = b.point_at(rng.uniform(0.2, 0.8) * b.length)
+        f = wall_frame(b, foot[None, :] + 1e-3 * b.project(foot[None, :]).normal)
+        inward = f.normal[0] if points_in_polygon(foot + 1e-3 * f.normal, poly)[0] \
+            else -f.normal[0]
+        # start within 5 steps of the bank, aim at it from a random angle
+        d = rng.uniform(1e-3, 5.0) * courant * l
+        a = rng.uniform(-0.45 * np.pi, 0.45 * np.pi)
+        tangent = np.array([inward[1], -inward[0]])
+        pts.append(foot + d * inward)
+        vel.append(-courant * l / dt * (np.cos(a) * inward + np.sin(a) * tangent))
+    pts, vel = np.array(pts), np.array(vel)
+    p = parcels_at(pts, l, velocity=vel)
+    treatment = get("images")()
+    for _ in range(10):
+        old = p.position.copy()
+        p.position += dt * p.velocity
+        treatment.constrain(p, old, banks)
+        assert not crossing_mask(old, p.position, banks).any()
+        for b in banks:
+            assert np.all(b.project(p.position).distance > 0)
+        assert np.all(np.hypot(*(p.position - old).T) <= courant * l + 1e-9)
+    assert treatment.guard_actions > 0  # the harness did aim at the banks
+
+
+def test_guard_removes_the_normal_velocity_and_keeps_the_tangential():
+    wall = Polyline([[0.0, 0.0], [100.0, 0.0]])
+    p = parcels_at(np.array([[30.0, 2.0]]), 10.0, velocity=np.array([[1.0, -5.0]]))
+    old = p.position.copy()
+    p.position += p.velocity
+    t = get("images")()
+    t.constrain(p, old, [wall])
+    assert t.guard_actions == 1 and t.guarded_ids == {0}
+    np.testing.assert_allclose(p.velocity, [[1.0, 0.0]])
+    assert 0 < p.position[0, 1] <= 2.0
+
+
+# --- forces -----------------------------------------------------------------------
+
+def _pair_force_symmetric(pi, pj, si, sj, mi, mj, Mi, Mj, l):
+    """Reference symmetric SPH internal force of j on i (eqs. 20-21 form), N."""
+    d = pi - pj
+    r = np.hypot(*d)
+    dw = -2 * r / l**2 * np.exp(-(r / l) ** 2) / (np.pi * l**2)
+    grad = dw * d / r
+    S = si / Mi**2 + sj / Mj**2
+    return mi * mj * (S @ grad)
+
+
+@given(
+    angle=st.floats(-np.pi, np.pi),
+    dist=st.floats(0.6, 1.9),
+    stress=st.lists(st.floats(-1e4, 1e4), min_size=3, max_size=3),
+)
+def test_frictionless_image_wall_pushes_along_its_normal(angle, dist, stress):
+    l = 10.0
+    c, s = np.cos(angle), np.sin(angle)
+    wall = Polyline([[-500 * c, -500 * s], [500 * c, 500 * s]])
+    n = np.array([-s, c])
+    p = parcels_at(np.array([dist * l * n]), l)
+    p.sxx[:], p.syy[:], p.sxy[:] = stress
+    t = get("images")(friction_coefficient=0.0)
+    g = t.ghosts(p, [wall])
+    assert g.n == 1
+    Si = np.array([[p.sxx[0], p.sxy[0]], [p.sxy[0], p.syy[0]]])
+    Sj = np.array([[g.sxx[0], g.sxy[0]], [g.sxy[0], g.syy[0]]])
+    f = _pair_force_symmetric(p.position[0], g.position[0], Si, Sj, p.mass[0], g.mass[0],
+                              p.density[0], g.density[0], l)
+    tangent = np.array([c, s])
+    scale = p.mass[0] ** 2 * max(map(abs, stress)) / p.density[0] ** 2 / l**3
+    assert abs(f @ tangent) <= 1e-9 * scale
+    extra = t.forces(p, [wall], np.zeros((1, 2)), np.ones((1, 2)), dt=1.0)
+    np.testing.assert_array_equal(extra, 0.0)
+
+
+@given(angle=st.floats(-np.pi, np.pi), frac=st.floats(0.05, 0.99))
+def test_frictionless_repulsive_wall_pushes_along_its_normal(angle, frac):
+    c, s = np.cos(angle), np.sin(angle)
+    wall = Polyline([[-500 * c, -500 * s], [500 * c, 500 * s]])
+    n = np.array([-s, c])
+    p = parcels_at(np.array([frac * 5.0 * n]), 10.0)  # r0 = 0.5 l0 = 5 m
+    t = get("repulsive")(friction_coefficient=0.0)
+    f = t.forces(p, [wall], np.zeros((1, 2)), np.array([[3.0, -2.0]]), dt=1.0)[0]
+    assert f @ n > 0
+    assert abs(f @ np.array([c, s])) <= 1e-12 * np.hypot(*f)
+
+
+@given(
+    v_t=st.floats(-2, 2),
+    f_t=st.floats(-1e6, 1e6),
+    f_n=st.floats(0, 1e6),
+    mass=st.floats(1e3, 1e6),
+    dt=st.floats(0.01, 10),
+    coefficient=st.floats(0, 2),
+)
+def test_bank_friction_never_reverses_and_never_exceeds_coulomb(v_t, f_t, f_n, mass, dt,
+                                                                   coefficient):
+    tangent = np.array([[0.6, 0.8]])
+    vel = v_t * tangent
+    drive = f_t * tangent + 7.0 * np.array([[0.8, -0.6]])  # plus a normal part
+    f = coulomb_friction(np.array([f_n]), tangent, vel, drive, np.array([mass]),
+                         coefficient, dt)[0]
+    ft = f @ tangent[0]
+    assert abs(ft) <= coefficient * f_n * (1 + 1e-12) + 1e-12
+    np.testing.assert_allclose(f, ft * tangent[0], atol=1e-9 * (abs(ft) + 1))
+    if abs(v_t) > 1e-9:
+        assert ft * v_t <= 0  # opposes the sliding
+        new = mass * v_t + dt * (f_t + ft)
+        old_dir = np.sign(v_t)
+        if mass * v_t * old_dir + dt * f_t * old_dir >= 0:
+            assert new * old_dir >= -1e-9 * (mass * abs(v_t) + dt * abs(f_t))  # not reversed
+    else:
+        assert ft * f_t <= 0 and abs(ft) <= abs(f_t) * (1 + 1e-12)  # static hold only
+
+
+def test_bank_friction_only_while_ice_presses_on_the_bank():
+    assert normal_bank_force(np.array([5.0]), 0.6, 0.2, 50.0)[0] == 0.0
+    assert normal_bank_force(np.array([-5.0]), 0.6, 0.2, 50.0)[0] == pytest.approx(30.0)
+    wall = Polyline([[0.0, 0.0], [1000.0, 0.0]])
+    p = parcels_at(np.array([[300.0, 5.0]]), 10.0, velocity=np.array([[0.5, 0.0]]))
+    t = get("images")(friction_coefficient=1.04)
+    p.syy[:] = 1e3  # tension across the bank
+    assert np.all(t.forces(p, [wall], np.zeros((1, 2)), np.zeros((1, 2)), dt=1.0) == 0)
+    p.syy[:] = -1e3  # compression: eq. 40, F_f = tan(phi_B) sigma_N N t l_B
+    f = t.forces(p, [wall], np.zeros((1, 2)), np.zeros((1, 2)), dt=1e-3)
+    l_b = np.sqrt(p.mass[0] / (917 * 0.6 * 0.2))
+    assert f[0, 0] == pytest.approx(-1.04 * 1e3 * 0.6 * 0.2 * l_b)
+    assert f[0, 1] == 0.0
+
+
+# --- where repulsive walls hold and where they fail --------------------------------
+
+def _ballistic_repulsive(speed, dt, angle, steps, strength=10.0, r0=5.0, start=0.99):
+    wall = Polyline([[-1e4, 0.0], [1e4, 0.0]])
+    t = get("repulsive")(strength=strength, cutoff=r0, friction_coefficient=0.0)
+    p = parcels_at(np.array([[0.0, start * r0]]), 10.0,
+                   velocity=speed * np.array([[np.sin(angle), -np.cos(angle)]]))
+    for _ in range(steps):
+        f = t.forces(p, [wall], np.zeros((1, 2)), np.zeros((1, 2)), dt=dt)
+        p.velocity += dt * f / p.mass[:, None]
+        old = p.position.copy()
+        p.position += dt * p.velocity
+        t.constrain(p, old, [wall])
+    return t.crossings
+
+
+@given(speed=st.floats(0.01, 3.0), angle=st.floats(-1.4, 1.4))
+def test_repulsive_wall_holds_for_small_steps(speed, angle):
+    """Stated condition: |v| dt <= 0.01 r0 and v^2 / 2 <= D (here D = 10 m^2/s^2, r0 = 5 m)."""
+    r0 = 5.0
+    dt = 0.01 * r0 / speed
+    assume(speed**2 / 2 <= 10.0)
+    assert _ballistic_repulsive(speed, dt, angle, steps=250) == 0
+
+
+def test_repulsive_wall_lets_a_parcel_through_when_a_step_jumps_the_layer():
+    # a move of 2 r0 per step jumps over the repulsive layer: the parcel crosses
+    assert _ballistic_repulsive(speed=1.0, dt=10.0, angle=0.0, steps=3, start=1.5) >= 1
+    assert lennard_jones_acceleration(np.array([6.0]), 5.0, 10.0, 12, 4)[0] == 0.0
+
+
+# --- fixed particles ---------------------------------------------------------------
+
+@given(shape=st.sampled_from(SHAPES), angle=st.floats(-np.pi, np.pi), amount=st.floats(0, 1))
+def test_fixed_particles_lie_on_and_behind_the_walls_at_rest(shape, angle, amount):
+    banks = list(channel(shape, angle, amount))
+    rng = np.random.default_rng(0)
+    pts = inside_points(banks, rng, 200, margin=1.0)
+    p = parcels_at(pts, 10.0)
+    t = get("fixed")(spacing=5.0, layers=2)
+    g = t.ghosts(p, banks)
+    assert g.n > 0
+    assert np.all(g.source == -1)
+    np.testing.assert_array_equal(g.velocity, 0.0)
+    np.testing.assert_allclose(g.smoothing_length, 5.0)
+    poly = channel_polygon(banks)
+    # none inside the channel (beyond round-off on the wall line itself)
+    d = np.min([b.project(g.position).distance for b in banks], axis=0)
+    inside = points_in_polygon(g.position, poly) & (d > 1e-6)
+    assert not inside.any()
+
+
+# --- bad input -----------------------------------------------------------------------
+
+def test_self_intersecting_bank_is_rejected_naming_segments():
+    left = Polyline([[0, 100], [100, 100], [100, 150], [50, 50], [0, 120]])
+    right = Polyline([[0, 0], [200, 0]])
+    msg = r"left bank self-intersects: segment 0 .* segment 2 .* near \(75, 100\)"
+    with pytest.raises(ValueError, match=msg):
+        channel_polygon([left, right])
+
+
+def test_crossing_banks_are_rejected():
+    left = Polyline([[0, 100], [200, -10]])
+    right = Polyline([[0, 0], [200, 0]])
+    with pytest.raises(ValueError, match=r"banks cross each other"):
+        channel_polygon([left, right])
+
+
+def test_parcels_outside_the_banks_are_rejected_with_where():
+    banks = list(channel("straight"))
+    check_parcels_inside(np.array([[50.0, 50.0]]), 10.0, banks)
+    with pytest.raises(ValueError, match=r"parcel 1 at \(50, -4\) starts 4 m outside the right "
+                                         r"bank, within one smoothing length \(l = 10 m\)"):
+        check_parcels_inside(np.array([[50.0, 50.0], [50.0, -4.0]]), 10.0, banks)
+    with pytest.raises(ValueError, match=r"banks do not enclose the parcels: parcel 0 at "
+                                         r"\(50, 130\) lies 30 m outside the left bank"):
+        check_parcels_inside(np.array([[50.0, 130.0]]), 10.0, banks)
+
+
+def test_boom_must_be_anchored_between_the_banks():
+    banks = list(channel("straight"))
+    check_boom(Polyline([[300, 0], [300, 100]]), banks)
+    check_boom(Polyline([[300, 0], [320, 50], [300, 100]]), banks)
+    with pytest.raises(ValueError, match=r"last end \(300, 80\) is 20 m from the nearest bank"):
+        check_boom(Polyline([[300, 0], [300, 80]]), banks)
+    with pytest.raises(ValueError, match=r"both ends lie on the right bank"):
+        check_boom(Polyline([[300, 0], [320, 50], [340, 0]]), banks)
+
+
+@pytest.mark.parametrize("name", ["images", "repulsive", "fixed"])
+def test_friction_coefficient_outside_zero_to_infinity_is_rejected(name):
+    for bad in (-0.1, float("nan"), float("inf")):
+        with pytest.raises(ValueError, match=r"friction_coefficient = .* \[0, inf\)"):
+            get(name)(friction_coefficient=bad)
+    assert check_friction_coefficient(0.0) == 0.0
+
+
+def test_ghosts_empty_without_walls():
+    p = parcels_at(np.array([[0.0, 0.0]]))
+    for name in available():
+        g = get(name)().ghosts(p, [])
+        assert isinstance(g, Ghosts) and g.n == 0
