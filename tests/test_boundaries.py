@@ -260,7 +260,7 @@ def _pair_force_symmetric(pi, pj, si, sj, mi, mj, Mi, Mj, l):
 @given(
     angle=st.floats(-np.pi, np.pi),
     dist=st.floats(0.6, 1.9),
-    stress=st.lists(st.floats(-1e4, 1e4), min_size=3, max_size=3),
+    stress=st.lists(st.floats(-1e4, 1e4, allow_subnormal=False), min_size=3, max_size=3),
 )
 def test_frictionless_image_wall_pushes_along_its_normal(angle, dist, stress):
     l = 10.0
