@@ -441,3 +441,25 @@ def test_ghosts_empty_without_walls():
     for name in available():
         g = get(name)().ghosts(p, [])
         assert isinstance(g, Ghosts) and g.n == 0
+
+
+def test_refreshed_ghosts_follow_their_parcels_and_fixed_ones_keep_their_state():
+    banks = list(channel("bend", 0.3, 0.7))
+    rng = np.random.default_rng(3)
+    pts = inside_points(banks, rng, 60, margin=1.0)
+    p = parcels_at(pts, 10.0, velocity=rng.normal(size=(60, 2)))
+    images = get("images")()
+    g = images.ghosts(p, banks)
+    # the parcels' state changes after the ghosts were made (density, stress passes)
+    p.velocity[:] = rng.normal(size=(60, 2))
+    p.sxx[:], p.syy[:], p.sxy[:] = rng.normal(size=(3, 60))
+    p.density[:] *= 1.7
+    fresh = images.ghosts(p, banks)
+    r = g.refreshed(p)
+    for name in ("velocity", "sxx", "syy", "sxy", "density", "mass", "position"):
+        np.testing.assert_allclose(getattr(r, name), getattr(fresh, name), atol=1e-12)
+    fixed = get("fixed")(spacing=5.0)
+    gf = fixed.ghosts(p, banks)
+    rf = gf.refreshed(p)
+    for name in ("velocity", "sxx", "density", "mass", "smoothing_length"):
+        np.testing.assert_array_equal(getattr(rf, name), getattr(gf, name))

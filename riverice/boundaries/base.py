@@ -20,6 +20,14 @@ class Ghosts:
     (``source[g]`` is the real parcel mirrored); for fixed boundary particles
     they are the immobile particles (``source[g] == -1``). All arrays have one
     row per ghost; units as in :class:`~riverice.parcels.Parcels`.
+
+    ``normal`` (optional, shape (n_ghost, 2)) is the unit wall normal of each
+    image (from the wall towards its parcel; zero rows for fixed particles).
+    The ghosts are made before the step's density and stress passes; a
+    simulator refreshes the images from their parcels' new state with
+    :meth:`refreshed` (images: R = I - 2 n n^T applied to velocity and stress,
+    M, N, t, P, m, l copied) and must keep the ghosts' own values for rows with
+    ``source == -1`` (fixed particles: they are not images of anything).
     """
 
     position: np.ndarray
@@ -34,6 +42,7 @@ class Ghosts:
     sxy: np.ndarray
     pressure: np.ndarray
     source: np.ndarray
+    normal: np.ndarray | None = None
 
     @property
     def n(self) -> int:
@@ -45,7 +54,71 @@ class Ghosts:
         """No ghosts."""
         z = np.zeros(0)
         return cls(np.zeros((0, 2)), np.zeros((0, 2)), z, z, z, z, z, z, z, z, z,
-                   np.zeros(0, dtype=np.int64))
+                   np.zeros(0, dtype=np.int64), np.zeros((0, 2)))
+
+    def image_normals(self, positions: np.ndarray) -> np.ndarray:
+        """Unit wall normal of each ghost (zero rows for ``source == -1``).
+
+        Uses :attr:`normal` when set, else the direction from the ghost to its
+        parcel at ``positions`` (an image lies on the wall normal through its
+        parcel).
+        """
+        src = np.asarray(self.source, dtype=np.intp)
+        image = src >= 0
+        if self.normal is not None:
+            out = np.asarray(self.normal, dtype=np.float64).copy()
+            out[~image] = 0.0
+            return out
+        out = np.zeros((self.n, 2))
+        d = np.asarray(positions, dtype=np.float64)[src[image]] - self.position[image]
+        r = np.hypot(d[:, 0], d[:, 1])
+        out[image] = d / np.where(r > 0, r, 1.0)[:, None]
+        return out
+
+    def refreshed(self, parcels: Parcels) -> Ghosts:
+        """These ghosts with every image's state taken from its parcel now (section 3.3).
+
+        Image rows (``source >= 0``): mass, smoothing length, mass density,
+        concentration, thickness and pressure copied from the parcel; velocity
+        ``R v`` and stress ``R S R`` with ``R = I - 2 n n^T`` (normal velocity
+        and wall-frame shear reversed). Fixed-particle rows (``source == -1``)
+        keep their own values. Positions are unchanged.
+        """
+        src = np.asarray(self.source, dtype=np.intp)
+        image = src >= 0
+        s = src[image]
+        n = self.image_normals(parcels.position)[image]
+
+        def pick(own: np.ndarray, theirs: np.ndarray) -> np.ndarray:
+            out = np.array(own, dtype=np.float64, copy=True)
+            out[image] = theirs
+            return out
+
+        v = parcels.velocity[s]
+        vn = np.sum(v * n, axis=1)
+        vel = pick(self.velocity, v - 2.0 * vn[:, None] * n)
+        a = 1.0 - 2.0 * n[:, 0] ** 2
+        b = -2.0 * n[:, 0] * n[:, 1]
+        c = 1.0 - 2.0 * n[:, 1] ** 2
+        xx, yy, xy = parcels.sxx[s], parcels.syy[s], parcels.sxy[s]
+        gxx = a * a * xx + 2 * a * b * xy + b * b * yy
+        gyy = b * b * xx + 2 * b * c * xy + c * c * yy
+        gxy = a * b * xx + (a * c + b * b) * xy + b * c * yy
+        return Ghosts(
+            position=self.position.copy(),
+            velocity=vel,
+            mass=pick(self.mass, parcels.mass[s]),
+            smoothing_length=pick(self.smoothing_length, parcels.smoothing_length[s]),
+            density=pick(self.density, parcels.density[s]),
+            concentration=pick(self.concentration, parcels.concentration[s]),
+            thickness=pick(self.thickness, parcels.thickness[s]),
+            sxx=pick(self.sxx, gxx),
+            syy=pick(self.syy, gyy),
+            sxy=pick(self.sxy, gxy),
+            pressure=pick(self.pressure, parcels.pressure[s]),
+            source=self.source.copy(),
+            normal=None if self.normal is None else self.normal.copy(),
+        )
 
 
 class BoundaryTreatment(ABC):

@@ -160,6 +160,7 @@ class ImageBoundary(BoundaryTreatment):
             sxy=sxy,
             pressure=parcels.pressure[sel].copy(),
             source=sel.astype(np.int64),
+            normal=n.copy(),
         )
 
     # -- forces ---------------------------------------------------------------
