@@ -1,8 +1,34 @@
-"""Hydrodynamic models behind one :class:`Hydrodynamics` contract."""
+"""Hydrodynamic models behind one :class:`Hydrodynamics` contract.
 
+``"finite-element"``: :class:`~riverice.hydro.fem.FiniteElementShallowWater`, the lumped-mass
+leapfrog P1 shallow-water model with an ice layer (paper §2.2, §3).
+"""
+
+from riverice.hydro import fem  # noqa: F401  (registers "finite-element")
 from riverice.hydro.base import HYDRODYNAMICS, Hydrodynamics, WaterSample
+from riverice.hydro.coupling import PointSampler, ice_cover_from_parcels
+from riverice.hydro.fem import FiniteElementShallowWater, NegativeDepthError
+from riverice.hydro.generators import bathymetry_mesh, channel_mesh, rectangle_mesh
+from riverice.hydro.ice_layer import IceCover
+from riverice.hydro.mesh import TriangleMesh, refine_uniform
 
 get = HYDRODYNAMICS.get
 available = HYDRODYNAMICS.available
 
-__all__ = ["HYDRODYNAMICS", "Hydrodynamics", "WaterSample", "available", "get"]
+__all__ = [
+    "HYDRODYNAMICS",
+    "FiniteElementShallowWater",
+    "Hydrodynamics",
+    "IceCover",
+    "NegativeDepthError",
+    "PointSampler",
+    "TriangleMesh",
+    "WaterSample",
+    "available",
+    "bathymetry_mesh",
+    "channel_mesh",
+    "get",
+    "ice_cover_from_parcels",
+    "rectangle_mesh",
+    "refine_uniform",
+]

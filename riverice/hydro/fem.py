@@ -1,0 +1,728 @@
+"""Two-dimensional finite-element shallow-water model with an ice layer (paper §2.2, §3).
+
+Unknowns at the nodes of a P1 triangle mesh: the surface elevation eta (m) and the
+lower-layer unit discharge q_l = (qx, qy) (m^2/s). Time stepping is the lumped-mass
+leapfrog scheme the paper names (Connor & Brebbia): with every spatial term written
+as a lumped Galerkin nodal value,
+
+    X^(n+1) = X^(n-1) + 2 dt R(X^n, X^(n-1)),
+
+with these choices (each documented and tested):
+
+Continuity (eq. 11; eq. 13 where the ice is grounded)
+    s dH/dt = -div(q_l + q_i + q_s) + S_stab,   H = eta - z_b,
+    s = 1 for floating ice or open water, s = 1 - N for grounded ice (eq. 12/13 with N
+    fixed during a water step; the change of the ice cover between two coupling
+    steps, the right-hand sides d(N t')/dt and d(NH)/dt of eqs. 11 and 13, is applied
+    at the coupling step so that the water volume H - N Delta H is conserved exactly).
+    q_i = V Delta H (1 - N) (eq. 8) and q_l are nodal (P1) fields, their divergence is
+    the lumped Galerkin one; the seepage q_s = lambda sqrt(J) Delta H (eq. 9) is
+    constant on each triangle (it depends on grad eta) and enters in weak form.
+Momentum (eqs. 14-15 with the corrected T_jk)
+    dq/dt = -div(q q / H') - g H' grad(eta) - tau_b/rho - tau_s/rho
+            + div(eps (grad q + grad q^T)) + S_stab,
+    with H' = H - t' (eq. 10) the lower-layer depth, eps the kinematic eddy viscosity
+    (m^2/s; the paper's eps^w / rho), and the composite bed/ice friction of
+    :mod:`riverice.hydro.friction`. Where the ice is grounded q_l = 0 (eq. 12); a
+    node whose ice reaches the bed (H' below ``min_depth``) counts as grounded.
+Time levels
+    advection, pressure and the ice-carried flux at level n (centred); friction
+    semi-implicit, q^(n+1) (1 + 2 dt (k_b + k_s)) = ... with k from level n, so
+    strong friction cannot destabilise the scheme; the diffusive terms (eddy
+    viscosity, seepage, stabilisation) at level n-1 (leapfrog is unconditionally
+    unstable for centred diffusion; lagged, they are a forward step over 2 dt).
+Computational mode
+    The leapfrog's spurious 2 dt mode is damped with the Robert-Asselin-Williams (RAW)
+    filter: d = nu/2 (X^(n-1) - 2 X^n + X^(n+1)); X^n += alpha d;
+    X^(n+1) -= (1 - alpha) d (nu = ``robert_coefficient``, alpha = ``raw_alpha``; alpha = 1
+    is the classical Robert-Asselin filter). It damps the physical mode too, by about
+    slightly per period: the seiche case measures it.
+P1-P1 spurious modes
+    The lumped nodal gradient of an equal-order P1 eta cannot see a "checkerboard" eta
+    (a field symmetric about every node has zero nodal gradient), nor can the lumped
+    divergence see the matching q modes. They are damped by orthogonal-projection
+    stabilisation: a diffusion of eta and q that acts only on the part of the element
+    gradient that the nodal projection misses, with diffusivity
+    kappa_e = ``stabilisation`` * h_e sqrt(g H_e). It vanishes for linear fields
+    (hence for the lake at rest and for uniform flow) and is consistent, O(h^2).
+Time-step limit
+    dt <= 1 / (1/dt_wave + 1/dt_diff), dt_wave = Cr * min_e h_e / (|u| + sqrt(g H'))_e with
+    h_e the smallest altitude of triangle e and Cr = ``courant`` (default 0.5; the
+    scheme was found unstable above about Cr = 0.9 on the structured meshes, see
+    tests), dt_diff = 1 / max_i lambda_i with lambda_i the Gershgorin bound of the lagged
+    diffusion operators (eddy viscosity + stabilisation + seepage / s).
+Boundary conditions
+    inflow: a discharge Q(t) (constant, callable or (times, values) hydrograph),
+    distributed across the section by the unit conveyance K = H'^(5/3)/S^(2/3)
+    (``friction.unit_conveyance``), imposed on q at the inflow nodes along the inward
+    normal; at grounded inflow nodes it enters the continuity equation as a boundary
+    flux instead. outflow: a stage eta(t) imposed at the outflow nodes. wall: no normal
+    flow (q.n = 0 at wall nodes, q = 0 at corners between walls). Both open boundaries
+    are strict (reflecting) conditions; transients leave through the damping of the RAW
+    filter, the stabilisation and friction (a characteristic, absorbing variant was tried
+    and dropped: imposed explicitly it feeds a centred damping term into the leapfrog
+    and is unstable; an implicit version is future work).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from riverice.constants import GRAVITY
+from riverice.hydro.base import HYDRODYNAMICS, Hydrodynamics, WaterSample
+from riverice.hydro.boundary import as_time_function
+from riverice.hydro.coupling import PointSampler, ice_cover_from_parcels
+from riverice.hydro.friction import friction_coefficients, unit_conveyance
+from riverice.hydro.ice_layer import (
+    SEEPAGE_COEFFICIENT,
+    IceCover,
+    ice_carried_discharge,
+    ice_layer_thickness,
+    seepage_discharge,
+    water_storage,
+)
+from riverice.hydro.mesh import TriangleMesh
+from riverice.hydro.operators import MeshOperators
+from riverice.parcels import Parcels
+from riverice.validation import check_positive, check_range
+
+
+class NegativeDepthError(RuntimeError):
+    """The depth turned negative (or non-finite) during a run; the model keeps its last good state.
+
+    Attributes
+    ----------
+    node : int
+        The first offending node.
+    time : float
+        Model time of the rejected step, s.
+    depth, eta, bed : float
+        The rejected values at that node, m.
+    """
+
+    def __init__(self, node: int, time: float, depth: float, eta: float, bed: float, xy) -> None:
+        self.node, self.time, self.depth, self.eta, self.bed = node, time, depth, eta, bed
+        super().__init__(
+            f"depth at node {node} (x, y = {xy[0]:.6g}, {xy[1]:.6g} m) would become {depth!r} m "
+            f"at t = {time:.6g} s (eta = {eta!r} m, bed = {bed!r} m); wetting and drying is not "
+            "supported. The model keeps the last good state (t = "
+            f"{time:.6g} s minus one step)."
+        )
+
+
+@dataclass
+class _Boundary:
+    inflow: np.ndarray
+    inflow_normal: np.ndarray
+    inflow_length: np.ndarray
+    outflow: np.ndarray
+    outflow_normal: np.ndarray
+    outflow_length: np.ndarray
+    wall: np.ndarray
+    wall_normal: np.ndarray
+    corner: np.ndarray
+
+
+@HYDRODYNAMICS.register("finite-element")
+class FiniteElementShallowWater(Hydrodynamics):
+    """Lumped-mass leapfrog P1 finite-element shallow water with an ice layer (see module).
+
+    Parameters
+    ----------
+    mesh : TriangleMesh
+        The mesh with bed elevation and tagged boundary.
+    initial_stage : float or array_like (n,)
+        Initial surface elevation eta, m. The initial depth eta - z_b must be > 0.
+    initial_discharge : array_like (n, 2) or (2,), optional
+        Initial lower-layer unit discharge q_l, m^2/s (default 0).
+    inflow_discharge : float, callable or (times, values), optional
+        Total discharge Q(t) through the inflow boundary, m^3/s. Required if the mesh
+        has inflow edges.
+    outflow_stage : float, callable or (times, values), optional
+        Surface elevation at the outflow boundary, m. Required if the mesh has outflow
+        edges.
+    manning_bed : float or array_like (n,)
+        Manning coefficient of the bed n_b, s/m^(1/3).
+    manning_ice : float
+        Manning coefficient of the ice underside n_i, s/m^(1/3) (Table I: 0.02-0.06).
+    eddy_viscosity : float
+        Kinematic eddy viscosity eps, m^2/s (>= 0).
+    seepage_coefficient : float
+        lambda of eq. 9, m/s.
+    seepage_gradient_floor : float
+        J_0 of :func:`riverice.hydro.ice_layer.seepage_discharge`.
+    ice_cover : IceCover, optional
+        Initial ice on the nodes (default: open water).
+    courant : float
+        Courant number of the wave time-step limit, in (0, 1].
+    time_step : float, optional
+        A fixed time step, s; rejected (ValueError) whenever it exceeds the stability
+        limit. Default: the stability limit, re-evaluated as the flow changes.
+    robert_coefficient, raw_alpha : float
+        RAW filter nu in [0, 1) and alpha in [0.5, 1].
+    stabilisation : float
+        Coefficient of the P1-P1 projection stabilisation (dimensionless, >= 0).
+    min_depth : float
+        Lower-layer depth below which floating ice counts as grounded, m.
+    max_concentration : float
+        Cap on the concentration interpolated from parcels.
+
+    Raises
+    ------
+    ValueError
+        On a negative or zero initial depth (naming the node), inflow edges without an
+        outflow edge (the level would rise without bound), missing boundary data, or a
+        parameter out of range.
+    """
+
+    def __init__(
+        self,
+        mesh: TriangleMesh,
+        initial_stage,
+        *,
+        initial_discharge=None,
+        inflow_discharge=None,
+        outflow_stage=None,
+        manning_bed=0.03,
+        manning_ice: float = 0.03,
+        eddy_viscosity: float = 0.0,
+        seepage_coefficient: float = SEEPAGE_COEFFICIENT,
+        seepage_gradient_floor: float = 1e-5,
+        ice_cover: IceCover | None = None,
+        courant: float = 0.5,
+        time_step: float | None = None,
+        robert_coefficient: float = 0.05,
+        raw_alpha: float = 0.53,
+        stabilisation: float = 0.25,
+        min_depth: float = 1e-3,
+        max_concentration: float = 0.6,
+    ) -> None:
+        if not isinstance(mesh, TriangleMesh):
+            raise ValueError(f"mesh must be a TriangleMesh, got {type(mesh).__name__}")
+        self.mesh = mesh
+        self.ops = MeshOperators(mesh)
+        self.sampler = PointSampler(mesh)
+        n = mesh.n_nodes
+        self.manning_bed = np.broadcast_to(np.asarray(manning_bed, np.float64), (n,)).copy()
+        if not np.all(np.isfinite(self.manning_bed) & (self.manning_bed >= 0)):
+            k = int(np.argmax(~(np.isfinite(self.manning_bed) & (self.manning_bed >= 0))))
+            raise ValueError(f"manning_bed[{k}] = {self.manning_bed[k]!r}; must be finite and >= 0")
+        self.manning_ice = check_positive("manning_ice", manning_ice, allow_zero=True)
+        self.eddy_viscosity = check_positive("eddy_viscosity", eddy_viscosity, allow_zero=True)
+        self.seepage_coefficient = check_positive(
+            "seepage_coefficient", seepage_coefficient, allow_zero=True
+        )
+        self.seepage_gradient_floor = check_positive(
+            "seepage_gradient_floor", seepage_gradient_floor
+        )
+        self.courant = check_range("courant", courant, 0.0, 1.0, low_open=True)
+        self.robert_coefficient = check_range(
+            "robert_coefficient", robert_coefficient, 0.0, 1.0, high_open=True
+        )
+        self.raw_alpha = check_range("raw_alpha", raw_alpha, 0.5, 1.0)
+        self.stabilisation = check_positive("stabilisation", stabilisation, allow_zero=True)
+        self.min_depth = check_positive("min_depth", min_depth)
+        self.max_concentration = check_range("max_concentration", max_concentration, 0.0, 0.999)
+        self.fixed_time_step = None if time_step is None else check_positive("time_step", time_step)
+        self._h_element = np.sqrt(2.0 * mesh.area)
+
+        self._setup_boundaries(inflow_discharge, outflow_stage)
+        eta = np.broadcast_to(np.asarray(initial_stage, np.float64), (n,)).copy()
+        depth = eta - mesh.bed
+        bad = ~(np.isfinite(depth) & (depth > 0))
+        if bad.any():
+            k = int(np.argmax(bad))
+            raise ValueError(
+                f"initial depth at node {k} (x, y = {mesh.nodes[k].tolist()}) is {depth[k]!r} m "
+                f"(initial_stage {eta[k]!r} m, bed {mesh.bed[k]!r} m); it must be > 0 "
+                "everywhere (no wetting and drying)"
+            )
+        if initial_discharge is None:
+            q = np.zeros((n, 2))
+        else:
+            q = np.broadcast_to(np.asarray(initial_discharge, np.float64), (n, 2)).copy()
+        self.ice = IceCover.open_water(n) if ice_cover is None else ice_cover
+        self.ice.validate(n)
+        self.time = 0.0
+        self.steps = 0
+        self._eta = eta
+        self._qx, self._qy = q[:, 0].copy(), q[:, 1].copy()
+        self._prev: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+        self._limit: float | None = None
+        #: Steps between re-evaluations of the stability limit (dt keeps a 10 % margin).
+        self.limit_interval = 10
+        self._dt_prev: float | None = None
+        self.last_rate = np.inf
+        self._apply_boundaries(self._eta, self._qx, self._qy, self.time, self._ice_state(self._eta))
+        self.initial_volume = self.volume()
+        self.net_inflow_volume = 0.0
+
+    # ----------------------------------------------------------------- set-up
+    def _setup_boundaries(self, inflow_discharge, outflow_stage) -> None:
+        mesh = self.mesh
+        tags = set(mesh.edge_tags.tolist())
+        if "inflow" in tags and "outflow" not in tags:
+            raise ValueError(
+                "boundary tags are ill-posed: the mesh has inflow edges but no outflow edge, "
+                "so the water level would rise without bound; tag at least one edge 'outflow'"
+            )
+        self.inflow_discharge = as_time_function("inflow_discharge", inflow_discharge)
+        self.outflow_stage = as_time_function("outflow_stage", outflow_stage)
+        if "inflow" in tags and self.inflow_discharge is None:
+            raise ValueError("the mesh has inflow edges: give inflow_discharge (m^3/s)")
+        if "outflow" in tags and self.outflow_stage is None:
+            raise ValueError("the mesh has outflow edges: give outflow_stage (m)")
+        if "inflow" not in tags and inflow_discharge is not None:
+            raise ValueError("inflow_discharge is given but no boundary edge is tagged 'inflow'")
+        if "outflow" not in tags and outflow_stage is not None:
+            raise ValueError("outflow_stage is given but no boundary edge is tagged 'outflow'")
+        inflow = mesh.nodes_tagged("inflow")
+        outflow = mesh.nodes_tagged("outflow")
+        both = np.intersect1d(inflow, outflow)
+        if both.size:
+            raise ValueError(
+                f"node {int(both[0])} lies on both an inflow and an outflow edge; separate them "
+                "by at least one wall edge"
+            )
+        wall = np.setdiff1d(mesh.nodes_tagged("wall"), inflow)
+        wall_normal = mesh.boundary_node_normal("wall")[wall]
+        # a corner between walls: the adjacent wall edges' normals differ by > 30 degrees
+        e = mesh.boundary_edges[mesh.edge_tags == "wall"]
+        en = mesh.edge_normal[mesh.edge_tags == "wall"]
+        min_cos = np.ones(mesh.n_nodes)
+        nodal = mesh.boundary_node_normal("wall")
+        for col in range(2):
+            cosang = np.einsum("ij,ij->i", en, nodal[e[:, col]])
+            np.minimum.at(min_cos, e[:, col], cosang)
+        corner = min_cos[wall] < np.cos(np.radians(30.0))
+        self.boundary = _Boundary(
+            inflow=inflow,
+            inflow_normal=mesh.boundary_node_normal("inflow")[inflow],
+            inflow_length=mesh.boundary_node_length("inflow")[inflow],
+            outflow=outflow,
+            outflow_normal=mesh.boundary_node_normal("outflow")[outflow],
+            outflow_length=mesh.boundary_node_length("outflow")[outflow],
+            wall=wall,
+            wall_normal=wall_normal,
+            corner=corner,
+        )
+
+    # ----------------------------------------------------------------- ice state
+    def _ice_state(self, eta: np.ndarray) -> dict[str, np.ndarray]:
+        """Depth H, layer Delta H, lower-layer depth H', storage s and grounded flag."""
+        depth = eta - self.mesh.bed
+        tsub = self.ice.submerged_thickness()
+        grounded = self.ice.grounded | ((tsub > 0) & (depth - tsub < self.min_depth))
+        layer = ice_layer_thickness(depth, tsub, grounded)
+        lower = np.where(grounded, 0.0, depth - layer)
+        storage = np.where(grounded, 1.0 - self.ice.concentration, 1.0)
+        return {
+            "depth": depth,
+            "layer": layer,
+            "lower": lower,
+            "storage": storage,
+            "grounded": grounded,
+        }
+
+    def set_ice_cover(self, ice: IceCover) -> None:
+        """Replace the ice on the nodes, conserving the water volume H - N Delta H per node.
+
+        This is the coupling step's treatment of the right-hand sides of eqs. 11 and 13:
+        the depth at each node is changed so that the water storage is unchanged
+        (floating: H_new = W + N t'_new; grounded: H_new = W / (1 - N_new)).
+        """
+        ice.validate(self.mesh.n_nodes)
+        levels = [(self._eta,)] if self._prev is None else [(self._eta,), (self._prev[0],)]
+        new_levels = []
+        for (eta,) in levels:
+            old = self._ice_state(eta)
+            storage = water_storage(old["depth"], self.ice.concentration, old["layer"])
+            tsub = ice.submerged_thickness()
+            grounded = ice.grounded | (
+                (tsub > 0) & (storage + ice.concentration * tsub - tsub < self.min_depth)
+            )
+            depth = np.where(
+                grounded, storage / (1.0 - ice.concentration), storage + ice.concentration * tsub
+            )
+            new_levels.append(depth + self.mesh.bed)
+        self.ice = ice
+        self._eta = new_levels[0]
+        if self._prev is not None:
+            self._prev = (new_levels[1], self._prev[1], self._prev[2])
+
+    # ----------------------------------------------------------------- boundaries
+    def _inflow_targets(self, t: float, st: dict[str, np.ndarray]) -> np.ndarray:
+        """Inward unit discharge at each inflow node distributing Q(t) by conveyance, m^2/s."""
+        b = self.boundary
+        if b.inflow.size == 0:
+            return np.zeros(0)
+        i = b.inflow
+        depth = np.where(
+            st["grounded"][i], st["depth"][i], np.maximum(st["lower"][i], self.min_depth)
+        )
+        k = unit_conveyance(depth, self.manning_bed[i], self.manning_ice, self.ice.concentration[i])
+        return self.inflow_discharge(t) * k / np.sum(k * b.inflow_length)
+
+    def _apply_boundaries(self, eta, qx, qy, t, st, q_target=None) -> np.ndarray:
+        """Impose the wall, outflow-stage, inflow-discharge and grounded conditions in place.
+
+        Returns the inflow unit-discharge targets used (for reuse within a step).
+        """
+        b = self.boundary
+        # walls: remove the normal component, zero at corners
+        if b.wall.size:
+            w = b.wall
+            qn = qx[w] * b.wall_normal[:, 0] + qy[w] * b.wall_normal[:, 1]
+            qx[w] -= qn * b.wall_normal[:, 0]
+            qy[w] -= qn * b.wall_normal[:, 1]
+            qx[w[b.corner]] = 0.0
+            qy[w[b.corner]] = 0.0
+        if b.outflow.size:
+            o = b.outflow
+            eta[o] = self.outflow_stage(t)
+        if b.inflow.size:
+            i = b.inflow
+            q_in = self._inflow_targets(t, st) if q_target is None else q_target
+            q_target = q_in
+            floating = ~st["grounded"][i]
+            qx[i] = np.where(floating, -q_in * b.inflow_normal[:, 0], 0.0)
+            qy[i] = np.where(floating, -q_in * b.inflow_normal[:, 1], 0.0)
+        g = st["grounded"]
+        if g.any():
+            qx[g] = 0.0
+            qy[g] = 0.0
+        return q_target
+
+    # ----------------------------------------------------------------- rates
+    def _element_diffusivity(self, st) -> tuple[np.ndarray, np.ndarray]:
+        """Stabilisation diffusivity kappa_e and seepage diffusivity per element, m^2/s."""
+        mean = self.ops.element_mean @ np.column_stack([st["depth"], st["layer"]])
+        kappa = (
+            self.stabilisation * self._h_element * np.sqrt(GRAVITY * np.maximum(mean[:, 0], 0.0))
+        )
+        return kappa, mean[:, 1]
+
+    def _rates(self, eta, qx, qy, lag):
+        """Tendencies at level n (centred terms) with the diffusive terms at ``lag`` (n-1).
+
+        Returns (deta_dt, rx, ry, k_total) with the momentum update
+        q^(n+1) = (q^(n-1) + 2 dt r) / (1 + 2 dt k_total).
+        """
+        ops, n, m = self.ops, self.mesh.n_nodes, self.mesh.n_triangles
+        st = self._ice_state(eta)
+        lower = st["lower"]
+        safe = np.maximum(lower, self.min_depth)
+        qi = ice_carried_discharge(self.ice.velocity, st["layer"], self.ice.concentration)
+        fx, fy = qx + qi[:, 0], qy + qi[:, 1]
+        inv = 1.0 / safe
+        fields = np.column_stack([eta, fx, fy, qx * qx * inv, qx * qy * inv, qy * qy * inv])
+        g = ops.nodal_grad @ fields  # (2n, 6): rows :n d/dx, n: d/dy
+        deta_dx, deta_dy = g[:n, 0], g[n:, 0]
+        div_flux = g[:n, 1] + g[n:, 2]
+        adv_x = g[:n, 3] + g[n:, 4]
+        adv_y = g[:n, 4] + g[n:, 5]
+
+        # lagged diffusive terms
+        eta_l, qx_l, qy_l = lag
+        st_l = self._ice_state(eta_l)
+        kappa, layer_e = self._element_diffusivity(st_l)
+        lagged = np.column_stack([eta_l, qx_l, qy_l])
+        ge = ops.grad @ lagged  # (2m, 3) element gradients
+        fe = ops.fluctuation @ lagged  # (2m, 3) fluctuating parts
+        eps = self.eddy_viscosity
+        vec = np.empty((2 * m, 3))
+        # continuity: -q_s (seepage, weak form) + stabilisation flux
+        if self.seepage_coefficient > 0 and np.any(layer_e > 0):
+            qsx, qsy = seepage_discharge(
+                ge[:m, 0], ge[m:, 0], layer_e, self.seepage_coefficient, self.seepage_gradient_floor
+            )
+        else:
+            qsx = qsy = np.zeros(m)
+        vec[:m, 0] = kappa * fe[:m, 0] + qsx
+        vec[m:, 0] = kappa * fe[m:, 0] + qsy
+        # momentum: T_jk = eps (dq_j/dx_k + dq_k/dx_j) (eqs. 14-15, corrected) + stabilisation
+        txy = eps * (ge[m:, 1] + ge[:m, 2])
+        vec[:m, 1] = 2.0 * eps * ge[:m, 1] + kappa * fe[:m, 1]
+        vec[m:, 1] = txy + kappa * fe[m:, 1]
+        vec[:m, 2] = txy + kappa * fe[:m, 2]
+        vec[m:, 2] = 2.0 * eps * ge[m:, 2] + kappa * fe[m:, 2]
+        diffusive = ops.weak_div @ vec  # (n, 3)
+
+        deta = (diffusive[:, 0] - div_flux) / st["storage"]
+
+        speed = np.hypot(qx, qy) * inv
+        rel = np.hypot(qx * inv - self.ice.velocity[:, 0], qy * inv - self.ice.velocity[:, 1])
+        k_b, k_s = friction_coefficients(
+            speed, rel, safe, self.manning_bed, self.manning_ice, self.ice.concentration
+        )
+        pressure = GRAVITY * lower
+        rx = -adv_x - pressure * deta_dx + diffusive[:, 1] + k_s * lower * self.ice.velocity[:, 0]
+        ry = -adv_y - pressure * deta_dy + diffusive[:, 2] + k_s * lower * self.ice.velocity[:, 1]
+        # grounded inflow nodes: the prescribed discharge enters as a boundary flux
+        b = self.boundary
+        if b.inflow.size and st["grounded"][b.inflow].any():
+            q_in = self._inflow_targets(self.time, st)
+            gi = st["grounded"][b.inflow]
+            idx = b.inflow[gi]
+            deta[idx] += (
+                q_in[gi] * b.inflow_length[gi] / (self.mesh.nodal_area[idx] * st["storage"][idx])
+            )
+        return deta, rx, ry, k_b + k_s
+
+    # ----------------------------------------------------------------- time step
+    def stable_time_step(self) -> float:
+        """Largest stable leapfrog step for the current state, s (see the module docstring)."""
+        st = self._ice_state(self._eta)
+        ops = self.ops
+        safe = np.maximum(st["lower"], self.min_depth)
+        speed = np.hypot(self._qx, self._qy) / safe + np.sqrt(GRAVITY * safe)
+        speed_e = (speed[self.mesh.triangles]).max(axis=1)
+        dt_wave = self.courant * float(np.min(self.mesh.min_altitude / speed_e))
+        kappa, layer_e = self._element_diffusivity(st)
+        diff = kappa + self.eddy_viscosity
+        if self.seepage_coefficient > 0 and np.any(layer_e > 0):
+            storage_e = st["storage"][self.mesh.triangles].min(axis=1)
+            diff = diff + self.seepage_coefficient * layer_e / (
+                np.sqrt(self.seepage_gradient_floor) * storage_e
+            )
+        rate = float(np.max(ops.diffusion_rate(diff)))
+        dt_diff = np.inf if rate <= 0 else 1.0 / rate
+        return float(1.0 / (1.0 / dt_wave + 1.0 / dt_diff))
+
+    def step(self, dt: float | None = None) -> float:
+        """Advance one leapfrog step (the first after a start or a change of dt: forward Euler).
+
+        Parameters
+        ----------
+        dt : float, optional
+            Step, s; default: ``time_step`` or the stability limit.
+
+        Returns
+        -------
+        float
+            The step taken, s.
+
+        Raises
+        ------
+        ValueError
+            If ``dt`` exceeds the stability limit.
+        NegativeDepthError
+            If the new depth would be <= 0 or non-finite somewhere (state unchanged).
+        """
+        if self._limit is None or self.steps % self.limit_interval == 0:
+            self._limit = self.stable_time_step()
+        limit = self._limit
+        if dt is None:
+            if self.fixed_time_step is not None:
+                dt = self.fixed_time_step
+            elif self._dt_prev is not None and self._dt_prev <= limit:
+                dt = self._dt_prev  # keep the leapfrog going with the same step
+            else:
+                dt = 0.9 * limit  # margin, so that small changes of the flow keep dt
+        dt = check_positive("dt", dt)
+        if dt > limit * (1.0 + 1e-9):
+            raise ValueError(
+                f"time step dt = {dt!r} s is above the stability limit {limit!r} s "
+                f"(Courant number {self.courant} on the smallest element, plus the diffusive "
+                "limit); reduce dt"
+            )
+        restart = (
+            self._prev is None or self._dt_prev is None or abs(dt - self._dt_prev) > 1e-12 * dt
+        )
+        eta, qx, qy = self._eta, self._qx, self._qy
+        if restart:
+            old = (eta, qx, qy)
+            span = dt
+        else:
+            old = self._prev
+            span = 2.0 * dt
+        deta, rx, ry, k = self._rates(eta, qx, qy, old)
+        t_new = self.time + dt
+        eta_new = old[0] + span * deta
+        denom = 1.0 + span * k
+        qx_new = (old[1] + span * rx) / denom
+        qy_new = (old[2] + span * ry) / denom
+        st_new = self._ice_state(eta_new)
+        q_target = self._apply_boundaries(eta_new, qx_new, qy_new, t_new, st_new)
+        if not restart and self.robert_coefficient > 0:
+            nu, a = self.robert_coefficient, self.raw_alpha
+            filtered = []
+            for x_old, x, x_new in zip(old, (eta, qx, qy), (eta_new, qx_new, qy_new), strict=True):
+                d = 0.5 * nu * (x_old - 2.0 * x + x_new)
+                filtered.append(x + a * d)
+                x_new -= (1.0 - a) * d
+            self._apply_boundaries(eta_new, qx_new, qy_new, t_new, st_new, q_target)
+        else:
+            filtered = [eta, qx, qy]
+        depth_new = eta_new - self.mesh.bed
+        bad = ~(
+            np.isfinite(depth_new) & (depth_new > 0) & np.isfinite(qx_new) & np.isfinite(qy_new)
+        )
+        if bad.any():
+            k_bad = int(np.argmax(bad))
+            raise NegativeDepthError(
+                k_bad,
+                t_new,
+                float(depth_new[k_bad]),
+                float(eta_new[k_bad]),
+                float(self.mesh.bed[k_bad]),
+                self.mesh.nodes[k_bad],
+            )
+        # commit
+        self.net_inflow_volume += dt * self.boundary_discharge(eta, qx, qy)["net"]
+        self.last_rate = float(np.max(np.abs(eta_new - eta))) / dt
+        self._prev = (filtered[0], filtered[1], filtered[2])
+        self._eta, self._qx, self._qy = eta_new, qx_new, qy_new
+        self._dt_prev = dt
+        self.time = t_new
+        self.steps += 1
+        return dt
+
+    def run(self, until: float, dt: float | None = None) -> None:
+        """Step to model time ``until`` (s) with equal steps no larger than the limit."""
+        remaining = until - self.time
+        if remaining <= 0:
+            return
+        if dt is not None:
+            h = dt
+        elif self.fixed_time_step is not None:
+            h = self.fixed_time_step
+        else:
+            limit = self.stable_time_step()
+            h = (
+                self._dt_prev
+                if self._dt_prev is not None and self._dt_prev <= limit
+                else 0.9 * limit
+            )
+        n = int(np.ceil(remaining / h - 1e-9))
+        h = remaining / n
+        for _ in range(n):
+            self.step(h)
+
+    # ----------------------------------------------------------------- contract
+    def advance(self, dt: float, parcels: Parcels | None = None) -> None:
+        """One coupling step: ice cover from the parcels onto the nodes (eq. 16), then
+        water steps to ``time + dt`` (see :mod:`riverice.hydro.coupling`)."""
+        dt = check_positive("dt", dt)
+        if parcels is not None:
+            self.set_ice_cover(
+                ice_cover_from_parcels(self.mesh, parcels, max_concentration=self.max_concentration)
+            )
+        self.run(self.time + dt)
+
+    def sample(self, points: np.ndarray, time: float | None = None) -> WaterSample:
+        """Lower-layer current, eta, grad eta and depth H at ``points`` (k, 2) (P1 interpolation).
+
+        The model holds only its current state; ``time`` is accepted for the contract
+        and the current state is returned (no interpolation in time).
+        """
+        st = self._ice_state(self._eta)
+        safe = np.maximum(st["lower"], self.min_depth)
+        u = np.where(st["grounded"], 0.0, self._qx / safe)
+        v = np.where(st["grounded"], 0.0, self._qy / safe)
+        g = self.ops.nodal_grad @ self._eta
+        n = self.mesh.n_nodes
+        vals = self.sampler.interpolate(points, u, v, self._eta, g[:n], g[n:], st["depth"])
+        return WaterSample(*vals)
+
+    # ----------------------------------------------------------------- diagnostics
+    @property
+    def eta(self) -> np.ndarray:
+        """Surface elevation at the nodes, m (a copy)."""
+        return self._eta.copy()
+
+    @property
+    def depth(self) -> np.ndarray:
+        """Total depth H = eta - z_b at the nodes, m."""
+        return self._eta - self.mesh.bed
+
+    @property
+    def discharge(self) -> np.ndarray:
+        """Lower-layer unit discharge q_l (n, 2), m^2/s."""
+        return np.column_stack([self._qx, self._qy])
+
+    def total_discharge(self) -> np.ndarray:
+        """q_l + q_i + q_s at the nodes (n, 2), m^2/s (seepage from the nodal slope)."""
+        st = self._ice_state(self._eta)
+        qi = ice_carried_discharge(self.ice.velocity, st["layer"], self.ice.concentration)
+        g = self.ops.nodal_grad @ self._eta
+        n = self.mesh.n_nodes
+        if self.seepage_coefficient > 0:
+            qs = np.column_stack(
+                seepage_discharge(
+                    g[:n], g[n:], st["layer"], self.seepage_coefficient, self.seepage_gradient_floor
+                )
+            )
+        else:
+            qs = 0.0
+        return self.discharge + qi + qs
+
+    def volume(self) -> float:
+        """Water volume sum_i A_i (H - N Delta H)_i, m^3."""
+        st = self._ice_state(self._eta)
+        w = water_storage(st["depth"], self.ice.concentration, st["layer"])
+        return float(self.mesh.nodal_area @ w)
+
+    def boundary_discharge(self, eta=None, qx=None, qy=None) -> dict[str, float]:
+        """Discharge through the open boundaries, m^3/s: ``inflow``, ``outflow``, ``net``.
+
+        Lumped (trapezoidal) boundary integral of the nodal q_l + q_i, plus the element
+        seepage flux through the outflow edges and the grounded inflow flux.
+        """
+        eta = self._eta if eta is None else eta
+        qx = self._qx if qx is None else qx
+        qy = self._qy if qy is None else qy
+        st = self._ice_state(eta)
+        qi = ice_carried_discharge(self.ice.velocity, st["layer"], self.ice.concentration)
+        fx, fy = qx + qi[:, 0], qy + qi[:, 1]
+        b = self.boundary
+        q_in = -float(
+            np.sum(
+                (fx[b.inflow] * b.inflow_normal[:, 0] + fy[b.inflow] * b.inflow_normal[:, 1])
+                * b.inflow_length
+            )
+        )
+        if b.inflow.size and st["grounded"][b.inflow].any():
+            t = self._inflow_targets(self.time, st)
+            gi = st["grounded"][b.inflow]
+            q_in += float(np.sum(t[gi] * b.inflow_length[gi]))
+        q_out = float(
+            np.sum(
+                (fx[b.outflow] * b.outflow_normal[:, 0] + fy[b.outflow] * b.outflow_normal[:, 1])
+                * b.outflow_length
+            )
+        )
+        if self.seepage_coefficient > 0 and b.outflow.size and np.any(st["layer"][b.outflow] > 0):
+            mask = self.mesh.edge_tags == "outflow"
+            tri = self.mesh.boundary_triangle[mask]
+            ge = self.ops.grad @ eta
+            m = self.mesh.n_triangles
+            layer_e = st["layer"][self.mesh.triangles[tri]].mean(axis=1)
+            qsx, qsy = seepage_discharge(
+                ge[:m][tri],
+                ge[m:][tri],
+                layer_e,
+                self.seepage_coefficient,
+                self.seepage_gradient_floor,
+            )
+            nrm = self.mesh.edge_normal[mask]
+            q_out += float(
+                np.sum((qsx * nrm[:, 0] + qsy * nrm[:, 1]) * self.mesh.edge_length[mask])
+            )
+        return {"inflow": q_in, "outflow": q_out, "net": q_in - q_out}
+
+    def mass_error(self) -> float:
+        """(V - V_0 - net inflow volume) / V_0: the global relative mass error."""
+        return (self.volume() - self.initial_volume - self.net_inflow_volume) / self.initial_volume
+
+    def __repr__(self) -> str:
+        return (
+            f"FiniteElementShallowWater(mesh={self.mesh!r}, "
+            f"manning_bed(mean)={float(self.manning_bed.mean())!r}, "
+            f"manning_ice={self.manning_ice!r}, eddy_viscosity={self.eddy_viscosity!r}, "
+            f"courant={self.courant!r}, robert_coefficient={self.robert_coefficient!r}, "
+            f"raw_alpha={self.raw_alpha!r}, stabilisation={self.stabilisation!r}, "
+            f"time={self.time!r})"
+        )

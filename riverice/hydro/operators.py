@@ -1,0 +1,94 @@
+"""Sparse finite-element operators of a P1 triangle mesh with lumped mass.
+
+All operators are ``scipy.sparse`` CSR matrices built once per mesh, so that a time
+step is a handful of sparse products on arrays of nodal values (no Python loop over
+elements). Notation: n nodes, m triangles, phi_i the linear shape function of node i,
+A_e the triangle area, A_i the lumped nodal area (sum of A_e/3 over the triangles
+around node i, the row sum of the consistent mass matrix).
+
+- ``grad_x, grad_y`` (m x n): the constant gradient of a P1 field on each triangle.
+- ``nodal_grad_x, nodal_grad_y`` (n x n): the lumped Galerkin projection of that
+  gradient onto the nodes, (1/A_i) * sum_e (A_e/3) grad_e f.  Applied to a flux this
+  is the lumped Galerkin divergence  (1/A_i) int phi_i div(q) dA.
+- ``weak_div_x, weak_div_y`` (n x m): the weak (integrated-by-parts) divergence of a
+  piecewise-constant vector field v: (1/A_i) * (-sum_e A_e grad phi_i . v_e), i.e.
+  (1/A_i) int phi_i div(v) dA with zero normal flux on the boundary.
+- ``element_mean`` (m x n): the mean of the three nodal values.
+- ``fluctuation_x, fluctuation_y`` (m x n): grad_e f minus the element mean of the
+  projected nodal gradient: the part of the gradient the nodal projection cannot
+  see (the P1-P1 spurious "checkerboard" modes live here).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+
+from riverice.hydro.mesh import TriangleMesh
+
+
+class MeshOperators:
+    """The sparse operators of one :class:`TriangleMesh` (see the module docstring).
+
+    Parameters
+    ----------
+    mesh : TriangleMesh
+        The mesh.
+    """
+
+    def __init__(self, mesh: TriangleMesh) -> None:
+        self.mesh = mesh
+        n, m = mesh.n_nodes, mesh.n_triangles
+        rows = np.repeat(np.arange(m), 3)
+        cols = mesh.triangles.ravel()
+        gx = mesh.grad_phi[..., 0].ravel()
+        gy = mesh.grad_phi[..., 1].ravel()
+        self.grad_x = sp.csr_matrix((gx, (rows, cols)), shape=(m, n))
+        self.grad_y = sp.csr_matrix((gy, (rows, cols)), shape=(m, n))
+        inv_ai = 1.0 / mesh.nodal_area
+        third = np.repeat(mesh.area / 3.0, 3)
+        average = sp.csr_matrix((third * inv_ai[cols], (cols, rows)), shape=(n, m))
+        self.average = average
+        self.nodal_grad_x = (average @ self.grad_x).tocsr()
+        self.nodal_grad_y = (average @ self.grad_y).tocsr()
+        a_e = np.repeat(mesh.area, 3)
+        self.weak_div_x = sp.csr_matrix((-a_e * gx * inv_ai[cols], (cols, rows)), shape=(n, m))
+        self.weak_div_y = sp.csr_matrix((-a_e * gy * inv_ai[cols], (cols, rows)), shape=(n, m))
+        self.element_mean = sp.csr_matrix((np.full(3 * m, 1.0 / 3.0), (rows, cols)), shape=(m, n))
+        self.fluctuation_x = (self.grad_x - self.element_mean @ self.nodal_grad_x).tocsr()
+        self.fluctuation_y = (self.grad_y - self.element_mean @ self.nodal_grad_y).tocsr()
+        # |grad phi_a|^2 A_e, for the Gershgorin bound of a diffusion operator
+        self._stiff_diag = sp.csr_matrix(
+            ((gx**2 + gy**2) * a_e * inv_ai[cols], (cols, rows)), shape=(n, m)
+        )
+        # Stacked versions: one sparse product for several fields at once.
+        self.grad = sp.vstack([self.grad_x, self.grad_y]).tocsr()
+        self.nodal_grad = sp.vstack([self.nodal_grad_x, self.nodal_grad_y]).tocsr()
+        self.weak_div = sp.hstack([self.weak_div_x, self.weak_div_y]).tocsr()
+        self.fluctuation = sp.vstack([self.fluctuation_x, self.fluctuation_y]).tocsr()
+
+    def diffusion_rate(self, diffusivity_e: np.ndarray) -> np.ndarray:
+        """Gershgorin bound of the largest eigenvalue of -div(D grad) per node, 1/s.
+
+        ``2 / A_i * sum_e D_e A_e |grad phi_i|^2`` for element diffusivities
+        ``diffusivity_e`` (m,), m^2/s.
+        """
+        return 2.0 * (self._stiff_diag @ diffusivity_e)
+
+    def diffuse(
+        self, field: np.ndarray, diffusivity_e: np.ndarray, *, fluctuation: bool = False
+    ) -> np.ndarray:
+        """Lumped weak form of div(D grad f) at the nodes, for nodal ``field`` (n,) or (n, k).
+
+        With ``fluctuation=True`` only the fluctuating part of the gradient
+        (:attr:`fluctuation_x`, :attr:`fluctuation_y`) is diffused: the orthogonal-
+        projection stabilisation, which vanishes for fields the nodal gradient
+        represents exactly (in particular for a constant or linear field).
+        """
+        op = self.fluctuation if fluctuation else self.grad
+        g = op @ field
+        m = self.mesh.n_triangles
+        d = diffusivity_e if field.ndim == 1 else diffusivity_e[:, None]
+        g[:m] *= d
+        g[m:] *= d
+        return self.weak_div @ g
