@@ -283,6 +283,18 @@ def escape_absolute_values(app, what, name, obj, options, lines: list[str]) -> N
             literal_indent = indent
 
 
+def skip_foreign_members(app, what, name, obj, skip, options):
+    """``autodoc-skip-member`` hook: never document objects imported from other packages.
+
+    autodoc can mistake a compiled class such as ``scipy.spatial.cKDTree`` for a member
+    of the riverice module that imports it.
+    """
+    module = getattr(obj, "__module__", None)
+    if what == "module" and isinstance(module, str) and not module.startswith("riverice"):
+        return True
+    return None
+
+
 # --- directives -----------------------------------------------------------------
 
 
@@ -336,7 +348,7 @@ class AutoModules(SphinxDirective):
                     modules.append(f"{name}.{info.name}")
         rows: list[str] = []
         for mod in modules:
-            rows += [f".. rubric:: ``{mod}``", "", f".. automodule:: {mod}", ""]
+            rows += [f".. rubric:: ``{mod}``", "", f".. automodule:: {mod}", "   :ignore-module-all:", ""]
         container = nodes.container()
         self.state.nested_parse(
             StringList(rows, source=f"riverice-automodules {name}"), 0, container
@@ -387,6 +399,7 @@ def setup(app: Sphinx) -> dict[str, object]:
     app.add_config_value("riverice_gallery_timeout", 90, "env")
     app.connect("builder-inited", on_builder_inited)
     app.connect("autodoc-process-docstring", escape_absolute_values, priority=600)
+    app.connect("autodoc-skip-member", skip_foreign_members)
     app.add_directive("riverice-methods", MethodsTable)
     app.add_directive("riverice-automodules", AutoModules)
     return {"version": "0.1", "parallel_read_safe": True, "parallel_write_safe": True}
