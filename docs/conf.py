@@ -10,6 +10,10 @@ Environment switches (all optional):
     reuse until the notebook changes), ``force`` or ``off`` (render without outputs;
     the test suite uses this because ``tests/test_notebooks.py`` already executes
     every notebook).
+``RIVERICE_DOCS_VERIFY``
+    ``committed`` (default) includes the verification report committed in
+    ``docs/verification_report/``; ``run`` runs ``riverice verify --quick`` at build
+    time and includes its fresh report; ``off`` includes none.
 ``RIVERICE_DOCS_GALLERY``
     ``run`` (default) runs each method-comparison script in quick mode and
     includes its figures; ``off`` includes the scripts without running them.
@@ -47,6 +51,8 @@ exclude_patterns = [
     "generated/gallery/*/*",
     "generated/*_toc.rst",
     "generated/invariants.rst",
+    "generated/verification/**",
+    "verification_report",
     "snippets",
     "**.ipynb_checkpoints",
     "jupyter_execute",
@@ -86,3 +92,5 @@ riverice_gallery = [
     "compare_kernels.py",
 ]
 riverice_gallery_timeout = 90
+riverice_verify_mode = os.environ.get("RIVERICE_DOCS_VERIFY", "committed")
+riverice_verify_timeout = 300

@@ -169,6 +169,53 @@ def build_gallery(app: Sphinx, root: Path, generated: Path) -> None:
             stale.unlink()
 
 
+# --- verification report --------------------------------------------------------
+
+_MD_IMAGE = re.compile(r"!\[([^\]]*)\]\((?!https?://|/)([^)]+)\)")
+
+
+def build_verification(app: Sphinx, root: Path, generated: Path) -> str | None:
+    """Put the verification report into ``generated/``; return its page name or None.
+
+    ``riverice_verify_mode``: ``"committed"`` copies ``docs/verification_report/``
+    (written by ``docs/update_verification_report.py``); ``"run"`` runs
+    ``riverice verify --quick`` at build time; ``"off"`` includes no report.
+    """
+    mode = app.config.riverice_verify_mode
+    target = generated / "verification"
+    if target.exists():
+        shutil.rmtree(target)
+    if mode == "off":
+        return None
+    if mode == "run":
+        env = dict(os.environ, PYTHONPATH=str(root), MPLBACKEND="Agg")
+        try:
+            proc = subprocess.run(
+                [sys.executable, "-m", "riverice.cli", "verify", "--quick", "--out", str(target)],
+                cwd=root,
+                env=env,
+                capture_output=True,
+                text=True,
+                timeout=app.config.riverice_verify_timeout,
+            )
+        except subprocess.TimeoutExpired:
+            logger.warning("verification: riverice verify --quick timed out")
+            return None
+        # exit status 1 means a case failed: the report says so, which is not a build error
+        if proc.returncode not in (0, 1) or not (target / "report.md").exists():
+            logger.warning("verification: riverice verify crashed:\n%s", proc.stderr[-3000:])
+            return None
+    else:
+        committed = Path(app.srcdir) / "verification_report"
+        if not (committed / "report.md").exists():
+            return None
+        shutil.copytree(committed, target)
+    text = (target / "report.md").read_text(encoding="utf-8")
+    text = _MD_IMAGE.sub(lambda m: f"![{m.group(1)}](verification/{m.group(2)})", text)
+    _write_if_changed(generated / "verification_report.md", text)
+    return "generated/verification_report"
+
+
 # --- property-test invariants ---------------------------------------------------
 
 
@@ -348,7 +395,13 @@ class AutoModules(SphinxDirective):
                     modules.append(f"{name}.{info.name}")
         rows: list[str] = []
         for mod in modules:
-            rows += [f".. rubric:: ``{mod}``", "", f".. automodule:: {mod}", "   :ignore-module-all:", ""]
+            rows += [
+                f".. rubric:: ``{mod}``",
+                "",
+                f".. automodule:: {mod}",
+                "   :ignore-module-all:",
+                "",
+            ]
         container = nodes.container()
         self.state.nested_parse(
             StringList(rows, source=f"riverice-automodules {name}"), 0, container
@@ -386,6 +439,18 @@ def on_builder_inited(app: Sphinx) -> None:
             [f"generated/gallery/{p}" for p in pages], "No comparison script is in this build yet."
         ),
     )
+    report = build_verification(app, root, generated)
+    if report is None:
+        stale = generated / "verification_report.md"
+        if stale.exists():
+            stale.unlink()
+    _write_if_changed(
+        generated / "verification_toc.rst",
+        toctree(
+            [report] if report else [],
+            "No verification report is included in this build (see below for how to make one).",
+        ),
+    )
     _write_if_changed(
         generated / "invariants.rst", invariants_page(find_property_tests(root / "tests"))
     )
@@ -397,6 +462,8 @@ def setup(app: Sphinx) -> dict[str, object]:
     app.add_config_value("riverice_gallery", [], "env")
     app.add_config_value("riverice_gallery_mode", "run", "env")
     app.add_config_value("riverice_gallery_timeout", 90, "env")
+    app.add_config_value("riverice_verify_mode", "committed", "env")
+    app.add_config_value("riverice_verify_timeout", 300, "env")
     app.connect("builder-inited", on_builder_inited)
     app.connect("autodoc-process-docstring", escape_absolute_values, priority=600)
     app.connect("autodoc-skip-member", skip_foreign_members)
