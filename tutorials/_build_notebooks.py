@@ -1,0 +1,619 @@
+"""Write the tutorial notebooks (``tutorials/*.ipynb``) from the cell sources below.
+
+The notebooks are generated, so that their text and code are reviewable here as plain
+Python, and stored without outputs (the docs render them executed; the test suite runs
+them). Regenerate after editing::
+
+    python tutorials/_build_notebooks.py
+
+A notebook is written only when every module it ``requires`` can be imported: a tutorial
+about a part of riverice that is not written yet is not produced at all rather than
+produced broken.
+"""
+
+from __future__ import annotations
+
+import copy
+import importlib
+import sys
+from pathlib import Path
+
+import nbformat
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+
+
+def md(text: str) -> nbformat.NotebookNode:
+    """A markdown cell (leading/trailing blank lines stripped)."""
+    return nbformat.v4.new_markdown_cell(text.strip("\n"))
+
+
+def code(text: str) -> nbformat.NotebookNode:
+    """A code cell (leading/trailing blank lines stripped)."""
+    return nbformat.v4.new_code_cell(text.strip("\n"))
+
+
+SETUP = code(
+    """
+import matplotlib.pyplot as plt
+import numpy as np
+
+plt.rcParams["figure.figsize"] = (7, 4)
+"""
+)
+
+
+# ---------------------------------------------------------------------------------------
+# 1. Kernels and SPH interpolation
+# ---------------------------------------------------------------------------------------
+
+KERNELS = [
+    md(
+        r"""
+# 1. Kernels and SPH interpolation
+
+SPH replaces a field by a weighted sum over nearby parcels. The weight is the
+**kernel** $W(r, l)$, a bump of width set by the **smoothing length** $l$ that
+integrates to one. The paper (Shen, Su & Liu 2000) uses the Gaussian of eq. 17,
+
+$$W(r, l) = \frac{1}{\pi l^2} e^{-r^2/l^2},$$
+
+and estimates a field $f$ at a point from the parcels $j$ by eq. 16 (with the sum over
+$j$ -- the paper prints $\sum_i$, see the errata page):
+
+$$\tilde f(\mathbf r) = \sum_j f_j \frac{m_j}{M_j} W(\mathbf r - \mathbf r_j, l).$$
+
+In this notebook: the kernels riverice offers, their normalisation, the lattice sum of
+eq. 45, and interpolation of a field and of a velocity gradient.
+"""
+    ),
+    SETUP,
+    code(
+        """
+import riverice.kernels as kernels
+
+print(kernels.available())
+"""
+    ),
+    md(
+        r"""
+## The kernels side by side
+
+Each kernel has a `support` in units of $l$: beyond `support * l` it is zero. The
+Gaussian is truncated by the paper's square $4l \times 4l$ window (`window="square"`),
+so its radial support reaches the window corners at $2\sqrt2\,l$.
+"""
+    ),
+    code(
+        """
+l = 1.0
+r = np.linspace(0, 3.2, 400)
+for name in kernels.available():
+    k = kernels.get(name)()
+    plt.plot(r, k.w(r, l) * np.pi * l**2, label=f"{name} (support {k.support:.2f} l)")
+plt.xlabel("r / l")
+plt.ylabel("W  (units of 1 / (pi l^2))")
+plt.legend(fontsize=8)
+plt.title("Smoothing kernels at equal smoothing length");
+"""
+    ),
+    md(
+        r"""
+## Does each kernel integrate to one?
+
+In two dimensions $\int W\,dA = \int_0^\infty W(r)\,2\pi r\,dr$. A truncated Gaussian
+misses the tail outside its window; `truncation_error()` states by how much.
+"""
+    ),
+    code(
+        """
+r = np.linspace(0, 4.0, 400_001)
+for name in kernels.available():
+    k = kernels.get(name)()
+    if getattr(k, "window", "circle") == "square":
+        # midpoint rule over the square window |x|, |y| <= 2 l
+        edges = np.linspace(-2, 2, 1001)
+        x = 0.5 * (edges[1:] + edges[:-1])
+        X, Y = np.meshgrid(x, x)
+        integral = k.value(X, Y, np.hypot(X, Y), l).sum() * (x[1] - x[0]) ** 2
+    else:
+        integral = np.trapezoid(k.w(r, l) * 2 * np.pi * r, r)
+    print(f"{name:22s} integral = {integral:.6f}   1 - stated truncation error = "
+          f"{1 - k.truncation_error():.6f}")
+"""
+    ),
+    md(
+        r"""
+## Eq. 45: the lattice sum
+
+Put parcels on a square lattice of spacing $\Delta x = l$ (the paper's choice
+$l = \sqrt{\Delta A}$) and compute the mass density of the middle parcel with eq. 18,
+$M_k = \sum_j m_j W_{kj}$. With a unit mass density everywhere ($m_j = \Delta A$) the
+exact answer is 1. The paper's square window gives 0.999928; a circular cut at $r < 2l$
+keeps fewer neighbours.
+"""
+    ),
+    code(
+        """
+from riverice.neighbours import get as get_search
+from riverice.sph import mass_density, pair_geometry
+
+n = 11
+g = np.arange(n) * l
+X, Y = np.meshgrid(g, g)
+positions = np.column_stack([X.ravel(), Y.ravel()])
+mass = np.full(len(positions), l * l)        # m = Delta A * M with M = 1
+middle = (n // 2) * n + n // 2
+
+search = get_search("brute-force")()
+for name in ["gaussian", "gaussian_circle"]:
+    k = kernels.get(name)()
+    radius = k.search_radius(np.full(len(positions), l))
+    pairs = search.pairs(positions, radius, window=k.window)
+    geom = pair_geometry(positions, l, pairs, k)
+    M = mass_density(mass, geom)
+    print(f"{name:16s} window={k.window:6s}  M at the middle parcel = {M[middle]:.6f}")
+"""
+    ),
+    md(
+        r"""
+A free-drifting ice field at concentration $N_{max}$ summed with the circular cut would
+come out about 4 % below $N_{max}$. The window shape matters.
+
+## Interpolating a field, and a velocity gradient
+
+Now scatter parcels irregularly (a jittered lattice), give them a smooth field, and
+compare the SPH estimate with the exact values. Then give them a *linear* velocity field
+$u = a x + b y$, $v = c x + d y$ and let eqs. 25--28 recover the gradient.
+"""
+    ),
+    code(
+        """
+from riverice.sph import interpolate, velocity_gradient
+
+rng = np.random.default_rng(1)
+n, h = 40, 10.0                                    # 40 x 40 parcels, 10 m apart
+jitter = 0.2                                       # random shift, in units of h
+g = (np.arange(n) + 0.5) * h
+X, Y = np.meshgrid(g, g)
+positions = np.column_stack([X.ravel(), Y.ravel()])
+positions += rng.uniform(-jitter, jitter, (n * n, 2)) * h
+mass = np.full(n * n, h * h)
+l = np.full(n * n, h)
+
+kernel = kernels.get("gaussian")()
+pairs = get_search("kdtree")().pairs(positions, kernel.search_radius(l), window=kernel.window)
+geom = pair_geometry(positions, l, pairs, kernel)
+M = mass_density(mass, geom)
+
+L = n * h
+f = np.sin(2 * np.pi * positions[:, 0] / L) * np.cos(2 * np.pi * positions[:, 1] / L)
+f_sph = interpolate(f, mass, M, geom)
+
+interior = np.all((positions > 4 * h) & (positions < L - 4 * h), axis=1)
+err = f_sph[interior] - f[interior]
+print(f"{len(pairs)} pairs; away from the edges the interpolation error is "
+      f"{np.sqrt(np.mean(err**2)):.4f} (RMS), {np.abs(err).max():.4f} (largest)")
+
+fig, ax = plt.subplots(1, 2, figsize=(10, 4))
+ax[0].scatter(*positions.T, c=f, s=8, cmap="RdBu_r")
+ax[0].set_title("field f at the parcels")
+sc = ax[1].scatter(*positions.T, c=f_sph - f, s=8, cmap="PuOr")
+ax[1].set_title("SPH estimate minus f")
+fig.colorbar(sc, ax=ax[1])
+for a in ax:
+    a.set_aspect("equal")
+"""
+    ),
+    code(
+        """
+a, b, c, d = 1e-3, -2e-4, 5e-4, -1e-3             # 1/s
+velocity = np.column_stack([a * positions[:, 0] + b * positions[:, 1],
+                            c * positions[:, 0] + d * positions[:, 1]])
+rates = velocity_gradient(velocity, mass, M, geom)
+for name, exact, est in [("du/dx", a, rates.dudx), ("du/dy", b, rates.dudy),
+                         ("dv/dx", c, rates.dvdx), ("dv/dy", d, rates.dvdy)]:
+    print(f"{name}: exact {exact:+.2e}, SPH median {np.median(est[interior]):+.3e}, "
+          f"spread {np.std(est[interior]):.1e} 1/s")
+"""
+    ),
+    md(
+        r"""
+The gradient comes out about 9 % low. On a perfect lattice (`jitter = 0`) the same
+sum is within about 0.5 % for this kernel: the difference form of eqs. 25--28 is exact for
+a linear field only when $\sum_j \frac{m_j}{M_j}(x_j - x_k)\,\partial W_{kj}/\partial x_k = 1$,
+and disorder breaks that. Water drag and the viscosity do not care much about a few per
+cent; a *corrected* gradient (dividing by that sum, exercise 5) removes it.
+
+Near the edges the kernel is cut by the end of the ice: that is where boundary
+treatments (tutorial 4) come in.
+
+The gallery page *Kernels: SPH interpolation error against resolution* repeats this
+test for every kernel and several resolutions.
+
+## Exercises
+
+1. Halve and double the smoothing length (`l = 0.5 h`, `l = 2 h`) in the interpolation
+   cell. How do the interpolation error and the spread of the velocity gradient change,
+   and why do they move in opposite directions?
+2. Repeat the lattice sum of eq. 45 with the circular Gaussian truncated at `2.5 l`
+   (`kernels.get("gaussian_circle")(truncation=2.5)`). How close to 1 do you get?
+3. Replace `"gaussian"` by each of the other kernels in the interpolation cell. Which one
+   gives the smallest error at `l = h`? Which needs the fewest pairs?
+4. Eq. 16 is a sum over `j` with weights `m_j / M_j`. Show on paper that for
+   `f = M` it reproduces eq. 18, and check it numerically with `interpolate(M, ...)`.
+5. Set `jitter = 0` and rerun the last two cells. Then, for the jittered cloud, compute
+   the moment $B_k = \sum_j \frac{m_j}{M_j}(x_j - x_k)\,\partial W_{kj}/\partial x_k$ with
+   `velocity_gradient` (hint: use the velocity field $u = x$, $v = 0$) and divide the
+   estimated $\partial u/\partial x$ by it. How close to $a$ do you get?
+"""
+    ),
+]
+
+
+# ---------------------------------------------------------------------------------------
+# 2. Neighbour searches
+# ---------------------------------------------------------------------------------------
+
+NEIGHBOURS = [
+    md(
+        r"""
+# 2. Neighbour searches: heapsort, linked list, tree
+
+Every SPH sum runs over the pairs of parcels closer than the kernel's reach. Finding
+those pairs is the neighbour search. Testing all $n(n-1)/2$ pairs (brute force) is
+simple and slow; the paper (section 3.5) sorts the parcels by $x$ with a heap sort and
+scans an $x$ window per parcel, which suits a long, narrow river. Others use a grid of
+cells (linked lists) or a tree.
+
+riverice's rule: a pair $(i, j)$ is found when $r_{ij} < \max(R_i, R_j)$, each unordered
+pair once with $i < j$ -- and **every method returns the same set**.
+"""
+    ),
+    SETUP,
+    code(
+        """
+import time
+
+import riverice.neighbours as neighbours
+
+print(neighbours.available())
+"""
+    ),
+    md(
+        r"""
+## A river-shaped cloud of parcels
+
+A channel 20 times longer than wide, parcels scattered at random with variable radii
+(as smoothing lengths vary in a jam).
+"""
+    ),
+    code(
+        """
+rng = np.random.default_rng(7)
+n = 3000
+positions = np.column_stack([rng.uniform(0, 5000, n), rng.uniform(0, 250, n)])
+radius = rng.uniform(20, 40, n)          # m
+
+plt.figure(figsize=(10, 1.6))
+plt.scatter(*positions.T, s=1)
+plt.gca().set_aspect("equal")
+plt.title(f"{n} parcels in a 5000 m x 250 m reach");
+"""
+    ),
+    code(
+        """
+reference = neighbours.get("brute-force")().pairs(positions, radius).as_set()
+print(f"brute force: {len(reference)} pairs")
+for name in neighbours.available():
+    found = neighbours.get(name)().pairs(positions, radius).as_set()
+    print(f"{name:12s} same pairs as brute force: {found == reference}")
+"""
+    ),
+    md(
+        r"""
+## Circle or square window
+
+The paper searches a square window, $|\Delta x|, |\Delta y| < R$ (section 3.4, the
+$4l \times 4l$ square). It holds more pairs than the circle of the same radius: by the
+ratio of the areas, $4/\pi$, for a uniform cloud.
+"""
+    ),
+    code(
+        """
+search = neighbours.get("heapsort")()
+n_circle = len(search.pairs(positions, radius, window="circle"))
+n_square = len(search.pairs(positions, radius, window="square"))
+print(f"circle: {n_circle}, square: {n_square}, ratio {n_square / n_circle:.3f} "
+      f"(4/pi = {4 / np.pi:.3f})")
+"""
+    ),
+    md(
+        r"""
+## How the cost grows with the number of parcels
+
+We time each method at a few sizes (a first call compiles the numba code, so we call
+once before timing). Brute force grows like $n^2$; the others like $n \log n$ or $n$.
+These are quick, rough timings on a shared machine; the benchmark scripts in
+`benchmarks/` measure properly.
+"""
+    ),
+    code(
+        """
+sizes = [250, 500, 1000, 2000, 4000]
+times = {name: [] for name in neighbours.available()}
+for name in times:
+    search = neighbours.get(name)()
+    search.pairs(positions[:100], radius[:100])          # warm-up (numba compilation)
+    for m in sizes:
+        side = 10.0 * m**0.5                               # keeps the density constant
+        pos = np.column_stack([rng.uniform(0, 5 * side, m), rng.uniform(0, side / 5, m)])
+        best = np.inf
+        for _ in range(3):                                 # best of three: less noise
+            start = time.perf_counter()
+            search.pairs(pos, 30.0)
+            best = min(best, time.perf_counter() - start)
+        times[name].append(best)
+
+for name, t in times.items():
+    plt.loglog(sizes, t, "o-", label=name)
+plt.xlabel("number of parcels (constant density)")
+plt.ylabel("wall time of one search (s)")
+plt.legend()
+plt.grid(True, which="both", alpha=0.3);
+"""
+    ),
+    md(
+        r"""
+## Exercises
+
+1. Make the cloud square instead of long and narrow (same number of parcels). Which
+   method gains, which loses? Explain with how each method narrows down the candidates.
+2. Give one parcel a radius ten times the others'. How does each method cope (time, and
+   are the pairs still the same)? Why does the rule use $\max(R_i, R_j)$ rather than
+   $R_i$ alone?
+3. Count, for each parcel, its neighbours with the square window at $R = 2l$ on a
+   lattice of spacing $l$. Compare with the 5 x 5 parcels of eq. 45.
+4. Read `riverice/neighbours/heapsort.py`. Where does the heap sort happen, and what
+   is the $x$ window of each parcel?
+"""
+    ),
+]
+
+
+# ---------------------------------------------------------------------------------------
+# 3. The viscous-plastic law and why a jam stops
+# ---------------------------------------------------------------------------------------
+
+LAW = [
+    md(
+        r"""
+# 3. The viscous-plastic law, and why a jam stops
+
+The ice stress follows Hibler's viscous-plastic law (eqs. 5--7):
+
+$$\sigma_{ij} = 2\upsilon\dot\varepsilon_{ij}
++ (\varsigma-\upsilon)\dot\varepsilon_{kk}\delta_{ij}
+- \tfrac{P}{2}\delta_{ij},\qquad
+\varsigma = \frac{P}{2\Delta},\quad \upsilon = \frac{\varsigma}{e^2}.$$
+
+When the ice deforms at all, the stress sits on an elliptical **yield curve** whatever
+the rate -- the plastic behaviour that lets a jam carry the drag of the current. But at
+rest $\Delta \to 0$ and the viscosities blow up, so codes cap them. The cap turns the law
+viscous at small rates, and a viscous material cannot stand still under a load. The
+paper's remedy is the **critical stoppage** of eq. 50. This notebook shows all three.
+"""
+    ),
+    SETUP,
+    code(
+        """
+from riverice.laws import StrainRates, ViscousPlasticLaw, ice_strength_eq7, principal_values
+
+law = ViscousPlasticLaw(stoppage="off")
+print(law)
+"""
+    ),
+    md(
+        r"""
+## Ice strength, eq. 7
+
+$P$ grows linearly with thickness and very steeply with concentration ($j = 15$): loose
+ice has almost no strength; ice at $N_{max} = 0.6$ has it all.
+"""
+    ),
+    code(
+        """
+N = np.linspace(0.3, 0.6, 100)
+for t in [0.2, 0.5, 1.0, 2.0]:
+    plt.semilogy(N, ice_strength_eq7(t, N), label=f"t = {t} m")
+plt.xlabel("concentration N")
+plt.ylabel("P (Pa)")
+plt.legend()
+plt.title("Eq. 7");
+"""
+    ),
+    md(
+        r"""
+## Isotropic compression at yield gives $\sigma = -P$
+
+With the corrected eqs. 22--24 (the printed ones have wrong derivatives and signs),
+squeezing the ice equally in both directions gives $\sigma_{xx} = \sigma_{yy} = -P$ at
+any rate fast enough to be above the cap. This is why $P$ of eq. 7 is the *isotropic
+compressive strength*, and why eq. 47 follows from a jam at rest with $\sigma = -P$.
+"""
+    ),
+    code(
+        """
+P = np.array([1000.0])
+for rate in [1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7]:
+    g = StrainRates(dudx=np.array([-rate]), dudy=np.zeros(1), dvdx=np.zeros(1),
+                    dvdy=np.array([-rate]))
+    sxx, syy, sxy = law.stress(g, P)
+    print(f"rate {rate:.0e} 1/s:  sxx/P = {sxx[0] / P[0]:+.3f}")
+"""
+    ),
+    md(
+        r"""
+Above the cap (`delta_min`, here {delta} 1/s) the stress is plastic, $-P$. Below it the
+law is linear viscous and the stress relaxes towards $-P/2$: the pressure term alone.
+A jam that comes to rest under the plain capped law is held by $-P/2$, half the
+strength eq. 47 assumes.
+
+## The yield ellipse
+
+Take random strain-rate directions above the cap and plot the principal stresses.
+They lie on Hibler's ellipse (the half with $\sigma_1 \ge \sigma_2$), from the
+tensile corner at $(0, 0)$ to the isotropic-compression corner at $(-P, -P)$. Far below
+the cap the stress collapses to near $(-P/2, -P/2)$.
+""".replace("{delta}", "1e-4")
+    ),
+    code(
+        """
+rng = np.random.default_rng(0)
+m = 2000
+g = StrainRates(*(rng.normal(size=(4, m)) * 1e-2))
+sxx, syy, sxy = law.stress(g, np.full(m, 1000.0))
+s1, s2 = principal_values(sxx, syy, sxy)
+plt.figure(figsize=(5, 5))
+plt.scatter(s1 / 1000, s2 / 1000, s=2, label="strain rates above the cap")
+plt.scatter([-1], [-1], c="r", label="isotropic compression")
+g_slow = StrainRates(*(rng.normal(size=(4, m)) * 1e-6))
+sxx, syy, sxy = law.stress(g_slow, np.full(m, 1000.0))
+s1, s2 = principal_values(sxx, syy, sxy)
+plt.scatter(s1 / 1000, s2 / 1000, s=2, label="strain rates far below the cap")
+plt.xlabel("sigma_1 / P")
+plt.ylabel("sigma_2 / P")
+plt.gca().set_aspect("equal")
+plt.legend(fontsize=8);
+"""
+    ),
+    md(
+        r"""
+## What this does to a jam
+
+For the paper's verification case (section 4) riverice's analytic module gives the jam
+profile of eq. 47, which assumes a rest stress of $-P$, and the same balance with the
+plain capped law's $-P/2$ (twice the slope of $t^2$).
+"""
+    ),
+    code(
+        """
+from riverice import analytic
+
+case = dict(t_io=0.2, v_water=0.6, c_w=0.02)                 # section 4 of the paper
+volume = analytic.ice_volume_per_width(0.6, 0.2, 4500.0)      # m^2 of ice per m of width
+for factor, label in [(1.0, "rest stress -P (eq. 47)"), (0.5, "rest stress -P/2 (capped law)")]:
+    length, toe = analytic.jam_length_eq47(volume, rest_stress_factor=factor, **case)
+    x = np.linspace(0, length, 200)
+    plt.plot(x, analytic.jam_thickness_eq47(x, rest_stress_factor=factor, **case),
+             label=f"{label}: {length:.0f} m long, {toe:.2f} m at the boom")
+plt.xlabel("distance from the head of the jam, x_j (m)")
+plt.ylabel("thickness (m)")
+plt.legend(fontsize=8);
+"""
+    ),
+    md(
+        r"""
+## The critical stoppage, eq. 50
+
+When a parcel is slow (< 1 mm/s), slowing, and hardly shearing
+($\delta = |\dot\varepsilon_1 - \dot\varepsilon_2| < 10^{-4}$ 1/s), its stress is
+frozen and thereafter scaled with the strength: $\sigma_{ij} = \sigma_{ij,c} P / P_c$.
+*What* is frozen is a choice riverice exposes (`stoppage=`): `"paper"` (the capped
+stress of that moment, as literally specified), `"plastic"` (the stress on the yield
+ellipse for the current strain-rate direction) or `"isotropic"` ($-P\,\mathbf I$).
+The memory lives in the parcels, not in the law.
+"""
+    ),
+    code(
+        """
+from riverice.parcels import Parcels
+
+
+def slow_parcel():
+    p = Parcels.from_arrays(position=np.zeros((1, 2)), mass=[1.0e5], smoothing_length=[50.0],
+                            thickness=[1.0], concentration=[0.6],
+                            velocity=np.array([[3e-4, 0.0]]))
+    p.prev_speed[:] = 1e-3                        # it was faster a step ago
+    return p
+
+
+rates = StrainRates(dudx=np.array([-2e-6]), dudy=np.zeros(1), dvdx=np.zeros(1),
+                    dvdy=np.array([-2e-6]))       # slow, nearly isotropic squeeze
+P = np.array([1000.0])
+for mode in ["off", "paper", "plastic", "isotropic"]:
+    parcels = slow_parcel()
+    sxx, syy, sxy = ViscousPlasticLaw(stoppage=mode).stress(rates, P, parcels)
+    print(f"stoppage={mode:9s} sxx/P = {sxx[0] / P[0]:+.3f}  critical={parcels.critical[0]}  "
+          f"stopped={parcels.stopped[0]}")
+"""
+    ),
+    md(
+        r"""
+Only a stoppage that freezes the plastic state holds the jam at $-P$; the literal
+`"paper"` mode freezes whatever the capped law gave at that moment, close to $-P/2$
+for a slow parcel.
+
+## Exercises
+
+1. Lower the cap (`ViscousPlasticLaw(stoppage="off", delta_min=1e-9)`) and redo the
+   isotropic-compression table. Below which rate does the stress leave $-P$ now? What
+   does a smaller `delta_min` cost in a simulation (hint: the explicit viscous time
+   step is about $l^2 M \Delta_{min} / P$)?
+2. Under uniaxial compression ($\dot\varepsilon_{xx} < 0$, the rest zero) show on
+   paper that $\sigma_{xx} = -(\sqrt5/4 + 1/2) P \approx -1.06 P$ for $e = 2$, and
+   check it with `law.stress`.
+3. Use the *printed* eq. 22 (with $\partial u/\partial y$ and the minus sign) by hand
+   for isotropic compression. What $\sigma_{xx}/P$ do you get? (The errata page has the
+   answer.)
+4. In the stoppage cell, make the parcel shear ($\partial u/\partial y = 10^{-3}$).
+   Which condition of eq. 50 fails, and what does the law return?
+"""
+    ),
+]
+
+
+NOTEBOOKS = {
+    "01_kernels_and_interpolation": (KERNELS, ["riverice.kernels.gaussian", "riverice.sph"]),
+    "02_neighbour_searches": (NEIGHBOURS, ["riverice.neighbours.heapsort"]),
+    "03_viscous_plastic_law": (LAW, ["riverice.laws.viscous_plastic", "riverice.analytic"]),
+}
+
+
+def available(modules: list[str]) -> bool:
+    """True if every module in ``modules`` imports."""
+    for name in modules:
+        try:
+            importlib.import_module(name)
+        except ImportError:
+            return False
+    return True
+
+
+def main() -> int:
+    """Write each notebook whose required modules exist; report the others."""
+    sys.path.insert(0, str(ROOT))
+    for name, (cells, requires) in NOTEBOOKS.items():
+        path = HERE / f"{name}.ipynb"
+        if not available(requires):
+            print(f"skipped {path.name}: needs {', '.join(requires)}")
+            continue
+        nb = nbformat.v4.new_notebook()
+        nb.cells = [copy.deepcopy(cell) for cell in cells]
+        for k, cell in enumerate(nb.cells):
+            cell.id = f"{name[:2]}-{k:02d}"  # stable ids: regenerating gives no spurious diff
+        nb.metadata["kernelspec"] = {
+            "display_name": "Python 3",
+            "language": "python",
+            "name": "python3",
+        }
+        nb.metadata["language_info"] = {"name": "python"}
+        nbformat.validate(nb)
+        nbformat.write(nb, path)
+        print(f"wrote {path.relative_to(ROOT)}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
