@@ -32,6 +32,13 @@ sys.path.insert(0, str(DOCS / "_ext"))
 
 import riverice  # noqa: E402
 
+# notebook kernels and comparison scripts run in subprocesses: let them import this
+# checkout of riverice even when it is not installed
+os.environ["PYTHONPATH"] = os.pathsep.join(
+    p for p in (str(ROOT), os.environ.get("PYTHONPATH", "")) if p
+)
+os.environ.setdefault("MPLBACKEND", "Agg")
+
 project = "riverice"
 author = "riverice developers"
 copyright = "2026, riverice developers"
