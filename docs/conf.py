@@ -37,7 +37,6 @@ import riverice  # noqa: E402
 os.environ["PYTHONPATH"] = os.pathsep.join(
     p for p in (str(ROOT), os.environ.get("PYTHONPATH", "")) if p
 )
-os.environ.setdefault("MPLBACKEND", "Agg")
 
 project = "riverice"
 author = "riverice developers"
