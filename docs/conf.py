@@ -86,7 +86,7 @@ myst_enable_extensions = ["dollarmath", "amsmath"]
 nb_execution_mode = os.environ.get("RIVERICE_DOCS_EXECUTE", "cache")
 nb_execution_timeout = 120
 nb_execution_raise_on_error = True
-nb_execution_cache_path = str(DOCS / "generated" / ".jupyter_cache")
+nb_execution_cache_path = str(DOCS / "_build" / ".jupyter_cache")  # gitignored
 
 # --- riverice_docs extension (docs/_ext/riverice_docs.py) -------------------
 riverice_root = str(ROOT)
