@@ -1,0 +1,1 @@
+"""Switchable physical processes (see riverice.processes.base)."""

@@ -1,0 +1,168 @@
+"""Ready-made member functions: what one sweep member runs.
+
+* :class:`ScenarioMember` runs the scenario (with the member's overrides) through
+  :func:`riverice.scenario.runner.run_scenario` into the member folder and reads
+  the standard metrics off the final simulation.
+* :class:`StaticJamMember` is the quick look: the conventional one-dimensional
+  static jam with bank friction (eqs. 48-49, Pariset & Hausser) for the
+  scenario's width, mean current and ice supply, and the boom load it implies
+  (:func:`riverice.processes.static_jam.static_boom_load`). It is the kind of
+  model by which, the paper says, retention "was considered to be marginally
+  possible" before the dynamic study; it runs in milliseconds, so it also serves
+  the sweep engine's tests as a real, fast member.
+
+Both are picklable objects (module-level classes) so that Dask worker
+processes can run them.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from riverice.sweep.plan import SweepMember
+
+
+def _load(source: str | Path, base: Sequence[str], member: SweepMember):
+    from riverice.scenario import load_scenario
+
+    return load_scenario(source, [*base, *member.overrides])
+
+
+class StaticJamMember:
+    """One member = the static jam of eqs. 48-49 for the member's scenario.
+
+    Parameters
+    ----------
+    source : str or Path
+        Scenario file or built-in name.
+    overrides : sequence of str
+        ``KEY=VALUE`` overrides applied to every member before its own.
+
+    Notes
+    -----
+    From the validated scenario: width B (``geometry.width``); mean current
+    ``V = discharge / (B h)`` when ``hydraulics.discharge > 0`` (h =
+    ``hydraulics.depth``), else ``hydraulics.current_u``; the ice volume per unit
+    width brought to the boom in ``time.end``: initial cover ``N t (x_b - x_a)``
+    plus ``inflow_discharge * end / B``; C_w, phi and N_max from ``ice``. The
+    result: toe thickness and length (:func:`riverice.analytic.jam_length_eq48`),
+    the boom load per unit width ``1/2 K_p (1 - s) rho_i g N_max t_toe^2``
+    (static jam theory, no bank friction on the last element), ``retained`` when
+    that load is at most ``design_load`` (N/m; infinite = 100 % effective boom)
+    and the jam fits upstream of the boom. Written to ``static_jam.txt``.
+    """
+
+    def __init__(self, source: str | Path, overrides: Sequence[str] = (),
+                 design_load: float = math.inf) -> None:
+        self.source = str(source)
+        self.overrides = list(overrides)
+        self.design_load = float(design_load)
+
+    def __repr__(self) -> str:
+        return (f"StaticJamMember(source={self.source!r}, overrides={self.overrides!r}, "
+                f"design_load={self.design_load!r})")
+
+    def __call__(self, member: SweepMember, folder: Path) -> dict[str, Any]:
+        """Run the member (see the class notes); return its metrics (SI units)."""
+        from riverice.analytic import jam_length_eq48
+        from riverice.processes.static_jam import static_boom_load
+
+        sc = _load(self.source, self.overrides, member)
+        geo, hyd, ice, t = sc["geometry"], sc["hydraulics"], sc["ice"], sc["time"]
+        width = float(geo["width"])
+        depth = float(hyd["depth"])
+        if hyd["discharge"] > 0:
+            velocity = float(hyd["discharge"]) / (width * depth)
+        else:
+            velocity = float(hyd["current_u"])
+        booms = geo["booms"] or [[[geo["length"], 0.0]]]
+        boom_x = float(np.min(np.asarray(booms[0], dtype=float)[:, 0]))
+        extent = ice["extent"] or [0.0, boom_x]
+        initial = ice["concentration"] * ice["thickness"] * max(0.0, extent[1] - extent[0])
+        supplied = ice["inflow_discharge"] * t["end"] / width
+        per_width = initial + supplied
+        if per_width <= 0:
+            raise ValueError("the scenario brings no ice to the boom (no cover, no inflow)")
+        length, toe = jam_length_eq48(
+            per_width, width=width, v_water=velocity, c_w=ice["drag_coefficient"],
+            concentration=ice["max_concentration"], friction_angle_deg=ice["friction_angle"],
+            rho_ice=ice["density"])
+        load = static_boom_load(toe, friction_angle_deg=ice["friction_angle"],
+                                max_concentration=ice["max_concentration"],
+                                rho_ice=ice["density"])
+        retained = bool(load <= self.design_load and length <= boom_x)
+        metrics = {
+            "max_boom_load": load,
+            "max_thickness": toe,
+            "stage_rise": float("nan"),  # a static jam model has no hydraulics here
+            "retained": retained,
+            "jam_length": length,
+            "mean_velocity": velocity,
+            "ice_per_width": per_width,
+        }
+        lines = [f"{k} = {v!r}" for k, v in metrics.items()]
+        (Path(folder) / "static_jam.txt").write_text(
+            "Static jam, eqs. 48-49 (SI units)\n" + "\n".join(lines) + "\n", "utf-8")
+        return metrics
+
+
+class ScenarioMember:
+    """One member = a full run of the scenario into the member folder.
+
+    Parameters
+    ----------
+    source : str or Path
+        Scenario file or built-in name.
+    overrides : sequence of str
+        ``KEY=VALUE`` overrides applied to every member before its own.
+    metrics : callable, optional
+        ``metrics(simulation, scenario) -> dict``; default
+        :func:`riverice.sweep.metrics.simulation_metrics`.
+    """
+
+    def __init__(self, source: str | Path, overrides: Sequence[str] = (), metrics=None) -> None:
+        self.source = str(source)
+        self.overrides = list(overrides)
+        self.metrics = metrics
+
+    def __repr__(self) -> str:
+        return f"ScenarioMember(source={self.source!r}, overrides={self.overrides!r})"
+
+    def __call__(self, member: SweepMember, folder: Path) -> dict[str, Any]:
+        """Run the member; return its metrics (SI units).
+
+        The run uses the scenario's standard observers
+        (:func:`riverice.scenario.runner.make_observers`: snapshots, time
+        series, checkpoints) plus a :class:`~riverice.sweep.metrics.RunMetrics`.
+        """
+        from riverice.io.atomic import atomic_write_text
+        from riverice.scenario.load import RESOLVED_NAME
+        from riverice.scenario.runner import build_simulation, make_observers
+        from riverice.sweep.metrics import RunMetrics, simulation_metrics
+
+        sc = _load(self.source, self.overrides, member)
+        folder = Path(folder)
+        sc.write(folder / RESOLVED_NAME)
+        sim = build_simulation(sc)
+        recorder = RunMetrics()
+        observers = [*make_observers(sc.data, folder, progress=False), recorder]
+        for obs in observers:
+            getattr(obs, "start", lambda s: None)(sim)
+        end = float(sc["time"]["end"])
+        max_steps = int(sc["time"]["max_steps"])
+        while sim.time < end * (1.0 - 1e-12) and (max_steps == 0 or sim.step_count < max_steps):
+            sim.step(max_dt=end - sim.time)
+            for obs in observers:
+                obs(sim)
+        for obs in observers:
+            getattr(obs, "finish", lambda s: None)(sim)
+        fn = self.metrics or simulation_metrics
+        metrics = fn(sim, sc, recorder)
+        atomic_write_text(folder / "summary.txt", "\n".join(f"{k} = {v!r}"
+                                                            for k, v in metrics.items()) + "\n")
+        return metrics

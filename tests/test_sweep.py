@@ -1,0 +1,172 @@
+"""The sweep engine: members, Dask runs, summary, failures kept, skip on re-run."""
+
+from __future__ import annotations
+
+import csv
+import json
+import pickle
+
+import pytest
+
+from riverice.analytic import jam_length_eq48
+from riverice.processes.static_jam import static_boom_load
+from riverice.sweep import (
+    COMPLETE_MARKER,
+    FAILED_MARKER,
+    StaticJamMember,
+    SweepMember,
+    parse_vary,
+    read_marker,
+    run_member,
+    run_sweep,
+    sweep_members,
+)
+
+TOY = """
+[scenario]
+name = "toy"
+[geometry]
+length = 5000.0
+width = 500.0
+booms = [[[4500.0, 0.0], [4500.0, 500.0]]]
+[hydraulics]
+current_u = 0.6
+depth = 10.0
+[ice]
+thickness = 0.2
+concentration = 0.6
+extent = [0.0, 4500.0]
+bank_friction = 1.04
+[methods]
+hydrodynamics = "finite-element"
+[time]
+end = 3600.0
+"""
+
+
+@pytest.fixture
+def toy(tmp_path):
+    path = tmp_path / "toy.toml"
+    path.write_text(TOY)
+    return path
+
+
+def test_cartesian_product_names_and_overrides():
+    members = sweep_members([parse_vary("flow.discharge=400,566,850"),
+                             parse_vary("ice.manning=0.02,0.06")])
+    assert len(members) == 6
+    assert members[0].parameters == (("hydraulics.discharge", 400),
+                                      ("hydraulics.manning_ice", 0.02))
+    assert members[-1].name == "discharge=850__manning_ice=0.06"
+    assert members[1].overrides == ["hydraulics.discharge=400", "hydraulics.manning_ice=0.06"]
+    assert len({m.name for m in members}) == 6
+    assert sweep_members([])[0].name == "base"
+
+
+@pytest.mark.parametrize("bad", ["flow.discharge", "discharge=1,2", "a.b=1,,2", "a.b=1,1"])
+def test_bad_vary_items_are_named(bad):
+    with pytest.raises(ValueError, match="vary"):
+        parse_vary(bad)
+
+
+def test_repeated_key_rejected():
+    with pytest.raises(ValueError, match="more than once"):
+        sweep_members([parse_vary("ice.manning=0.02"), parse_vary("hydraulics.manning_ice=0.03")])
+
+
+def test_static_jam_member_matches_theory(toy, tmp_path):
+    member = SweepMember(0, (("hydraulics.current_u", 0.6),))
+    metrics = StaticJamMember(toy)(member, tmp_path)
+    length, toe = jam_length_eq48(0.6 * 0.2 * 4500.0, width=500.0, v_water=0.6, c_w=0.02)
+    assert metrics["max_thickness"] == pytest.approx(toe)
+    assert metrics["jam_length"] == pytest.approx(length)
+    assert metrics["max_boom_load"] == pytest.approx(static_boom_load(toe))
+    assert metrics["retained"] is True
+    # a design load below the static load: the boom cannot hold the jam
+    assert StaticJamMember(toy, design_load=0.5 * metrics["max_boom_load"])(
+        member, tmp_path)["retained"] is False
+
+
+def test_static_boom_load_formula():
+    # 1/2 K_p (1 - s) rho_i g N_max t^2 with K_p = tan^2(45 + 23 deg) = 6.1261
+    load = static_boom_load(2.0)
+    assert load == pytest.approx(0.5 * 6.1261 * (1 - 0.917) * 917 * 9.81 * 0.6 * 4.0, rel=1e-3)
+
+
+def test_member_function_is_picklable(toy):
+    fn = pickle.loads(pickle.dumps(StaticJamMember(toy, ["ice.thickness=0.3"])))
+    assert fn.overrides == ["ice.thickness=0.3"]
+
+
+def test_sweep_on_dask_reports_failures_and_skips_complete(toy, tmp_path):
+    out = tmp_path / "sweep"
+    members = sweep_members([parse_vary("hydraulics.current_u=0.4,0.6"),
+                             parse_vary("ice.thickness=0.2,-1")])
+    fn = StaticJamMember(toy)
+    first = run_sweep(members, fn, out, workers=2, processes=False)
+    status = {r.member.name: r.status for r in first.results}
+    assert status == {"current_u=0.4__thickness=0.2": "complete",
+                      "current_u=0.4__thickness=-1": "failed",
+                      "current_u=0.6__thickness=0.2": "complete",
+                      "current_u=0.6__thickness=-1": "failed"}
+    # one folder per member; markers; failure kept with its error
+    for m in members:
+        assert (out / m.name).is_dir()
+    bad = out / "current_u=0.4__thickness=-1"
+    assert (bad / FAILED_MARKER).is_file() and not (bad / COMPLETE_MARKER).exists()
+    assert "ice.thickness" in json.loads((bad / FAILED_MARKER).read_text())["error"]
+    rows = list(csv.DictReader(open(first.summary_csv)))
+    assert [r["status"] for r in rows] == ["complete", "failed", "complete", "failed"]
+    assert "out of range" in rows[1]["error"] and rows[0]["error"] == ""
+    assert float(rows[2]["max_boom_load"]) > float(rows[0]["max_boom_load"]) > 0
+    assert first.summary_png.stat().st_size > 1000
+    # faster current -> thicker jam (eq. 49: t_eq ~ V)
+    assert float(rows[2]["max_thickness"]) > float(rows[0]["max_thickness"])
+
+    # re-run: the complete members are skipped (not re-run), the failed ones retried
+    good = out / "current_u=0.6__thickness=0.2"
+    stamp = (good / COMPLETE_MARKER).stat().st_mtime_ns
+    log = tmp_path / "calls.txt"  # a file: Dask serialises the function, a list would be copied
+
+    class Counting(StaticJamMember):
+        def __call__(self, member, folder):
+            with open(log, "a") as fh:
+                fh.write(member.name + "\n")
+            return super().__call__(member, folder)
+
+    second = run_sweep(members, Counting(toy), out, workers=1, processes=False)
+    assert sorted(log.read_text().split()) == ["current_u=0.4__thickness=-1",
+                                               "current_u=0.6__thickness=-1"]
+    assert [r.status for r in second.results] == ["skipped", "failed", "skipped", "failed"]
+    assert (good / COMPLETE_MARKER).stat().st_mtime_ns == stamp
+    assert {k: repr(v) for k, v in second.results[2].metrics.items()} == {
+        k: repr(v) for k, v in first.results[2].metrics.items()}  # repr: nan == nan
+
+
+def test_run_member_marker_roundtrip(tmp_path):
+    member = SweepMember(3, (("a.b", 1.5), ("c.d", "x")))
+    res = run_member(lambda m, f: {"max_boom_load": float("nan"), "retained": True}, member,
+                     tmp_path / "m")
+    assert res.status == "complete"
+    back = read_marker(tmp_path / "m")
+    assert back.status == "skipped" and back.member == member
+    assert back.metrics["retained"] is True and back.metrics["max_boom_load"] != 0.0
+
+
+def test_interrupted_member_is_not_complete(tmp_path):
+    """A member that dies before the marker (no marker written) runs again."""
+    member = SweepMember(0, (("a.b", 1),))
+
+    def boom(m, f):
+        (f / "partial.nc").write_text("half")
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        run_member(boom, member, tmp_path / "m")
+    assert read_marker(tmp_path / "m") is None
+    assert run_member(lambda m, f: {}, member, tmp_path / "m").status == "complete"
+
+
+def test_workers_validated(tmp_path):
+    with pytest.raises(ValueError, match="workers"):
+        run_sweep([], StaticJamMember("x"), tmp_path, workers=0)
