@@ -170,3 +170,19 @@ def test_interrupted_member_is_not_complete(tmp_path):
 def test_workers_validated(tmp_path):
     with pytest.raises(ValueError, match="workers"):
         run_sweep([], StaticJamMember("x"), tmp_path, workers=0)
+
+
+def test_cli_sweep(toy, tmp_path, capsys):
+    from riverice.cli import main
+
+    out = tmp_path / "cli"
+    code = main(["sweep", str(toy), "--member", "static-jam", "--threads", "--vary",
+                 "hydraulics.current_u=0.5,0.7", "--out", str(out)])
+    assert code == 0, capsys.readouterr()
+    rows = list(csv.DictReader(open(out / "summary.csv")))
+    assert [r["member"] for r in rows] == ["current_u=0.5", "current_u=0.7"]
+    assert all(r["status"] == "complete" for r in rows)
+    code = main(["sweep", str(toy), "--member", "static-jam", "--threads", "--vary",
+                 "ice.thickness=0.2,-1", "--out", str(out / "bad")])
+    assert code == 4
+    assert "failed" in capsys.readouterr().err

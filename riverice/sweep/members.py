@@ -166,3 +166,10 @@ class ScenarioMember:
         atomic_write_text(folder / "summary.txt", "\n".join(f"{k} = {v!r}"
                                                             for k, v in metrics.items()) + "\n")
         return metrics
+
+
+#: ``riverice sweep --member`` choices: name -> class taking (source, overrides).
+MEMBER_KINDS: dict[str, type] = {
+    "run": ScenarioMember,
+    "static-jam": StaticJamMember,
+}
