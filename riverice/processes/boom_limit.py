@@ -65,7 +65,9 @@ class BoomLimit(Process):
         super().__init__(enabled)
         self.design_load = check_positive("design_load", design_load)
         self.measure = check_choice("measure", measure, MEASURES)
-        self.resurface_time = check_positive("resurface_time", resurface_time)
+        self.resurface_time = float(resurface_time)
+        if not self.resurface_time > 0:  # inf allowed: never resurfaces
+            raise ValueError(f"resurface_time = {resurface_time!r}; must be > 0 s (inf = never)")
         self.submerged_booms: list[tuple[Any, float]] = []
 
     def parameters(self) -> dict[str, Any]:
