@@ -6,9 +6,11 @@ single sorted list up to 3e5) on a jittered lattice (spacing 1 m, jitter
 all return the identical pair set (exact comparison of the sorted pairs),
 prints the table and plots time against N on log-log axes to a PNG.
 
-Run: ``PYTHONPATH=. python verification/compare_neighbour_searches.py [--full]
-[--max-n N] [--out DIR]`` or ``riverice compare-searches``. Exit status 1 if
-any pair set differs.
+Run: ``PYTHONPATH=. python verification/compare_neighbour_searches.py [--full |
+--quick] [--max-n N] [--out DIR]`` or ``riverice compare-searches``. Writes
+``neighbour_search_times.png``, ``.json`` and ``summary.md`` into DIR (default
+``out/compare_searches``; ``--output`` is an alias, as the docs gallery calls
+it). Exit status 1 if any pair set differs.
 """
 
 from __future__ import annotations

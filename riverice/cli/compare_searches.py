@@ -12,14 +12,19 @@ HELP = (
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """--full, --max-n, --repeats, --out."""
+    """--full, --quick, --max-n, --repeats, --out (alias --output)."""
     parser.add_argument("--full", action="store_true", help="also time N = 1e6 (slower)")
+    parser.add_argument(
+        "--quick", action="store_true", help="N = 1e3 .. 3e4 only (a few seconds; docs gallery)"
+    )
     parser.add_argument(
         "--max-n", type=int, default=None, help="largest N to time (default: 3e5, 1e6 with --full)"
     )
     parser.add_argument("--repeats", type=int, default=3, help="repeats per timing (best taken)")
     parser.add_argument(
         "--out",
+        "--output",
+        dest="out",
         type=Path,
         default=Path("out") / "compare_searches",
         help="folder for the PNG plot and the JSON table (default: out/compare_searches)",
@@ -31,13 +36,17 @@ def run(args: argparse.Namespace) -> int:
     from riverice.neighbours.comparison import (
         DEFAULT_SIZES,
         FULL_SIZES,
+        QUICK_SIZES,
+        format_markdown,
         format_table,
         plot_times,
         run_comparison,
     )
     from riverice.validation import check_positive
 
-    sizes = FULL_SIZES if args.full else DEFAULT_SIZES
+    if args.full and args.quick:
+        raise ValueError("--full and --quick exclude each other; choose one")
+    sizes = FULL_SIZES if args.full else QUICK_SIZES if args.quick else DEFAULT_SIZES
     if args.max_n is not None:
         check_positive("max_n", args.max_n)
         sizes = tuple(n for n in FULL_SIZES if n <= args.max_n) or (int(args.max_n),)
@@ -51,6 +60,7 @@ def run(args: argparse.Namespace) -> int:
     png = plot_times(results, out / "neighbour_search_times.png")
     table = [{"n": r.n, "pairs": r.pairs, "seconds": r.times, "agree": r.agree} for r in results]
     (out / "neighbour_search_times.json").write_text(json.dumps(table, indent=2) + "\n")
+    (out / "summary.md").write_text(format_markdown(results) + "\n")
     print(f"\nplot: {png}\ntable: {out / 'neighbour_search_times.json'}")
     bad = [r.n for r in results if not r.agree]
     if bad:

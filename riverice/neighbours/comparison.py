@@ -19,6 +19,8 @@ from riverice.neighbours.workload import jittered_lattice
 
 #: Sizes timed by default (about a minute on a busy two-core machine).
 DEFAULT_SIZES: tuple[int, ...] = (1_000, 3_000, 10_000, 30_000, 100_000, 300_000)
+#: Sizes timed in quick mode (a few seconds; the documentation gallery).
+QUICK_SIZES: tuple[int, ...] = (1_000, 3_000, 10_000, 30_000)
 #: Sizes timed with ``full=True``.
 FULL_SIZES: tuple[int, ...] = DEFAULT_SIZES + (1_000_000,)
 #: Brute force is O(N^2): only up to this size.
@@ -132,6 +134,23 @@ def format_table(results: list[SizeResult], variants: tuple[Variant, ...] = VARI
     return "\n".join(lines)
 
 
+def format_markdown(results: list[SizeResult], variants: tuple[Variant, ...] = VARIANTS) -> str:
+    """The table of :func:`format_table` as Markdown (times in ms)."""
+    labels = [v.label for v in variants]
+    lines = [
+        "| N | pairs | " + " | ".join(labels) + " | agree |",
+        "|---:|---:|" + "---:|" * len(labels) + ":---|",
+    ]
+    for r in results:
+        cells = " | ".join(f"{r.times[x] * 1e3:.2f}" if x in r.times else "–" for x in labels)
+        mark = "yes" if r.agree else "**NO**: " + ", ".join(r.disagreeing)
+        lines.append(f"| {r.n} | {r.pairs} | {cells} | {mark} |")
+    return (
+        "Search time in ms (best of the repeats) on a jittered lattice, radius 2 m; "
+        "*agree*: every method returned the identical pair set.\n\n" + "\n".join(lines)
+    )
+
+
 def plot_times(
     results: list[SizeResult], path: Path | str, variants: tuple[Variant, ...] = VARIANTS
 ) -> Path:
@@ -168,11 +187,13 @@ def plot_times(
 __all__ = [
     "DEFAULT_SIZES",
     "FULL_SIZES",
+    "QUICK_SIZES",
     "SizeResult",
     "VARIANTS",
     "Variant",
     "canonical_key",
     "compare_at",
+    "format_markdown",
     "format_table",
     "plot_times",
     "run_comparison",
