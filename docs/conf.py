@@ -10,6 +10,10 @@ Environment switches (all optional):
     reuse until the notebook changes), ``force`` or ``off`` (render without outputs;
     the test suite uses this because ``tests/test_notebooks.py`` already executes
     every notebook).
+``RIVERICE_DOCS_VERIFY``
+    ``committed`` (default) includes the verification report committed in
+    ``docs/verification_report/``; ``run`` runs ``riverice verify --quick`` at build
+    time and includes its fresh report; ``off`` includes none.
 ``RIVERICE_DOCS_GALLERY``
     ``run`` (default) runs each method-comparison script in quick mode and
     includes its figures; ``off`` includes the scripts without running them.
@@ -27,6 +31,12 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(DOCS / "_ext"))
 
 import riverice  # noqa: E402
+
+# notebook kernels and comparison scripts run in subprocesses: let them import this
+# checkout of riverice even when it is not installed
+os.environ["PYTHONPATH"] = os.pathsep.join(
+    p for p in (str(ROOT), os.environ.get("PYTHONPATH", "")) if p
+)
 
 project = "riverice"
 author = "riverice developers"
@@ -47,6 +57,8 @@ exclude_patterns = [
     "generated/gallery/*/*",
     "generated/*_toc.rst",
     "generated/invariants.rst",
+    "generated/verification/**",
+    "verification_report",
     "snippets",
     "**.ipynb_checkpoints",
     "jupyter_execute",
@@ -74,7 +86,7 @@ myst_enable_extensions = ["dollarmath", "amsmath"]
 nb_execution_mode = os.environ.get("RIVERICE_DOCS_EXECUTE", "cache")
 nb_execution_timeout = 120
 nb_execution_raise_on_error = True
-nb_execution_cache_path = str(DOCS / "generated" / ".jupyter_cache")
+nb_execution_cache_path = str(DOCS / "_build" / ".jupyter_cache")  # gitignored
 
 # --- riverice_docs extension (docs/_ext/riverice_docs.py) -------------------
 riverice_root = str(ROOT)
@@ -86,16 +98,5 @@ riverice_gallery = [
     "compare_kernels.py",
 ]
 riverice_gallery_timeout = 90
-
-
-def _skip_foreign_members(app, what, name, obj, skip, options):
-    """Skip members imported from other packages (e.g. scipy's cKDTree in our adapters)."""
-    module = getattr(obj, "__module__", None)
-    if isinstance(module, str) and not module.startswith("riverice") and what == "module":
-        return True
-    return None
-
-
-def setup(app):
-    """Connect the local autodoc hooks."""
-    app.connect("autodoc-skip-member", _skip_foreign_members)
+riverice_verify_mode = os.environ.get("RIVERICE_DOCS_VERIFY", "committed")
+riverice_verify_timeout = 300
