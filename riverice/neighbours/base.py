@@ -145,9 +145,8 @@ def validate_search_input(
     if pos.ndim != 2 or pos.shape[1] != 2:
         raise ValueError(f"positions must have shape (n, 2), got shape {pos.shape}")
     n = pos.shape[0]
-    bad = ~np.isfinite(pos)
-    if bad.any():
-        k, axis = (int(v) for v in np.argwhere(bad)[0])
+    if not np.isfinite(pos).all():
+        k, axis = (int(v) for v in np.argwhere(~np.isfinite(pos))[0])
         raise ValueError(
             f"positions[{k}] = {pos[k].tolist()!r} is not finite (axis {axis}); "
             "positions must be finite, m"
@@ -168,9 +167,8 @@ def validate_search_input(
             f"got shape {rad.shape}"
         )
     else:
-        bad_r = ~(np.isfinite(rad) & (rad > 0.0))
-        if bad_r.any():
-            k = int(np.argmax(bad_r))
+        if not (rad > 0.0).all() or not np.isfinite(rad).all():
+            k = int(np.argmax(~(np.isfinite(rad) & (rad > 0.0))))
             raise ValueError(f"radius[{k}] = {rad[k].item()!r}; must be finite and > 0, m")
         rad = np.ascontiguousarray(rad)
     if n == 0:

@@ -82,19 +82,19 @@ def cell_index(x: float, y: float, size: float, ncx: int, ncy: int) -> int:
 
 
 @njit(cache=True)
-def build_chains(x: np.ndarray, y: np.ndarray, size: float, ncx: int, ncy: int):
-    """Hockney & Eastwood chains: returns (head, next, cell).
+def build_chains(pos: np.ndarray, size: float, ncx: int, ncy: int):
+    """Hockney & Eastwood chains over the positions ``pos`` (n, 2): returns (head, next, cell).
 
     ``head[c]`` is the first parcel of cell ``c``'s chain (-1 if empty),
     ``next[p]`` the parcel after ``p`` in its chain (-1 at the end), and
     ``cell[p]`` the cell of parcel ``p``.
     """
-    n = x.shape[0]
+    n = pos.shape[0]
     head = np.full(ncx * ncy, -1, dtype=np.int64)
     nxt = np.empty(n, dtype=np.int64)
     cell = np.empty(n, dtype=np.int64)
     for p in range(n):
-        c = cell_index(x[p], y[p], size, ncx, ncy)
+        c = cell_index(pos[p, 0], pos[p, 1], size, ncx, ncy)
         cell[p] = c
         nxt[p] = head[c]
         head[c] = p
@@ -121,6 +121,23 @@ def walk_chains(head: np.ndarray, nxt: np.ndarray):
             p = nxt[p]
     cell_start[ncell] = m
     return order, cell_start
+
+
+@njit(cache=True)
+def gather_in_cell_order(order, pos, r, cell):
+    """``pos[order, 0], pos[order, 1], r[order], cell[order]`` in one loop."""
+    n = order.shape[0]
+    xs = np.empty(n)
+    ys = np.empty(n)
+    rs = np.empty(n)
+    cs = np.empty(n, dtype=np.int64)
+    for k in range(n):
+        p = order[k]
+        xs[k] = pos[p, 0]
+        ys[k] = pos[p, 1]
+        rs[k] = r[p]
+        cs[k] = cell[p]
+    return xs, ys, rs, cs
 
 
 @njit(cache=True)
@@ -178,22 +195,9 @@ class LinkedListSearch(NeighbourSearch):
         s = validate_search_input(positions, radius, window)
         if s.n < 2:
             return empty_pairs()
-        x = np.ascontiguousarray(s.positions[:, 0])
-        y = np.ascontiguousarray(s.positions[:, 1])
         size, ncx, ncy = grid_shape(s.positions.max(axis=0), s.max_radius, s.n)
-        head, nxt, cell = build_chains(x, y, size, ncx, ncy)
+        head, nxt, cell = build_chains(s.positions, size, ncx, ncy)
         order, cell_start = walk_chains(head, nxt)
-        i, j = run_two_pass(
-            cell_pass,
-            s.n,
-            x[order],
-            y[order],
-            s.radius[order],
-            order,
-            cell[order],
-            cell_start,
-            ncx,
-            ncy,
-            s.square,
-        )
+        xs, ys, rs, cs = gather_in_cell_order(order, s.positions, s.radius, cell)
+        i, j = run_two_pass(cell_pass, s.n, xs, ys, rs, order, cs, cell_start, ncx, ncy, s.square)
         return Pairs(i, j)
