@@ -226,6 +226,18 @@ def strip_pass(
 
 
 @njit(cache=True)
+def gather_x_and_radius(order: np.ndarray, pos: np.ndarray, r: np.ndarray):
+    """``pos[order, 0]`` and ``r[order]`` in one loop."""
+    n = order.shape[0]
+    xs = np.empty(n)
+    rs = np.empty(n)
+    for k in range(n):
+        xs[k] = pos[order[k], 0]
+        rs[k] = r[order[k]]
+    return xs, rs
+
+
+@njit(cache=True)
 def run_max_radius(r_sorted: np.ndarray, run_start: np.ndarray) -> np.ndarray:
     """The largest radius, m, of each run (strip) of the sorted list."""
     nruns = run_start.shape[0] - 1
@@ -279,10 +291,10 @@ class HeapsortSearch(NeighbourSearch):
         run_start, run_strip = strip_runs(x_keys, width)
         y_keys = s.positions[order, 1]
         sort_strips_on_y(y_keys, order, run_start)
-        r = s.radius[order]
+        xs, r = gather_x_and_radius(order, s.positions, s.radius)
         run_rmax = run_max_radius(r, run_start)
         i, j = run_two_pass(
-            strip_pass, s.n, s.positions[order, 0], y_keys, r, order,
+            strip_pass, s.n, xs, y_keys, r, order,
             run_start, run_strip, run_rmax, s.square,
         )  # fmt: skip
         return Pairs(i, j)
