@@ -18,9 +18,10 @@ Two layouts are offered (``strips``):
     ``floor(x / w)`` changes (strips of width w ≥ the largest radius), and
     each strip is heap sorted on y. A parcel then finds its partners in its
     own strip and the next one by a y window ``max(radius_k, largest radius
-    in that strip)``, located by bisection in the y-sorted strip; the x and
-    y tests follow. This keeps the sorted-list idea (and its variable
-    window) but costs O(n log n) in any domain shape.
+    in that strip)``; the lower end of the window in the next strip is a
+    pointer that only moves forward, since a strip's parcels come in
+    ascending y. The x and y tests follow. This keeps the sorted list and its
+    variable window but costs O(n log n) in any domain shape.
 """
 
 from __future__ import annotations
