@@ -7,6 +7,7 @@ checked against a plain double loop and hand-worked examples.
 
 from __future__ import annotations
 
+import functools
 import json
 import os
 import subprocess
@@ -104,6 +105,17 @@ def point_sets(draw, max_n: int = 150):
     return p, radius, window
 
 
+def _lattice_case(n: int = 2000) -> tuple[np.ndarray, np.ndarray]:
+    p = jittered_lattice(n, seed=3)
+    return p, np.random.default_rng(4).uniform(0.5, 2.5, p.shape[0])
+
+
+@functools.cache
+def _lattice_reference(window: str) -> frozenset[tuple[int, int]]:
+    p, radius = _lattice_case()
+    return frozenset(NEIGHBOUR_SEARCHES.create("brute-force").pairs(p, radius, window).as_set())
+
+
 class NeighbourSearchContract:
     """Tests every registered method must pass; subclasses set ``name``/``params``."""
 
@@ -139,11 +151,15 @@ class NeighbourSearchContract:
 
     @pytest.mark.parametrize("window", ["circle", "square"])
     def test_jittered_lattice_variable_radius(self, window):
-        p = jittered_lattice(2000, seed=3)
-        radius = np.random.default_rng(4).uniform(0.5, 2.5, p.shape[0])
+        if type(self) is TestBruteForce:  # against the (slow) plain double loop
+            p, radius = _lattice_case(600)
+            expected = self.reference(p, radius, window)
+        else:
+            p, radius = _lattice_case()
+            expected = _lattice_reference(window)  # brute force, computed once
         found = self.make().pairs(p, radius, window)
         self.check_pairs(found)
-        assert found.as_set() == self.reference(p, radius, window)
+        assert found.as_set() == expected
 
     def test_hand_worked_examples(self):
         s = self.make()
