@@ -46,6 +46,7 @@ def test_free_drift_1d_against_solve_ivp(v0):
     k=st.floats(1e-3, 1.0),
 )
 def test_free_drift_2d_against_solve_ivp(v0, vw, k):
+    """The 2-D closed-form free drift matches a tight numerical solution of the drag ODE."""
     vw_a = np.array(vw)
     times = np.linspace(0.0, 50.0, 11)
 
@@ -111,6 +112,7 @@ def test_eq47_paper_case_length_and_toe():
     phi=st.floats(20.0, 60.0),
 )
 def test_eq47_volume_bookkeeping_closes(vol, t_io, v, c_w, n_max, phi):
+    """The eq. 47 jam length holds exactly the given ice volume (quadrature of N_max t)."""
     length, toe = A.jam_length_eq47(vol, t_io=t_io, v_water=v, c_w=c_w, max_concentration=n_max,
                                     friction_angle_deg=phi)
     integral, _ = quad(lambda x: float(A.jam_thickness_eq47(
@@ -176,6 +178,7 @@ def test_eq48_satisfies_its_ode():
 
 @given(vol=st.floats(1.0, 3000.0), b=st.floats(50.0, 2000.0), v=st.floats(0.1, 2.0))
 def test_eq48_volume_bookkeeping_closes(vol, b, v):
+    """The eq. 48 jam length holds exactly the given ice volume (quadrature of N t)."""
     length, toe = A.jam_length_eq48(vol, width=b, v_water=v, c_w=0.02)
     # x = s^2 removes the sqrt(x) behaviour at the head that quad resolves poorly
     integral, _ = quad(lambda s: 2 * s * float(A.jam_thickness_eq48(s * s, width=b, v_water=v,

@@ -161,6 +161,7 @@ def test_frame_invariance(name, g, theta, p):
 
 @given(g=st.lists(rate, min_size=4, max_size=4), theta=angle, p=strength)
 def test_frame_invariance_plastic_stress(g, theta, p):
+    """The plastic (uncapped) stress is frame-invariant: sigma(R G R^T) = R sigma(G) R^T."""
     grad = np.array(g).reshape(2, 2)
     r = rotation(theta)
     s = as_matrix(*plastic_stress(rates_of(grad), np.array([p])))
@@ -176,6 +177,7 @@ def test_frame_invariance_plastic_stress(g, theta, p):
     dt=st.floats(0.1, 100.0),
 )
 def test_frame_invariance_evp(g, s0, theta, p, dt):
+    """One EVP step is frame-invariant when the prior stress is rotated with the velocity field."""
     law = ElasticViscousPlasticLaw(elastic_time_scale=10.0)
     grad = np.array(g).reshape(2, 2)
     r = rotation(theta)

@@ -218,3 +218,13 @@ def test_viscous_plastic_yield_case_passes(tmp_path):
     assert result.status == "pass", [(m.name, m.value) for m in result.metrics if not m.passed]
     frozen = result.data["frozen"]
     assert frozen["plastic"]["sigma_xx_over_P"] < -1.0 < frozen["paper"]["sigma_xx_over_P"]
+
+
+def test_markdown_table_cells_escape_pipes(tmp_path):
+    from riverice.verify import markdown_report
+
+    r = CaseResult(name="c", metrics=[Metric("max |x|", 1.0, 2.0, "because |y| < 1")])
+    text = markdown_report([r], tmp_path, quick=False)
+    row = next(line for line in text.splitlines() if line.startswith("| max"))
+    assert row.count(" | ") == 5  # six cells: the pipes in the text are escaped
+    assert "max \\|x\\|" in row

@@ -26,6 +26,11 @@ def _fmt(x: float) -> str:
     return f"{x:.4g}"
 
 
+def _cell(text: str) -> str:
+    """Text safe inside a Markdown table cell (pipes escaped, no line breaks)."""
+    return " ".join(str(text).split()).replace("|", "\\|")
+
+
 def report_dict(
     results: list[CaseResult], out_dir: Path, *, quick: bool, cases_dir: Path | None
 ) -> dict[str, Any]:
@@ -80,8 +85,8 @@ def markdown_report(
             ]
             for m in r.metrics:
                 lines.append(
-                    f"| {m.name} | {_fmt(m.value)} | {m.comparison} {_fmt(m.tolerance)} | "
-                    f"{m.unit} | {'pass' if m.passed else 'FAIL'} | {m.reason} |"
+                    f"| {_cell(m.name)} | {_fmt(m.value)} | {m.comparison} {_fmt(m.tolerance)} | "
+                    f"{_cell(m.unit)} | {'pass' if m.passed else 'FAIL'} | {_cell(m.reason)} |"
                 )
             lines.append("")
         for fig in d["figures"]:
