@@ -463,3 +463,49 @@ def test_refreshed_ghosts_follow_their_parcels_and_fixed_ones_keep_their_state()
     rf = gf.refreshed(p)
     for name in ("velocity", "sxx", "density", "mass", "smoothing_length"):
         np.testing.assert_array_equal(getattr(rf, name), getattr(gf, name))
+
+
+def test_corner_image_in_a_right_angled_corner_is_the_point_reflection():
+    walls = [Polyline([[0.0, 0.0], [100.0, 0.0]]), Polyline([[0.0, 0.0], [0.0, 100.0]])]
+    p = parcels_at(np.array([[6.0, 8.0]]), 10.0, velocity=np.array([[0.3, -0.2]]))
+    p.sxx[:], p.syy[:], p.sxy[:] = -5.0, -7.0, 2.0
+    g = get("images")().ghosts(p, walls)
+    assert g.n == 3
+    np.testing.assert_allclose(g.position, [[6.0, -8.0], [-6.0, 8.0], [-6.0, -8.0]])
+    np.testing.assert_allclose(g.velocity[2], [-0.3, 0.2])
+    np.testing.assert_allclose([g.sxx[2], g.syy[2], g.sxy[2]], [-5.0, -7.0, 2.0])
+    np.testing.assert_allclose([g.sxy[0], g.sxy[1]], [-2.0, -2.0])
+    assert get("images")(corner_images=False).ghosts(p, walls).n == 2
+
+
+# --- active walls: a block of ice pushed onto a wall (riverice.boundaries.probe) -------
+# Load ratio Pi = carried weight per wall length / ice pressure capacity P0 N t
+# (see the probe's docstring); 3 x 6 lattice, 300 steps, Courant 0.25.
+
+def _probe(name: str, load: float):
+    from riverice.boundaries.probe import wall_push_probe
+
+    return wall_push_probe(get(name)(friction_coefficient=0.0), load, rows=3, columns=6,
+                           steps=300)
+
+
+def test_images_hold_an_active_wall_without_the_guard_up_to_pi_3_and_with_it_beyond():
+    r = _probe("images", 3.0)
+    assert r.crossings == 0 and r.guard_actions == 0 and r.outside_at_end == 0
+    r = _probe("images", 30.0)
+    assert r.outside_at_end == 0  # the guard puts back what the images let through
+    assert r.guard_actions > 0  # measured: the images alone do not hold at Pi = 30
+
+
+def test_fixed_particles_hold_up_to_pi_10_and_let_parcels_through_at_pi_30():
+    r = _probe("fixed", 10.0)
+    assert r.crossings == 0 and r.outside_at_end == 0
+    r = _probe("fixed", 30.0)
+    assert r.crossings > 0 and r.outside_at_end > 0
+
+
+def test_repulsive_wall_with_default_parameters_lets_parcels_through_an_active_wall():
+    # measured: the free edge of the block (no images) is pushed out by the ice's own
+    # pressure; the constant Lennard-Jones force does not stop it at Pi = 3
+    r = _probe("repulsive", 3.0)
+    assert r.crossings > 0

@@ -21,13 +21,15 @@ class Ghosts:
     they are the immobile particles (``source[g] == -1``). All arrays have one
     row per ghost; units as in :class:`~riverice.parcels.Parcels`.
 
-    ``normal`` (optional, shape (n_ghost, 2)) is the unit wall normal of each
-    image (from the wall towards its parcel; zero rows for fixed particles).
-    The ghosts are made before the step's density and stress passes; a
-    simulator refreshes the images from their parcels' new state with
-    :meth:`refreshed` (images: R = I - 2 n n^T applied to velocity and stress,
-    M, N, t, P, m, l copied) and must keep the ghosts' own values for rows with
-    ``source == -1`` (fixed particles: they are not images of anything).
+    ``reflection`` (optional, shape (n_ghost, 2, 2)) is the orthogonal map
+    that takes a parcel's vectors to its image's: ``R = I - 2 n n^T`` for an
+    image across a wall of unit normal n, ``R_b R_a`` for a corner image
+    (mirrored across two walls); zero for fixed particles. The ghosts are made
+    before the step's density and stress passes; a simulator refreshes the
+    images from their parcels' new state with :meth:`refreshed` (velocity
+    ``R v``, stress ``R S R^T``; M, N, t, P, m, l copied) and must keep the
+    ghosts' own values for rows with ``source == -1`` (fixed particles are not
+    images of anything).
     """
 
     position: np.ndarray
@@ -42,7 +44,7 @@ class Ghosts:
     sxy: np.ndarray
     pressure: np.ndarray
     source: np.ndarray
-    normal: np.ndarray | None = None
+    reflection: np.ndarray | None = None
 
     @property
     def n(self) -> int:
@@ -54,25 +56,26 @@ class Ghosts:
         """No ghosts."""
         z = np.zeros(0)
         return cls(np.zeros((0, 2)), np.zeros((0, 2)), z, z, z, z, z, z, z, z, z,
-                   np.zeros(0, dtype=np.int64), np.zeros((0, 2)))
+                   np.zeros(0, dtype=np.int64), np.zeros((0, 2, 2)))
 
-    def image_normals(self, positions: np.ndarray) -> np.ndarray:
-        """Unit wall normal of each ghost (zero rows for ``source == -1``).
+    def reflections(self, positions: np.ndarray) -> np.ndarray:
+        """The map R of each ghost, shape (n_ghost, 2, 2) (zero for ``source == -1``).
 
-        Uses :attr:`normal` when set, else the direction from the ghost to its
-        parcel at ``positions`` (an image lies on the wall normal through its
-        parcel).
+        Uses :attr:`reflection` when set; otherwise ``I - 2 n n^T`` with n along
+        the line from the ghost to its parcel at ``positions`` (a single image
+        lies on the wall normal through its parcel).
         """
         src = np.asarray(self.source, dtype=np.intp)
         image = src >= 0
-        if self.normal is not None:
-            out = np.asarray(self.normal, dtype=np.float64).copy()
+        if self.reflection is not None:
+            out = np.asarray(self.reflection, dtype=np.float64).copy()
             out[~image] = 0.0
             return out
-        out = np.zeros((self.n, 2))
+        out = np.zeros((self.n, 2, 2))
         d = np.asarray(positions, dtype=np.float64)[src[image]] - self.position[image]
         r = np.hypot(d[:, 0], d[:, 1])
-        out[image] = d / np.where(r > 0, r, 1.0)[:, None]
+        n = d / np.where(r > 0, r, 1.0)[:, None]
+        out[image] = np.eye(2)[None] - 2.0 * n[:, :, None] * n[:, None, :]
         return out
 
     def refreshed(self, parcels: Parcels) -> Ghosts:
@@ -80,30 +83,28 @@ class Ghosts:
 
         Image rows (``source >= 0``): mass, smoothing length, mass density,
         concentration, thickness and pressure copied from the parcel; velocity
-        ``R v`` and stress ``R S R`` with ``R = I - 2 n n^T`` (normal velocity
-        and wall-frame shear reversed). Fixed-particle rows (``source == -1``)
+        ``R v`` and stress ``R S R^T`` with R of :meth:`reflections` (for a
+        single image ``R = I - 2 n n^T``: normal velocity and wall-frame shear
+        reversed). Fixed-particle rows (``source == -1``)
         keep their own values. Positions are unchanged.
         """
         src = np.asarray(self.source, dtype=np.intp)
         image = src >= 0
         s = src[image]
-        n = self.image_normals(parcels.position)[image]
+        r = self.reflections(parcels.position)[image]
 
         def pick(own: np.ndarray, theirs: np.ndarray) -> np.ndarray:
             out = np.array(own, dtype=np.float64, copy=True)
             out[image] = theirs
             return out
 
-        v = parcels.velocity[s]
-        vn = np.sum(v * n, axis=1)
-        vel = pick(self.velocity, v - 2.0 * vn[:, None] * n)
-        a = 1.0 - 2.0 * n[:, 0] ** 2
-        b = -2.0 * n[:, 0] * n[:, 1]
-        c = 1.0 - 2.0 * n[:, 1] ** 2
-        xx, yy, xy = parcels.sxx[s], parcels.syy[s], parcels.sxy[s]
-        gxx = a * a * xx + 2 * a * b * xy + b * b * yy
-        gyy = b * b * xx + 2 * b * c * xy + c * c * yy
-        gxy = a * b * xx + (a * c + b * b) * xy + b * c * yy
+        vel = pick(self.velocity, np.einsum("gab,gb->ga", r, parcels.velocity[s]))
+        stress = np.empty((s.size, 2, 2))
+        stress[:, 0, 0] = parcels.sxx[s]
+        stress[:, 1, 1] = parcels.syy[s]
+        stress[:, 0, 1] = stress[:, 1, 0] = parcels.sxy[s]
+        mirrored = np.einsum("gab,gbc,gdc->gad", r, stress, r)
+        gxx, gyy, gxy = mirrored[:, 0, 0], mirrored[:, 1, 1], mirrored[:, 0, 1]
         return Ghosts(
             position=self.position.copy(),
             velocity=vel,
@@ -117,7 +118,7 @@ class Ghosts:
             sxy=pick(self.sxy, gxy),
             pressure=pick(self.pressure, parcels.pressure[s]),
             source=self.source.copy(),
-            normal=None if self.normal is None else self.normal.copy(),
+            reflection=None if self.reflection is None else self.reflection.copy(),
         )
 
 

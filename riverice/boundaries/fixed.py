@@ -156,7 +156,7 @@ class FixedParticleBoundary(CrossingCounter, BoundaryTreatment):
             sxy=parcels.sxy[idx].copy(),
             pressure=parcels.pressure[idx].copy(),
             source=np.full(k, -1, dtype=np.int64),
-            normal=np.zeros((k, 2)),
+            reflection=np.zeros((k, 2, 2)),
         )
 
     def forces(

@@ -22,9 +22,12 @@ paper) of a wall, one image per wall:
 
 The wall frame is taken at the nearest wall point (through a vertex, along the
 line from the vertex to the parcel), so bends and narrowings need no special
-case. Each wall (bank or boom) mirrors independently; a parcel in the corner
-between a bank and a boom gets one image per wall, not the double-reflected
-corner image (the corner's own image is left out: documented limitation).
+case. Each wall (bank or boom) mirrors independently, and a parcel near two
+walls (the corner between a bank and a boom) also gets the corner image, its
+image across one wall mirrored across the other, with ``R = R_b R_a``: exact
+for a right-angled corner, an approximation for others. A concave vertex
+inside one polyline (a sharp bend of a single bank) gets only the image
+through its nearest point.
 
 Bank friction, eq. 40 with F_c = 0: for the parcels in contact with a wall
 (distance < ``contact_range * l0``, l0 the parcel's initial linear size, i.e.
@@ -47,7 +50,7 @@ import numpy as np
 from riverice.boundaries.base import BOUNDARIES, BoundaryTreatment, Ghosts
 from riverice.boundaries.friction import contact_length, coulomb_friction, normal_bank_force
 from riverice.boundaries.guard import put_back
-from riverice.boundaries.walls import mirror_stress, normal_stress, wall_frame
+from riverice.boundaries.walls import normal_stress, reflection_matrices, wall_frame
 from riverice.constants import RHO_ICE
 from riverice.geometry import Polyline
 from riverice.parcels import Parcels
@@ -75,6 +78,8 @@ class ImageBoundary(BoundaryTreatment):
     guard_inset : float
         Distance off the wall, in units of l, of a parcel put back by the
         crossing guard.
+    corner_images : bool
+        Add the double image of parcels near two walls (see :meth:`ghosts`).
     rho_ice : float
         Ice density rho_i for l_B, kg/m^3.
 
@@ -99,6 +104,7 @@ class ImageBoundary(BoundaryTreatment):
         min_image_depth: float = 0.5,
         contact_range: float = 1.0,
         guard_inset: float = 0.01,
+        corner_images: bool = True,
         rho_ice: float = RHO_ICE,
     ) -> None:
         self.friction_coefficient = check_positive(
@@ -108,6 +114,7 @@ class ImageBoundary(BoundaryTreatment):
         self.min_image_depth = check_positive("min_image_depth", min_image_depth, allow_zero=True)
         self.contact_range = check_positive("contact_range", contact_range)
         self.guard_inset = check_positive("guard_inset", guard_inset)
+        self.corner_images = bool(corner_images)
         self.rho_ice = check_positive("rho_ice", rho_ice)
         self.reset_counters()
 
@@ -123,44 +130,80 @@ class ImageBoundary(BoundaryTreatment):
     def ghosts(self, parcels: Parcels, walls: list[Polyline]) -> Ghosts:
         """Mirror images of the parcels within ``image_range * l`` of each wall (section 3.3).
 
-        ``source[g]`` is the index of the real parcel that ``g`` mirrors.
+        ``source[g]`` is the index of the real parcel that ``g`` mirrors. A
+        parcel near two walls (a bank and a boom at the toe of a jam, the two
+        banks of a narrow reach) also gets the corner image: its image across
+        the first wall mirrored across the second (``R = R_b R_a``). Without
+        it a parcel in a corner sees images on two sides only and is pressed
+        diagonally into the corner (measured with the wall-push probe).
         """
         parts: list[Ghosts] = []
+        frames = []
+        masks = []
         for wall in walls:
             frame = wall_frame(wall, parcels.position)
-            sel = np.flatnonzero(frame.distance < self.image_range * parcels.smoothing_length)
-            if sel.size == 0:
-                continue
-            parts.append(self._images(parcels, sel, frame.foot[sel], frame.normal[sel],
-                                      frame.distance[sel]))
+            sel = frame.distance < self.image_range * parcels.smoothing_length
+            frames.append(frame)
+            masks.append(sel)
+            idx = np.flatnonzero(sel)
+            if idx.size:
+                parts.append(self._single(parcels, idx, frame))
+        if self.corner_images:
+            for a in range(len(walls)):
+                for b in range(a + 1, len(walls)):
+                    idx = np.flatnonzero(masks[a] & masks[b])
+                    if idx.size:
+                        parts.append(self._corner(parcels, idx, frames[a], frames[b]))
         if not parts:
             return Ghosts.empty()
         return _concatenate(parts)
 
-    def _images(
-        self, parcels: Parcels, sel: np.ndarray, foot: np.ndarray, n: np.ndarray, d: np.ndarray
-    ) -> Ghosts:
-        l = parcels.smoothing_length[sel]
+    def _image_points(self, parcels: Parcels, idx: np.ndarray, frame) -> np.ndarray:
+        l = parcels.smoothing_length[idx]
+        d = frame.distance[idx]
         depth = np.maximum(d, self.min_image_depth * l)
-        position = foot - depth[:, None] * n
-        v = parcels.velocity[sel]
-        vn = np.sum(v * n, axis=1)
-        velocity = v - 2.0 * vn[:, None] * n
-        sxx, syy, sxy = mirror_stress(parcels.sxx[sel], parcels.syy[sel], parcels.sxy[sel], n)
+        return frame.foot[idx] - depth[:, None] * frame.normal[idx]
+
+    def _single(self, parcels: Parcels, idx: np.ndarray, frame) -> Ghosts:
+        n = frame.normal[idx]
+        r = reflection_matrices(n)
+        return self._ghosts_of(parcels, idx, self._image_points(parcels, idx, frame), r)
+
+    def _corner(self, parcels: Parcels, idx: np.ndarray, fa, fb) -> Ghosts:
+        # the image across a, mirrored across the line of b (through b's foot, normal n_b)
+        q = self._image_points(parcels, idx, fa)
+        nb = fb.normal[idx]
+        depth_b = np.sum((q - fb.foot[idx]) * nb, axis=1)
+        # keep the corner image at least min_image_depth * l behind b as well
+        l = parcels.smoothing_length[idx]
+        depth_b = np.where(depth_b >= 0, np.maximum(depth_b, self.min_image_depth * l),
+                           np.minimum(depth_b, -self.min_image_depth * l))
+        q2 = q - 2.0 * depth_b[:, None] * nb
+        r = np.einsum("gab,gbc->gac", reflection_matrices(nb), reflection_matrices(fa.normal[idx]))
+        return self._ghosts_of(parcels, idx, q2, r)
+
+    def _ghosts_of(self, parcels: Parcels, sel: np.ndarray, position: np.ndarray,
+                   r: np.ndarray) -> Ghosts:
+        velocity = np.einsum("gab,gb->ga", r, parcels.velocity[sel])
+        stress = np.empty((sel.size, 2, 2))
+        stress[:, 0, 0] = parcels.sxx[sel]
+        stress[:, 1, 1] = parcels.syy[sel]
+        stress[:, 0, 1] = stress[:, 1, 0] = parcels.sxy[sel]
+        m = np.einsum("gab,gbc,gdc->gad", r, stress, r)
         return Ghosts(
             position=position,
             velocity=velocity,
             mass=parcels.mass[sel].copy(),
-            smoothing_length=l.copy(),
+            smoothing_length=parcels.smoothing_length[sel].copy(),
             density=parcels.density[sel].copy(),
             concentration=parcels.concentration[sel].copy(),
             thickness=parcels.thickness[sel].copy(),
-            sxx=sxx,
-            syy=syy,
-            sxy=sxy,
+            sxx=m[:, 0, 0].copy(),
+            syy=m[:, 1, 1].copy(),
+            sxy=m[:, 0, 1].copy(),
             pressure=parcels.pressure[sel].copy(),
             source=sel.astype(np.int64),
-            normal=n.copy(),
+            reflection=r,
         )
 
     # -- forces ---------------------------------------------------------------
