@@ -509,3 +509,33 @@ def test_repulsive_wall_with_default_parameters_lets_parcels_through_an_active_w
     # pressure; the constant Lennard-Jones force does not stop it at Pi = 3
     r = _probe("repulsive", 3.0)
     assert r.crossings > 0
+
+
+def test_fig4_measure_recovers_an_eq48_jam_and_the_bank_stress_balance():
+    """The Fig. 4 measuring code, on a synthetic jam that follows eq. 48 exactly."""
+    from riverice import analytic
+    from verification.fig4_bank_friction import measure
+
+    width, size, x_boom = 500.0, 25.0, 4500.0
+    eq = dict(width=width, v_water=0.6, c_w=0.02, concentration=0.6, friction_angle_deg=46.0)
+    length, _ = analytic.jam_length_eq48(540.0, **eq)
+    xs = np.arange(x_boom - length + size / 2, x_boom, size)
+    ys = (np.arange(width / size) + 0.5) * size
+    gx, gy = np.meshgrid(xs, ys, indexing="ij")
+    pos = np.column_stack([gx.ravel(), gy.ravel()])
+    t = analytic.jam_thickness_eq48(pos[:, 0] - (x_boom - length), **eq)
+    p = Parcels.from_arrays(pos, 1.0, size, np.maximum(t, 1e-3), 0.6)
+    # a rest state with the bank stress ratio eqs. 48-49 assume, k = 1 - sin(phi)
+    k = 1 - np.sin(np.radians(46.0))
+    p.sxx[:] = -1e3 * t
+    p.syy[:] = k * p.sxx
+    r = measure(p, x_boom=x_boom, width=width, parcel_size=size, current=0.6, c_w=0.02,
+                t_io=0.2, concentration=0.6, max_concentration=0.6, friction_angle_deg=46.0,
+                bank_friction=np.tan(np.radians(46.0)), fill=4500.0)
+    assert r["l2"] < 0.01
+    assert abs(r["length_error"]) < size / length
+    assert r["bank_stress_ratio"] == pytest.approx(k)
+    # with that k the "SPH-consistent" prediction is eqs. 48-49 themselves
+    assert r["t_eq_sph_consistent"] == pytest.approx(r["t_eq"], rel=0.02)
+    assert r["mu1_sph_consistent"] == pytest.approx(analytic.pariset_hausser_coefficients()[0],
+                                                    rel=0.02)

@@ -1,0 +1,233 @@
+"""Method comparison: the Fig. 4 jam (bank friction on) with each boundary treatment.
+
+Runs :func:`verification.fig4_bank_friction.simulate_bank_jam` with
+``"images"`` (the paper's choice), ``"repulsive"`` (Monaghan-type
+Lennard-Jones wall force) and ``"fixed"`` (immobile boundary particles) and
+reports, per treatment:
+
+* the relative L2 / L-infinity error of the thickness over the jam body
+  against eq. 48 (and the jam length against eqs. 48-49);
+* the number of parcels that crossed a bank or the boom (moves counted before
+  any guard; for the images the crossing guard's corrections are listed
+  separately, and no parcel ends outside), and the parcels outside at the end;
+* the normal bank force and the bank friction per unit length of ice-covered
+  bank at the end, N/m;
+* the run time (wall clock, s) and the number of steps.
+
+It also sweeps the wall-push probe (:mod:`riverice.boundaries.probe`: a
+block of ice pushed onto a wall, load ratio Pi = carried weight / pressure
+capacity) to show where each treatment starts to let parcels through.
+
+Writes ``compare_boundaries.md`` (table), ``compare_boundaries.csv``,
+``compare_boundaries.json`` and PNG figures into the output folder::
+
+    PYTHONPATH=$PWD python verification/compare_boundaries.py [out_dir] [--quick]
+
+``--quick`` stops each jam run after 1 h of simulated time (not at rest: the
+profile errors are then only indicative) and uses fewer probe loads.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+TREATMENTS = ("images", "repulsive", "fixed")
+PROBE_LOADS = (0.3, 1.0, 3.0, 10.0, 30.0, 100.0)
+COLUMNS = [
+    ("treatment", "treatment", "{}"),
+    ("l2", "L2 vs eq. 48 (%)", "{:.1f}"),
+    ("linf", "Linf vs eq. 48 (%)", "{:.1f}"),
+    ("length_sim", "jam length (m)", "{:.0f}"),
+    ("length_theory", "eqs. 48-49 length (m)", "{:.0f}"),
+    ("crossed", "parcels that crossed", "{}"),
+    ("crossings", "crossing moves", "{}"),
+    ("guard_actions", "guard corrections", "{}"),
+    ("outside_at_end", "outside at end", "{}"),
+    ("bank_normal_force_per_length", "bank normal force (N/m)", "{:.0f}"),
+    ("bank_friction_per_length", "bank friction (N/m)", "{:.0f}"),
+    ("wall_time", "run time (s)", "{:.0f}"),
+    ("steps", "steps", "{}"),
+    ("at_rest", "at rest", "{}"),
+]
+
+
+def _here() -> None:
+    root = Path(__file__).resolve().parent.parent
+    if str(root) not in sys.path:
+        sys.path.insert(0, str(root))
+
+
+def run_jams(t_max: float, treatments=TREATMENTS, **overrides) -> dict[str, dict]:
+    """The Fig. 4 jam with each treatment; returns {name: measured dict}."""
+    _here()
+    from verification.fig4_bank_friction import PAPER, simulate_bank_jam
+
+    params = dict(PAPER, **overrides)
+    runs = {}
+    for name in treatments:
+        t0 = time.perf_counter()
+        try:
+            r = simulate_bank_jam(**params, boundary=name, t_max=t_max)
+            r["error"] = ""
+        except Exception as exc:  # a treatment that blows up is a result, not a crash
+            r = {"error": f"{type(exc).__name__}: {exc}", "wall_time": time.perf_counter() - t0}
+        r["params"] = params
+        r["treatment"] = name
+        runs[name] = r
+        print(f"{name}: done in {time.perf_counter() - t0:.0f} s {r['error']}", flush=True)
+    return runs
+
+
+def probe_sweep(loads=PROBE_LOADS, treatments=TREATMENTS) -> dict[str, list[dict]]:
+    """Wall-push probe for each treatment and load ratio (frictionless walls)."""
+    from riverice.boundaries import get
+    from riverice.boundaries.probe import wall_push_probe
+
+    out: dict[str, list[dict]] = {}
+    for name in treatments:
+        rows = []
+        for load in loads:
+            r = wall_push_probe(get(name)(friction_coefficient=0.0), load, rows=3, columns=6,
+                                steps=300)
+            rows.append(vars(r).copy())
+        out[name] = rows
+    return out
+
+
+def table(runs: dict[str, dict]) -> list[dict]:
+    """One row per treatment with the columns of :data:`COLUMNS` (percent for L2/Linf)."""
+    rows = []
+    for name, r in runs.items():
+        row = {"treatment": name}
+        for key, _, _ in COLUMNS[1:]:
+            v = r.get(key, float("nan"))
+            if key in ("l2", "linf") and isinstance(v, float):
+                v = 100 * v
+            row[key] = v
+        row["error"] = r.get("error", "")
+        rows.append(row)
+    return rows
+
+
+def markdown(rows: list[dict], probe: dict[str, list[dict]] | None) -> str:
+    """The comparison table (and the probe table) as Markdown."""
+    head = "| " + " | ".join(h for _, h, _ in COLUMNS) + " |"
+    sep = "|" + "|".join("---" for _ in COLUMNS) + "|"
+    lines = [head, sep]
+    for row in rows:
+        cells = []
+        for key, _, fmt in COLUMNS:
+            v = row.get(key, "")
+            try:
+                cells.append(fmt.format(v))
+            except (ValueError, TypeError):
+                cells.append(str(v))
+        lines.append("| " + " | ".join(cells) + " |")
+    errors = [f"- {r['treatment']}: {r['error']}" for r in rows if r.get("error")]
+    if errors:
+        lines += ["", "Runs that failed:", *errors]
+    if probe:
+        loads = [p["load_ratio"] for p in next(iter(probe.values()))]
+        lines += ["", "Wall-push probe: crossing moves / parcels outside at the end, per load "
+                  "ratio Pi (images: guard corrections in brackets)", "",
+                  "| treatment | " + " | ".join(f"Pi = {x:g}" for x in loads) + " |",
+                  "|---|" + "|".join("---" for _ in loads) + "|"]
+        for name, rs in probe.items():
+            cells = []
+            for p in rs:
+                c = f"{p['crossings']} / {p['outside_at_end']}"
+                if name == "images":
+                    c += f" ({p['guard_actions']})"
+                cells.append(c)
+            lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def plots(out: Path, runs: dict[str, dict], probe: dict[str, list[dict]] | None) -> list[Path]:
+    """Profiles against eqs. 48-49, final parcel maps, and the probe sweep (PNG)."""
+    _here()
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from verification.fig4_bank_friction import plot_profiles
+
+    figs = []
+    good = {k: r for k, r in runs.items() if not r.get("error")}
+    if good:
+        figs.append(plot_profiles(out / "compare_boundaries_profiles.png", good,
+                                  "Fig. 4 jam with three boundary treatments"))
+        fig, axes = plt.subplots(len(good), 1, figsize=(9, 2.2 * len(good)), squeeze=False)
+        for ax, (name, r) in zip(axes[:, 0], good.items(), strict=True):
+            sc = ax.scatter(r["x"], r["y"], c=r["thickness"], s=6, cmap="viridis")
+            w = r["params"]["width"]
+            out_mask = (r["y"] < 0) | (r["y"] > w) | (r["x"] > r["x_boom"])
+            ax.scatter(r["x"][out_mask], r["y"][out_mask], s=30, facecolors="none",
+                       edgecolors="r", label="outside")
+            ax.axhline(0, color="k", lw=1)
+            ax.axhline(w, color="k", lw=1)
+            ax.axvline(r["x_boom"], color="k", lw=2)
+            ax.set_xlim(r["x_head"] - 100, r["x_boom"] + 60)
+            ax.set_ylim(-60, w + 60)
+            ax.set_title(f"{name}: {int(out_mask.sum())} parcels outside at the end", fontsize=9)
+            fig.colorbar(sc, ax=ax, label="t (m)")
+        axes[-1, 0].set_xlabel("x (m)")
+        fig.tight_layout()
+        path = out / "compare_boundaries_parcels.png"
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        figs.append(path)
+    if probe:
+        fig, ax = plt.subplots(figsize=(6, 4))
+        for name, rs in probe.items():
+            loads = [p["load_ratio"] for p in rs]
+            ax.plot(loads, [max(p["crossings"], 0.5) for p in rs], "o-", label=f"{name}: crossings")
+            if name == "images":
+                ax.plot(loads, [max(p["outside_at_end"], 0.5) for p in rs], "s--",
+                        label="images: outside at end (after guard)")
+        ax.set(xscale="log", yscale="log", xlabel="load ratio Pi (weight / pressure capacity)",
+               ylabel="crossing moves (0 drawn at 0.5)", title="Active wall: wall-push probe")
+        ax.legend(fontsize=7)
+        fig.tight_layout()
+        path = out / "compare_boundaries_probe.png"
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        figs.append(path)
+    return figs
+
+
+def main(argv: list[str]) -> int:
+    """Run the comparison; write table, CSV, JSON and figures."""
+    quick = "--quick" in argv
+    args = [a for a in argv if not a.startswith("--")]
+    out = Path(args[0] if args else "compare_boundaries_out")
+    out.mkdir(parents=True, exist_ok=True)
+    probe = probe_sweep(PROBE_LOADS[:4] if quick else PROBE_LOADS)
+    runs = run_jams(3600.0 if quick else 6 * 3600.0)
+    rows = table(runs)
+    md = markdown(rows, probe)
+    (out / "compare_boundaries.md").write_text(md)
+    with open(out / "compare_boundaries.csv", "w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=[k for k, _, _ in COLUMNS] + ["error"])
+        writer.writeheader()
+        writer.writerows(rows)
+    scalars = {k: {kk: (vv if np.isscalar(vv) else None) for kk, vv in r.items()
+                   if np.isscalar(vv)} for k, r in runs.items()}
+    (out / "compare_boundaries.json").write_text(json.dumps(
+        {"units": "SI (m, s, N/m); l2/linf as fractions", "quick": quick, "runs": scalars,
+         "probe": probe}, indent=1, default=float))
+    figs = plots(out, runs, probe)
+    print(md)
+    print("figures:", ", ".join(str(f) for f in figs))
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main(sys.argv[1:]))
