@@ -539,3 +539,30 @@ def test_fig4_measure_recovers_an_eq48_jam_and_the_bank_stress_balance():
     assert r["t_eq_sph_consistent"] == pytest.approx(r["t_eq"], rel=0.02)
     assert r["mu1_sph_consistent"] == pytest.approx(analytic.pariset_hausser_coefficients()[0],
                                                     rel=0.02)
+
+
+def _repulsive_approach(use_limit: bool):
+    wall = Polyline([[-1e4, 0.0], [1e4, 0.0]])
+    t = get("repulsive")(strength=10.0, cutoff=25.0, friction_coefficient=0.0)
+    p = parcels_at(np.array([[0.0, 25.0]]), 50.0, velocity=np.array([[0.0, -0.6]]))
+    speeds = []
+    for _ in range(200):
+        dt = min(10.0, t.max_time_step(p, [wall])) if use_limit else 10.0
+        f = t.forces(p, [wall], np.zeros((1, 2)), np.zeros((1, 2)), dt=dt)
+        p.velocity += dt * f / p.mass[:, None]
+        old = p.position.copy()
+        p.position += dt * p.velocity
+        t.constrain(p, old, [wall])
+        speeds.append(np.hypot(*p.velocity[0]))
+    return t.crossings, max(speeds)
+
+
+def test_repulsive_time_step_limit_keeps_a_ballistic_approach_stable():
+    """Fig. 4 scales (r0 = 25 m, D = 10 m^2/s^2, 0.6 m/s): a 10 s step blows up or crosses;
+    the treatment's own step limit bounces the parcel back (symplectic Euler: within 20 %)."""
+    crossings, top = _repulsive_approach(use_limit=True)
+    assert crossings == 0 and top <= 0.6 * 1.2
+    crossings, top = _repulsive_approach(use_limit=False)
+    assert crossings > 0 or top > 5 * 0.6
+    wall = Polyline([[-1e4, 0.0], [1e4, 0.0]])
+    assert np.isinf(get("images")().max_time_step(parcels_at(np.zeros((1, 2))), [wall]))

@@ -73,7 +73,8 @@ def run_jams(t_max: float, treatments=TREATMENTS, **overrides) -> dict[str, dict
     for name in treatments:
         t0 = time.perf_counter()
         try:
-            r = simulate_bank_jam(**params, boundary=name, t_max=t_max)
+            r = simulate_bank_jam(**params, boundary=name, t_max=t_max,
+                                  progress=lambda line: print(line, flush=True))
             r["error"] = ""
         except Exception as exc:  # a treatment that blows up is a result, not a crash
             r = {"error": f"{type(exc).__name__}: {exc}", "wall_time": time.perf_counter() - t0}

@@ -74,11 +74,13 @@ def simulate_bank_jam(*, length=5000.0, width=500.0, boom_from_end=500.0, curren
                       friction_angle_deg=46.0, bank_friction=1.04, parcel_size=50.0,
                       boundary="images", boundary_options=None, wall_standoff=0.0,
                       delta_min=1e-7, integrator="leapfrog-implicit", t_max=6 * 3600.0,
-                      rest_speed=5e-4, damping_time=60.0, max_steps=None) -> dict:
+                      rest_speed=5e-4, damping_time=60.0, max_steps=None,
+                      progress=None) -> dict:
     """Run the Fig. 4 jam with the given boundary treatment and measure it (SI units).
 
     Returns a dict of measured numbers (see module docstring) and arrays
-    (final positions, thicknesses, the binned profile).
+    (final positions, thicknesses, the binned profile). ``progress``, if given,
+    is called with a line of text every 100 steps.
     """
     from riverice.forces import ExternalForces
     from riverice.geometry.channel import Channel
@@ -108,10 +110,21 @@ def simulate_bank_jam(*, length=5000.0, width=500.0, boom_from_end=500.0, curren
         history.append((s.time, vmax))
         out = int(np.sum(~s.channel.contains(s.parcels.position)))
         outside_max[0] = max(outside_max[0], out)
+        if progress is not None and s.step_count % 100 == 0:
+            progress(f"{boundary}: step {s.step_count}, t = {s.time:.0f} s, max speed "
+                     f"{1000 * vmax:.2f} mm/s, outside {out}")
         return s.time > 600.0 and vmax < rest_speed
 
     wall0 = time.perf_counter()
-    sim.run(t_max, stop_when=watch, max_steps=max_steps)
+    # the loop of Simulation.run, with the boundary treatment's own step limit
+    # (the stiff repulsive wall needs one; the others return inf)
+    taken = 0
+    while sim.time < t_max - 1e-9:
+        cap = treatment.max_time_step(sim.parcels, channel.walls)
+        sim.step(max_dt=min(t_max - sim.time, cap))
+        taken += 1
+        if watch(sim) or (max_steps is not None and taken >= max_steps):
+            break
     wall = time.perf_counter() - wall0
     p = sim.parcels
     vmax = float(np.hypot(p.velocity[:, 0], p.velocity[:, 1]).max())

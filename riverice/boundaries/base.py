@@ -158,6 +158,14 @@ class BoundaryTreatment(ABC):
         """Correct positions/velocities in place after a move (default: nothing)."""
         return None
 
+    def max_time_step(self, parcels: Parcels, walls: list[Polyline]) -> float:
+        """Largest stable time step the treatment allows, s (default: no limit, ``inf``).
+
+        A stiff wall force (the repulsive treatment) needs one; a simulator
+        passes ``min(dt, max_time_step)`` to its integrator.
+        """
+        return float("inf")
+
     def __repr__(self) -> str:
         params = ", ".join(f"{k}={v!r}" for k, v in vars(self).items() if not k.startswith("_"))
         return f"{type(self).__name__}({params})"

@@ -71,6 +71,8 @@ class RepulsiveBoundary(CrossingCounter, BoundaryTreatment):
         Exponents, p1 > p2 > 0 (Monaghan: 12 and 4).
     friction_coefficient : float
         tan(phi_B) >= 0 of eq. 40 (paper: 1.04).
+    courant : float
+        Safety factor of :meth:`max_time_step`.
 
     Attributes
     ----------
@@ -92,8 +94,10 @@ class RepulsiveBoundary(CrossingCounter, BoundaryTreatment):
         p1: float = 12.0,
         p2: float = 4.0,
         friction_coefficient: float = 1.04,
+        courant: float = 0.5,
     ) -> None:
         self.strength = check_positive("strength", strength)
+        self.courant = check_positive("courant", courant)
         self.cutoff = None if cutoff is None else check_positive("cutoff", cutoff)
         self.cutoff_factor = check_positive("cutoff_factor", cutoff_factor)
         self.p2 = check_positive("p2", p2)
@@ -156,6 +160,36 @@ class RepulsiveBoundary(CrossingCounter, BoundaryTreatment):
         self.last_friction = friction_total
         self.last_wall_normal_force = per_wall
         return total + friction_total
+
+    def max_time_step(self, parcels: Parcels, walls: list[Polyline]) -> float:
+        """Stable explicit step for the wall force, s.
+
+        ``dt <= courant / sqrt(k)`` with k = |df/dr| the stiffness of the
+        force per unit mass at each parcel within 1.2 r0 of a wall (evaluated
+        at min(r, r0), so a parcel just arriving at r0 already sees
+        k = (p1 - p2) D / r0^2), and ``dt <= 0.1 r0 / |v|`` so no parcel
+        moves more than a tenth of the layer per step. ``courant`` is
+        :attr:`courant` (0.5).
+        """
+        r0 = self._r0(parcels)
+        dt = np.inf
+        speed = np.hypot(parcels.velocity[:, 0], parcels.velocity[:, 1])
+        for wall in walls:
+            d = wall.project(parcels.position).distance
+            near = d < 1.2 * r0
+            if not near.any():
+                continue
+            r = np.maximum(np.minimum(d[near], r0[near]), 1e-3 * r0[near])
+            q = r0[near] / r
+            # f = D/r (q^p1 - q^p2); df/dr = -D/r^2 ((p1+1) q^p1 - (p2+1) q^p2)
+            k = self.strength / r**2 * np.abs((self.p1 + 1) * q**self.p1
+                                               - (self.p2 + 1) * q**self.p2)
+            dt = min(dt, float(np.min(self.courant / np.sqrt(k))))
+            v = speed[near]
+            moving = v > 0
+            if moving.any():
+                dt = min(dt, float(np.min(0.1 * r0[near][moving] / v[moving])))
+        return dt
 
     def constrain(self, parcels: Parcels, old_position: np.ndarray, walls: list[Polyline]) -> None:
         """No correction; count the moves that crossed a wall."""
