@@ -79,8 +79,14 @@ def channel(shape: str, angle: float = 0.0, amount: float = 0.5) -> tuple[Polyli
 
 
 def parcels_at(points: np.ndarray, l: float = 10.0, velocity=None) -> Parcels:
-    p = Parcels.from_arrays(points, mass=l * l * 917 * 0.6 * 0.2, smoothing_length=l,
-                            thickness=0.2, concentration=0.6, velocity=velocity)
+    p = Parcels.from_arrays(
+        points,
+        mass=l * l * 917 * 0.6 * 0.2,
+        smoothing_length=l,
+        thickness=0.2,
+        concentration=0.6,
+        velocity=velocity,
+    )
     return p
 
 
@@ -103,6 +109,7 @@ def inside_points(banks, rng, n: int, margin: float) -> np.ndarray:
 
 # --- registry -----------------------------------------------------------------
 
+
 def test_registry_has_the_three_treatments():
     assert available() == ["fixed", "images", "repulsive"]
     with pytest.raises(ValueError, match="known: fixed, images, repulsive"):
@@ -112,6 +119,7 @@ def test_registry_has_the_three_treatments():
 
 
 # --- image rules ----------------------------------------------------------------
+
 
 @given(
     shape=st.sampled_from(SHAPES),
@@ -141,8 +149,9 @@ def test_image_rules_hold_exactly_in_the_wall_frame(shape, angle, amount, seed):
         fr = min(frames, key=lambda f: np.hypot(*(f.foot[0] - mid)))
         np.testing.assert_allclose(mid, fr.foot[0], atol=1e-9 * LENGTH)
         n = fr.normal
-        np.testing.assert_allclose(g.position[k] - p.position[s], -2 * fr.distance[0] * n[0],
-                                   atol=1e-9 * LENGTH)
+        np.testing.assert_allclose(
+            g.position[k] - p.position[s], -2 * fr.distance[0] * n[0], atol=1e-9 * LENGTH
+        )
         v, vs = p.velocity[s], g.velocity[k]
         t = fr.tangent[0]
         assert np.isclose(vs @ t, v @ t, atol=1e-12)
@@ -153,8 +162,14 @@ def test_image_rules_hold_exactly_in_the_wall_frame(shape, angle, amount, seed):
         tn = np.array([t[1], -t[0]])[None, :]  # normal of the tangent direction: sigma_tt
         assert np.isclose(normal_stress(*b, tn), normal_stress(*a, tn), rtol=1e-12, atol=1e-9)
         assert np.isclose(shear_stress(*b, n), -shear_stress(*a, n), rtol=1e-12, atol=1e-9)
-        for name in ("mass", "concentration", "pressure", "thickness", "density",
-                     "smoothing_length"):
+        for name in (
+            "mass",
+            "concentration",
+            "pressure",
+            "thickness",
+            "density",
+            "smoothing_length",
+        ):
             assert getattr(g, name)[k] == getattr(p, name)[s]
 
 
@@ -192,6 +207,7 @@ def test_mirror_stress_is_an_involution_and_keeps_invariants():
 
 # --- crossing guard -------------------------------------------------------------
 
+
 @given(
     shape=st.sampled_from(SHAPES),
     angle=st.floats(-np.pi, np.pi),
@@ -211,8 +227,7 @@ def test_images_never_let_a_parcel_cross_a_bank(shape, angle, amount, courant, s
         b = banks[i % 2]
         foot = b.point_at(rng.uniform(0.2, 0.8) * b.length)
         f = wall_frame(b, foot[None, :] + 1e-3 * b.project(foot[None, :]).normal)
-        inward = f.normal[0] if points_in_polygon(foot + 1e-3 * f.normal, poly)[0] \
-            else -f.normal[0]
+        inward = f.normal[0] if points_in_polygon(foot + 1e-3 * f.normal, poly)[0] else -f.normal[0]
         # start within 5 steps of the bank, aim at it from a random angle
         d = rng.uniform(1e-3, 5.0) * courant * l
         a = rng.uniform(-0.45 * np.pi, 0.45 * np.pi)
@@ -247,11 +262,12 @@ def test_guard_removes_the_normal_velocity_and_keeps_the_tangential():
 
 # --- forces -----------------------------------------------------------------------
 
+
 def _pair_force_symmetric(pi, pj, si, sj, mi, mj, Mi, Mj, l):
     """Reference symmetric SPH internal force of j on i (eqs. 20-21 form), N."""
     d = pi - pj
     r = np.hypot(*d)
-    dw = -2 * r / l**2 * np.exp(-(r / l) ** 2) / (np.pi * l**2)
+    dw = -2 * r / l**2 * np.exp(-((r / l) ** 2)) / (np.pi * l**2)
     grad = dw * d / r
     S = si / Mi**2 + sj / Mj**2
     return mi * mj * (S @ grad)
@@ -274,8 +290,9 @@ def test_frictionless_image_wall_pushes_along_its_normal(angle, dist, stress):
     assert g.n == 1
     Si = np.array([[p.sxx[0], p.sxy[0]], [p.sxy[0], p.syy[0]]])
     Sj = np.array([[g.sxx[0], g.sxy[0]], [g.sxy[0], g.syy[0]]])
-    f = _pair_force_symmetric(p.position[0], g.position[0], Si, Sj, p.mass[0], g.mass[0],
-                              p.density[0], g.density[0], l)
+    f = _pair_force_symmetric(
+        p.position[0], g.position[0], Si, Sj, p.mass[0], g.mass[0], p.density[0], g.density[0], l
+    )
     tangent = np.array([c, s])
     scale = p.mass[0] ** 2 * max(map(abs, stress)) / p.density[0] ** 2 / l**3
     assert abs(f @ tangent) <= 1e-9 * scale
@@ -303,13 +320,13 @@ def test_frictionless_repulsive_wall_pushes_along_its_normal(angle, frac):
     dt=st.floats(0.01, 10),
     coefficient=st.floats(0, 2),
 )
-def test_bank_friction_never_reverses_and_never_exceeds_coulomb(v_t, f_t, f_n, mass, dt,
-                                                                   coefficient):
+def test_bank_friction_never_reverses_and_never_exceeds_coulomb(
+    v_t, f_t, f_n, mass, dt, coefficient
+):
     tangent = np.array([[0.6, 0.8]])
     vel = v_t * tangent
     drive = f_t * tangent + 7.0 * np.array([[0.8, -0.6]])  # plus a normal part
-    f = coulomb_friction(np.array([f_n]), tangent, vel, drive, np.array([mass]),
-                         coefficient, dt)[0]
+    f = coulomb_friction(np.array([f_n]), tangent, vel, drive, np.array([mass]), coefficient, dt)[0]
     ft = f @ tangent[0]
     assert abs(ft) <= coefficient * f_n * (1 + 1e-12) + 1e-12
     np.testing.assert_allclose(f, ft * tangent[0], atol=1e-9 * (abs(ft) + 1))
@@ -340,11 +357,15 @@ def test_bank_friction_only_while_ice_presses_on_the_bank():
 
 # --- where repulsive walls hold and where they fail --------------------------------
 
+
 def _ballistic_repulsive(speed, dt, angle, steps, strength=10.0, r0=5.0, start=0.99):
     wall = Polyline([[-1e4, 0.0], [1e4, 0.0]])
     t = get("repulsive")(strength=strength, cutoff=r0, friction_coefficient=0.0)
-    p = parcels_at(np.array([[0.0, start * r0]]), 10.0,
-                   velocity=speed * np.array([[np.sin(angle), -np.cos(angle)]]))
+    p = parcels_at(
+        np.array([[0.0, start * r0]]),
+        10.0,
+        velocity=speed * np.array([[np.sin(angle), -np.cos(angle)]]),
+    )
     for _ in range(steps):
         f = t.forces(p, [wall], np.zeros((1, 2)), np.zeros((1, 2)), dt=dt)
         p.velocity += dt * f / p.mass[:, None]
@@ -371,6 +392,7 @@ def test_repulsive_wall_lets_a_parcel_through_when_a_step_jumps_the_layer():
 
 # --- fixed particles ---------------------------------------------------------------
 
+
 @given(shape=st.sampled_from(SHAPES), angle=st.floats(-np.pi, np.pi), amount=st.floats(0, 1))
 def test_fixed_particles_lie_on_and_behind_the_walls_at_rest(shape, angle, amount):
     banks = list(channel(shape, angle, amount))
@@ -392,6 +414,7 @@ def test_fixed_particles_lie_on_and_behind_the_walls_at_rest(shape, angle, amoun
 
 # --- bad input -----------------------------------------------------------------------
 
+
 def test_self_intersecting_bank_is_rejected_naming_segments():
     left = Polyline([[0, 100], [100, 100], [100, 150], [50, 50], [0, 120]])
     right = Polyline([[0, 0], [200, 0]])
@@ -410,11 +433,17 @@ def test_crossing_banks_are_rejected():
 def test_parcels_outside_the_banks_are_rejected_with_where():
     banks = list(channel("straight"))
     check_parcels_inside(np.array([[50.0, 50.0]]), 10.0, banks)
-    with pytest.raises(ValueError, match=r"parcel 1 at \(50, -4\) starts 4 m outside the right "
-                                         r"bank, within one smoothing length \(l = 10 m\)"):
+    with pytest.raises(
+        ValueError,
+        match=r"parcel 1 at \(50, -4\) starts 4 m outside the right "
+        r"bank, within one smoothing length \(l = 10 m\)",
+    ):
         check_parcels_inside(np.array([[50.0, 50.0], [50.0, -4.0]]), 10.0, banks)
-    with pytest.raises(ValueError, match=r"banks do not enclose the parcels: parcel 0 at "
-                                         r"\(50, 130\) lies 30 m outside the left bank"):
+    with pytest.raises(
+        ValueError,
+        match=r"banks do not enclose the parcels: parcel 0 at "
+        r"\(50, 130\) lies 30 m outside the left bank",
+    ):
         check_parcels_inside(np.array([[50.0, 130.0]]), 10.0, banks)
 
 
@@ -482,11 +511,11 @@ def test_corner_image_in_a_right_angled_corner_is_the_point_reflection():
 # Load ratio Pi = carried weight per wall length / ice pressure capacity P0 N t
 # (see the probe's docstring); 3 x 6 lattice, 300 steps, Courant 0.25.
 
+
 def _probe(name: str, load: float):
     from riverice.boundaries.probe import wall_push_probe
 
-    return wall_push_probe(get(name)(friction_coefficient=0.0), load, rows=3, columns=6,
-                           steps=300)
+    return wall_push_probe(get(name)(friction_coefficient=0.0), load, rows=3, columns=6, steps=300)
 
 
 def test_images_hold_an_active_wall_without_the_guard_up_to_pi_3_and_with_it_beyond():
@@ -529,16 +558,28 @@ def test_fig4_measure_recovers_an_eq48_jam_and_the_bank_stress_balance():
     k = 1 - np.sin(np.radians(46.0))
     p.sxx[:] = -1e3 * t
     p.syy[:] = k * p.sxx
-    r = measure(p, x_boom=x_boom, width=width, parcel_size=size, current=0.6, c_w=0.02,
-                t_io=0.2, concentration=0.6, max_concentration=0.6, friction_angle_deg=46.0,
-                bank_friction=np.tan(np.radians(46.0)), fill=4500.0)
+    r = measure(
+        p,
+        x_boom=x_boom,
+        width=width,
+        parcel_size=size,
+        current=0.6,
+        c_w=0.02,
+        t_io=0.2,
+        concentration=0.6,
+        max_concentration=0.6,
+        friction_angle_deg=46.0,
+        bank_friction=np.tan(np.radians(46.0)),
+        fill=4500.0,
+    )
     assert r["l2"] < 0.01
     assert abs(r["length_error"]) < size / length
     assert r["bank_stress_ratio"] == pytest.approx(k)
     # with that k the "SPH-consistent" prediction is eqs. 48-49 themselves
     assert r["t_eq_sph_consistent"] == pytest.approx(r["t_eq"], rel=0.02)
-    assert r["mu1_sph_consistent"] == pytest.approx(analytic.pariset_hausser_coefficients()[0],
-                                                    rel=0.02)
+    assert r["mu1_sph_consistent"] == pytest.approx(
+        analytic.pariset_hausser_coefficients()[0], rel=0.02
+    )
 
 
 def _repulsive_approach(use_limit: bool):

@@ -73,8 +73,9 @@ def run_jams(t_max: float, treatments=TREATMENTS, **overrides) -> dict[str, dict
     for name in treatments:
         t0 = time.perf_counter()
         try:
-            r = simulate_bank_jam(**params, boundary=name, t_max=t_max,
-                                  progress=lambda line: print(line, flush=True))
+            r = simulate_bank_jam(
+                **params, boundary=name, t_max=t_max, progress=lambda line: print(line, flush=True)
+            )
             r["error"] = ""
         except Exception as exc:  # a treatment that blows up is a result, not a crash
             r = {"error": f"{type(exc).__name__}: {exc}", "wall_time": time.perf_counter() - t0}
@@ -94,8 +95,9 @@ def probe_sweep(loads=PROBE_LOADS, treatments=TREATMENTS) -> dict[str, list[dict
     for name in treatments:
         rows = []
         for load in loads:
-            r = wall_push_probe(get(name)(friction_coefficient=0.0), load, rows=3, columns=6,
-                                steps=300)
+            r = wall_push_probe(
+                get(name)(friction_coefficient=0.0), load, rows=3, columns=6, steps=300
+            )
             rows.append(vars(r).copy())
         out[name] = rows
     return out
@@ -135,10 +137,14 @@ def markdown(rows: list[dict], probe: dict[str, list[dict]] | None) -> str:
         lines += ["", "Runs that failed:", *errors]
     if probe:
         loads = [p["load_ratio"] for p in next(iter(probe.values()))]
-        lines += ["", "Wall-push probe: crossing moves / parcels outside at the end, per load "
-                  "ratio Pi (images: guard corrections in brackets)", "",
-                  "| treatment | " + " | ".join(f"Pi = {x:g}" for x in loads) + " |",
-                  "|---|" + "|".join("---" for _ in loads) + "|"]
+        lines += [
+            "",
+            "Wall-push probe: crossing moves / parcels outside at the end, per load "
+            "ratio Pi (images: guard corrections in brackets)",
+            "",
+            "| treatment | " + " | ".join(f"Pi = {x:g}" for x in loads) + " |",
+            "|---|" + "|".join("---" for _ in loads) + "|",
+        ]
         for name, rs in probe.items():
             cells = []
             for p in rs:
@@ -163,15 +169,26 @@ def plots(out: Path, runs: dict[str, dict], probe: dict[str, list[dict]] | None)
     figs = []
     good = {k: r for k, r in runs.items() if not r.get("error")}
     if good:
-        figs.append(plot_profiles(out / "compare_boundaries_profiles.png", good,
-                                  "Fig. 4 jam with three boundary treatments"))
+        figs.append(
+            plot_profiles(
+                out / "compare_boundaries_profiles.png",
+                good,
+                "Fig. 4 jam with three boundary treatments",
+            )
+        )
         fig, axes = plt.subplots(len(good), 1, figsize=(9, 2.2 * len(good)), squeeze=False)
         for ax, (name, r) in zip(axes[:, 0], good.items(), strict=True):
             sc = ax.scatter(r["x"], r["y"], c=r["thickness"], s=6, cmap="viridis")
             w = r["params"]["width"]
             out_mask = (r["y"] < 0) | (r["y"] > w) | (r["x"] > r["x_boom"])
-            ax.scatter(r["x"][out_mask], r["y"][out_mask], s=30, facecolors="none",
-                       edgecolors="r", label="outside")
+            ax.scatter(
+                r["x"][out_mask],
+                r["y"][out_mask],
+                s=30,
+                facecolors="none",
+                edgecolors="r",
+                label="outside",
+            )
             ax.axhline(0, color="k", lw=1)
             ax.axhline(w, color="k", lw=1)
             ax.axvline(r["x_boom"], color="k", lw=2)
@@ -191,10 +208,19 @@ def plots(out: Path, runs: dict[str, dict], probe: dict[str, list[dict]] | None)
             loads = [p["load_ratio"] for p in rs]
             ax.plot(loads, [max(p["crossings"], 0.5) for p in rs], "o-", label=f"{name}: crossings")
             if name == "images":
-                ax.plot(loads, [max(p["outside_at_end"], 0.5) for p in rs], "s--",
-                        label="images: outside at end (after guard)")
-        ax.set(xscale="log", yscale="log", xlabel="load ratio Pi (weight / pressure capacity)",
-               ylabel="crossing moves (0 drawn at 0.5)", title="Active wall: wall-push probe")
+                ax.plot(
+                    loads,
+                    [max(p["outside_at_end"], 0.5) for p in rs],
+                    "s--",
+                    label="images: outside at end (after guard)",
+                )
+        ax.set(
+            xscale="log",
+            yscale="log",
+            xlabel="load ratio Pi (weight / pressure capacity)",
+            ylabel="crossing moves (0 drawn at 0.5)",
+            title="Active wall: wall-push probe",
+        )
         ax.legend(fontsize=7)
         fig.tight_layout()
         path = out / "compare_boundaries_probe.png"
@@ -219,11 +245,22 @@ def main(argv: list[str]) -> int:
         writer = csv.DictWriter(fh, fieldnames=[k for k, _, _ in COLUMNS] + ["error"])
         writer.writeheader()
         writer.writerows(rows)
-    scalars = {k: {kk: (vv if np.isscalar(vv) else None) for kk, vv in r.items()
-                   if np.isscalar(vv)} for k, r in runs.items()}
-    (out / "compare_boundaries.json").write_text(json.dumps(
-        {"units": "SI (m, s, N/m); l2/linf as fractions", "quick": quick, "runs": scalars,
-         "probe": probe}, indent=1, default=float))
+    scalars = {
+        k: {kk: (vv if np.isscalar(vv) else None) for kk, vv in r.items() if np.isscalar(vv)}
+        for k, r in runs.items()
+    }
+    (out / "compare_boundaries.json").write_text(
+        json.dumps(
+            {
+                "units": "SI (m, s, N/m); l2/linf as fractions",
+                "quick": quick,
+                "runs": scalars,
+                "probe": probe,
+            },
+            indent=1,
+            default=float,
+        )
+    )
     figs = plots(out, runs, probe)
     print(md)
     print("figures:", ", ".join(str(f) for f in figs))

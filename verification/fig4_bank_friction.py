@@ -53,14 +53,31 @@ from riverice.boundaries import BOUNDARIES
 from riverice.constants import GRAVITY, RHO_ICE, RHO_WATER
 from riverice.verify.case import Case, CaseResult, Metric
 
-PAPER = dict(length=5000.0, width=500.0, boom_from_end=500.0, current=0.6, c_w=0.02,
-             t_io=0.2, concentration=0.6, max_concentration=0.6, friction_angle_deg=46.0,
-             bank_friction=1.04, parcel_size=50.0)
+PAPER = dict(
+    length=5000.0,
+    width=500.0,
+    boom_from_end=500.0,
+    current=0.6,
+    c_w=0.02,
+    t_io=0.2,
+    concentration=0.6,
+    max_concentration=0.6,
+    friction_angle_deg=46.0,
+    bank_friction=1.04,
+    parcel_size=50.0,
+)
 """The paper's Fig. 4 parameters (SI units; angles in degrees)."""
 
-OTHER = dict(PAPER, length=2500.0, width=300.0, boom_from_end=250.0, current=0.8,
-             friction_angle_deg=40.0, bank_friction=round(math.tan(math.radians(40.0)), 4),
-             parcel_size=30.0)
+OTHER = dict(
+    PAPER,
+    length=2500.0,
+    width=300.0,
+    boom_from_end=250.0,
+    current=0.8,
+    friction_angle_deg=40.0,
+    bank_friction=round(math.tan(math.radians(40.0)), 4),
+    parcel_size=30.0,
+)
 """A non-paper set: narrower, faster, lower friction angle, shorter."""
 
 
@@ -69,13 +86,30 @@ def boundary_for(name: str, bank_friction: float, **options):
     return BOUNDARIES.create(name, friction_coefficient=bank_friction, **options)
 
 
-def simulate_bank_jam(*, length=5000.0, width=500.0, boom_from_end=500.0, current=0.6,
-                      c_w=0.02, t_io=0.2, concentration=0.6, max_concentration=0.6,
-                      friction_angle_deg=46.0, bank_friction=1.04, parcel_size=50.0,
-                      boundary="images", boundary_options=None, wall_standoff=0.0,
-                      delta_min=1e-7, integrator="leapfrog-implicit", t_max=6 * 3600.0,
-                      rest_speed=5e-4, damping_time=60.0, max_steps=None,
-                      progress=None) -> dict:
+def simulate_bank_jam(
+    *,
+    length=5000.0,
+    width=500.0,
+    boom_from_end=500.0,
+    current=0.6,
+    c_w=0.02,
+    t_io=0.2,
+    concentration=0.6,
+    max_concentration=0.6,
+    friction_angle_deg=46.0,
+    bank_friction=1.04,
+    parcel_size=50.0,
+    boundary="images",
+    boundary_options=None,
+    wall_standoff=0.0,
+    delta_min=1e-7,
+    integrator="leapfrog-implicit",
+    t_max=6 * 3600.0,
+    rest_speed=5e-4,
+    damping_time=60.0,
+    max_steps=None,
+    progress=None,
+) -> dict:
     """Run the Fig. 4 jam with the given boundary treatment and measure it (SI units).
 
     Returns a dict of measured numbers (see module docstring) and arrays
@@ -92,14 +126,25 @@ def simulate_bank_jam(*, length=5000.0, width=500.0, boom_from_end=500.0, curren
     x_boom = length - boom_from_end
     channel = Channel.straight(length, width, booms_at=(x_boom,))
     parcels = lattice_parcels(0.0, x_boom, 0.0, width, parcel_size, t_io, concentration)
-    law = ViscousPlasticLaw(delta_min=delta_min, stoppage="isotropic", release="never",
-                            friction_angle_deg=friction_angle_deg,
-                            max_concentration=max_concentration)
+    law = ViscousPlasticLaw(
+        delta_min=delta_min,
+        stoppage="isotropic",
+        release="never",
+        friction_angle_deg=friction_angle_deg,
+        max_concentration=max_concentration,
+    )
     treatment = boundary_for(boundary, bank_friction, **(boundary_options or {}))
-    sim = Simulation(parcels, channel, law=law, integrator=integrator, boundary=treatment,
-                     hydrodynamics=UniformCurrent((current, 0.0)),
-                     forces=ExternalForces(water_drag_coefficient=c_w),
-                     damping_time=damping_time, wall_standoff=wall_standoff)
+    sim = Simulation(
+        parcels,
+        channel,
+        law=law,
+        integrator=integrator,
+        boundary=treatment,
+        hydrodynamics=UniformCurrent((current, 0.0)),
+        forces=ExternalForces(water_drag_coefficient=c_w),
+        damping_time=damping_time,
+        wall_standoff=wall_standoff,
+    )
     m0 = sim.total_mass()
     history: list[tuple[float, float]] = []
     outside_max = [0]
@@ -111,8 +156,10 @@ def simulate_bank_jam(*, length=5000.0, width=500.0, boom_from_end=500.0, curren
         out = int(np.sum(~s.channel.contains(s.parcels.position)))
         outside_max[0] = max(outside_max[0], out)
         if progress is not None and s.step_count % 100 == 0:
-            progress(f"{boundary}: step {s.step_count}, t = {s.time:.0f} s, max speed "
-                     f"{1000 * vmax:.2f} mm/s, outside {out}")
+            progress(
+                f"{boundary}: step {s.step_count}, t = {s.time:.0f} s, max speed "
+                f"{1000 * vmax:.2f} mm/s, outside {out}"
+            )
         return s.time > 600.0 and vmax < rest_speed
 
     wall0 = time.perf_counter()
@@ -128,17 +175,34 @@ def simulate_bank_jam(*, length=5000.0, width=500.0, boom_from_end=500.0, curren
     wall = time.perf_counter() - wall0
     p = sim.parcels
     vmax = float(np.hypot(p.velocity[:, 0], p.velocity[:, 1]).max())
-    res = measure(p, x_boom=x_boom, width=width, parcel_size=parcel_size, current=current,
-                  c_w=c_w, t_io=t_io, concentration=concentration,
-                  max_concentration=max_concentration, friction_angle_deg=friction_angle_deg,
-                  bank_friction=bank_friction, fill=x_boom, treatment=treatment,
-                  banks=channel.banks)
+    res = measure(
+        p,
+        x_boom=x_boom,
+        width=width,
+        parcel_size=parcel_size,
+        current=current,
+        c_w=c_w,
+        t_io=t_io,
+        concentration=concentration,
+        max_concentration=max_concentration,
+        friction_angle_deg=friction_angle_deg,
+        bank_friction=bank_friction,
+        fill=x_boom,
+        treatment=treatment,
+        banks=channel.banks,
+    )
     inside = channel.contains(p.position)
     res.update(
-        boundary=boundary, at_rest=vmax < rest_speed, max_speed=vmax, sim_time=float(sim.time),
-        steps=int(sim.step_count), wall_time=wall,
-        mass_change=float(sim.total_mass() / m0 - 1.0), n_parcels=int(p.n),
-        outside_at_end=int(np.sum(~inside)), outside_max=int(outside_max[0]),
+        boundary=boundary,
+        at_rest=vmax < rest_speed,
+        max_speed=vmax,
+        sim_time=float(sim.time),
+        steps=int(sim.step_count),
+        wall_time=wall,
+        mass_change=float(sim.total_mass() / m0 - 1.0),
+        n_parcels=int(p.n),
+        outside_at_end=int(np.sum(~inside)),
+        outside_max=int(outside_max[0]),
         crossed=int(len(getattr(treatment, "crossed_ids", set()))),
         crossings=int(getattr(treatment, "crossings", 0)),
         guard_actions=int(getattr(treatment, "guard_actions", 0)),
@@ -148,21 +212,40 @@ def simulate_bank_jam(*, length=5000.0, width=500.0, boom_from_end=500.0, curren
     return res
 
 
-def measure(p, *, x_boom, width, parcel_size, current, c_w, t_io, concentration,
-            max_concentration, friction_angle_deg, bank_friction, fill, treatment=None,
-            banks=()) -> dict:
+def measure(
+    p,
+    *,
+    x_boom,
+    width,
+    parcel_size,
+    current,
+    c_w,
+    t_io,
+    concentration,
+    max_concentration,
+    friction_angle_deg,
+    bank_friction,
+    fill,
+    treatment=None,
+    banks=(),
+) -> dict:
     """Compare a jam at rest (parcels ``p``) with eqs. 48-49; numbers in SI units."""
     n_across = max(1, int(round(width / parcel_size)))
     inside = (p.position[:, 1] > 0) & (p.position[:, 1] < width) & (p.position[:, 0] < x_boom)
     order = np.argsort(np.where(inside, p.position[:, 0], np.inf))
     x_sorted = p.position[order, 0]
     row1 = x_sorted[:n_across].mean()
-    row2 = x_sorted[n_across:2 * n_across].mean()
+    row2 = x_sorted[n_across : 2 * n_across].mean()
     x_head = row1 - 0.5 * (row2 - row1)
     length_sim = x_boom - x_head
     ice_per_width = concentration * t_io * fill
-    eq = dict(width=width, v_water=current, c_w=c_w, concentration=max_concentration,
-              friction_angle_deg=friction_angle_deg)
+    eq = dict(
+        width=width,
+        v_water=current,
+        c_w=c_w,
+        concentration=max_concentration,
+        friction_angle_deg=friction_angle_deg,
+    )
     length_th, toe_th = analytic.jam_length_eq48(ice_per_width, **eq)
     t_eq = analytic.equilibrium_thickness_eq49(**eq)
     xj = p.position[:, 0] - x_head
@@ -174,7 +257,7 @@ def measure(p, *, x_boom, width, parcel_size, current, c_w, t_io, concentration,
     # thickness reached just upstream of the boom: the second row from the boom
     valid = np.flatnonzero(inside)
     by_x = valid[np.argsort(p.position[valid, 0])]
-    near = by_x[-2 * n_across:-n_across] if by_x.size >= 2 * n_across else by_x
+    near = by_x[-2 * n_across : -n_across] if by_x.size >= 2 * n_across else by_x
     t_near = float(p.thickness[near].mean())
     xj_near = float(xj[near].mean())
     t_th_near = float(analytic.jam_thickness_eq48(max(xj_near, 0.0), **eq))
@@ -187,32 +270,51 @@ def measure(p, *, x_boom, width, parcel_size, current, c_w, t_io, concentration,
         centres.append(float(np.mean(xj[inside][sel])))
         means.append(float(np.mean(p.thickness[inside][sel])))
     # the SPH's own bank stress ratio and the prediction it implies
-    k_ratio, t_eq_sph, mu1_sph = _sph_consistent(p, body, width, parcel_size, current, c_w,
-                                                 friction_angle_deg, bank_friction)
+    k_ratio, t_eq_sph, mu1_sph = _sph_consistent(
+        p, body, width, parcel_size, current, c_w, friction_angle_deg, bank_friction
+    )
     out = dict(
-        l2=l2, linf=linf, x_head=float(x_head), x_boom=float(x_boom),
-        length_sim=float(length_sim), length_theory=float(length_th),
-        length_error=float(length_sim / length_th - 1.0), t_eq=float(t_eq),
-        toe_theory=float(toe_th), t_near_boom=t_near, t_theory_near_boom=t_th_near,
-        near_boom_error=float(t_near / t_th_near - 1.0), fraction_of_t_eq=float(t_near / t_eq),
-        profile_x=np.asarray(centres), profile_t=np.asarray(means),
-        x=p.position[:, 0].copy(), y=p.position[:, 1].copy(), thickness=p.thickness.copy(),
-        bank_stress_ratio=k_ratio, t_eq_sph_consistent=t_eq_sph, mu1_sph_consistent=mu1_sph,
+        l2=l2,
+        linf=linf,
+        x_head=float(x_head),
+        x_boom=float(x_boom),
+        length_sim=float(length_sim),
+        length_theory=float(length_th),
+        length_error=float(length_sim / length_th - 1.0),
+        t_eq=float(t_eq),
+        toe_theory=float(toe_th),
+        t_near_boom=t_near,
+        t_theory_near_boom=t_th_near,
+        near_boom_error=float(t_near / t_th_near - 1.0),
+        fraction_of_t_eq=float(t_near / t_eq),
+        profile_x=np.asarray(centres),
+        profile_t=np.asarray(means),
+        x=p.position[:, 0].copy(),
+        y=p.position[:, 1].copy(),
+        thickness=p.thickness.copy(),
+        bank_stress_ratio=k_ratio,
+        t_eq_sph_consistent=t_eq_sph,
+        mu1_sph_consistent=mu1_sph,
     )
     out.update(_bank_forces(treatment, p, banks, length_sim))
     # L2 of the SPH against the SPH-consistent prediction (diagnostic)
     if np.isfinite(t_eq_sph):
-        t_c = np.sqrt(np.maximum(t_io**2, t_eq_sph**2 * -np.expm1(-2 * mu1_sph * np.clip(
-            xj, 0, None) / width)))
-        out["l2_vs_sph_consistent"] = float(np.sqrt(np.sum((p.thickness[body] - t_c[body]) ** 2)
-                                                    / np.sum(t_c[body] ** 2)))
+        t_c = np.sqrt(
+            np.maximum(
+                t_io**2, t_eq_sph**2 * -np.expm1(-2 * mu1_sph * np.clip(xj, 0, None) / width)
+            )
+        )
+        out["l2_vs_sph_consistent"] = float(
+            np.sqrt(np.sum((p.thickness[body] - t_c[body]) ** 2) / np.sum(t_c[body] ** 2))
+        )
     else:
         out["l2_vs_sph_consistent"] = float("nan")
     return out
 
 
-def _sph_consistent(p, body, width, parcel_size, current, c_w, friction_angle_deg,
-                    bank_friction) -> tuple[float, float, float]:
+def _sph_consistent(
+    p, body, width, parcel_size, current, c_w, friction_angle_deg, bank_friction
+) -> tuple[float, float, float]:
     """k = sigma_yy / sigma_xx of the body parcels on the banks; t_eq and mu_1 it implies."""
     bank = body & ((p.position[:, 1] < parcel_size) | (p.position[:, 1] > width - parcel_size))
     if not bank.any() or not np.any(p.sxx[bank] < 0):
@@ -231,8 +333,7 @@ def _sph_consistent(p, body, width, parcel_size, current, c_w, friction_angle_de
 
 def _bank_forces(treatment, p, banks, length_sim) -> dict:
     """Normal bank force and bank friction per unit length of ice-covered bank, N/m."""
-    out = dict(bank_normal_force_per_length=float("nan"),
-               bank_friction_per_length=float("nan"))
+    out = dict(bank_normal_force_per_length=float("nan"), bank_friction_per_length=float("nan"))
     if treatment is None or not getattr(treatment, "last_wall_normal_force", None):
         return out
     per_wall = treatment.last_wall_normal_force
@@ -260,23 +361,49 @@ def plot_profiles(path: Path, runs: dict, title: str) -> Path:
     fig, ax = plt.subplots(figsize=(8, 4.5))
     ref = None
     for name, r in runs.items():
-        ax.plot(r["profile_x"], r["profile_t"], "o-", ms=3,
-                label=f"SPH, {name} (L = {r['length_sim']:.0f} m, L2 = {100 * r['l2']:.1f} %)")
+        ax.plot(
+            r["profile_x"],
+            r["profile_t"],
+            "o-",
+            ms=3,
+            label=f"SPH, {name} (L = {r['length_sim']:.0f} m, L2 = {100 * r['l2']:.1f} %)",
+        )
         ref = ref or r
     xs = np.linspace(0, max(ref["length_theory"], ref["length_sim"]), 300)
     p = ref["params"]
-    eq = dict(width=p["width"], v_water=p["current"], c_w=p["c_w"],
-              concentration=p["max_concentration"], friction_angle_deg=p["friction_angle_deg"])
-    ax.plot(xs, analytic.jam_thickness_eq48(xs, **eq), "k-", lw=2,
-            label=f"eqs. 48-49 (L = {ref['length_theory']:.0f} m)")
+    eq = dict(
+        width=p["width"],
+        v_water=p["current"],
+        c_w=p["c_w"],
+        concentration=p["max_concentration"],
+        friction_angle_deg=p["friction_angle_deg"],
+    )
+    ax.plot(
+        xs,
+        analytic.jam_thickness_eq48(xs, **eq),
+        "k-",
+        lw=2,
+        label=f"eqs. 48-49 (L = {ref['length_theory']:.0f} m)",
+    )
     ax.axhline(ref["t_eq"], color="k", ls=":", lw=1, label=f"t_eq (eq. 49) = {ref['t_eq']:.2f} m")
     if np.isfinite(ref["t_eq_sph_consistent"]):
-        t_c = np.sqrt(np.maximum(p["t_io"] ** 2, ref["t_eq_sph_consistent"] ** 2 * -np.expm1(
-            -2 * ref["mu1_sph_consistent"] * xs / p["width"])))
-        ax.plot(xs, t_c, "k--", lw=1,
-                label=f"eq. 48 form with the SPH bank stress (k = {ref['bank_stress_ratio']:.2f})")
-    ax.set(xlabel="distance from jam head x_j (m)", ylabel="width-averaged thickness (m)",
-           title=title)
+        t_c = np.sqrt(
+            np.maximum(
+                p["t_io"] ** 2,
+                ref["t_eq_sph_consistent"] ** 2
+                * -np.expm1(-2 * ref["mu1_sph_consistent"] * xs / p["width"]),
+            )
+        )
+        ax.plot(
+            xs,
+            t_c,
+            "k--",
+            lw=1,
+            label=f"eq. 48 form with the SPH bank stress (k = {ref['bank_stress_ratio']:.2f})",
+        )
+    ax.set(
+        xlabel="distance from jam head x_j (m)", ylabel="width-averaged thickness (m)", title=title
+    )
     ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
@@ -310,31 +437,74 @@ def run(out_dir: Path, quick: bool = False) -> CaseResult:
     main["params"] = PAPER
     alt = simulate_bank_jam(**OTHER, t_max=(2 if quick else 6) * 3600.0)
     alt["params"] = OTHER
-    figs = [plot_profiles(out_dir / "fig4_bank_friction.png", {"images": main},
-                          "Static jam with bank friction (Fig. 4)"),
-            plot_profiles(out_dir / "fig4_other_set.png", {"images": alt},
-                          "Static jam with bank friction: B = 300 m, V = 0.8 m/s, phi = 40 deg")]
+    figs = [
+        plot_profiles(
+            out_dir / "fig4_bank_friction.png",
+            {"images": main},
+            "Static jam with bank friction (Fig. 4)",
+        ),
+        plot_profiles(
+            out_dir / "fig4_other_set.png",
+            {"images": alt},
+            "Static jam with bank friction: B = 300 m, V = 0.8 m/s, phi = 40 deg",
+        ),
+    ]
     metrics = [
-        Metric("relative L2 error of thickness over the jam body vs eq. 48", main["l2"], 0.05,
-               "issue 4 target"),
-        Metric("relative L-infinity error over the body vs eq. 48", main["linf"], 0.15,
-               "local error near head/toe of an SPH profile with l = parcel size (as Fig. 3)"),
-        Metric("thickness near the boom vs eq. 48 there |t/t_48 - 1|",
-               abs(main["near_boom_error"]), 0.05, "issue 4: t_eq reached upstream of the boom"),
-        Metric("jam length error |L/L_48 - 1|", abs(main["length_error"]), 0.05,
-               "same target as Fig. 3"),
-        Metric("parcels outside the banks at the end", main["outside_at_end"], 0,
-               "the method of images with its guard must keep every parcel inside", unit="1"),
-        Metric("relative mass change", abs(main["mass_change"]), 1e-12,
-               "parcel masses are constant; only round-off"),
-        Metric("other set (B 300 m, V 0.8 m/s, phi 40 deg): L2 vs eq. 48", alt["l2"], 0.05,
-               "same target for other parameters"),
-        Metric("other set: jam length error", abs(alt["length_error"]), 0.05,
-               "same target for other parameters"),
+        Metric(
+            "relative L2 error of thickness over the jam body vs eq. 48",
+            main["l2"],
+            0.05,
+            "issue 4 target",
+        ),
+        Metric(
+            "relative L-infinity error over the body vs eq. 48",
+            main["linf"],
+            0.15,
+            "local error near head/toe of an SPH profile with l = parcel size (as Fig. 3)",
+        ),
+        Metric(
+            "thickness near the boom vs eq. 48 there |t/t_48 - 1|",
+            abs(main["near_boom_error"]),
+            0.05,
+            "issue 4: t_eq reached upstream of the boom",
+        ),
+        Metric(
+            "jam length error |L/L_48 - 1|",
+            abs(main["length_error"]),
+            0.05,
+            "same target as Fig. 3",
+        ),
+        Metric(
+            "parcels outside the banks at the end",
+            main["outside_at_end"],
+            0,
+            "the method of images with its guard must keep every parcel inside",
+            unit="1",
+        ),
+        Metric(
+            "relative mass change",
+            abs(main["mass_change"]),
+            1e-12,
+            "parcel masses are constant; only round-off",
+        ),
+        Metric(
+            "other set (B 300 m, V 0.8 m/s, phi 40 deg): L2 vs eq. 48",
+            alt["l2"],
+            0.05,
+            "same target for other parameters",
+        ),
+        Metric(
+            "other set: jam length error",
+            abs(alt["length_error"]),
+            0.05,
+            "same target for other parameters",
+        ),
     ]
     notes = [_note("paper set", main), _note("other set", alt)]
-    data = {name: {k: v for k, v in r.items() if np.isscalar(v)}
-            for name, r in (("paper set", main), ("other set", alt))}
+    data = {
+        name: {k: v for k, v in r.items() if np.isscalar(v)}
+        for name, r in (("paper set", main), ("other set", alt))
+    }
     result = CaseResult(metrics=metrics, figures=figs, notes=notes, data=data)
     failed = [m.name for m in metrics if not m.passed]
     if failed:
@@ -353,9 +523,9 @@ def run(out_dir: Path, quick: bool = False) -> CaseResult:
 CASE = Case(
     name="fig4_bank_friction",
     description="Static jam at a boom with bank friction (Fig. 4, section 4, eq. 40) against "
-                "eqs. 48-49 (Pariset & Hausser): width-averaged thickness profile, L2/Linf over "
-                "the jam body, thickness reached near the boom and t_eq, jam length, crossings; "
-                "a non-paper set (B 300 m, V 0.8 m/s, phi 40 deg).",
+    "eqs. 48-49 (Pariset & Hausser): width-averaged thickness profile, L2/Linf over "
+    "the jam body, thickness reached near the boom and t_eq, jam length, crossings; "
+    "a non-paper set (B 300 m, V 0.8 m/s, phi 40 deg).",
     function=run,
 )
 
@@ -363,8 +533,9 @@ CASE = Case(
 if __name__ == "__main__":  # pragma: no cover
     import sys
 
-    res = CASE.run(Path(sys.argv[1] if len(sys.argv) > 1 else "fig4_out"),
-                   quick="--quick" in sys.argv)
+    res = CASE.run(
+        Path(sys.argv[1] if len(sys.argv) > 1 else "fig4_out"), quick="--quick" in sys.argv
+    )
     for note in res.notes:
         print(note)
     for m in res.metrics:

@@ -55,8 +55,21 @@ class Ghosts:
     def empty(cls) -> Ghosts:
         """No ghosts."""
         z = np.zeros(0)
-        return cls(np.zeros((0, 2)), np.zeros((0, 2)), z, z, z, z, z, z, z, z, z,
-                   np.zeros(0, dtype=np.int64), np.zeros((0, 2, 2)))
+        return cls(
+            np.zeros((0, 2)),
+            np.zeros((0, 2)),
+            z,
+            z,
+            z,
+            z,
+            z,
+            z,
+            z,
+            z,
+            z,
+            np.zeros(0, dtype=np.int64),
+            np.zeros((0, 2, 2)),
+        )
 
     def reflections(self, positions: np.ndarray) -> np.ndarray:
         """The map R of each ghost, shape (n_ghost, 2, 2) (zero for ``source == -1``).

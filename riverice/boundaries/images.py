@@ -176,14 +176,18 @@ class ImageBoundary(BoundaryTreatment):
         depth_b = np.sum((q - fb.foot[idx]) * nb, axis=1)
         # keep the corner image at least min_image_depth * l behind b as well
         l = parcels.smoothing_length[idx]
-        depth_b = np.where(depth_b >= 0, np.maximum(depth_b, self.min_image_depth * l),
-                           np.minimum(depth_b, -self.min_image_depth * l))
+        depth_b = np.where(
+            depth_b >= 0,
+            np.maximum(depth_b, self.min_image_depth * l),
+            np.minimum(depth_b, -self.min_image_depth * l),
+        )
         q2 = q - 2.0 * depth_b[:, None] * nb
         r = np.einsum("gab,gbc->gac", reflection_matrices(nb), reflection_matrices(fa.normal[idx]))
         return self._ghosts_of(parcels, idx, q2, r)
 
-    def _ghosts_of(self, parcels: Parcels, sel: np.ndarray, position: np.ndarray,
-                   r: np.ndarray) -> Ghosts:
+    def _ghosts_of(
+        self, parcels: Parcels, sel: np.ndarray, position: np.ndarray, r: np.ndarray
+    ) -> Ghosts:
         velocity = np.einsum("gab,gb->ga", r, parcels.velocity[sel])
         stress = np.empty((sel.size, 2, 2))
         stress[:, 0, 0] = parcels.sxx[sel]
@@ -241,8 +245,13 @@ class ImageBoundary(BoundaryTreatment):
                 )
                 if self.friction_coefficient > 0 and np.any(f_n > 0):
                     friction = coulomb_friction(
-                        f_n, frame.tangent, parcels.velocity, driving + total,
-                        parcels.mass, self.friction_coefficient, dt,
+                        f_n,
+                        frame.tangent,
+                        parcels.velocity,
+                        driving + total,
+                        parcels.mass,
+                        self.friction_coefficient,
+                        dt,
                     )
                     total += friction
             per_wall.append(f_n)
@@ -259,8 +268,12 @@ class ImageBoundary(BoundaryTreatment):
         Counts the corrections in :attr:`guard_actions` and :attr:`guarded_ids`.
         """
         fixed = put_back(
-            np.asarray(old_position, float), parcels.position, parcels.velocity,
-            parcels.smoothing_length, walls, self.guard_inset,
+            np.asarray(old_position, float),
+            parcels.position,
+            parcels.velocity,
+            parcels.smoothing_length,
+            walls,
+            self.guard_inset,
         )
         self.guard_actions += int(fixed.size)
         self.guarded_ids.update(parcels.ids[fixed].tolist())

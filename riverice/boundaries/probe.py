@@ -158,10 +158,19 @@ def wall_push_probe(
         def cat(name: str, g: Ghosts = g) -> np.ndarray:
             return np.concatenate([getattr(p, name), getattr(g, name)])
 
-        f_int = internal_force(cat("sxx"), cat("syy"), cat("sxy"), cat("concentration"),
-                               cat("thickness"), m_all, cat("density"), geom)
-        f_body = p.mass[:, None] * push * down[None, :] - p.mass[:, None] * p.velocity / \
-            damping_time
+        f_int = internal_force(
+            cat("sxx"),
+            cat("syy"),
+            cat("sxy"),
+            cat("concentration"),
+            cat("thickness"),
+            m_all,
+            cat("density"),
+            geom,
+        )
+        f_body = (
+            p.mass[:, None] * push * down[None, :] - p.mass[:, None] * p.velocity / damping_time
+        )
         f_wall = treatment.forces(p, walls, f_int, f_body, dt=dt)
         p.velocity += dt * (f_int + f_body + f_wall) / p.mass[:, None]
         old = p.position.copy()
@@ -174,9 +183,12 @@ def wall_push_probe(
     outside = _outside(p.position, walls, width)
     d = walls[0].project(p.position[~outside]).distance
     return ProbeResult(
-        load_ratio=float(load_ratio), crossings=crossings, crossed=len(crossed),
+        load_ratio=float(load_ratio),
+        crossings=crossings,
+        crossed=len(crossed),
         guard_actions=int(getattr(treatment, "guard_actions", 0)),
-        outside_at_end=int(outside.sum()), min_distance=float(d.min()) if d.size else np.nan,
+        outside_at_end=int(outside.sum()),
+        min_distance=float(d.min()) if d.size else np.nan,
         wall_load=float(rows * spacing * m0 * push),
     )
 

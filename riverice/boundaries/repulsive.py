@@ -153,8 +153,13 @@ class RepulsiveBoundary(CrossingCounter, BoundaryTreatment):
             for frame, f_n in zip(frames, per_wall, strict=True):
                 if np.any(f_n > 0):
                     friction_total += coulomb_friction(
-                        f_n, frame.tangent, parcels.velocity, driving + friction_total,
-                        parcels.mass, self.friction_coefficient, dt,
+                        f_n,
+                        frame.tangent,
+                        parcels.velocity,
+                        driving + friction_total,
+                        parcels.mass,
+                        self.friction_coefficient,
+                        dt,
                     )
         self.last_normal_force = np.sum(per_wall, axis=0) if per_wall else np.zeros(n)
         self.last_friction = friction_total
@@ -182,8 +187,11 @@ class RepulsiveBoundary(CrossingCounter, BoundaryTreatment):
             r = np.maximum(np.minimum(d[near], r0[near]), 1e-3 * r0[near])
             q = r0[near] / r
             # f = D/r (q^p1 - q^p2); df/dr = -D/r^2 ((p1+1) q^p1 - (p2+1) q^p2)
-            k = self.strength / r**2 * np.abs((self.p1 + 1) * q**self.p1
-                                               - (self.p2 + 1) * q**self.p2)
+            k = (
+                self.strength
+                / r**2
+                * np.abs((self.p1 + 1) * q**self.p1 - (self.p2 + 1) * q**self.p2)
+            )
             dt = min(dt, float(np.min(self.courant / np.sqrt(k))))
             v = speed[near]
             moving = v > 0
