@@ -50,7 +50,10 @@ Time-step limit
     h_e the smallest altitude of triangle e and Cr = ``courant`` (default 0.5; the
     scheme was found unstable above about Cr = 0.9 on the structured meshes, see
     tests), dt_diff = 1 / max_i lambda_i with lambda_i the Gershgorin bound of the lagged
-    diffusion operators (eddy viscosity + stabilisation + seepage / s).
+    diffusion operators (eddy viscosity + stabilisation + seepage / s, the seepage
+    diffusivity lambda Delta H / sqrt(J) taken from the current slope J, floored at J_0).
+    The limit is re-evaluated every ``limit_interval`` steps; the automatic step keeps a
+    10 % margin below it.
 Boundary conditions
     inflow: a discharge Q(t) (constant, callable or (times, values) hydrograph),
     distributed across the section by the unit conveyance K = H'^(5/3)/S^(2/3)
@@ -433,15 +436,15 @@ class FiniteElementShallowWater(Hydrodynamics):
         fe = ops.fluctuation @ lagged  # (2m, 3) fluctuating parts
         eps = self.eddy_viscosity
         vec = np.empty((2 * m, 3))
-        # continuity: -q_s (seepage, weak form) + stabilisation flux
+        # continuity: the flux -q_s (seepage, weak form) + the stabilisation flux
         if self.seepage_coefficient > 0 and np.any(layer_e > 0):
             qsx, qsy = seepage_discharge(
                 ge[:m, 0], ge[m:, 0], layer_e, self.seepage_coefficient, self.seepage_gradient_floor
             )
         else:
             qsx = qsy = np.zeros(m)
-        vec[:m, 0] = kappa * fe[:m, 0] + qsx
-        vec[m:, 0] = kappa * fe[m:, 0] + qsy
+        vec[:m, 0] = kappa * fe[:m, 0] - qsx
+        vec[m:, 0] = kappa * fe[m:, 0] - qsy
         # momentum: T_jk = eps (dq_j/dx_k + dq_k/dx_j) (eqs. 14-15, corrected) + stabilisation
         txy = eps * (ge[m:, 1] + ge[:m, 2])
         vec[:m, 1] = 2.0 * eps * ge[:m, 1] + kappa * fe[:m, 1]
@@ -483,10 +486,12 @@ class FiniteElementShallowWater(Hydrodynamics):
         kappa, layer_e = self._element_diffusivity(st)
         diff = kappa + self.eddy_viscosity
         if self.seepage_coefficient > 0 and np.any(layer_e > 0):
+            # seepage diffusivity lambda Delta H / sqrt(J) of the current slope (floored)
             storage_e = st["storage"][self.mesh.triangles].min(axis=1)
-            diff = diff + self.seepage_coefficient * layer_e / (
-                np.sqrt(self.seepage_gradient_floor) * storage_e
-            )
+            ge = ops.grad @ self._eta
+            m = self.mesh.n_triangles
+            slope = np.maximum(np.hypot(ge[:m], ge[m:]), self.seepage_gradient_floor)
+            diff = diff + self.seepage_coefficient * layer_e / (np.sqrt(slope) * storage_e)
         rate = float(np.max(ops.diffusion_rate(diff)))
         dt_diff = np.inf if rate <= 0 else 1.0 / rate
         return float(1.0 / (1.0 / dt_wave + 1.0 / dt_diff))
@@ -511,16 +516,11 @@ class FiniteElementShallowWater(Hydrodynamics):
         NegativeDepthError
             If the new depth would be <= 0 or non-finite somewhere (state unchanged).
         """
+        if dt is None:
+            dt = self._auto_time_step()
         if self._limit is None or self.steps % self.limit_interval == 0:
             self._limit = self.stable_time_step()
         limit = self._limit
-        if dt is None:
-            if self.fixed_time_step is not None:
-                dt = self.fixed_time_step
-            elif self._dt_prev is not None and self._dt_prev <= limit:
-                dt = self._dt_prev  # keep the leapfrog going with the same step
-            else:
-                dt = 0.9 * limit  # margin, so that small changes of the flow keep dt
         dt = check_positive("dt", dt)
         if dt > limit * (1.0 + 1e-9):
             raise ValueError(
@@ -580,25 +580,26 @@ class FiniteElementShallowWater(Hydrodynamics):
         self.steps += 1
         return dt
 
-    def run(self, until: float, dt: float | None = None) -> None:
-        """Step to model time ``until`` (s) with equal steps no larger than the limit."""
-        remaining = until - self.time
-        if remaining <= 0:
-            return
-        if dt is not None:
-            h = dt
-        elif self.fixed_time_step is not None:
-            h = self.fixed_time_step
-        else:
-            limit = self.stable_time_step()
-            h = (
-                self._dt_prev
-                if self._dt_prev is not None and self._dt_prev <= limit
-                else 0.9 * limit
-            )
-        n = int(np.ceil(remaining / h - 1e-9))
-        h = remaining / n
-        for _ in range(n):
+    def _auto_time_step(self) -> float:
+        """The step ``step()`` would take: the fixed one, or the previous one while it stays
+        below the limit (so the leapfrog is not restarted), else 0.9 x the limit."""
+        if self.fixed_time_step is not None:
+            return self.fixed_time_step
+        if self._limit is None or self.steps % self.limit_interval == 0:
+            self._limit = self.stable_time_step()
+        if self._dt_prev is not None and self._dt_prev <= self._limit:
+            return self._dt_prev
+        return 0.9 * self._limit
+
+    def run(self, until: float) -> None:
+        """Step to model time ``until`` (s); the last one or two steps are shortened to land on it."""
+        while until - self.time > 1e-12 * max(1.0, abs(until)):
+            h = self._auto_time_step()
+            remaining = until - self.time
+            if remaining <= h * (1.0 + 1e-9):
+                h = remaining
+            elif remaining < 2.0 * h:
+                h = 0.5 * remaining
             self.step(h)
 
     # ----------------------------------------------------------------- contract

@@ -25,7 +25,7 @@ class IceCover:
     Attributes
     ----------
     concentration : ndarray (n,)
-        N in [0, 1).
+        N in [0, 1] (1: a solid sheet; grounded ice needs N < 0.99).
     thickness : ndarray (n,)
         Ice-layer thickness t_i >= 0, m.
     velocity : ndarray (n, 2)
@@ -72,7 +72,7 @@ class IceCover:
                 f"ice cover velocity must have shape ({n}, 2), got {np.shape(self.velocity)}"
             )
         check_finite_array("ice cover velocity", self.velocity)
-        for name, lo, hi in (("concentration", 0.0, 0.999), ("thickness", 0.0, np.inf)):
+        for name, lo, hi in (("concentration", 0.0, 1.0), ("thickness", 0.0, np.inf)):
             a = np.asarray(getattr(self, name), np.float64)
             bad = ~(np.isfinite(a) & (a >= lo) & (a <= hi))
             if bad.any():
@@ -80,6 +80,13 @@ class IceCover:
                 raise ValueError(
                     f"ice cover {name}[{k}] = {a[k]!r} is outside the allowed range [{lo}, {hi}]"
                 )
+        packed = np.asarray(self.grounded, bool) & (np.asarray(self.concentration) >= 0.99)
+        if packed.any():
+            k = int(np.argmax(packed))
+            raise ValueError(
+                f"ice cover concentration[{k}] = {self.concentration[k]!r} at a grounded node: "
+                "grounded ice must leave pores for the water (N < 0.99, eq. 12)"
+            )
 
     def submerged_thickness(self) -> np.ndarray:
         """t' = rho_i t / rho, m (eq. 10)."""

@@ -1,0 +1,127 @@
+"""Shared pieces of the hydrodynamics verification cases: norms, orders, results, plots.
+
+Error norms are relative and weighted by the lumped nodal areas A_i (the discrete
+L1/L2 of the P1 fields): ``L1 = sum A|e| / sum A|ref|``, ``L2 = sqrt(sum A e^2 / sum A ref^2)``,
+``Linf = max|e| / max|ref|``. The observed order between two levels with mesh sizes
+h1 > h2 is ``log(E1/E2) / log(h1/h2)``. Thresholds for comparison are ANUGA's validation
+suite: relative L1 <= 1 % on stage/depth and <= 2 % on momentum at the finest level.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+#: ANUGA-style acceptance thresholds (relative L1) at the finest level.
+DEPTH_L1_THRESHOLD = 0.01
+DISCHARGE_L1_THRESHOLD = 0.02
+
+REPORT_DIR = Path(__file__).resolve().parent / "report"
+
+
+def relative_norms(
+    error: np.ndarray, reference: np.ndarray, weight: np.ndarray
+) -> dict[str, float]:
+    """Relative L1, L2 and Linf of ``error`` against ``reference`` with nodal weights."""
+    e, r, w = np.abs(error), np.abs(reference), weight
+    return {
+        "L1": float(np.sum(w * e) / np.sum(w * r)),
+        "L2": float(np.sqrt(np.sum(w * e**2) / np.sum(w * r**2))),
+        "Linf": float(e.max() / r.max()),
+    }
+
+
+def observed_orders(h: list[float], errors: list[float]) -> list[float]:
+    """Observed convergence orders between consecutive levels."""
+    return [
+        float(np.log(errors[k] / errors[k + 1]) / np.log(h[k] / h[k + 1]))
+        for k in range(len(h) - 1)
+        if errors[k] > 0 and errors[k + 1] > 0
+    ]
+
+
+@dataclass
+class LevelResult:
+    """Errors on one mesh level (relative norms; units of the inputs cancel)."""
+
+    h: float
+    nodes: int
+    steps: int
+    depth: dict[str, float]
+    discharge: dict[str, float]
+    mass_error: float
+    extra: dict = field(default_factory=dict)
+
+
+@dataclass
+class HydroCaseResult:
+    """Outcome of a verification case over its mesh levels."""
+
+    name: str
+    levels: list[LevelResult]
+    passed: bool
+    criteria: str
+    notes: str = ""
+    plot: str | None = None
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def depth_orders(self) -> list[float]:
+        """Observed orders of the depth L1 error."""
+        return observed_orders([lv.h for lv in self.levels], [lv.depth["L1"] for lv in self.levels])
+
+    @property
+    def discharge_orders(self) -> list[float]:
+        """Observed orders of the discharge L1 error."""
+        return observed_orders(
+            [lv.h for lv in self.levels], [lv.discharge["L1"] for lv in self.levels]
+        )
+
+    def summary(self) -> str:
+        """A readable table of the results."""
+        lines = [f"{self.name}: {'PASS' if self.passed else 'FAIL'} ({self.criteria})"]
+        lines.append(
+            "   h [m]   nodes  steps   depth L1   L2        Linf      | q L1      L2        "
+            "Linf      | mass err"
+        )
+        for lv in self.levels:
+            d, q = lv.depth, lv.discharge
+            lines.append(
+                f"  {lv.h:7.3g} {lv.nodes:6d} {lv.steps:6d}  {d['L1']:.2e} {d['L2']:.2e} "
+                f"{d['Linf']:.2e} | {q['L1']:.2e} {q['L2']:.2e} {q['Linf']:.2e} | "
+                f"{lv.mass_error:.1e}"
+            )
+        if len(self.levels) > 1:
+            lines.append(
+                "  observed order (L1): depth "
+                + ", ".join(f"{p:.2f}" for p in self.depth_orders)
+                + "; discharge "
+                + ", ".join(f"{p:.2f}" for p in self.discharge_orders)
+            )
+        for k, v in self.extra.items():
+            lines.append(f"  {k}: {v}")
+        if self.notes:
+            lines.append(f"  note: {self.notes}")
+        if self.plot:
+            lines.append(f"  plot: {self.plot}")
+        return "\n".join(lines)
+
+
+def save_figure(fig, name: str) -> str:
+    """Save a matplotlib figure to ``verification/report/<name>.png`` and return the path."""
+    REPORT_DIR.mkdir(parents=True, exist_ok=True)
+    path = REPORT_DIR / f"{name}.png"
+    fig.savefig(path, dpi=110, bbox_inches="tight")
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+    return str(path)
+
+
+def centreline_profile(mesh, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Cross-section means of nodal ``values`` against x for a straight x-aligned channel."""
+    x = mesh.nodes[:, 0]
+    xs, inv = np.unique(np.round(x, 9), return_inverse=True)
+    return xs, np.bincount(inv, weights=values) / np.bincount(inv)

@@ -1,0 +1,115 @@
+"""Grounded-ice seepage: a fully grounded porous ice reach against V_s = lambda sqrt(J) (eq. 9).
+
+A flat-bed reach L = 1000 m, 100 m wide, entirely filled by grounded ice of concentration
+N = 0.5 (q_l = 0: the water passes through the ice layer only, Delta H = H, eqs. 12-13).
+Given a unit discharge q = 0.2 m^2/s and the downstream depth 3 m, the one-dimensional
+seepage relation q = lambda H sqrt(J), J = -dH/dx, integrates to
+
+    H(x)^3 = H_out^3 + 3 q^2 (L - x) / lambda^2,     lambda = 1.6 m/s.
+
+The model runs to a steady state; the discharge error is that of the nodal seepage
+discharge lambda H sqrt(J) against q.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from riverice.hydro.fem import FiniteElementShallowWater
+from riverice.hydro.generators import rectangle_mesh
+from riverice.hydro.ice_layer import SEEPAGE_COEFFICIENT, IceCover
+from riverice.hydro.steady import run_to_steady
+from verification.hydro_common import (
+    DEPTH_L1_THRESHOLD,
+    DISCHARGE_L1_THRESHOLD,
+    HydroCaseResult,
+    LevelResult,
+    centreline_profile,
+    relative_norms,
+    save_figure,
+)
+
+LENGTH = 1000.0
+WIDTH = 100.0
+UNIT_Q = 0.2
+DEPTH_OUT = 3.0
+CONCENTRATION = 0.5
+
+
+def seepage_depth(x: np.ndarray) -> np.ndarray:
+    """Exact depth of the grounded reach, m."""
+    return (DEPTH_OUT**3 + 3.0 * UNIT_Q**2 * (LENGTH - np.asarray(x)) / SEEPAGE_COEFFICIENT**2) ** (
+        1.0 / 3.0
+    )
+
+
+def run_level(n_along: int, tol: float = 1e-8, max_time: float = 2e5):
+    """One level; returns (model, steady result, reference depth)."""
+    mesh = rectangle_mesh(LENGTH, WIDTH, n_along, 2)
+    x = mesh.nodes[:, 0]
+    ice = IceCover.uniform(mesh.n_nodes, CONCENTRATION, 10.0, grounded=True)
+    ref = seepage_depth(x)
+    # start from the straight line between the end depths (not the answer)
+    guess = DEPTH_OUT + (ref.max() - DEPTH_OUT) * (LENGTH - x) / LENGTH
+    model = FiniteElementShallowWater(
+        mesh, guess, inflow_discharge=UNIT_Q * WIDTH, outflow_stage=DEPTH_OUT, ice_cover=ice
+    )
+    steady = run_to_steady(model, tol=tol, max_time=max_time)
+    return model, steady, ref
+
+
+def run_case(levels=(10, 20, 40), plot: bool = True) -> HydroCaseResult:
+    """Run the seepage case on ``levels`` cells along the reach."""
+    results, profiles = [], []
+    for n in levels:
+        model, steady, ref = run_level(n)
+        q = model.total_discharge()[:, 0]
+        results.append(
+            LevelResult(
+                h=LENGTH / n,
+                nodes=model.mesh.n_nodes,
+                steps=model.steps,
+                depth=relative_norms(model.depth - ref, ref, model.mesh.nodal_area),
+                discharge=relative_norms(
+                    q - UNIT_Q, np.full_like(q, UNIT_Q), model.mesh.nodal_area
+                ),
+                mass_error=abs(model.boundary_discharge()["net"]) / (UNIT_Q * WIDTH),
+                extra={"converged": steady.converged, "residual": steady.residual},
+            )
+        )
+        profiles.append(centreline_profile(model.mesh, model.depth))
+    fine = results[-1]
+    passed = (
+        fine.depth["L1"] <= DEPTH_L1_THRESHOLD
+        and fine.discharge["L1"] <= DISCHARGE_L1_THRESHOLD
+        and all(lv.extra["converged"] for lv in results)
+    )
+    path = None
+    if plot:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        fig, ax = plt.subplots(figsize=(7, 3.5))
+        for xs, hs in profiles:
+            ax.plot(xs, hs, "o", ms=3, label=f"FE, {len(xs) - 1} cells")
+        xr = np.linspace(0, LENGTH, 300)
+        ax.plot(xr, seepage_depth(xr), "k-", lw=1, label=r"$q = \lambda H \sqrt{J}$")
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("depth H [m]")
+        ax.set_title("Seepage through a grounded ice reach")
+        ax.legend()
+        path = save_figure(fig, "hydro_seepage")
+    return HydroCaseResult(
+        name="hydro_seepage",
+        levels=results,
+        passed=passed,
+        criteria="finest level: depth L1 <= 1 %, discharge L1 <= 2 %, steady state reached",
+        notes="mass error column: |Q_in - Q_out| / Q at the steady state",
+        plot=path,
+    )
+
+
+if __name__ == "__main__":
+    print(run_case().summary())
