@@ -1,4 +1,4 @@
-"""Backwater (M1) curve in a wide rectangular Manning channel, open water and under a fixed ice cover.
+"""Backwater (M1) curve in a wide rectangular Manning channel, open water and under fixed ice.
 
 Reference: the gradually-varied-flow ODE integrated upstream with scipy from the
 downstream stage,

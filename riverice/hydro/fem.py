@@ -368,6 +368,19 @@ class FiniteElementShallowWater(Hydrodynamics):
         k = unit_conveyance(depth, self.manning_bed[i], self.manning_ice, self.ice.concentration[i])
         return self.inflow_discharge(t) * k / np.sum(k * b.inflow_length)
 
+    def _ice_flux(self, st) -> np.ndarray:
+        """q_i = V Delta H (1 - N) (eq. 8) with no flow through walls (n, 2), m^2/s."""
+        qi = ice_carried_discharge(self.ice.velocity, st["layer"], self.ice.concentration)
+        if not qi.any():
+            return qi
+        b = self.boundary
+        if b.wall.size:
+            w = b.wall
+            qn = qi[w, 0] * b.wall_normal[:, 0] + qi[w, 1] * b.wall_normal[:, 1]
+            qi[w] -= qn[:, None] * b.wall_normal
+            qi[w[b.corner]] = 0.0
+        return qi
+
     def _apply_boundaries(self, eta, qx, qy, t, st, q_target=None) -> np.ndarray:
         """Impose the wall, outflow-stage, inflow-discharge and grounded conditions in place.
 
@@ -417,7 +430,7 @@ class FiniteElementShallowWater(Hydrodynamics):
         st = self._ice_state(eta)
         lower = st["lower"]
         safe = np.maximum(lower, self.min_depth)
-        qi = ice_carried_discharge(self.ice.velocity, st["layer"], self.ice.concentration)
+        qi = self._ice_flux(st)
         fx, fy = qx + qi[:, 0], qy + qi[:, 1]
         inv = 1.0 / safe
         fields = np.column_stack([eta, fx, fy, qx * qx * inv, qx * qy * inv, qy * qy * inv])
@@ -592,7 +605,7 @@ class FiniteElementShallowWater(Hydrodynamics):
         return 0.9 * self._limit
 
     def run(self, until: float) -> None:
-        """Step to model time ``until`` (s); the last one or two steps are shortened to land on it."""
+        """Step to model time ``until`` (s); the last one or two steps are shortened to hit it."""
         while until - self.time > 1e-12 * max(1.0, abs(until)):
             h = self._auto_time_step()
             remaining = until - self.time
@@ -647,7 +660,7 @@ class FiniteElementShallowWater(Hydrodynamics):
     def total_discharge(self) -> np.ndarray:
         """q_l + q_i + q_s at the nodes (n, 2), m^2/s (seepage from the nodal slope)."""
         st = self._ice_state(self._eta)
-        qi = ice_carried_discharge(self.ice.velocity, st["layer"], self.ice.concentration)
+        qi = self._ice_flux(st)
         g = self.ops.nodal_grad @ self._eta
         n = self.mesh.n_nodes
         if self.seepage_coefficient > 0:
@@ -676,7 +689,7 @@ class FiniteElementShallowWater(Hydrodynamics):
         qx = self._qx if qx is None else qx
         qy = self._qy if qy is None else qy
         st = self._ice_state(eta)
-        qi = ice_carried_discharge(self.ice.velocity, st["layer"], self.ice.concentration)
+        qi = self._ice_flux(st)
         fx, fy = qx + qi[:, 0], qy + qi[:, 1]
         b = self.boundary
         q_in = -float(

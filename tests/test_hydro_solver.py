@@ -1,0 +1,168 @@
+"""The finite-element shallow-water model: contract, bad input, balance, friction, ice layer."""
+
+import numpy as np
+import pytest
+
+from riverice.hydro import HYDRODYNAMICS
+from riverice.hydro.fem import FiniteElementShallowWater, NegativeDepthError
+from riverice.hydro.friction import friction_coefficients, friction_slope, unit_conveyance
+from riverice.hydro.generators import rectangle_mesh
+from riverice.hydro.ice_layer import IceCover, seepage_discharge
+
+
+def channel(**kw):
+    mesh = rectangle_mesh(1000.0, 100.0, 10, 2, bed=lambda x, y: 1e-3 * (1000.0 - x))
+    params = dict(inflow_discharge=200.0, outflow_stage=2.0, manning_bed=0.03)
+    params.update(kw)
+    return mesh, FiniteElementShallowWater(mesh, np.maximum(mesh.bed + 1.5, 2.0), **params)
+
+
+def test_registered_as_finite_element():
+    assert "finite-element" in HYDRODYNAMICS.available()
+    assert HYDRODYNAMICS.get("finite-element") is FiniteElementShallowWater
+
+
+def test_negative_initial_depth_names_the_node():
+    mesh = rectangle_mesh(10.0, 2.0, 5, 1, closed=True, bed=lambda x, y: 0.1 * x)
+    with pytest.raises(ValueError, match=r"initial depth at node \d+ .* must be > 0"):
+        FiniteElementShallowWater(mesh, 0.5)
+
+
+def test_ill_posed_boundary_tags():
+    mesh = rectangle_mesh(10.0, 2.0, 5, 1)
+    inflow_only = rectangle_mesh(10.0, 2.0, 5, 1, closed=True)
+    from riverice.hydro.mesh import TriangleMesh
+
+    tags = {"inflow": inflow_only.boundary_edges[inflow_only.edge_midpoint[:, 0] < 1e-9]}
+    no_outflow = TriangleMesh(inflow_only.nodes, inflow_only.triangles, 0.0, tags)
+    with pytest.raises(ValueError, match="no outflow"):
+        FiniteElementShallowWater(no_outflow, 1.0, inflow_discharge=1.0)
+    with pytest.raises(ValueError, match="inflow_discharge"):
+        FiniteElementShallowWater(mesh, 1.0, outflow_stage=1.0)
+    with pytest.raises(ValueError, match="outflow_stage"):
+        FiniteElementShallowWater(mesh, 1.0, inflow_discharge=1.0)
+    with pytest.raises(ValueError, match="courant"):
+        FiniteElementShallowWater(mesh, 1.0, inflow_discharge=1.0, outflow_stage=1.0, courant=2.0)
+
+
+def test_time_step_above_the_limit_is_an_error():
+    mesh, model = channel()
+    limit = model.stable_time_step()
+    with pytest.raises(ValueError, match="above the stability limit"):
+        model.step(1.5 * limit)
+    assert model.steps == 0
+    fixed = FiniteElementShallowWater(
+        mesh, model.eta, inflow_discharge=200.0, outflow_stage=2.0, time_step=2 * limit
+    )
+    with pytest.raises(ValueError, match="above the stability limit"):
+        fixed.step()
+    model.step(0.9 * limit)  # below it: fine
+
+
+def test_negative_depth_during_a_run_stops_and_keeps_the_last_good_state():
+    mesh = rectangle_mesh(100.0, 10.0, 20, 2, closed=True)
+    model = FiniteElementShallowWater(mesh, 0.05, initial_discharge=(0.5, 0.0), manning_bed=0.0)
+    with pytest.raises(NegativeDepthError, match=r"node \d+ .* t = ") as info:
+        for _ in range(10_000):
+            model.step()
+    err = info.value
+    assert err.depth <= 0 and err.time > model.time
+    assert np.all(model.depth > 0)  # last good state kept
+    assert model.time == pytest.approx(err.time - model._dt_prev)
+
+
+def test_lake_at_rest_with_floating_ice_and_seepage_stays_exact():
+    mesh = rectangle_mesh(25.0, 2.0, 25, 2, closed=True,
+                          bed=lambda x, y: np.where(abs(x - 10) < 2, 0.2 - 0.05 * (x - 10) ** 2, 0))
+    ice = IceCover.uniform(mesh.n_nodes, 0.6, 0.3)
+    model = FiniteElementShallowWater(mesh, 0.8, ice_cover=ice, eddy_viscosity=0.5)
+    for _ in range(1000):  # quick variant; verification/hydro_bump.py runs 1e4 steps
+        model.step()
+    assert np.abs(model.eta - 0.8).max() < 1e-13
+    assert np.abs(model.discharge).max() < 1e-13
+
+
+def test_uniform_flow_is_a_steady_state():
+    """Normal depth with Manning friction on a slope: the discrete operators keep it."""
+    n_b, slope, q = 0.03, 1e-3, 2.0
+    h_n = (q * n_b / np.sqrt(slope)) ** 0.6
+    mesh = rectangle_mesh(2000.0, 100.0, 20, 2, bed=lambda x, y: slope * (2000.0 - x))
+    model = FiniteElementShallowWater(
+        mesh, mesh.bed + h_n, initial_discharge=(q, 0.0), inflow_discharge=q * 100.0,
+        outflow_stage=h_n, manning_bed=n_b, eddy_viscosity=1.0,
+    )
+    model.run(2000.0)
+    assert np.abs(model.depth - h_n).max() < 1e-9
+    assert np.abs(model.discharge[:, 0] - q).max() < 1e-9
+
+
+def test_strong_friction_is_stable():
+    mesh, model = channel(manning_bed=5.0)
+    model.run(600.0)
+    assert np.all(np.isfinite(model.eta)) and np.all(model.depth > 0)
+
+
+def test_closed_basin_conserves_volume_with_ice_and_seepage():
+    mesh = rectangle_mesh(200.0, 20.0, 20, 2, closed=True)
+    x = mesh.nodes[:, 0]
+    ice = IceCover.uniform(mesh.n_nodes, 0.5, 0.4, velocity=(0.1, 0.0))
+    ice.grounded[x > 150] = True
+    ice.thickness[x > 150] = 3.0
+    model = FiniteElementShallowWater(mesh, 2.0 + 0.05 * np.cos(np.pi * x / 200), ice_cover=ice)
+    v0 = model.volume()
+    for _ in range(300):
+        model.step()
+    assert model.volume() == pytest.approx(v0, rel=1e-13)
+    assert abs(model.mass_error()) < 1e-13
+
+
+def test_set_ice_cover_conserves_water_volume():
+    mesh = rectangle_mesh(100.0, 10.0, 10, 2, closed=True)
+    model = FiniteElementShallowWater(mesh, 3.0)
+    v0 = model.volume()
+    ice = IceCover.uniform(mesh.n_nodes, 0.6, 1.0)
+    ice.grounded[:5] = True
+    model.set_ice_cover(ice)
+    assert model.volume() == pytest.approx(v0, rel=1e-14)
+    floating = ~ice.grounded
+    # floating ice displaces its submerged volume: eta rises by N t'
+    assert np.allclose(model.depth[floating], 3.0 + 0.6 * 0.917)
+
+
+def test_friction_limits():
+    q, h = 2.0, 3.0
+    # open water: Manning
+    assert friction_slope(q, h, 0.03) == pytest.approx(0.03**2 * q**2 / h ** (10 / 3))
+    # fixed full cover: Sabaneev composite on R = H'/2
+    n_c = ((0.03**1.5 + 0.05**1.5) / 2) ** (2 / 3)
+    expected = n_c**2 * q**2 / (h**2 * (h / 2) ** (4 / 3))
+    assert friction_slope(q, h, 0.03, 0.05, 1.0) == pytest.approx(expected, rel=1e-12)
+    kb, ks = friction_coefficients(np.array([q / h]), np.array([q / h]), np.array([h]), 0.03,
+                                   0.05, np.array([1.0]))
+    assert (kb + ks) * q == pytest.approx(9.81 * h * expected, rel=1e-12)
+    # conveyance inverts the friction slope
+    k = unit_conveyance(h, 0.03, 0.05, 1.0)
+    assert k * np.sqrt(expected) == pytest.approx(q, rel=1e-12)
+
+
+def test_seepage_law_and_ice_carried_flux():
+    j = 4e-4
+    qx, qy = seepage_discharge(np.array([-j]), np.array([0.0]), np.array([2.0]))
+    assert qx[0] == pytest.approx(1.6 * 2.0 * np.sqrt(j))  # V_s = lambda sqrt(J), eq. 9
+    assert qy[0] == 0.0
+    mesh = rectangle_mesh(100.0, 10.0, 10, 2, closed=True)
+    ice = IceCover.uniform(mesh.n_nodes, 0.5, 0.5, velocity=(0.3, 0.0))
+    model = FiniteElementShallowWater(mesh, 3.0, ice_cover=ice)
+    qi = model.total_discharge()[:, 0]
+    x = mesh.nodes[:, 0]
+    inner = (x > 0) & (x < 100)
+    assert np.allclose(qi[inner], 0.3 * 0.917 * 0.5 * 0.5)  # q_i = V dH (1 - N), eq. 8
+    assert np.allclose(qi[~inner], 0.0)  # no ice-carried water through the end walls
+
+
+def test_hydrograph_and_stage_series():
+    mesh, model = channel(inflow_discharge=([0.0, 600.0], [200.0, 400.0]),
+                          outflow_stage=lambda t: 2.0 + 1e-4 * t)
+    model.run(300.0)
+    assert model.boundary_discharge()["inflow"] == pytest.approx(300.0, rel=1e-9)
+    assert model.eta[model.boundary.outflow] == pytest.approx(2.03)
