@@ -72,8 +72,14 @@ def test_negative_depth_during_a_run_stops_and_keeps_the_last_good_state():
 
 
 def test_lake_at_rest_with_floating_ice_and_seepage_stays_exact():
-    mesh = rectangle_mesh(25.0, 2.0, 25, 2, closed=True,
-                          bed=lambda x, y: np.where(abs(x - 10) < 2, 0.2 - 0.05 * (x - 10) ** 2, 0))
+    mesh = rectangle_mesh(
+        25.0,
+        2.0,
+        25,
+        2,
+        closed=True,
+        bed=lambda x, y: np.where(abs(x - 10) < 2, 0.2 - 0.05 * (x - 10) ** 2, 0),
+    )
     ice = IceCover.uniform(mesh.n_nodes, 0.6, 0.3)
     model = FiniteElementShallowWater(mesh, 0.8, ice_cover=ice, eddy_viscosity=0.5)
     for _ in range(1000):  # quick variant; verification/hydro_bump.py runs 1e4 steps
@@ -88,8 +94,13 @@ def test_uniform_flow_is_a_steady_state():
     h_n = (q * n_b / np.sqrt(slope)) ** 0.6
     mesh = rectangle_mesh(2000.0, 100.0, 20, 2, bed=lambda x, y: slope * (2000.0 - x))
     model = FiniteElementShallowWater(
-        mesh, mesh.bed + h_n, initial_discharge=(q, 0.0), inflow_discharge=q * 100.0,
-        outflow_stage=h_n, manning_bed=n_b, eddy_viscosity=1.0,
+        mesh,
+        mesh.bed + h_n,
+        initial_discharge=(q, 0.0),
+        inflow_discharge=q * 100.0,
+        outflow_stage=h_n,
+        manning_bed=n_b,
+        eddy_viscosity=1.0,
     )
     model.run(2000.0)
     assert np.abs(model.depth - h_n).max() < 1e-9
@@ -137,8 +148,9 @@ def test_friction_limits():
     n_c = ((0.03**1.5 + 0.05**1.5) / 2) ** (2 / 3)
     expected = n_c**2 * q**2 / (h**2 * (h / 2) ** (4 / 3))
     assert friction_slope(q, h, 0.03, 0.05, 1.0) == pytest.approx(expected, rel=1e-12)
-    kb, ks = friction_coefficients(np.array([q / h]), np.array([q / h]), np.array([h]), 0.03,
-                                   0.05, np.array([1.0]))
+    kb, ks = friction_coefficients(
+        np.array([q / h]), np.array([q / h]), np.array([h]), 0.03, 0.05, np.array([1.0])
+    )
     assert (kb + ks) * q == pytest.approx(9.81 * h * expected, rel=1e-12)
     # conveyance inverts the friction slope
     k = unit_conveyance(h, 0.03, 0.05, 1.0)
@@ -161,8 +173,9 @@ def test_seepage_law_and_ice_carried_flux():
 
 
 def test_hydrograph_and_stage_series():
-    mesh, model = channel(inflow_discharge=([0.0, 600.0], [200.0, 400.0]),
-                          outflow_stage=lambda t: 2.0 + 1e-4 * t)
+    mesh, model = channel(
+        inflow_discharge=([0.0, 600.0], [200.0, 400.0]), outflow_stage=lambda t: 2.0 + 1e-4 * t
+    )
     model.run(300.0)
     assert model.boundary_discharge()["inflow"] == pytest.approx(300.0, rel=1e-9)
     assert model.eta[model.boundary.outflow] == pytest.approx(2.03)

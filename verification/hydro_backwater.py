@@ -65,7 +65,7 @@ def gvf_reference(x: np.ndarray, ice: bool) -> np.ndarray:
     return np.interp(x, xs[::-1], sol.y[0][::-1]) + tsub
 
 
-def run_level(n_along: int, ice: bool, tol: float = 1e-7, max_time: float = 4e4):
+def run_level(n_along: int, ice: bool, tol: float = 1e-8, max_time: float = 4e4):
     """Run one level; returns (model, steady result, reference depth)."""
     mesh = rectangle_mesh(LENGTH, WIDTH, n_along, 2, bed=lambda x, y: SLOPE * (LENGTH - x))
     x = mesh.nodes[:, 0]

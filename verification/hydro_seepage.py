@@ -36,21 +36,21 @@ DEPTH_OUT = 3.0
 CONCENTRATION = 0.5
 
 
-def seepage_depth(x: np.ndarray) -> np.ndarray:
-    """Exact depth of the grounded reach, m."""
-    return (DEPTH_OUT**3 + 3.0 * UNIT_Q**2 * (LENGTH - np.asarray(x)) / SEEPAGE_COEFFICIENT**2) ** (
+def seepage_depth(x: np.ndarray, length: float = LENGTH) -> np.ndarray:
+    """Exact depth of a grounded reach of ``length`` (m) at ``x`` (m), m."""
+    return (DEPTH_OUT**3 + 3.0 * UNIT_Q**2 * (length - np.asarray(x)) / SEEPAGE_COEFFICIENT**2) ** (
         1.0 / 3.0
     )
 
 
-def run_level(n_along: int, tol: float = 1e-8, max_time: float = 2e5):
+def run_level(n_along: int, tol: float = 1e-7, max_time: float = 2e5, length: float = LENGTH):
     """One level; returns (model, steady result, reference depth)."""
-    mesh = rectangle_mesh(LENGTH, WIDTH, n_along, 2)
+    mesh = rectangle_mesh(length, WIDTH, n_along, 2)
     x = mesh.nodes[:, 0]
     ice = IceCover.uniform(mesh.n_nodes, CONCENTRATION, 10.0, grounded=True)
-    ref = seepage_depth(x)
+    ref = seepage_depth(x, length)
     # start from the straight line between the end depths (not the answer)
-    guess = DEPTH_OUT + (ref.max() - DEPTH_OUT) * (LENGTH - x) / LENGTH
+    guess = DEPTH_OUT + (ref.max() - DEPTH_OUT) * (length - x) / length
     model = FiniteElementShallowWater(
         mesh, guess, inflow_discharge=UNIT_Q * WIDTH, outflow_stage=DEPTH_OUT, ice_cover=ice
     )

@@ -83,7 +83,9 @@ def run_case(levels=(20, 40, 80), plot: bool = True) -> HydroCaseResult:
                 nodes=model.mesh.n_nodes,
                 steps=model.steps,
                 depth=relative_norms(model.depth - h_ref, env_h, model.mesh.nodal_area),
-                discharge=relative_norms(model.discharge[:, 0] - q_ref, env_q, model.mesh.nodal_area),
+                discharge=relative_norms(
+                    model.discharge[:, 0] - q_ref, env_q, model.mesh.nodal_area
+                ),
                 mass_error=model.mass_error(),
                 extra={
                     "period_error": r["period"] / PERIOD - 1.0,

@@ -16,7 +16,8 @@ The concentration is capped at ``max_concentration`` (the interpolation of a pac
 field can overshoot N_max by the kernel's quadrature error).
 
 Water -> ice (:class:`PointSampler`): the linear shape functions of the triangle that
-contains each point (located with matplotlib's trapezoid-map triangle finder) give
+contains each point (located among the triangles with the nearest centroids, with
+matplotlib's trapezoid-map triangle finder as the exact fallback) give
 u, v (the lower-layer velocity q_l / H'), eta, H; the surface slope is interpolated from
 the lumped nodal projection of grad(eta) (continuous, unlike the element gradient).
 Points outside the mesh take the values of the nearest node.
@@ -112,12 +113,46 @@ class PointSampler:
         The mesh.
     """
 
+    #: Candidate triangles tried per point (nearest centroids).
+    candidates = 8
+
     def __init__(self, mesh: TriangleMesh) -> None:
         self.mesh = mesh
-        self._finder = Triangulation(
-            mesh.nodes[:, 0], mesh.nodes[:, 1], mesh.triangles
-        ).get_trifinder()
         self._tree = cKDTree(mesh.nodes)
+        self._centroids = cKDTree(mesh.nodes[mesh.triangles].mean(axis=1))
+        self._finder = None
+
+    def locate(self, points: np.ndarray) -> np.ndarray:
+        """Index of the triangle containing each point (k,), -1 outside the mesh.
+
+        The ``candidates`` triangles with the nearest centroids are tested with their
+        barycentric coordinates; a point none of them contains falls back to
+        matplotlib's trapezoid-map triangle finder (exact, but slow to build for large
+        meshes, so it is built only when needed).
+        """
+        pts = np.asarray(points, np.float64).reshape(-1, 2)
+        k = min(self.candidates, self.mesh.n_triangles)
+        _, cand = self._centroids.query(pts, k=k)
+        cand = np.asarray(cand).reshape(pts.shape[0], k)
+        tri = np.full(pts.shape[0], -1, dtype=np.int64)
+        p0 = self.mesh.nodes[self.mesh.triangles[cand, 0]]  # (n, k, 2)
+        g = self.mesh.grad_phi[cand]  # (n, k, 3, 2)
+        d = pts[:, None, :] - p0
+        lam1 = g[..., 1, 0] * d[..., 0] + g[..., 1, 1] * d[..., 1]
+        lam2 = g[..., 2, 0] * d[..., 0] + g[..., 2, 1] * d[..., 1]
+        tol = -1e-12
+        ok = (lam1 >= tol) & (lam2 >= tol) & (1.0 - lam1 - lam2 >= tol)
+        found = ok.any(axis=1)
+        tri[found] = cand[found, np.argmax(ok[found], axis=1)]
+        if not found.all():
+            if self._finder is None:
+                m = self.mesh
+                self._finder = Triangulation(
+                    m.nodes[:, 0], m.nodes[:, 1], m.triangles
+                ).get_trifinder()
+            rest = ~found
+            tri[rest] = self._finder(pts[rest, 0], pts[rest, 1])
+        return tri
 
     def weights(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Node indices (k, 3) and barycentric weights (k, 3) of ``points`` (k, 2).
@@ -125,7 +160,7 @@ class PointSampler:
         Outside the mesh: the nearest node with weight 1.
         """
         pts = np.asarray(points, np.float64).reshape(-1, 2)
-        tri = self._finder(pts[:, 0], pts[:, 1])
+        tri = self.locate(pts)
         inside = tri >= 0
         idx = np.zeros((pts.shape[0], 3), dtype=np.int64)
         wts = np.zeros((pts.shape[0], 3))

@@ -1,0 +1,121 @@
+"""Benchmark of the finite-element shallow-water step: PYTHONPATH=. python benchmarks/bench_hydro.py
+
+1. Node-updates per second of one leapfrog step on a mesh of about 1e5 nodes, against
+   one scipy.sparse matrix-vector product with the mesh's node connectivity (the
+   memory-bound floor of an explicit FE step), timed in the same run. Target: one full
+   step <= 10x that product.
+2. With ``--reach``: steady state of a 10 km reach at 25 m resolution (wall time, steps).
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+import scipy.sparse as sp
+
+from riverice.hydro.fem import FiniteElementShallowWater
+from riverice.hydro.generators import channel_mesh, rectangle_mesh
+from riverice.hydro.steady import run_to_steady
+
+
+def best_of(f, repeat: int) -> float:
+    """Smallest wall time of ``repeat`` calls, s."""
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        f()
+        times.append(time.perf_counter() - t0)
+    return min(times)
+
+
+def connectivity(mesh) -> sp.csr_matrix:
+    """Node adjacency (with the diagonal) of the mesh as a CSR matrix."""
+    t = mesh.triangles
+    rows = np.repeat(t, 3, axis=1).ravel()
+    cols = np.tile(t, (1, 3)).ravel()
+    a = sp.csr_matrix((np.ones(rows.size), (rows, cols)), shape=(mesh.n_nodes,) * 2)
+    a.data[:] = 1.0
+    return a
+
+
+def step_benchmark(n_along: int = 700, n_across: int = 140, repeat: int = 5) -> dict:
+    """Time one leapfrog step and one connectivity mat-vec on the same mesh."""
+    mesh = rectangle_mesh(7000.0, 1400.0, n_along, n_across, bed=lambda x, y: 1e-4 * (7000 - x))
+    model = FiniteElementShallowWater(
+        mesh,
+        3.0 + 0.0 * mesh.bed,
+        inflow_discharge=1400.0 * 3.0,
+        outflow_stage=3.0,
+        initial_discharge=(1.0, 0.0),
+        eddy_viscosity=0.1,
+    )
+    for _ in range(3):
+        model.step()  # warm up, leave the Euler start behind
+    t_step = best_of(model.step, repeat)
+    adj = connectivity(mesh)
+    x = np.random.default_rng(0).random(mesh.n_nodes)
+    t_mv = best_of(lambda: adj @ x, 20)
+    return {
+        "nodes": mesh.n_nodes,
+        "triangles": mesh.n_triangles,
+        "step_s": t_step,
+        "node_updates_per_s": mesh.n_nodes / t_step,
+        "matvec_s": t_mv,
+        "ratio": t_step / t_mv,
+    }
+
+
+def reach_benchmark(length: float = 10_000.0, dx: float = 25.0, width: float = 200.0) -> dict:
+    """Steady state of a gently meandering 10 km reach at ``dx`` resolution."""
+
+    def centreline(u):
+        x = length * u
+        return np.column_stack([x, 300.0 * np.sin(2 * np.pi * x / 4000.0)])
+
+    n_along = int(round(length / dx))
+    n_across = max(int(round(width / dx)), 2)
+    mesh = channel_mesh(centreline, width, n_along, n_across, bed=lambda s, n: 2e-4 * (length - s))
+    model = FiniteElementShallowWater(
+        mesh,
+        np.maximum(mesh.bed + 2.0, 4.0),
+        inflow_discharge=600.0,
+        outflow_stage=4.0,
+        manning_bed=0.03,
+        eddy_viscosity=1.0,
+    )
+    t0 = time.perf_counter()
+    res = run_to_steady(model, tol=1e-6, max_time=2e5)
+    return {
+        "nodes": mesh.n_nodes,
+        "wall_s": time.perf_counter() - t0,
+        "steps": res.steps,
+        "model_time_s": res.time,
+        "converged": res.converged,
+        "residual": res.residual,
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--reach", action="store_true", help="also run the 10 km steady reach")
+    args = parser.parse_args()
+    r = step_benchmark()
+    print(
+        f"leapfrog step: {r['nodes']} nodes, {r['triangles']} triangles: {r['step_s'] * 1e3:.1f} ms"
+        f" = {r['node_updates_per_s']:.3g} node-updates/s"
+    )
+    print(f"connectivity mat-vec: {r['matvec_s'] * 1e3:.2f} ms")
+    print(f"ratio step / mat-vec: {r['ratio']:.1f} (target <= 10)")
+    if args.reach:
+        s = reach_benchmark()
+        print(
+            f"10 km reach at 25 m ({s['nodes']} nodes): converged={s['converged']} in "
+            f"{s['steps']} steps, {s['model_time_s']:.0f} s model time, {s['wall_s']:.1f} s wall, "
+            f"residual {s['residual']:.2e} m/s"
+        )
+
+
+if __name__ == "__main__":
+    main()
