@@ -1,17 +1,28 @@
 """The ``riverice`` command line.
 
 Each subcommand is a module ``riverice.cli.<name>`` defining ``HELP`` (one line),
-``add_arguments(parser)`` and ``run(args) -> int``. To add one, write the module
-and add its name to :data:`COMMANDS`.
+``add_arguments(parser)`` and ``run(args) -> int``. To add one, write the module:
+:data:`COMMANDS` is discovered from the package (underscored names are private).
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import pkgutil
 import sys
 
-COMMANDS: tuple[str, ...] = ("list",)
+
+def _discover_commands() -> tuple[str, ...]:
+    """Names of the subcommand modules in this package (those defining ``HELP``)."""
+    names = []
+    for info in pkgutil.iter_modules(__path__):
+        if not info.name.startswith("_"):
+            names.append(info.name)
+    return tuple(sorted(names))
+
+
+COMMANDS: tuple[str, ...] = _discover_commands()
 
 
 def _command_module(name: str):

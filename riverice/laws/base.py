@@ -56,13 +56,47 @@ class ConstitutiveLaw(ABC):
 
     @abstractmethod
     def stress(
-        self, rates: StrainRates, pressure: np.ndarray, parcels: Parcels | None = None
+        self,
+        rates: StrainRates,
+        pressure: np.ndarray,
+        parcels: Parcels | None = None,
+        *,
+        dt: float | None = None,
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Return ``(sxx, syy, sxy)`` in Pa.
 
         A law with memory (the critical stoppage of eq. 50) reads and updates the
         memory arrays of ``parcels`` in place; a memoryless law ignores it.
+
+        ``dt`` (s) is the time step over which the stress is advanced. Only laws
+        with a prognostic stress (e.g. ``"elastic-viscous-plastic"``) need it; the
+        others ignore it. It is keyword-only and optional, so a caller written
+        for the three-argument form keeps working.
         """
+
+    def viscosities(
+        self,
+        rates: StrainRates,
+        pressure: np.ndarray,
+        parcels: Parcels | None = None,
+        *,
+        dt: float | None = None,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Bulk and shear viscosities ``(zeta, eta)`` linearising the law at ``rates``, Pa s.
+
+        With ``sigma = 2 eta eps + (zeta - eta) D_I I + sigma_0`` (the form of
+        eq. 5) these are the coefficients an integrator needs for the explicit
+        viscous time-step limit or an implicit viscous step. The default is
+        zero viscosity (the stress is then treated as a frozen explicit force);
+        laws override it.
+        """
+        n = np.asarray(rates.divergence).shape[0]
+        return np.zeros(n), np.zeros(n)
+
+    @property
+    def needs_time_step(self) -> bool:
+        """True if :meth:`stress` requires the keyword ``dt`` (prognostic stress)."""
+        return False
 
     def __repr__(self) -> str:
         params = ", ".join(f"{k}={v!r}" for k, v in vars(self).items() if not k.startswith("_"))
