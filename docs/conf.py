@@ -91,9 +91,11 @@ nb_execution_cache_path = str(DOCS / "_build" / ".jupyter_cache")  # gitignored
 # --- riverice_docs extension (docs/_ext/riverice_docs.py) -------------------
 riverice_root = str(ROOT)
 riverice_gallery_mode = os.environ.get("RIVERICE_DOCS_GALLERY", "run")
-#: Method-comparison scripts shown in the gallery, in order. Each is run as
-#: ``python verification/<script> --quick --output <dir>`` and must write PNGs into
-#: ``<dir>`` (and may write ``summary.md`` there) within ``riverice_gallery_timeout``.
+#: Method-comparison scripts shown in the gallery, in order. A plain name is run as
+#: ``python verification/<script> --quick --output <dir>``; a ``(name, [args])`` entry
+#: gives its own arguments, with ``{out}`` standing for the output folder. Each run must
+#: write PNGs into the folder (and may write ``summary.md`` there) within
+#: ``riverice_gallery_timeout`` seconds.
 riverice_gallery = [
     "compare_kernels.py",
 ]

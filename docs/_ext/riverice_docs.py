@@ -78,9 +78,14 @@ def _docstring(script: Path) -> str:
     return ast.get_docstring(tree) or ""
 
 
-def run_comparison(script: Path, outdir: Path, root: Path, timeout: float) -> tuple[bool, str]:
-    """Run one comparison script in quick mode (cached by source hash)."""
-    key = _source_key(script, root)
+DEFAULT_ARGS = ("--quick", "--output", "{out}")
+
+
+def run_comparison(
+    script: Path, outdir: Path, root: Path, timeout: float, args: tuple[str, ...] = DEFAULT_ARGS
+) -> tuple[bool, str]:
+    """Run one comparison script in quick mode (cached by source hash and arguments)."""
+    key = _source_key(script, root) + repr(args)
     stamp = outdir / ".source-key"
     if stamp.exists() and stamp.read_text() == key and any(outdir.glob("*.png")):
         return True, "cached"
@@ -91,7 +96,7 @@ def run_comparison(script: Path, outdir: Path, root: Path, timeout: float) -> tu
     start = time.perf_counter()
     try:
         proc = subprocess.run(
-            [sys.executable, str(script), "--quick", "--output", str(outdir)],
+            [sys.executable, str(script), *(a.format(out=outdir) for a in args)],
             cwd=root,
             env=env,
             capture_output=True,
@@ -111,17 +116,20 @@ def run_comparison(script: Path, outdir: Path, root: Path, timeout: float) -> tu
     return True, f"ran in {time.perf_counter() - start:.1f} s"
 
 
-def gallery_page(script: Path, outdir: Path, ran: bool) -> str:
+def gallery_page(
+    script: Path, outdir: Path, ran: bool, args: tuple[str, ...] = DEFAULT_ARGS
+) -> str:
     """MyST page for one comparison script."""
     doc = _docstring(script).strip()
     title, _, body = doc.partition("\n")
     title = title.strip().rstrip(".") or script.stem
     lines = [f"# {title}", "", body.strip(), ""]
     rel = f"../../../verification/{script.name}"
+    shown = " ".join(a.format(out="out/") for a in args)
     lines += [
-        f"Script: `verification/{script.name}`. Reproduce with "
-        f"`PYTHONPATH=. python verification/{script.name} --quick --output out/` "
-        "(drop `--quick` for the full-size comparison).",
+        f"Script: `verification/{script.name}`. This page shows the run "
+        f"`PYTHONPATH=. python verification/{script.name} {shown}` made during the "
+        "documentation build (a reduced size; see the script for the full comparison).",
         "",
     ]
     if ran:
@@ -147,7 +155,9 @@ def build_gallery(app: Sphinx, root: Path, generated: Path) -> None:
     target = generated / "gallery"
     target.mkdir(parents=True, exist_ok=True)
     wanted = set()
-    for name in app.config.riverice_gallery:
+    for entry in app.config.riverice_gallery:
+        name, args = (entry, DEFAULT_ARGS) if isinstance(entry, str) else (entry[0], entry[1])
+        args = tuple(args)
         script = root / "verification" / name
         stem = Path(name).stem
         wanted.add(stem)
@@ -157,13 +167,15 @@ def build_gallery(app: Sphinx, root: Path, generated: Path) -> None:
         outdir = target / stem
         ran = False
         if app.config.riverice_gallery_mode == "run":
-            ok, message = run_comparison(script, outdir, root, app.config.riverice_gallery_timeout)
+            ok, message = run_comparison(
+                script, outdir, root, app.config.riverice_gallery_timeout, args
+            )
             if not ok:
                 logger.warning("gallery: verification/%s failed: %s", name, message)
             else:
                 logger.info("gallery: verification/%s %s", name, message)
             ran = ok
-        _write_if_changed(target / f"{stem}.md", gallery_page(script, outdir, ran))
+        _write_if_changed(target / f"{stem}.md", gallery_page(script, outdir, ran, args))
     for stale in target.glob("*.md"):
         if stale.stem not in wanted:
             stale.unlink()
