@@ -111,7 +111,7 @@ class Parcels:
             smoothing length or thickness is not > 0 (the message names the first
             bad index and value).
         """
-        pos = np.ascontiguousarray(position, dtype=np.float64)
+        pos = np.array(position, dtype=np.float64, order="C")  # a copy: never alias the input
         if pos.ndim != 2 or pos.shape[1] != 2:
             raise ValueError(f"position must have shape (n, 2), got {pos.shape}")
         n = pos.shape[0]

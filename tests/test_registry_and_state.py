@@ -73,3 +73,14 @@ def test_polyline_crossing_and_self_intersection():
     a = np.array([[50.0, 1.0], [50.0, 1.0]])
     b = np.array([[50.0, -1.0], [50.0, 0.5]])
     np.testing.assert_array_equal(bank.crosses(a, b), [True, False])
+
+
+def test_from_arrays_copies_its_inputs():
+    """Moving the parcels must not move the caller's array (it did: position was aliased)."""
+    pos = np.array([[0.0, 1.0], [2.0, 3.0]])
+    vel = np.zeros((2, 2))
+    p = Parcels.from_arrays(pos, mass=1.0, smoothing_length=1.0, thickness=0.2,
+                            concentration=0.6, velocity=vel)
+    p.position[:, 1] -= 10.0
+    p.velocity[:] = 1.0
+    assert pos[0, 1] == 1.0 and np.all(vel == 0.0)
