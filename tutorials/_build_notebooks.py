@@ -574,10 +574,232 @@ for a slow parcel.
 ]
 
 
+# ---------------------------------------------------------------------------------------
+# 4. Boundary treatments side by side
+# ---------------------------------------------------------------------------------------
+
+BOUNDARIES = [
+    md(
+        r"""
+# 4. Boundary treatments side by side
+
+A kernel sum near a river bank is cut short: there is no ice beyond the bank, so the
+density comes out low, the ice is not pushed back, and a parcel may drift through the
+wall. Section 3.3 of the paper lists three remedies and chooses the **method of
+images**: every parcel within $2l$ of the bank gets a mirror parcel behind it, with the
+same mass, concentration and pressure, the tangential velocity kept and the normal one
+reversed, and the shear stress reversed. The alternatives are **fixed (immobile)
+particles** along the bank and a **repulsive force**. Bank friction (eq. 40) acts on
+the parcels that press on the bank.
+
+riverice has all three behind one interface (`ghosts`, `forces`, `constrain`); here
+they meet the same ice field.
+"""
+    ),
+    SETUP,
+    code(
+        """
+import riverice.boundaries as boundaries
+from riverice.boundaries.base import Ghosts
+from riverice.geometry import Polyline
+from riverice.kernels import get as get_kernel
+from riverice.neighbours import get as get_search
+from riverice.parcels import Parcels
+from riverice.sph import mass_density, pair_geometry, velocity_gradient
+
+print(boundaries.available())
+"""
+    ),
+    md(
+        """
+## An ice field against a straight bank
+
+Thirty by eight parcels of 50 m by 50 m (thickness 0.2 m, concentration 0.6, so
+$M_0 = \\rho_i N t$) lie on the water with the bank along $y = 0$. The first row's
+centres are $l/2 = 25$ m off the bank.
+"""
+    ),
+    code(
+        """
+h, nx, ny = 50.0, 30, 8
+X, Y = np.meshgrid((np.arange(nx) + 0.5) * h, (np.arange(ny) + 0.5) * h)
+positions = np.column_stack([X.ravel(), Y.ravel()])
+M0 = 917.0 * 0.6 * 0.2                                # kg/m^2
+parcels = Parcels.from_arrays(positions, mass=M0 * h * h, smoothing_length=h,
+                              thickness=0.2, concentration=0.6)
+bank = Polyline(np.array([[-500.0, 0.0], [2000.0, 0.0]]))
+kernel = get_kernel("gaussian")()
+search = get_search("kdtree")()
+
+treatments = {
+    "none": None,
+    "images": boundaries.get("images")(),
+    "fixed": boundaries.get("fixed")(),
+    "repulsive": boundaries.get("repulsive")(),
+}
+
+
+def sums_with(treatment):
+    \"\"\"Density and velocity gradient of the real parcels with the treatment's ghosts.\"\"\"
+    ghosts = treatment.ghosts(parcels, [bank]) if treatment else Ghosts.empty()
+    pos = np.vstack([parcels.position, ghosts.position])
+    l = np.concatenate([parcels.smoothing_length, ghosts.smoothing_length])
+    m = np.concatenate([parcels.mass, ghosts.mass])
+    pairs = search.pairs(pos, kernel.search_radius(l), window=kernel.window)
+    geom = pair_geometry(pos, l, pairs, kernel, n_real=parcels.n)
+    M = mass_density(m, geom)
+    dens = np.concatenate([M, ghosts.density])
+    rates = velocity_gradient(np.vstack([parcels.velocity, ghosts.velocity]), m, dens, geom)
+    return M, rates, ghosts
+
+
+# a shear flow along the bank: 0.5 m/s at the far edge, sliding 0.03 m/s at the bank
+parcels.velocity[:, 0] = 0.03 + 0.5 * positions[:, 1] / (ny * h)
+results = {name: sums_with(t) for name, t in treatments.items()}
+for name, (_, _, ghosts) in results.items():
+    print(f"{name:9s} {ghosts.n:4d} ghosts")
+"""
+    ),
+    code(
+        """
+middle = (positions[:, 0] > 8 * h) & (positions[:, 0] < (nx - 8) * h)   # away from the ends
+rows = (np.arange(ny) + 0.5) * h
+fig, ax = plt.subplots(1, 2, figsize=(11, 4))
+for name, (M, rates, _) in results.items():
+    dens = [np.mean(M[middle & np.isclose(positions[:, 1], y)]) / M0 for y in rows]
+    dudy = [np.mean(rates.dudy[middle & np.isclose(positions[:, 1], y)]) for y in rows]
+    ax[0].plot(rows, dens, "o-", label=name)
+    ax[1].plot(rows, dudy, "o-", label=name)
+ax[1].axhline(0.5 / (ny * h), color="k", ls=":", label="exact du/dy")
+ax[0].set_ylabel("M / M0")
+ax[1].set_ylabel("du/dy (1/s)")
+for a in ax:
+    a.set_xlabel("distance from the bank (m)")
+    a.legend(fontsize=8)
+ax[0].set_title("mass density (eq. 18)")
+ax[1].set_title("shear rate (eq. 26)");
+"""
+    ),
+    md(
+        """
+What the two panels say:
+
+* **Density.** Without ghosts (and with the repulsive force, which adds none) the first
+  row sees only part of its kernel and its density is about 20 % low -- the same happens
+  at the free edge of the ice on the right of the plot, where no treatment applies.
+  Images restore it exactly on a lattice; fixed particles overshoot (here by about 5 %:
+  their spacing and mass are a choice, see exercise 3).
+* **Shear.** Images keep the tangential velocity, so the mirrored flow is symmetric and
+  the shear rate falls towards zero at the bank: a **free-slip** wall. Fixed particles
+  have zero velocity: a **no-slip** wall with a spurious shear layer. The paper's
+  partial slip is the images plus the Coulomb friction of eq. 40, which acts only when
+  the ice presses on the bank.
+
+## Bank friction, eq. 40
+
+Compress the ice isotropically ($\\sigma_{xx} = \\sigma_{yy} = -P$) and drag it along the
+bank. The normal force of a contact parcel is $F_N = -\\sigma_N N t\\, l_B$ with
+$l_B = \\sqrt{\\Delta A}$, and the friction $F_f = F_N \\tan\\phi_B$ opposes the sliding, but
+never by more than it takes to stop it.
+"""
+    ),
+    code(
+        """
+P = 1000.0                                              # Pa
+parcels.sxx[:] = -P
+parcels.syy[:] = -P
+images = treatments["images"]
+contact = positions[:, 1] < h
+for drag_per_parcel in [5.0e4, 1.0e3]:                  # N, along +x
+    other = np.column_stack([np.full(parcels.n, drag_per_parcel), np.zeros(parcels.n)])
+    friction = images.forces(parcels, [bank], np.zeros((parcels.n, 2)), other, dt=10.0)
+    k = np.flatnonzero(contact)[nx // 2]
+    print(f"drag {drag_per_parcel:8.0f} N: F_N = {images.last_normal_force[k]:8.0f} N, "
+          f"tan(phi_B) F_N = {1.04 * images.last_normal_force[k]:8.0f} N, "
+          f"friction = {friction[k, 0]:+9.0f} N; parcels with friction: "
+          f"{np.count_nonzero(friction[:, 0])}")
+"""
+    ),
+    md(
+        """
+Only the first row (in contact) feels friction. With the smaller drag the friction is
+capped by what it takes to stop the sliding parcel within the step: friction never
+reverses the motion (the rule of eq. 39, with magnitudes compared -- see the errata).
+
+## The repulsive force
+
+Monaghan's wall force is a Lennard-Jones-like push that switches on inside a cut-off
+distance $r_0$. Its strength is a constant, not tied to the ice pressure, which is why
+the paper warns that strong ice forces can push parcels through.
+"""
+    ),
+    code(
+        """
+from riverice.boundaries.repulsive import lennard_jones_acceleration
+
+r0 = 25.0
+r = np.linspace(2.0, 30.0, 200)
+for strength in [1.0, 10.0]:
+    plt.semilogy(r, lennard_jones_acceleration(r, np.full_like(r, r0), strength, 12, 4) + 1e-12,
+                 label=f"D = {strength} m^2/s^2")
+plt.axvline(r0, color="k", ls=":")
+plt.ylim(1e-4, 1e3)
+plt.xlabel("distance from the wall (m)")
+plt.ylabel("acceleration (m/s^2)")
+plt.legend();
+"""
+    ),
+    md(
+        """
+## Crossing the bank
+
+Finally push the first row 40 m towards and through the bank in one move and let each
+treatment's `constrain` step act. The images come with a crossing guard that puts the
+parcel back (and counts it); fixed particles and the repulsive force only count.
+"""
+    ),
+    code(
+        """
+for name in ["images", "fixed", "repulsive"]:
+    t = boundaries.get(name)()
+    p = Parcels.from_arrays(positions, mass=M0 * h * h, smoothing_length=h,
+                            thickness=0.2, concentration=0.6)     # a fresh copy each time
+    old = p.position.copy()
+    p.position[contact, 1] -= 40.0                      # 25 m off the bank -> 15 m beyond it
+    t.constrain(p, old, [bank])
+    outside = int(np.sum(p.position[:, 1] < 0))
+    counted = getattr(t, "guard_actions", getattr(t, "crossings", None))
+    print(f"{name:9s} parcels beyond the bank after constrain: {outside:3d}   counted: {counted}")
+"""
+    ),
+    md(
+        """
+The guard is a last resort: in a simulation the images' push should keep parcels
+inside, and the comparison of treatments counts how often the guard had to act.
+
+## Exercises
+
+1. Move the ice field so that the first row is only 5 m off the bank. What happens to
+   the density of the first row with the images, and why does riverice keep an image at
+   least `min_image_depth * l` behind the wall (hint: the Gaussian gradient at $r = 0$)?
+2. Turn the bank into a bend (a `Polyline` with three vertices) and plot the images'
+   positions. Which parcels get an image, and where?
+3. Give the fixed particles twice and half the default spacing
+   (`boundaries.get("fixed")(spacing=...)`). How does the density of the first row
+   change?
+4. In the friction cell, set the friction coefficient to 0 (`boundaries.get("images")(
+   friction_coefficient=0.0)`). Which kind of wall do you get? What would make a
+   no-slip wall out of the images?
+"""
+    ),
+]
+
+
 NOTEBOOKS = {
     "01_kernels_and_interpolation": (KERNELS, ["riverice.kernels.gaussian", "riverice.sph"]),
     "02_neighbour_searches": (NEIGHBOURS, ["riverice.neighbours.heapsort"]),
     "03_viscous_plastic_law": (LAW, ["riverice.laws.viscous_plastic", "riverice.analytic"]),
+    "04_boundary_treatments": (BOUNDARIES, ["riverice.boundaries.images", "riverice.sph"]),
 }
 
 
