@@ -131,8 +131,9 @@ class ImageBoundary(BoundaryTreatment):
             sel = np.flatnonzero(frame.distance < self.image_range * parcels.smoothing_length)
             if sel.size == 0:
                 continue
-            parts.append(self._images(parcels, sel, frame.foot[sel], frame.normal[sel],
-                                      frame.distance[sel]))
+            parts.append(
+                self._images(parcels, sel, frame.foot[sel], frame.normal[sel], frame.distance[sel])
+            )
         if not parts:
             return Ghosts.empty()
         return _concatenate(parts)
@@ -160,6 +161,7 @@ class ImageBoundary(BoundaryTreatment):
             sxy=sxy,
             pressure=parcels.pressure[sel].copy(),
             source=sel.astype(np.int64),
+            normal=n.copy(),
         )
 
     # -- forces ---------------------------------------------------------------
@@ -197,8 +199,13 @@ class ImageBoundary(BoundaryTreatment):
                 )
                 if self.friction_coefficient > 0 and np.any(f_n > 0):
                     friction = coulomb_friction(
-                        f_n, frame.tangent, parcels.velocity, driving + total,
-                        parcels.mass, self.friction_coefficient, dt,
+                        f_n,
+                        frame.tangent,
+                        parcels.velocity,
+                        driving + total,
+                        parcels.mass,
+                        self.friction_coefficient,
+                        dt,
                     )
                     total += friction
             per_wall.append(f_n)
@@ -215,8 +222,12 @@ class ImageBoundary(BoundaryTreatment):
         Counts the corrections in :attr:`guard_actions` and :attr:`guarded_ids`.
         """
         fixed = put_back(
-            np.asarray(old_position, float), parcels.position, parcels.velocity,
-            parcels.smoothing_length, walls, self.guard_inset,
+            np.asarray(old_position, float),
+            parcels.position,
+            parcels.velocity,
+            parcels.smoothing_length,
+            walls,
+            self.guard_inset,
         )
         self.guard_actions += int(fixed.size)
         self.guarded_ids.update(parcels.ids[fixed].tolist())
