@@ -98,7 +98,8 @@ riverice_gallery_mode = os.environ.get("RIVERICE_DOCS_GALLERY", "run")
 #: ``riverice_gallery_timeout`` seconds.
 riverice_gallery = [
     "compare_kernels.py",
+    ("compare_neighbour_searches.py", ["--max-n", "10000", "--repeats", "1", "--out", "{out}"]),
 ]
-riverice_gallery_timeout = 90
+riverice_gallery_timeout = 180
 riverice_verify_mode = os.environ.get("RIVERICE_DOCS_VERIFY", "committed")
 riverice_verify_timeout = 300

@@ -7,6 +7,7 @@ the report as it is, never removed.
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 import subprocess
@@ -25,8 +26,15 @@ def main() -> int:
     env = dict(os.environ, PYTHONPATH=str(ROOT), MPLBACKEND="Agg")
     cmd = [sys.executable, "-m", "riverice.cli", "verify", "--quick", "--out", str(TARGET)]
     status = subprocess.call(cmd, cwd=ROOT, env=env)
+    report_json = TARGET / "report.json"
+    if not report_json.exists():
+        print(f"riverice verify wrote no report (exit status {status})")
+        return 1
+    report = json.loads(report_json.read_text(encoding="utf-8"))
+    report["cases_dir"] = "verification"  # not this machine's absolute path
+    report_json.write_text(json.dumps(report, indent=2) + "\n", encoding="utf-8")
     print(f"report written to {TARGET} (riverice verify exit status {status})")
-    return 0 if (TARGET / "report.md").exists() else 1
+    return 0
 
 
 if __name__ == "__main__":

@@ -20,7 +20,7 @@ Continuity (eq. 11; eq. 13 where the ice is grounded)
     constant on each triangle (it depends on grad eta) and enters in weak form.
 Momentum (eqs. 14-15 with the corrected T_jk)
     dq/dt = -div(q q / H') - g H' grad(eta) - tau_b/rho - tau_s/rho
-            + div(eps (grad q + grad q^T)) + S_stab,
+    + div(eps (grad q + grad q^T)) + S_stab,
     with H' = H - t' (eq. 10) the lower-layer depth, eps the kinematic eddy viscosity
     (m^2/s; the paper's eps^w / rho), and the composite bed/ice friction of
     :mod:`riverice.hydro.friction`. Where the ice is grounded q_l = 0 (eq. 12); a
