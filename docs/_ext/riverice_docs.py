@@ -113,6 +113,7 @@ def run_comparison(
         )
     if not any(outdir.glob("*.png")):
         return False, "wrote no PNG figure"
+    (outdir / "stdout.txt").write_text(proc.stdout, encoding="utf-8")
     stamp.write_text(key)
     return True, f"ran in {time.perf_counter() - start:.1f} s"
 
@@ -137,8 +138,12 @@ def gallery_page(
         for png in sorted(outdir.glob("*.png")):
             lines += [f"```{{image}} {outdir.name}/{png.name}", ":width: 90%", "```", ""]
         summary = outdir / "summary.md"
+        stdout = outdir / "stdout.txt"
         if summary.exists():
             lines += ["## Numbers from this build", "", summary.read_text(encoding="utf-8"), ""]
+        elif stdout.exists() and stdout.read_text(encoding="utf-8").strip():
+            text = "\n".join(stdout.read_text(encoding="utf-8").rstrip().splitlines()[-60:])
+            lines += ["## Output of this build's run", "", "```text", text, "```", ""]
     else:
         lines += [
             "```{note}",
