@@ -795,11 +795,175 @@ inside, and the comparison of treatments counts how often the guard had to act.
 ]
 
 
+# ---------------------------------------------------------------------------------------
+# 6. Hydrodynamics: a backwater curve under an ice cover
+# ---------------------------------------------------------------------------------------
+
+HYDRO = [
+    md(
+        r"""
+# 6. Hydrodynamics: a backwater curve under an ice cover
+
+The water under the ice is a shallow-water flow (section 2.2 of the paper, eqs. 8--15),
+solved with lumped-mass finite elements and leapfrog time stepping. An ice cover does
+two things to it: it displaces the submerged thickness $t' = \rho_i t / \rho$ of water,
+and its rough underside adds friction, so for the same discharge the water has to stand
+higher. Here we check the model against the classical **backwater curve** of
+gradually-varied flow, open and under a fixed ice sheet:
+
+$$\frac{dH'}{dx} = \frac{S_0 - S_f(H')}{1 - q^2/(g H'^3)},$$
+
+with $S_f = n_b^2 q^2 / H'^{10/3}$ in open water and, under ice, the composite Manning
+coefficient $n_c = \left((n_b^{3/2} + n_i^{3/2})/2\right)^{2/3}$ acting on the
+hydraulic radius $R = H'/2$: $S_f = n_c^2 q^2/(H'^2 R^{4/3})$.
+"""
+    ),
+    SETUP,
+    code(
+        """
+from scipy.integrate import solve_ivp
+
+from riverice.constants import GRAVITY, RHO_ICE, RHO_WATER
+from riverice.hydro import FiniteElementShallowWater, IceCover, rectangle_mesh
+
+L, B = 5000.0, 200.0              # channel length and width, m
+S0 = 1e-3                         # bed slope
+n_b, n_i = 0.03, 0.03             # Manning coefficients of bed and ice underside, s/m^(1/3)
+q = 2.0                           # discharge per unit width, m^2/s
+H_out = 3.0                       # depth at the downstream end, m
+t_ice = 0.5                       # ice thickness, m
+t_sub = RHO_ICE * t_ice / RHO_WATER
+print(f"submerged ice thickness t' = {t_sub:.3f} m")
+"""
+    ),
+    md(
+        """
+## The reference: integrate the backwater ODE upstream from the downstream depth
+"""
+    ),
+    code(
+        """
+def backwater(x, ice):
+    \"\"\"Total depth H(x) (lower layer plus t' under ice) from the GVF equation, m.\"\"\"
+    offset = t_sub if ice else 0.0
+
+    def rhs(_x, h):
+        if ice:
+            n_c = ((n_b**1.5 + n_i**1.5) / 2) ** (2 / 3)
+            s_f = n_c**2 * q**2 / (h**2 * (h / 2) ** (4 / 3))
+        else:
+            s_f = n_b**2 * q**2 / h ** (10 / 3)
+        return (S0 - s_f) / (1 - q**2 / (GRAVITY * h**3))
+
+    xs = np.sort(np.unique(x))[::-1]
+    sol = solve_ivp(rhs, (L, 0.0), [H_out - offset], t_eval=xs, rtol=1e-10, atol=1e-12)
+    return np.interp(x, xs[::-1], sol.y[0][::-1]) + offset
+
+
+x_plot = np.linspace(0, L, 300)
+print(f"open-water normal depth {(n_b * q / S0**0.5) ** 0.6:.2f} m; "
+      f"upstream depth {backwater(x_plot, False)[0]:.3f} m open, "
+      f"{backwater(x_plot, True)[0]:.3f} m under ice")
+"""
+    ),
+    md(
+        """
+## The finite-element model
+
+A straight channel of 50 x 2 cells, inflow $Q = qB$ at $x = 0$, the stage held at the
+downstream end, banks free-slip (a wide channel). It starts from a rough guess and runs
+until the flow no longer changes. The ice is a fixed sheet: velocity zero, concentration
+just below one (the model's cap), no seepage.
+"""
+    ),
+    code(
+        """
+def run_model(ice, until=12000.0):
+    mesh = rectangle_mesh(L, B, 50, 2, bed=lambda x, y: S0 * (L - x))
+    x = mesh.nodes[:, 0]
+    cover = (IceCover.uniform(mesh.n_nodes, concentration=0.999, thickness=t_ice) if ice
+             else IceCover.open_water(mesh.n_nodes))
+    guess = np.maximum((n_b * q / S0**0.5) ** 0.6 + (t_sub if ice else 0.0),
+                       H_out - S0 * (L - x))
+    model = FiniteElementShallowWater(
+        mesh, mesh.bed + guess, initial_discharge=(q, 0.0), inflow_discharge=q * B,
+        outflow_stage=H_out, manning_bed=n_b, manning_ice=n_i, seepage_coefficient=0.0,
+        ice_cover=cover)
+    model.run(until - 2000.0)
+    before = model.depth.copy()
+    model.run(until)
+    change = np.abs(model.depth - before).max()
+    return model, change
+
+
+results = {}
+for ice in [False, True]:
+    model, change = run_model(ice)
+    results[ice] = model
+    x = model.mesh.nodes[:, 0]
+    err = np.abs(model.depth - backwater(x, ice)).max()
+    print(f"{'under ice' if ice else 'open water':10s}: {model.steps} steps, "
+          f"change over the last 2000 s {change:.1e} m, largest |H - H_ref| = {err * 1000:.1f} mm")
+"""
+    ),
+    code(
+        """
+fig, ax = plt.subplots(1, 2, figsize=(11, 4))
+for ice, model in results.items():
+    x = model.mesh.nodes[:, 0]
+    order = np.argsort(x)
+    label = "under ice" if ice else "open water"
+    ax[0].plot(x[order], model.depth[order], ".", ms=4, label=f"FE model, {label}")
+    ax[0].plot(x_plot, backwater(x_plot, ice), "k-", lw=1)
+    ax[1].plot(x[order], model.eta[order], ".", ms=4, label=label)
+ax[0].set_ylabel("total depth H (m)")
+ax[0].set_title("depth: model (dots) and backwater ODE (lines)")
+ax[1].plot(x_plot, S0 * (L - x_plot), "k-", lw=2, label="bed")
+ax[1].set_ylabel("elevation (m)")
+ax[1].set_title("water surface")
+for a in ax:
+    a.set_xlabel("x (m)")
+    a.legend(fontsize=8)
+"""
+    ),
+    code(
+        """
+rise = results[True].eta - results[False].eta
+x = results[True].mesh.nodes[:, 0]
+print(f"the ice cover raises the water level by {rise[x == 0].mean():.2f} m at the upstream "
+      f"end and by {rise[x == L].mean():.2f} m at the downstream end (the stage held there)")
+"""
+    ),
+    md(
+        """
+The ice raises the level upstream by much more than its submerged thickness: the
+water has to push the same discharge past twice the wetted perimeter. This is the
+mechanism behind the stage rise upstream of the Missouri River jam in section 5 of the
+paper, where in addition the jam is thick and partly grounded.
+
+## Exercises
+
+1. Table I gives $n_i = 0.02$ to $0.06$. Rerun with both ends of the range. How much
+   does the upstream level change? Which matters more here: the ice roughness or the
+   ice thickness?
+2. Refine the mesh (100 and 200 cells along). Does the largest difference from the ODE
+   shrink, and at what rate?
+3. Raise the downstream depth until the flow is nearly level (a lake). What does the
+   ice do then, and why?
+4. Give the ice cover a seepage coefficient (`seepage_coefficient=1.6`, eq. 9) and a
+   concentration of 0.6 instead of a solid sheet. Which terms of eqs. 8--11 now carry
+   water, and how does the upstream level change?
+"""
+    ),
+]
+
+
 NOTEBOOKS = {
     "01_kernels_and_interpolation": (KERNELS, ["riverice.kernels.gaussian", "riverice.sph"]),
     "02_neighbour_searches": (NEIGHBOURS, ["riverice.neighbours.heapsort"]),
     "03_viscous_plastic_law": (LAW, ["riverice.laws.viscous_plastic", "riverice.analytic"]),
     "04_boundary_treatments": (BOUNDARIES, ["riverice.boundaries.images", "riverice.sph"]),
+    "06_backwater_under_ice": (HYDRO, ["riverice.hydro.fem", "riverice.hydro.generators"]),
 }
 
 
