@@ -574,10 +574,396 @@ for a slow parcel.
 ]
 
 
+# ---------------------------------------------------------------------------------------
+# 4. Boundary treatments side by side
+# ---------------------------------------------------------------------------------------
+
+BOUNDARIES = [
+    md(
+        r"""
+# 4. Boundary treatments side by side
+
+A kernel sum near a river bank is cut short: there is no ice beyond the bank, so the
+density comes out low, the ice is not pushed back, and a parcel may drift through the
+wall. Section 3.3 of the paper lists three remedies and chooses the **method of
+images**: every parcel within $2l$ of the bank gets a mirror parcel behind it, with the
+same mass, concentration and pressure, the tangential velocity kept and the normal one
+reversed, and the shear stress reversed. The alternatives are **fixed (immobile)
+particles** along the bank and a **repulsive force**. Bank friction (eq. 40) acts on
+the parcels that press on the bank.
+
+riverice has all three behind one interface (`ghosts`, `forces`, `constrain`); here
+they meet the same ice field.
+"""
+    ),
+    SETUP,
+    code(
+        """
+import riverice.boundaries as boundaries
+from riverice.boundaries.base import Ghosts
+from riverice.geometry import Polyline
+from riverice.kernels import get as get_kernel
+from riverice.neighbours import get as get_search
+from riverice.parcels import Parcels
+from riverice.sph import mass_density, pair_geometry, velocity_gradient
+
+print(boundaries.available())
+"""
+    ),
+    md(
+        """
+## An ice field against a straight bank
+
+Thirty by eight parcels of 50 m by 50 m (thickness 0.2 m, concentration 0.6, so
+$M_0 = \\rho_i N t$) lie on the water with the bank along $y = 0$. The first row's
+centres are $l/2 = 25$ m off the bank.
+"""
+    ),
+    code(
+        """
+h, nx, ny = 50.0, 30, 8
+X, Y = np.meshgrid((np.arange(nx) + 0.5) * h, (np.arange(ny) + 0.5) * h)
+positions = np.column_stack([X.ravel(), Y.ravel()])
+M0 = 917.0 * 0.6 * 0.2                                # kg/m^2
+parcels = Parcels.from_arrays(positions, mass=M0 * h * h, smoothing_length=h,
+                              thickness=0.2, concentration=0.6)
+bank = Polyline(np.array([[-500.0, 0.0], [2000.0, 0.0]]))
+kernel = get_kernel("gaussian")()
+search = get_search("kdtree")()
+
+treatments = {
+    "none": None,
+    "images": boundaries.get("images")(),
+    "fixed": boundaries.get("fixed")(),
+    "repulsive": boundaries.get("repulsive")(),
+}
+
+
+def sums_with(treatment):
+    \"\"\"Density and velocity gradient of the real parcels with the treatment's ghosts.\"\"\"
+    ghosts = treatment.ghosts(parcels, [bank]) if treatment else Ghosts.empty()
+    pos = np.vstack([parcels.position, ghosts.position])
+    l = np.concatenate([parcels.smoothing_length, ghosts.smoothing_length])
+    m = np.concatenate([parcels.mass, ghosts.mass])
+    pairs = search.pairs(pos, kernel.search_radius(l), window=kernel.window)
+    geom = pair_geometry(pos, l, pairs, kernel, n_real=parcels.n)
+    M = mass_density(m, geom)
+    dens = np.concatenate([M, ghosts.density])
+    rates = velocity_gradient(np.vstack([parcels.velocity, ghosts.velocity]), m, dens, geom)
+    return M, rates, ghosts
+
+
+# a shear flow along the bank: 0.5 m/s at the far edge, sliding 0.03 m/s at the bank
+parcels.velocity[:, 0] = 0.03 + 0.5 * positions[:, 1] / (ny * h)
+results = {name: sums_with(t) for name, t in treatments.items()}
+for name, (_, _, ghosts) in results.items():
+    print(f"{name:9s} {ghosts.n:4d} ghosts")
+"""
+    ),
+    code(
+        """
+middle = (positions[:, 0] > 8 * h) & (positions[:, 0] < (nx - 8) * h)   # away from the ends
+rows = (np.arange(ny) + 0.5) * h
+fig, ax = plt.subplots(1, 2, figsize=(11, 4))
+for name, (M, rates, _) in results.items():
+    dens = [np.mean(M[middle & np.isclose(positions[:, 1], y)]) / M0 for y in rows]
+    dudy = [np.mean(rates.dudy[middle & np.isclose(positions[:, 1], y)]) for y in rows]
+    ax[0].plot(rows, dens, "o-", label=name)
+    ax[1].plot(rows, dudy, "o-", label=name)
+ax[1].axhline(0.5 / (ny * h), color="k", ls=":", label="exact du/dy")
+ax[0].set_ylabel("M / M0")
+ax[1].set_ylabel("du/dy (1/s)")
+for a in ax:
+    a.set_xlabel("distance from the bank (m)")
+    a.legend(fontsize=8)
+ax[0].set_title("mass density (eq. 18)")
+ax[1].set_title("shear rate (eq. 26)");
+"""
+    ),
+    md(
+        """
+What the two panels say:
+
+* **Density.** Without ghosts (and with the repulsive force, which adds none) the first
+  row sees only part of its kernel and its density is about 20 % low -- the same happens
+  at the free edge of the ice on the right of the plot, where no treatment applies.
+  Images restore it exactly on a lattice; fixed particles overshoot (here by about 5 %:
+  their spacing and mass are a choice, see exercise 3).
+* **Shear.** Images keep the tangential velocity, so the mirrored flow is symmetric and
+  the shear rate falls towards zero at the bank: a **free-slip** wall. Fixed particles
+  have zero velocity: a **no-slip** wall with a spurious shear layer. The paper's
+  partial slip is the images plus the Coulomb friction of eq. 40, which acts only when
+  the ice presses on the bank.
+
+## Bank friction, eq. 40
+
+Compress the ice isotropically ($\\sigma_{xx} = \\sigma_{yy} = -P$) and drag it along the
+bank. The normal force of a contact parcel is $F_N = -\\sigma_N N t\\, l_B$ with
+$l_B = \\sqrt{\\Delta A}$, and the friction $F_f = F_N \\tan\\phi_B$ opposes the sliding, but
+never by more than it takes to stop it.
+"""
+    ),
+    code(
+        """
+P = 1000.0                                              # Pa
+parcels.sxx[:] = -P
+parcels.syy[:] = -P
+images = treatments["images"]
+contact = positions[:, 1] < h
+for drag_per_parcel in [5.0e4, 1.0e3]:                  # N, along +x
+    other = np.column_stack([np.full(parcels.n, drag_per_parcel), np.zeros(parcels.n)])
+    friction = images.forces(parcels, [bank], np.zeros((parcels.n, 2)), other, dt=10.0)
+    k = np.flatnonzero(contact)[nx // 2]
+    print(f"drag {drag_per_parcel:8.0f} N: F_N = {images.last_normal_force[k]:8.0f} N, "
+          f"tan(phi_B) F_N = {1.04 * images.last_normal_force[k]:8.0f} N, "
+          f"friction = {friction[k, 0]:+9.0f} N; parcels with friction: "
+          f"{np.count_nonzero(friction[:, 0])}")
+"""
+    ),
+    md(
+        """
+Only the first row (in contact) feels friction. With the smaller drag the friction is
+capped by what it takes to stop the sliding parcel within the step: friction never
+reverses the motion (the rule of eq. 39, with magnitudes compared -- see the errata).
+
+## The repulsive force
+
+Monaghan's wall force is a Lennard-Jones-like push that switches on inside a cut-off
+distance $r_0$. Its strength is a constant, not tied to the ice pressure, which is why
+the paper warns that strong ice forces can push parcels through.
+"""
+    ),
+    code(
+        """
+from riverice.boundaries.repulsive import lennard_jones_acceleration
+
+r0 = 25.0
+r = np.linspace(2.0, 30.0, 200)
+for strength in [1.0, 10.0]:
+    plt.semilogy(r, lennard_jones_acceleration(r, np.full_like(r, r0), strength, 12, 4) + 1e-12,
+                 label=f"D = {strength} m^2/s^2")
+plt.axvline(r0, color="k", ls=":")
+plt.ylim(1e-4, 1e3)
+plt.xlabel("distance from the wall (m)")
+plt.ylabel("acceleration (m/s^2)")
+plt.legend();
+"""
+    ),
+    md(
+        """
+## Crossing the bank
+
+Finally push the first row 40 m towards and through the bank in one move and let each
+treatment's `constrain` step act. The images come with a crossing guard that puts the
+parcel back (and counts it); fixed particles and the repulsive force only count.
+"""
+    ),
+    code(
+        """
+for name in ["images", "fixed", "repulsive"]:
+    t = boundaries.get(name)()
+    p = Parcels.from_arrays(positions, mass=M0 * h * h, smoothing_length=h,
+                            thickness=0.2, concentration=0.6)     # a fresh copy each time
+    old = p.position.copy()
+    p.position[contact, 1] -= 40.0                      # 25 m off the bank -> 15 m beyond it
+    t.constrain(p, old, [bank])
+    outside = int(np.sum(p.position[:, 1] < 0))
+    counted = getattr(t, "guard_actions", getattr(t, "crossings", None))
+    print(f"{name:9s} parcels beyond the bank after constrain: {outside:3d}   counted: {counted}")
+"""
+    ),
+    md(
+        """
+The guard is a last resort: in a simulation the images' push should keep parcels
+inside, and the comparison of treatments counts how often the guard had to act.
+
+## Exercises
+
+1. Move the ice field so that the first row is only 5 m off the bank. What happens to
+   the density of the first row with the images, and why does riverice keep an image at
+   least `min_image_depth * l` behind the wall (hint: the Gaussian gradient at $r = 0$)?
+2. Turn the bank into a bend (a `Polyline` with three vertices) and plot the images'
+   positions. Which parcels get an image, and where?
+3. Give the fixed particles twice and half the default spacing
+   (`boundaries.get("fixed")(spacing=...)`). How does the density of the first row
+   change?
+4. In the friction cell, set the friction coefficient to 0 (`boundaries.get("images")(
+   friction_coefficient=0.0)`). Which kind of wall do you get? What would make a
+   no-slip wall out of the images?
+"""
+    ),
+]
+
+
+# ---------------------------------------------------------------------------------------
+# 6. Hydrodynamics: a backwater curve under an ice cover
+# ---------------------------------------------------------------------------------------
+
+HYDRO = [
+    md(
+        r"""
+# 6. Hydrodynamics: a backwater curve under an ice cover
+
+The water under the ice is a shallow-water flow (section 2.2 of the paper, eqs. 8--15),
+solved with lumped-mass finite elements and leapfrog time stepping. An ice cover does
+two things to it: it displaces the submerged thickness $t' = \rho_i t / \rho$ of water,
+and its rough underside adds friction, so for the same discharge the water has to stand
+higher. Here we check the model against the classical **backwater curve** of
+gradually-varied flow, open and under a fixed ice sheet:
+
+$$\frac{dH'}{dx} = \frac{S_0 - S_f(H')}{1 - q^2/(g H'^3)},$$
+
+with $S_f = n_b^2 q^2 / H'^{10/3}$ in open water and, under ice, the composite Manning
+coefficient $n_c = \left((n_b^{3/2} + n_i^{3/2})/2\right)^{2/3}$ acting on the
+hydraulic radius $R = H'/2$: $S_f = n_c^2 q^2/(H'^2 R^{4/3})$.
+"""
+    ),
+    SETUP,
+    code(
+        """
+from scipy.integrate import solve_ivp
+
+from riverice.constants import GRAVITY, RHO_ICE, RHO_WATER
+from riverice.hydro import FiniteElementShallowWater, IceCover, rectangle_mesh
+
+L, B = 5000.0, 200.0              # channel length and width, m
+S0 = 1e-3                         # bed slope
+n_b, n_i = 0.03, 0.03             # Manning coefficients of bed and ice underside, s/m^(1/3)
+q = 2.0                           # discharge per unit width, m^2/s
+H_out = 3.0                       # depth at the downstream end, m
+t_ice = 0.5                       # ice thickness, m
+t_sub = RHO_ICE * t_ice / RHO_WATER
+print(f"submerged ice thickness t' = {t_sub:.3f} m")
+"""
+    ),
+    md(
+        """
+## The reference: integrate the backwater ODE upstream from the downstream depth
+"""
+    ),
+    code(
+        """
+def backwater(x, ice):
+    \"\"\"Total depth H(x) (lower layer plus t' under ice) from the GVF equation, m.\"\"\"
+    offset = t_sub if ice else 0.0
+
+    def rhs(_x, h):
+        if ice:
+            n_c = ((n_b**1.5 + n_i**1.5) / 2) ** (2 / 3)
+            s_f = n_c**2 * q**2 / (h**2 * (h / 2) ** (4 / 3))
+        else:
+            s_f = n_b**2 * q**2 / h ** (10 / 3)
+        return (S0 - s_f) / (1 - q**2 / (GRAVITY * h**3))
+
+    xs = np.sort(np.unique(x))[::-1]
+    sol = solve_ivp(rhs, (L, 0.0), [H_out - offset], t_eval=xs, rtol=1e-10, atol=1e-12)
+    return np.interp(x, xs[::-1], sol.y[0][::-1]) + offset
+
+
+x_plot = np.linspace(0, L, 300)
+print(f"open-water normal depth {(n_b * q / S0**0.5) ** 0.6:.2f} m; "
+      f"upstream depth {backwater(x_plot, False)[0]:.3f} m open, "
+      f"{backwater(x_plot, True)[0]:.3f} m under ice")
+"""
+    ),
+    md(
+        """
+## The finite-element model
+
+A straight channel of 50 x 2 cells, inflow $Q = qB$ at $x = 0$, the stage held at the
+downstream end, banks free-slip (a wide channel). It starts from a rough guess and runs
+until the flow no longer changes. The ice is a fixed sheet: velocity zero, concentration
+just below one (the model's cap), no seepage.
+"""
+    ),
+    code(
+        """
+def run_model(ice, until=12000.0):
+    mesh = rectangle_mesh(L, B, 50, 2, bed=lambda x, y: S0 * (L - x))
+    x = mesh.nodes[:, 0]
+    cover = (IceCover.uniform(mesh.n_nodes, concentration=0.999, thickness=t_ice) if ice
+             else IceCover.open_water(mesh.n_nodes))
+    guess = np.maximum((n_b * q / S0**0.5) ** 0.6 + (t_sub if ice else 0.0),
+                       H_out - S0 * (L - x))
+    model = FiniteElementShallowWater(
+        mesh, mesh.bed + guess, initial_discharge=(q, 0.0), inflow_discharge=q * B,
+        outflow_stage=H_out, manning_bed=n_b, manning_ice=n_i, seepage_coefficient=0.0,
+        ice_cover=cover)
+    model.run(until - 2000.0)
+    before = model.depth.copy()
+    model.run(until)
+    change = np.abs(model.depth - before).max()
+    return model, change
+
+
+results = {}
+for ice in [False, True]:
+    model, change = run_model(ice)
+    results[ice] = model
+    x = model.mesh.nodes[:, 0]
+    err = np.abs(model.depth - backwater(x, ice)).max()
+    print(f"{'under ice' if ice else 'open water':10s}: {model.steps} steps, "
+          f"change over the last 2000 s {change:.1e} m, largest |H - H_ref| = {err * 1000:.1f} mm")
+"""
+    ),
+    code(
+        """
+fig, ax = plt.subplots(1, 2, figsize=(11, 4))
+for ice, model in results.items():
+    x = model.mesh.nodes[:, 0]
+    order = np.argsort(x)
+    label = "under ice" if ice else "open water"
+    ax[0].plot(x[order], model.depth[order], ".", ms=4, label=f"FE model, {label}")
+    ax[0].plot(x_plot, backwater(x_plot, ice), "k-", lw=1)
+    ax[1].plot(x[order], model.eta[order], ".", ms=4, label=label)
+ax[0].set_ylabel("total depth H (m)")
+ax[0].set_title("depth: model (dots) and backwater ODE (lines)")
+ax[1].plot(x_plot, S0 * (L - x_plot), "k-", lw=2, label="bed")
+ax[1].set_ylabel("elevation (m)")
+ax[1].set_title("water surface")
+for a in ax:
+    a.set_xlabel("x (m)")
+    a.legend(fontsize=8)
+"""
+    ),
+    code(
+        """
+rise = results[True].eta - results[False].eta
+x = results[True].mesh.nodes[:, 0]
+print(f"the ice cover raises the water level by {rise[x == 0].mean():.2f} m at the upstream "
+      f"end and by {rise[x == L].mean():.2f} m at the downstream end (the stage held there)")
+"""
+    ),
+    md(
+        """
+The ice raises the level upstream by much more than its submerged thickness: the
+water has to push the same discharge past twice the wetted perimeter. This is the
+mechanism behind the stage rise upstream of the Missouri River jam in section 5 of the
+paper, where in addition the jam is thick and partly grounded.
+
+## Exercises
+
+1. Table I gives $n_i = 0.02$ to $0.06$. Rerun with both ends of the range. How much
+   does the upstream level change? Which matters more here: the ice roughness or the
+   ice thickness?
+2. Refine the mesh (100 and 200 cells along). Does the largest difference from the ODE
+   shrink, and at what rate?
+3. Raise the downstream depth until the flow is nearly level (a lake). What does the
+   ice do then, and why?
+4. Give the ice cover a seepage coefficient (`seepage_coefficient=1.6`, eq. 9) and a
+   concentration of 0.6 instead of a solid sheet. Which terms of eqs. 8--11 now carry
+   water, and how does the upstream level change?
+"""
+    ),
+]
+
+
 NOTEBOOKS = {
     "01_kernels_and_interpolation": (KERNELS, ["riverice.kernels.gaussian", "riverice.sph"]),
     "02_neighbour_searches": (NEIGHBOURS, ["riverice.neighbours.heapsort"]),
     "03_viscous_plastic_law": (LAW, ["riverice.laws.viscous_plastic", "riverice.analytic"]),
+    "04_boundary_treatments": (BOUNDARIES, ["riverice.boundaries.images", "riverice.sph"]),
+    "06_backwater_under_ice": (HYDRO, ["riverice.hydro.fem", "riverice.hydro.generators"]),
 }
 
 
