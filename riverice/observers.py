@@ -14,6 +14,7 @@ change the time step, so they cannot change the results).
 
 from __future__ import annotations
 
+import math
 import sys
 import time as wallclock
 from collections.abc import Callable, Iterable
@@ -74,9 +75,12 @@ class IntervalObserver(Observer):
         if sim_step(sim) != self.last_step:
             self.act(sim)
             self.last_step = sim_step(sim)
-        t = sim_time(sim)
-        while self.next_index * self.interval <= t + 1e-9 * self.interval:
-            self.next_index += 1
+        self._advance_schedule(sim_time(sim))
+
+    def _advance_schedule(self, t: float) -> None:
+        """Move ``next_index`` to the first output time after ``t`` (no loop over huge t)."""
+        if math.isfinite(t):
+            self.next_index = max(self.next_index, math.floor(t / self.interval + 1e-9) + 1)
 
     def start(self, sim: Any) -> None:
         """Act at the start if an output time is due (t = 0 on a fresh run)."""
@@ -296,17 +300,14 @@ class CheckpointObserver(IntervalObserver):
 
     def start(self, sim: Any) -> None:
         """No checkpoint of the initial state (the scenario reproduces it)."""
-        while self.due(sim):
-            self.next_index += 1
+        self._advance_schedule(sim_time(sim))
         self.last_step = sim_step(sim)
 
     def act(self, sim: Any) -> None:
         from riverice.io.checkpoint import save_checkpoint
 
         # Advance our own schedule first so the stored state is the post-checkpoint one.
-        t = sim_time(sim)
-        while self.next_index * self.interval <= t + 1e-9 * self.interval:
-            self.next_index += 1
+        self._advance_schedule(sim_time(sim))
         self.last_step = sim_step(sim)
         states = {str(k): o.state() for k, o in enumerate(self.observers) if hasattr(o, "state")}
         save_checkpoint(self.folder, sim, states, self.scenario, keep=self.keep)

@@ -10,6 +10,8 @@ that depends on the whole history.
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 
 from riverice.hydro.base import Hydrodynamics, WaterSample
@@ -60,7 +62,7 @@ class ToySimulation:
     """Drift of a parcel lattice onto a boom under quadratic drag."""
 
     def __init__(self, length=200.0, width=40.0, x_boom=180.0, size=10.0, u=0.6,
-                 cw=0.02, fail_at_step=None) -> None:
+                 cw=0.02, fail_at_step=None, escape_at_step=None, delay=0.0) -> None:
         xs = np.arange(size / 2, x_boom - size / 2, size)
         ys = np.arange(size / 2, width, size)
         X, Y = np.meshgrid(xs, ys, indexing="ij")
@@ -73,10 +75,14 @@ class ToySimulation:
         self.x_boom, self.width, self.cw, self.size = x_boom, width, cw, size
         self.time, self.step_count, self.dt = 0.0, 0, 0.0
         self.fail_at_step = fail_at_step
+        self.escape_at_step = escape_at_step
+        self.delay = delay
         self.ice_volume_in, self.ice_volume_out = 0.0, 0.0
         self._load = np.zeros(4)
 
     def step(self) -> None:
+        if self.delay:
+            time.sleep(self.delay)
         p = self.parcels
         speed = np.hypot(p.velocity[:, 0], p.velocity[:, 1]).max(initial=0.0)
         dt = min(5.0, 0.3 * self.size / max(speed, 1e-3))
@@ -97,6 +103,10 @@ class ToySimulation:
         p.thickness[:] = 0.2 * (1.0 + 0.5 * held)
         bins = np.clip((p.position[:, 1] / self.width * 4).astype(int), 0, 3)
         self._load = np.bincount(bins, weights=force, minlength=4) / (self.width / 4)
+        if dt == 1e308:
+            p.velocity[5, 1] = dt * dt  # the blow-up a too-large step causes: inf
+        if self.escape_at_step is not None and self.step_count + 1 >= self.escape_at_step:
+            p.position[3, 1] = -5.0
         self.hydro.advance(dt, p)
         self.dt = dt
         self.time += dt
@@ -124,6 +134,6 @@ NO_REGISTRIES = {k: None for k in ("kernel", "neighbour_search", "law", "boundar
                                    "hydrodynamics", "integrator")}
 
 
-def toy_build(scenario):
+def toy_build(scenario, **kw):
     """build(scenario) -> ToySimulation for the runner."""
-    return ToySimulation()
+    return ToySimulation(**kw)

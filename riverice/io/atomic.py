@@ -78,3 +78,17 @@ def atomic_write_bytes(final: str | Path, data: bytes) -> Path:
             os.fsync(fh.fileno())
 
     return atomic_write(final, write)
+
+
+def remove_stale_temporaries(folder: str | Path) -> list[Path]:
+    """Delete temporary files a killed writer left in ``folder`` and its subfolders.
+
+    Only names made by :func:`atomic_path` (``.<name>.<random>.tmp``) are removed.
+    Call it only when no other process writes into the folder (e.g. on resume).
+    """
+    removed = []
+    for path in Path(folder).rglob(".*.tmp"):
+        if path.is_file():
+            path.unlink(missing_ok=True)
+            removed.append(path)
+    return removed

@@ -28,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from riverice.io.atomic import atomic_write_text, ensure_writable_dir
+from riverice.io.atomic import atomic_write_text, ensure_writable_dir, remove_stale_temporaries
 from riverice.io.checkpoint import latest_checkpoint, load_checkpoint, save_checkpoint
 from riverice.io.state import sim_dt, sim_step, sim_time
 from riverice.observers import (
@@ -196,6 +196,8 @@ def _loop(sim: Any, data: dict[str, Any], folder: Path, observers: list[Any]) ->
             except Exception as exc:  # any failure inside a step gets a diagnosis
                 raise _fail(sim, data, folder, f"{type(exc).__name__}: {exc}") from exc
             problem = finite_state_problem(sim) or _bank_problem(sim, data)
+            if problem is None and not (np.isfinite(sim_time(sim)) and sim_dt(sim) != 0.0):
+                problem = f"the simulated time became {sim_time(sim)!r} (dt = {sim_dt(sim)!r} s)"
             if problem:
                 raise _fail(sim, data, folder, problem)
             for obs in observers:
@@ -297,6 +299,7 @@ def resume_run(
     """
     started = wallclock.perf_counter()
     folder = ensure_writable_dir(folder, "run folder")
+    remove_stale_temporaries(folder)  # left by a run killed while writing
     payload = load_checkpoint(latest_checkpoint(folder / "checkpoints"))
     sim, data = payload["simulation"], payload["scenario"]
     if end is not None:

@@ -1,0 +1,177 @@
+"""Runs into an output folder: determinism, checkpoint/restart bit for bit, failures, errors."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from functools import partial
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+from _riverice_toy import NO_REGISTRIES, ToySimulation, toy_build, toy_scenario_dict
+
+from riverice.io import read_snapshot, read_timeseries, snapshot_files
+from riverice.scenario import from_dict
+from riverice.scenario.runner import SimulationFailure, resume_run, run_scenario
+
+ROOT = Path(__file__).resolve().parents[1]
+TESTS = Path(__file__).resolve().parent
+
+
+def scenario(**time_keys):
+    return from_dict(toy_scenario_dict(**time_keys), registries=NO_REGISTRIES)
+
+
+def run(folder, build=toy_build, **time_keys):
+    return run_scenario(scenario(**time_keys), folder, progress=False, figures=False,
+                        build=build)
+
+
+def assert_same_state(a, b):
+    for name in a.parcels.array_fields():
+        assert np.array_equal(getattr(a.parcels, name), getattr(b.parcels, name),
+                              equal_nan=True), name
+    assert a.time == b.time and a.step_count == b.step_count
+    assert np.array_equal(a.hydro.eta, b.hydro.eta)
+
+
+def assert_same_snapshots(folder_a, folder_b, extra_in_b=()):
+    fa, fb = snapshot_files(folder_a), snapshot_files(folder_b)
+    assert [f.name for f in fa] == [f.name for f in fb if f.name not in extra_in_b] and fa
+    fb = [f for f in fb if f.name not in extra_in_b]
+    for a, b in zip(fa, fb, strict=True):
+        da, db = read_snapshot(a), read_snapshot(b)
+        assert set(da.data_vars) == set(db.data_vars)
+        for name in da.data_vars:
+            assert np.array_equal(da[name].values, db[name].values, equal_nan=True), (a, name)
+
+
+def test_run_writes_the_output_folder(tmp_path):
+    result = run(tmp_path / "out")
+    out = tmp_path / "out"
+    assert result.time >= 60.0 and result.steps == result.simulation.step_count
+    assert (out / "scenario.toml").is_file() and (out / "summary.txt").is_file()
+    names = [f.name for f in snapshot_files(out)]
+    assert names[0] == "snapshot_000000000.nc" and len(names) == 4  # t = 0, 20, 40, 60
+    times = [float(read_snapshot(f)["time"].values[0]) for f in snapshot_files(out)]
+    assert times[0] == 0.0 and all(t >= k * 20.0 for k, t in enumerate(times))
+    ts = read_timeseries(out / "timeseries.nc")
+    assert ts["time"].values[-1] == result.time
+    assert list(out.glob("checkpoints/checkpoint_*.pkl"))
+    assert not list(out.rglob("*.tmp"))
+    summary = (out / "summary.txt").read_text()
+    assert str(out.resolve()) in summary and "snapshots/" in summary
+
+
+def test_two_runs_give_identical_results(tmp_path):
+    a = run(tmp_path / "a")
+    b = run(tmp_path / "b")
+    assert_same_state(a.simulation, b.simulation)
+    assert_same_snapshots(tmp_path / "a", tmp_path / "b")
+
+
+def test_resume_equals_uninterrupted_run(tmp_path):
+    straight = run(tmp_path / "straight", end=120.0)
+    first = run(tmp_path / "split", end=50.0)
+    assert first.time < straight.time
+    resumed = resume_run(tmp_path / "split", end=120.0, progress=False, figures=False)
+    assert resumed.simulation is not first.simulation
+    assert_same_state(straight.simulation, resumed.simulation)
+    # the first leg also wrote its final state (step 10, t = 50 s), off the 20 s schedule
+    assert_same_snapshots(tmp_path / "straight", tmp_path / "split",
+                          extra_in_b={f"snapshot_{first.steps:09d}.nc"})
+    ta, tb = read_timeseries(tmp_path / "straight/timeseries.nc"), read_timeseries(
+        tmp_path / "split/timeseries.nc")
+    tb = tb.sel(time=ta["time"].values)
+    assert tb.sizes["time"] == ta.sizes["time"]
+    for name in ta.data_vars:
+        assert np.array_equal(ta[name].values, tb[name].values, equal_nan=True), name
+
+
+_RUNNER = """
+import sys
+from _riverice_toy import NO_REGISTRIES, ToySimulation, toy_scenario_dict
+from riverice.scenario import from_dict
+from riverice.scenario.runner import run_scenario
+s = from_dict(toy_scenario_dict(end=150.0, checkpoint_interval=10.0), registries=NO_REGISTRIES)
+run_scenario(s, sys.argv[1], progress=False, figures=False,
+             build=lambda sc: ToySimulation(delay=float(sys.argv[2])))
+"""
+
+
+def test_killed_run_resumes_bit_for_bit_in_a_new_process(tmp_path):
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), str(TESTS)])}
+    folder = tmp_path / "killed"
+    proc = subprocess.Popen([sys.executable, "-c", _RUNNER, str(folder), "0.04"], env=env)
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and len(list(folder.glob("checkpoints/*.pkl"))) < 2:
+        time.sleep(0.02)
+    time.sleep(0.07)  # somewhere between two checkpoints
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    assert proc.returncode == -signal.SIGKILL, "the run finished before it could be killed"
+    assert not (folder / "summary.txt").exists()
+    cmd = [sys.executable, "-m", "riverice.cli", "resume", str(folder), "--no-progress",
+           "--no-figures"]
+    done = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert "finished" in done.stdout
+    straight = run_scenario(scenario(end=150.0, checkpoint_interval=10.0), tmp_path / "straight",
+                            progress=False, figures=False, build=toy_build)
+    assert_same_snapshots(tmp_path / "straight", folder)
+    last = read_snapshot(snapshot_files(folder)[-1])
+    assert np.array_equal(last["x"].values[0], straight.simulation.parcels.position[:, 0])
+    assert not list(folder.rglob("*.tmp"))
+
+
+def test_unwritable_output_folder_is_refused_before_running(tmp_path):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("not a folder")
+    built = []
+
+    def build(sc):
+        built.append(sc)
+        return ToySimulation()
+
+    with pytest.raises(PermissionError, match=r"output folder .*a_file/out.* is not writable"):
+        run_scenario(scenario(), blocker / "out", progress=False, build=build)
+    assert built == []
+
+
+def test_failing_run_writes_a_diagnosis_and_a_last_snapshot(tmp_path):
+    with pytest.raises(SimulationFailure) as e:
+        run(tmp_path / "out", build=partial(toy_build, fail_at_step=4))
+    msg = str(e.value)
+    assert "run failed at step 4" in msg and "simulated time t = " in msg
+    assert "parcel 5 (id 5) has velocity = [" in msg and "inf]" in msg
+    assert "time step (last dt = 1e+308 s) is above the stability limit" in msg
+    assert e.value.step == 4
+    with xr.open_dataset(e.value.snapshot) as ds:
+        assert msg.startswith(ds.attrs["error"]) and ds.attrs["step"] == 4
+    assert (tmp_path / "out" / "FAILED.txt").read_text().strip() == msg
+
+
+def test_parcel_leaving_through_a_bank_is_diagnosed(tmp_path):
+    with pytest.raises(SimulationFailure, match=r"step 3.*parcel 3 \(id 3\) is at y = -5 m, "
+                                                r"outside the banks.*leaving through a bank"):
+        run(tmp_path / "out", build=partial(toy_build, escape_at_step=3))
+
+
+def test_exception_inside_a_step_is_wrapped_with_step_and_time(tmp_path):
+    class Broken(ToySimulation):
+        def step(self):
+            if self.step_count == 2:
+                raise ValueError("velocity[7] = nan is not finite")
+            super().step()
+
+    with pytest.raises(SimulationFailure, match=r"step 2, simulated time t = 10 s: ValueError: "
+                                                r"velocity\[7\] = nan is not finite"):
+        run(tmp_path / "out", build=lambda sc: Broken())
+
+
+def test_resume_without_checkpoint(tmp_path):
+    with pytest.raises(FileNotFoundError, match="no checkpoint"):
+        resume_run(tmp_path, progress=False)
