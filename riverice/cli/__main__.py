@@ -1,4 +1,4 @@
-"""``python -m riverice.cli ...``: the same as the ``riverice`` command."""
+"""``python -m riverice.cli``: the ``riverice`` command without an installed entry point."""
 
 import sys
 
