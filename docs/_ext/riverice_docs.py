@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import ast
 import hashlib
+import json
 import os
 import re
 import shutil
@@ -78,9 +79,14 @@ def _docstring(script: Path) -> str:
     return ast.get_docstring(tree) or ""
 
 
-def run_comparison(script: Path, outdir: Path, root: Path, timeout: float) -> tuple[bool, str]:
-    """Run one comparison script in quick mode (cached by source hash)."""
-    key = _source_key(script, root)
+DEFAULT_ARGS = ("--quick", "--output", "{out}")
+
+
+def run_comparison(
+    script: Path, outdir: Path, root: Path, timeout: float, args: tuple[str, ...] = DEFAULT_ARGS
+) -> tuple[bool, str]:
+    """Run one comparison script in quick mode (cached by source hash and arguments)."""
+    key = _source_key(script, root) + repr(args)
     stamp = outdir / ".source-key"
     if stamp.exists() and stamp.read_text() == key and any(outdir.glob("*.png")):
         return True, "cached"
@@ -91,7 +97,7 @@ def run_comparison(script: Path, outdir: Path, root: Path, timeout: float) -> tu
     start = time.perf_counter()
     try:
         proc = subprocess.run(
-            [sys.executable, str(script), "--quick", "--output", str(outdir)],
+            [sys.executable, str(script), *(a.format(out=outdir) for a in args)],
             cwd=root,
             env=env,
             capture_output=True,
@@ -107,29 +113,37 @@ def run_comparison(script: Path, outdir: Path, root: Path, timeout: float) -> tu
         )
     if not any(outdir.glob("*.png")):
         return False, "wrote no PNG figure"
+    (outdir / "stdout.txt").write_text(proc.stdout, encoding="utf-8")
     stamp.write_text(key)
     return True, f"ran in {time.perf_counter() - start:.1f} s"
 
 
-def gallery_page(script: Path, outdir: Path, ran: bool) -> str:
+def gallery_page(
+    script: Path, outdir: Path, ran: bool, args: tuple[str, ...] = DEFAULT_ARGS
+) -> str:
     """MyST page for one comparison script."""
     doc = _docstring(script).strip()
     title, _, body = doc.partition("\n")
     title = title.strip().rstrip(".") or script.stem
     lines = [f"# {title}", "", body.strip(), ""]
     rel = f"../../../verification/{script.name}"
+    shown = " ".join(a.format(out="out/") for a in args)
     lines += [
-        f"Script: `verification/{script.name}`. Reproduce with "
-        f"`PYTHONPATH=. python verification/{script.name} --quick --output out/` "
-        "(drop `--quick` for the full-size comparison).",
+        f"Script: `verification/{script.name}`. This page shows the run "
+        f"`PYTHONPATH=. python verification/{script.name} {shown}` made during the "
+        "documentation build (a reduced size; see the script for the full comparison).",
         "",
     ]
     if ran:
         for png in sorted(outdir.glob("*.png")):
             lines += [f"```{{image}} {outdir.name}/{png.name}", ":width: 90%", "```", ""]
         summary = outdir / "summary.md"
+        stdout = outdir / "stdout.txt"
         if summary.exists():
             lines += ["## Numbers from this build", "", summary.read_text(encoding="utf-8"), ""]
+        elif stdout.exists() and stdout.read_text(encoding="utf-8").strip():
+            text = "\n".join(stdout.read_text(encoding="utf-8").rstrip().splitlines()[-60:])
+            lines += ["## Output of this build's run", "", "```text", text, "```", ""]
     else:
         lines += [
             "```{note}",
@@ -147,7 +161,9 @@ def build_gallery(app: Sphinx, root: Path, generated: Path) -> None:
     target = generated / "gallery"
     target.mkdir(parents=True, exist_ok=True)
     wanted = set()
-    for name in app.config.riverice_gallery:
+    for entry in app.config.riverice_gallery:
+        name, args = (entry, DEFAULT_ARGS) if isinstance(entry, str) else (entry[0], entry[1])
+        args = tuple(args)
         script = root / "verification" / name
         stem = Path(name).stem
         wanted.add(stem)
@@ -157,13 +173,15 @@ def build_gallery(app: Sphinx, root: Path, generated: Path) -> None:
         outdir = target / stem
         ran = False
         if app.config.riverice_gallery_mode == "run":
-            ok, message = run_comparison(script, outdir, root, app.config.riverice_gallery_timeout)
+            ok, message = run_comparison(
+                script, outdir, root, app.config.riverice_gallery_timeout, args
+            )
             if not ok:
                 logger.warning("gallery: verification/%s failed: %s", name, message)
             else:
                 logger.info("gallery: verification/%s %s", name, message)
             ran = ok
-        _write_if_changed(target / f"{stem}.md", gallery_page(script, outdir, ran))
+        _write_if_changed(target / f"{stem}.md", gallery_page(script, outdir, ran, args))
     for stale in target.glob("*.md"):
         if stale.stem not in wanted:
             stale.unlink()
@@ -171,7 +189,111 @@ def build_gallery(app: Sphinx, root: Path, generated: Path) -> None:
 
 # --- verification report --------------------------------------------------------
 
-_MD_IMAGE = re.compile(r"!\[([^\]]*)\]\((?!https?://|/)([^)]+)\)")
+_RST_SPECIAL = re.compile(r"([\\*`|_])")
+
+
+def rst_text(text: object) -> str:
+    """``text`` as plain reST text: every markup character escaped, newlines joined."""
+    return _RST_SPECIAL.sub(r"\\\1", " ".join(str(text).split()))
+
+
+def _number(x: object) -> str:
+    return f"{x:.4g}" if isinstance(x, float) else str(x)
+
+
+def case_descriptions(root: Path) -> dict[str, str]:
+    """Case name -> description, from the case scripts (empty if they cannot be loaded)."""
+    try:
+        from riverice.verify.discovery import discover_cases
+
+        return {c.name: c.description for c in discover_cases(root / "verification")}
+    except Exception as exc:  # a broken case script is reported by riverice verify itself
+        logger.info("verification: case descriptions unavailable (%s)", exc)
+        return {}
+
+
+def verification_page(report: dict, descriptions: dict[str, str]) -> str:
+    """The reST page of a verification report (``report.json`` of ``riverice verify``)."""
+    summary = report.get("summary", {})
+    lines = [
+        ".. This file is generated by docs/_ext/riverice_docs.py from report.json; do not edit.",
+        "",
+        "Verification report",
+        "===================",
+        "",
+        f"riverice {rst_text(report.get('riverice_version', '?'))}, "
+        f"{rst_text(report.get('created_utc', '?'))}, Python {rst_text(report.get('python', '?'))}"
+        + (
+            ", **quick mode** (coarser runs with their own stated tolerances)"
+            if report.get("quick")
+            else ""
+        )
+        + ".",
+        "",
+        f"{summary.get('total', 0)} case(s): {summary.get('pass', 0)} passed, "
+        f"{summary.get('fail', 0)} failed, {summary.get('xfail', 0)} expected failure(s), "
+        f"{summary.get('xpass', 0)} unexpectedly passed, {summary.get('error', 0)} error(s). "
+        f"Units: {rst_text(report.get('units', 'SI'))}.",
+        "",
+        ".. list-table::",
+        "   :header-rows: 1",
+        "",
+        "   * - case",
+        "     - status",
+        "     - metrics passed",
+        "     - wall time (s)",
+    ]
+    cases = report.get("cases", [])
+    for c in cases:
+        metrics = c.get("metrics", [])
+        ok = sum(bool(m.get("passed")) for m in metrics)
+        lines += [
+            f"   * - {rst_text(c['name'])}",
+            f"     - **{str(c.get('status', '?')).upper()}**",
+            f"     - {ok}/{len(metrics)}",
+            f"     - {c.get('wall_time_s', float('nan')):.2f}",
+        ]
+    for c in cases:
+        title = f"{c['name']}: {str(c.get('status', '?')).upper()}"
+        lines += ["", rst_text(title), "-" * len(rst_text(title)), ""]
+        if descriptions.get(c["name"]):
+            lines += [rst_text(descriptions[c["name"]]), ""]
+        if c.get("expected_failure"):
+            lines += [f"**Expected failure:** {rst_text(c.get('xfail_reason', ''))}", ""]
+        metrics = c.get("metrics", [])
+        if metrics:
+            lines += [
+                ".. list-table::",
+                "   :header-rows: 1",
+                "   :widths: 28 10 12 6 6 38",
+                "",
+                "   * - metric",
+                "     - value",
+                "     - tolerance",
+                "     - unit",
+                "     - result",
+                "     - reason for the tolerance",
+            ]
+            for m in metrics:
+                lines += [
+                    f"   * - {rst_text(m.get('name', ''))}",
+                    f"     - {rst_text(_number(m.get('value')))}",
+                    f"     - {rst_text(m.get('comparison', ''))} "
+                    f"{rst_text(_number(m.get('tolerance')))}",
+                    f"     - {rst_text(m.get('unit', ''))}",
+                    f"     - {'pass' if m.get('passed') else '**FAIL**'}",
+                    f"     - {rst_text(m.get('reason', ''))}",
+                ]
+            lines.append("")
+        for fig in c.get("figures", []):
+            lines += [f".. image:: verification/{fig}", "   :width: 90%", ""]
+        for note in c.get("notes", []):
+            lines.append(f"* {rst_text(note)}")
+        if c.get("notes"):
+            lines.append("")
+        if c.get("error"):
+            lines += ["::", ""] + [f"   {line}" for line in str(c["error"]).splitlines()] + [""]
+    return "\n".join(lines) + "\n"
 
 
 def build_verification(app: Sphinx, root: Path, generated: Path) -> str | None:
@@ -179,7 +301,8 @@ def build_verification(app: Sphinx, root: Path, generated: Path) -> str | None:
 
     ``riverice_verify_mode``: ``"committed"`` copies ``docs/verification_report/``
     (written by ``docs/update_verification_report.py``); ``"run"`` runs
-    ``riverice verify --quick`` at build time; ``"off"`` includes no report.
+    ``riverice verify --quick`` at build time; ``"off"`` includes no report. The page
+    is rendered from ``report.json``.
     """
     mode = app.config.riverice_verify_mode
     target = generated / "verification"
@@ -202,17 +325,18 @@ def build_verification(app: Sphinx, root: Path, generated: Path) -> str | None:
             logger.warning("verification: riverice verify --quick timed out")
             return None
         # exit status 1 means a case failed: the report says so, which is not a build error
-        if proc.returncode not in (0, 1) or not (target / "report.md").exists():
+        if proc.returncode not in (0, 1) or not (target / "report.json").exists():
             logger.warning("verification: riverice verify crashed:\n%s", proc.stderr[-3000:])
             return None
     else:
         committed = Path(app.srcdir) / "verification_report"
-        if not (committed / "report.md").exists():
+        if not (committed / "report.json").exists():
             return None
         shutil.copytree(committed, target)
-    text = (target / "report.md").read_text(encoding="utf-8")
-    text = _MD_IMAGE.sub(lambda m: f"![{m.group(1)}](verification/{m.group(2)})", text)
-    _write_if_changed(generated / "verification_report.md", text)
+    report = json.loads((target / "report.json").read_text(encoding="utf-8"))
+    _write_if_changed(
+        generated / "verification_report.rst", verification_page(report, case_descriptions(root))
+    )
     return "generated/verification_report"
 
 
@@ -441,7 +565,7 @@ def on_builder_inited(app: Sphinx) -> None:
     )
     report = build_verification(app, root, generated)
     if report is None:
-        stale = generated / "verification_report.md"
+        stale = generated / "verification_report.rst"
         if stale.exists():
             stale.unlink()
     _write_if_changed(
