@@ -202,3 +202,35 @@ def test_bad_parameters_are_named():
     with pytest.raises(ValueError, match="critical_velocity"):
         UnderIceErosion(critical_velocity=0.0)
     assert sorted(PROCESSES.available()) == ["boom-limit", "entrainment", "erosion"]
+
+
+# ------------------------------------------------------------- on the real simulator
+def test_processes_on_the_simulation():
+    """Boom limit and entrainment as observers of the real Simulation (when available)."""
+    simulation = pytest.importorskip("riverice.simulation")
+    channel_mod = pytest.importorskip("riverice.geometry.channel")
+    from riverice.hydro.prescribed import UniformCurrent
+
+    def make(current):
+        channel = channel_mod.Channel.straight(1000.0, 200.0, booms_at=(800.0,))
+        parcels = simulation.lattice_parcels(500.0, 780.0, 0.0, 200.0, 40.0, 0.3, 0.6)
+        sim = simulation.Simulation(parcels, channel, hydrodynamics=UniformCurrent((current, 0.0)))
+        return sim, sim.total_mass()
+
+    # fast water (1 m/s > V_c(0.3 m) ~ 0.7 m/s): parcels at the boom are entrained
+    sim, m0 = make(1.0)
+    ent = Entrainment(at_leading_edge=False)
+    sim.run(120.0, observers=[ent])
+    assert ent.removed_mass > 0
+    assert sim.mass_balance_error(m0) == pytest.approx(0.0, abs=1e-12)
+    # slow water: nothing is entrained
+    sim, m0 = make(0.5)
+    ent = Entrainment()
+    sim.run(120.0, observers=[ent])
+    assert ent.removed_mass == 0.0
+    # a boom with a tiny design load submerges at the first load record; ice then passes it
+    sim, m0 = make(0.5)
+    limit = BoomLimit(design_load=1e-3)
+    sim.run(600.0, observers=[limit])
+    assert sim.channel.booms == [] and len(limit.removed_booms) == 1
+    assert (sim.parcels.position[:, 0] > 800.0).any()

@@ -146,6 +146,7 @@ class Recorder:
         self._next = 0.0
         self.series: list[tuple[float, int, float, float]] = []
         self.peak_parcels = 0
+        self.wall0 = time.perf_counter()
 
     def __call__(self, sim) -> None:
         p = sim.parcels
@@ -156,6 +157,9 @@ class Recorder:
                                       "t": p.thickness.copy(), "grounded": p.grounded.copy(),
                                       "time": sim.time}
         if sim.time >= self._next:
+            if int(self._next) % 1800 == 0:
+                print(f"t = {sim.time / HOUR:6.2f} h  parcels {p.n:5d}  steps {sim.step_count}  "
+                      f"wall {time.perf_counter() - self.wall0:7.1f} s", flush=True)
             area = p.mass / np.maximum(p.density, 1e-12)
             self.series.append((sim.time, p.n, float(area[p.grounded].sum()),
                                 float(p.thickness.max()) if p.n else 0.0))
