@@ -139,7 +139,7 @@ def _centre_points(params, s):
 class Recorder:
     """Observer: snapshots at given times, grounded area and parcel count over time."""
 
-    def __init__(self, snapshot_times, every: float = 300.0) -> None:
+    def __init__(self, snapshot_times, every: float = 120.0) -> None:
         self.snapshot_times = sorted(snapshot_times)
         self.snapshots: dict[float, dict[str, np.ndarray]] = {}
         self.every = every
@@ -157,7 +157,7 @@ class Recorder:
                                       "t": p.thickness.copy(), "grounded": p.grounded.copy(),
                                       "time": sim.time}
         if sim.time >= self._next:
-            if int(self._next) % 1800 == 0:
+            if int(self._next) % 600 == 0:
                 print(f"t = {sim.time / HOUR:6.2f} h  parcels {p.n:5d}  steps {sim.step_count}  "
                       f"wall {time.perf_counter() - self.wall0:7.1f} s", flush=True)
             area = p.mass / np.maximum(p.density, 1e-12)

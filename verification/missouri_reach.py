@@ -334,7 +334,8 @@ bed_slope = {p.slope:g}
 manning_bed = {p.manning_bed:g}
 manning_ice = {p.manning_ice:g}
 mesh_spacing = 50.0
-depth = {dc:.3f}
+# mean depth of the parabolic section at 566 m^3/s (for the static-jam quick look)
+depth = {dc * (1.0 - (1.0 - p.bank_depth_ratio) / 3.0):.3f}
 
 [ice]
 thickness = 0.3

@@ -33,6 +33,16 @@ def _load(source: str | Path, base: Sequence[str], member: SweepMember):
     return load_scenario(source, [*base, *member.overrides])
 
 
+def _mean_width(left, right) -> float:
+    """Mean width of the reach between two bank polylines, m: area / mean bank length."""
+    lv, rv = np.asarray(left, dtype=float), np.asarray(right, dtype=float)
+    poly = np.vstack([lv, rv[::-1]])
+    x, y = poly[:, 0], poly[:, 1]
+    area = 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
+    length = 0.5 * sum(float(np.hypot(*np.diff(v, axis=0).T).sum()) for v in (lv, rv))
+    return area / length
+
+
 class StaticJamMember:
     """One member = the static jam of eqs. 48-49 for the member's scenario.
 
@@ -45,7 +55,8 @@ class StaticJamMember:
 
     Notes
     -----
-    From the validated scenario: width B (``geometry.width``); mean current
+    From the validated scenario: width B (``geometry.width``, or for a scenario
+    with bank polylines the water-surface area over the mean bank length); mean current
     ``V = discharge / (B h)`` when ``hydraulics.discharge > 0`` (h =
     ``hydraulics.depth``), else ``hydraulics.current_u``; the ice volume per unit
     width brought to the boom in ``time.end``: initial cover ``N t (x_b - x_a)``
@@ -74,7 +85,10 @@ class StaticJamMember:
 
         sc = _load(self.source, self.overrides, member)
         geo, hyd, ice, t = sc["geometry"], sc["hydraulics"], sc["ice"], sc["time"]
-        width = float(geo["width"])
+        if geo["left_bank"] is not None and geo["right_bank"] is not None:
+            width = _mean_width(geo["left_bank"], geo["right_bank"])
+        else:
+            width = float(geo["width"])
         depth = float(hyd["depth"])
         if hyd["discharge"] > 0:
             velocity = float(hyd["discharge"]) / (width * depth)
