@@ -85,7 +85,7 @@ class StaticJamMember:
 
         sc = _load(self.source, self.overrides, member)
         geo, hyd, ice, t = sc["geometry"], sc["hydraulics"], sc["ice"], sc["time"]
-        if geo["left_bank"] is not None and geo["right_bank"] is not None:
+        if geo.get("left_bank") is not None and geo.get("right_bank") is not None:
             width = _mean_width(geo["left_bank"], geo["right_bank"])
         else:
             width = float(geo["width"])
