@@ -96,6 +96,7 @@ def build(params: reach.ReachParameters, *, spacing: float = 50.0, n_across: int
     converged, steps, residual = reach.spin_up(hydro, max_time=spin_up_hours * HOUR)
     spin_wall = time.perf_counter() - t0
     hydro.time = 0.0
+    _hold_water_step(hydro)
     left, right, boom_line = reach.banks_and_boom(params, stations=n_along + 1)
     channel = Channel(left, right, [Boom(boom_line, name="RM16", n_bins=10)])
     empty = Parcels.from_arrays(np.zeros((0, 2)), np.zeros(0), np.zeros(0), np.zeros(0),
@@ -127,6 +128,26 @@ def build(params: reach.ReachParameters, *, spacing: float = 50.0, n_across: int
         hydro.step = timer.wrap("hydrodynamics: water steps", hydro.step)
         sim.step = timer.wrap("total step", sim.step)
     return sim, hydro, info
+
+
+def _hold_water_step(hydro, margin: float = 0.8) -> None:
+    """Work around a time-step ratchet in ``FiniteElementShallowWater.run`` (reported).
+
+    ``run`` shortens its last step to land on the coupling time and then keeps
+    the shortened step as its "previous step" for the next call, so with one
+    call per ice step the water step shrinks call after call (measured on this
+    reach: 36 water steps per 60 s at the first call, 675 at the twelfth, the
+    stability limit staying at 1.93 s). Here each coupling call first fixes the
+    water step at ``margin`` x the current stability limit.
+    """
+    advance = hydro.advance
+
+    def advance_with_fixed_step(dt, parcels=None):
+        hydro.fixed_time_step = None
+        hydro.fixed_time_step = margin * hydro.stable_time_step()
+        return advance(dt, parcels)
+
+    hydro.advance = advance_with_fixed_step
 
 
 def _centre_points(params, s):
