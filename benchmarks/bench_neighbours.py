@@ -22,7 +22,10 @@ Targets at N = 4e5 (ratios method / cKDTree):
 * peak memory of a 1e6 search ≤ 1 GiB (peak resident set of a fresh process
   that builds the 1e6 lattice and searches it; ``--no-memory`` skips it).
 
-Run: ``PYTHONPATH=. python benchmarks/bench_neighbours.py [--large] [--scaling]``.
+Run: ``PYTHONPATH=. python benchmarks/bench_neighbours.py [--large] [--scaling]
+[--clock cpu]``. ``--clock cpu`` times with the process's CPU time instead of
+wall time: every timed path runs on one thread, so on a machine shared with
+other jobs this is the steadier measure (the targets are stated for wall time).
 The exit code is 0 whatever the outcome; the verdicts are printed.
 """
 
@@ -84,11 +87,18 @@ def density_pass(p: np.ndarray, pairs, kernel) -> np.ndarray:
     return mass_density(np.ones(p.shape[0]), geometry)
 
 
+#: Clocks the timings can use: wall time (the default, what the targets mean) or
+#: the process's CPU time (less sensitive to other jobs on a shared machine;
+#: every timed code path here runs on one thread).
+CLOCKS: dict[str, Callable[[], float]] = {"wall": time.perf_counter, "cpu": time.process_time}
+_clock = CLOCKS["wall"]
+
+
 def timed(fn: Callable[[], object]) -> tuple[float, object]:
-    """Wall time of one call, s, and its result."""
-    t0 = time.perf_counter()
+    """Time of one call, s (on the selected clock), and its result."""
+    t0 = _clock()
     out = fn()
-    return time.perf_counter() - t0, out
+    return _clock() - t0, out
 
 
 def canonical(i: np.ndarray, j: np.ndarray) -> np.ndarray:
@@ -278,7 +288,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--scaling", action="store_true", help="fit the cost exponent 1e5..1e6")
     parser.add_argument("--no-memory", action="store_true", help="skip the 1e6 memory check")
     parser.add_argument("--repeats", type=int, default=5, help="repeats per timing (best taken)")
+    parser.add_argument(
+        "--clock",
+        choices=sorted(CLOCKS),
+        default="wall",
+        help="wall time (default) or process CPU time (steadier on a busy machine)",
+    )
     args = parser.parse_args(argv)
+    global _clock
+    _clock = CLOCKS[args.clock]
     repeats = max(1, args.repeats)
 
     print("Warming up (numba compilation or cache load)...")
@@ -293,7 +311,10 @@ def main(argv: list[str] | None = None) -> int:
         f"cores visible: {os.cpu_count()}, load average {os.getloadavg()[0]:.2f}"
     )
     print(f"Workload: jittered lattice (spacing 1 m, jitter ±0.25 m), radius {RADIUS} m, circle")
-    print(f"Time = best of {repeats}; ratio = time / cKDTree (construction + query_pairs)\n")
+    print(
+        f"Time = best of {repeats} on the {args.clock} clock; "
+        "ratio = time / cKDTree (construction + query_pairs)\n"
+    )
     results = [bench_size(n, repeats, METHODS) for n in sizes]
     print_table(results)
     print_targets(results)
