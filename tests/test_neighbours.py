@@ -399,3 +399,22 @@ def test_comparison_detects_a_disagreeing_method(monkeypatch):
                 comparison.Variant("drops", "test-drops-one"))  # fmt: skip
     result = comparison.compare_at(200, variants, repeats=1)
     assert not result.agree and result.disagreeing == ["drops"]
+
+
+def test_benchmark_script_runs_on_a_small_size(capsys):
+    """Smoke test of benchmarks/bench_neighbours.py (its timings are not judged here)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(
+        "bench_neighbours", ROOT / "benchmarks" / "bench_neighbours.py"
+    )
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    result = bench.bench_size(3000, 1, bench.METHODS)
+    assert result["agree"] and all(result["agree"].values())
+    assert result["pairs"] > 3000
+    bench.print_table([result])
+    bench.print_targets([result])
+    out = capsys.readouterr().out
+    assert "every method's pair set equals cKDTree's" in out
+    assert "not run: no target verdicts" in out
