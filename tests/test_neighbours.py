@@ -105,6 +105,11 @@ def point_sets(draw, max_n: int = 150):
     return p, radius, window
 
 
+def plain_python(compiled):
+    """The plain-Python function behind a numba dispatcher (itself under NUMBA_DISABLE_JIT)."""
+    return getattr(compiled, "py_func", compiled)
+
+
 def _lattice_case(n: int = 2000) -> tuple[np.ndarray, np.ndarray]:
     p = jittered_lattice(n, seed=3)
     return p, np.random.default_rng(4).uniform(0.5, 2.5, p.shape[0])
@@ -280,7 +285,7 @@ def test_heapsort_sorts(values):
     np.testing.assert_array_equal(keys[order], np.sort(keys))
     # the plain-Python path (what NUMBA_DISABLE_JIT=1 runs) gives the same sort
     k2, items = keys.copy(), np.arange(keys.size)
-    heapsort_segment.py_func(k2, items, 0, keys.size)
+    plain_python(heapsort_segment)(k2, items, 0, keys.size)
     np.testing.assert_array_equal(k2, np.sort(keys))
     np.testing.assert_array_equal(keys[items], k2)
 
@@ -305,7 +310,7 @@ def test_pair_rule_copies_agree(module):
                     big = max(ra, rb)
                     circle = dx * dx + dy * dy < big * big
                     square = abs(dx) < big and abs(dy) < big
-                    for fn in (module.in_window, module.in_window.py_func):
+                    for fn in (module.in_window, plain_python(module.in_window)):
                         assert fn(dx, dy, ra, rb, False) == circle
                         assert fn(dx, dy, ra, rb, True) == square
 
