@@ -166,6 +166,19 @@ class NeighbourSearchContract:
         self.check_pairs(found)
         assert found.as_set() == expected
 
+    @pytest.mark.parametrize("guess", [0.0, 0.5, 100.0])
+    def test_output_buffer_guess_does_not_change_the_pairs(self, guess):
+        """A too-small first buffer makes the compiled search run again, exactly."""
+        p, radius = _lattice_case()
+        search = self.make()
+        if not hasattr(search, "_pairs_per_parcel"):
+            pytest.skip("this method sizes its output itself")
+        search._pairs_per_parcel = guess
+        found = search.pairs(p, radius, "circle")
+        self.check_pairs(found)
+        assert found.as_set() == _lattice_reference("circle")
+        assert search._pairs_per_parcel == pytest.approx(len(found) / p.shape[0])
+
     def test_hand_worked_examples(self):
         s = self.make()
         line = np.array([[0.0, 0.0], [1.0, 0.0], [3.0, 0.0]])

@@ -31,24 +31,38 @@ def safe_cell_size(max_radius: float, extent: float) -> float:
     return max_radius * (1.0 + CELL_MARGIN) + 1e-14 * extent
 
 
-def run_two_pass(search_pass: Callable[..., None], n: int, *args) -> tuple[np.ndarray, np.ndarray]:
-    """Run a compiled ``search_pass`` twice: count pairs per emitter, then fill.
+#: First guess of pairs per parcel for the output buffers (an SPH set with a
+#: search radius of 2l on a spacing-l lattice has about 2π ≈ 6.3).
+DEFAULT_PAIRS_PER_PARCEL = 8.0
 
-    ``search_pass(*args, counts, offsets, out_i, out_j, write)`` must, for
-    ``write=False``, store in ``counts[a]`` the number of pairs parcel ``a``
-    emits; for ``write=True`` it writes them to ``out_i/out_j`` from
-    ``offsets[a]`` on. Returns (i, j) as int64 arrays.
+
+def run_search_pass(
+    search_pass: Callable[..., int], n: int, pairs_per_parcel: float, *args
+) -> tuple[np.ndarray, np.ndarray]:
+    """Run a compiled pair search into buffers guessed large enough; rerun if not.
+
+    ``search_pass(*args, out_i, out_j)`` writes the pairs it finds into
+    ``out_i/out_j`` as long as they fit and returns how many it found. The
+    buffers are sized ``pairs_per_parcel * n`` (plus 10 %); when the search
+    finds more, it is run once more into buffers of the exact size. So a
+    good guess costs one pass, a bad one two (count, then fill).
+
+    Returns
+    -------
+    (i, j) : ndarray of int64
+        The pairs (views of the buffers, trimmed to the number found).
     """
-    counts = np.zeros(n, dtype=np.int64)
-    offsets = np.zeros(n + 1, dtype=np.int64)
-    dummy = np.empty(0, dtype=np.int64)
-    search_pass(*args, counts, offsets, dummy, dummy, False)
-    np.cumsum(counts, out=offsets[1:])
-    total = int(offsets[-1])
-    out_i = np.empty(total, dtype=np.int64)
-    out_j = np.empty(total, dtype=np.int64)
-    search_pass(*args, counts, offsets, out_i, out_j, True)
-    return out_i, out_j
+    capacity = int(1.1 * max(pairs_per_parcel, 0.0) * n) + 16
+    out_i = np.empty(capacity, dtype=np.int64)
+    out_j = np.empty(capacity, dtype=np.int64)
+    total = int(search_pass(*args, out_i, out_j))
+    if total > capacity:
+        out_i = np.empty(total, dtype=np.int64)
+        out_j = np.empty(total, dtype=np.int64)
+        again = int(search_pass(*args, out_i, out_j))
+        if again != total:  # pragma: no cover - a deterministic pass cannot differ
+            raise RuntimeError(f"search pass found {total} then {again} pairs")
+    return out_i[:total], out_j[:total]
 
 
-__all__ = ["CELL_MARGIN", "run_two_pass", "safe_cell_size"]
+__all__ = ["CELL_MARGIN", "DEFAULT_PAIRS_PER_PARCEL", "run_search_pass", "safe_cell_size"]

@@ -29,7 +29,11 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from riverice.neighbours._pairtest import run_two_pass, safe_cell_size
+from riverice.neighbours._pairtest import (
+    DEFAULT_PAIRS_PER_PARCEL,
+    run_search_pass,
+    safe_cell_size,
+)
 from riverice.neighbours.base import (
     NEIGHBOUR_SEARCHES,
     NeighbourSearch,
@@ -125,22 +129,25 @@ def suffix_max(values: np.ndarray) -> np.ndarray:
 
 
 @njit(cache=True)
-def x_window_pass(x, y, r, order, r_after, square, counts, offsets, out_i, out_j, write):
-    """The paper's list: scan forward in x within each parcel's window, test y."""
+def x_window_pass(x, y, r, order, r_after, square, out_i, out_j):
+    """The paper's list: scan forward in x within each parcel's window, test y.
+
+    Writes pairs (original indices) into ``out_i/out_j`` while they fit and
+    returns the number found (see ``run_search_pass``).
+    """
     n = x.shape[0]
+    cap = out_i.shape[0]
+    k = 0
     for a in range(n):
         reach = max(r[a], r_after[a + 1])
-        k = offsets[a]
-        found = 0
         b = a + 1
         while b < n and x[b] - x[a] < reach:
             if in_window(x[b] - x[a], y[b] - y[a], r[a], r[b], square):
-                if write:
-                    emit(out_i, out_j, k + found, order[a], order[b])
-                found += 1
+                if k < cap:
+                    emit(out_i, out_j, k, order[a], order[b])
+                k += 1
             b += 1
-        if not write:
-            counts[a] = found
+    return k
 
 
 @njit(cache=True)
@@ -182,7 +189,7 @@ def sort_strips_on_y(y_keys: np.ndarray, order: np.ndarray, run_start: np.ndarra
 @njit(cache=True)
 def strip_pass(
     x, y, r, order, run_start, run_strip, run_rmax, square,
-    counts, offsets, out_i, out_j, write,
+    out_i, out_j,
 ):  # fmt: skip
     """Strip layout: own strip forward in y, then the next strip's y window.
 
@@ -190,9 +197,12 @@ def strip_pass(
     window in the next strip only moves forward: one pointer per strip
     replaces a bisection per parcel. Its reach is the largest radius of the
     two strips; each parcel's own reach, ``max(radius_a, largest radius in
-    the strip searched)``, ends its scan.
+    the strip searched)``, ends its scan. Writes pairs (original indices)
+    while they fit and returns the number found (see ``run_search_pass``).
     """
     nruns = run_start.shape[0] - 1
+    cap = out_i.shape[0]
+    k = 0
     for u in range(nruns):
         v = u + 1
         has_next = v < nruns and run_strip[v] == run_strip[u] + 1
@@ -201,15 +211,13 @@ def strip_pass(
         reach_uv = max(run_rmax[u], run_rmax[v]) if has_next else 0.0
         end_u = run_start[u + 1]
         for a in range(run_start[u], end_u):
-            k = offsets[a]
-            found = 0
             reach = max(r[a], run_rmax[u])
             b = a + 1
             while b < end_u and y[b] - y[a] < reach:
                 if in_window(x[b] - x[a], y[b] - y[a], r[a], r[b], square):
-                    if write:
-                        emit(out_i, out_j, k + found, order[a], order[b])
-                    found += 1
+                    if k < cap:
+                        emit(out_i, out_j, k, order[a], order[b])
+                    k += 1
                 b += 1
             if has_next:
                 while lo < end_v and y[lo] - y[a] <= -reach_uv:
@@ -218,12 +226,11 @@ def strip_pass(
                 b = lo
                 while b < end_v and y[b] - y[a] < reach:
                     if in_window(x[b] - x[a], y[b] - y[a], r[a], r[b], square):
-                        if write:
-                            emit(out_i, out_j, k + found, order[a], order[b])
-                        found += 1
+                        if k < cap:
+                            emit(out_i, out_j, k, order[a], order[b])
+                        k += 1
                     b += 1
-            if not write:
-                counts[a] = found
+    return k
 
 
 @njit(cache=True)
@@ -262,6 +269,9 @@ class HeapsortSearch(NeighbourSearch):
         module docstring).
     """
 
+    #: Pairs per parcel found by the last search: sizes the next output buffers.
+    _pairs_per_parcel: float = DEFAULT_PAIRS_PER_PARCEL
+
     def __init__(self, strips: bool = True) -> None:
         self.strips = bool(strips)
 
@@ -283,10 +293,11 @@ class HeapsortSearch(NeighbourSearch):
         heapsort_segment(x_keys, order, 0, s.n)  # the paper's heap, keyed on x
         if not self.strips:
             r = s.radius[order]
-            i, j = run_two_pass(
-                x_window_pass, s.n, x_keys, s.positions[order, 1], r, order,
-                suffix_max(r), s.square,
+            i, j = run_search_pass(
+                x_window_pass, s.n, self._pairs_per_parcel,
+                x_keys, s.positions[order, 1], r, order, suffix_max(r), s.square,
             )  # fmt: skip
+            self._pairs_per_parcel = i.size / s.n
             return Pairs(i, j)
         width = safe_cell_size(s.max_radius, float(s.positions.max()))
         run_start, run_strip = strip_runs(x_keys, width)
@@ -294,8 +305,9 @@ class HeapsortSearch(NeighbourSearch):
         sort_strips_on_y(y_keys, order, run_start)
         xs, r = gather_x_and_radius(order, s.positions, s.radius)
         run_rmax = run_max_radius(r, run_start)
-        i, j = run_two_pass(
-            strip_pass, s.n, xs, y_keys, r, order,
-            run_start, run_strip, run_rmax, s.square,
+        i, j = run_search_pass(
+            strip_pass, s.n, self._pairs_per_parcel,
+            xs, y_keys, r, order, run_start, run_strip, run_rmax, s.square,
         )  # fmt: skip
+        self._pairs_per_parcel = i.size / s.n
         return Pairs(i, j)

@@ -18,7 +18,11 @@ import math
 import numpy as np
 from numba import njit
 
-from riverice.neighbours._pairtest import run_two_pass, safe_cell_size
+from riverice.neighbours._pairtest import (
+    DEFAULT_PAIRS_PER_PARCEL,
+    run_search_pass,
+    safe_cell_size,
+)
 from riverice.neighbours.base import (
     NEIGHBOUR_SEARCHES,
     NeighbourSearch,
@@ -141,27 +145,27 @@ def gather_in_cell_order(order, pos, r, cell):
 
 
 @njit(cache=True)
-def cell_pass(
-    x, y, r, order, cell, cell_start, ncx, ncy, square, counts, offsets, out_i, out_j, write
-):
-    """One pass over the half stencil of every parcel (count or fill).
+def cell_pass(x, y, r, order, cell, cell_start, ncx, ncy, square, out_i, out_j):
+    """Visit the half stencil of every parcel; write pairs while they fit.
 
-    Arrays are in sorted (cell) order; pairs are written as original indices.
+    Arrays are in sorted (cell) order; pairs are written as original indices
+    into ``out_i/out_j`` as long as there is room. Returns the number of
+    pairs found (possibly more than were written; see ``run_search_pass``).
     """
     n = x.shape[0]
+    cap = out_i.shape[0]
+    k = 0
     for a in range(n):
         c = cell[a]
         cy = c // ncx
         cx = c - cy * ncx
-        k = offsets[a]
-        found = 0
         # Own row: the rest of the own cell, then the cell to the right.
         hi = cell_start[cy * ncx + min(cx + 1, ncx - 1) + 1]
         for b in range(a + 1, hi):
             if in_window(x[b] - x[a], y[b] - y[a], r[a], r[b], square):
-                if write:
-                    emit(out_i, out_j, k + found, order[a], order[b])
-                found += 1
+                if k < cap:
+                    emit(out_i, out_j, k, order[a], order[b])
+                k += 1
         # Row above: three adjacent cells, one contiguous range.
         if cy + 1 < ncy:
             row = (cy + 1) * ncx
@@ -169,11 +173,10 @@ def cell_pass(
             hi = cell_start[row + min(cx + 1, ncx - 1) + 1]
             for b in range(lo, hi):
                 if in_window(x[b] - x[a], y[b] - y[a], r[a], r[b], square):
-                    if write:
-                        emit(out_i, out_j, k + found, order[a], order[b])
-                    found += 1
-        if not write:
-            counts[a] = found
+                    if k < cap:
+                        emit(out_i, out_j, k, order[a], order[b])
+                    k += 1
+    return k
 
 
 @NEIGHBOUR_SEARCHES.register("linked-list")
@@ -184,6 +187,9 @@ class LinkedListSearch(NeighbourSearch):
     parcel, see :func:`grid_shape`). Runs on one thread (numba ``parallel``
     was measured not to pay on the shared two-core machine).
     """
+
+    #: Pairs per parcel found by the last search: sizes the next output buffers.
+    _pairs_per_parcel: float = DEFAULT_PAIRS_PER_PARCEL
 
     def __repr__(self) -> str:
         return "LinkedListSearch()"
@@ -199,5 +205,19 @@ class LinkedListSearch(NeighbourSearch):
         head, nxt, cell = build_chains(s.positions, size, ncx, ncy)
         order, cell_start = walk_chains(head, nxt)
         xs, ys, rs, cs = gather_in_cell_order(order, s.positions, s.radius, cell)
-        i, j = run_two_pass(cell_pass, s.n, xs, ys, rs, order, cs, cell_start, ncx, ncy, s.square)
+        i, j = run_search_pass(
+            cell_pass,
+            s.n,
+            self._pairs_per_parcel,
+            xs,
+            ys,
+            rs,
+            order,
+            cs,
+            cell_start,
+            ncx,
+            ncy,
+            s.square,
+        )
+        self._pairs_per_parcel = i.size / s.n
         return Pairs(i, j)

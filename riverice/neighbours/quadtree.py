@@ -18,7 +18,10 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from riverice.neighbours._pairtest import run_two_pass
+from riverice.neighbours._pairtest import (
+    DEFAULT_PAIRS_PER_PARCEL,
+    run_search_pass,
+)
 from riverice.neighbours.base import (
     NEIGHBOUR_SEARCHES,
     NeighbourSearch,
@@ -162,20 +165,20 @@ def _boxes_apart(box, a: int, b: int, reach: float, square: bool) -> bool:
 @njit(cache=True)
 def tree_pass(
     x, y, r, order, start, stop, child, box, rmax, leaves, depth, square,
-    counts, offsets, out_i, out_j, write,
+    out_i, out_j,
 ):  # fmt: skip
-    """One pass (count or fill) over every leaf's neighbourhood in the tree.
+    """Walk the tree from every leaf; write pairs while they fit.
 
-    Arrays x, y, r, order are in tree order; pairs are written as original indices.
+    Arrays x, y, r, order are in tree order; pairs are written as original
+    indices. Returns the number of pairs found (see ``run_search_pass``).
     """
+    cap = out_i.shape[0]
+    k = 0
+    stack = np.empty(3 * depth + 4, dtype=np.int64)
     for t in range(leaves.shape[0]):
         leaf = leaves[t]
-        stack = np.empty(3 * depth + 4, dtype=np.int64)
-        top = 0
         stack[0] = 0
         top = 1
-        for a in range(start[leaf], stop[leaf]):
-            counts[a] = 0
         while top > 0:
             top -= 1
             node = stack[top]
@@ -190,20 +193,18 @@ def tree_pass(
                 and (child[node, 2] == -1 and child[node, 3] == -1)
             ):
                 for a in range(start[leaf], stop[leaf]):
-                    found = counts[a]
-                    k = offsets[a]
                     for b in range(max(start[node], a + 1), stop[node]):
                         if in_window(x[b] - x[a], y[b] - y[a], r[a], r[b], square):
-                            if write:
-                                emit(out_i, out_j, k + found, order[a], order[b])
-                            found += 1
-                    counts[a] = found
+                            if k < cap:
+                                emit(out_i, out_j, k, order[a], order[b])
+                            k += 1
             else:
                 for q in range(4):
                     c = child[node, q]
                     if c != -1:
                         stack[top] = c
                         top += 1
+    return k
 
 
 @njit(cache=True)
@@ -227,6 +228,9 @@ class QuadtreeSearch(NeighbourSearch):
         Largest number of parcels in a leaf that can still be split.
     """
 
+    #: Pairs per parcel found by the last search: sizes the next output buffers.
+    _pairs_per_parcel: float = DEFAULT_PAIRS_PER_PARCEL
+
     def __init__(self, leaf_size: int = 12) -> None:
         if isinstance(leaf_size, bool) or int(leaf_size) != leaf_size or leaf_size < 1:
             raise ValueError(f"leaf_size = {leaf_size!r}; must be an integer >= 1")
@@ -246,8 +250,10 @@ class QuadtreeSearch(NeighbourSearch):
         y = np.ascontiguousarray(s.positions[:, 1])
         perm, start, stop, child, box, rmax, depth = build_quadtree(x, y, s.radius, self.leaf_size)
         leaves = leaf_nodes(child)
-        i, j = run_two_pass(
-            tree_pass, s.n, x[perm], y[perm], s.radius[perm], perm,
+        i, j = run_search_pass(
+            tree_pass, s.n, self._pairs_per_parcel,
+            x[perm], y[perm], s.radius[perm], perm,
             start, stop, child, box, rmax, leaves, depth, s.square,
         )  # fmt: skip
+        self._pairs_per_parcel = i.size / s.n
         return Pairs(i, j)
