@@ -267,6 +267,13 @@ class HeapsortSearch(NeighbourSearch):
         O(n^1.5) in a square one). True (default): the x-sorted list cut into
         strips at least one largest radius wide, each heap sorted on y (see the
         module docstring).
+
+    Notes
+    -----
+    The search object remembers how many pairs per parcel its last call found
+    and sizes the next call's output buffers from it (one compiled pass when
+    the guess is large enough, two when not). This changes the speed only,
+    never the pairs.
     """
 
     #: Pairs per parcel found by the last search: sizes the next output buffers.

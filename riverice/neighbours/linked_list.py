@@ -186,6 +186,13 @@ class LinkedListSearch(NeighbourSearch):
     Cost O(n) for a bounded density; memory O(n) (at most four cells per
     parcel, see :func:`grid_shape`). Runs on one thread (numba ``parallel``
     was measured not to pay on the shared two-core machine).
+
+    Notes
+    -----
+    The search object remembers how many pairs per parcel its last call found
+    and sizes the next call's output buffers from it (one compiled pass when
+    the guess is large enough, two when not). This changes the speed only,
+    never the pairs.
     """
 
     #: Pairs per parcel found by the last search: sizes the next output buffers.

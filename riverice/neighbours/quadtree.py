@@ -226,6 +226,13 @@ class QuadtreeSearch(NeighbourSearch):
     ----------
     leaf_size : int
         Largest number of parcels in a leaf that can still be split.
+
+    Notes
+    -----
+    The search object remembers how many pairs per parcel its last call found
+    and sizes the next call's output buffers from it (one compiled pass when
+    the guess is large enough, two when not). This changes the speed only,
+    never the pairs.
     """
 
     #: Pairs per parcel found by the last search: sizes the next output buffers.
