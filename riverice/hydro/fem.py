@@ -658,7 +658,7 @@ class FiniteElementShallowWater(Hydrodynamics):
         return np.column_stack([self._qx, self._qy])
 
     def total_discharge(self) -> np.ndarray:
-        """q_l + q_i + q_s at the nodes (n, 2), m^2/s (seepage from the nodal slope)."""
+        """Total unit discharge q_l + q_i + q_s at the nodes (n, 2), m^2/s."""
         st = self._ice_state(self._eta)
         qi = self._ice_flux(st)
         g = self.ops.nodal_grad @ self._eta

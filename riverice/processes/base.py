@@ -101,7 +101,10 @@ PROCESSES: Registry[Process] = Registry("processes")
 
 
 def single_layer_thickness(parcels: Any) -> np.ndarray:
-    """t_io of each parcel, m (``parcels.single_layer_thickness``; without it, the thickness)."""
+    """Single-layer thickness t_io of each parcel, m.
+
+    Reads ``parcels.single_layer_thickness``; without it, the thickness.
+    """
     t_io = getattr(parcels, "single_layer_thickness", None)
     return np.asarray(parcels.thickness if t_io is None else t_io, dtype=np.float64)
 
