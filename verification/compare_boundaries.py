@@ -18,13 +18,17 @@ It also sweeps the wall-push probe (:mod:`riverice.boundaries.probe`: a
 block of ice pushed onto a wall, load ratio Pi = carried weight / pressure
 capacity) to show where each treatment starts to let parcels through.
 
-Writes ``compare_boundaries.md`` (table), ``compare_boundaries.csv``,
+Writes ``summary.md`` (tables), ``compare_boundaries.csv``,
 ``compare_boundaries.json`` and PNG figures into the output folder::
 
-    PYTHONPATH=$PWD python verification/compare_boundaries.py [out_dir] [--quick]
+    PYTHONPATH=$PWD python verification/compare_boundaries.py [--quick] [--output DIR]
 
-``--quick`` stops each jam run after 1 h of simulated time (not at rest: the
-profile errors are then only indicative) and uses fewer probe loads.
+The full run takes the paper's case to rest (6 h simulated) for images and
+fixed particles; the repulsive wall's stiffness limits its step to about 1 s
+(against ~15 s for the others), so it runs 1 h of simulated time by default
+(``--repulsive-t-max``): its cost is part of the result. ``--quick`` (docs
+build) runs a 1/5-scale jam for 900 s (not at rest: errors only indicative)
+and fewer probe loads.
 """
 
 from __future__ import annotations
@@ -230,30 +234,43 @@ def plots(out: Path, runs: dict[str, dict], probe: dict[str, list[dict]] | None)
     return figs
 
 
-def main(argv: list[str]) -> int:
-    """Run the comparison; write table, CSV, JSON and figures."""
-    quick = "--quick" in argv
-    args = [a for a in argv if not a.startswith("--")]
-    out = Path(args[0] if args else "compare_boundaries_out")
+QUICK_CASE = dict(length=1000.0, width=100.0, boom_from_end=100.0, parcel_size=20.0)
+"""The quick (docs-build) jam: a 1/5-scale channel with 225 parcels of 20 m."""
+
+
+def report(
+    out: Path,
+    runs: dict[str, dict],
+    probe: dict[str, list[dict]],
+    quick: bool,
+    t_max: dict[str, float],
+) -> str:
+    """Write ``summary.md``, CSV, JSON and figures for ``runs`` into ``out``; return the table."""
     out.mkdir(parents=True, exist_ok=True)
-    probe = probe_sweep(PROBE_LOADS[:4] if quick else PROBE_LOADS)
-    runs = run_jams(3600.0 if quick else 6 * 3600.0)
     rows = table(runs)
-    md = markdown(rows, probe)
-    (out / "compare_boundaries.md").write_text(md)
+    params = next(iter(runs.values()))["params"]
+    head = (
+        f"Fig. 4 jam ({params['length']:g} m x {params['width']:g} m, parcels "
+        f"{params['parcel_size']:g} m, bank friction tan(phi_B) = {params['bank_friction']:g}"
+        f"){' -- QUICK: reduced case, not at rest, errors only indicative' if quick else ''}.\n"
+        "Simulated time per treatment (s): "
+        + ", ".join(f"{k} {v:g}" for k, v in t_max.items())
+        + ". Crossings are moves counted before any guard; images also list the guard's "
+        "corrections. Bank forces per unit length of ice-covered bank at the end.\n\n"
+    )
+    md = head + markdown(rows, probe)
+    (out / "summary.md").write_text(md)
     with open(out / "compare_boundaries.csv", "w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=[k for k, _, _ in COLUMNS] + ["error"])
         writer.writeheader()
         writer.writerows(rows)
-    scalars = {
-        k: {kk: (vv if np.isscalar(vv) else None) for kk, vv in r.items() if np.isscalar(vv)}
-        for k, r in runs.items()
-    }
+    scalars = {k: {kk: vv for kk, vv in r.items() if np.isscalar(vv)} for k, r in runs.items()}
     (out / "compare_boundaries.json").write_text(
         json.dumps(
             {
                 "units": "SI (m, s, N/m); l2/linf as fractions",
                 "quick": quick,
+                "t_max_s": t_max,
                 "runs": scalars,
                 "probe": probe,
             },
@@ -261,11 +278,41 @@ def main(argv: list[str]) -> int:
             default=float,
         )
     )
-    figs = plots(out, runs, probe)
+    plots(out, runs, probe)
+    return md
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the comparison; write summary.md, CSV, JSON and figures into ``--output``."""
+    import argparse
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument(
+        "--quick",
+        action="store_true",
+        help="reduced jam (1000 m x 100 m, 20 m parcels, 900 s) and fewer probes",
+    )
+    parser.add_argument("--output", type=Path, default=Path("out/compare_boundaries"))
+    parser.add_argument(
+        "--repulsive-t-max",
+        type=float,
+        default=3600.0,
+        help="simulated time of the repulsive run, s (its stiff wall limits the "
+        "step to ~1 s; default 1 h)",
+    )
+    args = parser.parse_args(argv)
+    probe = probe_sweep(PROBE_LOADS[:4] if args.quick else PROBE_LOADS)
+    overrides = QUICK_CASE if args.quick else {}
+    runs: dict[str, dict] = {}
+    t_max: dict[str, float] = {}
+    for name in TREATMENTS:
+        t = 900.0 if args.quick else (args.repulsive_t_max if name == "repulsive" else 6 * 3600.0)
+        runs.update(run_jams(t, treatments=(name,), **overrides))
+        t_max[name] = t
+    md = report(args.output, runs, probe, args.quick, t_max)
     print(md)
-    print("figures:", ", ".join(str(f) for f in figs))
     return 0
 
 
 if __name__ == "__main__":  # pragma: no cover
-    raise SystemExit(main(sys.argv[1:]))
+    raise SystemExit(main())

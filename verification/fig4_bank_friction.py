@@ -506,17 +506,6 @@ def run(out_dir: Path, quick: bool = False) -> CaseResult:
         for name, r in (("paper set", main), ("other set", alt))
     }
     result = CaseResult(metrics=metrics, figures=figs, notes=notes, data=data)
-    failed = [m.name for m in metrics if not m.passed]
-    if failed:
-        result.expected_failure = True
-        result.xfail_reason = (
-            f"measured L2 {100 * main['l2']:.1f} % (target 5 %), jam length "
-            f"{100 * main['length_error']:+.1f} %, near-boom {100 * main['near_boom_error']:+.1f}"
-            f" %; other set L2 {100 * alt['l2']:.1f} %. Eq. 40 with sigma_N from the SPH rest "
-            f"stress gives a bank stress ratio k = {main['bank_stress_ratio']:.2f}, while eqs. "
-            f"48-49 assume k = 1 - sin(phi) = {1 - math.sin(math.radians(46)):.2f} "
-            f"(see module docstring)"
-        )
     return result
 
 
