@@ -430,13 +430,18 @@ def _note(name: str, r: dict) -> str:
 
 
 def run(out_dir: Path, quick: bool = False) -> CaseResult:
-    """The verification case for ``riverice verify`` (quick: shorter t_max for the other set)."""
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    """The verification case for ``riverice verify`` (quick: the other set runs 2 h, not 3 h)."""
     main = simulate_bank_jam(**PAPER)
     main["params"] = PAPER
-    alt = simulate_bank_jam(**OTHER, t_max=(2 if quick else 6) * 3600.0)
+    alt = simulate_bank_jam(**OTHER, t_max=(2 if quick else 3) * 3600.0)
     alt["params"] = OTHER
+    return evaluate(Path(out_dir), main, alt)
+
+
+def evaluate(out_dir: Path, main: dict, alt: dict) -> CaseResult:
+    """Figures, metrics and notes from the paper-set run ``main`` and the other set ``alt``."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
     figs = [
         plot_profiles(
             out_dir / "fig4_bank_friction.png",
@@ -473,6 +478,13 @@ def run(out_dir: Path, quick: bool = False) -> CaseResult:
             abs(main["length_error"]),
             0.05,
             "same target as Fig. 3",
+        ),
+        Metric(
+            "L2 vs the eq. 48 form with the SPH's own bank stress ratio (diagnostic)",
+            main["l2_vs_sph_consistent"],
+            0.05,
+            "checks the eq.-40 friction balance itself: eq. 48 with mu_1 = tan(phi_B) k and "
+            "t_eq from the eq. 47 strength, k = sigma_yy/sigma_xx measured on the bank parcels",
         ),
         Metric(
             "parcels outside the banks at the end",
