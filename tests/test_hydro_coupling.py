@@ -6,7 +6,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from riverice.constants import RHO_ICE
-from riverice.hydro.coupling import PointSampler, gaussian_kernel, ice_cover_from_parcels
+from riverice.hydro.coupling import PointSampler, default_kernel, ice_cover_from_parcels
 from riverice.hydro.fem import FiniteElementShallowWater
 from riverice.hydro.generators import rectangle_mesh
 from riverice.parcels import Parcels
@@ -26,8 +26,10 @@ def lattice_parcels(x0, x1, y0, y1, spacing, conc=0.6, thick=0.2, vel=(0.4, -0.1
 
 def test_gaussian_kernel_is_normalised():
     r = np.linspace(0, 10, 20001)
-    integral = np.trapezoid(2 * np.pi * r * gaussian_kernel(r, 1.3), r)
-    assert integral == pytest.approx(1.0, rel=1e-6)
+    w = default_kernel().w(r, 1.3)
+    integral = np.trapezoid(2 * np.pi * r * w, r)
+    assert integral == pytest.approx(1.0 - np.exp(-9.0), rel=1e-6)  # cut at r < 3 l
+    assert w[0] == pytest.approx(1.0 / (np.pi * 1.3**2))  # eq. 17
 
 
 def test_uniform_ice_field_is_reproduced_inside():

@@ -116,7 +116,7 @@ def test_operators_are_exact_for_linear_fields():
     n = mesh.n_nodes
     g = ops.nodal_grad @ f
     assert np.allclose(g[:n], 2.0) and np.allclose(g[n:], -3.0)
-    assert np.allclose(ops.fluctuation @ f, 0.0, atol=1e-12)
+    assert np.allclose(ops.fluctuation(f), 0.0, atol=1e-12)
     assert np.allclose(ops.diffuse(np.ones(n), np.ones(mesh.n_triangles)), 0.0, atol=1e-12)
 
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from verification import hydro_backwater, hydro_bump, hydro_dam_break, hydro_seepage, hydro_seiche
-from verification.hydro_common import observed_orders, relative_norms
+from verification._hydro_common import observed_orders, relative_norms
 
 
 def test_lake_at_rest_quick():

@@ -61,8 +61,9 @@ def rk4_velocity_step(v: np.ndarray, dt: float, v_water: np.ndarray, k: float) -
     return v + dt / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
 
 
-def integrate_eq35_rk4(v0: np.ndarray, v_water: np.ndarray, k: float, dt: float,
-                       n_steps: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def integrate_eq35_rk4(
+    v0: np.ndarray, v_water: np.ndarray, k: float, dt: float, n_steps: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Eq. 35 with RK4 velocities for one parcel from x = 0.
 
     Returns times (s), positions (m) and velocities (m/s) at the n_steps + 1
@@ -108,33 +109,51 @@ def run(out_dir: Path, quick: bool) -> CaseResult:
         fine = errs[1]  # dt = 5 s
         du0 = float(np.linalg.norm(CURRENT - v0))
         z = k * du0 * steps[1]
-        metrics.append(Metric(
-            f"{name}: max velocity error at dt = 5 s / |V_w - V_0|",
-            fine["velocity_error"] / du0, 2.0 * z**5 / 24.0, unit="1",
-            reason=f"twice the leading RK4 local error of the first (largest) step: for "
-                   f"du/dt = -k u^2 one RK4 step errs by z^5/24 + O(z^6), z = k|u_0| dt = "
-                   f"{z:.3f}; a third-order scheme would err by ~z^4/8",
-        ))
-        metrics.append(Metric(
-            f"{name}: final position error at dt = 5 s / distance",
-            fine["position_error"] / fine["distance"], 1e-3, unit="1",
-            reason="second-order trapezoid of eq. 35: error ~ dt^2 |dV/dt| T / 12, "
-                   "about 2e-4 of the distance here; 1e-3 catches a first-order position update "
-                   "(r += dt V^{n+1/2} with the same start measured 4e-3 at this step)",
-        ))
-        metrics.append(Metric(
-            f"{name}: observed order of the velocity error (dt 10 -> 5 s)",
-            observed_order(errs[0]["velocity_error"], errs[1]["velocity_error"]), 3.5, unit="1",
-            comparison=">=", reason="RK4 is fourth order; 3.5 allows for the pre-asymptotic "
-                                    "range at k|u|dt = 0.65",
-        ))
-        metrics.append(Metric(
-            f"{name}: observed order of the position error (dt {steps[-2]:g} -> "
-            f"{steps[-1]:g} s)",
-            observed_order(errs[-2]["position_error"], errs[-1]["position_error"]), 1.8, unit="1",
-            comparison=">=", reason="eq. 35 with V_0 as the first velocity is the "
-                                    "trapezoidal rule: second order",
-        ))
+        metrics.append(
+            Metric(
+                f"{name}: max velocity error at dt = 5 s / |V_w - V_0|",
+                fine["velocity_error"] / du0,
+                2.0 * z**5 / 24.0,
+                unit="1",
+                reason=f"twice the leading RK4 local error of the first (largest) step: for "
+                f"du/dt = -k u^2 one RK4 step errs by z^5/24 + O(z^6), z = k|u_0| dt = "
+                f"{z:.3f}; a third-order scheme would err by ~z^4/8",
+            )
+        )
+        metrics.append(
+            Metric(
+                f"{name}: final position error at dt = 5 s / distance",
+                fine["position_error"] / fine["distance"],
+                1e-3,
+                unit="1",
+                reason="second-order trapezoid of eq. 35: error ~ dt^2 |dV/dt| T / 12, "
+                "about 2e-4 of the distance here; 1e-3 catches a first-order position update "
+                "(r += dt V^{n+1/2} with the same start measured 4e-3 at this step)",
+            )
+        )
+        metrics.append(
+            Metric(
+                f"{name}: observed order of the velocity error (dt 10 -> 5 s)",
+                observed_order(errs[0]["velocity_error"], errs[1]["velocity_error"]),
+                3.5,
+                unit="1",
+                comparison=">=",
+                reason="RK4 is fourth order; 3.5 allows for the pre-asymptotic "
+                "range at k|u|dt = 0.65",
+            )
+        )
+        metrics.append(
+            Metric(
+                f"{name}: observed order of the position error (dt {steps[-2]:g} -> "
+                f"{steps[-1]:g} s)",
+                observed_order(errs[-2]["position_error"], errs[-1]["position_error"]),
+                1.8,
+                unit="1",
+                comparison=">=",
+                reason="eq. 35 with V_0 as the first velocity is the "
+                "trapezoidal rule: second order",
+            )
+        )
 
     # figure: trajectories and errors against dt
     fig, axes = plt.subplots(1, 3, figsize=(14, 4))
@@ -142,18 +161,31 @@ def run(out_dir: Path, quick: bool) -> CaseResult:
         t, x, v = integrate_eq35_rk4(v0, CURRENT, k, 10.0, round(duration / 10.0))
         tt = np.linspace(0.0, duration, 400)
         vx = analytic.free_drift_velocity(tt, v0, CURRENT, k)
-        line, = axes[0].plot(tt, np.linalg.norm(vx, axis=1), label=f"{name} (exact)")
+        (line,) = axes[0].plot(tt, np.linalg.norm(vx, axis=1), label=f"{name} (exact)")
         axes[0].plot(t, np.linalg.norm(v, axis=1), "o", ms=3, color=line.get_color())
         xe = analytic.free_drift_position(tt, v0, CURRENT, k)
         axes[1].plot(xe[:, 0], xe[:, 1], color=line.get_color())
         axes[1].plot(x[:, 0], x[:, 1], "o", ms=3, color=line.get_color())
         errs = data[name]["errors"]
-        axes[2].loglog(steps, [e["position_error"] for e in errs], "o-", color=line.get_color(),
-                       label=f"{name}: position")
-        axes[2].loglog(steps, [e["velocity_error"] for e in errs], "s--",
-                       color=line.get_color(), label=f"{name}: velocity")
-    axes[0].set(xlabel="time (s)", ylabel="speed |V| (m/s)",
-                title="free drift: exact (lines), eq. 35 + RK4 at dt = 10 s (dots)")
+        axes[2].loglog(
+            steps,
+            [e["position_error"] for e in errs],
+            "o-",
+            color=line.get_color(),
+            label=f"{name}: position",
+        )
+        axes[2].loglog(
+            steps,
+            [e["velocity_error"] for e in errs],
+            "s--",
+            color=line.get_color(),
+            label=f"{name}: velocity",
+        )
+    axes[0].set(
+        xlabel="time (s)",
+        ylabel="speed |V| (m/s)",
+        title="free drift: exact (lines), eq. 35 + RK4 at dt = 10 s (dots)",
+    )
     axes[0].legend(fontsize=7)
     axes[1].set(xlabel="x (m)", ylabel="y (m)", title="trajectories")
     axes[2].set(xlabel="time step dt (s)", ylabel="error (m, m/s)", title="convergence")
@@ -175,7 +207,7 @@ def run(out_dir: Path, quick: bool) -> CaseResult:
 CASE = Case(
     name="free_drift",
     description="One parcel in a uniform current (eqs. 19, 31-32) integrated with eq. 35 and "
-                "RK4, against the closed-form free-drift solution; errors and observed orders "
-                "for V_0 < V_w, V_0 > V_w and a 2-D start.",
+    "RK4, against the closed-form free-drift solution; errors and observed orders "
+    "for V_0 < V_w, V_0 > V_w and a 2-D start.",
     function=run,
 )

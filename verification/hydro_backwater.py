@@ -20,6 +20,9 @@ state (max |dH/dt| < tol).
 
 from __future__ import annotations
 
+import sys
+from pathlib import Path
+
 import numpy as np
 from scipy.integrate import solve_ivp
 
@@ -28,7 +31,13 @@ from riverice.hydro.fem import FiniteElementShallowWater
 from riverice.hydro.generators import rectangle_mesh
 from riverice.hydro.ice_layer import IceCover
 from riverice.hydro.steady import run_to_steady
-from verification.hydro_common import (
+from riverice.verify import Case
+
+_ROOT = str(Path(__file__).resolve().parents[1])
+if _ROOT not in sys.path:  # the runner loads this file by path; the helper sits beside it
+    sys.path.insert(0, _ROOT)
+
+from verification._hydro_common import (  # noqa: E402
     DEPTH_L1_THRESHOLD,
     DISCHARGE_L1_THRESHOLD,
     HydroCaseResult,
@@ -36,6 +45,7 @@ from verification.hydro_common import (
     centreline_profile,
     relative_norms,
     save_figure,
+    to_case_result,
 )
 
 LENGTH = 5000.0
@@ -86,7 +96,9 @@ def run_level(n_along: int, ice: bool, tol: float = 1e-8, max_time: float = 4e4)
     return model, steady, ref
 
 
-def run_case(levels=(25, 50, 100), ice: bool = False, plot: bool = True) -> HydroCaseResult:
+def run_case(
+    levels=(25, 50, 100), ice: bool = False, plot: bool = True, out_dir=None
+) -> HydroCaseResult:
     """Run the backwater case on the given along-channel resolutions (cells over 5 km)."""
     results, profiles = [], []
     for n in levels:
@@ -126,7 +138,7 @@ def run_case(levels=(25, 50, 100), ice: bool = False, plot: bool = True) -> Hydr
         ax.set_ylabel("depth H [m]")
         ax.set_title("M1 backwater" + (" under a fixed ice cover" if ice else ""))
         ax.legend()
-        path = save_figure(fig, name)
+        path = save_figure(fig, name, out_dir)
     return HydroCaseResult(
         name=name,
         levels=results,
@@ -140,3 +152,26 @@ def run_case(levels=(25, 50, 100), ice: bool = False, plot: bool = True) -> Hydr
 if __name__ == "__main__":
     print(run_case(ice=False).summary())
     print(run_case(ice=True).summary())
+
+
+def _case_for(ice: bool):
+    def body(out_dir, quick: bool):
+        levels = (25, 50) if quick else (25, 50, 100)
+        return to_case_result(run_case(levels, ice=ice, out_dir=out_dir), order_floor=1.5)
+
+    return body
+
+
+CASE = [
+    Case(
+        name="hydro_backwater",
+        description="M1 backwater curve, wide rectangular Manning channel, against the GVF ODE.",
+        function=_case_for(False),
+    ),
+    Case(
+        name="hydro_backwater_ice",
+        description="M1 backwater under a fixed solid ice cover (n_i = 0.03) against the GVF ODE "
+        "with the composite roughness: the check of the ice-shear term.",
+        function=_case_for(True),
+    ),
+]

@@ -14,6 +14,9 @@ Bed z_b = 0.2 - 0.05 (x - 10)^2 for 8 < x < 12 m, 0 elsewhere, L = 25 m (SWASHES
 
 from __future__ import annotations
 
+import sys
+from pathlib import Path
+
 import numpy as np
 from scipy.optimize import brentq
 
@@ -21,7 +24,13 @@ from riverice.constants import GRAVITY
 from riverice.hydro.fem import FiniteElementShallowWater
 from riverice.hydro.generators import rectangle_mesh
 from riverice.hydro.steady import run_to_steady
-from verification.hydro_common import (
+from riverice.verify import Case
+
+_ROOT = str(Path(__file__).resolve().parents[1])
+if _ROOT not in sys.path:  # the runner loads this file by path; the helper sits beside it
+    sys.path.insert(0, _ROOT)
+
+from verification._hydro_common import (  # noqa: E402
     DEPTH_L1_THRESHOLD,
     DISCHARGE_L1_THRESHOLD,
     HydroCaseResult,
@@ -29,6 +38,7 @@ from verification.hydro_common import (
     centreline_profile,
     relative_norms,
     save_figure,
+    to_case_result,
 )
 
 LENGTH = 25.0
@@ -89,7 +99,9 @@ def run_subcritical_level(n_along: int, tol: float = 1e-8, max_time: float = 600
     return model, steady, bernoulli_depth(mesh.nodes[:, 0])
 
 
-def run_case(levels=(50, 100, 200), plot: bool = True, lake_steps: int = 10_000) -> HydroCaseResult:
+def run_case(
+    levels=(50, 100, 200), plot: bool = True, lake_steps: int = 10_000, out_dir=None
+) -> HydroCaseResult:
     """Lake at rest (``lake_steps`` steps) and the subcritical bump on ``levels`` cells."""
     lake = run_lake_at_rest(lake_steps)
     results, profiles = [], []
@@ -135,7 +147,7 @@ def run_case(levels=(50, 100, 200), plot: bool = True, lake_steps: int = 10_000)
         ax.set_ylabel("elevation [m]")
         ax.set_title("SWASHES subcritical flow over a bump")
         ax.legend()
-        path = save_figure(fig, "hydro_bump_subcritical")
+        path = save_figure(fig, "hydro_bump_subcritical", out_dir)
     return HydroCaseResult(
         name="hydro_bump",
         levels=results,
@@ -150,3 +162,39 @@ def run_case(levels=(50, 100, 200), plot: bool = True, lake_steps: int = 10_000)
 
 if __name__ == "__main__":
     print(run_case().summary())
+
+
+def _case(out_dir, quick: bool):
+    from riverice.verify import Metric
+
+    levels = (25, 50) if quick else (50, 100, 200)
+    steps = 1000 if quick else 10_000
+    res = run_case(levels, lake_steps=steps, out_dir=out_dir)
+    lake = res.extra["lake at rest"]
+    extra = [
+        Metric(
+            f"lake at rest: max |eta - 0.5 m| after {steps} steps",
+            lake["eta_max_error"],
+            1e-12,
+            unit="m",
+            reason="well-balanced: eta and q must stay at round-off",
+        ),
+        Metric(
+            f"lake at rest: max |q| after {steps} steps",
+            lake["q_max"],
+            1e-12,
+            unit="m^2/s",
+            reason="well-balanced: eta and q must stay at round-off",
+        ),
+    ]
+    out = to_case_result(res, extra, order_floor=1.5)
+    out.notes.append(f"lake at rest run for {steps} steps ({'quick' if quick else 'full'} variant)")
+    return out
+
+
+CASE = Case(
+    name="hydro_bump",
+    description="SWASHES immersed bump: lake at rest (well-balancedness) and steady subcritical "
+    "flow (q = 4.42 m^2/s, h_out = 2 m) against the Bernoulli-continuity cubic.",
+    function=_case,
+)

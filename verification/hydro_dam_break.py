@@ -13,13 +13,22 @@ first order (the solution is discontinuous).
 
 from __future__ import annotations
 
+import sys
+from pathlib import Path
+
 import numpy as np
 from scipy.optimize import brentq
 
 from riverice.constants import GRAVITY
 from riverice.hydro.fem import FiniteElementShallowWater
 from riverice.hydro.generators import rectangle_mesh
-from verification.hydro_common import (
+from riverice.verify import Case
+
+_ROOT = str(Path(__file__).resolve().parents[1])
+if _ROOT not in sys.path:  # the runner loads this file by path; the helper sits beside it
+    sys.path.insert(0, _ROOT)
+
+from verification._hydro_common import (  # noqa: E402
     DEPTH_L1_THRESHOLD,
     DISCHARGE_L1_THRESHOLD,
     HydroCaseResult,
@@ -27,6 +36,7 @@ from verification.hydro_common import (
     centreline_profile,
     relative_norms,
     save_figure,
+    to_case_result,
 )
 
 LENGTH = 10.0
@@ -73,7 +83,7 @@ def run_level(n_along: int, courant: float = 0.5):
     return model
 
 
-def run_case(levels=(100, 200, 400), plot: bool = True) -> HydroCaseResult:
+def run_case(levels=(200, 400, 800), plot: bool = True, out_dir=None) -> HydroCaseResult:
     """Run the dam break on ``levels`` cells along the 10 m channel."""
     results, profiles = [], []
     for n in levels:
@@ -122,7 +132,7 @@ def run_case(levels=(100, 200, 400), plot: bool = True) -> HydroCaseResult:
         axes[1].set_xlabel("x [m]")
         axes[0].set_title("Stoker wet dam break at t = 6 s (wiggles at the shock expected)")
         axes[0].legend()
-        path = save_figure(fig, "hydro_dam_break")
+        path = save_figure(fig, "hydro_dam_break", out_dir)
     return HydroCaseResult(
         name="hydro_dam_break",
         levels=results,
@@ -135,3 +145,15 @@ def run_case(levels=(100, 200, 400), plot: bool = True) -> HydroCaseResult:
 
 if __name__ == "__main__":
     print(run_case().summary())
+
+
+def _case(out_dir, quick: bool):
+    return to_case_result(run_case((200, 400, 800), out_dir=out_dir))
+
+
+CASE = Case(
+    name="hydro_dam_break",
+    description="Stoker's wet-bed dam break (SWASHES), relative L1 errors at t = 6 s; wiggles at "
+    "the shock shown in the plot.",
+    function=_case,
+)

@@ -13,13 +13,22 @@ discharge lambda H sqrt(J) against q.
 
 from __future__ import annotations
 
+import sys
+from pathlib import Path
+
 import numpy as np
 
 from riverice.hydro.fem import FiniteElementShallowWater
 from riverice.hydro.generators import rectangle_mesh
 from riverice.hydro.ice_layer import SEEPAGE_COEFFICIENT, IceCover
 from riverice.hydro.steady import run_to_steady
-from verification.hydro_common import (
+from riverice.verify import Case
+
+_ROOT = str(Path(__file__).resolve().parents[1])
+if _ROOT not in sys.path:  # the runner loads this file by path; the helper sits beside it
+    sys.path.insert(0, _ROOT)
+
+from verification._hydro_common import (  # noqa: E402
     DEPTH_L1_THRESHOLD,
     DISCHARGE_L1_THRESHOLD,
     HydroCaseResult,
@@ -27,6 +36,7 @@ from verification.hydro_common import (
     centreline_profile,
     relative_norms,
     save_figure,
+    to_case_result,
 )
 
 LENGTH = 1000.0
@@ -58,11 +68,13 @@ def run_level(n_along: int, tol: float = 1e-7, max_time: float = 2e5, length: fl
     return model, steady, ref
 
 
-def run_case(levels=(10, 20, 40), plot: bool = True) -> HydroCaseResult:
+def run_case(
+    levels=(10, 20, 40), plot: bool = True, out_dir=None, length: float = LENGTH
+) -> HydroCaseResult:
     """Run the seepage case on ``levels`` cells along the reach."""
     results, profiles = [], []
     for n in levels:
-        model, steady, ref = run_level(n)
+        model, steady, ref = run_level(n, length=length)
         q = model.total_discharge()[:, 0]
         results.append(
             LevelResult(
@@ -94,13 +106,13 @@ def run_case(levels=(10, 20, 40), plot: bool = True) -> HydroCaseResult:
         fig, ax = plt.subplots(figsize=(7, 3.5))
         for xs, hs in profiles:
             ax.plot(xs, hs, "o", ms=3, label=f"FE, {len(xs) - 1} cells")
-        xr = np.linspace(0, LENGTH, 300)
-        ax.plot(xr, seepage_depth(xr), "k-", lw=1, label=r"$q = \lambda H \sqrt{J}$")
+        xr = np.linspace(0, length, 300)
+        ax.plot(xr, seepage_depth(xr, length), "k-", lw=1, label=r"$q = \lambda H \sqrt{J}$")
         ax.set_xlabel("x [m]")
         ax.set_ylabel("depth H [m]")
         ax.set_title("Seepage through a grounded ice reach")
         ax.legend()
-        path = save_figure(fig, "hydro_seepage")
+        path = save_figure(fig, "hydro_seepage", out_dir)
     return HydroCaseResult(
         name="hydro_seepage",
         levels=results,
@@ -113,3 +125,20 @@ def run_case(levels=(10, 20, 40), plot: bool = True) -> HydroCaseResult:
 
 if __name__ == "__main__":
     print(run_case().summary())
+
+
+def _case(out_dir, quick: bool):
+    if quick:
+        res = run_case((5, 10), out_dir=out_dir, length=250.0)
+        res.notes += "; quick variant: 250 m reach"
+    else:
+        res = run_case((10, 20, 40), out_dir=out_dir)
+    return to_case_result(res, order_floor=1.5)
+
+
+CASE = Case(
+    name="hydro_seepage",
+    description="Fully grounded porous ice reach: steady seepage depth profile against "
+    "q = lambda H sqrt(J) (eq. 9).",
+    function=_case,
+)

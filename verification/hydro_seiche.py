@@ -15,12 +15,27 @@ to the mode's envelopes.
 
 from __future__ import annotations
 
+import sys
+from pathlib import Path
+
 import numpy as np
 
 from riverice.constants import GRAVITY
 from riverice.hydro.fem import FiniteElementShallowWater
 from riverice.hydro.generators import rectangle_mesh
-from verification.hydro_common import HydroCaseResult, LevelResult, relative_norms, save_figure
+from riverice.verify import Case
+
+_ROOT = str(Path(__file__).resolve().parents[1])
+if _ROOT not in sys.path:  # the runner loads this file by path; the helper sits beside it
+    sys.path.insert(0, _ROOT)
+
+from verification._hydro_common import (  # noqa: E402
+    HydroCaseResult,
+    LevelResult,
+    relative_norms,
+    save_figure,
+    to_case_result,
+)
 
 LENGTH = 100.0
 WIDTH = 10.0
@@ -65,7 +80,7 @@ def run_level(n_along: int, periods: int = PERIODS, **params) -> dict:
     return {"model": model, "t": t, "signal": s, "period": period, "loss_per_period": loss}
 
 
-def run_case(levels=(20, 40, 80), plot: bool = True) -> HydroCaseResult:
+def run_case(levels=(20, 40, 80), plot: bool = True, out_dir=None) -> HydroCaseResult:
     """Run the seiche on ``levels`` cells along the basin."""
     results, records = [], []
     for n in levels:
@@ -116,7 +131,7 @@ def run_case(levels=(20, 40, 80), plot: bool = True) -> HydroCaseResult:
         ax.set_ylabel("eta - H at x = 0 [mm]")
         ax.set_title("Seiche in a closed basin")
         ax.legend()
-        path = save_figure(fig, "hydro_seiche")
+        path = save_figure(fig, "hydro_seiche", out_dir)
     extra = {
         f"{n} cells": f"period error {lv.extra['period_error']:+.2e}, "
         f"amplitude loss/period {lv.extra['loss_per_period']:+.2e}"
@@ -136,3 +151,41 @@ def run_case(levels=(20, 40, 80), plot: bool = True) -> HydroCaseResult:
 
 if __name__ == "__main__":
     print(run_case().summary())
+
+
+def _case(out_dir, quick: bool):
+    from riverice.verify import Metric
+
+    levels = (20, 40) if quick else (20, 40, 80)
+    res = run_case(levels, out_dir=out_dir)
+    fine = res.levels[-1]
+    extra = [
+        Metric(
+            "relative period error, finest level",
+            abs(fine.extra["period_error"]),
+            PERIOD_TOLERANCE,
+            reason="P1 lumped mass is second order in space; 0.5 % is twice the 40-cell error",
+        ),
+        Metric(
+            "amplitude loss per period, finest level",
+            abs(fine.extra["loss_per_period"]),
+            LOSS_TOLERANCE,
+            reason="RAW filter (nu = 0.05, alpha = 0.53) and projection "
+            "stabilisation must not damp a resolved mode by more than 1 % per period",
+        ),
+        Metric(
+            "volume drift, closed basin",
+            max(abs(lv.mass_error) for lv in res.levels),
+            1e-12,
+            reason="lumped-mass leapfrog with walls conserves volume to round-off",
+        ),
+    ]
+    return to_case_result(res, extra, order_floor=1.5)
+
+
+CASE = Case(
+    name="hydro_seiche",
+    description="Fundamental seiche in a closed flat basin: period error, amplitude loss per "
+    "period (filter damping) and volume conservation.",
+    function=_case,
+)

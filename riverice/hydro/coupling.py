@@ -2,8 +2,9 @@
 
 Ice -> water (:func:`ice_cover_from_parcels`): kernel interpolation of eq. 16
 (corrected: the sum runs over the parcels j) with the Gaussian kernel of eq. 17,
-``W(r, l) = exp(-r^2/l^2) / (pi l^2)``, each parcel with its own smoothing length and
-truncated at r < 3 l (the neglected tail is e^-9 ~ 1e-4 of the peak). With
+``W(r, l) = exp(-r^2/l^2) / (pi l^2)`` from :mod:`riverice.kernels` (``gaussian_circle``
+cut at r < 3 l: the neglected mass is e^-9 ~ 1e-4), each parcel with its own
+smoothing length; any other :class:`~riverice.kernels.Kernel` can be passed. With
 dA_j = m_j / M_j the parcel area:
 
 - N(x)  = sum_j N_j dA_j W(x - x_j, l_j)                (eq. 16 as printed)
@@ -31,20 +32,24 @@ from scipy.spatial import cKDTree
 
 from riverice.hydro.ice_layer import IceCover
 from riverice.hydro.mesh import TriangleMesh
+from riverice.kernels import GaussianCircle, Kernel
 from riverice.parcels import Parcels
 
-#: Truncation radius of the Gaussian, in smoothing lengths.
+#: Truncation radius of the default Gaussian, in smoothing lengths.
 GAUSSIAN_CUTOFF = 3.0
 
 
-def gaussian_kernel(r: np.ndarray, l: np.ndarray) -> np.ndarray:
-    """Gaussian kernel of eq. 17, exp(-r^2/l^2) / (pi l^2), 1/m^2 (local copy until
-    ``riverice.kernels`` provides it; the two must agree)."""
-    return np.exp(-((r / l) ** 2)) / (np.pi * l**2)
+def default_kernel() -> Kernel:
+    """The Gaussian of eq. 17 with a circular cut at r < 3 l (``riverice.kernels``)."""
+    return GaussianCircle(truncation=GAUSSIAN_CUTOFF)
 
 
 def ice_cover_from_parcels(
-    mesh: TriangleMesh, parcels: Parcels, *, max_concentration: float = 0.6
+    mesh: TriangleMesh,
+    parcels: Parcels,
+    *,
+    max_concentration: float = 0.6,
+    kernel: Kernel | None = None,
 ) -> IceCover:
     """Kernel-interpolate the parcels' ice state onto the mesh nodes (eq. 16, see module).
 
@@ -57,6 +62,9 @@ def ice_cover_from_parcels(
         thickness, velocity, grounded flag).
     max_concentration : float
         Cap on the interpolated N.
+    kernel : Kernel, optional
+        Smoothing kernel W (default :func:`default_kernel`); each parcel uses its own
+        smoothing length.
 
     Returns
     -------
@@ -66,9 +74,10 @@ def ice_cover_from_parcels(
     n = mesh.n_nodes
     if parcels is None or parcels.n == 0:
         return IceCover.open_water(n)
+    kernel = default_kernel() if kernel is None else kernel
     l = parcels.smoothing_length
     area = parcels.mass / parcels.density
-    radius = GAUSSIAN_CUTOFF * float(l.max())
+    radius = kernel.support * float(l.max())
     pairs = cKDTree(mesh.nodes).sparse_distance_matrix(
         cKDTree(parcels.position), radius, output_type="coo_matrix"
     )
@@ -81,8 +90,7 @@ def ice_cover_from_parcels(
         i = np.concatenate([i, near[same]])
         j = np.concatenate([j, np.flatnonzero(same)])
         r = np.concatenate([r, np.zeros(int(same.sum()))])
-    w = gaussian_kernel(r, l[j])
-    w[r >= GAUSSIAN_CUTOFF * l[j]] = 0.0
+    w = kernel.w(r, l[j])
     wa = w * area[j]
     conc = np.bincount(i, weights=parcels.concentration[j] * wa, minlength=n)
     thick = np.bincount(i, weights=parcels.thickness[j] * wa, minlength=n)

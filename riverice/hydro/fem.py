@@ -446,7 +446,7 @@ class FiniteElementShallowWater(Hydrodynamics):
         kappa, layer_e = self._element_diffusivity(st_l)
         lagged = np.column_stack([eta_l, qx_l, qy_l])
         ge = ops.grad @ lagged  # (2m, 3) element gradients
-        fe = ops.fluctuation @ lagged  # (2m, 3) fluctuating parts
+        fe = ops.fluctuation(lagged, ge)  # (2m, 3) fluctuating parts
         eps = self.eddy_viscosity
         vec = np.empty((2 * m, 3))
         # continuity: the flux -q_s (seepage, weak form) + the stabilisation flux
@@ -658,7 +658,7 @@ class FiniteElementShallowWater(Hydrodynamics):
         return np.column_stack([self._qx, self._qy])
 
     def total_discharge(self) -> np.ndarray:
-        """q_l + q_i + q_s at the nodes (n, 2), m^2/s (seepage from the nodal slope)."""
+        """Total unit discharge q_l + q_i + q_s at the nodes (n, 2), m^2/s."""
         st = self._ice_state(self._eta)
         qi = self._ice_flux(st)
         g = self.ops.nodal_grad @ self._eta

@@ -89,7 +89,7 @@ class IceCover:
             )
 
     def submerged_thickness(self) -> np.ndarray:
-        """t' = rho_i t / rho, m (eq. 10)."""
+        """Submerged thickness t' = rho_i t / rho, m (eq. 10)."""
         return RHO_ICE * self.thickness / RHO_WATER
 
 
@@ -109,7 +109,7 @@ def water_storage(depth: np.ndarray, concentration: np.ndarray, layer: np.ndarra
 def ice_carried_discharge(
     velocity: np.ndarray, layer: np.ndarray, concentration: np.ndarray
 ) -> np.ndarray:
-    """q_i = V Delta H (1 - N), m^2/s (eq. 8): the water moving with the ice, shape (n, 2)."""
+    """Water moving with the ice, q_i = V Delta H (1 - N), m^2/s (eq. 8), shape (n, 2)."""
     return velocity * (layer * (1.0 - concentration))[:, None]
 
 

@@ -14,9 +14,9 @@ around node i, the row sum of the consistent mass matrix).
   piecewise-constant vector field v: (1/A_i) * (-sum_e A_e grad phi_i . v_e), i.e.
   (1/A_i) int phi_i div(v) dA with zero normal flux on the boundary.
 - ``element_mean`` (m x n): the mean of the three nodal values.
-- ``fluctuation_x, fluctuation_y`` (m x n): grad_e f minus the element mean of the
-  projected nodal gradient: the part of the gradient the nodal projection cannot
-  see (the P1-P1 spurious "checkerboard" modes live here).
+- :meth:`MeshOperators.fluctuation`: grad_e f minus the element mean of the projected
+  nodal gradient: the part of the gradient the nodal projection cannot see (the P1-P1
+  spurious "checkerboard" modes live here).
 """
 
 from __future__ import annotations
@@ -55,8 +55,6 @@ class MeshOperators:
         self.weak_div_x = sp.csr_matrix((-a_e * gx * inv_ai[cols], (cols, rows)), shape=(n, m))
         self.weak_div_y = sp.csr_matrix((-a_e * gy * inv_ai[cols], (cols, rows)), shape=(n, m))
         self.element_mean = sp.csr_matrix((np.full(3 * m, 1.0 / 3.0), (rows, cols)), shape=(m, n))
-        self.fluctuation_x = (self.grad_x - self.element_mean @ self.nodal_grad_x).tocsr()
-        self.fluctuation_y = (self.grad_y - self.element_mean @ self.nodal_grad_y).tocsr()
         # |grad phi_a|^2 A_e, for the Gershgorin bound of a diffusion operator
         self._stiff_diag = sp.csr_matrix(
             ((gx**2 + gy**2) * a_e * inv_ai[cols], (cols, rows)), shape=(n, m)
@@ -65,7 +63,23 @@ class MeshOperators:
         self.grad = sp.vstack([self.grad_x, self.grad_y]).tocsr()
         self.nodal_grad = sp.vstack([self.nodal_grad_x, self.nodal_grad_y]).tocsr()
         self.weak_div = sp.hstack([self.weak_div_x, self.weak_div_y]).tocsr()
-        self.fluctuation = sp.vstack([self.fluctuation_x, self.fluctuation_y]).tocsr()
+
+    def fluctuation(
+        self, fields: np.ndarray, element_gradient: np.ndarray | None = None
+    ) -> np.ndarray:
+        """Fluctuating part of the element gradient of nodal ``fields`` (n,) or (n, k).
+
+        ``grad_e f - mean_e(nodal_grad f)``, stacked x over y as (2m,) or (2m, k). Computed
+        as two cheap products rather than one precomputed matrix (whose stencil is wide).
+        ``element_gradient`` may pass ``grad @ fields`` if already computed.
+        """
+        n, m = self.mesh.n_nodes, self.mesh.n_triangles
+        ge = self.grad @ fields if element_gradient is None else element_gradient
+        ng = self.nodal_grad @ fields
+        out = np.empty_like(ge)
+        out[:m] = ge[:m] - self.element_mean @ ng[:n]
+        out[m:] = ge[m:] - self.element_mean @ ng[n:]
+        return out
 
     def diffusion_rate(self, diffusivity_e: np.ndarray) -> np.ndarray:
         """Gershgorin bound of the largest eigenvalue of -div(D grad) per node, 1/s.
@@ -85,8 +99,7 @@ class MeshOperators:
         projection stabilisation, which vanishes for fields the nodal gradient
         represents exactly (in particular for a constant or linear field).
         """
-        op = self.fluctuation if fluctuation else self.grad
-        g = op @ field
+        g = self.fluctuation(field) if fluctuation else self.grad @ field
         m = self.mesh.n_triangles
         d = diffusivity_e if field.ndim == 1 else diffusivity_e[:, None]
         g[:m] *= d

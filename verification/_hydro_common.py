@@ -109,10 +109,11 @@ class HydroCaseResult:
         return "\n".join(lines)
 
 
-def save_figure(fig, name: str) -> str:
-    """Save a matplotlib figure to ``verification/report/<name>.png`` and return the path."""
-    REPORT_DIR.mkdir(parents=True, exist_ok=True)
-    path = REPORT_DIR / f"{name}.png"
+def save_figure(fig, name: str, out_dir=None) -> str:
+    """Save a matplotlib figure to ``<out_dir>/<name>.png`` (default ``verification/report``)."""
+    folder = REPORT_DIR if out_dir is None else Path(out_dir)
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / f"{name}.png"
     fig.savefig(path, dpi=110, bbox_inches="tight")
     import matplotlib.pyplot as plt
 
@@ -125,3 +126,62 @@ def centreline_profile(mesh, values: np.ndarray) -> tuple[np.ndarray, np.ndarray
     x = mesh.nodes[:, 0]
     xs, inv = np.unique(np.round(x, 9), return_inverse=True)
     return xs, np.bincount(inv, weights=values) / np.bincount(inv)
+
+
+def to_case_result(result: HydroCaseResult, extra_metrics=(), order_floor: float | None = None):
+    """Convert a :class:`HydroCaseResult` into the runner's ``riverice.verify.CaseResult``.
+
+    Metrics: the finest level's relative L1 errors of depth (<= 1 %) and discharge
+    (<= 2 %), optionally the observed depth order between the two coarsest levels
+    (>= ``order_floor``), plus ``extra_metrics``.
+    """
+    from riverice.verify import CaseResult, Metric
+
+    fine = result.levels[-1]
+    metrics = [
+        Metric(
+            f"relative L1 error of depth, finest level (h = {fine.h:g} m)",
+            fine.depth["L1"],
+            DEPTH_L1_THRESHOLD,
+            reason="ANUGA validation threshold on stage (relative L1 <= 1 %)",
+        ),
+        Metric(
+            f"relative L1 error of discharge, finest level (h = {fine.h:g} m)",
+            fine.discharge["L1"],
+            DISCHARGE_L1_THRESHOLD,
+            reason="ANUGA validation threshold on momentum (relative L1 <= 2 %)",
+        ),
+    ]
+    if order_floor is not None and len(result.levels) > 1:
+        metrics.append(
+            Metric(
+                "observed order of the depth L1 error (two coarsest levels)",
+                result.depth_orders[0],
+                order_floor,
+                comparison=">=",
+                reason="P1 elements are second order for smooth solutions; the floor allows "
+                "for the pre-asymptotic range and the steady-state tolerance",
+            )
+        )
+    metrics.extend(extra_metrics)
+    data = {
+        "levels": [
+            {
+                "h_m": lv.h,
+                "nodes": lv.nodes,
+                "steps": lv.steps,
+                "depth": lv.depth,
+                "discharge": lv.discharge,
+                "mass_error": lv.mass_error,
+                **{
+                    k: (float(v) if isinstance(v, float | int | bool) else str(v))
+                    for k, v in lv.extra.items()
+                },
+            }
+            for lv in result.levels
+        ]
+    }
+    figures = [Path(result.plot)] if result.plot else []
+    return CaseResult(
+        metrics=metrics, figures=figures, notes=result.summary().splitlines(), data=data
+    )
