@@ -179,3 +179,35 @@ def test_hydrograph_and_stage_series():
     model.run(300.0)
     assert model.boundary_discharge()["inflow"] == pytest.approx(300.0, rel=1e-9)
     assert model.eta[model.boundary.outflow] == pytest.approx(2.03)
+
+
+def test_numba_and_numpy_backends_agree():
+    from riverice.hydro.fem_kernels import spatial_terms
+
+    mesh = rectangle_mesh(200.0, 40.0, 12, 4, bed=lambda x, y: 1e-3 * (200 - x) + 0.01 * y)
+    x, y = mesh.nodes.T
+    ice = IceCover.uniform(mesh.n_nodes, 0.4, 0.3, velocity=(0.2, 0.05))
+    ice.grounded[x > 150] = True
+    ice.thickness[x > 150] = 3.0
+    eta0 = 1.5 + 0.05 * np.sin(x / 17.0) + 0.02 * np.cos(y / 5.0)
+    runs = {}
+    for backend in ("numpy", "numba"):
+        model = FiniteElementShallowWater(
+            mesh, eta0, initial_discharge=(0.5, 0.1), inflow_discharge=20.0, outflow_stage=1.5,
+            ice_cover=IceCover(ice.concentration.copy(), ice.thickness.copy(),
+                               ice.velocity.copy(), ice.grounded.copy()),
+            eddy_viscosity=0.3, backend=backend,
+        )
+        for _ in range(20):
+            model.step()
+        runs[backend] = (model.eta, model.discharge)
+    assert np.allclose(runs["numpy"][0], runs["numba"][0], rtol=1e-12, atol=1e-12)
+    assert np.allclose(runs["numpy"][1], runs["numba"][1], rtol=1e-10, atol=1e-12)
+    # the plain-Python version of the compiled kernel (what NUMBA_DISABLE_JIT=1 runs)
+    py = getattr(spatial_terms, "py_func", spatial_terms)
+    args = (mesh.triangles, mesh.grad_phi, mesh.area, mesh.nodal_area, np.sqrt(2 * mesh.area),
+            eta0, x * 0 + 0.5, x * 0 + 0.1, x * 0 + 0.5, x * 0 + 0.1, 1 / (eta0 - mesh.bed),
+            eta0, x * 0 + 0.5, x * 0 + 0.1, eta0 - mesh.bed, x * 0 + 0.2, 0.3, 0.25, 9.81, 1.6,
+            1e-5)
+    for a, b in zip(py(*args), spatial_terms(*args), strict=True):
+        assert np.allclose(a, b, rtol=1e-12, atol=1e-14)

@@ -72,11 +72,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import config as numba_config
 
 from riverice.constants import GRAVITY
 from riverice.hydro.base import HYDRODYNAMICS, Hydrodynamics, WaterSample
 from riverice.hydro.boundary import as_time_function
 from riverice.hydro.coupling import PointSampler, ice_cover_from_parcels
+from riverice.hydro.fem_kernels import spatial_terms
 from riverice.hydro.friction import friction_coefficients, unit_conveyance
 from riverice.hydro.ice_layer import (
     SEEPAGE_COEFFICIENT,
@@ -89,7 +91,7 @@ from riverice.hydro.ice_layer import (
 from riverice.hydro.mesh import TriangleMesh
 from riverice.hydro.operators import MeshOperators
 from riverice.parcels import Parcels
-from riverice.validation import check_positive, check_range
+from riverice.validation import check_choice, check_positive, check_range
 
 
 class NegativeDepthError(RuntimeError):
@@ -171,6 +173,10 @@ class FiniteElementShallowWater(Hydrodynamics):
         Lower-layer depth below which floating ice counts as grounded, m.
     max_concentration : float
         Cap on the concentration interpolated from parcels.
+    backend : {"numba", "numpy"}, optional
+        Element loops compiled with numba (default) or the readable sparse-matrix
+        reference; both give the same numbers (tested). With ``NUMBA_DISABLE_JIT=1``
+        the default is "numpy".
 
     Raises
     ------
@@ -201,6 +207,7 @@ class FiniteElementShallowWater(Hydrodynamics):
         stabilisation: float = 0.25,
         min_depth: float = 1e-3,
         max_concentration: float = 0.6,
+        backend: str | None = None,
     ) -> None:
         if not isinstance(mesh, TriangleMesh):
             raise ValueError(f"mesh must be a TriangleMesh, got {type(mesh).__name__}")
@@ -230,6 +237,9 @@ class FiniteElementShallowWater(Hydrodynamics):
         self.max_concentration = check_range("max_concentration", max_concentration, 0.0, 0.999)
         self.fixed_time_step = None if time_step is None else check_positive("time_step", time_step)
         self._h_element = np.sqrt(2.0 * mesh.area)
+        if backend is None:
+            backend = "numpy" if numba_config.DISABLE_JIT else "numba"
+        self.backend = check_choice("backend", backend, ("numba", "numpy"))
 
         self._setup_boundaries(inflow_discharge, outflow_stage)
         eta = np.broadcast_to(np.asarray(initial_stage, np.float64), (n,)).copy()
@@ -420,29 +430,19 @@ class FiniteElementShallowWater(Hydrodynamics):
         )
         return kappa, mean[:, 1]
 
-    def _rates(self, eta, qx, qy, lag):
-        """Tendencies at level n (centred terms) with the diffusive terms at ``lag`` (n-1).
+    def _spatial_terms_numpy(self, eta, fx, fy, qx, qy, inv, lag, st_l):
+        """Reference (sparse-matrix) path of the spatial terms; see :mod:`.fem_kernels`.
 
-        Returns (deta_dt, rx, ry, k_total) with the momentum update
-        q^(n+1) = (q^(n-1) + 2 dt r) / (1 + 2 dt k_total).
+        Returns ``nodal`` (n, 5): d(eta)/dx, d(eta)/dy, div(q_l + q_i), advection x, y;
+        and ``diffusive`` (n, 3): the lagged weak-form terms of the three equations.
         """
         ops, n, m = self.ops, self.mesh.n_nodes, self.mesh.n_triangles
-        st = self._ice_state(eta)
-        lower = st["lower"]
-        safe = np.maximum(lower, self.min_depth)
-        qi = self._ice_flux(st)
-        fx, fy = qx + qi[:, 0], qy + qi[:, 1]
-        inv = 1.0 / safe
         fields = np.column_stack([eta, fx, fy, qx * qx * inv, qx * qy * inv, qy * qy * inv])
         g = ops.nodal_grad @ fields  # (2n, 6): rows :n d/dx, n: d/dy
-        deta_dx, deta_dy = g[:n, 0], g[n:, 0]
-        div_flux = g[:n, 1] + g[n:, 2]
-        adv_x = g[:n, 3] + g[n:, 4]
-        adv_y = g[:n, 4] + g[n:, 5]
-
-        # lagged diffusive terms
+        nodal = np.column_stack(
+            [g[:n, 0], g[n:, 0], g[:n, 1] + g[n:, 2], g[:n, 3] + g[n:, 4], g[:n, 4] + g[n:, 5]]
+        )
         eta_l, qx_l, qy_l = lag
-        st_l = self._ice_state(eta_l)
         kappa, layer_e = self._element_diffusivity(st_l)
         lagged = np.column_stack([eta_l, qx_l, qy_l])
         ge = ops.grad @ lagged  # (2m, 3) element gradients
@@ -464,7 +464,52 @@ class FiniteElementShallowWater(Hydrodynamics):
         vec[m:, 1] = txy + kappa * fe[m:, 1]
         vec[:m, 2] = txy + kappa * fe[:m, 2]
         vec[m:, 2] = 2.0 * eps * ge[m:, 2] + kappa * fe[m:, 2]
-        diffusive = ops.weak_div @ vec  # (n, 3)
+        return nodal, ops.weak_div @ vec
+
+    def _spatial_terms_numba(self, eta, fx, fy, qx, qy, inv, lag, st_l):
+        """Compiled path of the spatial terms (:func:`.fem_kernels.spatial_terms`)."""
+        mesh = self.mesh
+        return spatial_terms(
+            mesh.triangles,
+            mesh.grad_phi,
+            mesh.area,
+            mesh.nodal_area,
+            self._h_element,
+            eta,
+            fx,
+            fy,
+            qx,
+            qy,
+            inv,
+            lag[0],
+            lag[1],
+            lag[2],
+            st_l["depth"],
+            st_l["layer"],
+            self.eddy_viscosity,
+            self.stabilisation,
+            GRAVITY,
+            self.seepage_coefficient,
+            self.seepage_gradient_floor,
+        )
+
+    def _rates(self, eta, qx, qy, lag):
+        """Tendencies at level n (centred terms) with the diffusive terms at ``lag`` (n-1).
+
+        Returns (deta_dt, rx, ry, k_total) with the momentum update
+        q^(n+1) = (q^(n-1) + 2 dt r) / (1 + 2 dt k_total).
+        """
+        st = self._ice_state(eta)
+        lower = st["lower"]
+        safe = np.maximum(lower, self.min_depth)
+        qi = self._ice_flux(st)
+        fx, fy = qx + qi[:, 0], qy + qi[:, 1]
+        inv = 1.0 / safe
+        st_l = self._ice_state(lag[0])
+        terms = self._spatial_terms_numba if self.backend == "numba" else self._spatial_terms_numpy
+        nodal, diffusive = terms(eta, fx, fy, qx, qy, inv, lag, st_l)
+        deta_dx, deta_dy = nodal[:, 0], nodal[:, 1]
+        div_flux, adv_x, adv_y = nodal[:, 2], nodal[:, 3], nodal[:, 4]
 
         deta = (diffusive[:, 0] - div_flux) / st["storage"]
 
