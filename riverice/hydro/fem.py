@@ -35,8 +35,9 @@ Computational mode
     The leapfrog's spurious 2 dt mode is damped with the Robert-Asselin-Williams (RAW)
     filter: d = nu/2 (X^(n-1) - 2 X^n + X^(n+1)); X^n += alpha d;
     X^(n+1) -= (1 - alpha) d (nu = ``robert_coefficient``, alpha = ``raw_alpha``; alpha = 1
-    is the classical Robert-Asselin filter). It damps the physical mode too, by about
-    slightly per period: the seiche case measures it.
+    is the classical Robert-Asselin filter). It also damps the physical mode slightly:
+    the seiche case measures the amplitude loss per period (below 1e-4 with RAW at 40
+    cells per wavelength; about 1e-3 with the classical filter, alpha = 1).
 P1-P1 spurious modes
     The lumped nodal gradient of an equal-order P1 eta cannot see a "checkerboard" eta
     (a field symmetric about every node has zero nodal gradient), nor can the lumped
@@ -47,9 +48,10 @@ P1-P1 spurious modes
     (hence for the lake at rest and for uniform flow) and is consistent, O(h^2).
 Time-step limit
     dt <= 1 / (1/dt_wave + 1/dt_diff), dt_wave = Cr * min_e h_e / (|u| + sqrt(g H'))_e with
-    h_e the smallest altitude of triangle e and Cr = ``courant`` (default 0.5; the
-    scheme was found unstable above about Cr = 0.9 on the structured meshes, see
-    tests), dt_diff = 1 / max_i lambda_i with lambda_i the Gershgorin bound of the lagged
+    h_e the smallest altitude of triangle e and Cr = ``courant`` in (0, 1] (default 0.5;
+    a noisy seiche on a structured mesh stayed stable with Cr raised to 3, where the
+    diffusive part of the combined limit binds, so the default has a wide margin),
+    dt_diff = 1 / max_i lambda_i with lambda_i the Gershgorin bound of the lagged
     diffusion operators (eddy viscosity + stabilisation + seepage / s, the seepage
     diffusivity lambda Delta H / sqrt(J) taken from the current slope J, floored at J_0).
     The limit is re-evaluated every ``limit_interval`` steps; the automatic step keeps a
