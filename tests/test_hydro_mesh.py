@@ -144,3 +144,15 @@ def test_checkerboard_is_invisible_to_the_nodal_gradient_but_damped():
     assert np.allclose(g[:n][interior], 0.0, atol=1e-12)
     rate = ops.diffuse(chk, np.ones(mesh.n_triangles), fluctuation=True)
     assert np.all(rate[interior] * chk[interior] < 0)  # pulls every node back
+
+
+def test_mesh_file_round_trip(tmp_path):
+    pytest.importorskip("meshio")
+    from riverice.hydro.mesh_io import read_mesh, write_mesh
+
+    mesh = channel_mesh([[0, 0], [50, 10], [120, 0]], 15.0, 12, 3, bed=lambda s, n: -1e-3 * s)
+    back = read_mesh(write_mesh(mesh, tmp_path / "reach.vtu"))
+    assert np.allclose(back.nodes, mesh.nodes) and np.array_equal(back.triangles, mesh.triangles)
+    assert np.allclose(back.bed, mesh.bed)
+    for tag in ("inflow", "outflow", "wall"):
+        assert np.array_equal(back.nodes_tagged(tag), mesh.nodes_tagged(tag))
