@@ -2,8 +2,9 @@
 
 1. Node-updates per second of one leapfrog step on a mesh of about 1e5 nodes, against
    one scipy.sparse matrix-vector product with the mesh's node connectivity (the
-   memory-bound floor of an explicit FE step), timed in the same run. Target: one full
-   step <= 10x that product.
+   memory-bound floor of an explicit FE step), timed in the same run, both as wall time
+   (best of several calls) and as process CPU time per call (robust when other jobs share
+   the machine). Target: one full step <= 10x that product.
 2. With ``--reach``: steady state of a 10 km reach at 25 m resolution (wall time, steps).
 """
 
@@ -20,14 +21,22 @@ from riverice.hydro.generators import channel_mesh, rectangle_mesh
 from riverice.hydro.steady import run_to_steady
 
 
-def best_of(f, repeat: int) -> float:
-    """Smallest wall time of ``repeat`` calls, s."""
+def best_of(f, repeat: int, clock=time.perf_counter) -> float:
+    """Smallest time of ``repeat`` calls on ``clock`` (wall by default), s."""
     times = []
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0 = clock()
         f()
-        times.append(time.perf_counter() - t0)
+        times.append(clock() - t0)
     return min(times)
+
+
+def cpu_per_call(f, calls: int) -> float:
+    """Process CPU time per call over ``calls`` calls, s (robust on a shared machine)."""
+    t0 = time.process_time()
+    for _ in range(calls):
+        f()
+    return (time.process_time() - t0) / calls
 
 
 def connectivity(mesh) -> sp.csr_matrix:
@@ -54,16 +63,22 @@ def step_benchmark(n_along: int = 700, n_across: int = 140, repeat: int = 5) -> 
     for _ in range(3):
         model.step()  # warm up, leave the Euler start behind
     t_step = best_of(model.step, repeat)
+    cpu_step = cpu_per_call(model.step, repeat)
     adj = connectivity(mesh)
     x = np.random.default_rng(0).random(mesh.n_nodes)
     t_mv = best_of(lambda: adj @ x, 20)
+    cpu_mv = cpu_per_call(lambda: adj @ x, 200)
     return {
         "nodes": mesh.n_nodes,
         "triangles": mesh.n_triangles,
+        "backend": model.backend,
         "step_s": t_step,
+        "step_cpu_s": cpu_step,
         "node_updates_per_s": mesh.n_nodes / t_step,
         "matvec_s": t_mv,
+        "matvec_cpu_s": cpu_mv,
         "ratio": t_step / t_mv,
+        "ratio_cpu": cpu_step / cpu_mv,
     }
 
 
@@ -103,11 +118,17 @@ def main() -> None:
     args = parser.parse_args()
     r = step_benchmark()
     print(
-        f"leapfrog step: {r['nodes']} nodes, {r['triangles']} triangles: {r['step_s'] * 1e3:.1f} ms"
-        f" = {r['node_updates_per_s']:.3g} node-updates/s"
+        f"leapfrog step ({r['backend']}): {r['nodes']} nodes, {r['triangles']} triangles: "
+        f"{r['step_s'] * 1e3:.1f} ms wall (best of 5), {r['step_cpu_s'] * 1e3:.1f} ms CPU"
+        f" = {r['node_updates_per_s']:.3g} node-updates/s (wall)"
     )
-    print(f"connectivity mat-vec: {r['matvec_s'] * 1e3:.2f} ms")
-    print(f"ratio step / mat-vec: {r['ratio']:.1f} (target <= 10)")
+    print(
+        f"connectivity mat-vec: {r['matvec_s'] * 1e3:.3f} ms wall, "
+        f"{r['matvec_cpu_s'] * 1e3:.3f} ms CPU"
+    )
+    print(
+        f"ratio step / mat-vec: {r['ratio']:.1f} wall, {r['ratio_cpu']:.1f} CPU (target <= 10)"
+    )
     if args.reach:
         s = reach_benchmark()
         print(
