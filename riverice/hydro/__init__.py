@@ -11,6 +11,8 @@ from riverice.hydro.fem import FiniteElementShallowWater, NegativeDepthError
 from riverice.hydro.generators import bathymetry_mesh, channel_mesh, rectangle_mesh
 from riverice.hydro.ice_layer import IceCover
 from riverice.hydro.mesh import TriangleMesh, refine_uniform
+from riverice.hydro.mesh_io import read_mesh, write_mesh
+from riverice.hydro.steady import SteadyResult, run_to_steady
 
 get = HYDRODYNAMICS.get
 available = HYDRODYNAMICS.available
@@ -22,6 +24,7 @@ __all__ = [
     "IceCover",
     "NegativeDepthError",
     "PointSampler",
+    "SteadyResult",
     "TriangleMesh",
     "WaterSample",
     "available",
@@ -29,6 +32,9 @@ __all__ = [
     "channel_mesh",
     "get",
     "ice_cover_from_parcels",
+    "read_mesh",
     "rectangle_mesh",
     "refine_uniform",
+    "run_to_steady",
+    "write_mesh",
 ]
