@@ -5,8 +5,9 @@ the codes in :data:`ENFORCED`:
 
 * GL08 -- the object has a docstring (a method that overrides a documented base-class
   method without its own docstring inherits it, as autodoc shows it; that is accepted);
-* SS01, SS02, SS03 -- it starts with a one-line summary that begins with a capital
-  letter (or a symbol / inline literal) and ends with a period;
+* SS01, SS03 -- it starts with a one-line summary that ends with a period (SS02, "starts
+  with a capital letter", is not enforced: summaries here often start with the symbol
+  they define, e.g. ``q_i = V Delta H (1 - N), m^2/s (eq. 8)``);
 * GL06, GL07 -- numpydoc sections are known ones and in the standard order;
 * PR02, PR10 -- the Parameters section documents no parameter the signature lacks,
   and writes ``name : type`` with a space before the colon.
@@ -26,7 +27,7 @@ import pytest
 
 import riverice
 
-ENFORCED = {"GL08", "SS01", "SS02", "SS03", "GL06", "GL07", "PR02", "PR10"}
+ENFORCED = {"GL08", "SS01", "SS03", "GL06", "GL07", "PR02", "PR10"}
 
 
 def _public_modules() -> list[str]:
@@ -68,13 +69,6 @@ def _public_objects() -> list[str]:
     return found
 
 
-def _summary_starts_acceptably(result: dict) -> bool:
-    """SS02 is waived when the summary starts with a literal, a symbol or a digit."""
-    docstring = result.get("docstring") or ""
-    first = docstring.strip()[:1]
-    return bool(first) and not first.isalpha()
-
-
 OBJECTS = _public_objects()
 
 
@@ -97,11 +91,7 @@ def test_numpydoc_docstring(name):
     from numpydoc.validate import validate
 
     result = validate(name)
-    errors = [
-        f"{code}: {message}"
-        for code, message in result["errors"]
-        if code in ENFORCED and not (code == "SS02" and _summary_starts_acceptably(result))
-    ]
+    errors = [f"{code}: {message}" for code, message in result["errors"] if code in ENFORCED]
     assert not errors, f"{name} ({result.get('file')}:{result.get('file_line')}): " + "; ".join(
         errors
     )

@@ -41,13 +41,6 @@ class TriangleMesh:
         pairs (any order), or a callable ``tagger(midpoints, outward_normals)``
         returning one tag per boundary edge. Boundary edges not tagged are walls.
 
-    Raises
-    ------
-    ValueError
-        If a triangle is inverted or degenerate, an index is out of range, an edge
-        belongs to more than two triangles, a tagged edge is not on the boundary or a
-        tag is not one of :data:`BOUNDARY_TAGS`.
-
     Attributes
     ----------
     area : ndarray, shape (m,)
@@ -60,6 +53,13 @@ class TriangleMesh:
         Boundary edges oriented with the interior on the left.
     edge_tags : ndarray of str, shape (k,)
         Tag of each boundary edge.
+
+    Raises
+    ------
+    ValueError
+        If a triangle is inverted or degenerate, an index is out of range, an edge
+        belongs to more than two triangles, a tagged edge is not on the boundary or a
+        tag is not one of :data:`BOUNDARY_TAGS`.
     """
 
     def __init__(
