@@ -18,9 +18,10 @@ Two layouts are offered (``strips``):
     ``floor(x / w)`` changes (strips of width w ≥ the largest radius), and
     each strip is heap sorted on y. A parcel then finds its partners in its
     own strip and the next one by a y window ``max(radius_k, largest radius
-    in that strip)``, located by bisection in the y-sorted strip; the x and
-    y tests follow. This keeps the sorted-list idea (and its variable
-    window) but costs O(n log n) in any domain shape.
+    in that strip)``; the lower end of the window in the next strip is a
+    pointer that only moves forward, since a strip's parcels come in
+    ascending y. The x and y tests follow. This keeps the sorted list and its
+    variable window but costs O(n log n) in any domain shape.
 """
 
 from __future__ import annotations
@@ -226,6 +227,18 @@ def strip_pass(
 
 
 @njit(cache=True)
+def gather_x_and_radius(order: np.ndarray, pos: np.ndarray, r: np.ndarray):
+    """``pos[order, 0]`` and ``r[order]`` in one loop."""
+    n = order.shape[0]
+    xs = np.empty(n)
+    rs = np.empty(n)
+    for k in range(n):
+        xs[k] = pos[order[k], 0]
+        rs[k] = r[order[k]]
+    return xs, rs
+
+
+@njit(cache=True)
 def run_max_radius(r_sorted: np.ndarray, run_start: np.ndarray) -> np.ndarray:
     """The largest radius, m, of each run (strip) of the sorted list."""
     nruns = run_start.shape[0] - 1
@@ -279,10 +292,10 @@ class HeapsortSearch(NeighbourSearch):
         run_start, run_strip = strip_runs(x_keys, width)
         y_keys = s.positions[order, 1]
         sort_strips_on_y(y_keys, order, run_start)
-        r = s.radius[order]
+        xs, r = gather_x_and_radius(order, s.positions, s.radius)
         run_rmax = run_max_radius(r, run_start)
         i, j = run_two_pass(
-            strip_pass, s.n, s.positions[order, 0], y_keys, r, order,
+            strip_pass, s.n, xs, y_keys, r, order,
             run_start, run_strip, run_rmax, s.square,
         )  # fmt: skip
         return Pairs(i, j)
