@@ -138,9 +138,12 @@ def gallery_page(
         for png in sorted(outdir.glob("*.png")):
             lines += [f"```{{image}} {outdir.name}/{png.name}", ":width: 90%", "```", ""]
         summary = outdir / "summary.md"
+        tables = [summary] if summary.exists() else sorted(outdir.glob("*.md"))
         stdout = outdir / "stdout.txt"
-        if summary.exists():
-            lines += ["## Numbers from this build", "", summary.read_text(encoding="utf-8"), ""]
+        if tables:
+            lines += ["## Numbers from this build", ""]
+            for table in tables:
+                lines += [table.read_text(encoding="utf-8"), ""]
         elif stdout.exists() and stdout.read_text(encoding="utf-8").strip():
             text = "\n".join(stdout.read_text(encoding="utf-8").rstrip().splitlines()[-60:])
             lines += ["## Output of this build's run", "", "```text", text, "```", ""]
