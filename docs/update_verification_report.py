@@ -30,9 +30,12 @@ def main() -> int:
     if not report_json.exists():
         print(f"riverice verify wrote no report (exit status {status})")
         return 1
-    report = json.loads(report_json.read_text(encoding="utf-8"))
-    report["cases_dir"] = "verification"  # not this machine's absolute path
+    report = json.loads(report_json.read_text(encoding="utf-8").replace(f"{ROOT}/", ""))
+    report["cases_dir"] = "verification"  # paths relative to the repository, not this machine
     report_json.write_text(json.dumps(report, indent=2) + "\n", encoding="utf-8")
+    report_md = TARGET / "report.md"
+    if report_md.exists():
+        report_md.write_text(report_md.read_text(encoding="utf-8").replace(f"{ROOT}/", ""))
     print(f"report written to {TARGET} (riverice verify exit status {status})")
     return 0
 
