@@ -9,6 +9,7 @@ runs its scripts in quick mode, as a full build does.
 from __future__ import annotations
 
 import os
+import re
 import runpy
 import subprocess
 import sys
@@ -49,6 +50,28 @@ def test_docs_build_without_warnings(tmp_path):
     assert proc.returncode == 0, proc.stdout[-5000:] + proc.stderr[-5000:]
     for page in ("index", "theory", "errata", "design", "property_tests", "api/kernels"):
         assert (tmp_path / "html" / f"{page}.html").exists(), page
+    # nitpicky is off (docstrings may name objects outside the docs), so a broken
+    # :func:/:class: link on our own pages would render as plain text without a warning:
+    # check that every Python cross-reference there became a link
+    broken = {
+        page: unresolved_python_references((tmp_path / "html" / f"{page}.html").read_text())
+        for page in OWN_PAGES
+    }
+    assert not any(broken.values()), {k: v for k, v in broken.items() if v}
+
+
+OWN_PAGES = ("index", "getting_started", "tutorials", "theory", "errata", "design",
+             "verification", "comparisons", "property_tests")
+
+
+def unresolved_python_references(html: str) -> list[str]:
+    """Targets of Python cross-references in ``html`` that are not inside a link."""
+    missing = []
+    for match in re.finditer(r'<code class="xref py[^"]*"[^>]*>(.*?)</code>', html):
+        before = html[: match.start()]
+        if before.rfind("<a ") <= before.rfind("</a>"):
+            missing.append(re.sub(r"<[^>]+>", "", match.group(1)))
+    return missing
 
 
 @pytest.fixture
