@@ -17,7 +17,8 @@ and optionally
   ``bin_edges`` (the last record is written), or ``load`` (N/m per station) or
   ``load_per_length()``; or ``boom_loads()`` on the simulation returning
   ``[{"station": ..., "load": ...}, ...]``;
-* ``ice_volume_in`` / ``ice_volume_out`` — cumulative inflow/outflow of ice, m^3.
+* ``ice_volume_in`` / ``ice_volume_out`` — cumulative inflow/outflow of ice, m^3
+  (or ``state.mass_in`` / ``state.mass_out`` in kg, as the Simulation keeps them).
 
 These are read with :func:`getattr` and fall back gracefully, so that the
 coupled :class:`~riverice.simulation.Simulation`, a test double or a user's
@@ -102,8 +103,10 @@ def sim_step(sim: Any) -> int:
 
 
 def sim_dt(sim: Any) -> float:
-    """Last time step of ``sim``, s (NaN if unknown)."""
+    """Last time step of ``sim``, s (NaN if unknown): ``sim.dt`` or ``sim.state.dt_previous``."""
     dt = getattr(sim, "dt", None)
+    if dt is None or callable(dt):
+        dt = getattr(getattr(sim, "state", None), "dt_previous", None)
     return float("nan") if dt is None or callable(dt) else float(dt)
 
 
@@ -148,6 +151,7 @@ def node_fields_of(hydro: Any, n_nodes: int) -> dict[str, np.ndarray]:
     given: dict[str, Any] = {}
     if callable(getattr(hydro, "node_fields", None)):
         given = dict(hydro.node_fields())
+    given.update(_finite_element_fields(hydro, n_nodes))
     holders = [hydro, getattr(hydro, "state", None)]
     out: dict[str, np.ndarray] = {}
     for name, (candidates, _) in NODE_FIELDS.items():
@@ -164,6 +168,37 @@ def node_fields_of(hydro: Any, n_nodes: int) -> dict[str, np.ndarray]:
         arr = np.asarray(value)
         if arr.shape == (n_nodes,):
             out[name] = arr.astype(np.int8) if arr.dtype == bool else arr.astype(float)
+    return out
+
+
+def _finite_element_fields(hydro: Any, n_nodes: int) -> dict[str, Any]:
+    """Fields of :class:`~riverice.hydro.fem.FiniteElementShallowWater` not held as plain arrays.
+
+    Its lower-layer discharge is ``discharge`` (n, 2); the under-ice depth and the
+    grounded flag come from its ice-layer state (``_ice_state``: ``lower`` is
+    H' = H - Delta H, zero where grounded); the ice on the nodes is ``ice``
+    (an IceCover); the bed is ``mesh.bed``.
+    """
+    out: dict[str, Any] = {}
+    q = getattr(hydro, "discharge", None)
+    if q is not None and not callable(q) and np.shape(q) == (n_nodes, 2):
+        out["discharge_x"], out["discharge_y"] = np.asarray(q)[:, 0], np.asarray(q)[:, 1]
+    state_fn = getattr(hydro, "_ice_state", None)
+    eta = getattr(hydro, "eta", None)
+    if callable(state_fn) and eta is not None and not callable(eta):
+        try:
+            st = state_fn(np.asarray(eta))
+            out["under_ice_depth"], out["grounded"] = st["lower"], st["grounded"]
+        except (KeyError, TypeError, ValueError):
+            pass
+    ice = getattr(hydro, "ice", None)
+    if ice is not None:
+        for name, attr in (("ice_concentration", "concentration"), ("ice_thickness", "thickness")):
+            if hasattr(ice, attr):
+                out[name] = getattr(ice, attr)
+    bed = getattr(getattr(hydro, "mesh", None), "bed", None)
+    if bed is not None:
+        out["bed_elevation"] = bed
     return out
 
 
@@ -201,8 +236,15 @@ def boom_loads_of(sim: Any) -> list[dict[str, np.ndarray]]:
 def ice_budget_of(sim: Any, rho_ice: float = RHO_ICE) -> dict[str, float]:
     """Ice volumes, m^3: in the domain (sum m / rho_i), and cumulative in and out."""
     p = sim.parcels
+    state = getattr(sim, "state", None)
+    vin = getattr(sim, "ice_volume_in", None)
+    vout = getattr(sim, "ice_volume_out", None)
+    if vin is None:
+        vin = getattr(state, "mass_in", 0.0) / rho_ice
+    if vout is None:
+        vout = getattr(state, "mass_out", 0.0) / rho_ice
     return {
         "ice_volume_domain": float(np.sum(p.mass) / rho_ice),
-        "ice_volume_in": float(getattr(sim, "ice_volume_in", 0.0) or 0.0),
-        "ice_volume_out": float(getattr(sim, "ice_volume_out", 0.0) or 0.0),
+        "ice_volume_in": float(vin or 0.0),
+        "ice_volume_out": float(vout or 0.0),
     }

@@ -1,24 +1,270 @@
-"""Turn a validated scenario into a coupled :class:`riverice.simulation.Simulation`."""
+"""Turn a validated scenario into a coupled :class:`riverice.simulation.Simulation`.
+
+What each section becomes:
+
+* ``[geometry]`` -> a :class:`~riverice.geometry.channel.Channel` (straight
+  ``length`` x ``width`` reach, or the two bank polylines, both listed from
+  upstream to downstream) with one :class:`~riverice.geometry.channel.Boom` per
+  polyline in ``booms`` (loads in ``boom_bins`` bins along it);
+* ``[ice]`` -> square parcels of side ``parcel_size`` filling
+  ``extent`` across the channel (eq. 43 masses), the material parameters of
+  the law (``friction_angle``, ``max_concentration``), the bank friction of the
+  boundary treatment (eq. 40), the water drag C_w (eqs. 31-32) and an upstream
+  :class:`~riverice.inflow.IceInflow` when ``inflow_discharge > 0``;
+* ``[hydraulics]`` -> the hydrodynamic model named by
+  ``methods.hydrodynamics``: ``"uniform"`` gets the prescribed current, slope
+  and depth; ``"finite-element"`` gets a structured channel mesh (or the mesh
+  of a ``bathymetry`` file), the discharge, stage and Manning coefficients, and
+  is spun up alone for ``spin_up`` seconds before the ice starts;
+* ``[methods]`` and ``[options.<family>]`` -> each method by registry name,
+  built with the scenario-derived parameters above, overridden by the options
+  table; ``[options.simulation]`` goes to the Simulation itself.
+
+A bathymetry file is a gridded bed elevation: ``.npz`` or netCDF (``.nc``)
+with 1-D ``x`` (nx), ``y`` (ny) and 2-D ``z`` (nx, ny), or a text file with
+three columns x y z (whitespace or commas) covering a regular grid.
+"""
 
 from __future__ import annotations
 
+import inspect
+from pathlib import Path
 from typing import Any
 
+import numpy as np
+
+from riverice.scenario.errors import ScenarioError
 from riverice.scenario.load import Scenario
 
 
+def _accepts(cls: type, name: str) -> bool:
+    params = inspect.signature(cls).parameters
+    return name in params or any(p.kind is inspect.Parameter.VAR_KEYWORD for p in params.values())
+
+
+def _create(registry: Any, name: str, derived: dict[str, Any], options: dict[str, Any]) -> Any:
+    """Instantiate ``name`` with the scenario-derived parameters it accepts, then the options."""
+    cls = registry.get(name)
+    kwargs = {k: v for k, v in derived.items() if _accepts(cls, k)}
+    kwargs.update(options)
+    try:
+        return cls(**kwargs)
+    except (TypeError, ValueError) as exc:
+        raise ScenarioError(f"{registry.family} {name!r} with {kwargs}: {exc}") from None
+
+
+def banks_of(data: dict[str, Any]) -> tuple[np.ndarray, np.ndarray]:
+    """Left and right bank vertices (upstream to downstream), m."""
+    geo = data["geometry"]
+    if geo.get("left_bank") is not None:
+        return np.asarray(geo["left_bank"], float), np.asarray(geo["right_bank"], float)
+    length, width = geo["length"], geo["width"]
+    return np.array([[0.0, width], [length, width]]), np.array([[0.0, 0.0], [length, 0.0]])
+
+
+def build_channel(data: dict[str, Any]) -> Any:
+    """The :class:`~riverice.geometry.channel.Channel` of ``[geometry]``."""
+    from riverice.geometry.channel import Boom, Channel
+
+    left, right = banks_of(data)
+    bins = int(data["geometry"]["boom_bins"])
+    booms = [Boom(b, name=f"boom{k}", n_bins=bins) for k, b in enumerate(data["geometry"]["booms"])]
+    try:
+        return Channel(left, right, booms)
+    except ValueError as exc:
+        raise ScenarioError(f"[geometry]: {exc}") from None
+
+
+def build_parcels(data: dict[str, Any], channel: Any) -> Any:
+    """Square parcels of side ``ice.parcel_size`` over ``ice.extent`` inside the channel."""
+    from riverice.simulation import lattice_parcels
+
+    ice = data["ice"]
+    left, right = banks_of(data)
+    y0 = float(min(left[:, 1].min(), right[:, 1].min()))
+    y1 = float(max(left[:, 1].max(), right[:, 1].max()))
+    x0, x1 = ice["extent"]
+    parcels = lattice_parcels(x0, x1, y0, y1, ice["parcel_size"], ice["thickness"],
+                              ice["concentration"], rho_ice=ice["density"])
+    inside = channel.contains(parcels.position)
+    if not inside.all():
+        parcels = parcels.select(inside)
+    if parcels.n == 0:
+        raise ScenarioError(
+            f"ice.extent = {ice['extent']} places no parcel inside the channel", "ice.extent"
+        )
+    return parcels
+
+
+def read_bathymetry(path: str | Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Gridded bed elevation (x (nx,), y (ny,), z (nx, ny)), m, from a file (module docstring).
+
+    Raises
+    ------
+    ScenarioError
+        If the file cannot be read as a regular grid (the message says why).
+    """
+    path = Path(path)
+    try:
+        if path.suffix == ".npz":
+            with np.load(path) as f:
+                x, y, z = (np.asarray(f[k], float) for k in ("x", "y", "z"))
+        elif path.suffix in (".nc", ".nc4", ".cdf"):
+            import xarray as xr
+
+            with xr.open_dataset(path) as ds:
+                x, y = ds["x"].values.astype(float), ds["y"].values.astype(float)
+                z = ds["z"].transpose(*ds["x"].dims, *ds["y"].dims).values.astype(float)
+        else:
+            cols = np.loadtxt(path, delimiter="," if path.suffix == ".csv" else None, ndmin=2)
+            if cols.shape[1] != 3:
+                raise ValueError(f"expected 3 columns x y z, found {cols.shape[1]}")
+            x, y = np.unique(cols[:, 0]), np.unique(cols[:, 1])
+            if x.size * y.size != cols.shape[0]:
+                raise ValueError(
+                    f"{cols.shape[0]} points do not form a regular {x.size} x {y.size} grid"
+                )
+            z = np.full((x.size, y.size), np.nan)
+            z[np.searchsorted(x, cols[:, 0]), np.searchsorted(y, cols[:, 1])] = cols[:, 2]
+    except (OSError, KeyError, ValueError) as exc:
+        raise ScenarioError(
+            f"hydraulics.bathymetry = {str(path)!r} cannot be read: {exc}", "hydraulics.bathymetry"
+        ) from None
+    if z.shape != (x.size, y.size) or not np.all(np.isfinite(z)):
+        raise ScenarioError(
+            f"hydraulics.bathymetry = {str(path)!r}: z must be finite with shape (nx, ny) = "
+            f"({x.size}, {y.size}), got {z.shape}", "hydraulics.bathymetry",
+        )
+    return x, y, z
+
+
+def build_hydrodynamics(data: dict[str, Any]) -> Any:
+    """The water model named by ``methods.hydrodynamics``, set up from ``[hydraulics]``."""
+    from riverice.hydro import HYDRODYNAMICS
+
+    name = data["methods"]["hydrodynamics"]
+    hyd = data["hydraulics"]
+    options = dict(data["options"].get("hydrodynamics", {}))
+    if name == "uniform":
+        derived = {
+            "velocity": (hyd["current_u"], hyd["current_v"]),
+            "surface_slope": (hyd["surface_slope"], 0.0),
+            "depth": hyd["depth"],
+        }
+        return _create(HYDRODYNAMICS, name, derived, options)
+    if name == "finite-element":
+        return _finite_element(data, options)
+    raise ScenarioError(
+        f"methods.hydrodynamics = {name!r} cannot be described by a scenario file (it needs "
+        "Python objects); use the Python API, or one of 'uniform', 'finite-element'",
+        "methods.hydrodynamics",
+    )
+
+
+def _finite_element(data: dict[str, Any], options: dict[str, Any]) -> Any:
+    from riverice.hydro import HYDRODYNAMICS
+    from riverice.hydro.generators import bathymetry_mesh, channel_mesh
+
+    hyd, geo = data["hydraulics"], data["geometry"]
+    if not hyd["discharge"] > 0:
+        raise ScenarioError(
+            "hydraulics.discharge = 0.0: the finite-element model needs an upstream discharge "
+            "> 0 m^3/s", "hydraulics.discharge",
+        )
+    left, right = banks_of(data)
+    if hyd["bathymetry"]:
+        x, y, z = read_bathymetry(hyd["bathymetry"])
+        mesh = bathymetry_mesh(x, y, z, left, right)
+        bed_out = float(np.min(z))
+    else:
+        centre = 0.5 * (left + right) if left.shape == right.shape else np.array(
+            [0.5 * (left[0] + right[0]), 0.5 * (left[-1] + right[-1])])
+        widths = np.hypot(*(left - right).T) if left.shape == right.shape else None
+        width = float(np.mean(widths)) if widths is not None else float(geo["width"])
+        length = float(np.sum(np.hypot(*np.diff(centre, axis=0).T)))
+        spacing = hyd["mesh_spacing"]
+        z0, slope = hyd["bed_elevation"], hyd["bed_slope"]
+        mesh = channel_mesh(
+            centre, width, max(2, round(length / spacing)), max(2, round(width / spacing)),
+            bed=(lambda s, n: z0 - slope * s) if slope else z0,
+        )
+        bed_out = z0 - slope * length
+    stage = hyd.get("downstream_stage")
+    if stage is None:
+        stage = bed_out + hyd["depth"]
+    initial = np.maximum(stage, mesh.bed + hyd["depth"]) if hyd["bed_slope"] else stage
+    derived = {
+        "initial_stage": initial,
+        "inflow_discharge": hyd["discharge"],
+        "outflow_stage": stage,
+        "manning_bed": hyd["manning_bed"],
+        "manning_ice": hyd["manning_ice"],
+        "max_concentration": min(data["ice"]["max_concentration"], 0.999),
+    }
+    cls = HYDRODYNAMICS.get("finite-element")
+    kwargs = {k: v for k, v in derived.items() if _accepts(cls, k)}
+    kwargs.update(options)
+    try:
+        model = cls(mesh, **kwargs)
+    except (TypeError, ValueError) as exc:
+        raise ScenarioError(f"finite-element hydrodynamics: {exc}") from None
+    if hyd["spin_up"] > 0:
+        model.run(model.time + hyd["spin_up"])
+        model.time = 0.0
+    return model
+
+
 def build_simulation(scenario: Scenario) -> Any:
-    """Build the simulation ``scenario`` describes.
+    """Build the coupled :class:`~riverice.simulation.Simulation` ``scenario`` describes.
 
     Raises
     ------
     RuntimeError
         If the coupled simulator is not available in this installation.
+    ScenarioError
+        If a part cannot be built from the scenario (the message names the part).
     """
     try:
-        from riverice.simulation import Simulation  # noqa: F401
+        from riverice.simulation import Simulation
     except ImportError as exc:
         raise RuntimeError(
-            f"the coupled Simulation (riverice.simulation) is not available yet: {exc}"
+            f"the coupled Simulation (riverice.simulation) is not available: {exc}"
         ) from None
-    raise NotImplementedError("wiring of the scenario to Simulation is not written yet")
+    from riverice.boundaries import BOUNDARIES
+    from riverice.forces import ExternalForces
+    from riverice.inflow import IceInflow
+    from riverice.integrators import INTEGRATORS
+    from riverice.kernels import KERNELS
+    from riverice.laws import LAWS
+    from riverice.neighbours import NEIGHBOUR_SEARCHES
+
+    data = scenario.data
+    ice, methods, opts = data["ice"], data["methods"], data["options"]
+    rho = ice["density"]
+    channel = build_channel(data)
+    parcels = build_parcels(data, channel)
+    material = {"friction_angle_deg": ice["friction_angle"],
+                "max_concentration": ice["max_concentration"], "rho_ice": rho}
+    law = _create(LAWS, methods["law"], material, opts.get("law", {}))
+    boundary = _create(BOUNDARIES, methods["boundary"],
+                       {"friction_coefficient": ice["bank_friction"], "rho_ice": rho},
+                       opts.get("boundary", {}))
+    kernel = _create(KERNELS, methods["kernel"], {}, opts.get("kernel", {}))
+    search = _create(NEIGHBOUR_SEARCHES, methods["neighbour_search"], {},
+                     opts.get("neighbour_search", {}))
+    integrator = _create(INTEGRATORS, methods["integrator"], {"courant": data["time"]["courant"]},
+                         opts.get("integrator", {}))
+    hydro = build_hydrodynamics(data)
+    forces = ExternalForces(water_drag_coefficient=ice["drag_coefficient"], rho_ice=rho)
+    inflow = None
+    if ice["inflow_discharge"] > 0:
+        inflow = IceInflow(ice["inflow_discharge"], ice["inflow_concentration"],
+                           ice["inflow_thickness"], ice["parcel_size"], rho_ice=rho)
+    kwargs = dict(kernel=kernel, neighbour_search=search, law=law, boundary=boundary,
+                  hydrodynamics=hydro, integrator=integrator, forces=forces, inflow=inflow,
+                  max_concentration=ice["max_concentration"], rho_ice=rho)
+    kwargs.update(opts.get("simulation", {}))
+    try:
+        return Simulation(parcels, channel, **kwargs)
+    except ValueError as exc:
+        raise ScenarioError(f"the scenario does not make a valid simulation: {exc}") from None

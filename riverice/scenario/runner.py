@@ -20,6 +20,7 @@ checkpoint repeats the uninterrupted run's arithmetic exactly.
 
 from __future__ import annotations
 
+import inspect
 import time as wallclock
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -188,12 +189,19 @@ def _fail(
 def _loop(sim: Any, data: dict[str, Any], folder: Path, observers: list[Any]) -> None:
     end = float(data["time"]["end"])
     max_steps = int(data["time"]["max_steps"])
+    max_dt = data["time"].get("max_dt")
+    takes_max_dt = "max_dt" in inspect.signature(sim.step).parameters
     for obs in observers:
         getattr(obs, "start", lambda s: None)(sim)
     try:
         while sim_time(sim) < end * (1.0 - 1e-12) and (max_steps == 0 or sim_step(sim) < max_steps):
             try:
-                sim.step()
+                if takes_max_dt:
+                    # the last step lands on the end time (as Simulation.run does)
+                    limit = end - sim_time(sim)
+                    sim.step(max_dt=limit if max_dt is None else min(limit, max_dt))
+                else:
+                    sim.step()
             except Exception as exc:  # any failure inside a step gets a diagnosis
                 raise _fail(sim, data, folder, f"{type(exc).__name__}: {exc}") from exc
             problem = finite_state_problem(sim) or _bank_problem(sim, data)

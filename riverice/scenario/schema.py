@@ -29,7 +29,8 @@ Sections
     one registered method per family, by name.
 ``[options.<family>]``
     keyword arguments for the constructor of the chosen method (checked
-    against its signature).
+    against its signature); ``[options.simulation]`` for the Simulation itself
+    (e.g. ``damping_time``, ``smoothing_floor``).
 ``[time]``
     ``end``, ``output_interval``, ``checkpoint_interval``, ``courant``,
     ``max_steps``.
@@ -137,6 +138,9 @@ SCHEMA: dict[str, dict[str, Key]] = {
             [[[4500.0, 0.0], [4500.0, 500.0]]],
             "Ice booms, each a polyline [[x, y], ...] across the channel, m (hold all ice).",
         ),
+        "boom_bins": Key(
+            "int", 10, "Bins along each boom for its load distribution (N/m per bin).", low=1
+        ),
         "outflow_x": Key(
             "float", None, "x of the outflow section where parcels leave, m (default: length)."
         ),
@@ -167,6 +171,9 @@ SCHEMA: dict[str, dict[str, Key]] = {
             high=1.0,
         ),
         "mesh_spacing": _pos("Target node spacing of the generated mesh, m.", 50.0),
+        "spin_up": _nonneg(
+            "Simulated time the finite-element model runs alone before the ice starts, s.", 0.0
+        ),
         "coupling_interval": Key(
             "float",
             None,
@@ -225,7 +232,11 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "hydrodynamics": Key(
             "method", "uniform", "Hydrodynamic model: a prescribed current or 'finite-element'."
         ),
-        "integrator": Key("method", "leapfrog", "Time integrator (eq. 35)."),
+        "integrator": Key(
+            "method", "leapfrog-implicit",
+            "Time integrator: 'leapfrog-rk4' (the paper's eq. 35 with RK4 drag) or "
+            "'leapfrog-implicit' (implicit viscous stress; much larger steps).",
+        ),
     },
     "time": {
         "end": _pos("Simulated time at which the run stops, s.", 3600.0),
@@ -256,6 +267,11 @@ SCHEMA: dict[str, dict[str, Key]] = {
 
 #: Sections holding free-form tables (method options), checked against constructor signatures.
 OPEN_SECTIONS: tuple[str, ...] = ("options",)
+
+#: Option tables that are not a method family: name -> (module, class).
+OPTION_TARGETS: dict[str, tuple[str, str]] = {
+    "simulation": ("riverice.simulation", "Simulation"),
+}
 
 
 def defaults() -> dict[str, dict[str, Any]]:

@@ -18,7 +18,14 @@ from pathlib import Path
 from typing import Any
 
 from riverice.scenario.errors import ScenarioError, ScenarioFileNotFoundError
-from riverice.scenario.schema import METHOD_FAMILIES, OPEN_SECTIONS, SCHEMA, Key, defaults
+from riverice.scenario.schema import (
+    METHOD_FAMILIES,
+    OPEN_SECTIONS,
+    OPTION_TARGETS,
+    SCHEMA,
+    Key,
+    defaults,
+)
 
 
 def default_registries() -> dict[str, Any]:
@@ -161,11 +168,12 @@ def _check_options(
     if not isinstance(options, dict):
         raise ScenarioError(f"[options] must be a table, got {options!r}", "options")
     out: dict[str, dict[str, Any]] = {}
+    known = [*METHOD_FAMILIES, *OPTION_TARGETS]
     for family, table in options.items():
-        if family not in METHOD_FAMILIES:
+        if family not in known:
             raise ScenarioError(
-                f"unknown section '[options.{family}]'.{_suggest(family, list(METHOD_FAMILIES))} "
-                f"Known: {', '.join(f'options.{f}' for f in METHOD_FAMILIES)}",
+                f"unknown section '[options.{family}]'.{_suggest(family, known)} "
+                f"Known: {', '.join(f'options.{f}' for f in known)}",
                 f"options.{family}",
             )
         if not isinstance(table, dict):
@@ -173,18 +181,26 @@ def _check_options(
                 f"options.{family} must be a table of constructor arguments, got {table!r}",
                 f"options.{family}",
             )
-        registry = registries.get(family)
-        if registry is not None:
-            cls = registry.get(methods[family])
+        cls = None
+        if family in OPTION_TARGETS:
+            module, attr = OPTION_TARGETS[family]
+            try:
+                cls = getattr(importlib.import_module(module), attr)
+            except (ImportError, AttributeError):
+                cls = None
+        elif registries.get(family) is not None:
+            cls = registries[family].get(methods[family])
+        if cls is not None:
             params = inspect.signature(cls).parameters
             takes_any = any(p.kind is inspect.Parameter.VAR_KEYWORD for p in params.values())
             kinds = (inspect.Parameter.POSITIONAL_OR_KEYWORD, inspect.Parameter.KEYWORD_ONLY)
             named = [n for n, p in params.items() if p.kind in kinds]
             for key in table:
                 if not takes_any and key not in named:
+                    label = methods.get(family, family)
                     raise ScenarioError(
                         f"unknown key 'options.{family}.{key}': {cls.__name__} "
-                        f"({methods[family]!r}) takes {', '.join(named) or 'no options'}."
+                        f"({label!r}) takes {', '.join(named) or 'no options'}."
                         f"{_suggest(key, named)}",
                         f"options.{family}.{key}",
                     )
