@@ -46,6 +46,17 @@ def _banks(scenario: dict[str, Any] | None) -> list[np.ndarray]:
     return [np.array([[0.0, 0.0], [length, 0.0]]), np.array([[0.0, width], [length, width]])]
 
 
+def _map_figsize(scenario: dict[str, Any] | None) -> tuple[float, float]:
+    """Figure size (in) that fits the channel's aspect ratio, with room for the colour bar."""
+    banks = _banks(scenario)
+    if not banks:
+        return (10.0, 4.0)
+    pts = np.vstack(banks)
+    span = np.ptp(pts, axis=0)
+    aspect = float(span[1] / span[0]) if span[0] > 0 else 1.0
+    return (10.0, float(np.clip(8.0 * aspect + 1.6, 2.6, 9.0)))
+
+
 def _map_axes(ax: Any, scenario: dict[str, Any] | None) -> None:
     for bank in _banks(scenario):
         ax.plot(bank[:, 0], bank[:, 1], color="0.3", lw=1.5)
@@ -75,7 +86,7 @@ def parcel_map(
     """Parcels of one snapshot coloured by ``variable``."""
     plt = _pyplot()
     ds = snapshot.isel(time=0) if "time" in snapshot.dims else snapshot
-    fig, ax = plt.subplots(figsize=(10, 3.6), constrained_layout=True)
+    fig, ax = plt.subplots(figsize=_map_figsize(scenario), constrained_layout=True)
     _map_axes(ax, scenario)
     ax.autoscale_view()
     x, y, c = ds["x"].values, ds["y"].values, ds[variable].values
@@ -91,7 +102,7 @@ def velocity_map(snapshot: Any, scenario: dict[str, Any] | None = None) -> Any:
     """Parcel velocity arrows coloured by speed, m/s."""
     plt = _pyplot()
     ds = snapshot.isel(time=0) if "time" in snapshot.dims else snapshot
-    fig, ax = plt.subplots(figsize=(10, 3.6), constrained_layout=True)
+    fig, ax = plt.subplots(figsize=_map_figsize(scenario), constrained_layout=True)
     _map_axes(ax, scenario)
     u, v = ds["u"].values, ds["v"].values
     speed = np.hypot(u, v)

@@ -17,6 +17,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="SECONDS",
         help="new end time in s (default: the scenario's time.end)",
     )
+    parser.add_argument(
+        "--max-steps", type=int, default=None, metavar="N",
+        help="new limit on the total number of steps (default: the scenario's time.max_steps)",
+    )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
 
@@ -32,6 +36,7 @@ def run(args: argparse.Namespace) -> int:
         result = resume_run(
             args.folder,
             end=args.end,
+            max_steps=args.max_steps,
             progress=not args.no_progress,
             figures=not args.no_figures,
         )

@@ -288,6 +288,7 @@ def resume_run(
     folder: str | Path,
     *,
     end: float | None = None,
+    max_steps: int | None = None,
     progress: bool = True,
     figures: bool = True,
     stream: Any = None,
@@ -300,6 +301,8 @@ def resume_run(
         An output folder written by :func:`run_scenario`.
     end : float, optional
         New end time, s (default: the scenario's ``time.end``).
+    max_steps : int, optional
+        New limit on the total step count (default: the scenario's ``time.max_steps``).
 
     Raises
     ------
@@ -313,6 +316,8 @@ def resume_run(
     sim, data = payload["simulation"], payload["scenario"]
     if end is not None:
         data["time"]["end"] = float(end)
+    if max_steps is not None:
+        data["time"]["max_steps"] = int(max_steps)
     observers = make_observers(data, folder, progress, stream)
     restore_observers(observers, payload["observers"])
     _loop(sim, data, folder, observers)

@@ -1,0 +1,162 @@
+"""The command line: run, resume, plot, list, and the errors a user sees."""
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from riverice.cli import main
+from riverice.io import read_snapshot, snapshot_files
+
+TINY = """
+[scenario]
+name = "tiny"
+[geometry]
+length = 200.0
+width = 40.0
+booms = [[[160.0, 0.0], [160.0, 40.0]]]
+[ice]
+parcel_size = 10.0
+extent = [0.0, 160.0]
+[methods]
+neighbour_search = "linked-list"
+[time]
+end = 40.0
+output_interval = 20.0
+checkpoint_interval = 10.0
+[output]
+profile_points = 20
+"""
+
+
+def needs_simulation():
+    pytest.importorskip("riverice.simulation", reason="the coupled Simulation is not merged yet")
+    from riverice.hydro import HYDRODYNAMICS
+
+    if "uniform" not in HYDRODYNAMICS:
+        pytest.skip("the prescribed currents are not merged yet")
+
+
+@pytest.fixture
+def tiny(tmp_path):
+    path = tmp_path / "tiny.toml"
+    path.write_text(TINY)
+    return path
+
+
+def test_list_shows_builtin_scenarios_and_methods(capsys):
+    assert main(["list"]) == 0
+    out = capsys.readouterr().out
+    for name in ("default", "fig3", "fig4"):
+        assert f"  {name} " in out
+    assert "kernels:" in out and "gaussian" in out
+
+
+def test_malformed_toml(tmp_path, capsys):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[ice\nthickness = 0.2\n")
+    assert main(["run", str(bad), "--out", str(tmp_path / "out")]) == 1
+    err = capsys.readouterr().err
+    assert "riverice run: error:" in err and "bad.toml is not valid TOML" in err and "line 1" in err
+    assert not (tmp_path / "out").exists()
+
+
+def test_unknown_key_from_the_command_line(tiny, capsys):
+    assert main(["run", str(tiny), "--set", "ice.thicknes=0.3"]) == 1
+    assert "unknown key 'ice.thicknes'. Did you mean 'thickness'?" in capsys.readouterr().err
+
+
+def test_value_out_of_range(tiny, capsys):
+    assert main(["run", str(tiny), "--set", "ice.concentration=1.5"]) == 1
+    err = capsys.readouterr().err
+    assert "ice.concentration = 1.5 is out of range; allowed: a number in (0.0, 1.0]" in err
+
+
+def test_unknown_method_lists_the_known_ones(tiny, capsys):
+    assert main(["run", str(tiny), "--set", "methods.neighbour_search=heap"]) == 1
+    err = capsys.readouterr().err
+    assert "methods.neighbour_search: unknown neighbour search 'heap'; known:" in err
+    assert "heapsort" in err and "linked-list" in err
+
+
+def test_missing_bathymetry_file(tiny, capsys):
+    code = main(["run", str(tiny), "--set", "methods.hydrodynamics=finite-element",
+                 "--set", "hydraulics.bathymetry=missing.npz"])
+    assert code == 1
+    err = capsys.readouterr().err
+    assert "hydraulics.bathymetry = 'missing.npz': file not found" in err
+    assert str(tiny.parent / "missing.npz") in err
+
+
+def test_unknown_scenario_name(capsys):
+    assert main(["run", "fig5"]) == 1
+    assert "Built-in scenarios: default, fig3, fig4" in capsys.readouterr().err
+
+
+def test_resume_without_checkpoint(tmp_path, capsys):
+    assert main(["resume", str(tmp_path), "--no-progress"]) == 1
+    assert "no checkpoint" in capsys.readouterr().err
+
+
+def test_output_folder_not_writable(tiny, tmp_path, capsys):
+    needs_simulation()
+    blocker = tmp_path / "file"
+    blocker.write_text("a regular file, not a folder")
+    assert main(["run", str(tiny), "--out", str(blocker / "out"), "--no-progress"]) == 1
+    err = capsys.readouterr().err
+    assert "is not writable" in err and "--out DIR" in err
+
+
+def test_run_plot_and_resume_a_real_simulation(tiny, tmp_path, capsys):
+    needs_simulation()
+    out = tmp_path / "out"
+    assert main(["run", str(tiny), "--out", str(out), "--no-progress",
+                 "--set", "time.max_steps=6"]) == 0
+    text = capsys.readouterr().out
+    assert "finished" in text and str(out.resolve()) in text and "figures/thickness.png" in text
+    for name in ("thickness", "concentration", "velocity", "profile", "boom_load"):
+        assert (out / "figures" / f"{name}.png").stat().st_size > 1000
+    with xr.open_dataset(snapshot_files(out)[-1]) as ds:
+        assert ds.attrs["step"] == 6 and ds.sizes["parcel"] > 0
+        for name in ("x", "y", "u", "v", "mass", "thickness", "concentration",
+                     "smoothing_length", "sxx", "syy", "sxy", "pressure", "stopped"):
+            assert name in ds
+    with xr.open_dataset(out / "timeseries.nc") as ts:
+        assert "boom0_load" in ts and ts["boom0_load"].attrs["units"] == "N m-1"
+    (out / "figures" / "thickness.png").unlink()
+    assert main(["plot", str(out)]) == 0
+    assert (out / "figures" / "thickness.png").is_file()
+    # continue to step 12 and compare with a straight 12-step run, bit for bit
+    assert main(["resume", str(out), "--max-steps", "12", "--no-progress", "--no-figures"]) == 0
+    straight = tmp_path / "straight"
+    assert main(["run", str(tiny), "--out", str(straight), "--no-progress", "--no-figures",
+                 "--set", "time.max_steps=12"]) == 0
+    a, b = read_snapshot(snapshot_files(out)[-1]), read_snapshot(snapshot_files(straight)[-1])
+    assert a.attrs["step"] == b.attrs["step"] == 12
+    for name in a.data_vars:
+        assert np.array_equal(a[name].values, b[name].values, equal_nan=True), name
+
+
+def test_two_real_runs_are_identical(tiny, tmp_path):
+    needs_simulation()
+    for name in ("a", "b"):
+        assert main(["run", str(tiny), "--out", str(tmp_path / name), "--no-progress",
+                     "--no-figures", "--set", "time.max_steps=5"]) == 0
+    fa, fb = snapshot_files(tmp_path / "a"), snapshot_files(tmp_path / "b")
+    assert [f.name for f in fa] == [f.name for f in fb]
+    for x, y in zip(fa, fb, strict=True):
+        da, db = read_snapshot(x), read_snapshot(y)
+        for name in da.data_vars:
+            assert np.array_equal(da[name].values, db[name].values, equal_nan=True), name
+
+
+def test_failing_real_run_names_step_time_parcel_and_cause(tiny, tmp_path, capsys):
+    needs_simulation()
+    out = tmp_path / "out"
+    code = main(["run", str(tiny), "--out", str(out), "--no-progress", "--no-figures",
+                 "--set", "options.simulation.max_speed=0.01"])
+    assert code == 3
+    err = capsys.readouterr().err
+    assert "run failed at step 0, simulated time t = 0 s" in err
+    assert "speed of parcel" in err and "exceeds max_speed" in err
+    assert "Likely cause: the time step" in err and "Last state written to" in err
+    assert (out / "FAILED.txt").is_file() and list((out / "snapshots").glob("failure_*.nc"))
