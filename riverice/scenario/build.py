@@ -76,10 +76,17 @@ def build_channel(data: dict[str, Any]) -> Any:
 
 
 def build_parcels(data: dict[str, Any], channel: Any) -> Any:
-    """Square parcels of side ``ice.parcel_size`` over ``ice.extent`` inside the channel."""
+    """Square parcels of side ``ice.parcel_size`` over ``ice.extent`` inside the channel.
+
+    With ``ice.initial_cover = false`` there are none (open water; ice may enter by inflow).
+    """
     from riverice.simulation import lattice_parcels
 
+    from riverice.parcels import Parcels
+
     ice = data["ice"]
+    if not ice["initial_cover"]:
+        return Parcels.from_arrays(np.zeros((0, 2)), [], [], [], [])
     left, right = banks_of(data)
     y0 = float(min(left[:, 1].min(), right[:, 1].min()))
     y1 = float(max(left[:, 1].max(), right[:, 1].max()))

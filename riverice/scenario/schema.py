@@ -193,6 +193,9 @@ SCHEMA: dict[str, dict[str, Key]] = {
             high=1.0,
         ),
         "parcel_size": _pos("Initial parcel spacing sqrt(dA_0) = l_0, m.", 50.0),
+        "initial_cover": Key(
+            "bool", True, "Start with ice over ice.extent (false: open water, inflow only)."
+        ),
         "extent": Key(
             "pair", None, "Initial cover from x = a to x = b, m (default: 0 to the first boom)."
         ),
