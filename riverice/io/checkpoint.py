@@ -1,6 +1,7 @@
 """Checkpoints: the complete state of a run, written atomically, to resume it bit for bit.
 
-A checkpoint is a pickle (protocol 5) of a dictionary holding the simulation
+A checkpoint is a pickle (protocol 5, written with cloudpickle so that
+functions created at run time are included) of a dictionary holding the simulation
 object itself (so every array, counter and model state — parcels, water
 levels, leapfrog levels, inflow accumulators — comes back exactly), the
 observers' state (next output times, time-series records), the resolved
@@ -14,9 +15,13 @@ folders you (or someone you trust) wrote.
 
 from __future__ import annotations
 
+import io
 import pickle
+import sys
 from pathlib import Path
 from typing import Any
+
+import cloudpickle
 
 import riverice
 from riverice.io.atomic import atomic_write_bytes
@@ -24,6 +29,43 @@ from riverice.io.state import sim_step, sim_time
 
 FORMAT_VERSION = 1
 CHECKPOINT_GLOB = "checkpoint_*.pkl"
+
+
+def _rebuild_triangulation(x, y, triangles, mask):
+    from matplotlib.tri import Triangulation
+
+    return Triangulation(x, y, triangles, mask)
+
+
+def _rebuild_trifinder(triangulation):
+    return triangulation.get_trifinder()
+
+
+class _CheckpointPickler(cloudpickle.CloudPickler):
+    """cloudpickle, plus objects wrapping C++ state that no pickler can store.
+
+    cloudpickle stores functions made at run time (a model's boundary-condition
+    lambdas, a user's current function) by value. matplotlib's ``Triangulation``
+    and ``TrapezoidMapTriFinder`` (used by the finite-element model to locate
+    points in its mesh) are stored by their defining data and rebuilt on load;
+    the rebuilt finder is deterministic.
+    """
+
+    def reducer_override(self, obj):
+        tri_module = sys.modules.get("matplotlib.tri")
+        if tri_module is not None:
+            if isinstance(obj, tri_module.TrapezoidMapTriFinder):
+                return _rebuild_trifinder, (obj._triangulation,)
+            if isinstance(obj, tri_module.Triangulation):
+                return _rebuild_triangulation, (obj.x, obj.y, obj.triangles, obj.mask)
+        return super().reducer_override(obj)
+
+
+def dumps(payload: object) -> bytes:
+    """Pickle ``payload`` (protocol 5) with :class:`_CheckpointPickler`."""
+    buffer = io.BytesIO()
+    _CheckpointPickler(buffer, protocol=5).dump(payload)
+    return buffer.getvalue()
 
 
 def checkpoint_name(step: int) -> str:
@@ -56,7 +98,7 @@ def save_checkpoint(
         "observers": observers_state or {},
         "scenario": scenario,
     }
-    data = pickle.dumps(payload, protocol=5)
+    data = dumps(payload)
     path = atomic_write_bytes(folder / checkpoint_name(sim_step(sim)), data)
     for old in list_checkpoints(folder)[:-keep]:
         old.unlink(missing_ok=True)

@@ -80,9 +80,8 @@ def build_parcels(data: dict[str, Any], channel: Any) -> Any:
 
     With ``ice.initial_cover = false`` there are none (open water; ice may enter by inflow).
     """
-    from riverice.simulation import lattice_parcels
-
     from riverice.parcels import Parcels
+    from riverice.simulation import lattice_parcels
 
     ice = data["ice"]
     if not ice["initial_cover"]:
