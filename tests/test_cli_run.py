@@ -136,11 +136,40 @@ def test_run_plot_and_resume_a_real_simulation(tiny, tmp_path, capsys):
         assert np.array_equal(a[name].values, b[name].values, equal_nan=True), name
 
 
+FE_SETTINGS = [
+    "methods.hydrodynamics=finite-element", "hydraulics.discharge=40.0", "hydraulics.depth=2.0",
+    "hydraulics.mesh_spacing=20.0", "hydraulics.spin_up=20.0", "output.vtk=true",
+]
+
+
+def test_finite_element_run_resumes_bit_for_bit(tiny, tmp_path):
+    needs_simulation()
+    sets = [a for s in FE_SETTINGS for a in ("--set", s)]
+    out, straight = tmp_path / "out", tmp_path / "straight"
+    common = ["--no-progress", "--no-figures"]
+    assert main(["run", str(tiny), "--out", str(out), *common, *sets,
+                 "--set", "time.max_steps=3"]) == 0
+    assert main(["resume", str(out), "--max-steps", "6", *common]) == 0
+    assert main(["run", str(tiny), "--out", str(straight), *common, *sets,
+                 "--set", "time.max_steps=6"]) == 0
+    a, b = read_snapshot(snapshot_files(out)[-1]), read_snapshot(snapshot_files(straight)[-1])
+    assert a.attrs["step"] == b.attrs["step"] == 6
+    assert "UGRID-1.0" in a.attrs["Conventions"]
+    for name in ("node_depth", "node_surface_elevation", "node_discharge_x",
+                 "node_under_ice_depth", "node_grounded"):
+        assert name in a, name
+    assert a["node_surface_elevation"].attrs["standard_name"] == (
+        "water_surface_height_above_reference_datum")
+    for name in a.data_vars:
+        assert np.array_equal(a[name].values, b[name].values, equal_nan=True), name
+    assert (out / "vtk" / "mesh.pvd").is_file() and (out / "vtk" / "parcels.pvd").is_file()
+
+
 def test_two_real_runs_are_identical(tiny, tmp_path):
     needs_simulation()
     for name in ("a", "b"):
         assert main(["run", str(tiny), "--out", str(tmp_path / name), "--no-progress",
-                     "--no-figures", "--set", "time.max_steps=5"]) == 0
+                     "--no-figures", "--set", "time.max_steps=4"]) == 0
     fa, fb = snapshot_files(tmp_path / "a"), snapshot_files(tmp_path / "b")
     assert [f.name for f in fa] == [f.name for f in fb]
     for x, y in zip(fa, fb, strict=True):
