@@ -150,7 +150,10 @@ def profile_figure(snapshots: list[Any]) -> Any:
         x = s["profile_x"].values
         ax_ice = axes[-1]
         ax_ice.plot(
-            x, s["profile_ice_volume_per_area"].values.ravel(), color=colour, label=f"t = {t:.0f} s"
+            s["ice_profile_x"].values,
+            s["ice_profile_volume_per_area"].values.ravel(),
+            color=colour,
+            label=f"t = {t:.0f} s",
         )
         if has_eta and "profile_eta" in s:
             axes[0].plot(x, s["profile_eta"].values.ravel(), color=colour)

@@ -50,8 +50,9 @@ class ToyHydro(Hydrodynamics):
     def sample(self, points, time=None):
         n = len(points)
         eta = np.interp(points[:, 0], self.mesh.nodes[:, 0], self.eta)
-        return WaterSample(np.full(n, self.u), np.zeros(n), eta, np.zeros(n), np.zeros(n),
-                           np.full(n, 5.0))
+        return WaterSample(
+            np.full(n, self.u), np.zeros(n), eta, np.zeros(n), np.zeros(n), np.full(n, 5.0)
+        )
 
     def advance(self, dt, parcels=None):
         self.time += dt
@@ -61,8 +62,18 @@ class ToyHydro(Hydrodynamics):
 class ToySimulation:
     """Drift of a parcel lattice onto a boom under quadratic drag."""
 
-    def __init__(self, length=200.0, width=40.0, x_boom=180.0, size=10.0, u=0.6,
-                 cw=0.02, fail_at_step=None, escape_at_step=None, delay=0.0) -> None:
+    def __init__(
+        self,
+        length=200.0,
+        width=40.0,
+        x_boom=180.0,
+        size=10.0,
+        u=0.6,
+        cw=0.02,
+        fail_at_step=None,
+        escape_at_step=None,
+        delay=0.0,
+    ) -> None:
         xs = np.arange(size / 2, x_boom - size / 2, size)
         ys = np.arange(size / 2, width, size)
         X, Y = np.meshgrid(xs, ys, indexing="ij")
@@ -130,8 +141,10 @@ def toy_scenario_dict(**time):
     }
 
 
-NO_REGISTRIES = {k: None for k in ("kernel", "neighbour_search", "law", "boundary",
-                                   "hydrodynamics", "integrator")}
+NO_REGISTRIES = {
+    k: None
+    for k in ("kernel", "neighbour_search", "law", "boundary", "hydrodynamics", "integrator")
+}
 
 
 def toy_build(scenario, **kw):

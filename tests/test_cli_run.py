@@ -79,8 +79,16 @@ def test_unknown_method_lists_the_known_ones(tiny, capsys):
 
 
 def test_missing_bathymetry_file(tiny, capsys):
-    code = main(["run", str(tiny), "--set", "methods.hydrodynamics=finite-element",
-                 "--set", "hydraulics.bathymetry=missing.npz"])
+    code = main(
+        [
+            "run",
+            str(tiny),
+            "--set",
+            "methods.hydrodynamics=finite-element",
+            "--set",
+            "hydraulics.bathymetry=missing.npz",
+        ]
+    )
     assert code == 1
     err = capsys.readouterr().err
     assert "hydraulics.bathymetry = 'missing.npz': file not found" in err
@@ -109,16 +117,31 @@ def test_output_folder_not_writable(tiny, tmp_path, capsys):
 def test_run_plot_and_resume_a_real_simulation(tiny, tmp_path, capsys):
     needs_simulation()
     out = tmp_path / "out"
-    assert main(["run", str(tiny), "--out", str(out), "--no-progress",
-                 "--set", "time.max_steps=6"]) == 0
+    assert (
+        main(["run", str(tiny), "--out", str(out), "--no-progress", "--set", "time.max_steps=6"])
+        == 0
+    )
     text = capsys.readouterr().out
     assert "finished" in text and str(out.resolve()) in text and "figures/thickness.png" in text
     for name in ("thickness", "concentration", "velocity", "profile", "boom_load"):
         assert (out / "figures" / f"{name}.png").stat().st_size > 1000
     with xr.open_dataset(snapshot_files(out)[-1]) as ds:
         assert ds.attrs["step"] == 6 and ds.sizes["parcel"] > 0
-        for name in ("x", "y", "u", "v", "mass", "thickness", "concentration",
-                     "smoothing_length", "sxx", "syy", "sxy", "pressure", "stopped"):
+        for name in (
+            "x",
+            "y",
+            "u",
+            "v",
+            "mass",
+            "thickness",
+            "concentration",
+            "smoothing_length",
+            "sxx",
+            "syy",
+            "sxy",
+            "pressure",
+            "stopped",
+        ):
             assert name in ds
     with xr.open_dataset(out / "timeseries.nc") as ts:
         assert "boom0_load" in ts and ts["boom0_load"].attrs["units"] == "N m-1"
@@ -128,8 +151,21 @@ def test_run_plot_and_resume_a_real_simulation(tiny, tmp_path, capsys):
     # continue to step 12 and compare with a straight 12-step run, bit for bit
     assert main(["resume", str(out), "--max-steps", "12", "--no-progress", "--no-figures"]) == 0
     straight = tmp_path / "straight"
-    assert main(["run", str(tiny), "--out", str(straight), "--no-progress", "--no-figures",
-                 "--set", "time.max_steps=12"]) == 0
+    assert (
+        main(
+            [
+                "run",
+                str(tiny),
+                "--out",
+                str(straight),
+                "--no-progress",
+                "--no-figures",
+                "--set",
+                "time.max_steps=12",
+            ]
+        )
+        == 0
+    )
     a, b = read_snapshot(snapshot_files(out)[-1]), read_snapshot(snapshot_files(straight)[-1])
     assert a.attrs["step"] == b.attrs["step"] == 12
     for name in a.data_vars:
@@ -137,8 +173,12 @@ def test_run_plot_and_resume_a_real_simulation(tiny, tmp_path, capsys):
 
 
 FE_SETTINGS = [
-    "methods.hydrodynamics=finite-element", "hydraulics.discharge=40.0", "hydraulics.depth=2.0",
-    "hydraulics.mesh_spacing=20.0", "hydraulics.spin_up=20.0", "output.vtk=true",
+    "methods.hydrodynamics=finite-element",
+    "hydraulics.discharge=40.0",
+    "hydraulics.depth=2.0",
+    "hydraulics.mesh_spacing=20.0",
+    "hydraulics.spin_up=20.0",
+    "output.vtk=true",
 ]
 
 
@@ -147,19 +187,31 @@ def test_finite_element_run_resumes_bit_for_bit(tiny, tmp_path):
     sets = [a for s in FE_SETTINGS for a in ("--set", s)]
     out, straight = tmp_path / "out", tmp_path / "straight"
     common = ["--no-progress", "--no-figures"]
-    assert main(["run", str(tiny), "--out", str(out), *common, *sets,
-                 "--set", "time.max_steps=3"]) == 0
+    assert (
+        main(["run", str(tiny), "--out", str(out), *common, *sets, "--set", "time.max_steps=3"])
+        == 0
+    )
     assert main(["resume", str(out), "--max-steps", "6", *common]) == 0
-    assert main(["run", str(tiny), "--out", str(straight), *common, *sets,
-                 "--set", "time.max_steps=6"]) == 0
+    assert (
+        main(
+            ["run", str(tiny), "--out", str(straight), *common, *sets, "--set", "time.max_steps=6"]
+        )
+        == 0
+    )
     a, b = read_snapshot(snapshot_files(out)[-1]), read_snapshot(snapshot_files(straight)[-1])
     assert a.attrs["step"] == b.attrs["step"] == 6
     assert "UGRID-1.0" in a.attrs["Conventions"]
-    for name in ("node_depth", "node_surface_elevation", "node_discharge_x",
-                 "node_under_ice_depth", "node_grounded"):
+    for name in (
+        "node_depth",
+        "node_surface_elevation",
+        "node_discharge_x",
+        "node_under_ice_depth",
+        "node_grounded",
+    ):
         assert name in a, name
     assert a["node_surface_elevation"].attrs["standard_name"] == (
-        "water_surface_height_above_reference_datum")
+        "water_surface_height_above_reference_datum"
+    )
     for name in a.data_vars:
         assert np.array_equal(a[name].values, b[name].values, equal_nan=True), name
     assert (out / "vtk" / "mesh.pvd").is_file() and (out / "vtk" / "parcels.pvd").is_file()
@@ -168,8 +220,21 @@ def test_finite_element_run_resumes_bit_for_bit(tiny, tmp_path):
 def test_two_real_runs_are_identical(tiny, tmp_path):
     needs_simulation()
     for name in ("a", "b"):
-        assert main(["run", str(tiny), "--out", str(tmp_path / name), "--no-progress",
-                     "--no-figures", "--set", "time.max_steps=4"]) == 0
+        assert (
+            main(
+                [
+                    "run",
+                    str(tiny),
+                    "--out",
+                    str(tmp_path / name),
+                    "--no-progress",
+                    "--no-figures",
+                    "--set",
+                    "time.max_steps=4",
+                ]
+            )
+            == 0
+        )
     fa, fb = snapshot_files(tmp_path / "a"), snapshot_files(tmp_path / "b")
     assert [f.name for f in fa] == [f.name for f in fb]
     for x, y in zip(fa, fb, strict=True):
@@ -181,8 +246,18 @@ def test_two_real_runs_are_identical(tiny, tmp_path):
 def test_failing_real_run_names_step_time_parcel_and_cause(tiny, tmp_path, capsys):
     needs_simulation()
     out = tmp_path / "out"
-    code = main(["run", str(tiny), "--out", str(out), "--no-progress", "--no-figures",
-                 "--set", "options.simulation.max_speed=0.01"])
+    code = main(
+        [
+            "run",
+            str(tiny),
+            "--out",
+            str(out),
+            "--no-progress",
+            "--no-figures",
+            "--set",
+            "options.simulation.max_speed=0.01",
+        ]
+    )
     assert code == 3
     err = capsys.readouterr().err
     assert "run failed at step 0, simulated time t = 0 s" in err

@@ -44,17 +44,33 @@ def test_snapshot_holds_the_parcel_state_exactly(tmp_path, sim, scenario):
         assert ds.sizes["parcel"] == p.n and ds.sizes["time"] == 1
         assert float(ds["time"].values[0]) == sim.time
         assert ds["time"].attrs["units"] == "s"
-        exact = {"x": p.position[:, 0], "y": p.position[:, 1], "u": p.velocity[:, 0],
-                 "v": p.velocity[:, 1], "mass": p.mass, "thickness": p.thickness,
-                 "concentration": p.concentration, "smoothing_length": p.smoothing_length,
-                 "sxx": p.sxx, "syy": p.syy, "sxy": p.sxy, "pressure": p.pressure,
-                 "parcel_id": p.ids}
+        exact = {
+            "x": p.position[:, 0],
+            "y": p.position[:, 1],
+            "u": p.velocity[:, 0],
+            "v": p.velocity[:, 1],
+            "mass": p.mass,
+            "thickness": p.thickness,
+            "concentration": p.concentration,
+            "smoothing_length": p.smoothing_length,
+            "sxx": p.sxx,
+            "syy": p.syy,
+            "sxy": p.sxy,
+            "pressure": p.pressure,
+            "parcel_id": p.ids,
+        }
         for name, arr in exact.items():
             assert np.array_equal(ds[name].values[0], arr), name
         assert np.array_equal(ds["stopped"].values[0].astype(bool), p.stopped)
         assert ds["stopped"].attrs["flag_meanings"] == "moving stopped"
-        units = {"x": "m", "u": "m s-1", "mass": "kg", "thickness": "m", "pressure": "Pa",
-                 "concentration": "1"}
+        units = {
+            "x": "m",
+            "u": "m s-1",
+            "mass": "kg",
+            "thickness": "m",
+            "pressure": "Pa",
+            "concentration": "1",
+        }
         for name, unit in units.items():
             assert ds[name].attrs["units"] == unit
         assert ds.attrs["step"] == 5 and ds.attrs["scenario_name"] == "toy"
@@ -82,11 +98,12 @@ def test_snapshot_mesh_is_ugrid(tmp_path, sim, scenario):
 def test_snapshot_profiles(tmp_path, sim, scenario):
     ds = read_snapshot(write_snapshot(tmp_path / "s.nc", sim, scenario))
     x = ds["profile_x"].values
-    assert x.size == scenario["output"]["profile_points"]
+    assert x.size == scenario["output"]["profile_points"] == 20
+    # ice bins are no narrower than two parcel sizes (10 m): 200 m / 20 m = 10 bins
+    assert ds["ice_profile_x"].values.size == 10
     # ice volume is conserved by the binning: sum(N t * dx * width) = sum(m) / rho_i
-    dx = 200.0 / x.size
-    vpa = ds["profile_ice_volume_per_area"].values[0]
-    assert np.isclose(np.nansum(vpa) * dx * 40.0, sim.parcels.mass.sum() / 917.0, rtol=1e-12)
+    vpa = ds["ice_profile_volume_per_area"].values[0]
+    assert np.isclose(np.nansum(vpa) * 20.0 * 40.0, sim.parcels.mass.sum() / 917.0, rtol=1e-12)
     expected_eta = sim.hydro.sample(np.column_stack([x, np.full(x.size, 20.0)])).eta
     assert np.array_equal(ds["profile_eta"].values[0], expected_eta)
 
@@ -135,9 +152,11 @@ def test_timeseries(tmp_path, scenario):
 
 def test_vtk_files_are_well_formed(tmp_path, sim):
     p = sim.parcels
-    vtp = write_vtp(tmp_path / "p.vtp", p.position, {"velocity": p.velocity,
-                                                      "thickness": p.thickness,
-                                                      "stopped": p.stopped})
+    vtp = write_vtp(
+        tmp_path / "p.vtp",
+        p.position,
+        {"velocity": p.velocity, "thickness": p.thickness, "stopped": p.stopped},
+    )
     root = ET.parse(vtp).getroot()
     piece = root.find("PolyData/Piece")
     assert root.attrib["type"] == "PolyData" and int(piece.attrib["NumberOfPoints"]) == p.n
@@ -145,8 +164,10 @@ def test_vtk_files_are_well_formed(tmp_path, sim):
     thick = np.array(arrays["thickness"].text.split(), float)
     assert np.array_equal(thick, p.thickness)
     vel = np.array(arrays["velocity"].text.split(), float).reshape(-1, 3)
-    assert np.array_equal(vel[:, :2], p.velocity) and arrays["velocity"].attrib[
-        "NumberOfComponents"] == "3"
+    assert (
+        np.array_equal(vel[:, :2], p.velocity)
+        and arrays["velocity"].attrib["NumberOfComponents"] == "3"
+    )
     mesh = sim.hydro.mesh
     vtu = write_vtu(tmp_path / "m.vtu", mesh.nodes, mesh.triangles, {"eta": sim.hydro.eta})
     piece = ET.parse(vtu).getroot().find("UnstructuredGrid/Piece")
@@ -171,8 +192,9 @@ def test_checkpoint_round_trip_and_pruning(tmp_path, scenario):
     assert payload["step"] == 3 and payload["time"] == sim.time
     assert payload["observers"] == {"0": {"next_index": 4}}
     for name in sim.parcels.array_fields():
-        assert np.array_equal(getattr(restored.parcels, name), getattr(sim.parcels, name),
-                              equal_nan=True), name
+        assert np.array_equal(
+            getattr(restored.parcels, name), getattr(sim.parcels, name), equal_nan=True
+        ), name
     assert restored is not sim
 
 

@@ -26,14 +26,14 @@ def scenario(**time_keys):
 
 
 def run(folder, build=toy_build, **time_keys):
-    return run_scenario(scenario(**time_keys), folder, progress=False, figures=False,
-                        build=build)
+    return run_scenario(scenario(**time_keys), folder, progress=False, figures=False, build=build)
 
 
 def assert_same_state(a, b):
     for name in a.parcels.array_fields():
-        assert np.array_equal(getattr(a.parcels, name), getattr(b.parcels, name),
-                              equal_nan=True), name
+        assert np.array_equal(getattr(a.parcels, name), getattr(b.parcels, name), equal_nan=True), (
+            name
+        )
     assert a.time == b.time and a.step_count == b.step_count
     assert np.array_equal(a.hydro.eta, b.hydro.eta)
 
@@ -81,10 +81,13 @@ def test_resume_equals_uninterrupted_run(tmp_path):
     assert resumed.simulation is not first.simulation
     assert_same_state(straight.simulation, resumed.simulation)
     # the first leg also wrote its final state (step 10, t = 50 s), off the 20 s schedule
-    assert_same_snapshots(tmp_path / "straight", tmp_path / "split",
-                          extra_in_b={f"snapshot_{first.steps:09d}.nc"})
-    ta, tb = read_timeseries(tmp_path / "straight/timeseries.nc"), read_timeseries(
-        tmp_path / "split/timeseries.nc")
+    assert_same_snapshots(
+        tmp_path / "straight", tmp_path / "split", extra_in_b={f"snapshot_{first.steps:09d}.nc"}
+    )
+    ta, tb = (
+        read_timeseries(tmp_path / "straight/timeseries.nc"),
+        read_timeseries(tmp_path / "split/timeseries.nc"),
+    )
     tb = tb.sel(time=ta["time"].values)
     assert tb.sizes["time"] == ta.sizes["time"]
     for name in ta.data_vars:
@@ -114,13 +117,25 @@ def test_killed_run_resumes_bit_for_bit_in_a_new_process(tmp_path):
     proc.wait()
     assert proc.returncode == -signal.SIGKILL, "the run finished before it could be killed"
     assert not (folder / "summary.txt").exists()
-    cmd = [sys.executable, "-m", "riverice.cli", "resume", str(folder), "--no-progress",
-           "--no-figures"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "riverice.cli",
+        "resume",
+        str(folder),
+        "--no-progress",
+        "--no-figures",
+    ]
     done = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     assert "finished" in done.stdout
-    straight = run_scenario(scenario(end=150.0, checkpoint_interval=10.0), tmp_path / "straight",
-                            progress=False, figures=False, build=toy_build)
+    straight = run_scenario(
+        scenario(end=150.0, checkpoint_interval=10.0),
+        tmp_path / "straight",
+        progress=False,
+        figures=False,
+        build=toy_build,
+    )
     assert_same_snapshots(tmp_path / "straight", folder)
     last = read_snapshot(snapshot_files(folder)[-1])
     assert np.array_equal(last["x"].values[0], straight.simulation.parcels.position[:, 0])
@@ -155,8 +170,11 @@ def test_failing_run_writes_a_diagnosis_and_a_last_snapshot(tmp_path):
 
 
 def test_parcel_leaving_through_a_bank_is_diagnosed(tmp_path):
-    with pytest.raises(SimulationFailure, match=r"step 3.*parcel 3 \(id 3\) is at y = -5 m, "
-                                                r"outside the banks.*leaving through a bank"):
+    with pytest.raises(
+        SimulationFailure,
+        match=r"step 3.*parcel 3 \(id 3\) is at y = -5 m, "
+        r"outside the banks.*leaving through a bank",
+    ):
         run(tmp_path / "out", build=partial(toy_build, escape_at_step=3))
 
 
@@ -167,8 +185,11 @@ def test_exception_inside_a_step_is_wrapped_with_step_and_time(tmp_path):
                 raise ValueError("velocity[7] = nan is not finite")
             super().step()
 
-    with pytest.raises(SimulationFailure, match=r"step 2, simulated time t = 10 s: ValueError: "
-                                                r"velocity\[7\] = nan is not finite"):
+    with pytest.raises(
+        SimulationFailure,
+        match=r"step 2, simulated time t = 10 s: ValueError: "
+        r"velocity\[7\] = nan is not finite",
+    ):
         run(tmp_path / "out", build=lambda sc: Broken())
 
 

@@ -104,8 +104,12 @@ def test_unknown_section_suggests_the_closest():
 @pytest.mark.parametrize(
     "section, key, value, pattern",
     [
-        ("ice", "thickness", -0.2,
-         r"ice\.thickness = -0\.2 is out of range; allowed: a number in \(0\.0, inf\)"),
+        (
+            "ice",
+            "thickness",
+            -0.2,
+            r"ice\.thickness = -0\.2 is out of range; allowed: a number in \(0\.0, inf\)",
+        ),
         ("ice", "concentration", 1.5, r"ice\.concentration = 1\.5 .*\(0\.0, 1\.0\]"),
         ("ice", "friction_angle", 90.0, r"ice\.friction_angle = 90\.0 .*\(0\.0, 90\.0\)"),
         ("time", "end", 0, r"time\.end = 0 is out of range"),
@@ -147,8 +151,10 @@ def _registries():
 
 
 def test_method_names_are_checked_against_the_registry():
-    expected = (r"methods\.kernel: unknown kernel 'gausian'; "
-                r"known: gaussian, wendland-c2\. Did you mean 'gaussian'")
+    expected = (
+        r"methods\.kernel: unknown kernel 'gausian'; "
+        r"known: gaussian, wendland-c2\. Did you mean 'gaussian'"
+    )
     with pytest.raises(ScenarioError, match=expected):
         from_dict({"methods": {"kernel": "gausian"}}, registries=_registries())
     s = from_dict({"methods": {"kernel": "Gaussian"}}, registries=_registries())
@@ -158,8 +164,11 @@ def test_method_names_are_checked_against_the_registry():
 def test_method_options_are_checked_against_the_constructor():
     s = from_dict({"options": {"kernel": {"support": 2.0}}}, registries=_registries())
     assert s["options"]["kernel"] == {"support": 2.0}
-    with pytest.raises(ScenarioError, match=r"options\.kernel\.suport.*takes support.*"
-                                           r"Did you mean 'support'"):
+    with pytest.raises(
+        ScenarioError,
+        match=r"options\.kernel\.suport.*takes support.*"
+        r"Did you mean 'support'",
+    ):
         from_dict({"options": {"kernel": {"suport": 2.0}}}, registries=_registries())
     with pytest.raises(ScenarioError, match=r"options\.kernal.*Did you mean 'kernel'"):
         from_dict({"options": {"kernal": {}}}, registries=_registries())
@@ -167,8 +176,11 @@ def test_method_options_are_checked_against_the_constructor():
 
 def test_missing_bathymetry_file(tmp_path):
     path = write(tmp_path, '[hydraulics]\nbathymetry = "reach.xyz"\n')
-    with pytest.raises(ScenarioFileNotFoundError, match=r"hydraulics\.bathymetry = 'reach\.xyz'"
-                                                        r": file not found") as e:
+    with pytest.raises(
+        ScenarioFileNotFoundError,
+        match=r"hydraulics\.bathymetry = 'reach\.xyz'"
+        r": file not found",
+    ) as e:
         load_scenario(str(path), registries=NO_REGISTRIES)
     assert isinstance(e.value, FileNotFoundError)
     assert str(tmp_path / "reach.xyz") in str(e.value)
@@ -185,8 +197,16 @@ def test_missing_scenario_file_and_unknown_builtin(tmp_path):
 
 
 def test_set_overrides():
-    s = load({}, ["ice.thickness=0.3", "methods.kernel=wendland-c2", "output.vtk=true",
-                  "geometry.booms=[[[100, 0], [100, 500]]]", "scenario.name=my run"])
+    s = load(
+        {},
+        [
+            "ice.thickness=0.3",
+            "methods.kernel=wendland-c2",
+            "output.vtk=true",
+            "geometry.booms=[[[100, 0], [100, 500]]]",
+            "scenario.name=my run",
+        ],
+    )
     assert s["ice"]["thickness"] == 0.3
     assert s["methods"]["kernel"] == "wendland-c2"
     assert s["output"]["vtk"] is True
@@ -220,7 +240,9 @@ def test_defaults_are_fresh_copies():
 
 
 scalars = st.one_of(
-    st.booleans(), st.integers(-(2**63), 2**63 - 1), st.floats(allow_nan=False),
+    st.booleans(),
+    st.integers(-(2**63), 2**63 - 1),
+    st.floats(allow_nan=False),
     st.text(max_size=20),
 )
 values = st.recursive(scalars, lambda inner: st.lists(inner, max_size=4), max_leaves=8)

@@ -18,7 +18,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="new end time in s (default: the scenario's time.end)",
     )
     parser.add_argument(
-        "--max-steps", type=int, default=None, metavar="N",
+        "--max-steps",
+        type=int,
+        default=None,
+        metavar="N",
         help="new limit on the total number of steps (default: the scenario's time.max_steps)",
     )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")

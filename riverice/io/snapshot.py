@@ -7,8 +7,10 @@ One file per output time, ``snapshots/snapshot_<step>.nc``, holding
   ``smoothing_length``, ``sxx``, ``syy``, ``sxy``, ``pressure``, ``stopped``,
   ``critical``, ``grounded``, ``parcel_id``;
 * dimension ``profile``: along-channel profiles on the centreline
-  (``profile_x``, water-surface elevation ``profile_eta``, ice volume per unit
-  area ``profile_ice_volume_per_area`` = width-averaged N t);
+  (``profile_x``, water-surface elevation ``profile_eta``, current
+  ``profile_current_u``/``_v``); dimension ``ice_profile``: the ice volume per
+  unit area ``ice_profile_volume_per_area`` = width-averaged N t, in bins of
+  at least two parcel sizes (``ice_profile_x``);
 * when the water model has a triangle mesh: a UGRID-1.0 mesh topology
   variable ``mesh`` with ``mesh_node_x``/``mesh_node_y`` and
   ``mesh_face_nodes``, and node fields (depth, surface elevation, discharge,
@@ -135,6 +137,15 @@ def centreline(geometry: dict[str, Any] | None, n: int) -> np.ndarray:
     return np.column_stack([x, y])
 
 
+def ice_profile_bins(geometry: dict[str, Any] | None, n: int, parcel_size: float | None) -> int:
+    """Number of along-channel bins of the ice profile: ``n``, but no bin narrower than two
+    parcel sizes (narrower bins alias the parcel lattice into a zig-zag)."""
+    if not parcel_size:
+        return n
+    x0, x1, _ = channel_outline(geometry)
+    return int(max(2, min(n, round((x1 - x0) / (2.0 * parcel_size)))))
+
+
 def ice_volume_profile(
     parcels: Any, geometry: dict[str, Any] | None, n: int, rho_ice: float = RHO_ICE
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -176,10 +187,14 @@ def snapshot_dataset(
         data_vars[name] = (("time", "parcel"), arr, dict(var_attrs))
     geometry = (scenario or {}).get("geometry")
     n_prof = int((scenario or {}).get("output", {}).get("profile_points", 200))
-    rho_i = float((scenario or {}).get("ice", {}).get("density", RHO_ICE))
-    xc, vpa = ice_volume_profile(parcels, geometry, n_prof, rho_i)
-    data_vars["profile_ice_volume_per_area"] = (
-        ("time", "profile"),
+    ice = (scenario or {}).get("ice", {})
+    rho_i = float(ice.get("density", RHO_ICE))
+    n_ice = ice_profile_bins(geometry, n_prof, ice.get("parcel_size"))
+    xi, vpa = ice_volume_profile(parcels, geometry, n_ice, rho_i)
+    x0, x1, _ = channel_outline(geometry)
+    xc = np.linspace(x0, x1, n_prof)
+    data_vars["ice_profile_volume_per_area"] = (
+        ("time", "ice_profile"),
         vpa[np.newaxis, :],
         {"units": "m", "long_name": "width-averaged ice volume per unit area (N t)"},
     )
@@ -194,6 +209,11 @@ def snapshot_dataset(
             },
         ),
         "profile_x": ("profile", xc, {"units": "m", "long_name": "x of the profile points"}),
+        "ice_profile_x": (
+            "ice_profile",
+            xi,
+            {"units": "m", "long_name": "x of the ice-profile bin centres"},
+        ),
     }
     hydro = hydro_of(sim)
     if hydro is not None:

@@ -90,8 +90,16 @@ def build_parcels(data: dict[str, Any], channel: Any) -> Any:
     y0 = float(min(left[:, 1].min(), right[:, 1].min()))
     y1 = float(max(left[:, 1].max(), right[:, 1].max()))
     x0, x1 = ice["extent"]
-    parcels = lattice_parcels(x0, x1, y0, y1, ice["parcel_size"], ice["thickness"],
-                              ice["concentration"], rho_ice=ice["density"])
+    parcels = lattice_parcels(
+        x0,
+        x1,
+        y0,
+        y1,
+        ice["parcel_size"],
+        ice["thickness"],
+        ice["concentration"],
+        rho_ice=ice["density"],
+    )
     inside = channel.contains(parcels.position)
     if not inside.all():
         parcels = parcels.select(inside)
@@ -139,7 +147,8 @@ def read_bathymetry(path: str | Path) -> tuple[np.ndarray, np.ndarray, np.ndarra
     if z.shape != (x.size, y.size) or not np.all(np.isfinite(z)):
         raise ScenarioError(
             f"hydraulics.bathymetry = {str(path)!r}: z must be finite with shape (nx, ny) = "
-            f"({x.size}, {y.size}), got {z.shape}", "hydraulics.bathymetry",
+            f"({x.size}, {y.size}), got {z.shape}",
+            "hydraulics.bathymetry",
         )
     return x, y, z
 
@@ -175,7 +184,8 @@ def _finite_element(data: dict[str, Any], options: dict[str, Any]) -> Any:
     if not hyd["discharge"] > 0:
         raise ScenarioError(
             "hydraulics.discharge = 0.0: the finite-element model needs an upstream discharge "
-            "> 0 m^3/s", "hydraulics.discharge",
+            "> 0 m^3/s",
+            "hydraulics.discharge",
         )
     left, right = banks_of(data)
     if hyd["bathymetry"]:
@@ -183,15 +193,21 @@ def _finite_element(data: dict[str, Any], options: dict[str, Any]) -> Any:
         mesh = bathymetry_mesh(x, y, z, left, right)
         bed_out = float(np.min(z))
     else:
-        centre = 0.5 * (left + right) if left.shape == right.shape else np.array(
-            [0.5 * (left[0] + right[0]), 0.5 * (left[-1] + right[-1])])
+        centre = (
+            0.5 * (left + right)
+            if left.shape == right.shape
+            else np.array([0.5 * (left[0] + right[0]), 0.5 * (left[-1] + right[-1])])
+        )
         widths = np.hypot(*(left - right).T) if left.shape == right.shape else None
         width = float(np.mean(widths)) if widths is not None else float(geo["width"])
         length = float(np.sum(np.hypot(*np.diff(centre, axis=0).T)))
         spacing = hyd["mesh_spacing"]
         z0, slope = hyd["bed_elevation"], hyd["bed_slope"]
         mesh = channel_mesh(
-            centre, width, max(2, round(length / spacing)), max(2, round(width / spacing)),
+            centre,
+            width,
+            max(2, round(length / spacing)),
+            max(2, round(width / spacing)),
             bed=(lambda s, n: z0 - slope * s) if slope else z0,
         )
         bed_out = z0 - slope * length
@@ -249,26 +265,51 @@ def build_simulation(scenario: Scenario) -> Any:
     rho = ice["density"]
     channel = build_channel(data)
     parcels = build_parcels(data, channel)
-    material = {"friction_angle_deg": ice["friction_angle"],
-                "max_concentration": ice["max_concentration"], "rho_ice": rho}
+    material = {
+        "friction_angle_deg": ice["friction_angle"],
+        "max_concentration": ice["max_concentration"],
+        "rho_ice": rho,
+    }
     law = _create(LAWS, methods["law"], material, opts.get("law", {}))
-    boundary = _create(BOUNDARIES, methods["boundary"],
-                       {"friction_coefficient": ice["bank_friction"], "rho_ice": rho},
-                       opts.get("boundary", {}))
+    boundary = _create(
+        BOUNDARIES,
+        methods["boundary"],
+        {"friction_coefficient": ice["bank_friction"], "rho_ice": rho},
+        opts.get("boundary", {}),
+    )
     kernel = _create(KERNELS, methods["kernel"], {}, opts.get("kernel", {}))
-    search = _create(NEIGHBOUR_SEARCHES, methods["neighbour_search"], {},
-                     opts.get("neighbour_search", {}))
-    integrator = _create(INTEGRATORS, methods["integrator"], {"courant": data["time"]["courant"]},
-                         opts.get("integrator", {}))
+    search = _create(
+        NEIGHBOUR_SEARCHES, methods["neighbour_search"], {}, opts.get("neighbour_search", {})
+    )
+    integrator = _create(
+        INTEGRATORS,
+        methods["integrator"],
+        {"courant": data["time"]["courant"]},
+        opts.get("integrator", {}),
+    )
     hydro = build_hydrodynamics(data)
     forces = ExternalForces(water_drag_coefficient=ice["drag_coefficient"], rho_ice=rho)
     inflow = None
     if ice["inflow_discharge"] > 0:
-        inflow = IceInflow(ice["inflow_discharge"], ice["inflow_concentration"],
-                           ice["inflow_thickness"], ice["parcel_size"], rho_ice=rho)
-    kwargs = dict(kernel=kernel, neighbour_search=search, law=law, boundary=boundary,
-                  hydrodynamics=hydro, integrator=integrator, forces=forces, inflow=inflow,
-                  max_concentration=ice["max_concentration"], rho_ice=rho)
+        inflow = IceInflow(
+            ice["inflow_discharge"],
+            ice["inflow_concentration"],
+            ice["inflow_thickness"],
+            ice["parcel_size"],
+            rho_ice=rho,
+        )
+    kwargs = dict(
+        kernel=kernel,
+        neighbour_search=search,
+        law=law,
+        boundary=boundary,
+        hydrodynamics=hydro,
+        integrator=integrator,
+        forces=forces,
+        inflow=inflow,
+        max_concentration=ice["max_concentration"],
+        rho_ice=rho,
+    )
     kwargs.update(opts.get("simulation", {}))
     try:
         return Simulation(parcels, channel, **kwargs)

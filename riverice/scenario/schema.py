@@ -236,7 +236,8 @@ SCHEMA: dict[str, dict[str, Key]] = {
             "method", "uniform", "Hydrodynamic model: a prescribed current or 'finite-element'."
         ),
         "integrator": Key(
-            "method", "leapfrog-implicit",
+            "method",
+            "leapfrog-implicit",
             "Time integrator: 'leapfrog-rk4' (the paper's eq. 35 with RK4 drag) or "
             "'leapfrog-implicit' (implicit viscous stress; much larger steps).",
         ),
