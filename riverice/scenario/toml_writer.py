@@ -8,6 +8,7 @@ gives the same dictionary; a test checks that.
 
 from __future__ import annotations
 
+import json
 import math
 import re
 from typing import Any
@@ -15,21 +16,13 @@ from typing import Any
 _BARE_KEY = re.compile(r"^[A-Za-z0-9_-]+$")
 
 
-def _string(text: str) -> str:
-    """A TOML basic string: backslash, quote and control characters (incl. DEL) escaped."""
-    out = []
-    for ch in text:
-        if ch in ('"', "\\"):
-            out.append("\\" + ch)
-        elif ord(ch) < 0x20 or ord(ch) == 0x7F:
-            out.append(f"\\u{ord(ch):04x}")
-        else:
-            out.append(ch)
-    return '"' + "".join(out) + '"'
+def _basic_string(text: str) -> str:
+    """A TOML basic string; JSON escapes every control character TOML forbids but DEL."""
+    return json.dumps(text, ensure_ascii=False).replace("\x7f", "\\u007f")
 
 
 def _key(name: str) -> str:
-    return name if _BARE_KEY.match(name) else _string(name)
+    return name if _BARE_KEY.match(name) else _basic_string(name)
 
 
 def format_value(value: Any) -> str:
@@ -45,7 +38,7 @@ def format_value(value: Any) -> str:
             return "inf" if value > 0 else "-inf"
         return repr(value)
     if isinstance(value, str):
-        return _string(value)
+        return _basic_string(value)
     if isinstance(value, list | tuple):
         return "[" + ", ".join(format_value(v) for v in value) + "]"
     raise TypeError(f"cannot write {type(value).__name__} value {value!r} as TOML")
