@@ -46,7 +46,7 @@ def report_outcome(action) -> int:
         return 3
     except KeyboardInterrupt:
         print(
-            "riverice: interrupted; a checkpoint was written. Continue with: riverice resume DIR",
+            "riverice: interrupted. Continue from the last checkpoint with: riverice resume DIR",
             file=sys.stderr,
         )
         return 130

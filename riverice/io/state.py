@@ -8,6 +8,8 @@ The writers, observers and checkpoints work with any object that has
 
 and optionally
 
+* ``processes`` — callables ``process(sim)`` applied by the runner after every
+  step, before the observers (entrainment, erosion, boom limit);
 * ``dt`` — the last time step, s;
 * ``hydro`` (or ``hydrodynamics``) — a :class:`~riverice.hydro.base.Hydrodynamics`;
   when it has a triangle mesh (``mesh.nodes`` (n, 2) and ``mesh.triangles``

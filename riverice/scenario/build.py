@@ -18,7 +18,11 @@ What each section becomes:
   is spun up alone for ``spin_up`` seconds before the ice starts;
 * ``[methods]`` and ``[options.<family>]`` -> each method by registry name,
   built with the scenario-derived parameters above, overridden by the options
-  table; ``[options.simulation]`` goes to the Simulation itself.
+  table; ``[options.simulation]`` goes to the Simulation itself;
+* ``[processes]`` -> :mod:`riverice.processes` observers kept in
+  ``sim.processes`` and applied by the runner after every step, before the
+  outputs see the state (options in ``[options.entrainment]``,
+  ``[options.erosion]``, ``[options.boom_limit]``).
 
 A bathymetry file is a gridded bed elevation: ``.npz`` or netCDF (``.nc``)
 with 1-D ``x`` (nx), ``y`` (ny) and 2-D ``z`` (nx, ny), or a text file with
@@ -312,6 +316,32 @@ def build_simulation(scenario: Scenario) -> Any:
     )
     kwargs.update(opts.get("simulation", {}))
     try:
-        return Simulation(parcels, channel, **kwargs)
+        sim = Simulation(parcels, channel, **kwargs)
     except ValueError as exc:
         raise ScenarioError(f"the scenario does not make a valid simulation: {exc}") from None
+    sim.processes = build_processes(data)
+    return sim
+
+
+def build_processes(data: dict[str, Any]) -> list[Any]:
+    """The processes switched on in ``[processes]`` (applied after every step, in this order).
+
+    They are kept on the simulation (``sim.processes``), so that a checkpoint
+    holds their state (removed ice, events, submerged booms) with the rest.
+    """
+    proc, opts = data["processes"], data["options"]
+    out: list[Any] = []
+    if proc["entrainment"]:
+        from riverice.processes.entrainment import Entrainment
+
+        out.append(Entrainment(**opts.get("entrainment", {})))
+    if proc["erosion"]:
+        from riverice.processes.erosion import UnderIceErosion
+
+        out.append(UnderIceErosion(**opts.get("erosion", {})))
+    if proc["boom_limit"] > 0:
+        from riverice.processes.boom_limit import BoomLimit
+
+        kwargs = {"design_load": proc["boom_limit"], **opts.get("boom_limit", {})}
+        out.append(BoomLimit(**kwargs))
+    return out

@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 
 from riverice.io.atomic import atomic_write_text, ensure_writable_dir, remove_stale_temporaries
-from riverice.io.checkpoint import latest_checkpoint, load_checkpoint, save_checkpoint
+from riverice.io.checkpoint import latest_checkpoint, load_checkpoint
 from riverice.io.state import sim_dt, sim_step, sim_time
 from riverice.observers import (
     CheckpointObserver,
@@ -38,7 +38,6 @@ from riverice.observers import (
     SnapshotObserver,
     TimeSeriesObserver,
     finite_state_problem,
-    observers_state,
     restore_observers,
 )
 from riverice.scenario.load import RESOLVED_NAME, Scenario
@@ -202,6 +201,8 @@ def _loop(sim: Any, data: dict[str, Any], folder: Path, observers: list[Any]) ->
                     sim.step(max_dt=limit if max_dt is None else min(limit, max_dt))
                 else:
                     sim.step()
+                for process in getattr(sim, "processes", ()):
+                    process(sim)
             except Exception as exc:  # any failure inside a step gets a diagnosis
                 raise _fail(sim, data, folder, f"{type(exc).__name__}: {exc}") from exc
             problem = finite_state_problem(sim) or _bank_problem(sim, data)
@@ -212,7 +213,8 @@ def _loop(sim: Any, data: dict[str, Any], folder: Path, observers: list[Any]) ->
             for obs in observers:
                 obs(sim)
     except KeyboardInterrupt:
-        save_checkpoint(folder / "checkpoints", sim, observers_state(observers), data)
+        # No checkpoint here: an interrupt inside a step leaves a half-updated state.
+        # The last periodic checkpoint is complete; resume continues from it.
         for obs in observers:
             if isinstance(obs, ProgressObserver):
                 obs.finish(sim)

@@ -31,6 +31,9 @@ Sections
     keyword arguments for the constructor of the chosen method (checked
     against its signature); ``[options.simulation]`` for the Simulation itself
     (e.g. ``damping_time``, ``smoothing_floor``).
+``[processes]``
+    the switchable processes of the paper's conclusion (entrainment,
+    erosion, the boom's limiting load), all off by default (the paper's base run).
 ``[time]``
     ``end``, ``output_interval``, ``checkpoint_interval``, ``courant``,
     ``max_steps``.
@@ -242,6 +245,17 @@ SCHEMA: dict[str, dict[str, Key]] = {
             "'leapfrog-implicit' (implicit viscous stress; much larger steps).",
         ),
     },
+    "processes": {
+        "entrainment": Key(
+            "bool", False, "Ice entrainment (floe under-turning) at booms and the jam's edge."
+        ),
+        "erosion": Key("bool", False, "Erosion of the jam's underside above a critical velocity."),
+        "boom_limit": _nonneg(
+            "Boom design load, N/m: above it the boom submerges and lets ice pass "
+            "(0 = the boom holds any load, the paper's base run).",
+            0.0,
+        ),
+    },
     "time": {
         "end": _pos("Simulated time at which the run stops, s.", 3600.0),
         "output_interval": _pos("Simulated time between snapshots, s.", 300.0),
@@ -275,6 +289,9 @@ OPEN_SECTIONS: tuple[str, ...] = ("options",)
 #: Option tables that are not a method family: name -> (module, class).
 OPTION_TARGETS: dict[str, tuple[str, str]] = {
     "simulation": ("riverice.simulation", "Simulation"),
+    "entrainment": ("riverice.processes.entrainment", "Entrainment"),
+    "erosion": ("riverice.processes.erosion", "UnderIceErosion"),
+    "boom_limit": ("riverice.processes.boom_limit", "BoomLimit"),
 }
 
 
