@@ -20,6 +20,7 @@ checkpoint repeats the uninterrupted run's arithmetic exactly.
 
 from __future__ import annotations
 
+import inspect
 import time as wallclock
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -29,7 +30,7 @@ from typing import Any
 import numpy as np
 
 from riverice.io.atomic import atomic_write_text, ensure_writable_dir, remove_stale_temporaries
-from riverice.io.checkpoint import latest_checkpoint, load_checkpoint, save_checkpoint
+from riverice.io.checkpoint import latest_checkpoint, load_checkpoint
 from riverice.io.state import sim_dt, sim_step, sim_time
 from riverice.observers import (
     CheckpointObserver,
@@ -37,7 +38,6 @@ from riverice.observers import (
     SnapshotObserver,
     TimeSeriesObserver,
     finite_state_problem,
-    observers_state,
     restore_observers,
 )
 from riverice.scenario.load import RESOLVED_NAME, Scenario
@@ -188,12 +188,21 @@ def _fail(
 def _loop(sim: Any, data: dict[str, Any], folder: Path, observers: list[Any]) -> None:
     end = float(data["time"]["end"])
     max_steps = int(data["time"]["max_steps"])
+    max_dt = data["time"].get("max_dt")
+    takes_max_dt = "max_dt" in inspect.signature(sim.step).parameters
     for obs in observers:
         getattr(obs, "start", lambda s: None)(sim)
     try:
         while sim_time(sim) < end * (1.0 - 1e-12) and (max_steps == 0 or sim_step(sim) < max_steps):
             try:
-                sim.step()
+                if takes_max_dt:
+                    # the last step lands on the end time (as Simulation.run does)
+                    limit = end - sim_time(sim)
+                    sim.step(max_dt=limit if max_dt is None else min(limit, max_dt))
+                else:
+                    sim.step()
+                for process in getattr(sim, "processes", ()):
+                    process(sim)
             except Exception as exc:  # any failure inside a step gets a diagnosis
                 raise _fail(sim, data, folder, f"{type(exc).__name__}: {exc}") from exc
             problem = finite_state_problem(sim) or _bank_problem(sim, data)
@@ -204,7 +213,8 @@ def _loop(sim: Any, data: dict[str, Any], folder: Path, observers: list[Any]) ->
             for obs in observers:
                 obs(sim)
     except KeyboardInterrupt:
-        save_checkpoint(folder / "checkpoints", sim, observers_state(observers), data)
+        # No checkpoint here: an interrupt inside a step leaves a half-updated state.
+        # The last periodic checkpoint is complete; resume continues from it.
         for obs in observers:
             if isinstance(obs, ProgressObserver):
                 obs.finish(sim)
@@ -280,6 +290,7 @@ def resume_run(
     folder: str | Path,
     *,
     end: float | None = None,
+    max_steps: int | None = None,
     progress: bool = True,
     figures: bool = True,
     stream: Any = None,
@@ -292,6 +303,8 @@ def resume_run(
         An output folder written by :func:`run_scenario`.
     end : float, optional
         New end time, s (default: the scenario's ``time.end``).
+    max_steps : int, optional
+        New limit on the total step count (default: the scenario's ``time.max_steps``).
 
     Raises
     ------
@@ -305,6 +318,8 @@ def resume_run(
     sim, data = payload["simulation"], payload["scenario"]
     if end is not None:
         data["time"]["end"] = float(end)
+    if max_steps is not None:
+        data["time"]["max_steps"] = int(max_steps)
     observers = make_observers(data, folder, progress, stream)
     restore_observers(observers, payload["observers"])
     _loop(sim, data, folder, observers)
