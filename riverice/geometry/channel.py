@@ -1,0 +1,237 @@
+"""The river reach seen by the ice: two banks, an inflow and an outflow section, booms.
+
+Banks are :class:`~riverice.geometry.Polyline` objects, straight or curved,
+both running downstream (the left bank on the left of the flow). The inflow
+section joins the banks' upstream ends, the outflow section their downstream
+ends; together the four lines bound the water surface (a polygon). Booms are
+polylines inside that polygon (their ends may touch the banks); they hold all
+ice (100 % effective, section 4). Units: m.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from riverice.geometry.polyline import Polyline
+
+
+def _as_polyline(name: str, line) -> Polyline:
+    if isinstance(line, Polyline):
+        return line
+    try:
+        return Polyline(line)
+    except ValueError as exc:
+        raise ValueError(f"{name}: {exc}") from None
+
+
+@dataclass
+class Boom:
+    """An ice boom: a polyline that no ice passes.
+
+    Parameters
+    ----------
+    line : Polyline or array_like, shape (m, 2)
+        The boom's vertices, m.
+    name : str
+        Label used in outputs.
+    n_bins : int
+        Number of equal arclength bins for the load distribution along the boom.
+
+    Attributes
+    ----------
+    load_history : list of ndarray
+        One array per recorded step: load per unit length in each bin, N/m
+        (force of the ice on the boom, component along the boom's downstream
+        normal, i.e. the push of the jam), see :meth:`record`.
+    force_history : list of ndarray
+        Total force of the ice on the boom, (F_x, F_y), N.
+    times : list of float
+        Simulated time of each record, s.
+    """
+
+    line: Polyline
+    name: str = "boom"
+    n_bins: int = 10
+    load_history: list = field(default_factory=list, repr=False)
+    force_history: list = field(default_factory=list, repr=False)
+    times: list = field(default_factory=list, repr=False)
+
+    def __post_init__(self) -> None:
+        self.line = _as_polyline(f"boom {self.name!r}", self.line)
+        if int(self.n_bins) < 1:
+            raise ValueError(f"n_bins = {self.n_bins!r}; must be an integer >= 1")
+        self.n_bins = int(self.n_bins)
+
+    @property
+    def bin_edges(self) -> np.ndarray:
+        """Arclength edges of the load bins, m."""
+        return np.linspace(0.0, self.line.length, self.n_bins + 1)
+
+    def record(self, time: float, arclength: np.ndarray, force: np.ndarray) -> None:
+        """Store the load of one step from point forces of the ice on the boom.
+
+        Parameters
+        ----------
+        time : float
+            Simulated time, s.
+        arclength : ndarray, shape (k,)
+            Where along the boom each force acts, m.
+        force : ndarray, shape (k, 2)
+            Force of the ice on the boom at those points, N.
+        """
+        edges = self.bin_edges
+        width = np.diff(edges)
+        force = np.asarray(force, dtype=np.float64).reshape(-1, 2)
+        k = np.clip(np.searchsorted(edges, arclength, side="right") - 1, 0, self.n_bins - 1)
+        proj = self.line.project(self.line.point_at(np.asarray(arclength)))
+        # push of the ice = magnitude of the normal component (the side the ice is on)
+        fn = np.abs(np.sum(force * proj.normal, axis=1)) if len(force) else np.zeros(0)
+        load = np.bincount(k, weights=fn, minlength=self.n_bins) / width
+        self.times.append(float(time))
+        self.load_history.append(load)
+        self.force_history.append(force.sum(axis=0) if len(force) else np.zeros(2))
+
+    def load_series(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(times (s), loads (N/m), shape (n_records, n_bins))``."""
+        if not self.times:
+            return np.zeros(0), np.zeros((0, self.n_bins))
+        return np.asarray(self.times), np.vstack(self.load_history)
+
+
+class Channel:
+    """A reach bounded by two banks, an inflow and an outflow section.
+
+    Parameters
+    ----------
+    left_bank, right_bank : Polyline or array_like, shape (m, 2)
+        The banks, both listed from upstream to downstream, m. The left bank is
+        on the left looking downstream.
+    booms : list of Boom or array_like, optional
+        Ice booms inside the channel.
+
+    Raises
+    ------
+    ValueError
+        If a bank self-intersects, the banks cross, or a boom is not inside the
+        channel (the message names the boom and the offending vertex).
+    """
+
+    def __init__(self, left_bank, right_bank, booms=()) -> None:
+        self.left_bank = _as_polyline("left_bank", left_bank)
+        self.right_bank = _as_polyline("right_bank", right_bank)
+        for name, bank in (("left_bank", self.left_bank), ("right_bank", self.right_bank)):
+            if bank.self_intersects():
+                raise ValueError(f"{name} intersects itself; a bank must be a simple polyline")
+        lv, rv = self.left_bank.vertices, self.right_bank.vertices
+        self.inflow = Polyline(np.vstack([lv[0], rv[0]]))
+        self.outflow = Polyline(np.vstack([lv[-1], rv[-1]]))
+        self._polygon = np.vstack([lv, rv[::-1]])
+        if _polygon_self_intersects(self._polygon):
+            raise ValueError("left_bank and right_bank cross; the banks must bound one reach")
+        if _signed_area(self._polygon) > 0:
+            raise ValueError(
+                "left_bank lies on the right of right_bank; list both banks from upstream to "
+                "downstream with the left bank on the left looking downstream"
+            )
+        self.booms: list[Boom] = []
+        for k, b in enumerate(booms):
+            self.add_boom(b if isinstance(b, Boom) else Boom(b, name=f"boom{k}"))
+
+    @classmethod
+    def straight(cls, length: float, width: float, booms_at: tuple[float, ...] = (),
+                 origin: tuple[float, float] = (0.0, 0.0), boom_bins: int = 10) -> Channel:
+        """A straight rectangular reach along +x: x in [0, length], y in [0, width] (+origin).
+
+        ``booms_at`` gives x positions (m from the upstream end) of straight
+        booms across the full width.
+        """
+        from riverice.validation import check_positive
+
+        check_positive("length", length)
+        check_positive("width", width)
+        x0, y0 = origin
+        left = [(x0, y0 + width), (x0 + length, y0 + width)]
+        right = [(x0, y0), (x0 + length, y0)]
+        booms = []
+        for k, xb in enumerate(booms_at):
+            booms.append(Boom([(x0 + xb, y0), (x0 + xb, y0 + width)], name=f"boom{k}",
+                              n_bins=boom_bins))
+        return cls(left, right, booms)
+
+    def add_boom(self, boom: Boom) -> None:
+        """Add a boom after checking that it lies inside the channel."""
+        v = boom.line.vertices
+        tol = 1e-6 * max(1.0, float(np.ptp(self._polygon, axis=0).max()))
+        inside = self.contains(v)
+        on_bank = np.minimum(self.left_bank.project(v).distance,
+                             self.right_bank.project(v).distance) <= tol
+        bad = ~(inside | on_bank)
+        if bad.any():
+            k = int(np.flatnonzero(bad)[0])
+            raise ValueError(
+                f"boom {boom.name!r} vertex {k} at {v[k].tolist()} is outside the channel; "
+                "a boom must lie inside the banks (its ends may touch a bank)"
+            )
+        mid = 0.5 * (v[:-1] + v[1:])
+        if not self.contains(mid).all():
+            raise ValueError(f"boom {boom.name!r} leaves the channel between its vertices")
+        self.booms.append(boom)
+
+    @property
+    def banks(self) -> list[Polyline]:
+        """Left and right bank."""
+        return [self.left_bank, self.right_bank]
+
+    @property
+    def walls(self) -> list[Polyline]:
+        """Every solid line the ice interacts with: banks, then booms."""
+        return [self.left_bank, self.right_bank] + [b.line for b in self.booms]
+
+    @property
+    def polygon(self) -> np.ndarray:
+        """Outline of the water surface (left bank, then right bank reversed), m."""
+        return self._polygon.copy()
+
+    def contains(self, points: np.ndarray) -> np.ndarray:
+        """Whether each point lies strictly inside the water surface (even-odd rule)."""
+        p = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+        poly = self._polygon
+        a = poly
+        b = np.roll(poly, -1, axis=0)
+        inside = np.zeros(p.shape[0], dtype=bool)
+        for k in range(a.shape[0]):  # few vertices, many points
+            ay, by = a[k, 1], b[k, 1]
+            cond = (ay > p[:, 1]) != (by > p[:, 1])
+            with np.errstate(divide="ignore", invalid="ignore"):
+                xc = a[k, 0] + (p[:, 1] - ay) * (b[k, 0] - a[k, 0]) / (by - ay)
+            inside ^= cond & (p[:, 0] < xc)
+        return inside
+
+    def area(self) -> float:
+        """Water-surface area, m^2."""
+        return abs(_signed_area(self._polygon))
+
+    def __repr__(self) -> str:
+        return (f"Channel(left_bank={self.left_bank!r}, right_bank={self.right_bank!r}, "
+                f"booms={[b.name for b in self.booms]!r})")
+
+
+def _signed_area(poly: np.ndarray) -> float:
+    x, y = poly[:, 0], poly[:, 1]
+    return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
+
+
+def _polygon_self_intersects(poly: np.ndarray) -> bool:
+    from riverice.geometry.polyline import _segments_intersect
+
+    m = poly.shape[0]
+    seg = [(poly[k], poly[(k + 1) % m]) for k in range(m)]
+    for a in range(m):
+        for b in range(a + 2, m):
+            if a == 0 and b == m - 1:
+                continue
+            if _segments_intersect(seg[a][0], seg[a][1], seg[b][0], seg[b][1]):
+                return True
+    return False
