@@ -326,3 +326,41 @@ class ExternalForces:
         if self.wind_drag_coefficient > 0 and any(self.wind_velocity):
             f = f + wind_drag(concentration, wind, self.wind_drag_coefficient, self.rho_air)
         return f
+
+
+def zigzag_damping(velocity_all: np.ndarray, mass_all: np.ndarray, density_all: np.ndarray,
+                   geometry, rate: float) -> np.ndarray:
+    """Damping of parcel-to-parcel velocity modes (reading notes, pitfall 2), m/s^2.
+
+    ``a_k = rate * sum_j (m_j W_kj / M_k) (V_j - V_k)`` over the pairs (ghosts
+    included). Eqs. 25-28 cannot see a velocity that alternates from parcel to
+    parcel (the differences of the two neighbours on either side cancel), so
+    the viscous stress never damps it. This term relaxes each velocity towards
+    the kernel average of its neighbours at ``rate`` (1/s). It is pairwise
+    symmetric (conserves momentum without ghosts), vanishes for a uniform
+    velocity and at rest (it does not change a static jam), and on a smooth
+    field acts as a diffusivity of about ``rate l^2 / 4`` (10 m^2/s for
+    l = 50 m, rate = 1/60 s), small beside the ice viscosity. Not in the paper.
+
+    Parameters
+    ----------
+    velocity_all : ndarray, (n_total, 2)
+        Velocities of real parcels and ghosts, m/s.
+    mass_all, density_all : ndarray, (n_total,)
+        m (kg) and M (kg/m^2).
+    geometry : PairGeometry
+        Pairs with the symmetrised kernel.
+    rate : float
+        1/tau, 1/s (0 = off).
+    """
+    n = geometry.n_real
+    if rate == 0 or len(geometry) == 0:
+        return np.zeros((n, 2))
+    i, j = geometry.i, geometry.j
+    dv = velocity_all[j] - velocity_all[i]
+    rho = density_all[:n]
+    out = np.empty((n, 2))
+    for c in range(2):
+        t = dv[:, c] * geometry.w
+        out[:, c] = geometry.scatter(mass_all[j] * t, -mass_all[i] * t) / rho
+    return rate * out

@@ -6,6 +6,7 @@ module imports the families. Add a new family here.
 
 import riverice.boundaries  # noqa: F401
 import riverice.hydro  # noqa: F401
+import riverice.integrators  # noqa: F401
 import riverice.kernels  # noqa: F401
 import riverice.laws  # noqa: F401
 import riverice.neighbours  # noqa: F401

@@ -54,6 +54,10 @@ class Parcels:
         M_0 of eq. 42, kg/m^2.
     initial_smoothing_length : ndarray, shape (n,)
         l_0 of eq. 42, m.
+    single_layer_thickness : ndarray, shape (n,)
+        t_io of section 3.1: the thickness the parcel had as a single layer,
+        m; N = M / (rho_i t_io) below the cap. Optional in the constructor
+        (default: a copy of ``thickness``).
     """
 
     position: np.ndarray
@@ -78,7 +82,12 @@ class Parcels:
     ids: np.ndarray
     initial_density: np.ndarray
     initial_smoothing_length: np.ndarray
+    single_layer_thickness: np.ndarray | None = None
     metadata: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if self.single_layer_thickness is None:
+            self.single_layer_thickness = np.array(self.thickness, dtype=np.float64, copy=True)
 
     @property
     def n(self) -> int:

@@ -1,0 +1,61 @@
+"""Linearisation of a constitutive law about the current strain rates.
+
+Both integrators need the viscosities of the law: the explicit one for its
+viscous time-step limit, the implicit one to treat the viscous stress
+implicitly. Written as ``sigma = 2 eta eps + (zeta - eta) D_I I + sigma_0``
+(eq. 5), a law is linearised as (zeta, eta) frozen over a step.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from riverice.laws.base import ConstitutiveLaw, StrainRates
+from riverice.parcels import Parcels
+
+
+def law_viscosities(law: ConstitutiveLaw, rates: StrainRates, pressure: np.ndarray,
+                    parcels: Parcels | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Bulk and shear viscosities (zeta, eta) of ``law`` at ``rates``, Pa s.
+
+    - A law with a ``viscosities(rates, pressure, parcels)`` method is asked.
+    - ``"viscous-plastic"``: eq. 6 with the law's floor Delta_min; parcels in
+      the critical state of eq. 50 have a stress independent of the strain
+      rate, so zero viscosity.
+    - ``"linear-viscous"``: its constants.
+    - Any other law: zeros (its stress is treated explicitly).
+    """
+    n = np.asarray(pressure).shape[0]
+    if hasattr(law, "viscosities"):
+        zeta, eta = law.viscosities(rates, pressure, parcels)
+        return np.asarray(zeta, float), np.asarray(eta, float)
+    name = getattr(law, "registry_name", "")
+    if name == "viscous-plastic":
+        from riverice.laws.viscous_plastic import hibler_viscosities
+
+        zeta, eta = hibler_viscosities(rates, pressure, law.e, law.delta_min)
+        if parcels is not None and getattr(law, "stoppage", "off") != "off":
+            crit = parcels.critical
+            zeta = np.where(crit, 0.0, zeta)
+            eta = np.where(crit, 0.0, eta)
+        return zeta, eta
+    if name == "linear-viscous":
+        return np.full(n, float(law.zeta)), np.full(n, float(law.eta))
+    return np.zeros(n), np.zeros(n)
+
+
+def viscous_time_step(zeta: np.ndarray, eta: np.ndarray, concentration: np.ndarray,
+                      thickness: np.ndarray, density: np.ndarray, smoothing_length: np.ndarray,
+                      coefficient: float = 0.1) -> float:
+    """Explicit viscous limit ``C min_k l_k^2 M_k / ((zeta + eta) N t)_k``, s.
+
+    The momentum diffusivity of eq. 5 in eq. 1 is ``nu = (zeta + eta) N t / M``
+    (m^2/s); an explicit step is stable for ``dt < C l^2 / nu`` (reading notes,
+    pitfall 5: ``dt ~ C l^2 M Delta_min / P``). C = 0.1 was found stable for
+    the Gaussian kernel with l = parcel spacing.
+    """
+    nu = (zeta + eta) * concentration * thickness / density
+    with np.errstate(divide="ignore", invalid="ignore"):
+        dt = coefficient * smoothing_length**2 / nu
+    dt = dt[np.isfinite(dt) & (nu > 0)]
+    return float(dt.min()) if dt.size else float("inf")

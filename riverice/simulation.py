@@ -1,0 +1,594 @@
+"""The ice simulator: one SPH step of the paper's ice dynamics, composed from replaceable parts.
+
+A :class:`Simulation` composes a kernel, a neighbour search, a constitutive
+law, a boundary treatment, a hydrodynamic model and an integrator (each by
+registry name or as an instance) with a :class:`~riverice.geometry.channel.Channel`
+(banks, booms), an optional :class:`~riverice.inflow.IceInflow` and the outflow
+section. Its whole evolving state is explicit: the parcels (all per-parcel
+arrays, including the stoppage memory), the time, the step count, the boom
+load records and the inflow/outflow accounting; nothing random.
+
+Order of operations in :meth:`Simulation.step` (state at t^n, velocities at t^(n-1/2)):
+
+1. ghosts: ``boundary.ghosts(parcels, walls)`` (images of parcels near banks and booms);
+2. neighbour search over parcels + ghosts with the kernel's radius and window;
+3. pair geometry with the symmetrised kernel W_kj (eq. 18);
+4. mass density M (eq. 18); concentration N = M/(rho_i t_io) capped at N_max and
+   mechanical thickening t = M/(rho_i N_max) above the cap (section 3.1);
+   ghosts take their parcel's M, N, t;
+5. strain rates (eqs. 25-28) from V^(n-1/2), ghost velocities mirrored;
+6. ice strength P (eq. 7) and stress via the law (eqs. 5-6, 22-24, stoppage eq. 50);
+   ghost stresses mirrored (S* = R S R);
+7. internal force (eqs. 20-21);
+8. external forces: water sampled from the hydrodynamics; drag (eqs. 31-32),
+   wind (29-30), gravity (33-34), bed friction of grounded parcels (37);
+   zig-zag damping (pitfall 2);
+9. boundary forces (bank friction, eq. 40) from the boundary treatment;
+10. time step (eq. 36, and the integrator's own limits) and integration:
+    V^(n+1/2) (RK4 drag or implicit), bed friction rule (38-39), positions (eq. 35);
+11. constraints: the boundary treatment's crossing guard, then the wall
+    stand-off (pitfall 4: no parcel nearer a wall than half its nearest
+    neighbour distance, so it cannot sit on its own image);
+12. smoothing-length update (eqs. 41-42, with a floor: pitfall 3);
+13. outflow (parcels crossing the outflow section are removed and accounted),
+    then inflow (new rows at free-drift velocity);
+14. boom loads recorded; the hydrodynamics advanced by dt; time and step count;
+15. stability check (NaN or unbounded velocity: :class:`SimulationError`
+    naming step, parcel and quantity, with the last good state kept);
+16. observers notified.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+import riverice.methods  # noqa: F401  (fills the registries)
+from riverice.boundaries.base import BOUNDARIES, BoundaryTreatment, Ghosts
+from riverice.constants import RHO_ICE
+from riverice.forces import ExternalForces, bed_friction_magnitude, zigzag_damping
+from riverice.geometry.channel import Channel
+from riverice.hydro.base import HYDRODYNAMICS, Hydrodynamics
+from riverice.inflow import IceInflow, IceOutflow, free_drift_velocity
+from riverice.integrators.base import INTEGRATORS, Integrator, StepProblem, sound_speed
+from riverice.integrators.smoothing import update_smoothing_length
+from riverice.kernels.base import KERNELS, Kernel
+from riverice.laws.base import LAWS, ConstitutiveLaw, StrainRates
+from riverice.neighbours.base import NEIGHBOUR_SEARCHES, NeighbourSearch
+from riverice.parcels import Parcels
+from riverice.sph import internal_acceleration, mass_density, pair_geometry, velocity_gradient
+from riverice.validation import check_positive, check_positive_array
+
+
+class SimulationError(RuntimeError):
+    """A run went unstable.
+
+    Attributes
+    ----------
+    step : int
+        Step at which the problem appeared.
+    parcel : int
+        Index (and ``parcel_id``: stable id) of the first offending parcel.
+    quantity : str
+        What went wrong, e.g. ``"velocity"`` (NaN) or ``"speed"`` (unbounded).
+    last_good_state : SimulationState
+        Copy of the state before the failed step.
+    """
+
+    def __init__(self, message: str, step: int, parcel: int, parcel_id: int, quantity: str,
+                 last_good_state: SimulationState) -> None:
+        super().__init__(message)
+        self.step = step
+        self.parcel = parcel
+        self.parcel_id = parcel_id
+        self.quantity = quantity
+        self.last_good_state = last_good_state
+
+
+@dataclass
+class SimulationState:
+    """The evolving state of a run (what a checkpoint must hold).
+
+    Attributes
+    ----------
+    parcels : Parcels
+        All per-parcel arrays.
+    time : float
+        Simulated time, s.
+    step_count : int
+        Steps taken.
+    dt_previous : float
+        Last time step, s (``nan`` before the first).
+    mass_in, mass_out : float
+        Ice mass that entered (inflow) and left (outflow), kg.
+    inflow_pending_volume : float
+        Ice volume accumulated at the inflow but not yet released, m^3.
+    """
+
+    parcels: Parcels
+    time: float = 0.0
+    step_count: int = 0
+    dt_previous: float = float("nan")
+    mass_in: float = 0.0
+    mass_out: float = 0.0
+    inflow_pending_volume: float = 0.0
+    extra: dict = field(default_factory=dict)
+
+    def copy(self) -> SimulationState:
+        """Deep copy."""
+        return replace(self, parcels=self.parcels.copy(), extra=dict(self.extra))
+
+
+def concentration_and_thickness(density: np.ndarray, single_layer_thickness: np.ndarray,
+                                max_concentration: float, rho_ice: float = RHO_ICE
+                                ) -> tuple[np.ndarray, np.ndarray]:
+    """Concentration and thickness from the mass density (section 3.1).
+
+    ``N = M / (rho_i t_io)`` capped at N_max; where the cap is reached the ice
+    thickens mechanically, ``t = M / (rho_i N_max)``; elsewhere ``t = t_io``.
+
+    Returns
+    -------
+    (N, t) : tuple of ndarray
+        Dimensionless and m.
+    """
+    n_raw = density / (rho_ice * single_layer_thickness)
+    capped = n_raw >= max_concentration
+    conc = np.where(capped, max_concentration, n_raw)
+    thick = np.where(capped, density / (rho_ice * max_concentration), single_layer_thickness)
+    return conc, thick
+
+
+def reflection_from_ghosts(ghosts: Ghosts, positions: np.ndarray) -> np.ndarray:
+    """Reflection matrices R = I - 2 n n^T of each ghost, (n_ghost, 2, 2).
+
+    The wall normal n is along the line from the ghost to its parcel (an image
+    lies on the wall normal through its parcel).
+    """
+    if ghosts.n == 0:
+        return np.zeros((0, 2, 2))
+    d = positions[ghosts.source] - ghosts.position
+    r = np.hypot(d[:, 0], d[:, 1])
+    nrm = np.where(r[:, None] > 0, d / np.where(r > 0, r, 1.0)[:, None], [1.0, 0.0])
+    eye = np.eye(2)[None, :, :]
+    return eye - 2.0 * nrm[:, :, None] * nrm[:, None, :]
+
+
+def _mirror_stress(r: np.ndarray, sxx, syy, sxy):
+    a, b, c = r[:, 0, 0], r[:, 0, 1], r[:, 1, 1]
+    gxx = a * a * sxx + 2 * a * b * sxy + b * b * syy
+    gyy = b * b * sxx + 2 * b * c * sxy + c * c * syy
+    gxy = a * b * sxx + (a * c + b * b) * sxy + b * c * syy
+    return gxx, gyy, gxy
+
+
+def _resolve(registry, value, family: str, base: type):
+    if isinstance(value, str):
+        return registry.create(value)
+    if isinstance(value, base):
+        return value
+    raise ValueError(f"{family} = {value!r}; give a registered name ({', '.join(registry.available())})"
+                     f" or a {base.__name__} instance")
+
+
+class Simulation:
+    """SPH river-ice simulation (Shen, Su & Liu 2000), ice side.
+
+    Parameters
+    ----------
+    parcels : Parcels
+        Initial ice parcels (inside the channel, N <= N_max, mass and thickness > 0).
+    channel : Channel
+        Banks, booms, inflow and outflow sections.
+    kernel, neighbour_search, law, boundary, hydrodynamics, integrator : str or instance
+        Methods by registry name or as configured instances (defaults:
+        ``"gaussian"``, ``"kdtree"``, ``"viscous-plastic"``, ``"images"``,
+        ``"uniform"``, ``"leapfrog-implicit"``).
+    forces : ExternalForces, optional
+        Drag, wind, gravity and bed-friction parameters (default: C_w = 0.02).
+    inflow : IceInflow, optional
+        Upstream ice supply; its section defaults to ``channel.inflow``.
+    remove_outflow : bool
+        Remove parcels crossing ``channel.outflow`` (and account for them).
+    damping_time : float
+        tau of the zig-zag damping, s (``inf`` = off; pitfall 2).
+    smoothing_floor : float
+        Floor of the smoothing length in units of l_0 (pitfall 3; 0 = none).
+    wall_standoff : float
+        A parcel is kept at least ``wall_standoff * min(r_nn, l)`` from every
+        wall, r_nn its nearest-neighbour distance (pitfall 4; 0 = off).
+    max_speed : float
+        Speeds above this (m/s) count as unbounded and stop the run.
+    max_concentration : float, optional
+        N_max; default: the law's ``max_concentration`` (0.6).
+    rho_ice : float
+        Ice density, kg/m^3.
+    start_time : float
+        Initial simulated time, s.
+
+    Raises
+    ------
+    ValueError
+        Parcels outside the banks, non-positive mass or thickness, initial N
+        above N_max, unknown method names (listing the known ones).
+    """
+
+    def __init__(
+        self,
+        parcels: Parcels,
+        channel: Channel,
+        *,
+        kernel: str | Kernel = "gaussian",
+        neighbour_search: str | NeighbourSearch = "kdtree",
+        law: str | ConstitutiveLaw = "viscous-plastic",
+        boundary: str | BoundaryTreatment = "images",
+        hydrodynamics: str | Hydrodynamics = "uniform",
+        integrator: str | Integrator = "leapfrog-implicit",
+        forces: ExternalForces | None = None,
+        inflow: IceInflow | None = None,
+        remove_outflow: bool = True,
+        damping_time: float = 60.0,
+        smoothing_floor: float = 1.0,
+        wall_standoff: float = 0.5,
+        max_speed: float = 20.0,
+        max_concentration: float | None = None,
+        rho_ice: float = RHO_ICE,
+        start_time: float = 0.0,
+    ) -> None:
+        if not isinstance(channel, Channel):
+            raise ValueError(f"channel = {channel!r}; must be a riverice Channel")
+        self.channel = channel
+        self.kernel = _resolve(KERNELS, kernel, "kernel", Kernel)
+        self.neighbour_search = _resolve(NEIGHBOUR_SEARCHES, neighbour_search,
+                                         "neighbour_search", NeighbourSearch)
+        self.law = _resolve(LAWS, law, "law", ConstitutiveLaw)
+        self.boundary = _resolve(BOUNDARIES, boundary, "boundary", BoundaryTreatment)
+        self.hydrodynamics = _resolve(HYDRODYNAMICS, hydrodynamics, "hydrodynamics",
+                                      Hydrodynamics)
+        self.integrator = _resolve(INTEGRATORS, integrator, "integrator", Integrator)
+        self.forces = forces if forces is not None else ExternalForces()
+        self.inflow = inflow
+        if inflow is not None and inflow.section is None:
+            inflow.section = channel.inflow
+        self.outflow = IceOutflow(channel.outflow, rho_ice) if remove_outflow else None
+        self.damping_time = check_positive("damping_time", damping_time)
+        self.smoothing_floor = check_positive("smoothing_floor", smoothing_floor, allow_zero=True)
+        self.wall_standoff = check_positive("wall_standoff", wall_standoff, allow_zero=True)
+        self.max_speed = check_positive("max_speed", max_speed)
+        self.rho_ice = check_positive("rho_ice", rho_ice)
+        nmax = getattr(self.law, "max_concentration", 0.6) if max_concentration is None \
+            else max_concentration
+        from riverice.validation import check_range
+
+        self.max_concentration = check_range("max_concentration", nmax, 0.0, 1.0, low_open=True)
+        self._validate_parcels(parcels)
+        # Stoppage condition (2) compares with the previous step's speed; at the
+        # start there is none, so it cannot hold: start from the current speed.
+        fresh = ~np.isfinite(parcels.prev_speed)
+        parcels.prev_speed[fresh] = np.hypot(*parcels.velocity[fresh].T)
+        self.state = SimulationState(parcels=parcels, time=float(start_time))
+        self.hydrodynamics.time = float(start_time)
+        self.last_problem: StepProblem | None = None
+        self.diagnostics: dict = {}
+
+    # ------------------------------------------------------------------ input
+    def _validate_parcels(self, p: Parcels) -> None:
+        check_positive_array("mass", p.mass)
+        check_positive_array("thickness", p.thickness)
+        check_positive_array("single_layer_thickness", p.single_layer_thickness)
+        check_positive_array("smoothing_length", p.smoothing_length)
+        inside = self.channel.contains(p.position)
+        if not inside.all():
+            k = int(np.flatnonzero(~inside)[0])
+            raise ValueError(
+                f"parcels.position[{k}] = {p.position[k].tolist()} is outside the banks; every "
+                "parcel must start inside the channel"
+            )
+        over = p.concentration > self.max_concentration * (1 + 1e-9)
+        if over.any():
+            k = int(np.flatnonzero(over)[0])
+            raise ValueError(
+                f"parcels.concentration[{k}] = {p.concentration[k]!r} is above N_max = "
+                f"{self.max_concentration!r}; the initial concentration must be in (0, N_max]"
+            )
+
+    # ------------------------------------------------------------- properties
+    @property
+    def parcels(self) -> Parcels:
+        """The current parcels."""
+        return self.state.parcels
+
+    @property
+    def time(self) -> float:
+        """Simulated time, s."""
+        return self.state.time
+
+    @property
+    def step_count(self) -> int:
+        """Steps taken."""
+        return self.state.step_count
+
+    def total_mass(self) -> float:
+        """Ice mass in the channel, kg."""
+        return self.parcels.total_mass()
+
+    def mass_balance_error(self, initial_mass: float) -> float:
+        """``(M_now + M_out - M_in - M_initial) / M_initial``: zero to round-off."""
+        s = self.state
+        return (self.total_mass() + s.mass_out - s.mass_in - initial_mass) / initial_mass
+
+    # ------------------------------------------------------------------- step
+    def evaluate(self) -> StepProblem:
+        """Steps 1-9 of the module docstring: everything at t^n, nothing moved."""
+        p = self.parcels
+        n = p.n
+        walls = self.channel.walls
+        ghosts = self.boundary.ghosts(p, walls)
+        src = ghosts.source.astype(np.intp)
+        pos_all = np.vstack([p.position, ghosts.position])
+        l_all = np.concatenate([p.smoothing_length, p.smoothing_length[src]])
+        radius = self.kernel.search_radius(l_all)
+        pairs = self.neighbour_search.pairs(pos_all, radius, window=self.kernel.window)
+        geom = pair_geometry(pos_all, l_all, pairs, self.kernel, n_real=n)
+        m_all = np.concatenate([p.mass, p.mass[src]])
+        dens = mass_density(m_all, geom)
+        conc, thick = concentration_and_thickness(dens, p.single_layer_thickness,
+                                                  self.max_concentration, self.rho_ice)
+        p.density, p.concentration, p.thickness = dens, conc, thick
+        dens_all = np.concatenate([dens, dens[src]])
+        conc_all = np.concatenate([conc, conc[src]])
+        thick_all = np.concatenate([thick, thick[src]])
+        refl = reflection_from_ghosts(ghosts, p.position)
+        gvel = np.einsum("gab,gb->ga", refl, p.velocity[src]) if src.size else np.zeros((0, 2))
+        vel_all = np.vstack([p.velocity, gvel])
+        rates: StrainRates = velocity_gradient(vel_all, m_all, dens_all, geom)
+        pressure = self.law.ice_strength(thick, conc)
+        p.pressure = np.asarray(pressure, dtype=np.float64)
+        sxx, syy, sxy = self.law.stress(rates, p.pressure, p, dt=self._dt_hint())
+        p.sxx, p.syy, p.sxy = (np.asarray(a, dtype=np.float64) for a in (sxx, syy, sxy))
+        gxx, gyy, gxy = _mirror_stress(refl, p.sxx[src], p.syy[src], p.sxy[src])
+        a_int = internal_acceleration(
+            np.concatenate([p.sxx, gxx]), np.concatenate([p.syy, gyy]),
+            np.concatenate([p.sxy, gxy]), conc_all, thick_all, m_all, dens_all, geom)
+        water = self.hydrodynamics.sample(p.position, self.time)
+        vw = np.column_stack([water.u, water.v])
+        cw = self.forces.drag_coefficient(water.depth)
+        drag_factor = conc * self.forces.rho_water * cw / dens
+        f_other = self.forces.non_drag(dens, conc, water.deta_dx, water.deta_dy)
+        area = p.mass / dens
+        rel = vw - p.velocity
+        drag = (drag_factor * np.hypot(rel[:, 0], rel[:, 1]))[:, None] * rel * dens[:, None]
+        f_bnd = self.boundary.forces(p, walls, a_int * p.mass[:, None],
+                                     (f_other + drag) * area[:, None], dt=self._dt_hint())
+        rate = 0.0 if not np.isfinite(self.damping_time) else 1.0 / self.damping_time
+        a_damp = zigzag_damping(vel_all, m_all, dens_all, geom, rate)
+        other = f_other / dens[:, None] + np.asarray(f_bnd) / p.mass[:, None] + a_damp
+        bed = np.zeros(n)
+        if self.forces.bed_friction_coefficient > 0:
+            bed = bed_friction_magnitude(conc, thick, water.depth,
+                                         self.forces.bed_friction_coefficient,
+                                         self.rho_ice, self.forces.rho_water, self.forces.g) / dens
+        p.grounded = bed > 0
+        c = sound_speed(p.pressure, conc, thick, dens, self.max_concentration,
+                        float(getattr(self.law, "exponent", 15.0)))
+        problem = StepProblem(
+            parcels=p, geometry=geom, mass_all=m_all, density_all=dens_all,
+            concentration_all=conc_all, thickness_all=thick_all, ghost_source=src,
+            ghost_reflection=refl, rates=rates, pressure=p.pressure, stress=(p.sxx, p.syy, p.sxy),
+            internal_acceleration=a_int, other_acceleration=other, water_velocity=vw,
+            drag_factor=drag_factor, bed_friction=bed, sound_speed=c, law=self.law,
+            damping_rate=rate, held=p.stopped.copy(), dt_previous=self.state.dt_previous,
+        )
+        problem.ghosts = ghosts
+        self.last_problem = problem
+        return problem
+
+    def _dt_hint(self) -> float | None:
+        dt = self.state.dt_previous
+        return float(dt) if np.isfinite(dt) else None
+
+    def step(self, max_dt: float | None = None) -> float:
+        """Advance one step (module docstring); returns dt, s.
+
+        Raises
+        ------
+        SimulationError
+            If the new state has a NaN or an unbounded speed; :attr:`state` is
+            left at the last good state, which the error also carries.
+        """
+        good = self.state.copy()
+        try:
+            dt = self._step(max_dt)
+        except (FloatingPointError, np.linalg.LinAlgError) as exc:
+            self.state = good
+            raise SimulationError(f"step {good.step_count + 1}: numerical failure: {exc}",
+                                  good.step_count + 1, -1, -1, "solver", good.copy()) from exc
+        self._check(good)
+        return dt
+
+    def _step(self, max_dt: float | None) -> float:
+        problem = self.evaluate()
+        p = problem.parcels
+        dt = self.integrator.time_step(problem)
+        if max_dt is not None:
+            dt = min(dt, float(max_dt))
+        if not np.isfinite(dt) or dt <= 0:
+            raise FloatingPointError(f"time step {dt!r} is not finite and > 0")
+        self._record_boom_loads(problem)
+        old = self.integrator.advance(problem, dt)
+        walls = self.channel.walls
+        self.boundary.constrain(p, old, walls)
+        self._stand_off(problem, old)
+        div = problem.rates.divergence
+        p.smoothing_length = update_smoothing_length(
+            p.initial_smoothing_length, p.initial_density, p.density, div, dt,
+            self.smoothing_floor)
+        s = self.state
+        if self.outflow is not None:
+            leaving = self.outflow.leaving(old, p.position, self.channel.contains(p.position))
+            if leaving.any():
+                s.mass_out += float(p.mass[leaving].sum())
+                p = self.outflow.remove(p, leaving)
+                s.parcels = p
+        if self.inflow is not None:
+            new = self.inflow.release(dt, self._free_drift, self._next_id())
+            if new is not None:
+                s.mass_in += float(new.mass.sum())
+                s.parcels = Parcels.concatenate(s.parcels, new)
+            s.inflow_pending_volume = self.inflow.pending_volume
+        self.hydrodynamics.advance(dt, s.parcels)
+        s.time += dt
+        s.step_count += 1
+        s.dt_previous = dt
+        return dt
+
+    def _next_id(self) -> int:
+        ids = self.parcels.ids
+        return int(ids.max()) + 1 if ids.size else 0
+
+    def _free_drift(self, points: np.ndarray) -> np.ndarray:
+        inflow = self.inflow
+        water = self.hydrodynamics.sample(points, self.time)
+        n = points.shape[0]
+        dens = np.full(n, self.rho_ice * inflow.concentration * inflow.thickness)
+        f = self.forces.non_drag(dens, np.full(n, inflow.concentration), water.deta_dx,
+                                 water.deta_dy)
+        cw = self.forces.drag_coefficient(water.depth)
+        return free_drift_velocity(np.column_stack([water.u, water.v]), f, inflow.concentration,
+                                   cw, self.forces.rho_water)
+
+    def _stand_off(self, problem: StepProblem, old: np.ndarray) -> None:
+        """Pitfall 4: keep each parcel >= wall_standoff * min(r_nn, l) from every wall."""
+        if self.wall_standoff <= 0:
+            return
+        p = problem.parcels
+        g = problem.geometry
+        n = p.n
+        real = g.j < n
+        rnn = np.full(n, np.inf)
+        np.minimum.at(rnn, g.i[real], g.r[real])
+        np.minimum.at(rnn, g.j[real], g.r[real])
+        dmin = self.wall_standoff * np.minimum(rnn, p.smoothing_length)
+        for wall in self.channel.walls:
+            before = wall.project(old)
+            side = np.sign(before.signed_distance)
+            side = np.where(side == 0, 1.0, side)
+            now = wall.project(p.position)
+            signed = now.signed_distance * side
+            near = (signed < dmin) & (now.distance < 2.0 * dmin + 1e-9) | (signed < 0) & (
+                before.distance < 4.0 * p.smoothing_length)
+            if not near.any():
+                continue
+            k = np.flatnonzero(near)
+            nrm = now.normal[k] * side[k, None]
+            p.position[k] = now.foot[k] + dmin[k, None] * nrm
+            vn = np.sum(p.velocity[k] * nrm, axis=1)
+            p.velocity[k] -= np.minimum(vn, 0.0)[:, None] * nrm
+
+    def _record_boom_loads(self, problem: StepProblem) -> None:
+        """Force of the ice on each boom from the pair forces with the boom's images, N/m."""
+        if not self.channel.booms:
+            return
+        p = problem.parcels
+        g = problem.geometry
+        n = p.n
+        ghosts: Ghosts = problem.ghosts
+        src = problem.ghost_source
+        stress_all = [np.concatenate([s, gs]) for s, gs in zip(
+            (p.sxx, p.syy, p.sxy),
+            _mirror_stress(problem.ghost_reflection, p.sxx[src], p.syy[src], p.sxy[src]),
+            strict=True)]
+        for boom in self.channel.booms:
+            if ghosts.n == 0:
+                boom.record(self.time, np.zeros(0), np.zeros((0, 2)))
+                continue
+            across = boom.line.crosses(p.position[src], ghosts.position)
+            gmask = np.zeros(g.n_total, dtype=bool)
+            gmask[n:][across] = True
+            sel = gmask[g.i] | gmask[g.j]
+            sub = replace(g, i=g.i[sel], j=g.j[sel], dx=g.dx[sel], dy=g.dy[sel], r=g.r[sel],
+                          w=g.w[sel], gx=g.gx[sel], gy=g.gy[sel])
+            acc = internal_acceleration(*stress_all, problem.concentration_all,
+                                        problem.thickness_all, problem.mass_all,
+                                        problem.density_all, sub)
+            force_on_ice = acc * p.mass[:, None]
+            touched = np.flatnonzero(np.any(force_on_ice != 0, axis=1))
+            arc = boom.line.project(p.position[touched]).arclength
+            boom.record(self.time, arc, -force_on_ice[touched])
+
+    def _check(self, good: SimulationState) -> None:
+        p = self.parcels
+        step = self.state.step_count
+        for name, arr in (("velocity", p.velocity), ("position", p.position)):
+            bad = ~np.isfinite(arr).all(axis=1)
+            if bad.any():
+                self._fail(good, step, int(np.flatnonzero(bad)[0]), name, "is not finite")
+        speed = np.hypot(p.velocity[:, 0], p.velocity[:, 1])
+        if np.any(speed > self.max_speed):
+            k = int(np.argmax(speed))
+            self._fail(good, step, k, "speed",
+                       f"= {speed[k]:.3g} m/s exceeds max_speed = {self.max_speed} m/s")
+
+    def _fail(self, good: SimulationState, step: int, k: int, quantity: str, what: str) -> None:
+        pid = int(self.parcels.ids[k])
+        self.state = good
+        raise SimulationError(
+            f"unstable run at step {step}: {quantity} of parcel {k} (id {pid}) {what}; the last "
+            f"good state (step {good.step_count}, t = {good.time:.6g} s) is kept",
+            step, k, pid, quantity, good.copy())
+
+    # -------------------------------------------------------------------- run
+    def run(self, until: float, observers: Iterable[Callable] = (), max_steps: int | None = None,
+            stop_when: Callable[[Simulation], bool] | None = None) -> Simulation:
+        """Step until simulated time ``until`` (s), notifying ``observers`` after each step.
+
+        Parameters
+        ----------
+        until : float
+            End time, s; the last step is shortened to land on it.
+        observers : iterable
+            Callables ``obs(sim)`` or objects with ``notify(sim)``, called after every step.
+        max_steps : int, optional
+            Stop after this many steps.
+        stop_when : callable, optional
+            ``stop_when(sim) -> bool`` checked after each step (e.g. a rest criterion).
+        """
+        obs = list(observers)
+        taken = 0
+        while self.time < until - 1e-9:
+            self.step(max_dt=until - self.time)
+            taken += 1
+            for o in obs:
+                (o.notify if hasattr(o, "notify") else o)(self)
+            if stop_when is not None and stop_when(self):
+                break
+            if max_steps is not None and taken >= max_steps:
+                break
+        return self
+
+    def __repr__(self) -> str:
+        return (f"Simulation(n={self.parcels.n}, t={self.time:.6g} s, kernel={self.kernel!r}, "
+                f"law={self.law!r}, integrator={self.integrator!r})")
+
+
+def lattice_parcels(x0: float, x1: float, y0: float, y1: float, size: float, thickness: float,
+                    concentration: float, rho_ice: float = RHO_ICE,
+                    velocity: tuple[float, float] = (0.0, 0.0)) -> Parcels:
+    """Square parcels of side ``size`` (m) filling [x0, x1] x [y0, y1] (eq. 43 mass, l_0 = size)."""
+    nx = max(1, int(round((x1 - x0) / size)))
+    ny = max(1, int(round((y1 - y0) / size)))
+    dx = (x1 - x0) / nx
+    dy = (y1 - y0) / ny
+    xs = x0 + (np.arange(nx) + 0.5) * dx
+    ys = y0 + (np.arange(ny) + 0.5) * dy
+    gx, gy = np.meshgrid(xs, ys, indexing="ij")
+    pos = np.column_stack([gx.ravel(), gy.ravel()])
+    area = dx * dy
+    mass = rho_ice * concentration * thickness * area
+    vel = np.tile(np.asarray(velocity, dtype=np.float64), (pos.shape[0], 1))
+    p = Parcels.from_arrays(pos, mass, np.sqrt(area), thickness, concentration, velocity=vel)
+    p.density[:] = rho_ice * concentration * thickness
+    p.initial_density[:] = p.density
+    return p
