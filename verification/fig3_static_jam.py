@@ -1,0 +1,237 @@
+"""Fig. 3 of the paper: a static jam at a boom without bank friction, against eq. 47.
+
+Set-up (section 4): channel 5000 m x 500 m, uniform current 0.6 m/s, no wind,
+no slope, a boom 500 m from the downstream end holding all ice; 900 parcels of
+50 m x 50 m, t_io = 0.2 m, N = 0.6, fill the channel from the upstream end to
+the boom; C_w = 0.02; no bank friction (free-slip images). Every physical
+parameter is an argument of :func:`simulate_jam`.
+
+Method choices (documented in the simulator): viscous-plastic law with
+Delta_min = 1e-7 1/s and the stoppage freezing the isotropic plastic state
+-P I (pitfall 1: the rest stress eq. 47 needs), zig-zag damping tau = 60 s
+(pitfall 2), smoothing-length floor l_0 (pitfall 3), images at the exact
+mirror plus a wall stand-off of half the nearest-neighbour distance
+(pitfall 4), the implicit velocity step (pitfall 5).
+
+Rest criterion (pitfall 6): the run stops when the largest parcel speed is
+below the stop speed (0.5 mm/s) or at ``t_max`` (default 6 h), whichever
+comes first; the report says which.
+
+Measures: jam head ``x_h`` = mean x of the upstream-most row minus half the
+distance to the second row (rows = groups of ``round(W / size)`` parcels in
+x order); jam length L = x_boom - x_h; thickness of every parcel against eq. 47
+at ``x_j = x - x_h``; relative L2 and L-infinity errors over the jam body
+``size <= x_j <= L - size`` (one parcel size off the head, where SPH sums
+see an edge, and off the boom); toe thickness = mean of the downstream-most row
+against eq. 47 at L_theory; mass change (must be round-off).
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+from riverice import analytic
+from riverice.boundaries.images import ImageBoundary
+from riverice.forces import ExternalForces
+from riverice.geometry.channel import Channel
+from riverice.hydro.prescribed import UniformCurrent
+from riverice.laws import LinearViscousLaw, ViscousPlasticLaw
+from riverice.simulation import Simulation, lattice_parcels
+from riverice.verify.case import Case, CaseResult, Metric
+
+PAPER = dict(length=5000.0, width=500.0, boom_from_end=500.0, current=0.6, c_w=0.02,
+             t_io=0.2, concentration=0.6, max_concentration=0.6, friction_angle_deg=46.0,
+             parcel_size=50.0)
+
+
+def simulate_jam(*, length=5000.0, width=500.0, boom_from_end=500.0, current=0.6, c_w=0.02,
+                 t_io=0.2, concentration=0.6, max_concentration=0.6, friction_angle_deg=46.0,
+                 parcel_size=50.0, fill_length=None, law="stoppage", delta_min=1e-7,
+                 integrator="leapfrog-implicit", t_max=6 * 3600.0, rest_speed=5e-4,
+                 damping_time=60.0, max_steps=None) -> dict:
+    """Run the static-jam case and measure it against eq. 47 (SI units throughout).
+
+    ``law``: "stoppage" (VP + eq. 50 freezing -P I), "paper-stoppage" (eq. 50 as
+    literally specified), "plain" (VP, no stoppage) or "linear-viscous".
+    ``fill_length``: length of the initial ice field from the upstream end
+    (default: up to the boom). Returns a dict of measured numbers and arrays.
+    """
+    x_boom = length - boom_from_end
+    fill = x_boom if fill_length is None else fill_length
+    channel = Channel.straight(length, width, booms_at=(x_boom,))
+    parcels = lattice_parcels(0.0, fill, 0.0, width, parcel_size, t_io, concentration)
+    common = dict(friction_angle_deg=friction_angle_deg, max_concentration=max_concentration)
+    if law == "stoppage":
+        the_law = ViscousPlasticLaw(delta_min=delta_min, stoppage="isotropic", release="never",
+                                    **common)
+    elif law == "paper-stoppage":
+        the_law = ViscousPlasticLaw(delta_min=delta_min, stoppage="paper", release="never",
+                                    **common)
+    elif law == "plain":
+        the_law = ViscousPlasticLaw(delta_min=delta_min, stoppage="off", **common)
+    elif law == "linear-viscous":
+        the_law = LinearViscousLaw(zeta=1e9, **common)
+    else:
+        raise ValueError(f"law = {law!r}; known: stoppage, paper-stoppage, plain, linear-viscous")
+    sim = Simulation(
+        parcels, channel, law=the_law, integrator=integrator,
+        boundary=ImageBoundary(friction_coefficient=0.0, min_image_depth=0.0),
+        hydrodynamics=UniformCurrent((current, 0.0)),
+        forces=ExternalForces(water_drag_coefficient=c_w), damping_time=damping_time,
+    )
+    m0 = sim.total_mass()
+    wall0 = time.perf_counter()
+    history = []
+
+    def at_rest(s: Simulation) -> bool:
+        v = s.parcels.velocity
+        vmax = float(np.hypot(v[:, 0], v[:, 1]).max())
+        history.append((s.time, vmax))
+        return s.time > 600.0 and vmax < rest_speed
+
+    sim.run(t_max, stop_when=at_rest, max_steps=max_steps)
+    wall = time.perf_counter() - wall0
+    p = sim.parcels
+    vmax = float(np.hypot(p.velocity[:, 0], p.velocity[:, 1]).max())
+    n_across = max(1, int(round(width / parcel_size)))
+    order = np.argsort(p.position[:, 0])
+    x_sorted = p.position[order, 0]
+    row1 = x_sorted[:n_across].mean()
+    row2 = x_sorted[n_across:2 * n_across].mean()
+    x_head = row1 - 0.5 * (row2 - row1)
+    length_sim = x_boom - x_head
+    ice_per_width = concentration * t_io * fill
+    params = dict(t_io=t_io, v_water=current, c_w=c_w, friction_angle_deg=friction_angle_deg)
+    length_th, toe_th = analytic.jam_length_eq47(ice_per_width, max_concentration=max_concentration,
+                                                 **params)
+    xj = p.position[:, 0] - x_head
+    t_th = analytic.jam_thickness_eq47(np.clip(xj, 0, None), **params)
+    body = (xj >= parcel_size) & (xj <= length_sim - parcel_size)
+    err = p.thickness[body] - t_th[body]
+    l2 = float(np.sqrt(np.sum(err**2) / np.sum(t_th[body] ** 2)))
+    linf = float(np.max(np.abs(err)) / np.max(t_th[body]))
+    toe_sim = float(p.thickness[order[-n_across:]].mean())
+    half = analytic.jam_length_eq47(ice_per_width, max_concentration=max_concentration,
+                                    rest_stress_factor=0.5, **params)
+    t_half = analytic.jam_thickness_eq47(np.clip(xj, 0, None), rest_stress_factor=0.5, **params)
+    l2_half = float(np.sqrt(np.sum((p.thickness[body] - t_half[body]) ** 2)
+                            / np.sum(t_half[body] ** 2)))
+    crit = p.critical
+    ratio = p.sxx_c[crit] / p.pressure_c[crit] if crit.any() else np.zeros(0)
+    return dict(
+        l2=l2, linf=linf, length_sim=float(length_sim), length_theory=float(length_th),
+        length_error=float(length_sim / length_th - 1.0), toe_sim=toe_sim, toe_theory=float(toe_th),
+        toe_error=float(toe_sim / toe_th - 1.0), length_half=float(half[0]), l2_vs_half=l2_half,
+        mass_change=float(sim.total_mass() / m0 - 1.0), at_rest=vmax < rest_speed,
+        max_speed=vmax, sim_time=float(sim.time), steps=int(sim.step_count), wall_time=wall,
+        frozen_sxx_over_p=float(np.mean(ratio)) if ratio.size else float("nan"),
+        n_parcels=int(p.n), x=p.position[:, 0].copy(), y=p.position[:, 1].copy(),
+        thickness=p.thickness.copy(), x_head=float(x_head), x_boom=float(x_boom),
+        boom_load=float(channel.booms[0].load_history[-1].mean()) if channel.booms[0].times
+        else float("nan"),
+        history=np.asarray(history),
+    )
+
+
+def _plot(out_dir: Path, runs: dict, params: dict) -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    for name, r in runs.items():
+        xj = r["x"] - r["x_head"]
+        bins = np.arange(0.0, r["length_sim"] + 25.0, 25.0)
+        k = np.digitize(xj, bins)
+        centres, means = [], []
+        for b in np.unique(k):
+            sel = k == b
+            centres.append(xj[sel].mean())
+            means.append(r["thickness"][sel].mean())
+        ax.plot(centres, means, "o-", ms=3, label=f"SPH, {name} (L = {r['length_sim']:.0f} m)")
+    ref = next(iter(runs.values()))
+    xs = np.linspace(0, ref["length_theory"], 200)
+    kw = dict(t_io=params["t_io"], v_water=params["current"], c_w=params["c_w"],
+              friction_angle_deg=params["friction_angle_deg"])
+    ax.plot(xs, analytic.jam_thickness_eq47(xs, **kw), "k-", lw=2,
+            label=f"eq. 47 (L = {ref['length_theory']:.0f} m)")
+    xs2 = np.linspace(0, ref["length_half"], 200)
+    ax.plot(xs2, analytic.jam_thickness_eq47(xs2, rest_stress_factor=0.5, **kw), "k--",
+            label="rest stress -P/2 (plain capped law)")
+    ax.set(xlabel="distance from jam head x_j (m)", ylabel="width-averaged thickness (m)",
+           title="Static jam without bank friction (Fig. 3)")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    path = out_dir / "fig3_static_jam.png"
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def run(out_dir: Path, quick: bool = False, refine: bool = False) -> CaseResult:
+    """The verification case for ``riverice verify`` (quick: the plain-law run is shortened)."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    runs = {"stoppage (-P I)": simulate_jam(**PAPER)}
+    main = runs["stoppage (-P I)"]
+    runs["plain VP law"] = simulate_jam(**PAPER, law="plain",
+                                        t_max=(2 if quick else 6) * 3600.0)
+    other = dict(PAPER, current=0.8, t_io=0.3, length=2500.0, boom_from_end=250.0)
+    alt = simulate_jam(**other)
+    metrics = [
+        Metric("relative L2 error of thickness over the jam body", main["l2"], 0.05,
+               "issue 3 target (trial outside the project: ~2 %)"),
+        Metric("jam length error |L/L_47 - 1|", abs(main["length_error"]), 0.05,
+               "issue 3 target (trial: 2.5 %)"),
+        Metric("relative L-infinity error of thickness over the body", main["linf"], 0.15,
+               "local error near head/toe of an SPH profile with l = parcel size"),
+        Metric("relative mass change", abs(main["mass_change"]), 1e-12,
+               "parcel masses are constant; only round-off"),
+        Metric("non-paper parameters (V = 0.8 m/s, t_io = 0.3 m, 2500 m): L2", alt["l2"], 0.05,
+               "same target for other parameters"),
+        Metric("non-paper parameters: jam length error", abs(alt["length_error"]), 0.05,
+               "same target for other parameters"),
+    ]
+    runs_for_plot = dict(runs)
+    if refine:
+        fine = simulate_jam(**dict(PAPER, parcel_size=25.0))
+        runs_for_plot["4x parcels"] = fine
+    fig = _plot(out_dir, runs_for_plot, PAPER)
+    notes = []
+    for name, r in list(runs.items()) + [("non-paper set", alt)] + (
+            [("4x parcels", runs_for_plot["4x parcels"])] if refine else []):
+        notes.append(
+            f"{name}: n = {r['n_parcels']}, L = {r['length_sim']:.1f} m (eq. 47: "
+            f"{r['length_theory']:.1f} m, {100 * r['length_error']:+.1f} %; -P/2 theory "
+            f"{r['length_half']:.1f} m), L2 = {100 * r['l2']:.2f} %, Linf = {100 * r['linf']:.2f}"
+            f" %, toe {r['toe_sim']:.3f} m vs {r['toe_theory']:.3f} m, at rest: {r['at_rest']} "
+            f"(max speed {1000 * r['max_speed']:.2f} mm/s at t = {r['sim_time']:.0f} s, "
+            f"{r['steps']} steps, {r['wall_time']:.0f} s wall), frozen sxx/P = "
+            f"{r['frozen_sxx_over_p']:.3f}, boom load {r['boom_load'] / 1000:.2f} kN/m")
+    data = {name: {k: v for k, v in r.items() if np.isscalar(v)} for name, r in
+            list(runs_for_plot.items()) + [("non-paper set", alt)]}
+    return CaseResult(metrics=metrics, figures=[fig], notes=notes, data=data)
+
+
+CASE = Case(
+    name="fig3_static_jam",
+    description="Static jam at a boom without bank friction (Fig. 3, section 4) against eq. 47: "
+                "width-averaged thickness profile, L2/Linf over the jam body, jam length, toe "
+                "thickness, mass; the plain capped law beside the stoppage; a non-paper set.",
+    function=run,
+)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    import sys
+
+    res = CASE.run(Path(sys.argv[1] if len(sys.argv) > 1 else "fig3_out"),
+                   quick="--quick" in sys.argv)
+    for note in res.notes:
+        print(note)
+    for m in res.metrics:
+        print(f"{m.name}: {m.value:.4g} (tol {m.tolerance:g}) {'PASS' if m.passed else 'FAIL'}")
