@@ -290,7 +290,7 @@ class Simulation:
         if over.any():
             k = int(np.flatnonzero(over)[0])
             raise ValueError(
-                f"parcels.concentration[{k}] = {p.concentration[k]!r} is above N_max = "
+                f"parcels.concentration[{k}] = {float(p.concentration[k])!r} is above N_max = "
                 f"{self.max_concentration!r}; the initial concentration must be in (0, N_max]"
             )
 
@@ -409,24 +409,30 @@ class Simulation:
         return dt
 
     def _step(self, max_dt: float | None) -> float:
-        problem = self.evaluate()
-        p = problem.parcels
-        dt = self.integrator.time_step(problem)
-        if max_dt is not None:
-            dt = min(dt, float(max_dt))
-        if not np.isfinite(dt) or dt <= 0:
-            raise FloatingPointError(f"time step {dt!r} is not finite and > 0")
-        self._record_boom_loads(problem)
-        old = self.integrator.advance(problem, dt)
-        walls = self.channel.walls
-        self.boundary.constrain(p, old, walls)
-        self._stand_off(problem, old)
-        div = problem.rates.divergence
-        p.smoothing_length = update_smoothing_length(
-            p.initial_smoothing_length, p.initial_density, p.density, div, dt,
-            self.smoothing_floor)
         s = self.state
-        if self.outflow is not None:
+        if self.parcels.n == 0:  # empty channel: only the inflow and the clock move
+            dt = self.integrator.max_time_step if max_dt is None else min(
+                float(max_dt), self.integrator.max_time_step)
+            old = np.zeros((0, 2))
+        else:
+            problem = self.evaluate()
+            p = problem.parcels
+            dt = self.integrator.time_step(problem)
+            if max_dt is not None:
+                dt = min(dt, float(max_dt))
+            if not np.isfinite(dt) or dt <= 0:
+                raise FloatingPointError(f"time step {dt!r} is not finite and > 0")
+            self._record_boom_loads(problem)
+            old = self.integrator.advance(problem, dt)
+            walls = self.channel.walls
+            self.boundary.constrain(p, old, walls)
+            self._stand_off(problem, old)
+            div = problem.rates.divergence
+            p.smoothing_length = update_smoothing_length(
+                p.initial_smoothing_length, p.initial_density, p.density, div, dt,
+                self.smoothing_floor)
+        p = s.parcels
+        if self.outflow is not None and p.n:
             leaving = self.outflow.leaving(old, p.position, self.channel.contains(p.position))
             if leaving.any():
                 s.mass_out += float(p.mass[leaving].sum())

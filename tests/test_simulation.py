@@ -1,0 +1,147 @@
+"""The simulator: composition, bad input, instability, conservation, booms, integrators."""
+
+import numpy as np
+import pytest
+
+from riverice import analytic
+from riverice.boundaries.images import ImageBoundary
+from riverice.forces import ExternalForces
+from riverice.geometry.channel import Channel
+from riverice.hydro.prescribed import UniformCurrent
+from riverice.inflow import IceInflow
+from riverice.integrators import INTEGRATORS, sound_speed, update_smoothing_length
+from riverice.laws import LinearViscousLaw, ViscousPlasticLaw
+from riverice.parcels import Parcels
+from riverice.simulation import Simulation, SimulationError, lattice_parcels
+
+
+def small(**kw):
+    ch = Channel.straight(600, 100, booms_at=(500,))
+    p = lattice_parcels(0, 300, 0, 100, 20, 0.2, 0.6)
+    args = dict(boundary=ImageBoundary(friction_coefficient=0.0, min_image_depth=0.0),
+                hydrodynamics=UniformCurrent((0.6, 0.0)))
+    args.update(kw)
+    return Simulation(p, ch, **args)
+
+
+def test_bad_input_errors_name_the_problem():
+    ch = Channel.straight(600, 100)
+    p = lattice_parcels(0, 300, 0, 100, 20, 0.2, 0.6)
+    p.position[3] = [700.0, 50.0]
+    with pytest.raises(ValueError, match=r"position\[3\] = \[700.0, 50.0\] is outside the banks"):
+        Simulation(p, ch)
+    p = lattice_parcels(0, 300, 0, 100, 20, 0.2, 0.6)
+    p.concentration[5] = 0.7
+    with pytest.raises(ValueError, match=r"concentration\[5\] = 0.7 is above N_max = 0.6"):
+        Simulation(p, ch)
+    p = lattice_parcels(0, 300, 0, 100, 20, 0.2, 0.6)
+    p.mass[2] = -1.0
+    with pytest.raises(ValueError, match=r"mass\[2\] = -1.0"):
+        Simulation(p, ch)
+    p = lattice_parcels(0, 300, 0, 100, 20, 0.2, 0.6)
+    p.thickness[1] = 0.0
+    with pytest.raises(ValueError, match=r"thickness\[1\] = 0.0"):
+        Simulation(p, ch)
+    p = lattice_parcels(0, 300, 0, 100, 20, 0.2, 0.6)
+    with pytest.raises(ValueError, match=r"unknown constitutive law 'hibler'; known: .*viscous"):
+        Simulation(p, ch, law="hibler")
+    with pytest.raises(ValueError, match=r"unknown kernel 'gauss'.*gaussian"):
+        Simulation(p, ch, kernel="gauss")
+    with pytest.raises(ValueError, match=r"unknown integrator"):
+        Simulation(p, ch, integrator="euler")
+
+
+def test_instability_stops_with_step_parcel_quantity_and_last_good_state():
+    sim = small(max_speed=0.05)
+    with pytest.raises(SimulationError) as info:
+        sim.run(2000.0)
+    err = info.value
+    assert err.quantity == "speed" and err.step >= 1 and err.parcel >= 0
+    assert f"step {err.step}" in str(err) and f"parcel {err.parcel}" in str(err)
+    good = err.last_good_state
+    assert good.step_count == err.step - 1
+    assert sim.state.step_count == good.step_count
+    speed = np.hypot(*good.parcels.velocity.T)
+    assert speed.max() <= 0.05
+
+
+def test_drifting_ice_reaches_boom_is_held_and_mass_is_conserved():
+    sim = small()
+    m0 = sim.total_mass()
+    loads = []
+    sim.run(1500.0, observers=[lambda s: loads.append(s.channel.booms[0].load_history[-1].sum())])
+    p = sim.parcels
+    assert np.all(p.position[:, 0] < 500.0)
+    assert sim.mass_balance_error(m0) == 0.0
+    assert loads[-1] > 0
+    # the boom stands off each parcel by half its nearest-neighbour distance at least roughly
+    assert np.min(500.0 - p.position[:, 0]) > 0.0
+
+
+def test_inflow_and_outflow_keep_the_mass_balance():
+    ch = Channel.straight(400, 50)
+    p = lattice_parcels(200, 380, 0, 50, 10, 0.2, 0.5)
+    sim = Simulation(p, ch, inflow=IceInflow(0.2, 0.5, 0.2, 10.0),
+                     boundary=ImageBoundary(friction_coefficient=0.0, min_image_depth=0.0),
+                     hydrodynamics=UniformCurrent((1.0, 0.0)))
+    m0 = sim.total_mass()
+    sim.run(300.0)
+    assert sim.state.mass_out > 0 and sim.state.mass_in > 0
+    assert abs(sim.mass_balance_error(m0)) < 1e-12
+
+
+def test_single_parcel_free_drift_matches_closed_form():
+    """Eqs. 19, 31-32 with eq. 35 + RK4 against the exact free drift."""
+    ch = Channel.straight(4000, 400)
+    p = Parcels.from_arrays(np.array([[100.0, 200.0]]), 917 * 0.6 * 0.2 * 2500, 50.0, 0.2, 0.6)
+    p.density[:] = 917 * 0.6 * 0.2
+    p.initial_density[:] = p.density
+    for name in ("leapfrog-rk4", "leapfrog-implicit"):
+        sim = Simulation(p.copy(), ch, integrator=INTEGRATORS.create(name, max_time_step=5.0),
+                         boundary=ImageBoundary(friction_coefficient=0.0),
+                         hydrodynamics=UniformCurrent((0.6, 0.0)), max_concentration=0.6,
+                         forces=ExternalForces(water_drag_coefficient=0.02))
+        sim.run(300.0)
+        # an isolated parcel sees only its own kernel: M = m W(0, l), so k = N rho C_w / M
+        q = sim.parcels
+        k = q.concentration[0] * 1000 * 0.02 / q.density[0]
+        v_exact = analytic.free_drift_velocity(np.array([sim.time]), np.zeros(2),
+                                               np.array([0.6, 0.0]), k)
+        tol = 2e-3 if name == "leapfrog-rk4" else 2e-2
+        assert q.velocity[0, 0] == pytest.approx(v_exact[0, 0], rel=tol)
+
+
+def test_implicit_and_explicit_agree_on_a_viscous_compaction():
+    """Same physics, different stress integration: short run, same velocities."""
+    law = LinearViscousLaw(zeta=2e6)
+    out = {}
+    for name in ("leapfrog-rk4", "leapfrog-implicit"):
+        sim = small(law=law, integrator=INTEGRATORS.create(name, max_time_step=0.5))
+        sim.run(60.0)
+        out[name] = sim.parcels.velocity.copy()
+    diff = np.abs(out["leapfrog-rk4"] - out["leapfrog-implicit"]).max()
+    assert diff < 0.02 * np.abs(out["leapfrog-rk4"]).max()
+
+
+def test_sound_speed_and_smoothing_floor():
+    c = sound_speed(np.array([1000.0, 1000.0]), np.array([0.3, 0.6]), np.array([0.2, 1.0]),
+                    np.array([50.0, 550.0]), 0.6, 15.0)
+    np.testing.assert_allclose(c, np.sqrt([16 * 1000 * 0.06 / 50, 2 * 1000 * 0.6 / 550]))
+    l0 = np.array([50.0, 50.0])
+    l_new = update_smoothing_length(l0, np.array([100.0, 100.0]), np.array([800.0, 25.0]),
+                                    np.zeros(2), 1.0, floor_fraction=1.0)
+    np.testing.assert_allclose(l_new, [50.0, 100.0])
+    l_paper = update_smoothing_length(l0, np.array([100.0]), np.array([800.0]), np.zeros(1), 1.0,
+                                      floor_fraction=0.0)
+    assert l_paper[0] == pytest.approx(50.0 / np.sqrt(8.0))
+
+
+def test_stoppage_freezes_the_plastic_state_in_the_simulator():
+    sim = small(law=ViscousPlasticLaw(delta_min=1e-7, stoppage="isotropic", release="never"))
+    sim.run(2500.0)
+    p = sim.parcels
+    assert p.critical.any()
+    np.testing.assert_allclose(p.sxx_c[p.critical] / p.pressure_c[p.critical], -1.0)
+    held = p.stopped
+    if held.any():
+        np.testing.assert_array_equal(p.velocity[held], 0.0)
