@@ -194,8 +194,9 @@ class Simulation:
         Remove parcels crossing ``channel.outflow`` (and account for them).
     damping_time : float
         tau of the zig-zag damping, s (``inf`` = off; pitfall 2).
-    smoothing_floor : float
-        Floor of the smoothing length in units of l_0 (pitfall 3; 0 = none).
+    smoothing_floor, smoothing_ceiling : float
+        Bounds of the smoothing length in units of l_0 (pitfall 3; see
+        :func:`~riverice.integrators.update_smoothing_length`).
     wall_standoff : float
         A parcel is kept at least ``wall_standoff * min(r_nn, l)`` from every
         wall, r_nn its nearest-neighbour distance (pitfall 4; 0 = off).
@@ -231,6 +232,7 @@ class Simulation:
         remove_outflow: bool = True,
         damping_time: float = 60.0,
         smoothing_floor: float = 1.0,
+        smoothing_ceiling: float = 2.0,
         wall_standoff: float = 0.5,
         max_speed: float = 20.0,
         max_concentration: float | None = None,
@@ -255,6 +257,10 @@ class Simulation:
         self.outflow = IceOutflow(channel.outflow, rho_ice) if remove_outflow else None
         self.damping_time = check_positive("damping_time", damping_time)
         self.smoothing_floor = check_positive("smoothing_floor", smoothing_floor, allow_zero=True)
+        self.smoothing_ceiling = check_positive("smoothing_ceiling", smoothing_ceiling)
+        if self.smoothing_ceiling < self.smoothing_floor:
+            raise ValueError(f"smoothing_ceiling = {smoothing_ceiling!r} is below "
+                             f"smoothing_floor = {smoothing_floor!r}")
         self.wall_standoff = check_positive("wall_standoff", wall_standoff, allow_zero=True)
         self.max_speed = check_positive("max_speed", max_speed)
         self.rho_ice = check_positive("rho_ice", rho_ice)
@@ -430,7 +436,7 @@ class Simulation:
             div = problem.rates.divergence
             p.smoothing_length = update_smoothing_length(
                 p.initial_smoothing_length, p.initial_density, p.density, div, dt,
-                self.smoothing_floor)
+                self.smoothing_floor, self.smoothing_ceiling)
         p = s.parcels
         if self.outflow is not None and p.n:
             leaving = self.outflow.leaving(old, p.position, self.channel.contains(p.position))

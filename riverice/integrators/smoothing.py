@@ -7,8 +7,9 @@ import numpy as np
 
 def update_smoothing_length(initial_length: np.ndarray, initial_density: np.ndarray,
                             density: np.ndarray, divergence: np.ndarray, dt: float,
-                            floor_fraction: float = 1.0) -> np.ndarray:
-    """New smoothing lengths, m: eqs. 41-42 bounded below by ``floor_fraction * l_0``.
+                            floor_fraction: float = 1.0, ceiling_fraction: float = 2.0
+                            ) -> np.ndarray:
+    """New smoothing lengths, m: eqs. 41-42 within ``[floor_fraction, ceiling_fraction] * l_0``.
 
     Eq. 42: ``l_* = l_0 (M_0 / M^n)^(1/2)``; eq. 41:
     ``l^(n+1) = l_* + (dt/2) l_* (div V)^n``; then ``l >= floor_fraction l_0``.
@@ -36,9 +37,14 @@ def update_smoothing_length(initial_length: np.ndarray, initial_density: np.ndar
         Step, s.
     floor_fraction : float
         Floor in units of l_0 (0 = no floor: the paper's rule as printed).
+    ceiling_fraction : float
+        Ceiling in units of l_0 (``inf`` = none). Needed for isolated parcels:
+        alone, a parcel's density is ``m W(0, l) = m / (pi l^2)``, so eq. 42
+        multiplies its l by sqrt(pi) every step without bound. The default
+        2 l_0 lets a spreading cover double its smoothing length.
     """
     l_star = initial_length * np.sqrt(initial_density / density)
     l_new = l_star + 0.5 * dt * l_star * divergence
     # a strongly diverging step must not make l negative
     l_new = np.maximum(l_new, 0.5 * l_star)
-    return np.maximum(l_new, floor_fraction * initial_length)
+    return np.clip(l_new, floor_fraction * initial_length, ceiling_fraction * initial_length)
