@@ -356,11 +356,23 @@ def zigzag_damping(velocity_all: np.ndarray, mass_all: np.ndarray, density_all: 
     n = geometry.n_real
     if rate == 0 or len(geometry) == 0:
         return np.zeros((n, 2))
-    i, j = geometry.i, geometry.j
-    dv = velocity_all[j] - velocity_all[i]
+    g = geometry
     rho = density_all[:n]
-    out = np.empty((n, 2))
-    for c in range(2):
-        t = dv[:, c] * geometry.w
-        out[:, c] = geometry.scatter(mass_all[j] * t, -mass_all[i] * t) / rho
-    return rate * out
+    v = np.asarray(velocity_all, dtype=np.float64)
+    m = np.asarray(mass_all, dtype=np.float64)
+    if getattr(g, "backend", "numpy") == "numba":
+        from riverice.sph import _compiled
+
+        weight = _compiled.scatter_weighted(g.i, g.j, g.w, m, g.n_total)[:n]
+        out = np.empty((n, 2))
+        for c in range(2):
+            mv = _compiled.scatter_weighted(g.i, g.j, g.w, m * v[:, c], g.n_total)[:n]
+            out[:, c] = mv - v[:n, c] * weight
+    else:  # numpy reference path
+        i, j = g.i, g.j
+        dv = v[j] - v[i]
+        out = np.empty((n, 2))
+        for c in range(2):
+            t = dv[:, c] * g.w
+            out[:, c] = g.scatter(m[j] * t, -m[i] * t)
+    return rate * out / rho[:, None]

@@ -184,7 +184,7 @@ class Simulation:
         Banks, booms, inflow and outflow sections.
     kernel, neighbour_search, law, boundary, hydrodynamics, integrator : str or instance
         Methods by registry name or as configured instances (defaults:
-        ``"gaussian"``, ``"kdtree"``, ``"viscous-plastic"``, ``"images"``,
+        ``"gaussian"``, ``"linked-list"``, ``"viscous-plastic"``, ``"images"``,
         ``"uniform"``, ``"leapfrog-implicit"``).
     forces : ExternalForces, optional
         Drag, wind, gravity and bed-friction parameters (default: C_w = 0.02).
@@ -222,7 +222,7 @@ class Simulation:
         channel: Channel,
         *,
         kernel: str | Kernel = "gaussian",
-        neighbour_search: str | NeighbourSearch = "kdtree",
+        neighbour_search: str | NeighbourSearch = "linked-list",
         law: str | ConstitutiveLaw = "viscous-plastic",
         boundary: str | BoundaryTreatment = "images",
         hydrodynamics: str | Hydrodynamics = "uniform",
@@ -478,24 +478,34 @@ class Simulation:
         p = problem.parcels
         g = problem.geometry
         n = p.n
-        real = g.j < n
+        # candidates: parcels with an image (within the image range of a wall) or whose
+        # move crossed a wall; everything else is far from every wall
+        cand = np.zeros(n, dtype=bool)
+        cand[problem.ghost_source] = True
+        walls = self.channel.walls
+        for wall in walls:
+            cand |= wall.crosses(old, p.position)
+        k_all = np.flatnonzero(cand)
+        if k_all.size == 0:
+            return
+        sel = cand[g.i] & (g.j < n) | cand[np.minimum(g.j, n - 1)] & (g.j < n)
         rnn = np.full(n, np.inf)
-        np.minimum.at(rnn, g.i[real], g.r[real])
-        np.minimum.at(rnn, g.j[real], g.r[real])
-        dmin = self.wall_standoff * np.minimum(rnn, p.smoothing_length)
-        for wall in self.channel.walls:
-            before = wall.project(old)
+        np.minimum.at(rnn, g.i[sel], g.r[sel])
+        np.minimum.at(rnn, g.j[sel], g.r[sel])
+        dmin_all = self.wall_standoff * np.minimum(rnn, p.smoothing_length)
+        for wall in walls:
+            before = wall.project(old[k_all])
             side = np.sign(before.signed_distance)
             side = np.where(side == 0, 1.0, side)
-            now = wall.project(p.position)
+            now = wall.project(p.position[k_all])
+            dmin = dmin_all[k_all]
             signed = now.signed_distance * side
-            near = (signed < dmin) & (now.distance < 2.0 * dmin + 1e-9) | (signed < 0) & (
-                before.distance < 4.0 * p.smoothing_length)
+            near = ((signed < dmin) & (now.distance < 2.0 * dmin + 1e-9)) | (signed < 0)
             if not near.any():
                 continue
-            k = np.flatnonzero(near)
-            nrm = now.normal[k] * side[k, None]
-            p.position[k] = now.foot[k] + dmin[k, None] * nrm
+            k = k_all[near]
+            nrm = now.normal[near] * side[near, None]
+            p.position[k] = now.foot[near] + dmin[near, None] * nrm
             vn = np.sum(p.velocity[k] * nrm, axis=1)
             p.velocity[k] -= np.minimum(vn, 0.0)[:, None] * nrm
 

@@ -1,0 +1,100 @@
+"""One full ice step on ~1e5 parcels in a jam-like state, against cKDTree.query_pairs.
+
+The state: a lattice compacted four-fold along the flow (spacing 12.5 m along x,
+50 m across, l = 50 m: the smoothing-length floor of a jam whose parcels were
+50 m x 50 m), t = 0.8 m at N_max, in a straight channel with a boom at the
+downstream end, a 0.6 m/s current, the viscous-plastic law with the eq. 50
+stoppage, images at the banks and the boom. One "full ice step" is
+Simulation.step(): ghosts, neighbour search, pair geometry, density, strain
+rates, stress, internal force, drag, boundary forces, zig-zag damping,
+integration, constraints, smoothing length, boom load.
+
+Reference in the same process: ``scipy.spatial.cKDTree(positions).query_pairs(r)``
+with the kernel's square-window search radius (Chebyshev metric, as the
+square window needs), on the same positions. Target (issue 3): ratio <= 3.
+
+Usage: ``PYTHONPATH=. python benchmarks/bench_ice_step.py [n_parcels] [integrator] [search]``
+(defaults: 100000, leapfrog-rk4, linked-list).
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from riverice.boundaries.images import ImageBoundary
+from riverice.geometry.channel import Channel
+from riverice.hydro.prescribed import UniformCurrent
+from riverice.laws import ViscousPlasticLaw
+from riverice.simulation import Simulation, lattice_parcels
+
+
+def build(n_target: int, integrator: str, search: str = "linked-list") -> Simulation:
+    """A jam-like state of about ``n_target`` parcels."""
+    width = 2000.0
+    rows = int(width / 50.0)
+    cols = max(2, n_target // rows)
+    dx = 12.5
+    length = cols * dx
+    channel = Channel.straight(length + 100.0, width, booms_at=(length + 1.0,))
+    p = lattice_parcels(0.0, 50.0, 0.0, 50.0, 50.0, 0.2, 0.6)  # mass of one 50 x 50 m parcel
+    # the same masses compacted four-fold along x: spacing 12.5 m, density 4x
+    xs = (np.arange(cols) + 0.5) * dx
+    ys = (np.arange(rows) + 0.5) * 50.0
+    gx, gy = np.meshgrid(xs, ys, indexing="ij")
+    pos = np.column_stack([gx.ravel(), gy.ravel()])
+    m = np.full(pos.shape[0], p.mass[0])
+    from riverice.parcels import Parcels
+
+    q = Parcels.from_arrays(pos, m, 50.0, 0.2, 0.6,
+                            velocity=np.tile([0.01, 0.0], (pos.shape[0], 1)))
+    q.density[:] = 917 * 0.6 * 0.2
+    q.initial_density[:] = q.density
+    law = ViscousPlasticLaw(delta_min=1e-7, stoppage="isotropic", release="never")
+    return Simulation(q, channel, law=law, integrator=integrator, neighbour_search=search,
+                      boundary=ImageBoundary(friction_coefficient=0.0, min_image_depth=0.0),
+                      hydrodynamics=UniformCurrent((0.6, 0.0)))
+
+
+def best_of(f, repeat: int) -> float:
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        f()
+        times.append(time.perf_counter() - t0)
+    return min(times)
+
+
+def main(argv: list[str]) -> int:
+    n = int(float(argv[1])) if len(argv) > 1 else 100_000
+    integrator = argv[2] if len(argv) > 2 else "leapfrog-rk4"
+    search = argv[3] if len(argv) > 3 else "linked-list"
+    sim = build(n, integrator, search)
+    pos = sim.parcels.position.copy()
+    radius = float(sim.kernel.search_radius(50.0))
+    sim.step()  # warm-up (numba compilation, first allocation)
+    state = sim.state.copy()
+
+    def one_step():
+        sim.state = state.copy()
+        sim.step()
+
+    def reference():
+        cKDTree(pos).query_pairs(radius, p=np.inf, output_type="ndarray")
+
+    t_ref = best_of(reference, 3)
+    t_step = best_of(one_step, 3)
+    npairs = len(sim.last_problem.geometry)
+    print(f"parcels: {sim.parcels.n}, pairs (with ghosts): {npairs}, integrator: {integrator}, "
+          f"search: {search}")
+    print(f"cKDTree.query_pairs: {t_ref:.3f} s")
+    print(f"full ice step:       {t_step:.3f} s")
+    print(f"ratio step / query_pairs = {t_step / t_ref:.2f} (target <= 3)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
