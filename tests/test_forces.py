@@ -119,3 +119,23 @@ def test_zigzag_mode_invisible_to_gradients_but_damped():
     assert np.all(damp[interior, 0] * vel[interior, 0] < 0)
     # and vanishes for a uniform velocity
     np.testing.assert_allclose(zigzag_damping(np.ones((n, 2)), m, rho, g, 0.1), 0.0, atol=1e-15)
+
+
+def test_zigzag_damping_numba_and_numpy_paths_agree():
+    from riverice.kernels import get as get_kernel
+    from riverice.neighbours import get as get_search
+    from riverice.sph import mass_density, pair_geometry
+
+    rng = np.random.default_rng(1)
+    pos = rng.uniform(0, 100, (200, 2))
+    l = np.full(200, 10.0) * rng.uniform(0.8, 1.2, 200)
+    k = get_kernel("gaussian")()
+    pairs = get_search("brute-force")().pairs(pos, k.search_radius(l), window=k.window)
+    vel = rng.normal(size=(200, 2))
+    m = rng.uniform(1, 2, 200)
+    out = {}
+    for backend in ("numpy", "numba"):
+        g = pair_geometry(pos, l, pairs, k, backend=backend)
+        rho = mass_density(m, g)
+        out[backend] = zigzag_damping(vel, m, rho, g, 0.1)
+    np.testing.assert_allclose(out["numba"], out["numpy"], rtol=1e-10, atol=1e-14)
