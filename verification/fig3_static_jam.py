@@ -51,7 +51,8 @@ def simulate_jam(*, length=5000.0, width=500.0, boom_from_end=500.0, current=0.6
                  t_io=0.2, concentration=0.6, max_concentration=0.6, friction_angle_deg=46.0,
                  parcel_size=50.0, fill_length=None, law="stoppage", delta_min=1e-7,
                  integrator="leapfrog-implicit", t_max=6 * 3600.0, rest_speed=5e-4,
-                 damping_time=60.0, max_steps=None) -> dict:
+                 damping_time=60.0, max_steps=None, release="strain-rate",
+                 courant=1.0, min_image_depth=0.0, wall_standoff=0.5, fill_from=0.0) -> dict:
     """Run the static-jam case and measure it against eq. 47 (SI units throughout).
 
     ``law``: "stoppage" (VP + eq. 50 freezing -P I), "paper-stoppage" (eq. 50 as
@@ -62,13 +63,13 @@ def simulate_jam(*, length=5000.0, width=500.0, boom_from_end=500.0, current=0.6
     x_boom = length - boom_from_end
     fill = x_boom if fill_length is None else fill_length
     channel = Channel.straight(length, width, booms_at=(x_boom,))
-    parcels = lattice_parcels(0.0, fill, 0.0, width, parcel_size, t_io, concentration)
+    parcels = lattice_parcels(fill_from, fill, 0.0, width, parcel_size, t_io, concentration)
     common = dict(friction_angle_deg=friction_angle_deg, max_concentration=max_concentration)
     if law == "stoppage":
-        the_law = ViscousPlasticLaw(delta_min=delta_min, stoppage="isotropic", release="never",
+        the_law = ViscousPlasticLaw(delta_min=delta_min, stoppage="isotropic", release=release,
                                     **common)
     elif law == "paper-stoppage":
-        the_law = ViscousPlasticLaw(delta_min=delta_min, stoppage="paper", release="never",
+        the_law = ViscousPlasticLaw(delta_min=delta_min, stoppage="paper", release=release,
                                     **common)
     elif law == "plain":
         the_law = ViscousPlasticLaw(delta_min=delta_min, stoppage="off", **common)
@@ -76,10 +77,12 @@ def simulate_jam(*, length=5000.0, width=500.0, boom_from_end=500.0, current=0.6
         the_law = LinearViscousLaw(zeta=1e9, **common)
     else:
         raise ValueError(f"law = {law!r}; known: stoppage, paper-stoppage, plain, linear-viscous")
+    from riverice.integrators import INTEGRATORS
+
     sim = Simulation(
-        parcels, channel, law=the_law, integrator=integrator,
-        boundary=ImageBoundary(friction_coefficient=0.0, min_image_depth=0.0),
-        hydrodynamics=UniformCurrent((current, 0.0)),
+        parcels, channel, law=the_law, integrator=INTEGRATORS.create(integrator, courant=courant),
+        boundary=ImageBoundary(friction_coefficient=0.0, min_image_depth=min_image_depth),
+        hydrodynamics=UniformCurrent((current, 0.0)), wall_standoff=wall_standoff,
         forces=ExternalForces(water_drag_coefficient=c_w), damping_time=damping_time,
     )
     m0 = sim.total_mass()
@@ -103,7 +106,7 @@ def simulate_jam(*, length=5000.0, width=500.0, boom_from_end=500.0, current=0.6
     row2 = x_sorted[n_across:2 * n_across].mean()
     x_head = row1 - 0.5 * (row2 - row1)
     length_sim = x_boom - x_head
-    ice_per_width = concentration * t_io * fill
+    ice_per_width = concentration * t_io * (fill - fill_from)
     params = dict(t_io=t_io, v_water=current, c_w=c_w, friction_angle_deg=friction_angle_deg)
     length_th, toe_th = analytic.jam_length_eq47(ice_per_width, max_concentration=max_concentration,
                                                  **params)
