@@ -133,7 +133,7 @@ class IceInflow:
         # release times within the step (oldest first): parcels have drifted since then
         ages = []
         vol = self.pending_volume
-        for r in range(rows):
+        for _ in range(rows):
             vol -= self.row_volume
             ages.append(vol / self.discharge if self.discharge > 0 else 0.0)
         pos = np.vstack([base + age * v0 for age in ages])

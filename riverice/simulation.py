@@ -169,8 +169,9 @@ def _resolve(registry, value, family: str, base: type):
         return registry.create(value)
     if isinstance(value, base):
         return value
-    raise ValueError(f"{family} = {value!r}; give a registered name ({', '.join(registry.available())})"
-                     f" or a {base.__name__} instance")
+    known = ", ".join(registry.available())
+    raise ValueError(f"{family} = {value!r}; give a registered name ({known}) or a "
+                     f"{base.__name__} instance")
 
 
 class Simulation:

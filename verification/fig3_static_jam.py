@@ -52,7 +52,8 @@ def simulate_jam(*, length=5000.0, width=500.0, boom_from_end=500.0, current=0.6
                  parcel_size=50.0, fill_length=None, law="stoppage", delta_min=1e-7,
                  integrator="leapfrog-implicit", t_max=6 * 3600.0, rest_speed=5e-4,
                  damping_time=60.0, max_steps=None, release="strain-rate",
-                 courant=1.0, min_image_depth=0.0, wall_standoff=0.5, fill_from=0.0) -> dict:
+                 courant=1.0, min_image_depth=0.0, wall_standoff=0.5, fill_from=0.0,
+                 observers=()) -> dict:
     """Run the static-jam case and measure it against eq. 47 (SI units throughout).
 
     ``law``: "stoppage" (VP + eq. 50 freezing -P I), "paper-stoppage" (eq. 50 as
@@ -68,6 +69,9 @@ def simulate_jam(*, length=5000.0, width=500.0, boom_from_end=500.0, current=0.6
     if law == "stoppage":
         the_law = ViscousPlasticLaw(delta_min=delta_min, stoppage="isotropic", release=release,
                                     **common)
+    elif law == "plastic-stoppage":
+        the_law = ViscousPlasticLaw(delta_min=delta_min, stoppage="plastic", release=release,
+                                    **common)
     elif law == "paper-stoppage":
         the_law = ViscousPlasticLaw(delta_min=delta_min, stoppage="paper", release=release,
                                     **common)
@@ -76,7 +80,7 @@ def simulate_jam(*, length=5000.0, width=500.0, boom_from_end=500.0, current=0.6
     elif law == "linear-viscous":
         the_law = LinearViscousLaw(zeta=1e9, **common)
     else:
-        raise ValueError(f"law = {law!r}; known: stoppage, paper-stoppage, plain, linear-viscous")
+        raise ValueError(f"law = {law!r}; known: stoppage, plastic-stoppage, paper-stoppage, plain, linear-viscous")
     from riverice.integrators import INTEGRATORS
 
     sim = Simulation(
@@ -95,8 +99,23 @@ def simulate_jam(*, length=5000.0, width=500.0, boom_from_end=500.0, current=0.6
         history.append((s.time, vmax))
         return s.time > 600.0 and vmax < rest_speed
 
-    sim.run(t_max, stop_when=at_rest, max_steps=max_steps)
+    sim.run(t_max, stop_when=at_rest, max_steps=max_steps, observers=observers)
     wall = time.perf_counter() - wall0
+    out = measure_jam(sim, width=width, parcel_size=parcel_size, x_boom=x_boom, t_io=t_io,
+                      current=current, c_w=c_w, friction_angle_deg=friction_angle_deg,
+                      concentration=concentration, max_concentration=max_concentration,
+                      fill_length=fill - fill_from, rest_speed=rest_speed)
+    out.update(mass_change=float(sim.total_mass() / m0 - 1.0), wall_time=wall,
+               history=np.asarray(history))
+    return out
+
+
+def measure_jam(sim: Simulation, *, width: float, parcel_size: float, x_boom: float,
+                t_io: float, current: float, c_w: float, friction_angle_deg: float,
+                concentration: float, max_concentration: float, fill_length: float,
+                rest_speed: float = 5e-4) -> dict:
+    """Jam head, length, profile errors against eq. 47 (module docstring), SI units."""
+    channel = sim.channel
     p = sim.parcels
     vmax = float(np.hypot(p.velocity[:, 0], p.velocity[:, 1]).max())
     n_across = max(1, int(round(width / parcel_size)))
@@ -106,7 +125,7 @@ def simulate_jam(*, length=5000.0, width=500.0, boom_from_end=500.0, current=0.6
     row2 = x_sorted[n_across:2 * n_across].mean()
     x_head = row1 - 0.5 * (row2 - row1)
     length_sim = x_boom - x_head
-    ice_per_width = concentration * t_io * (fill - fill_from)
+    ice_per_width = concentration * t_io * fill_length
     params = dict(t_io=t_io, v_water=current, c_w=c_w, friction_angle_deg=friction_angle_deg)
     length_th, toe_th = analytic.jam_length_eq47(ice_per_width, max_concentration=max_concentration,
                                                  **params)
@@ -128,14 +147,13 @@ def simulate_jam(*, length=5000.0, width=500.0, boom_from_end=500.0, current=0.6
         l2=l2, linf=linf, length_sim=float(length_sim), length_theory=float(length_th),
         length_error=float(length_sim / length_th - 1.0), toe_sim=toe_sim, toe_theory=float(toe_th),
         toe_error=float(toe_sim / toe_th - 1.0), length_half=float(half[0]), l2_vs_half=l2_half,
-        mass_change=float(sim.total_mass() / m0 - 1.0), at_rest=vmax < rest_speed,
-        max_speed=vmax, sim_time=float(sim.time), steps=int(sim.step_count), wall_time=wall,
+        at_rest=vmax < rest_speed,
+        max_speed=vmax, sim_time=float(sim.time), steps=int(sim.step_count),
         frozen_sxx_over_p=float(np.mean(ratio)) if ratio.size else float("nan"),
         n_parcels=int(p.n), x=p.position[:, 0].copy(), y=p.position[:, 1].copy(),
         thickness=p.thickness.copy(), x_head=float(x_head), x_boom=float(x_boom),
         boom_load=float(channel.booms[0].load_history[-1].mean()) if channel.booms[0].times
         else float("nan"),
-        history=np.asarray(history),
     )
 
 

@@ -44,7 +44,10 @@ def _pair_matrix(rows_i, cols_i, vals_i, rows_j, cols_j, vals_j, n, nt) -> sp.cs
 
 
 def gradient_operators(problem: StepProblem) -> tuple[sp.csr_matrix, sp.csr_matrix]:
-    """Sparse (n, n_total) operators of eqs. 25-28: ``du/dx = Gx @ u_all``, ``du/dy = Gy @ u_all``."""
+    """Sparse (n, n_total) operators of eqs. 25-28.
+
+    ``du/dx = Gx @ u_all``, ``du/dy = Gy @ u_all``.
+    """
     g = problem.geometry
     m = problem.mass_all
     rho = problem.density_all
@@ -65,7 +68,8 @@ def gradient_operators(problem: StepProblem) -> tuple[sp.csr_matrix, sp.csr_matr
 def divergence_operators(problem: StepProblem) -> tuple[sp.csr_matrix, sp.csr_matrix]:
     """Sparse (n, n_total) operators of eqs. 20-21 acting on ``Q = sigma N t``.
 
-    ``(R_x/M)_k = (Dx @ Qxx_all + Dy @ Qxy_all)_k``, ``(R_y/M)_k = (Dx @ Qxy_all + Dy @ Qyy_all)_k``.
+    ``(R_x/M)_k = (Dx @ Qxx_all + Dy @ Qxy_all)_k``,
+    ``(R_y/M)_k = (Dx @ Qxy_all + Dy @ Qyy_all)_k``.
     """
     g = problem.geometry
     m = problem.mass_all
@@ -83,7 +87,10 @@ def divergence_operators(problem: StepProblem) -> tuple[sp.csr_matrix, sp.csr_ma
 
 
 def damping_operator(problem: StepProblem) -> sp.csr_matrix:
-    """Sparse (n, n_total) operator of the zig-zag damping (see :func:`riverice.forces.zigzag_damping`)."""
+    """Sparse (n, n_total) operator of the zig-zag damping.
+
+    See :func:`riverice.forces.zigzag_damping`.
+    """
     g = problem.geometry
     m = problem.mass_all
     rho = problem.density_all
@@ -97,7 +104,7 @@ def damping_operator(problem: StepProblem) -> sp.csr_matrix:
 
 
 def extension_operators(problem: StepProblem) -> tuple[sp.csr_matrix, sp.csr_matrix]:
-    """Sparse (n_total, 2n) maps from real velocities [u; v] to u_all and v_all (ghosts: v* = R v)."""
+    """Sparse (n_total, 2n) maps from real velocities [u; v] to u_all, v_all (ghosts v* = R v)."""
     n = problem.geometry.n_real
     nt = problem.geometry.n_total
     src = problem.ghost_source

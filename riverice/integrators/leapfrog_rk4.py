@@ -1,4 +1,4 @@
-"""The paper's scheme: leapfrog positions (eq. 35), RK4 for the velocity under drag (section 3.1)."""
+"""The paper's scheme: leapfrog positions (eq. 35), RK4 velocity under drag (section 3.1)."""
 
 from __future__ import annotations
 
