@@ -80,7 +80,8 @@ def simulate_jam(*, length=5000.0, width=500.0, boom_from_end=500.0, current=0.6
     elif law == "linear-viscous":
         the_law = LinearViscousLaw(zeta=1e9, **common)
     else:
-        raise ValueError(f"law = {law!r}; known: stoppage, plastic-stoppage, paper-stoppage, plain, linear-viscous")
+        raise ValueError(f"law = {law!r}; known: stoppage, plastic-stoppage, paper-stoppage, "
+                         "plain, linear-viscous")
     from riverice.integrators import INTEGRATORS
 
     sim = Simulation(
