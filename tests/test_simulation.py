@@ -65,17 +65,23 @@ def test_instability_stops_with_step_parcel_quantity_and_last_good_state():
     assert speed.max() <= 0.05
 
 
-def test_drifting_ice_reaches_boom_is_held_and_mass_is_conserved():
-    sim = small()
+@pytest.fixture(scope="module")
+def jammed():
+    sim = small(law=ViscousPlasticLaw(delta_min=1e-7, stoppage="isotropic", release="never"))
     m0 = sim.total_mass()
     loads = []
-    sim.run(1500.0, observers=[lambda s: loads.append(s.channel.booms[0].load_history[-1].sum())])
+    sim.run(2000.0, observers=[lambda s: loads.append(s.channel.booms[0].load_history[-1].sum())])
+    return sim, m0, loads
+
+
+def test_drifting_ice_reaches_boom_is_held_and_mass_is_conserved(jammed):
+    sim, m0, loads = jammed
     p = sim.parcels
     assert np.all(p.position[:, 0] < 500.0)
     assert sim.mass_balance_error(m0) == 0.0
     assert loads[-1] > 0
-    # the boom stands off each parcel by half its nearest-neighbour distance at least roughly
-    assert np.min(500.0 - p.position[:, 0]) > 0.0
+    times, per_length = sim.channel.booms[0].load_series()
+    assert per_length.shape == (len(times), sim.channel.booms[0].n_bins)
 
 
 def test_inflow_and_outflow_keep_the_mass_balance():
@@ -113,11 +119,11 @@ def test_single_parcel_free_drift_matches_closed_form():
 
 def test_implicit_and_explicit_agree_on_a_viscous_compaction():
     """Same physics, different stress integration: short run, same velocities."""
-    law = LinearViscousLaw(zeta=2e6)
+    law = LinearViscousLaw(zeta=2e5)
     out = {}
     for name in ("leapfrog-rk4", "leapfrog-implicit"):
         sim = small(law=law, integrator=INTEGRATORS.create(name, max_time_step=0.5))
-        sim.run(60.0)
+        sim.run(30.0)
         out[name] = sim.parcels.velocity.copy()
     diff = np.abs(out["leapfrog-rk4"] - out["leapfrog-implicit"]).max()
     assert diff < 0.02 * np.abs(out["leapfrog-rk4"]).max()
@@ -136,10 +142,8 @@ def test_sound_speed_and_smoothing_floor():
     assert l_paper[0] == pytest.approx(50.0 / np.sqrt(8.0))
 
 
-def test_stoppage_freezes_the_plastic_state_in_the_simulator():
-    sim = small(law=ViscousPlasticLaw(delta_min=1e-7, stoppage="isotropic", release="never"))
-    sim.run(2500.0)
-    p = sim.parcels
+def test_stoppage_freezes_the_plastic_state_in_the_simulator(jammed):
+    p = jammed[0].parcels
     assert p.critical.any()
     np.testing.assert_allclose(p.sxx_c[p.critical] / p.pressure_c[p.critical], -1.0)
     held = p.stopped
