@@ -130,22 +130,37 @@ def build(params: reach.ReachParameters, *, spacing: float = 50.0, n_across: int
     return sim, hydro, info
 
 
-def _hold_water_step(hydro, margin: float = 0.8) -> None:
+def _hold_water_step(hydro, margin: float = 0.7) -> None:
     """Work around a time-step ratchet in ``FiniteElementShallowWater.run`` (reported).
 
     ``run`` shortens its last step to land on the coupling time and then keeps
     the shortened step as its "previous step" for the next call, so with one
     call per ice step the water step shrinks call after call (measured on this
     reach: 36 water steps per 60 s at the first call, 675 at the twelfth, the
-    stability limit staying at 1.93 s). Here each coupling call first fixes the
-    water step at ``margin`` x the current stability limit.
+    stability limit staying at 1.93 s). Here each coupling call transfers the
+    ice cover, then fixes the water step at ``margin`` x the stability limit of
+    the new state; should the limit fall below that step within the call, the
+    step is halved and the call continues (``step`` checks before it changes
+    anything). Same arithmetic as ``advance`` otherwise.
     """
-    advance = hydro.advance
+    import riverice.hydro.fem as fem
 
     def advance_with_fixed_step(dt, parcels=None):
+        if parcels is not None:
+            hydro.set_ice_cover(fem.ice_cover_from_parcels(
+                hydro.mesh, parcels, max_concentration=hydro.max_concentration))
         hydro.fixed_time_step = None
         hydro.fixed_time_step = margin * hydro.stable_time_step()
-        return advance(dt, parcels)
+        until = hydro.time + dt
+        for _ in range(20):
+            try:
+                hydro.run(until)
+                return
+            except ValueError as exc:
+                if "stability limit" not in str(exc):
+                    raise
+                hydro.fixed_time_step *= 0.5
+        hydro.run(until)
 
     hydro.advance = advance_with_fixed_step
 
