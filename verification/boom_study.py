@@ -456,7 +456,9 @@ def main(argv=None) -> int:
     ap.add_argument("--spin-up-hours", type=float, default=4.0)
     ap.add_argument("--profile", action="store_true")
     ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--boom-limit", type=float, default=15e3)
+    ap.add_argument("--boom-limits", default="0",
+                    help="comma-separated design loads of the boom, N/m (0 = 100 %% effective)")
+    ap.add_argument("--discharges", default="566,850", help="comma-separated, m^3/s")
     ap.add_argument("--max-wall", type=float, default=math.inf,
                     help="stop a run after this many wall-clock seconds (results still written)")
     ap.add_argument("--out", type=Path, default=Path("boom-study-output"))
@@ -476,10 +478,10 @@ def main(argv=None) -> int:
     os.environ["PYTHONPATH"] = os.pathsep.join(
         [here, *[p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]])
     members = sweep_members([
-        parse_vary("hydraulics.discharge=566,850"),
+        parse_vary(f"hydraulics.discharge={args.discharges}"),
         parse_vary("processes.entrainment=true"),
         parse_vary("processes.erosion=true"),
-        parse_vary(f"processes.boom_limit=0,{args.boom_limit:g}"),
+        parse_vary(f"processes.boom_limit={args.boom_limits}"),
     ])
     result = run_sweep(members, BoomStudyMember(args.hours, max_wall=args.max_wall, **kw),
                        args.out,
