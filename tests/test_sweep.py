@@ -186,3 +186,48 @@ def test_cli_sweep(toy, tmp_path, capsys):
                  "ice.thickness=0.2,-1", "--out", str(out / "bad")])
     assert code == 4
     assert "failed" in capsys.readouterr().err
+
+
+SMALL_RUN = """
+[scenario]
+name = "small"
+[geometry]
+length = 1000.0
+width = 200.0
+booms = [[[800.0, 0.0], [800.0, 200.0]]]
+[hydraulics]
+current_u = 0.5
+depth = 10.0
+[ice]
+thickness = 0.3
+concentration = 0.6
+parcel_size = 40.0
+extent = [560.0, 780.0]
+[methods]
+hydrodynamics = "uniform"
+[time]
+end = 240.0
+output_interval = 240.0
+checkpoint_interval = 240.0
+[output]
+snapshots = false
+figures = false
+"""
+
+
+def test_scenario_member_runs_the_simulation(tmp_path):
+    """Real coupled runs as sweep members: retained at 0.5 m/s, entrained at 1.0 m/s."""
+    pytest.importorskip("riverice.simulation")
+    from riverice.sweep import ScenarioMember
+
+    path = tmp_path / "small.toml"
+    path.write_text(SMALL_RUN)
+    members = sweep_members([parse_vary("hydraulics.current_u=0.5,1.0"),
+                             parse_vary("processes.entrainment=true")])
+    result = run_sweep(members, ScenarioMember(path), tmp_path / "out", processes=False)
+    assert [r.status for r in result.results] == ["complete", "complete"], result.results
+    slow, fast = (r.metrics for r in result.results)
+    assert slow["retained"] is True and slow["passed_ice_volume"] == 0.0
+    assert slow["max_boom_load"] > 0.0  # the jam pushes on the boom
+    assert fast["retained"] is False and fast["passed_ice_volume"] > 0.0
+    assert (tmp_path / "out" / members[0].name / "timeseries.nc").is_file()

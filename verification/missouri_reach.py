@@ -352,6 +352,12 @@ inflow_discharge = {p.ice_discharge:g}
 inflow_concentration = 0.6
 inflow_thickness = 0.3
 
+[processes]
+# the paper's base run: no entrainment, no erosion, the boom holds any load
+entrainment = false
+erosion = false
+boom_limit = 0.0
+
 [methods]
 kernel = "gaussian"
 neighbour_search = "linked-list"

@@ -150,36 +150,30 @@ class ScenarioMember:
     def __call__(self, member: SweepMember, folder: Path) -> dict[str, Any]:
         """Run the member; return its metrics (SI units).
 
-        The run uses the scenario's standard observers
-        (:func:`riverice.scenario.runner.make_observers`: snapshots, time
-        series, checkpoints) plus a :class:`~riverice.sweep.metrics.RunMetrics`.
+        The run is :func:`riverice.scenario.runner.run_scenario` (snapshots,
+        time series, checkpoints, figures, the scenario's ``[processes]``) with a
+        :class:`~riverice.sweep.metrics.RunMetrics` appended to the
+        simulation's processes, so it sees the state after every step.
         """
-        from riverice.io.atomic import atomic_write_text
-        from riverice.scenario.load import RESOLVED_NAME
-        from riverice.scenario.runner import build_simulation, make_observers
+        from riverice.scenario.runner import build_simulation, run_scenario
         from riverice.sweep.metrics import RunMetrics, simulation_metrics
 
         sc = _load(self.source, self.overrides, member)
-        folder = Path(folder)
-        sc.write(folder / RESOLVED_NAME)
-        sim = build_simulation(sc)
         recorder = RunMetrics()
-        observers = [*make_observers(sc.data, folder, progress=False), recorder]
-        for obs in observers:
-            getattr(obs, "start", lambda s: None)(sim)
-        end = float(sc["time"]["end"])
-        max_steps = int(sc["time"]["max_steps"])
-        while sim.time < end * (1.0 - 1e-12) and (max_steps == 0 or sim.step_count < max_steps):
-            sim.step(max_dt=end - sim.time)
-            for obs in observers:
-                obs(sim)
-        for obs in observers:
-            getattr(obs, "finish", lambda s: None)(sim)
+
+        def build(scenario):
+            sim = build_simulation(scenario)
+            recorder.start(sim)
+            procs = getattr(sim, "processes", None)
+            if procs is None:
+                sim.processes = procs = []
+            procs.append(recorder)
+            return sim
+
+        result = run_scenario(sc, folder, progress=False, build=build)
+        sim = result.simulation
         fn = self.metrics or simulation_metrics
-        metrics = fn(sim, sc, recorder)
-        atomic_write_text(folder / "summary.txt", "\n".join(f"{k} = {v!r}"
-                                                            for k, v in metrics.items()) + "\n")
-        return metrics
+        return fn(sim, sc, recorder)
 
 
 #: ``riverice sweep --member`` choices: name -> class taking (source, overrides).

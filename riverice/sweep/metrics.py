@@ -126,5 +126,13 @@ class RunMetrics:
 
 
 def simulation_metrics(sim: Any, scenario: Any, recorder: RunMetrics) -> dict[str, Any]:
-    """Metrics of a finished scenario run (see :class:`RunMetrics`)."""
-    return recorder.result(sim)
+    """Metrics of a finished scenario run (see :class:`RunMetrics`).
+
+    Ice removed by the processes in ``sim.processes`` (entrainment, erosion)
+    counts as passed; booms a :class:`~riverice.processes.BoomLimit` submerged
+    keep their load records.
+    """
+    procs = [p for p in getattr(sim, "processes", ()) if p is not recorder]
+    passed = sum(getattr(p, "removed_mass", 0.0) for p in procs) / sim.rho_ice
+    extra = [b for p in procs for b in getattr(p, "removed_booms", ())]
+    return recorder.result(sim, passed_by_processes=passed, extra_booms=extra)
