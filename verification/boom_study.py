@@ -188,7 +188,8 @@ class Recorder:
         p = sim.parcels
         self.peak_parcels = max(self.peak_parcels, p.n)
         for ts in self.snapshot_times:
-            if ts not in self.snapshots and sim.time >= ts - 1e-6:
+            if ts not in self.snapshots and sim.time >= ts - 1e-6 and not any(
+                    abs(v["time"] - sim.time) < 1e-6 for v in self.snapshots.values()):
                 self.snapshots[ts] = {"x": p.position[:, 0].copy(), "y": p.position[:, 1].copy(),
                                       "t": p.thickness.copy(), "grounded": p.grounded.copy(),
                                       "time": sim.time}
@@ -239,6 +240,8 @@ def run_case(params: reach.ReachParameters, hours: float, out: Path, *,
     except Exception as exc:  # keep what was obtained; report the failure
         error = f"{type(exc).__name__}: {exc}"
     wall = time.perf_counter() - t0
+    rec.snapshot_times.append(sim.time)  # the final state is always mapped
+    rec(sim)
     if profiler is not None:
         profiler.stop()
         (out / "profile.txt").write_text(profiler.output_text(unicode=False, color=False))
