@@ -49,9 +49,10 @@ COLUMNS = [
     ("linf", "Linf vs eq. 48 (%)", "{:.1f}"),
     ("length_sim", "jam length (m)", "{:.0f}"),
     ("length_theory", "eqs. 48-49 length (m)", "{:.0f}"),
-    ("crossed", "parcels that crossed", "{}"),
-    ("crossings", "crossing moves", "{}"),
+    ("crossed", "parcels that crossed (ended a step outside)", "{}"),
+    ("crossings", "crossing moves (before guard)", "{}"),
     ("guard_actions", "guard corrections", "{}"),
+    ("guarded", "parcels corrected", "{}"),
     ("outside_at_end", "outside at end", "{}"),
     ("bank_normal_force_per_length", "bank normal force (N/m)", "{:.0f}"),
     ("bank_friction_per_length", "bank friction (N/m)", "{:.0f}"),
@@ -117,6 +118,9 @@ def table(runs: dict[str, dict]) -> list[dict]:
             if key in ("l2", "linf") and isinstance(v, float):
                 v = 100 * v
             row[key] = v
+        # attempted crossings: for a treatment with a guard (images) its corrections
+        if isinstance(row.get("guard_actions"), int) and isinstance(row.get("crossings"), int):
+            row["crossings"] = max(row["crossings"], row["guard_actions"])
         row["error"] = r.get("error", "")
         rows.append(row)
     return rows
