@@ -494,3 +494,16 @@ def test_evp_effective_viscosities_are_the_stress_derivative(dt, g):
                                rtol=1e-9, atol=1e-12)
     z_vp, e_vp = evp.viscosities(rates, p)
     assert z_vp[0] == pytest.approx(300.0 / 2e-3) and e_vp[0] == pytest.approx(z_vp[0] / 4)
+
+
+def test_mismatched_inputs_are_named():
+    law = ViscousPlasticLaw()
+    two = StrainRates(np.zeros(2), np.zeros(2), np.zeros(2), np.zeros(2))
+    with pytest.raises(ValueError, match="pressure"):
+        law.stress(two, np.ones(3))
+    with pytest.raises(ValueError, match="parcels.n"):
+        law.stress(two, np.ones(2), make_parcels(n=3))
+    with pytest.raises(ValueError, match="rates.dvdy"):
+        LinearViscousLaw().stress(StrainRates(np.zeros(2), np.zeros(2), np.zeros(2),
+                                              np.zeros(1)), 1.0)
+    assert law.stress(two, 5.0)[0].tolist() == [-2.5, -2.5]  # a scalar P broadcasts

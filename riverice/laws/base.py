@@ -103,4 +103,24 @@ class ConstitutiveLaw(ABC):
         return f"{type(self).__name__}({params})"
 
 
+def check_law_inputs(rates: StrainRates, pressure, parcels: Parcels | None = None) -> None:
+    """Raise ValueError if the strain rates, pressure and parcels do not match in length.
+
+    ``pressure`` may be a scalar (broadcast) or an array of the rates' shape;
+    ``parcels``, if given, must have one row per strain-rate entry.
+    """
+    n = np.shape(rates.divergence)
+    for name in ("dudx", "dudy", "dvdx", "dvdy"):
+        if np.shape(getattr(rates, name)) != n:
+            raise ValueError(
+                f"rates.{name} has shape {np.shape(getattr(rates, name))}, expected {n} "
+                "(all four velocity-gradient components must match)"
+            )
+    ps = np.shape(pressure)
+    if ps not in ((), n):
+        raise ValueError(f"pressure has shape {ps}; expected a scalar or the rates' shape {n}")
+    if parcels is not None and (parcels.n,) != n:
+        raise ValueError(f"parcels.n = {parcels.n} does not match the {n} strain-rate entries")
+
+
 LAWS: Registry[ConstitutiveLaw] = Registry("constitutive law")

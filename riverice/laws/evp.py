@@ -35,7 +35,7 @@ from __future__ import annotations
 import numpy as np
 
 from riverice.constants import GRAVITY, RHO_ICE, RHO_WATER
-from riverice.laws.base import LAWS, ConstitutiveLaw, StrainRates
+from riverice.laws.base import LAWS, ConstitutiveLaw, StrainRates, check_law_inputs
 from riverice.laws.strength import ice_strength_eq7
 from riverice.laws.viscous_plastic import hibler_viscosities
 from riverice.parcels import Parcels
@@ -170,6 +170,7 @@ class ElasticViscousPlasticLaw(ConstitutiveLaw):
             If ``parcels`` or ``dt`` is missing (this law has memory and needs a
             time step).
         """
+        check_law_inputs(rates, pressure, parcels)
         if parcels is None:
             raise ValueError(
                 "parcels = None: the elastic-viscous-plastic law keeps its stress in "

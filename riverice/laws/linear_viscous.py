@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from riverice.constants import GRAVITY, RHO_ICE, RHO_WATER
-from riverice.laws.base import LAWS, ConstitutiveLaw, StrainRates
+from riverice.laws.base import LAWS, ConstitutiveLaw, StrainRates, check_law_inputs
 from riverice.laws.strength import ice_strength_eq7
 from riverice.laws.viscous_plastic import viscous_stress
 from riverice.parcels import Parcels
@@ -99,6 +99,7 @@ class LinearViscousLaw(ConstitutiveLaw):
 
         ``parcels`` and ``dt`` are ignored (no memory, diagnostic stress).
         """
+        check_law_inputs(rates, pressure, parcels)
         zeta = np.full_like(rates.divergence, self.zeta, dtype=np.float64)
         eta = np.full_like(zeta, self.eta)
         return viscous_stress(rates, pressure, zeta, eta)

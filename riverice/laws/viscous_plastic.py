@@ -61,7 +61,7 @@ from __future__ import annotations
 import numpy as np
 
 from riverice.constants import GRAVITY, RHO_ICE, RHO_WATER
-from riverice.laws.base import LAWS, ConstitutiveLaw, StrainRates
+from riverice.laws.base import LAWS, ConstitutiveLaw, StrainRates, check_law_inputs
 from riverice.laws.strength import ice_strength_eq7
 from riverice.parcels import Parcels
 from riverice.validation import check_choice, check_positive, check_range
@@ -297,6 +297,7 @@ class ViscousPlasticLaw(ConstitutiveLaw):
         dt : float, optional
             Ignored (the stress is diagnostic).
         """
+        check_law_inputs(rates, pressure, parcels)
         sxx, syy, sxy = self.plain_stress(rates, pressure)
         if parcels is None or self.stoppage == "off":
             return sxx, syy, sxy
