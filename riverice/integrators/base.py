@@ -144,8 +144,8 @@ def leapfrog_positions(position: np.ndarray, v_old: np.ndarray, v_new: np.ndarra
 class Integrator(ABC):
     """Advance the parcels one step: time step (eq. 36), velocity, positions (eq. 35).
 
-    Parameters common to all integrators
-    ------------------------------------
+    Parameters
+    ----------
     courant : float
         beta of eq. 36 (paper: 1.0).
     max_time_step : float
