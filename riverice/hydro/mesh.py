@@ -60,7 +60,6 @@ class TriangleMesh:
         If a triangle is inverted or degenerate, an index is out of range, an edge
         belongs to more than two triangles, a tagged edge is not on the boundary or a
         tag is not one of :data:`BOUNDARY_TAGS`.
-
     """
 
     def __init__(
