@@ -607,3 +607,34 @@ def test_repulsive_time_step_limit_keeps_a_ballistic_approach_stable():
     assert crossings > 0 or top > 5 * 0.6
     wall = Polyline([[-1e4, 0.0], [1e4, 0.0]])
     assert np.isinf(get("images")().max_time_step(parcels_at(np.zeros((1, 2))), [wall]))
+
+
+@pytest.mark.parametrize("shape", ["bend", "narrowing"])
+def test_images_keep_every_parcel_inside_end_to_end_with_the_simulation(shape):
+    """The whole simulator, a current driving ice obliquely into the banks of a bend or a
+    narrowing with a boom at its end: no parcel leaves the channel (the images hold, the
+    guard corrects what they let through and says how often)."""
+    from riverice.forces import ExternalForces
+    from riverice.geometry.channel import Channel
+    from riverice.hydro.prescribed import UniformCurrent
+    from riverice.simulation import Simulation
+
+    left, right = channel(shape, 0.0, 1.0)
+    ch = Channel(left.vertices, right.vertices)
+    rng = np.random.default_rng(5)
+    pts = inside_points([left, right], rng, 40, margin=6.0)
+    p = Parcels.from_arrays(pts, 10.0**2 * 917 * 0.6 * 0.2, 10.0, 0.2, 0.6)
+    p.density[:] = 917 * 0.6 * 0.2
+    p.initial_density[:] = p.density
+    treatment = get("images")()
+    sim = Simulation(p, ch, boundary=treatment, hydrodynamics=UniformCurrent((0.8, 0.8)),
+                     forces=ExternalForces(water_drag_coefficient=0.02), wall_standoff=0.0,
+                     remove_outflow=False)
+    gone = np.zeros(sim.parcels.n, dtype=bool)  # left through the (open) outflow section
+    for _ in range(40):
+        old = sim.parcels.position.copy()
+        sim.step(max_dt=5.0)
+        assert not crossing_mask(old, sim.parcels.position, ch.banks).any()
+        gone |= ch.outflow.crosses(old, sim.parcels.position)
+        assert (ch.contains(sim.parcels.position) | gone).all()
+    assert (~gone).sum() >= 20  # most of the ice is still in the reach, against the banks
