@@ -38,8 +38,9 @@ no shear, so the interior slides past the bank rows and the boom carries the
 load: at rest the bank friction uses about 1.5 % of its Coulomb capacity
 tan(phi_B) F_N and the profile follows the frictionless eq. 47 (L2 3 %)
 instead of eq. 48 (L2 20 %). A stoppage that freezes the plastic state with
-its shear (``stoppage="plastic"``) is the variant to try; the case reports
-what it measured. A width-wide balance with the bank stress ratio
+its shear (``stoppage="plastic"``) was tried too (paper set, 6 h): L2 16.2 %
+against eq. 48, 4.2 % against eq. 47, 3 % of the friction capacity
+mobilised -- the same picture. A width-wide balance with the bank stress ratio
 k = sigma_yy/sigma_xx (eq. 48's form with mu_1 = tan(phi_B) k) is also
 reported ("SPH-consistent"); it does not describe these runs either.
 """
@@ -124,9 +125,8 @@ def simulate_bank_jam(
     from riverice.forces import ExternalForces
     from riverice.geometry.channel import Channel
     from riverice.hydro.prescribed import UniformCurrent
-    from riverice.simulation import Simulation, lattice_parcels
-
     from riverice.laws import ViscousPlasticLaw
+    from riverice.simulation import Simulation, lattice_parcels
 
     x_boom = length - boom_from_end
     channel = Channel.straight(length, width, booms_at=(x_boom,))
@@ -576,7 +576,8 @@ CASE = Case(
         "+22 %; other set L2 21.2 %, length -14.6 %. The jam follows the frictionless eq. 47 "
         "instead (L2 3.0 %): the stoppage's rest stress -P I has no shear, so eq.-40 bank "
         "friction holds only the bank rows (1.5 % of its Coulomb capacity is mobilised) and "
-        "the boom carries the load (module docstring)"
+        "the boom carries the load; a plastic-state stoppage gives the same (L2 16.2 %) "
+        "(module docstring)"
     ),
 )
 
