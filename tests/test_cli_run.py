@@ -264,3 +264,35 @@ def test_failing_real_run_names_step_time_parcel_and_cause(tiny, tmp_path, capsy
     assert "speed of parcel" in err and "exceeds max_speed" in err
     assert "Likely cause: the time step" in err and "Last state written to" in err
     assert (out / "FAILED.txt").is_file() and list((out / "snapshots").glob("failure_*.nc"))
+
+
+def test_processes_are_built_applied_and_checkpointed(tiny, tmp_path):
+    needs_simulation()
+    from riverice.io import latest_checkpoint, load_checkpoint
+
+    out = tmp_path / "out"
+    assert (
+        main(
+            [
+                "run",
+                str(tiny),
+                "--out",
+                str(out),
+                "--no-progress",
+                "--no-figures",
+                "--set",
+                "processes.entrainment=true",
+                "--set",
+                "processes.boom_limit=5000",
+                "--set",
+                "options.entrainment.boom_distance=2.0",
+                "--set",
+                "time.max_steps=3",
+            ]
+        )
+        == 0
+    )
+    sim = load_checkpoint(latest_checkpoint(out / "checkpoints"))["simulation"]
+    names = [type(p).__name__ for p in sim.processes]
+    assert names == ["Entrainment", "BoomLimit"]
+    assert sim.processes[0].boom_distance == 2.0 and sim.processes[1].design_load == 5000.0
