@@ -104,7 +104,8 @@ class ToySimulation:
         acc = 1000.0 * self.cw * rel * np.abs(rel) / m_area
         p.velocity[:, 0] += dt * acc
         p.velocity[:, 1] *= 0.9
-        p.position += dt * p.velocity
+        with np.errstate(over="ignore"):  # the deliberate blow-up of fail_at_step
+            p.position += dt * p.velocity
         held = p.position[:, 0] > self.x_boom - self.size / 2
         force = np.zeros(len(p.mass))
         force[held] = p.mass[held] * acc[held]
