@@ -55,8 +55,10 @@ def test_fig3_and_fig4_are_the_papers_cases():
     assert (x1 - x0) / 50.0 * (500.0 / 50.0) == 900
     assert fig3["ice"]["bank_friction"] == 0.0
     assert fig4["ice"]["bank_friction"] == 1.04
+    assert fig4["options"]["simulation"] == {"wall_standoff": 0.0}
     fig4.data["ice"]["bank_friction"] = 0.0
     fig4.data["scenario"] = fig3["scenario"]
+    del fig4.data["options"]["simulation"]
     assert fig4.data == fig3.data
 
 
@@ -66,6 +68,7 @@ def test_empty_scenario_gets_every_default():
         for key, spec in keys.items():
             if spec.default is not None:
                 assert s[section][key] == spec.default
+    assert s["geometry"]["left_bank"] is None and s["time"]["max_dt"] is None
     # derived keys are filled in
     assert s["ice"]["extent"] == [0.0, 4500.0]
     assert s["geometry"]["outflow_x"] == 5000.0

@@ -12,10 +12,13 @@ Output folder layout (all files written atomically)::
     <out>/FAILED.txt                 only if the run failed: the diagnosis
 
 The loop is: ``observer.start`` for every observer, then repeat ``sim.step()``
-and call every observer, until ``time.end`` (or ``time.max_steps``) is reached,
-then ``observer.finish``. Observers never change the time step, so output and
-checkpoint settings cannot change the results, and a run resumed from a
-checkpoint repeats the uninterrupted run's arithmetic exactly.
+(its ``max_dt`` bounded by ``time.max_dt``, the boundary treatment's own limit
+and the time left), apply ``sim.processes``, check the state, and call every
+observer, until ``time.end`` or ``time.max_steps`` is reached or the ice is at
+rest (``time.rest_speed``), then ``observer.finish``. Observers never change
+the time step, so output and checkpoint settings cannot change the results,
+and a run resumed from a checkpoint repeats the uninterrupted run's
+arithmetic exactly.
 """
 
 from __future__ import annotations
@@ -185,11 +188,21 @@ def _fail(
     return SimulationFailure(message, step, t, snap)
 
 
+def _at_rest(sim: Any, rest_speed: float) -> bool:
+    """Every parcel slower than ``rest_speed`` (m/s)."""
+    v = sim.parcels.velocity
+    return bool(v.shape[0] == 0 or np.hypot(v[:, 0], v[:, 1]).max() < rest_speed)
+
+
 def _loop(sim: Any, data: dict[str, Any], folder: Path, observers: list[Any]) -> None:
     end = float(data["time"]["end"])
     max_steps = int(data["time"]["max_steps"])
     max_dt = data["time"].get("max_dt")
     takes_max_dt = "max_dt" in inspect.signature(sim.step).parameters
+    rest_speed = float(data["time"].get("rest_speed", 0.0))
+    rest_after = float(data["time"].get("rest_after", 0.0))
+    boundary_cap = getattr(getattr(sim, "boundary", None), "max_time_step", None)
+    walls = getattr(getattr(sim, "channel", None), "walls", None)
     for obs in observers:
         getattr(obs, "start", lambda s: None)(sim)
     try:
@@ -198,7 +211,12 @@ def _loop(sim: Any, data: dict[str, Any], folder: Path, observers: list[Any]) ->
                 if takes_max_dt:
                     # the last step lands on the end time (as Simulation.run does)
                     limit = end - sim_time(sim)
-                    sim.step(max_dt=limit if max_dt is None else min(limit, max_dt))
+                    if max_dt is not None:
+                        limit = min(limit, max_dt)
+                    if callable(boundary_cap) and walls is not None:
+                        # e.g. a stiff repulsive wall has its own step limit
+                        limit = min(limit, boundary_cap(sim.parcels, walls))
+                    sim.step(max_dt=limit)
                 else:
                     sim.step()
                 for process in getattr(sim, "processes", ()):
@@ -212,6 +230,8 @@ def _loop(sim: Any, data: dict[str, Any], folder: Path, observers: list[Any]) ->
                 raise _fail(sim, data, folder, problem)
             for obs in observers:
                 obs(sim)
+            if rest_speed > 0 and sim_time(sim) > rest_after and _at_rest(sim, rest_speed):
+                break
     except KeyboardInterrupt:
         # No checkpoint here: an interrupt inside a step leaves a half-updated state.
         # The last periodic checkpoint is complete; resume continues from it.

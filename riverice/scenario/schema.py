@@ -264,6 +264,10 @@ SCHEMA: dict[str, dict[str, Key]] = {
             "float", 1.0, "Courant number beta of eq. 36.", low=0.0, low_open=True, high=10.0
         ),
         "max_dt": Key("float", None, "Upper bound on the time step, s.", low=0.0, low_open=True),
+        "rest_speed": _nonneg(
+            "Stop early once every parcel is slower than this, m/s (0 = never; paper: 5e-4).", 0.0
+        ),
+        "rest_after": _nonneg("The rest criterion is checked only after this time, s.", 600.0),
         "max_steps": Key(
             "int",
             0,
@@ -296,10 +300,10 @@ OPTION_TARGETS: dict[str, tuple[str, str]] = {
 
 
 def defaults() -> dict[str, dict[str, Any]]:
-    """The scenario with every key at its default (``None`` keys omitted)."""
+    """The scenario with every key at its default (``None`` = not set; TOML files omit those)."""
     out: dict[str, dict[str, Any]] = {}
     for section, keys in SCHEMA.items():
-        out[section] = {k: _copy(key.default) for k, key in keys.items() if key.default is not None}
+        out[section] = {k: _copy(key.default) for k, key in keys.items()}
     out["options"] = {}
     return out
 

@@ -239,7 +239,7 @@ def _check_geometry(geo: dict[str, Any], ice: dict[str, Any]) -> None:
             )
     else:
         xs = [p[0] for p in left + right]
-        geo.setdefault("length", max(xs) - min(xs))
+        geo["length"] = max(xs) - min(xs)  # the x extent of the banks
     if geo.get("outflow_x") is None:
         geo["outflow_x"] = max(p[0] for p in (left + right)) if left is not None else geo["length"]
     if ice.get("extent") is None:
