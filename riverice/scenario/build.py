@@ -180,6 +180,12 @@ def build_hydrodynamics(data: dict[str, Any]) -> Any:
     )
 
 
+def _mean_width(left: np.ndarray, right: np.ndarray, geo: dict[str, Any]) -> float:
+    if left.shape == right.shape:
+        return float(np.mean(np.hypot(*(left - right).T)))
+    return float(geo["width"])
+
+
 def _finite_element(data: dict[str, Any], options: dict[str, Any]) -> Any:
     from riverice.hydro import HYDRODYNAMICS
     from riverice.hydro.generators import bathymetry_mesh, channel_mesh
@@ -222,6 +228,8 @@ def _finite_element(data: dict[str, Any], options: dict[str, Any]) -> Any:
     derived = {
         "initial_stage": initial,
         "inflow_discharge": hyd["discharge"],
+        # start from the uniform unit discharge Q / W (not from rest: no start-up surge)
+        "initial_discharge": (hyd["discharge"] / _mean_width(left, right, geo), 0.0),
         "outflow_stage": stage,
         "manning_bed": hyd["manning_bed"],
         "manning_ice": hyd["manning_ice"],

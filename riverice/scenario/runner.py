@@ -243,6 +243,21 @@ def _loop(sim: Any, data: dict[str, Any], folder: Path, observers: list[Any]) ->
         getattr(obs, "finish", lambda s: None)(sim)
 
 
+def run_loop(sim: Any, data: dict[str, Any], folder: str | Path, observers: list[Any]) -> None:
+    """Advance ``sim`` as a scenario run does (module docstring), with ``observers``.
+
+    For callers that build their own observers (e.g. a parameter sweep): this
+    applies ``sim.processes``, the time limits, the rest criterion and the
+    failure diagnosis exactly as :func:`run_scenario` does.
+
+    Raises
+    ------
+    SimulationFailure
+        If the run fails (a last snapshot and ``FAILED.txt`` are written in ``folder``).
+    """
+    _loop(sim, data, Path(folder), observers)
+
+
 def _finish(
     sim: Any, data: dict[str, Any], folder: Path, started: float, figures: bool
 ) -> RunResult:
