@@ -193,10 +193,19 @@ def test_numba_and_numpy_backends_agree():
     runs = {}
     for backend in ("numpy", "numba"):
         model = FiniteElementShallowWater(
-            mesh, eta0, initial_discharge=(0.5, 0.1), inflow_discharge=20.0, outflow_stage=1.5,
-            ice_cover=IceCover(ice.concentration.copy(), ice.thickness.copy(),
-                               ice.velocity.copy(), ice.grounded.copy()),
-            eddy_viscosity=0.3, backend=backend,
+            mesh,
+            eta0,
+            initial_discharge=(0.5, 0.1),
+            inflow_discharge=20.0,
+            outflow_stage=1.5,
+            ice_cover=IceCover(
+                ice.concentration.copy(),
+                ice.thickness.copy(),
+                ice.velocity.copy(),
+                ice.grounded.copy(),
+            ),
+            eddy_viscosity=0.3,
+            backend=backend,
         )
         for _ in range(20):
             model.step()
@@ -205,9 +214,56 @@ def test_numba_and_numpy_backends_agree():
     assert np.allclose(runs["numpy"][1], runs["numba"][1], rtol=1e-10, atol=1e-12)
     # the plain-Python version of the compiled kernel (what NUMBA_DISABLE_JIT=1 runs)
     py = getattr(spatial_terms, "py_func", spatial_terms)
-    args = (mesh.triangles, mesh.grad_phi, mesh.area, mesh.nodal_area, np.sqrt(2 * mesh.area),
-            eta0, x * 0 + 0.5, x * 0 + 0.1, x * 0 + 0.5, x * 0 + 0.1, 1 / (eta0 - mesh.bed),
-            eta0, x * 0 + 0.5, x * 0 + 0.1, eta0 - mesh.bed, x * 0 + 0.2, 0.3, 0.25, 9.81, 1.6,
-            1e-5)
+    args = (
+        mesh.triangles,
+        mesh.grad_phi,
+        mesh.area,
+        mesh.nodal_area,
+        np.sqrt(2 * mesh.area),
+        eta0,
+        x * 0 + 0.5,
+        x * 0 + 0.1,
+        x * 0 + 0.5,
+        x * 0 + 0.1,
+        1 / (eta0 - mesh.bed),
+        eta0,
+        x * 0 + 0.5,
+        x * 0 + 0.1,
+        eta0 - mesh.bed,
+        x * 0 + 0.2,
+        0.3,
+        0.25,
+        9.81,
+        1.6,
+        1e-5,
+    )
     for a, b in zip(py(*args), spatial_terms(*args), strict=True):
         assert np.allclose(a, b, rtol=1e-12, atol=1e-14)
+
+
+def test_steady_flow_through_a_curved_reach_conserves_discharge():
+    from riverice.hydro.generators import channel_mesh
+    from riverice.hydro.steady import run_to_steady
+
+    def arc(u):
+        a = 0.5 * np.pi * u
+        return np.column_stack([300.0 * np.sin(a), 300.0 * (1 - np.cos(a))])
+
+    mesh = channel_mesh(arc, 40.0, 20, 4, bed=lambda s, n: 1e-3 * (471.2 - s))
+    model = FiniteElementShallowWater(
+        mesh,
+        np.maximum(mesh.bed + 1.5, 1.5),
+        inflow_discharge=60.0,
+        outflow_stage=1.5,
+        manning_bed=0.03,
+        eddy_viscosity=0.5,
+    )
+    result = run_to_steady(model, tol=1e-6, max_time=2e4)
+    assert result.converged and result.residual < 1e-6
+    flux = model.boundary_discharge()
+    assert flux["inflow"] == pytest.approx(60.0, rel=1e-12)
+    assert flux["outflow"] == pytest.approx(60.0, rel=2e-3)
+    # walls: no normal discharge at the bank nodes
+    b = model.boundary
+    qn = np.einsum("ij,ij->i", model.discharge[b.wall], b.wall_normal)
+    assert np.abs(qn).max() < 1e-12
