@@ -382,6 +382,8 @@ class FiniteElementShallowWater(Hydrodynamics):
 
     def _ice_flux(self, st) -> np.ndarray:
         """q_i = V Delta H (1 - N) (eq. 8) with no flow through walls (n, 2), m^2/s."""
+        if not self.ice.velocity.any():
+            return np.zeros((self.mesh.n_nodes, 2))
         qi = ice_carried_discharge(self.ice.velocity, st["layer"], self.ice.concentration)
         if not qi.any():
             return qi

@@ -60,8 +60,8 @@ def friction_coefficients(
     Used semi-implicitly: q^(n+1) (1 + 2 dt (k_b + k_s)) = ..., which is stable for any
     friction strength (the friction source of eqs. 14-15).
     """
-    s13 = roughness_sum(n_bed, n_ice, concentration) ** (1.0 / 3.0)
-    base = GRAVITY * s13 / depth ** (4.0 / 3.0)
+    s13 = np.cbrt(roughness_sum(n_bed, n_ice, concentration))
+    base = GRAVITY * s13 / (depth * np.cbrt(depth))  # depth^(4/3)
     return base * n_bed**1.5 * q_abs_u, base * concentration * n_ice**1.5 * rel_speed
 
 
