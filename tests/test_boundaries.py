@@ -79,8 +79,14 @@ def channel(shape: str, angle: float = 0.0, amount: float = 0.5) -> tuple[Polyli
 
 
 def parcels_at(points: np.ndarray, l: float = 10.0, velocity=None) -> Parcels:
-    p = Parcels.from_arrays(points, mass=l * l * 917 * 0.6 * 0.2, smoothing_length=l,
-                            thickness=0.2, concentration=0.6, velocity=velocity)
+    p = Parcels.from_arrays(
+        points,
+        mass=l * l * 917 * 0.6 * 0.2,
+        smoothing_length=l,
+        thickness=0.2,
+        concentration=0.6,
+        velocity=velocity,
+    )
     return p
 
 
@@ -103,6 +109,7 @@ def inside_points(banks, rng, n: int, margin: float) -> np.ndarray:
 
 # --- registry -----------------------------------------------------------------
 
+
 def test_registry_has_the_three_treatments():
     assert available() == ["fixed", "images", "repulsive"]
     with pytest.raises(ValueError, match="known: fixed, images, repulsive"):
@@ -112,6 +119,7 @@ def test_registry_has_the_three_treatments():
 
 
 # --- image rules ----------------------------------------------------------------
+
 
 @given(
     shape=st.sampled_from(SHAPES),
@@ -141,8 +149,9 @@ def test_image_rules_hold_exactly_in_the_wall_frame(shape, angle, amount, seed):
         fr = min(frames, key=lambda f: np.hypot(*(f.foot[0] - mid)))
         np.testing.assert_allclose(mid, fr.foot[0], atol=1e-9 * LENGTH)
         n = fr.normal
-        np.testing.assert_allclose(g.position[k] - p.position[s], -2 * fr.distance[0] * n[0],
-                                   atol=1e-9 * LENGTH)
+        np.testing.assert_allclose(
+            g.position[k] - p.position[s], -2 * fr.distance[0] * n[0], atol=1e-9 * LENGTH
+        )
         v, vs = p.velocity[s], g.velocity[k]
         t = fr.tangent[0]
         assert np.isclose(vs @ t, v @ t, atol=1e-12)
@@ -153,8 +162,14 @@ def test_image_rules_hold_exactly_in_the_wall_frame(shape, angle, amount, seed):
         tn = np.array([t[1], -t[0]])[None, :]  # normal of the tangent direction: sigma_tt
         assert np.isclose(normal_stress(*b, tn), normal_stress(*a, tn), rtol=1e-12, atol=1e-9)
         assert np.isclose(shear_stress(*b, n), -shear_stress(*a, n), rtol=1e-12, atol=1e-9)
-        for name in ("mass", "concentration", "pressure", "thickness", "density",
-                     "smoothing_length"):
+        for name in (
+            "mass",
+            "concentration",
+            "pressure",
+            "thickness",
+            "density",
+            "smoothing_length",
+        ):
             assert getattr(g, name)[k] == getattr(p, name)[s]
 
 
@@ -192,6 +207,7 @@ def test_mirror_stress_is_an_involution_and_keeps_invariants():
 
 # --- crossing guard -------------------------------------------------------------
 
+
 @given(
     shape=st.sampled_from(SHAPES),
     angle=st.floats(-np.pi, np.pi),
@@ -211,8 +227,7 @@ def test_images_never_let_a_parcel_cross_a_bank(shape, angle, amount, courant, s
         b = banks[i % 2]
         foot = b.point_at(rng.uniform(0.2, 0.8) * b.length)
         f = wall_frame(b, foot[None, :] + 1e-3 * b.project(foot[None, :]).normal)
-        inward = f.normal[0] if points_in_polygon(foot + 1e-3 * f.normal, poly)[0] \
-            else -f.normal[0]
+        inward = f.normal[0] if points_in_polygon(foot + 1e-3 * f.normal, poly)[0] else -f.normal[0]
         # start within 5 steps of the bank, aim at it from a random angle
         d = rng.uniform(1e-3, 5.0) * courant * l
         a = rng.uniform(-0.45 * np.pi, 0.45 * np.pi)
@@ -247,11 +262,12 @@ def test_guard_removes_the_normal_velocity_and_keeps_the_tangential():
 
 # --- forces -----------------------------------------------------------------------
 
+
 def _pair_force_symmetric(pi, pj, si, sj, mi, mj, Mi, Mj, l):
     """Reference symmetric SPH internal force of j on i (eqs. 20-21 form), N."""
     d = pi - pj
     r = np.hypot(*d)
-    dw = -2 * r / l**2 * np.exp(-(r / l) ** 2) / (np.pi * l**2)
+    dw = -2 * r / l**2 * np.exp(-((r / l) ** 2)) / (np.pi * l**2)
     grad = dw * d / r
     S = si / Mi**2 + sj / Mj**2
     return mi * mj * (S @ grad)
@@ -274,8 +290,9 @@ def test_frictionless_image_wall_pushes_along_its_normal(angle, dist, stress):
     assert g.n == 1
     Si = np.array([[p.sxx[0], p.sxy[0]], [p.sxy[0], p.syy[0]]])
     Sj = np.array([[g.sxx[0], g.sxy[0]], [g.sxy[0], g.syy[0]]])
-    f = _pair_force_symmetric(p.position[0], g.position[0], Si, Sj, p.mass[0], g.mass[0],
-                              p.density[0], g.density[0], l)
+    f = _pair_force_symmetric(
+        p.position[0], g.position[0], Si, Sj, p.mass[0], g.mass[0], p.density[0], g.density[0], l
+    )
     tangent = np.array([c, s])
     scale = p.mass[0] ** 2 * max(map(abs, stress)) / p.density[0] ** 2 / l**3
     assert abs(f @ tangent) <= 1e-9 * scale
@@ -303,13 +320,13 @@ def test_frictionless_repulsive_wall_pushes_along_its_normal(angle, frac):
     dt=st.floats(0.01, 10),
     coefficient=st.floats(0, 2),
 )
-def test_bank_friction_never_reverses_and_never_exceeds_coulomb(v_t, f_t, f_n, mass, dt,
-                                                                   coefficient):
+def test_bank_friction_never_reverses_and_never_exceeds_coulomb(
+    v_t, f_t, f_n, mass, dt, coefficient
+):
     tangent = np.array([[0.6, 0.8]])
     vel = v_t * tangent
     drive = f_t * tangent + 7.0 * np.array([[0.8, -0.6]])  # plus a normal part
-    f = coulomb_friction(np.array([f_n]), tangent, vel, drive, np.array([mass]),
-                         coefficient, dt)[0]
+    f = coulomb_friction(np.array([f_n]), tangent, vel, drive, np.array([mass]), coefficient, dt)[0]
     ft = f @ tangent[0]
     assert abs(ft) <= coefficient * f_n * (1 + 1e-12) + 1e-12
     np.testing.assert_allclose(f, ft * tangent[0], atol=1e-9 * (abs(ft) + 1))
@@ -340,11 +357,15 @@ def test_bank_friction_only_while_ice_presses_on_the_bank():
 
 # --- where repulsive walls hold and where they fail --------------------------------
 
+
 def _ballistic_repulsive(speed, dt, angle, steps, strength=10.0, r0=5.0, start=0.99):
     wall = Polyline([[-1e4, 0.0], [1e4, 0.0]])
     t = get("repulsive")(strength=strength, cutoff=r0, friction_coefficient=0.0)
-    p = parcels_at(np.array([[0.0, start * r0]]), 10.0,
-                   velocity=speed * np.array([[np.sin(angle), -np.cos(angle)]]))
+    p = parcels_at(
+        np.array([[0.0, start * r0]]),
+        10.0,
+        velocity=speed * np.array([[np.sin(angle), -np.cos(angle)]]),
+    )
     for _ in range(steps):
         f = t.forces(p, [wall], np.zeros((1, 2)), np.zeros((1, 2)), dt=dt)
         p.velocity += dt * f / p.mass[:, None]
@@ -371,6 +392,7 @@ def test_repulsive_wall_lets_a_parcel_through_when_a_step_jumps_the_layer():
 
 # --- fixed particles ---------------------------------------------------------------
 
+
 @given(shape=st.sampled_from(SHAPES), angle=st.floats(-np.pi, np.pi), amount=st.floats(0, 1))
 def test_fixed_particles_lie_on_and_behind_the_walls_at_rest(shape, angle, amount):
     banks = list(channel(shape, angle, amount))
@@ -392,6 +414,7 @@ def test_fixed_particles_lie_on_and_behind_the_walls_at_rest(shape, angle, amoun
 
 # --- bad input -----------------------------------------------------------------------
 
+
 def test_self_intersecting_bank_is_rejected_naming_segments():
     left = Polyline([[0, 100], [100, 100], [100, 150], [50, 50], [0, 120]])
     right = Polyline([[0, 0], [200, 0]])
@@ -410,11 +433,17 @@ def test_crossing_banks_are_rejected():
 def test_parcels_outside_the_banks_are_rejected_with_where():
     banks = list(channel("straight"))
     check_parcels_inside(np.array([[50.0, 50.0]]), 10.0, banks)
-    with pytest.raises(ValueError, match=r"parcel 1 at \(50, -4\) starts 4 m outside the right "
-                                         r"bank, within one smoothing length \(l = 10 m\)"):
+    with pytest.raises(
+        ValueError,
+        match=r"parcel 1 at \(50, -4\) starts 4 m outside the right "
+        r"bank, within one smoothing length \(l = 10 m\)",
+    ):
         check_parcels_inside(np.array([[50.0, 50.0], [50.0, -4.0]]), 10.0, banks)
-    with pytest.raises(ValueError, match=r"banks do not enclose the parcels: parcel 0 at "
-                                         r"\(50, 130\) lies 30 m outside the left bank"):
+    with pytest.raises(
+        ValueError,
+        match=r"banks do not enclose the parcels: parcel 0 at "
+        r"\(50, 130\) lies 30 m outside the left bank",
+    ):
         check_parcels_inside(np.array([[50.0, 130.0]]), 10.0, banks)
 
 
@@ -463,3 +492,118 @@ def test_refreshed_ghosts_follow_their_parcels_and_fixed_ones_keep_their_state()
     rf = gf.refreshed(p)
     for name in ("velocity", "sxx", "density", "mass", "smoothing_length"):
         np.testing.assert_array_equal(getattr(rf, name), getattr(gf, name))
+
+
+def test_corner_image_in_a_right_angled_corner_is_the_point_reflection():
+    walls = [Polyline([[0.0, 0.0], [100.0, 0.0]]), Polyline([[0.0, 0.0], [0.0, 100.0]])]
+    p = parcels_at(np.array([[6.0, 8.0]]), 10.0, velocity=np.array([[0.3, -0.2]]))
+    p.sxx[:], p.syy[:], p.sxy[:] = -5.0, -7.0, 2.0
+    g = get("images")().ghosts(p, walls)
+    assert g.n == 3
+    np.testing.assert_allclose(g.position, [[6.0, -8.0], [-6.0, 8.0], [-6.0, -8.0]])
+    np.testing.assert_allclose(g.velocity[2], [-0.3, 0.2])
+    np.testing.assert_allclose([g.sxx[2], g.syy[2], g.sxy[2]], [-5.0, -7.0, 2.0])
+    np.testing.assert_allclose([g.sxy[0], g.sxy[1]], [-2.0, -2.0])
+    assert get("images")(corner_images=False).ghosts(p, walls).n == 2
+
+
+# --- active walls: a block of ice pushed onto a wall (riverice.boundaries.probe) -------
+# Load ratio Pi = carried weight per wall length / ice pressure capacity P0 N t
+# (see the probe's docstring); 3 x 6 lattice, 300 steps, Courant 0.25.
+
+
+def _probe(name: str, load: float):
+    from riverice.boundaries.probe import wall_push_probe
+
+    return wall_push_probe(get(name)(friction_coefficient=0.0), load, rows=3, columns=6, steps=300)
+
+
+def test_images_hold_an_active_wall_without_the_guard_up_to_pi_3_and_with_it_beyond():
+    r = _probe("images", 3.0)
+    assert r.crossings == 0 and r.guard_actions == 0 and r.outside_at_end == 0
+    r = _probe("images", 30.0)
+    assert r.outside_at_end == 0  # the guard puts back what the images let through
+    assert r.guard_actions > 0  # measured: the images alone do not hold at Pi = 30
+
+
+def test_fixed_particles_hold_up_to_pi_10_and_let_parcels_through_at_pi_30():
+    r = _probe("fixed", 10.0)
+    assert r.crossings == 0 and r.outside_at_end == 0
+    r = _probe("fixed", 30.0)
+    assert r.crossings > 0 and r.outside_at_end > 0
+
+
+def test_repulsive_wall_with_default_parameters_lets_parcels_through_an_active_wall():
+    # measured: the free edge of the block (no images) is pushed out by the ice's own
+    # pressure; the constant Lennard-Jones force does not stop it at Pi = 3
+    r = _probe("repulsive", 3.0)
+    assert r.crossings > 0
+
+
+def test_fig4_measure_recovers_an_eq48_jam_and_the_bank_stress_balance():
+    """The Fig. 4 measuring code, on a synthetic jam that follows eq. 48 exactly."""
+    from riverice import analytic
+    from verification.fig4_bank_friction import measure
+
+    width, size, x_boom = 500.0, 25.0, 4500.0
+    eq = dict(width=width, v_water=0.6, c_w=0.02, concentration=0.6, friction_angle_deg=46.0)
+    length, _ = analytic.jam_length_eq48(540.0, **eq)
+    xs = np.arange(x_boom - length + size / 2, x_boom, size)
+    ys = (np.arange(width / size) + 0.5) * size
+    gx, gy = np.meshgrid(xs, ys, indexing="ij")
+    pos = np.column_stack([gx.ravel(), gy.ravel()])
+    t = analytic.jam_thickness_eq48(pos[:, 0] - (x_boom - length), **eq)
+    p = Parcels.from_arrays(pos, 1.0, size, np.maximum(t, 1e-3), 0.6)
+    # a rest state with the bank stress ratio eqs. 48-49 assume, k = 1 - sin(phi)
+    k = 1 - np.sin(np.radians(46.0))
+    p.sxx[:] = -1e3 * t
+    p.syy[:] = k * p.sxx
+    r = measure(
+        p,
+        x_boom=x_boom,
+        width=width,
+        parcel_size=size,
+        current=0.6,
+        c_w=0.02,
+        t_io=0.2,
+        concentration=0.6,
+        max_concentration=0.6,
+        friction_angle_deg=46.0,
+        bank_friction=np.tan(np.radians(46.0)),
+        fill=4500.0,
+    )
+    assert r["l2"] < 0.01
+    assert abs(r["length_error"]) < size / length
+    assert r["bank_stress_ratio"] == pytest.approx(k)
+    # with that k the "SPH-consistent" prediction is eqs. 48-49 themselves
+    assert r["t_eq_sph_consistent"] == pytest.approx(r["t_eq"], rel=0.02)
+    assert r["mu1_sph_consistent"] == pytest.approx(
+        analytic.pariset_hausser_coefficients()[0], rel=0.02
+    )
+
+
+def _repulsive_approach(use_limit: bool):
+    wall = Polyline([[-1e4, 0.0], [1e4, 0.0]])
+    t = get("repulsive")(strength=10.0, cutoff=25.0, friction_coefficient=0.0)
+    p = parcels_at(np.array([[0.0, 25.0]]), 50.0, velocity=np.array([[0.0, -0.6]]))
+    speeds = []
+    for _ in range(200):
+        dt = min(10.0, t.max_time_step(p, [wall])) if use_limit else 10.0
+        f = t.forces(p, [wall], np.zeros((1, 2)), np.zeros((1, 2)), dt=dt)
+        p.velocity += dt * f / p.mass[:, None]
+        old = p.position.copy()
+        p.position += dt * p.velocity
+        t.constrain(p, old, [wall])
+        speeds.append(np.hypot(*p.velocity[0]))
+    return t.crossings, max(speeds)
+
+
+def test_repulsive_time_step_limit_keeps_a_ballistic_approach_stable():
+    """Fig. 4 scales (r0 = 25 m, D = 10 m^2/s^2, 0.6 m/s): a 10 s step blows up or crosses;
+    the treatment's own step limit bounces the parcel back (symplectic Euler: within 20 %)."""
+    crossings, top = _repulsive_approach(use_limit=True)
+    assert crossings == 0 and top <= 0.6 * 1.2
+    crossings, top = _repulsive_approach(use_limit=False)
+    assert crossings > 0 or top > 5 * 0.6
+    wall = Polyline([[-1e4, 0.0], [1e4, 0.0]])
+    assert np.isinf(get("images")().max_time_step(parcels_at(np.zeros((1, 2))), [wall]))

@@ -18,7 +18,11 @@ import math
 import numpy as np
 from numba import njit
 
-from riverice.neighbours._pairtest import run_two_pass, safe_cell_size
+from riverice.neighbours._pairtest import (
+    DEFAULT_PAIRS_PER_PARCEL,
+    run_search_pass,
+    safe_cell_size,
+)
 from riverice.neighbours.base import (
     NEIGHBOUR_SEARCHES,
     NeighbourSearch,
@@ -82,19 +86,19 @@ def cell_index(x: float, y: float, size: float, ncx: int, ncy: int) -> int:
 
 
 @njit(cache=True)
-def build_chains(x: np.ndarray, y: np.ndarray, size: float, ncx: int, ncy: int):
-    """Hockney & Eastwood chains: returns (head, next, cell).
+def build_chains(pos: np.ndarray, size: float, ncx: int, ncy: int):
+    """Hockney & Eastwood chains over the positions ``pos`` (n, 2): returns (head, next, cell).
 
     ``head[c]`` is the first parcel of cell ``c``'s chain (-1 if empty),
     ``next[p]`` the parcel after ``p`` in its chain (-1 at the end), and
     ``cell[p]`` the cell of parcel ``p``.
     """
-    n = x.shape[0]
+    n = pos.shape[0]
     head = np.full(ncx * ncy, -1, dtype=np.int64)
     nxt = np.empty(n, dtype=np.int64)
     cell = np.empty(n, dtype=np.int64)
     for p in range(n):
-        c = cell_index(x[p], y[p], size, ncx, ncy)
+        c = cell_index(pos[p, 0], pos[p, 1], size, ncx, ncy)
         cell[p] = c
         nxt[p] = head[c]
         head[c] = p
@@ -124,27 +128,44 @@ def walk_chains(head: np.ndarray, nxt: np.ndarray):
 
 
 @njit(cache=True)
-def cell_pass(
-    x, y, r, order, cell, cell_start, ncx, ncy, square, counts, offsets, out_i, out_j, write
-):
-    """One pass over the half stencil of every parcel (count or fill).
+def gather_in_cell_order(order, pos, r, cell):
+    """``pos[order, 0], pos[order, 1], r[order], cell[order]`` in one loop."""
+    n = order.shape[0]
+    xs = np.empty(n)
+    ys = np.empty(n)
+    rs = np.empty(n)
+    cs = np.empty(n, dtype=np.int64)
+    for k in range(n):
+        p = order[k]
+        xs[k] = pos[p, 0]
+        ys[k] = pos[p, 1]
+        rs[k] = r[p]
+        cs[k] = cell[p]
+    return xs, ys, rs, cs
 
-    Arrays are in sorted (cell) order; pairs are written as original indices.
+
+@njit(cache=True)
+def cell_pass(x, y, r, order, cell, cell_start, ncx, ncy, square, out_i, out_j):
+    """Visit the half stencil of every parcel; write pairs while they fit.
+
+    Arrays are in sorted (cell) order; pairs are written as original indices
+    into ``out_i/out_j`` as long as there is room. Returns the number of
+    pairs found (possibly more than were written; see ``run_search_pass``).
     """
     n = x.shape[0]
+    cap = out_i.shape[0]
+    k = 0
     for a in range(n):
         c = cell[a]
         cy = c // ncx
         cx = c - cy * ncx
-        k = offsets[a]
-        found = 0
         # Own row: the rest of the own cell, then the cell to the right.
         hi = cell_start[cy * ncx + min(cx + 1, ncx - 1) + 1]
         for b in range(a + 1, hi):
             if in_window(x[b] - x[a], y[b] - y[a], r[a], r[b], square):
-                if write:
-                    emit(out_i, out_j, k + found, order[a], order[b])
-                found += 1
+                if k < cap:
+                    emit(out_i, out_j, k, order[a], order[b])
+                k += 1
         # Row above: three adjacent cells, one contiguous range.
         if cy + 1 < ncy:
             row = (cy + 1) * ncx
@@ -152,11 +173,10 @@ def cell_pass(
             hi = cell_start[row + min(cx + 1, ncx - 1) + 1]
             for b in range(lo, hi):
                 if in_window(x[b] - x[a], y[b] - y[a], r[a], r[b], square):
-                    if write:
-                        emit(out_i, out_j, k + found, order[a], order[b])
-                    found += 1
-        if not write:
-            counts[a] = found
+                    if k < cap:
+                        emit(out_i, out_j, k, order[a], order[b])
+                    k += 1
+    return k
 
 
 @NEIGHBOUR_SEARCHES.register("linked-list")
@@ -166,7 +186,17 @@ class LinkedListSearch(NeighbourSearch):
     Cost O(n) for a bounded density; memory O(n) (at most four cells per
     parcel, see :func:`grid_shape`). Runs on one thread (numba ``parallel``
     was measured not to pay on the shared two-core machine).
+
+    Notes
+    -----
+    The search object remembers how many pairs per parcel its last call found
+    and sizes the next call's output buffers from it (one compiled pass when
+    the guess is large enough, two when not). This changes the speed only,
+    never the pairs.
     """
+
+    #: Pairs per parcel found by the last search: sizes the next output buffers.
+    _pairs_per_parcel: float = DEFAULT_PAIRS_PER_PARCEL
 
     def __repr__(self) -> str:
         return "LinkedListSearch()"
@@ -178,22 +208,23 @@ class LinkedListSearch(NeighbourSearch):
         s = validate_search_input(positions, radius, window)
         if s.n < 2:
             return empty_pairs()
-        x = np.ascontiguousarray(s.positions[:, 0])
-        y = np.ascontiguousarray(s.positions[:, 1])
         size, ncx, ncy = grid_shape(s.positions.max(axis=0), s.max_radius, s.n)
-        head, nxt, cell = build_chains(x, y, size, ncx, ncy)
+        head, nxt, cell = build_chains(s.positions, size, ncx, ncy)
         order, cell_start = walk_chains(head, nxt)
-        i, j = run_two_pass(
+        xs, ys, rs, cs = gather_in_cell_order(order, s.positions, s.radius, cell)
+        i, j = run_search_pass(
             cell_pass,
             s.n,
-            x[order],
-            y[order],
-            s.radius[order],
+            self._pairs_per_parcel,
+            xs,
+            ys,
+            rs,
             order,
-            cell[order],
+            cs,
             cell_start,
             ncx,
             ncy,
             s.square,
         )
+        self._pairs_per_parcel = i.size / s.n
         return Pairs(i, j)

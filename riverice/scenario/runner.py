@@ -20,6 +20,7 @@ checkpoint repeats the uninterrupted run's arithmetic exactly.
 
 from __future__ import annotations
 
+import inspect
 import time as wallclock
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -28,8 +29,8 @@ from typing import Any
 
 import numpy as np
 
-from riverice.io.atomic import atomic_write_text, ensure_writable_dir
-from riverice.io.checkpoint import latest_checkpoint, load_checkpoint, save_checkpoint
+from riverice.io.atomic import atomic_write_text, ensure_writable_dir, remove_stale_temporaries
+from riverice.io.checkpoint import latest_checkpoint, load_checkpoint
 from riverice.io.state import sim_dt, sim_step, sim_time
 from riverice.observers import (
     CheckpointObserver,
@@ -37,7 +38,6 @@ from riverice.observers import (
     SnapshotObserver,
     TimeSeriesObserver,
     finite_state_problem,
-    observers_state,
     restore_observers,
 )
 from riverice.scenario.load import RESOLVED_NAME, Scenario
@@ -188,21 +188,33 @@ def _fail(
 def _loop(sim: Any, data: dict[str, Any], folder: Path, observers: list[Any]) -> None:
     end = float(data["time"]["end"])
     max_steps = int(data["time"]["max_steps"])
+    max_dt = data["time"].get("max_dt")
+    takes_max_dt = "max_dt" in inspect.signature(sim.step).parameters
     for obs in observers:
         getattr(obs, "start", lambda s: None)(sim)
     try:
         while sim_time(sim) < end * (1.0 - 1e-12) and (max_steps == 0 or sim_step(sim) < max_steps):
             try:
-                sim.step()
+                if takes_max_dt:
+                    # the last step lands on the end time (as Simulation.run does)
+                    limit = end - sim_time(sim)
+                    sim.step(max_dt=limit if max_dt is None else min(limit, max_dt))
+                else:
+                    sim.step()
+                for process in getattr(sim, "processes", ()):
+                    process(sim)
             except Exception as exc:  # any failure inside a step gets a diagnosis
                 raise _fail(sim, data, folder, f"{type(exc).__name__}: {exc}") from exc
             problem = finite_state_problem(sim) or _bank_problem(sim, data)
+            if problem is None and not (np.isfinite(sim_time(sim)) and sim_dt(sim) != 0.0):
+                problem = f"the simulated time became {sim_time(sim)!r} (dt = {sim_dt(sim)!r} s)"
             if problem:
                 raise _fail(sim, data, folder, problem)
             for obs in observers:
                 obs(sim)
     except KeyboardInterrupt:
-        save_checkpoint(folder / "checkpoints", sim, observers_state(observers), data)
+        # No checkpoint here: an interrupt inside a step leaves a half-updated state.
+        # The last periodic checkpoint is complete; resume continues from it.
         for obs in observers:
             if isinstance(obs, ProgressObserver):
                 obs.finish(sim)
@@ -278,6 +290,7 @@ def resume_run(
     folder: str | Path,
     *,
     end: float | None = None,
+    max_steps: int | None = None,
     progress: bool = True,
     figures: bool = True,
     stream: Any = None,
@@ -290,6 +303,8 @@ def resume_run(
         An output folder written by :func:`run_scenario`.
     end : float, optional
         New end time, s (default: the scenario's ``time.end``).
+    max_steps : int, optional
+        New limit on the total step count (default: the scenario's ``time.max_steps``).
 
     Raises
     ------
@@ -298,10 +313,13 @@ def resume_run(
     """
     started = wallclock.perf_counter()
     folder = ensure_writable_dir(folder, "run folder")
+    remove_stale_temporaries(folder)  # left by a run killed while writing
     payload = load_checkpoint(latest_checkpoint(folder / "checkpoints"))
     sim, data = payload["simulation"], payload["scenario"]
     if end is not None:
         data["time"]["end"] = float(end)
+    if max_steps is not None:
+        data["time"]["max_steps"] = int(max_steps)
     observers = make_observers(data, folder, progress, stream)
     restore_observers(observers, payload["observers"])
     _loop(sim, data, folder, observers)
