@@ -267,3 +267,23 @@ def test_steady_flow_through_a_curved_reach_conserves_discharge():
     b = model.boundary
     qn = np.einsum("ij,ij->i", model.discharge[b.wall], b.wall_normal)
     assert np.abs(qn).max() < 1e-12
+
+
+def test_inflow_distribution_follows_conveyance_under_a_level_surface():
+    """Deeper parts of the section take more of Q (K ~ H^(5/3)/n), and a local rise of
+    eta acts only through the section-mean level (the local feedback was unstable)."""
+    mesh = rectangle_mesh(100.0, 20.0, 5, 4, bed=lambda x, y: -0.05 * y)
+    model = FiniteElementShallowWater(mesh, 1.0, inflow_discharge=20.0, outflow_stage=1.0)
+    b = model.boundary
+    st = model._ice_state(model.eta)
+    q = model._inflow_targets(0.0, st)
+    depth = 1.0 + 0.05 * mesh.nodes[b.inflow, 1]
+    assert np.allclose(q / q.max(), (depth / depth.max()) ** (5 / 3))
+    assert np.sum(q * b.inflow_length) == pytest.approx(20.0)
+    bumped = model.eta
+    bumped[b.inflow[1]] += 0.1
+    q2 = model._inflow_targets(0.0, model._ice_state(bumped))
+    level = model.eta
+    level[b.inflow] += 0.1 * b.inflow_length[1] / b.inflow_length.sum()
+    q3 = model._inflow_targets(0.0, model._ice_state(level))
+    assert np.allclose(q2, q3, rtol=1e-12)  # only the section-mean level matters

@@ -369,14 +369,22 @@ class FiniteElementShallowWater(Hydrodynamics):
 
     # ----------------------------------------------------------------- boundaries
     def _inflow_targets(self, t: float, st: dict[str, np.ndarray]) -> np.ndarray:
-        """Inward unit discharge at each inflow node distributing Q(t) by conveyance, m^2/s."""
+        """Inward unit discharge at each inflow node distributing Q(t) by conveyance, m^2/s.
+
+        The conveyance uses the depths under the section's mean water level (a level
+        surface across the section), not the local eta: with the local level, a rise of
+        eta at one node raised its share of the inflow, which raised eta further (a
+        positive feedback found unstable on fine meshes of a meandering reach).
+        """
         b = self.boundary
         if b.inflow.size == 0:
             return np.zeros(0)
         i = b.inflow
-        depth = np.where(
-            st["grounded"][i], st["depth"][i], np.maximum(st["lower"][i], self.min_depth)
-        )
+        level = float(np.sum(st["depth"][i] * b.inflow_length) / np.sum(b.inflow_length))
+        level += float(np.sum(self.mesh.bed[i] * b.inflow_length) / np.sum(b.inflow_length))
+        section = np.maximum(level - self.mesh.bed[i], self.min_depth)
+        below_ice = section - (st["depth"][i] - st["lower"][i])
+        depth = np.where(st["grounded"][i], section, np.maximum(below_ice, self.min_depth))
         k = unit_conveyance(depth, self.manning_bed[i], self.manning_ice, self.ice.concentration[i])
         return self.inflow_discharge(t) * k / np.sum(k * b.inflow_length)
 
