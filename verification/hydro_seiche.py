@@ -156,7 +156,7 @@ if __name__ == "__main__":
 def _case(out_dir, quick: bool):
     from riverice.verify import Metric
 
-    levels = (20, 40) if quick else (20, 40, 80)
+    levels = (40, 80) if quick else (20, 40, 80)
     res = run_case(levels, out_dir=out_dir)
     fine = res.levels[-1]
     extra = [
