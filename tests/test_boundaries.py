@@ -337,7 +337,8 @@ def test_bank_friction_never_reverses_and_never_exceeds_coulomb(
         if mass * v_t * old_dir + dt * f_t * old_dir >= 0:
             assert new * old_dir >= -1e-9 * (mass * abs(v_t) + dt * abs(f_t))  # not reversed
     else:
-        assert ft * f_t <= 0 and abs(ft) <= abs(f_t) * (1 + 1e-12)  # static hold only
+        # static hold only (round-off of the projection: the drive also has a normal part of 7 N)
+        assert ft * f_t <= 0 and abs(ft) <= abs(f_t) + 1e-12 * (abs(f_t) + 7.0)
 
 
 def test_bank_friction_only_while_ice_presses_on_the_bank():
