@@ -335,27 +335,32 @@ class Simulation:
         ghosts = self.boundary.ghosts(p, walls)
         src = ghosts.source.astype(np.intp)
         pos_all = np.vstack([p.position, ghosts.position])
-        l_all = np.concatenate([p.smoothing_length, p.smoothing_length[src]])
+        # ghost state from the boundary treatment's contract (Ghosts.refreshed): images
+        # follow their parcel (R v, R S R^T), fixed particles (source == -1) keep their own
+        g0 = ghosts.refreshed(p)
+        l_all = np.concatenate([p.smoothing_length, g0.smoothing_length])
         radius = self.kernel.search_radius(l_all)
         pairs = self.neighbour_search.pairs(pos_all, radius, window=self.kernel.window)
         geom = pair_geometry(pos_all, l_all, pairs, self.kernel, n_real=n)
-        m_all = np.concatenate([p.mass, p.mass[src]])
+        m_all = np.concatenate([p.mass, g0.mass])
         dens = mass_density(m_all, geom)
         conc, thick = concentration_and_thickness(dens, p.single_layer_thickness,
                                                   self.max_concentration, self.rho_ice)
         p.density, p.concentration, p.thickness = dens, conc, thick
-        dens_all = np.concatenate([dens, dens[src]])
-        conc_all = np.concatenate([conc, conc[src]])
-        thick_all = np.concatenate([thick, thick[src]])
-        refl = reflection_from_ghosts(ghosts, p.position)
-        gvel = np.einsum("gab,gb->ga", refl, p.velocity[src]) if src.size else np.zeros((0, 2))
-        vel_all = np.vstack([p.velocity, gvel])
+        g1 = ghosts.refreshed(p)
+        dens_all = np.concatenate([dens, g1.density])
+        conc_all = np.concatenate([conc, g1.concentration])
+        thick_all = np.concatenate([thick, g1.thickness])
+        refl = ghosts.reflections(p.position)  # zero for fixed particles
+        src = np.where(src >= 0, src, 0)  # with R = 0 a fixed particle's v is 0 in any map
+        vel_all = np.vstack([p.velocity, g1.velocity])
         rates: StrainRates = velocity_gradient(vel_all, m_all, dens_all, geom)
         pressure = self.law.ice_strength(thick, conc)
         p.pressure = np.asarray(pressure, dtype=np.float64)
         sxx, syy, sxy = self.law.stress(rates, p.pressure, p, dt=self._dt_hint())
         p.sxx, p.syy, p.sxy = (np.asarray(a, dtype=np.float64) for a in (sxx, syy, sxy))
-        gxx, gyy, gxy = _mirror_stress(refl, p.sxx[src], p.syy[src], p.sxy[src])
+        g2 = ghosts.refreshed(p)
+        gxx, gyy, gxy = g2.sxx, g2.syy, g2.sxy
         a_int = internal_acceleration(
             np.concatenate([p.sxx, gxx]), np.concatenate([p.syy, gyy]),
             np.concatenate([p.sxy, gxy]), conc_all, thick_all, m_all, dens_all, geom)
