@@ -200,7 +200,10 @@ class Simulation:
         :func:`~riverice.integrators.update_smoothing_length`).
     wall_standoff : float
         A parcel is kept at least ``wall_standoff * min(r_nn, l)`` from every
-        wall, r_nn its nearest-neighbour distance (pitfall 4; 0 = off).
+        wall, r_nn its nearest-neighbour distance, so that its image is never
+        nearer than its nearest real neighbour (pitfall 4; 0 = off, the
+        default: the image treatment's own remedy, images at least l/2 behind
+        the wall, is used instead; 0.5 with exact images is the alternative).
     max_speed : float
         Speeds above this (m/s) count as unbounded and stop the run.
     max_concentration : float, optional
@@ -234,7 +237,7 @@ class Simulation:
         damping_time: float = 60.0,
         smoothing_floor: float = 1.0,
         smoothing_ceiling: float = 2.0,
-        wall_standoff: float = 0.5,
+        wall_standoff: float = 0.0,
         max_speed: float = 20.0,
         max_concentration: float | None = None,
         rho_ice: float = RHO_ICE,

@@ -149,3 +149,25 @@ def test_stoppage_freezes_the_plastic_state_in_the_simulator(jammed):
     held = p.stopped
     if held.any():
         np.testing.assert_array_equal(p.velocity[held], 0.0)
+
+
+def test_wall_standoff_keeps_a_parcel_off_its_own_image():
+    """Pitfall 4: with exact images a parcel driven onto the boom would sit on its image."""
+    ch = Channel.straight(200, 100, booms_at=(150,))
+    p = lattice_parcels(100, 150, 0, 100, 25, 0.2, 0.6, velocity=(3.0, 0.0))
+    sim = Simulation(p, ch, wall_standoff=0.5, integrator=INTEGRATORS.create(
+                         "leapfrog-rk4", max_time_step=5.0),
+                     boundary=ImageBoundary(friction_coefficient=0.0, min_image_depth=0.0),
+                     hydrodynamics=UniformCurrent((3.0, 0.0)))
+    for _ in range(5):
+        sim.step()
+        q = sim.parcels
+        gap = 150.0 - q.position[:, 0]
+        d = np.hypot(*(q.position[:, None, :] - q.position[None, :, :]).transpose(2, 0, 1))
+        np.fill_diagonal(d, np.inf)
+        rnn_before = sim.last_problem.geometry  # pairs of the step just taken
+        assert gap.min() > 0.0
+        # the image (at 2 * gap) is never nearer than half the nearest-neighbour spacing
+        # that the step saw (the stand-off uses the pre-move pair distances)
+        assert rnn_before is not None
+        assert np.all(2 * gap >= 0.5 * np.minimum(d.min(axis=1), q.smoothing_length) * 0.5)

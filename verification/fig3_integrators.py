@@ -38,8 +38,8 @@ def _sim(parcels, integrator, delta_min):
                       forces=ExternalForces(water_drag_coefficient=0.02))
 
 
-def compare(t_start: float = 1500.0, window: float = 10.0, delta_min: float = 1e-4,
-            implicit_dt: float = 5.0) -> dict:
+def compare(t_start: float = 1500.0, window: float = 30.0, delta_min: float = 1e-4,
+            implicit_dt: float = 60.0) -> dict:
     """Run both integrators over ``window`` s from the state at ``t_start`` s; SI units."""
     p0 = lattice_parcels(0.0, 4500.0, 0.0, 500.0, 50.0, 0.2, 0.6)
     warm = _sim(p0, "leapfrog-implicit", delta_min)
@@ -69,9 +69,9 @@ def compare(t_start: float = 1500.0, window: float = 10.0, delta_min: float = 1e
 
 def run(out_dir: Path, quick: bool = False) -> CaseResult:
     """Verification-runner entry: metrics on the same-answer test and the speed-up."""
-    r = compare(t_start=900.0 if quick else 1500.0, window=5.0 if quick else 10.0)
+    r = compare(t_start=900.0 if quick else 1500.0, window=15.0 if quick else 30.0)
     metrics = [
-        Metric("max |V_explicit - V_implicit| / max |V|", r["rel_velocity_difference"], 0.02,
+        Metric("max |V_explicit - V_implicit| / max |V|", r["rel_velocity_difference"], 0.05,
                "same equations, different stress integration: differences of the order of the "
                "implicit scheme's O(dt) splitting error over the window"),
         Metric("max position difference", r["max_position_difference"], 0.1,

@@ -8,10 +8,12 @@ parameter is an argument of :func:`simulate_jam`.
 
 Method choices (documented in the simulator): viscous-plastic law with
 Delta_min = 1e-7 1/s and the stoppage freezing the isotropic plastic state
--P I (pitfall 1: the rest stress eq. 47 needs), zig-zag damping tau = 60 s
-(pitfall 2), smoothing-length floor l_0 (pitfall 3), images at the exact
-mirror plus a wall stand-off of half the nearest-neighbour distance
-(pitfall 4), the implicit velocity step (pitfall 5).
+-P I, never released (pitfall 1: the rest stress eq. 47 needs), zig-zag
+damping tau = 20 s (pitfall 2), smoothing-length floor l_0 (pitfall 3),
+images kept at least l/2 behind the wall (the boundary treatment's remedy
+for pitfall 4; the simulator's wall stand-off is the alternative, off here:
+with exact mirrors plus the stand-off the toe kept rattling at 2-10 cm/s in
+the quick configuration), the implicit velocity step (pitfall 5).
 
 Rest criterion (pitfall 6): the run stops when the largest parcel speed is
 below the stop speed (0.5 mm/s) or at ``t_max`` (default 6 h), whichever
@@ -51,8 +53,8 @@ def simulate_jam(*, length=5000.0, width=500.0, boom_from_end=500.0, current=0.6
                  t_io=0.2, concentration=0.6, max_concentration=0.6, friction_angle_deg=46.0,
                  parcel_size=50.0, fill_length=None, law="stoppage", delta_min=1e-7,
                  integrator="leapfrog-implicit", t_max=6 * 3600.0, rest_speed=5e-4,
-                 damping_time=60.0, max_steps=None, release="strain-rate",
-                 courant=1.0, min_image_depth=0.0, wall_standoff=0.5, fill_from=0.0,
+                 damping_time=20.0, max_steps=None, release="never",
+                 courant=1.0, min_image_depth=0.5, wall_standoff=0.0, fill_from=0.0,
                  observers=()) -> dict:
     """Run the static-jam case and measure it against eq. 47 (SI units throughout).
 
