@@ -1,8 +1,9 @@
 """Quick configuration of the Fig. 3 static-jam case (eq. 47); the full case is in verification/.
 
-A smaller channel (1000 m x 200 m, boom 100 m from the end, 25 m parcels filling
-x = 300-900 m) so that the test runs in about a minute. The same physics and the
-same measures as ``verification/fig3_static_jam.py``.
+The case's QUICK configuration (1000 m x 100 m, boom 100 m from the end, 25 m
+parcels filling x = 300-900 m, Courant number 0.3) so that the test runs in
+about a minute. The same physics and the same measures as
+``verification/fig3_static_jam.py``.
 """
 
 import importlib.util
@@ -16,9 +17,7 @@ _spec = importlib.util.spec_from_file_location("fig3_static_jam", _PATH)
 fig3 = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(fig3)
 
-QUICK = dict(length=1000.0, width=200.0, boom_from_end=100.0, parcel_size=25.0, fill_from=300.0,
-             t_max=4000.0, release="never", damping_time=20.0, min_image_depth=0.5,
-             wall_standoff=0.0)
+QUICK = fig3.QUICK
 
 
 @pytest.fixture(scope="module")

@@ -26,6 +26,25 @@ at ``x_j = x - x_h``; relative L2 and L-infinity errors over the jam body
 ``size <= x_j <= L - size`` (one parcel size off the head, where SPH sums
 see an edge, and off the boom); toe thickness = mean of the downstream-most row
 against eq. 47 at L_theory; mass change (must be round-off).
+
+The six pitfalls of the reading notes, where each is shown, remedied and tested:
+
+1. Rest stress -P/2 vs -P: the capped law relaxes to -P/2 (the "plain VP law"
+   run beside the stoppage, with the -P/2 theory line in the plot); remedy:
+   ``ViscousPlasticLaw(stoppage="isotropic")`` freezes -P I; tested in
+   tests/test_simulation.py (sigma_c/P_c = -1 in a simulated jam) and
+   tests/test_fig3_static_jam.py.
+2. Zig-zag modes: invisible to eqs. 25-28 (tests/test_forces.py shows the
+   gradient vanishing on a lattice); remedy :func:`riverice.forces.zigzag_damping`.
+3. l below the cross-channel spacing: eq. 42 gives a 1-D chain density 13 %
+   high at l = l_0/2; remedy: the floor of
+   :func:`riverice.integrators.update_smoothing_length` (tested).
+4. Parcels on their own image at the boom: remedy images >= l/2 deep (the
+   boundary treatment) or the simulator's wall stand-off (tested: without it
+   the parcel reaches its image).
+5. Millisecond explicit step: the implicit velocity step
+   (verification/fig3_integrators.py measures the speed-up and the difference).
+6. Long creep: the stated rest criterion above.
 """
 
 from __future__ import annotations
@@ -196,16 +215,29 @@ def _plot(out_dir: Path, runs: dict, params: dict) -> Path:
     return path
 
 
+QUICK = dict(PAPER, length=1000.0, width=100.0, boom_from_end=100.0, parcel_size=25.0,
+             fill_from=300.0, t_max=3500.0, courant=0.3)
+"""A configuration small enough for the test suite (about a minute): 96 parcels."""
+
+NON_PAPER = dict(current=0.8, t_io=0.3, c_w=0.015)
+"""Parameters off the paper's values for the second check against eq. 47."""
+
+
 def run(out_dir: Path, quick: bool = False, refine: bool = False) -> CaseResult:
-    """The verification case for ``riverice verify`` (quick: the plain-law run is shortened)."""
+    """The verification case for ``riverice verify``.
+
+    ``quick``: the :data:`QUICK` configuration; otherwise the paper's set-up
+    (:data:`PAPER`). ``refine``: also the paper's set-up with 4x the parcels
+    (25 m parcels; slow). The non-paper check uses :data:`NON_PAPER` on the
+    quick geometry in both modes.
+    """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    runs = {"stoppage (-P I)": simulate_jam(**PAPER)}
+    base = QUICK if quick else PAPER
+    runs = {"stoppage (-P I)": simulate_jam(**base)}
     main = runs["stoppage (-P I)"]
-    runs["plain VP law"] = simulate_jam(**PAPER, law="plain",
-                                        t_max=(2 if quick else 6) * 3600.0)
-    other = dict(PAPER, current=0.8, t_io=0.3, length=2500.0, boom_from_end=250.0)
-    alt = simulate_jam(**other)
+    runs["plain VP law"] = simulate_jam(**dict(base, law="plain"))
+    alt = simulate_jam(**dict(QUICK, **NON_PAPER))
     metrics = [
         Metric("relative L2 error of thickness over the jam body", main["l2"], 0.05,
                "issue 3 target (trial outside the project: ~2 %)"),
@@ -215,19 +247,18 @@ def run(out_dir: Path, quick: bool = False, refine: bool = False) -> CaseResult:
                "local error near head/toe of an SPH profile with l = parcel size"),
         Metric("relative mass change", abs(main["mass_change"]), 1e-12,
                "parcel masses are constant; only round-off"),
-        Metric("non-paper parameters (V = 0.8 m/s, t_io = 0.3 m, 2500 m): L2", alt["l2"], 0.05,
-               "same target for other parameters"),
+        Metric("non-paper parameters (V = 0.8 m/s, t_io = 0.3 m, C_w = 0.015): L2", alt["l2"],
+               0.05, "same target for other parameters"),
         Metric("non-paper parameters: jam length error", abs(alt["length_error"]), 0.05,
                "same target for other parameters"),
     ]
     runs_for_plot = dict(runs)
     if refine:
-        fine = simulate_jam(**dict(PAPER, parcel_size=25.0))
-        runs_for_plot["4x parcels"] = fine
-    fig = _plot(out_dir, runs_for_plot, PAPER)
-    notes = []
-    for name, r in list(runs.items()) + [("non-paper set", alt)] + (
-            [("4x parcels", runs_for_plot["4x parcels"])] if refine else []):
+        runs_for_plot["4x parcels"] = simulate_jam(**dict(PAPER, parcel_size=25.0))
+    fig = _plot(out_dir, runs_for_plot, base)
+    notes = [f"configuration: {'QUICK' if quick else 'PAPER'} {base}",
+             "rest criterion: max speed < 0.5 mm/s, else the stated time t_max"]
+    for name, r in list(runs_for_plot.items()) + [("non-paper set", alt)]:
         notes.append(
             f"{name}: n = {r['n_parcels']}, L = {r['length_sim']:.1f} m (eq. 47: "
             f"{r['length_theory']:.1f} m, {100 * r['length_error']:+.1f} %; -P/2 theory "
