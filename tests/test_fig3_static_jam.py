@@ -20,6 +20,9 @@ _spec.loader.exec_module(fig3)
 QUICK = fig3.QUICK
 
 
+pytestmark = pytest.mark.slow
+
+
 @pytest.fixture(scope="module")
 def quick_jam():
     return fig3.simulate_jam(**QUICK)
@@ -36,9 +39,10 @@ def test_quick_jam_conserves_mass_and_forms_near_eq47(quick_jam):
 
 
 @pytest.mark.xfail(strict=True, reason=(
-    "measured on the quick configuration: jam length 5.7 % short of eq. 47 (head parcels "
-    "over-compacted where eq. 18 sees half a kernel, ~l/2 at L/l ~ 8), L2 4-5 %, not at rest "
-    "(2-10 cm/s rattling near the boom-bank corners) at 4000 s"))
+    "measured on the QUICK configuration at t = 4000 s: jam length 5.0 % short of eq. 47 "
+    "(the head parcels over-compact where eq. 18 sees half a kernel: about l/2 of a 207 m jam), "
+    "L2 3.4 %, not at rest: a few parcels near the boom-bank corners (no corner images) still "
+    "move at 1-3 cm/s"))
 def test_quick_jam_meets_the_issue_tolerances(quick_jam):
     r = quick_jam
     assert r["l2"] <= 0.05

@@ -215,9 +215,15 @@ def _plot(out_dir: Path, runs: dict, params: dict) -> Path:
     return path
 
 
-QUICK = dict(PAPER, length=1000.0, width=100.0, boom_from_end=100.0, parcel_size=25.0,
-             fill_from=300.0, t_max=3500.0, courant=0.3)
-"""A configuration small enough for the test suite (about a minute): 96 parcels."""
+QUICK = dict(PAPER, length=1000.0, width=200.0, boom_from_end=100.0, parcel_size=25.0,
+             fill_from=300.0, t_max=4000.0, courant=0.3)
+"""A configuration small enough for the test suite (192 parcels, ~1300 steps).
+
+The Courant number of eq. 36 is 0.3 here, not the paper's 1.0: at 1.0 the
+frozen (inviscid) parcels near the boom kept rattling at 2-10 cm/s (measured
+on this geometry: L2 4-5 %, length -5.7 %, not at rest after 6000 s); at 0.3
+95 % of the parcels are at rest by 5600 s (L2 3.7 %, length -5.0 %,
+toe +0.3 %), a few near the boom-bank corners still move at mm/s."""
 
 NON_PAPER = dict(current=0.8, t_io=0.3, c_w=0.015)
 """Parameters off the paper's values for the second check against eq. 47."""
