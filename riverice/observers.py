@@ -14,6 +14,7 @@ change the time step, so they cannot change the results).
 
 from __future__ import annotations
 
+import math
 import sys
 import time as wallclock
 from collections.abc import Callable, Iterable
@@ -74,9 +75,12 @@ class IntervalObserver(Observer):
         if sim_step(sim) != self.last_step:
             self.act(sim)
             self.last_step = sim_step(sim)
-        t = sim_time(sim)
-        while self.next_index * self.interval <= t + 1e-9 * self.interval:
-            self.next_index += 1
+        self._advance_schedule(sim_time(sim))
+
+    def _advance_schedule(self, t: float) -> None:
+        """Move ``next_index`` to the first output time after ``t`` (no loop over huge t)."""
+        if math.isfinite(t):
+            self.next_index = max(self.next_index, math.floor(t / self.interval + 1e-9) + 1)
 
     def start(self, sim: Any) -> None:
         """Act at the start if an output time is due (t = 0 on a fresh run)."""
@@ -126,8 +130,13 @@ class ProgressObserver(Observer):
 
         self._shown = sim_time(sim)
         self._bar = tqdm(
-            total=self.end_time, initial=self._shown, unit="s sim", unit_scale=False,
-            file=self.stream or sys.stderr, disable=self.disable, dynamic_ncols=True,
+            total=self.end_time,
+            initial=self._shown,
+            unit="s sim",
+            unit_scale=False,
+            file=self.stream or sys.stderr,
+            disable=self.disable,
+            dynamic_ncols=True,
             bar_format="{l_bar}{bar}| {n:.0f}/{total:.0f} s simulated [{elapsed} wall, "
             "eta {remaining}{postfix}]",
         )
@@ -179,7 +188,10 @@ class SnapshotObserver(IntervalObserver):
     """
 
     def __init__(
-        self, folder: str | Path, interval: float, scenario: dict[str, Any] | None = None,
+        self,
+        folder: str | Path,
+        interval: float,
+        scenario: dict[str, Any] | None = None,
         vtk: bool = False,
     ) -> None:
         super().__init__(interval)
@@ -206,10 +218,18 @@ class SnapshotObserver(IntervalObserver):
         folder.mkdir(parents=True, exist_ok=True)
         p, step = sim.parcels, sim_step(sim)
         fields = {
-            "velocity": p.velocity, "mass": p.mass, "thickness": p.thickness,
-            "concentration": p.concentration, "smoothing_length": p.smoothing_length,
-            "sxx": p.sxx, "syy": p.syy, "sxy": p.sxy, "pressure": p.pressure,
-            "stopped": p.stopped, "grounded": p.grounded, "id": p.ids,
+            "velocity": p.velocity,
+            "mass": p.mass,
+            "thickness": p.thickness,
+            "concentration": p.concentration,
+            "smoothing_length": p.smoothing_length,
+            "sxx": p.sxx,
+            "syy": p.syy,
+            "sxy": p.sxy,
+            "pressure": p.pressure,
+            "stopped": p.stopped,
+            "grounded": p.grounded,
+            "id": p.ids,
         }
         write_vtp(folder / f"parcels_{step:09d}.vtp", p.position, fields)
         entries = [(t, f"parcels_{n[9:18]}.vtp") for t, n in self.written]
@@ -285,8 +305,12 @@ class CheckpointObserver(IntervalObserver):
     """
 
     def __init__(
-        self, folder: str | Path, interval: float, observers: Iterable[Any] = (),
-        scenario: dict[str, Any] | None = None, keep: int = 2,
+        self,
+        folder: str | Path,
+        interval: float,
+        observers: Iterable[Any] = (),
+        scenario: dict[str, Any] | None = None,
+        keep: int = 2,
     ) -> None:
         super().__init__(interval)
         self.folder = Path(folder)
@@ -296,17 +320,14 @@ class CheckpointObserver(IntervalObserver):
 
     def start(self, sim: Any) -> None:
         """No checkpoint of the initial state (the scenario reproduces it)."""
-        while self.due(sim):
-            self.next_index += 1
+        self._advance_schedule(sim_time(sim))
         self.last_step = sim_step(sim)
 
     def act(self, sim: Any) -> None:
         from riverice.io.checkpoint import save_checkpoint
 
         # Advance our own schedule first so the stored state is the post-checkpoint one.
-        t = sim_time(sim)
-        while self.next_index * self.interval <= t + 1e-9 * self.interval:
-            self.next_index += 1
+        self._advance_schedule(sim_time(sim))
         self.last_step = sim_step(sim)
         states = {str(k): o.state() for k, o in enumerate(self.observers) if hasattr(o, "state")}
         save_checkpoint(self.folder, sim, states, self.scenario, keep=self.keep)
@@ -337,8 +358,18 @@ def callback(function: Callable[[Any], None]) -> Observer:
 def finite_state_problem(sim: Any) -> str | None:
     """Describe the first non-finite parcel quantity of ``sim``, or ``None`` if all are finite."""
     p = sim.parcels
-    for name in ("position", "velocity", "mass", "thickness", "concentration",
-                 "smoothing_length", "sxx", "syy", "sxy", "pressure"):
+    for name in (
+        "position",
+        "velocity",
+        "mass",
+        "thickness",
+        "concentration",
+        "smoothing_length",
+        "sxx",
+        "syy",
+        "sxy",
+        "pressure",
+    ):
         arr = np.asarray(getattr(p, name))
         bad = ~np.isfinite(arr)
         if bad.any():

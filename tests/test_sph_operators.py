@@ -13,6 +13,7 @@ from hypothesis import assume, given
 from hypothesis import strategies as st
 
 import riverice.kernels as kernels
+import riverice.neighbours as neighbours
 from riverice.kernels import Gaussian, GaussianCircle, Kernel
 from riverice.neighbours import Pairs
 from riverice.sph import (
@@ -141,6 +142,24 @@ def test_velocity_gradient_of_a_linear_field_inside_a_lattice(kernel, l_over_dx)
     got = np.stack([rates.dudx, rates.dudy, rates.dvdx, rates.dvdy], axis=1)[inner]
     np.testing.assert_allclose(got, np.tile(grad.ravel(), (inner.sum(), 1)),
                                rtol=0, atol=GRADIENT_ACCURACY * np.abs(grad).max())
+
+
+@pytest.mark.parametrize(
+    ("kernel", "cut"), [(Gaussian(), lambda a, b: max(abs(a), abs(b)) <= 2),
+                        (GaussianCircle(), lambda a, b: a * a + b * b < 4)],
+    ids=["square", "circle"],
+)
+def test_gradient_accuracy_of_the_two_gaussian_windows_on_the_papers_lattice(kernel, cut):
+    """Documented in riverice.kernels.gaussian: 0.4 % low (square), 15 % low (circle)."""
+    pos, l, geom, mass, density, inner = lattice_setup(kernel, 1.0)
+    vel = np.stack([0.01 * pos[:, 0], np.zeros(pos.shape[0])], axis=1)
+    ratio = velocity_gradient(vel, mass, density, geom).dudx[inner] / 0.01
+    # expected: sum of 2 a^2 exp(-(a^2+b^2)) over sum of exp(-(a^2+b^2)), lattice terms in the cut
+    cells = [(a, b) for a in range(-3, 4) for b in range(-3, 4) if cut(a, b)]
+    num = math.fsum(2 * a * a * math.exp(-(a * a + b * b)) for a, b in cells)
+    den = math.fsum(math.exp(-(a * a + b * b)) for a, b in cells)
+    np.testing.assert_allclose(ratio, num / den, rtol=1e-9)
+    assert (num / den) == pytest.approx(0.9956 if kernel.window == "square" else 0.8478, abs=1e-4)
 
 
 @pytest.mark.parametrize(("kernel", "l_over_dx"), LATTICE_CASES, ids=LATTICE_IDS)
@@ -375,6 +394,8 @@ def test_bad_input_names_the_parameter():
         geometry_for(pos, 1.0, kernel, n_real=12)
     with pytest.raises(ValueError, match=r"pair index 9 is outside"):
         pair_geometry(pos, 1.0, (np.array([0]), np.array([9])), kernel)
+    with pytest.raises(ValueError, match=r"pairs\[1\] = \(2, 2\) pairs a particle with itself"):
+        pair_geometry(pos, 1.0, (np.array([0, 2]), np.array([1, 2])), kernel)
     with pytest.raises(ValueError, match=r"smoothing_length must have shape \(9,\)"):
         pair_geometry(pos, np.ones(4), (np.array([0]), np.array([1])), kernel)
     geom = geometry_for(pos, 1.0, kernel)
@@ -396,14 +417,15 @@ def test_empty_pairs_leave_only_self_terms():
                                np.array([2.0, 3.0]) / math.pi)
 
 
-def all_operators(s, kernel, backend, n_real=None):
-    pos, l = s["positions"], s["l"]
+def all_operators(s, kernel, backend, n_real=None, uniform=False):
+    pos, l = s["positions"], (1.1 if uniform else s["l"])
     pairs = brute_pairs(pos, kernel.search_radius(l), kernel.window)
     g = pair_geometry(pos, l, pairs, kernel, n_real=n_real, backend=backend)
     assert g.backend == backend
     m, rho = s["mass"], s["density"]
     rates = velocity_gradient(s["velocity"], m, rho, g)
     return {
+        "geometry": np.stack([g.dx, g.dy, g.r, g.w, g.gx, g.gy]),
         "density": mass_density(m, g),
         "interp": interpolate(s["N"], m, rho, g),
         "rates": np.stack([rates.dudx, rates.dudy, rates.dvdx, rates.dvdy]),
@@ -412,12 +434,12 @@ def all_operators(s, kernel, backend, n_real=None):
 
 
 @given(seed=st.integers(0, 2**32 - 1), n=st.integers(1, 40), ghosts=st.integers(0, 10),
-       name=st.sampled_from(kernels.available()))
-def test_numba_and_numpy_paths_agree(seed, n, ghosts, name):
+       name=st.sampled_from(kernels.available()), uniform=st.booleans())
+def test_numba_and_numpy_paths_agree(seed, n, ghosts, name, uniform):
     kernel = kernels.get(name)()
     s = random_state(seed, n + ghosts)
-    a = all_operators(s, kernel, "numpy", n_real=n)
-    b = all_operators(s, kernel, "numba", n_real=n)
+    a = all_operators(s, kernel, "numpy", n_real=n, uniform=uniform)
+    b = all_operators(s, kernel, "numba", n_real=n, uniform=uniform)
     for key in a:
         scale = np.abs(a[key]).max() if a[key].size else 0.0
         np.testing.assert_allclose(b[key], a[key], rtol=1e-12, atol=1e-13 * scale, err_msg=key)
@@ -456,3 +478,25 @@ def test_operators_run_with_numba_disabled():
     assert disabled
     np.testing.assert_allclose(out["numba"][0], out["numpy"][0], rtol=1e-13)
     np.testing.assert_allclose(out["numba"][1], out["numpy"][1], rtol=1e-12, atol=1e-14)
+
+
+@pytest.mark.parametrize("search_name", neighbours.available())
+@pytest.mark.parametrize("kernel", [Gaussian(), GaussianCircle(), kernels.get("quintic_spline")()],
+                         ids=["square", "circle", "quintic"])
+def test_every_neighbour_search_feeds_the_operators(search_name, kernel):
+    # The kernel's window and search radius, passed to any registered search, give the
+    # same density as the reference pairs; on the paper's lattice the square window
+    # finds the edge parcels of eq. 45.
+    search = neighbours.get(search_name)()
+    dx = 50.0
+    pos = lattice(15, dx)
+    pos = pos + np.random.default_rng(1).uniform(-0.1, 0.1, pos.shape) * (kernel.window == "circle")
+    l = np.full(pos.shape[0], dx)
+    mass = np.full(pos.shape[0], 2500.0)
+    pairs = search.pairs(pos, kernel.search_radius(l), window=kernel.window)
+    got = mass_density(mass, pair_geometry(pos, l, pairs, kernel))
+    ref = mass_density(mass, geometry_for(pos, l, kernel))
+    np.testing.assert_allclose(got, ref, rtol=1e-13)
+    if kernel.window == "square":
+        inner = interior(pos, 2 * kernel.support * dx)
+        np.testing.assert_allclose(got[inner], 0.999928, atol=1e-6)

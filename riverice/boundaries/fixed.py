@@ -156,6 +156,7 @@ class FixedParticleBoundary(CrossingCounter, BoundaryTreatment):
             sxy=parcels.sxy[idx].copy(),
             pressure=parcels.pressure[idx].copy(),
             source=np.full(k, -1, dtype=np.int64),
+            reflection=np.zeros((k, 2, 2)),
         )
 
     def forces(
@@ -184,8 +185,13 @@ class FixedParticleBoundary(CrossingCounter, BoundaryTreatment):
             )
             if self.friction_coefficient > 0 and np.any(f_n > 0):
                 total += coulomb_friction(
-                    f_n, frame.tangent, parcels.velocity, driving + total,
-                    parcels.mass, self.friction_coefficient, dt,
+                    f_n,
+                    frame.tangent,
+                    parcels.velocity,
+                    driving + total,
+                    parcels.mass,
+                    self.friction_coefficient,
+                    dt,
                 )
             per_wall.append(f_n)
             normal_total += f_n

@@ -11,8 +11,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     """DIR, --end, --no-progress, --no-figures."""
     parser.add_argument("folder", metavar="DIR", help="output folder of an earlier `riverice run`")
     parser.add_argument(
-        "--end", type=float, default=None, metavar="SECONDS",
+        "--end",
+        type=float,
+        default=None,
+        metavar="SECONDS",
         help="new end time in s (default: the scenario's time.end)",
+    )
+    parser.add_argument(
+        "--max-steps",
+        type=int,
+        default=None,
+        metavar="N",
+        help="new limit on the total number of steps (default: the scenario's time.max_steps)",
     )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
@@ -27,7 +37,10 @@ def run(args: argparse.Namespace) -> int:
 
     def action():
         result = resume_run(
-            args.folder, end=args.end, progress=not args.no_progress,
+            args.folder,
+            end=args.end,
+            max_steps=args.max_steps,
+            progress=not args.no_progress,
             figures=not args.no_figures,
         )
         from riverice.io.checkpoint import latest_checkpoint, load_checkpoint

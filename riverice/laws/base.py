@@ -74,6 +74,25 @@ class ConstitutiveLaw(ABC):
         for the three-argument form keeps working.
         """
 
+    def viscosities(
+        self,
+        rates: StrainRates,
+        pressure: np.ndarray,
+        parcels: Parcels | None = None,
+        *,
+        dt: float | None = None,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Bulk and shear viscosities ``(zeta, eta)`` linearising the law at ``rates``, Pa s.
+
+        With ``sigma = 2 eta eps + (zeta - eta) D_I I + sigma_0`` (the form of
+        eq. 5) these are the coefficients an integrator needs for the explicit
+        viscous time-step limit or an implicit viscous step. The default is
+        zero viscosity (the stress is then treated as a frozen explicit force);
+        laws override it.
+        """
+        n = np.asarray(rates.divergence).shape[0]
+        return np.zeros(n), np.zeros(n)
+
     @property
     def needs_time_step(self) -> bool:
         """True if :meth:`stress` requires the keyword ``dt`` (prognostic stress)."""
@@ -82,6 +101,26 @@ class ConstitutiveLaw(ABC):
     def __repr__(self) -> str:
         params = ", ".join(f"{k}={v!r}" for k, v in vars(self).items() if not k.startswith("_"))
         return f"{type(self).__name__}({params})"
+
+
+def check_law_inputs(rates: StrainRates, pressure, parcels: Parcels | None = None) -> None:
+    """Raise ValueError if the strain rates, pressure and parcels do not match in length.
+
+    ``pressure`` may be a scalar (broadcast) or an array of the rates' shape;
+    ``parcels``, if given, must have one row per strain-rate entry.
+    """
+    n = np.shape(rates.divergence)
+    for name in ("dudx", "dudy", "dvdx", "dvdy"):
+        if np.shape(getattr(rates, name)) != n:
+            raise ValueError(
+                f"rates.{name} has shape {np.shape(getattr(rates, name))}, expected {n} "
+                "(all four velocity-gradient components must match)"
+            )
+    ps = np.shape(pressure)
+    if ps not in ((), n):
+        raise ValueError(f"pressure has shape {ps}; expected a scalar or the rates' shape {n}")
+    if parcels is not None and (parcels.n,) != n:
+        raise ValueError(f"parcels.n = {parcels.n} does not match the {n} strain-rate entries")
 
 
 LAWS: Registry[ConstitutiveLaw] = Registry("constitutive law")

@@ -1,7 +1,8 @@
 """Elastic-viscous-plastic law of Hunke & Dukowicz (1997), beyond the paper.
 
 Hunke, E. C. & Dukowicz, J. K. (1997), "An elastic-viscous-plastic model for sea
-ice dynamics", J. Phys. Oceanogr. 27, 1849-1867, eq. 4 (their notation):
+ice dynamics", J. Phys. Oceanogr. 27, 1849-1867, whose constitutive equation reads
+(in their notation)
 
     (1/E) d(sigma_ij)/dt + sigma_ij / (2 eta) + (eta - zeta)/(4 eta zeta) sigma_kk delta_ij
         + P/(4 zeta) delta_ij = eps_ij,
@@ -21,7 +22,7 @@ i.e. each part relaxes to Hibler's stress with the time scale 2T (trace) or
 2T/e^2 (deviator), whatever zeta is: that is what lets an explicit momentum
 step use a time step independent of the viscosity cap (PAPER_NOTES pitfall 5).
 The relaxation terms are integrated backward-Euler over the step dt (the
-semi-implicit treatment of Hunke & Dukowicz 1997, section 3), which is stable
+semi-implicit treatment of Hunke & Dukowicz 1997), which is stable
 for any dt / T and tends to Hibler's stress as dt / T grows.
 
 The stress is prognostic: it is read from and written back to
@@ -34,7 +35,7 @@ from __future__ import annotations
 import numpy as np
 
 from riverice.constants import GRAVITY, RHO_ICE, RHO_WATER
-from riverice.laws.base import LAWS, ConstitutiveLaw, StrainRates
+from riverice.laws.base import LAWS, ConstitutiveLaw, StrainRates, check_law_inputs
 from riverice.laws.strength import ice_strength_eq7
 from riverice.laws.viscous_plastic import hibler_viscosities
 from riverice.parcels import Parcels
@@ -106,6 +107,27 @@ class ElasticViscousPlasticLaw(ConstitutiveLaw):
             gravity=self.gravity,
         )
 
+    def viscosities(
+        self,
+        rates: StrainRates,
+        pressure: np.ndarray,
+        parcels: Parcels | None = None,
+        *,
+        dt: float | None = None,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Effective ``(zeta, eta)`` of one EVP step of length ``dt``, Pa s.
+
+        The derivative of the new stress with respect to the strain rate, in
+        the form of eq. 5: with ``a = dt / T``, ``zeta_eff = a zeta / (2 + a)``
+        and ``eta_eff = a e^2 eta / (2 + a e^2)`` (zeta, eta of eq. 6). Without
+        ``dt`` the limit ``dt / T -> inf``, Hibler's zeta and eta, is returned.
+        """
+        zeta, eta = hibler_viscosities(rates, pressure, self.e, self.delta_min)
+        if dt is None:
+            return zeta, eta
+        a = check_positive("dt", dt) / self.elastic_time_scale
+        return a * zeta / (2.0 + a), a * self.e**2 * eta / (2.0 + a * self.e**2)
+
     def advance(
         self,
         sxx: np.ndarray,
@@ -148,6 +170,7 @@ class ElasticViscousPlasticLaw(ConstitutiveLaw):
             If ``parcels`` or ``dt`` is missing (this law has memory and needs a
             time step).
         """
+        check_law_inputs(rates, pressure, parcels)
         if parcels is None:
             raise ValueError(
                 "parcels = None: the elastic-viscous-plastic law keeps its stress in "

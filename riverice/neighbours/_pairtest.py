@@ -1,73 +1,24 @@
-"""Compiled helpers shared by the neighbour searches.
+"""Helpers shared by the compiled neighbour searches.
 
-Every method decides "is (a, b) a pair?" with :func:`in_window`, computed from the
-same shifted float64 positions, so that all methods agree to the last bit at the
-window edge. Every function here is a numba ``@njit`` kernel whose plain-Python
-form runs unchanged under ``NUMBA_DISABLE_JIT=1`` (and is reachable as ``.py_func``).
+Every method decides "is (a, b) a pair?" with the same arithmetic on the same
+shifted float64 positions (see ``validate_search_input``), so that all methods
+agree to the last bit at the window edge. The compiled pair test itself
+(``in_window``) and the pair writer (``emit``) are repeated in each compiled
+method module on purpose: numba's on-disk cache only notices changes to the
+file a function lives in, so a helper imported from here would leave stale
+cached kernels behind when edited. A test checks that the copies agree.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 
-import numba
 import numpy as np
-from numba import njit
 
 #: Relative widening of cells/strips beyond the largest radius, so that the
 #: floating-point rounding of ``x / cell_size`` can never hide a pair from the
 #: one-cell stencil (see :func:`safe_cell_size`).
 CELL_MARGIN = 1e-9
-
-
-#: Below this many parcels the compiled passes run on one thread: waking the
-#: worker threads costs more than it saves, and much more on a busy machine.
-PARALLEL_MIN_PARCELS = 100_000
-
-
-def check_threads(threads: int | None) -> int | None:
-    """Validate a ``threads`` option: None (automatic) or an integer >= 1."""
-    if threads is None:
-        return None
-    if isinstance(threads, bool) or int(threads) != threads or threads < 1:
-        raise ValueError(f"threads = {threads!r}; must be None (automatic) or an integer >= 1")
-    return int(threads)
-
-
-@contextmanager
-def thread_limit(n: int, threads: int | None) -> Iterator[int]:
-    """Run the enclosed numba parallel loops on a chosen number of threads.
-
-    ``threads=None`` picks one thread below :data:`PARALLEL_MIN_PARCELS`
-    parcels and numba's default above; an integer is capped at the number of
-    threads numba started. The previous setting is restored on exit.
-    """
-    available = numba.config.NUMBA_NUM_THREADS
-    if threads is None:
-        use = 1 if n < PARALLEL_MIN_PARCELS else numba.get_num_threads()
-    else:
-        use = min(threads, available)
-    before = numba.get_num_threads()
-    numba.set_num_threads(use)
-    try:
-        yield use
-    finally:
-        numba.set_num_threads(before)
-
-
-@njit(cache=True, inline="always")
-def in_window(dx: float, dy: float, r_a: float, r_b: float, square: bool) -> bool:
-    """True when parcels a, b at offset (dx, dy), m, are neighbours.
-
-    The pair rule of the contract: with R = max(r_a, r_b), a circle pair has
-    dx² + dy² < R², a square pair (the paper's window, §3.4) has |dx| < R and
-    |dy| < R.
-    """
-    r = r_a if r_a > r_b else r_b
-    if square:
-        return abs(dx) < r and abs(dy) < r
-    return dx * dx + dy * dy < r * r
 
 
 def safe_cell_size(max_radius: float, extent: float) -> float:
@@ -80,44 +31,38 @@ def safe_cell_size(max_radius: float, extent: float) -> float:
     return max_radius * (1.0 + CELL_MARGIN) + 1e-14 * extent
 
 
-def run_two_pass(search_pass: Callable[..., None], n: int, *args) -> tuple[np.ndarray, np.ndarray]:
-    """Run a compiled ``search_pass`` twice: count pairs per emitter, then fill.
+#: First guess of pairs per parcel for the output buffers (an SPH set with a
+#: search radius of 2l on a spacing-l lattice has about 2π ≈ 6.3).
+DEFAULT_PAIRS_PER_PARCEL = 8.0
 
-    ``search_pass(*args, counts, offsets, out_i, out_j, write)`` must, for
-    ``write=False``, store in ``counts[a]`` the number of pairs parcel ``a``
-    emits; for ``write=True`` it writes them to ``out_i/out_j`` from
-    ``offsets[a]`` on. Returns (i, j) as int64 arrays.
+
+def run_search_pass(
+    search_pass: Callable[..., int], n: int, pairs_per_parcel: float, *args
+) -> tuple[np.ndarray, np.ndarray]:
+    """Run a compiled pair search into buffers guessed large enough; rerun if not.
+
+    ``search_pass(*args, out_i, out_j)`` writes the pairs it finds into
+    ``out_i/out_j`` as long as they fit and returns how many it found. The
+    buffers are sized ``pairs_per_parcel * n`` (plus 10 %); when the search
+    finds more, it is run once more into buffers of the exact size. So a
+    good guess costs one pass, a bad one two (count, then fill).
+
+    Returns
+    -------
+    (i, j) : ndarray of int64
+        The pairs (views of the buffers, trimmed to the number found).
     """
-    counts = np.zeros(n, dtype=np.int64)
-    offsets = np.zeros(n + 1, dtype=np.int64)
-    dummy = np.empty(0, dtype=np.int64)
-    search_pass(*args, counts, offsets, dummy, dummy, False)
-    np.cumsum(counts, out=offsets[1:])
-    total = int(offsets[-1])
-    out_i = np.empty(total, dtype=np.int64)
-    out_j = np.empty(total, dtype=np.int64)
-    search_pass(*args, counts, offsets, out_i, out_j, True)
-    return out_i, out_j
+    capacity = int(1.1 * max(pairs_per_parcel, 0.0) * n) + 16
+    out_i = np.empty(capacity, dtype=np.int64)
+    out_j = np.empty(capacity, dtype=np.int64)
+    total = int(search_pass(*args, out_i, out_j))
+    if total > capacity:
+        out_i = np.empty(total, dtype=np.int64)
+        out_j = np.empty(total, dtype=np.int64)
+        again = int(search_pass(*args, out_i, out_j))
+        if again != total:  # pragma: no cover - a deterministic pass cannot differ
+            raise RuntimeError(f"search pass found {total} then {again} pairs")
+    return out_i[:total], out_j[:total]
 
 
-@njit(cache=True, inline="always")
-def emit(out_i: np.ndarray, out_j: np.ndarray, k: int, i: int, j: int) -> None:
-    """Write pair (i, j) at slot ``k`` with the smaller index first."""
-    if i < j:
-        out_i[k] = i
-        out_j[k] = j
-    else:
-        out_i[k] = j
-        out_j[k] = i
-
-
-__all__ = [
-    "CELL_MARGIN",
-    "PARALLEL_MIN_PARCELS",
-    "check_threads",
-    "thread_limit",
-    "in_window",
-    "emit",
-    "run_two_pass",
-    "safe_cell_size",
-]
+__all__ = ["CELL_MARGIN", "DEFAULT_PAIRS_PER_PARCEL", "run_search_pass", "safe_cell_size"]

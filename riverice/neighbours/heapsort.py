@@ -18,23 +18,21 @@ Two layouts are offered (``strips``):
     ``floor(x / w)`` changes (strips of width w ≥ the largest radius), and
     each strip is heap sorted on y. A parcel then finds its partners in its
     own strip and the next one by a y window ``max(radius_k, largest radius
-    in that strip)``, located by bisection in the y-sorted strip; the x and
-    y tests follow. This keeps the sorted-list idea (and its variable
-    window) but costs O(n log n) in any domain shape.
+    in that strip)``; the lower end of the window in the next strip is a
+    pointer that only moves forward, since a strip's parcels come in
+    ascending y. The x and y tests follow. This keeps the sorted list and its
+    variable window but costs O(n log n) in any domain shape.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from riverice.neighbours._pairtest import (
-    check_threads,
-    emit,
-    in_window,
-    run_two_pass,
+    DEFAULT_PAIRS_PER_PARCEL,
+    run_search_pass,
     safe_cell_size,
-    thread_limit,
 )
 from riverice.neighbours.base import (
     NEIGHBOUR_SEARCHES,
@@ -44,6 +42,33 @@ from riverice.neighbours.base import (
     empty_pairs,
     validate_search_input,
 )
+
+
+# Kept in this module (not imported) so that numba's cache, which tracks only
+# this file, recompiles the kernels below when the pair rule changes.
+@njit(cache=True, inline="always")
+def in_window(dx: float, dy: float, r_a: float, r_b: float, square: bool) -> bool:
+    """True when parcels a, b at offset (dx, dy), m, are neighbours.
+
+    The contract's pair rule: with R = max(r_a, r_b), a circle pair has
+    dx² + dy² < R², a square pair (the paper's window, §3.4) has |dx| < R and
+    |dy| < R.
+    """
+    r = r_a if r_a > r_b else r_b
+    if square:
+        return abs(dx) < r and abs(dy) < r
+    return dx * dx + dy * dy < r * r
+
+
+@njit(cache=True, inline="always")
+def emit(out_i: np.ndarray, out_j: np.ndarray, k: int, i: int, j: int) -> None:
+    """Write pair (i, j) at slot ``k`` with the smaller index first."""
+    if i < j:
+        out_i[k] = i
+        out_j[k] = j
+    else:
+        out_i[k] = j
+        out_j[k] = i
 
 
 @njit(cache=True)
@@ -103,23 +128,26 @@ def suffix_max(values: np.ndarray) -> np.ndarray:
     return out
 
 
-@njit(cache=True, parallel=True)
-def x_window_pass(x, y, r, order, r_after, square, counts, offsets, out_i, out_j, write):
-    """The paper's list: scan forward in x within each parcel's window, test y."""
+@njit(cache=True)
+def x_window_pass(x, y, r, order, r_after, square, out_i, out_j):
+    """The paper's list: scan forward in x within each parcel's window, test y.
+
+    Writes pairs (original indices) into ``out_i/out_j`` while they fit and
+    returns the number found (see ``run_search_pass``).
+    """
     n = x.shape[0]
-    for a in prange(n):
+    cap = out_i.shape[0]
+    k = 0
+    for a in range(n):
         reach = max(r[a], r_after[a + 1])
-        k = offsets[a]
-        found = 0
         b = a + 1
         while b < n and x[b] - x[a] < reach:
             if in_window(x[b] - x[a], y[b] - y[a], r[a], r[b], square):
-                if write:
-                    emit(out_i, out_j, k + found, order[a], order[b])
-                found += 1
+                if k < cap:
+                    emit(out_i, out_j, k, order[a], order[b])
+                k += 1
             b += 1
-        if not write:
-            counts[a] = found
+    return k
 
 
 @njit(cache=True)
@@ -151,17 +179,17 @@ def strip_runs(x_sorted: np.ndarray, width: float):
     return run_start, run_strip
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def sort_strips_on_y(y_keys: np.ndarray, order: np.ndarray, run_start: np.ndarray) -> None:
     """Heap sort every strip of the x-sorted list on y, in place."""
-    for u in prange(run_start.shape[0] - 1):
+    for u in range(run_start.shape[0] - 1):
         heapsort_segment(y_keys, order, run_start[u], run_start[u + 1])
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def strip_pass(
     x, y, r, order, run_start, run_strip, run_rmax, square,
-    counts, offsets, out_i, out_j, write,
+    out_i, out_j,
 ):  # fmt: skip
     """Strip layout: own strip forward in y, then the next strip's y window.
 
@@ -169,10 +197,13 @@ def strip_pass(
     window in the next strip only moves forward: one pointer per strip
     replaces a bisection per parcel. Its reach is the largest radius of the
     two strips; each parcel's own reach, ``max(radius_a, largest radius in
-    the strip searched)``, ends its scan.
+    the strip searched)``, ends its scan. Writes pairs (original indices)
+    while they fit and returns the number found (see ``run_search_pass``).
     """
     nruns = run_start.shape[0] - 1
-    for u in prange(nruns):
+    cap = out_i.shape[0]
+    k = 0
+    for u in range(nruns):
         v = u + 1
         has_next = v < nruns and run_strip[v] == run_strip[u] + 1
         lo = run_start[v] if has_next else 0
@@ -180,15 +211,13 @@ def strip_pass(
         reach_uv = max(run_rmax[u], run_rmax[v]) if has_next else 0.0
         end_u = run_start[u + 1]
         for a in range(run_start[u], end_u):
-            k = offsets[a]
-            found = 0
             reach = max(r[a], run_rmax[u])
             b = a + 1
             while b < end_u and y[b] - y[a] < reach:
                 if in_window(x[b] - x[a], y[b] - y[a], r[a], r[b], square):
-                    if write:
-                        emit(out_i, out_j, k + found, order[a], order[b])
-                    found += 1
+                    if k < cap:
+                        emit(out_i, out_j, k, order[a], order[b])
+                    k += 1
                 b += 1
             if has_next:
                 while lo < end_v and y[lo] - y[a] <= -reach_uv:
@@ -197,12 +226,23 @@ def strip_pass(
                 b = lo
                 while b < end_v and y[b] - y[a] < reach:
                     if in_window(x[b] - x[a], y[b] - y[a], r[a], r[b], square):
-                        if write:
-                            emit(out_i, out_j, k + found, order[a], order[b])
-                        found += 1
+                        if k < cap:
+                            emit(out_i, out_j, k, order[a], order[b])
+                        k += 1
                     b += 1
-            if not write:
-                counts[a] = found
+    return k
+
+
+@njit(cache=True)
+def gather_x_and_radius(order: np.ndarray, pos: np.ndarray, r: np.ndarray):
+    """``pos[order, 0]`` and ``r[order]`` in one loop."""
+    n = order.shape[0]
+    xs = np.empty(n)
+    rs = np.empty(n)
+    for k in range(n):
+        xs[k] = pos[order[k], 0]
+        rs[k] = r[order[k]]
+    return xs, rs
 
 
 @njit(cache=True)
@@ -227,17 +267,23 @@ class HeapsortSearch(NeighbourSearch):
         O(n^1.5) in a square one). True (default): the x-sorted list cut into
         strips at least one largest radius wide, each heap sorted on y (see the
         module docstring).
-    threads : int or None
-        Threads for the strip sorts and pair passes; None (default) uses one
-        below ``PARALLEL_MIN_PARCELS`` parcels and all of numba's above.
+
+    Notes
+    -----
+    The search object remembers how many pairs per parcel its last call found
+    and sizes the next call's output buffers from it (one compiled pass when
+    the guess is large enough, two when not). This changes the speed only,
+    never the pairs.
     """
 
-    def __init__(self, strips: bool = True, threads: int | None = None) -> None:
+    #: Pairs per parcel found by the last search: sizes the next output buffers.
+    _pairs_per_parcel: float = DEFAULT_PAIRS_PER_PARCEL
+
+    def __init__(self, strips: bool = True) -> None:
         self.strips = bool(strips)
-        self.threads = check_threads(threads)
 
     def __repr__(self) -> str:
-        return f"HeapsortSearch(strips={self.strips}, threads={self.threads!r})"
+        return f"HeapsortSearch(strips={self.strips})"
 
     def pairs(
         self, positions: np.ndarray, radius: float | np.ndarray, window: str = "circle"
@@ -246,8 +292,7 @@ class HeapsortSearch(NeighbourSearch):
         s = validate_search_input(positions, radius, window)
         if s.n < 2:
             return empty_pairs()
-        with thread_limit(s.n, self.threads):
-            return self._search(s)
+        return self._search(s)
 
     def _search(self, s: SearchInput) -> Pairs:
         x_keys = np.ascontiguousarray(s.positions[:, 0])
@@ -255,19 +300,21 @@ class HeapsortSearch(NeighbourSearch):
         heapsort_segment(x_keys, order, 0, s.n)  # the paper's heap, keyed on x
         if not self.strips:
             r = s.radius[order]
-            i, j = run_two_pass(
-                x_window_pass, s.n, x_keys, s.positions[order, 1], r, order,
-                suffix_max(r), s.square,
+            i, j = run_search_pass(
+                x_window_pass, s.n, self._pairs_per_parcel,
+                x_keys, s.positions[order, 1], r, order, suffix_max(r), s.square,
             )  # fmt: skip
+            self._pairs_per_parcel = i.size / s.n
             return Pairs(i, j)
         width = safe_cell_size(s.max_radius, float(s.positions.max()))
         run_start, run_strip = strip_runs(x_keys, width)
         y_keys = s.positions[order, 1]
         sort_strips_on_y(y_keys, order, run_start)
-        r = s.radius[order]
+        xs, r = gather_x_and_radius(order, s.positions, s.radius)
         run_rmax = run_max_radius(r, run_start)
-        i, j = run_two_pass(
-            strip_pass, s.n, s.positions[order, 0], y_keys, r, order,
-            run_start, run_strip, run_rmax, s.square,
+        i, j = run_search_pass(
+            strip_pass, s.n, self._pairs_per_parcel,
+            xs, y_keys, r, order, run_start, run_strip, run_rmax, s.square,
         )  # fmt: skip
+        self._pairs_per_parcel = i.size / s.n
         return Pairs(i, j)

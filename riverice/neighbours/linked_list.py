@@ -16,15 +16,12 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from riverice.neighbours._pairtest import (
-    check_threads,
-    emit,
-    in_window,
-    run_two_pass,
+    DEFAULT_PAIRS_PER_PARCEL,
+    run_search_pass,
     safe_cell_size,
-    thread_limit,
 )
 from riverice.neighbours.base import (
     NEIGHBOUR_SEARCHES,
@@ -33,6 +30,33 @@ from riverice.neighbours.base import (
     empty_pairs,
     validate_search_input,
 )
+
+
+# Kept in this module (not imported) so that numba's cache, which tracks only
+# this file, recompiles the kernels below when the pair rule changes.
+@njit(cache=True, inline="always")
+def in_window(dx: float, dy: float, r_a: float, r_b: float, square: bool) -> bool:
+    """True when parcels a, b at offset (dx, dy), m, are neighbours.
+
+    The contract's pair rule: with R = max(r_a, r_b), a circle pair has
+    dx² + dy² < R², a square pair (the paper's window, §3.4) has |dx| < R and
+    |dy| < R.
+    """
+    r = r_a if r_a > r_b else r_b
+    if square:
+        return abs(dx) < r and abs(dy) < r
+    return dx * dx + dy * dy < r * r
+
+
+@njit(cache=True, inline="always")
+def emit(out_i: np.ndarray, out_j: np.ndarray, k: int, i: int, j: int) -> None:
+    """Write pair (i, j) at slot ``k`` with the smaller index first."""
+    if i < j:
+        out_i[k] = i
+        out_j[k] = j
+    else:
+        out_i[k] = j
+        out_j[k] = i
 
 
 def grid_shape(extent: np.ndarray, max_radius: float, n: int, max_cells_per_parcel: float = 4.0):
@@ -62,19 +86,19 @@ def cell_index(x: float, y: float, size: float, ncx: int, ncy: int) -> int:
 
 
 @njit(cache=True)
-def build_chains(x: np.ndarray, y: np.ndarray, size: float, ncx: int, ncy: int):
-    """Hockney & Eastwood chains: returns (head, next, cell).
+def build_chains(pos: np.ndarray, size: float, ncx: int, ncy: int):
+    """Hockney & Eastwood chains over the positions ``pos`` (n, 2): returns (head, next, cell).
 
     ``head[c]`` is the first parcel of cell ``c``'s chain (-1 if empty),
     ``next[p]`` the parcel after ``p`` in its chain (-1 at the end), and
     ``cell[p]`` the cell of parcel ``p``.
     """
-    n = x.shape[0]
+    n = pos.shape[0]
     head = np.full(ncx * ncy, -1, dtype=np.int64)
     nxt = np.empty(n, dtype=np.int64)
     cell = np.empty(n, dtype=np.int64)
     for p in range(n):
-        c = cell_index(x[p], y[p], size, ncx, ncy)
+        c = cell_index(pos[p, 0], pos[p, 1], size, ncx, ncy)
         cell[p] = c
         nxt[p] = head[c]
         head[c] = p
@@ -103,28 +127,45 @@ def walk_chains(head: np.ndarray, nxt: np.ndarray):
     return order, cell_start
 
 
-@njit(cache=True, parallel=True)
-def cell_pass(
-    x, y, r, order, cell, cell_start, ncx, ncy, square, counts, offsets, out_i, out_j, write
-):
-    """One pass over the half stencil of every parcel (count or fill).
+@njit(cache=True)
+def gather_in_cell_order(order, pos, r, cell):
+    """``pos[order, 0], pos[order, 1], r[order], cell[order]`` in one loop."""
+    n = order.shape[0]
+    xs = np.empty(n)
+    ys = np.empty(n)
+    rs = np.empty(n)
+    cs = np.empty(n, dtype=np.int64)
+    for k in range(n):
+        p = order[k]
+        xs[k] = pos[p, 0]
+        ys[k] = pos[p, 1]
+        rs[k] = r[p]
+        cs[k] = cell[p]
+    return xs, ys, rs, cs
 
-    Arrays are in sorted (cell) order; pairs are written as original indices.
+
+@njit(cache=True)
+def cell_pass(x, y, r, order, cell, cell_start, ncx, ncy, square, out_i, out_j):
+    """Visit the half stencil of every parcel; write pairs while they fit.
+
+    Arrays are in sorted (cell) order; pairs are written as original indices
+    into ``out_i/out_j`` as long as there is room. Returns the number of
+    pairs found (possibly more than were written; see ``run_search_pass``).
     """
     n = x.shape[0]
-    for a in prange(n):
+    cap = out_i.shape[0]
+    k = 0
+    for a in range(n):
         c = cell[a]
         cy = c // ncx
         cx = c - cy * ncx
-        k = offsets[a]
-        found = 0
         # Own row: the rest of the own cell, then the cell to the right.
         hi = cell_start[cy * ncx + min(cx + 1, ncx - 1) + 1]
         for b in range(a + 1, hi):
             if in_window(x[b] - x[a], y[b] - y[a], r[a], r[b], square):
-                if write:
-                    emit(out_i, out_j, k + found, order[a], order[b])
-                found += 1
+                if k < cap:
+                    emit(out_i, out_j, k, order[a], order[b])
+                k += 1
         # Row above: three adjacent cells, one contiguous range.
         if cy + 1 < ncy:
             row = (cy + 1) * ncx
@@ -132,11 +173,10 @@ def cell_pass(
             hi = cell_start[row + min(cx + 1, ncx - 1) + 1]
             for b in range(lo, hi):
                 if in_window(x[b] - x[a], y[b] - y[a], r[a], r[b], square):
-                    if write:
-                        emit(out_i, out_j, k + found, order[a], order[b])
-                    found += 1
-        if not write:
-            counts[a] = found
+                    if k < cap:
+                        emit(out_i, out_j, k, order[a], order[b])
+                    k += 1
+    return k
 
 
 @NEIGHBOUR_SEARCHES.register("linked-list")
@@ -144,20 +184,22 @@ class LinkedListSearch(NeighbourSearch):
     """Linked-list cell search (Hockney & Eastwood), cells sized by the largest radius.
 
     Cost O(n) for a bounded density; memory O(n) (at most four cells per
-    parcel, see :func:`grid_shape`).
+    parcel, see :func:`grid_shape`). Runs on one thread (numba ``parallel``
+    was measured not to pay on the shared two-core machine).
 
-    Parameters
-    ----------
-    threads : int or None
-        Threads for the pair passes; None (default) uses one below
-        ``PARALLEL_MIN_PARCELS`` parcels and all of numba's above.
+    Notes
+    -----
+    The search object remembers how many pairs per parcel its last call found
+    and sizes the next call's output buffers from it (one compiled pass when
+    the guess is large enough, two when not). This changes the speed only,
+    never the pairs.
     """
 
-    def __init__(self, threads: int | None = None) -> None:
-        self.threads = check_threads(threads)
+    #: Pairs per parcel found by the last search: sizes the next output buffers.
+    _pairs_per_parcel: float = DEFAULT_PAIRS_PER_PARCEL
 
     def __repr__(self) -> str:
-        return f"LinkedListSearch(threads={self.threads!r})"
+        return "LinkedListSearch()"
 
     def pairs(
         self, positions: np.ndarray, radius: float | np.ndarray, window: str = "circle"
@@ -166,23 +208,23 @@ class LinkedListSearch(NeighbourSearch):
         s = validate_search_input(positions, radius, window)
         if s.n < 2:
             return empty_pairs()
-        x = np.ascontiguousarray(s.positions[:, 0])
-        y = np.ascontiguousarray(s.positions[:, 1])
         size, ncx, ncy = grid_shape(s.positions.max(axis=0), s.max_radius, s.n)
-        head, nxt, cell = build_chains(x, y, size, ncx, ncy)
+        head, nxt, cell = build_chains(s.positions, size, ncx, ncy)
         order, cell_start = walk_chains(head, nxt)
-        with thread_limit(s.n, self.threads):
-            i, j = run_two_pass(
-                cell_pass,
-                s.n,
-                x[order],
-                y[order],
-                s.radius[order],
-                order,
-                cell[order],
-                cell_start,
-                ncx,
-                ncy,
-                s.square,
-            )
+        xs, ys, rs, cs = gather_in_cell_order(order, s.positions, s.radius, cell)
+        i, j = run_search_pass(
+            cell_pass,
+            s.n,
+            self._pairs_per_parcel,
+            xs,
+            ys,
+            rs,
+            order,
+            cs,
+            cell_start,
+            ncx,
+            ncy,
+            s.square,
+        )
+        self._pairs_per_parcel = i.size / s.n
         return Pairs(i, j)

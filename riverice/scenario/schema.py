@@ -29,7 +29,11 @@ Sections
     one registered method per family, by name.
 ``[options.<family>]``
     keyword arguments for the constructor of the chosen method (checked
-    against its signature).
+    against its signature); ``[options.simulation]`` for the Simulation itself
+    (e.g. ``damping_time``, ``smoothing_floor``).
+``[processes]``
+    the switchable processes of the paper's conclusion (entrainment,
+    erosion, the boom's limiting load), all off by default (the paper's base run).
 ``[time]``
     ``end``, ``output_interval``, ``checkpoint_interval``, ``courant``,
     ``max_steps``.
@@ -137,6 +141,9 @@ SCHEMA: dict[str, dict[str, Key]] = {
             [[[4500.0, 0.0], [4500.0, 500.0]]],
             "Ice booms, each a polyline [[x, y], ...] across the channel, m (hold all ice).",
         ),
+        "boom_bins": Key(
+            "int", 10, "Bins along each boom for its load distribution (N/m per bin).", low=1
+        ),
         "outflow_x": Key(
             "float", None, "x of the outflow section where parcels leave, m (default: length)."
         ),
@@ -159,32 +166,58 @@ SCHEMA: dict[str, dict[str, Key]] = {
         ),
         "manning_bed": _pos("Manning coefficient of the bed, s/m^(1/3).", 0.03),
         "manning_ice": Key(
-            "float", 0.03, "Manning coefficient n_i of the ice underside (Table I: 0.02-0.06).",
-            low=0.0, low_open=True, high=1.0,
+            "float",
+            0.03,
+            "Manning coefficient n_i of the ice underside (Table I: 0.02-0.06).",
+            low=0.0,
+            low_open=True,
+            high=1.0,
         ),
         "mesh_spacing": _pos("Target node spacing of the generated mesh, m.", 50.0),
+        "spin_up": _nonneg(
+            "Simulated time the finite-element model runs alone before the ice starts, s.", 0.0
+        ),
         "coupling_interval": Key(
-            "float", None,
-            "Ice-water coupling interval, s (default: every ice step).", low=0.0, low_open=True,
+            "float",
+            None,
+            "Ice-water coupling interval, s (default: every ice step).",
+            low=0.0,
+            low_open=True,
         ),
     },
     "ice": {
         "thickness": _pos("Initial (and inflow) single-layer thickness t_io, m.", 0.2),
         "concentration": Key(
-            "float", 0.6, "Initial area concentration N (dimensionless).",
-            low=0.0, low_open=True, high=1.0,
+            "float",
+            0.6,
+            "Initial area concentration N (dimensionless).",
+            low=0.0,
+            low_open=True,
+            high=1.0,
         ),
         "parcel_size": _pos("Initial parcel spacing sqrt(dA_0) = l_0, m.", 50.0),
+        "initial_cover": Key(
+            "bool", True, "Start with ice over ice.extent (false: open water, inflow only)."
+        ),
         "extent": Key(
             "pair", None, "Initial cover from x = a to x = b, m (default: 0 to the first boom)."
         ),
         "max_concentration": Key(
-            "float", 0.6, "N_max, maximum concentration (Table I: 0.6).",
-            low=0.0, low_open=True, high=1.0,
+            "float",
+            0.6,
+            "N_max, maximum concentration (Table I: 0.6).",
+            low=0.0,
+            low_open=True,
+            high=1.0,
         ),
         "friction_angle": Key(
-            "float", 46.0, "Internal friction angle phi, degrees (Table I: 46).",
-            low=0.0, low_open=True, high=90.0, high_open=True,
+            "float",
+            46.0,
+            "Internal friction angle phi, degrees (Table I: 46).",
+            low=0.0,
+            low_open=True,
+            high=90.0,
+            high_open=True,
         ),
         "drag_coefficient": _nonneg("Water drag coefficient C_w (eqs. 31-32; paper: 0.02).", 0.02),
         "bank_friction": _nonneg(
@@ -205,7 +238,23 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "hydrodynamics": Key(
             "method", "uniform", "Hydrodynamic model: a prescribed current or 'finite-element'."
         ),
-        "integrator": Key("method", "leapfrog", "Time integrator (eq. 35)."),
+        "integrator": Key(
+            "method",
+            "leapfrog-implicit",
+            "Time integrator: 'leapfrog-rk4' (the paper's eq. 35 with RK4 drag) or "
+            "'leapfrog-implicit' (implicit viscous stress; much larger steps).",
+        ),
+    },
+    "processes": {
+        "entrainment": Key(
+            "bool", False, "Ice entrainment (floe under-turning) at booms and the jam's edge."
+        ),
+        "erosion": Key("bool", False, "Erosion of the jam's underside above a critical velocity."),
+        "boom_limit": _nonneg(
+            "Boom design load, N/m: above it the boom submerges and lets ice pass "
+            "(0 = the boom holds any load, the paper's base run).",
+            0.0,
+        ),
     },
     "time": {
         "end": _pos("Simulated time at which the run stops, s.", 3600.0),
@@ -216,14 +265,14 @@ SCHEMA: dict[str, dict[str, Key]] = {
         ),
         "max_dt": Key("float", None, "Upper bound on the time step, s.", low=0.0, low_open=True),
         "max_steps": Key(
-            "int", 0, "Stop after this many steps (0 = no limit; for tests and quick looks).",
+            "int",
+            0,
+            "Stop after this many steps (0 = no limit; for tests and quick looks).",
             low=0,
         ),
     },
     "output": {
-        "directory": Key(
-            "str", "", "Output folder (default: ./riverice-output/<scenario.name>)."
-        ),
+        "directory": Key("str", "", "Output folder (default: ./riverice-output/<scenario.name>)."),
         "snapshots": Key("bool", True, "Write netCDF snapshots at every output_interval."),
         "vtk": Key("bool", False, "Also write VTK (.vtp parcels, .vtu mesh) for ParaView."),
         "figures": Key("bool", True, "Draw the standard figures (PNG) at the end of the run."),
@@ -236,6 +285,14 @@ SCHEMA: dict[str, dict[str, Key]] = {
 
 #: Sections holding free-form tables (method options), checked against constructor signatures.
 OPEN_SECTIONS: tuple[str, ...] = ("options",)
+
+#: Option tables that are not a method family: name -> (module, class).
+OPTION_TARGETS: dict[str, tuple[str, str]] = {
+    "simulation": ("riverice.simulation", "Simulation"),
+    "entrainment": ("riverice.processes.entrainment", "Entrainment"),
+    "erosion": ("riverice.processes.erosion", "UnderIceErosion"),
+    "boom_limit": ("riverice.processes.boom_limit", "BoomLimit"),
+}
 
 
 def defaults() -> dict[str, dict[str, Any]]:

@@ -122,8 +122,8 @@ def pair_geometry(
         How the operators do their pair sums: ``"numba"`` with fused compiled
         loops, ``"numpy"`` with gathers and ``np.bincount`` (the readable
         reference); ``"auto"`` is ``"numba"``. Both give the same numbers to
-        round-off. The geometry itself is always computed with vectorised
-        numpy (its exponentials vectorise there, and not in a numba loop).
+        round-off. With ``"numba"`` the geometry of the built-in kernels is
+        computed by compiled loops too (other kernels use the numpy path).
 
     Returns
     -------
@@ -133,8 +133,9 @@ def pair_geometry(
     ------
     ValueError
         For a wrong shape of ``positions`` or ``smoothing_length``, an ``n_real``
-        outside ``[0, n_total]``, a pair index outside ``[0, n_total)`` or an
-        unknown ``backend``.
+        outside ``[0, n_total]``, a pair index outside ``[0, n_total)``, a pair
+        ``(k, k)`` or an unknown ``backend``. (A pair listed twice is not
+        detected; the neighbour-search contract lists each pair once.)
     """
     pos = np.asarray(positions, dtype=np.float64)
     if pos.ndim != 2 or pos.shape[1] != 2:
@@ -158,6 +159,13 @@ def pair_geometry(
         if lo < 0 or hi >= n_total:
             bad = lo if lo < 0 else hi
             raise ValueError(f"pair index {bad} is outside the allowed range [0, {n_total})")
+        same = np.flatnonzero(i == j)
+        if same.size:
+            k = int(same[0])
+            raise ValueError(
+                f"pairs[{k}] = ({int(i[k])}, {int(j[k])}) pairs a particle with itself; "
+                "self terms are added by the operators, pairs must have i != j"
+            )
     if n_real < n_total:
         keep = (i < n_real) | (j < n_real)
         if not keep.all():
@@ -166,6 +174,14 @@ def pair_geometry(
     uniform = n_total == 0 or bool(l.min() == l.max())
     zero = np.zeros(n_real)
     w_self = np.asarray(kernel.value(zero, zero, zero, l[:n_real]), dtype=np.float64)
+    if backend == "numba":
+        # Lazy import: the compiled module imports the kernel classes.
+        from riverice.sph._compiled_geometry import compiled_geometry
+
+        parts = compiled_geometry(kernel, pos, l, i, j, uniform)
+        if parts is not None:
+            dx, dy, r, w, gx, gy = parts
+            return PairGeometry(i, j, dx, dy, r, w, gx, gy, w_self, n_real, n_total, backend)
     x = pos[:, 0]
     y = pos[:, 1]
     dx = x[i] - x[j]
