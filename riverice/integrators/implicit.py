@@ -177,14 +177,33 @@ def internal_jacobian(problem: StepProblem, zeta: np.ndarray, eta: np.ndarray) -
 class LeapfrogImplicit(Integrator):
     """Leapfrog (eq. 35) with a linearly implicit viscous + drag velocity step.
 
-    See the module docstring. Parameters as for
-    :class:`~riverice.integrators.base.Integrator`.
+    See the module docstring.
+
+    Parameters
+    ----------
+    courant, max_time_step, max_growth : float
+        See :class:`~riverice.integrators.base.Integrator`.
+    stabilise_critical : bool
+        Use the capped viscosities of eq. 6 in the Jacobian also for parcels in
+        the critical state of eq. 50 (whose true stress does not depend on the
+        strain rate). The stress of those parcels stays eq. 50's; the extra
+        term is ``L (eps^(n+1) - eps^n)``, which vanishes at rest, so the static
+        jam is unchanged. Default False: tried on the quick Fig. 3
+        configuration at Courant 1.0 it did not remove the oscillation of the
+        parcels near the boom (95th-percentile speed still 6.5 cm/s at 5500 s);
+        the Courant number 0.3 did (see verification/fig3_static_jam.py).
     """
+
+    def __init__(self, courant: float = 1.0, max_time_step: float = 60.0,
+                 max_growth: float = 1.5, stabilise_critical: bool = False) -> None:
+        super().__init__(courant, max_time_step, max_growth)
+        self.stabilise_critical = bool(stabilise_critical)
 
     def _linear_parts(self, problem: StepProblem):
         p = problem.parcels
         n = p.n
-        zeta, eta = law_viscosities(problem.law, problem.rates, problem.pressure, p)
+        zeta, eta = law_viscosities(problem.law, problem.rates, problem.pressure, p,
+                                    include_critical=self.stabilise_critical)
         a_mat = internal_jacobian(problem, zeta, eta)
         if problem.damping_rate > 0:
             z = damping_operator(problem)

@@ -15,13 +15,16 @@ from riverice.parcels import Parcels
 
 
 def law_viscosities(law: ConstitutiveLaw, rates: StrainRates, pressure: np.ndarray,
-                    parcels: Parcels | None = None) -> tuple[np.ndarray, np.ndarray]:
+                    parcels: Parcels | None = None, include_critical: bool = False
+                    ) -> tuple[np.ndarray, np.ndarray]:
     """Bulk and shear viscosities (zeta, eta) of ``law`` at ``rates``, Pa s.
 
     - A law with a ``viscosities(rates, pressure, parcels)`` method is asked.
     - ``"viscous-plastic"``: eq. 6 with the law's floor Delta_min; parcels in
       the critical state of eq. 50 have a stress independent of the strain
-      rate, so zero viscosity.
+      rate, so zero viscosity (``include_critical=True``: the capped
+      viscosities of eq. 6 for them too, see
+      :class:`~riverice.integrators.LeapfrogImplicit`).
     - ``"linear-viscous"``: its constants.
     - Any other law: zeros (its stress is treated explicitly).
     """
@@ -34,7 +37,8 @@ def law_viscosities(law: ConstitutiveLaw, rates: StrainRates, pressure: np.ndarr
         from riverice.laws.viscous_plastic import hibler_viscosities
 
         zeta, eta = hibler_viscosities(rates, pressure, law.e, law.delta_min)
-        if parcels is not None and getattr(law, "stoppage", "off") != "off":
+        if (parcels is not None and getattr(law, "stoppage", "off") != "off"
+                and not include_critical):
             crit = parcels.critical
             zeta = np.where(crit, 0.0, zeta)
             eta = np.where(crit, 0.0, eta)
