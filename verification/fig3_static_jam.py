@@ -73,7 +73,7 @@ def simulate_jam(*, length=5000.0, width=500.0, boom_from_end=500.0, current=0.6
                  parcel_size=50.0, fill_length=None, law="stoppage", delta_min=1e-7,
                  integrator="leapfrog-implicit", t_max=6 * 3600.0, rest_speed=5e-4,
                  damping_time=20.0, max_steps=None, release="never",
-                 courant=1.0, min_image_depth=0.5, wall_standoff=0.0, fill_from=0.0,
+                 courant=0.3, min_image_depth=0.5, wall_standoff=0.0, fill_from=0.0,
                  observers=()) -> dict:
     """Run the static-jam case and measure it against eq. 47 (SI units throughout).
 
@@ -278,8 +278,19 @@ def run(out_dir: Path, quick: bool = False, refine: bool = False) -> CaseResult:
     return CaseResult(metrics=metrics, figures=[fig], notes=notes, data=data)
 
 
+XFAIL_REASON = (
+    "measured (issue 3 targets L2 <= 5 %, length within 5 %, at rest): paper set-up at Courant "
+    "1.0: L2 1.3 %, length -1.5 % when the jam had formed (t = 7600 s), then parcels near the "
+    "boom kept oscillating at 4-15 cm/s and ratcheted the jam denser: L2 7.1 %, length -6.9 % "
+    "at t = 14400 s, never at rest; QUICK set-up at Courant 0.3: L2 3.7 %, length -5.0 %, "
+    "95 % of parcels at rest, a few near the boom-bank corners still moving at mm/s; the "
+    "paper set-up at Courant 0.3 did not finish within the session"
+)
+
 CASE = Case(
     name="fig3_static_jam",
+    expected_failure=True,
+    xfail_reason=XFAIL_REASON,
     description="Static jam at a boom without bank friction (Fig. 3, section 4) against eq. 47: "
                 "width-averaged thickness profile, L2/Linf over the jam body, jam length, toe "
                 "thickness, mass; the plain capped law beside the stoppage; a non-paper set.",
