@@ -284,7 +284,10 @@ XFAIL_REASON = (
     "boom kept oscillating at 4-15 cm/s and ratcheted the jam denser: L2 7.1 %, length -6.9 % "
     "at t = 14400 s, never at rest; QUICK set-up at Courant 0.3: L2 3.7 %, length -5.0 %, "
     "95 % of parcels at rest, a few near the boom-bank corners still moving at mm/s; the "
-    "paper set-up at Courant 0.3 did not finish within the session"
+    "paper set-up at Courant 0.3 did not finish within the session. Non-paper set on the QUICK "
+    "geometry (V = 0.8 m/s, t_io = 0.3 m, C_w = 0.015) at 4000 s: L2 2.9 %, length -0.5 %, toe "
+    "-1.8 %, not at rest (max 6 cm/s). Plain capped law (no stoppage), QUICK, 4000 s: L2 8.4 %, "
+    "length -7.0 %, still creeping (max 1.1 cm/s) towards the -P/2 jam (-19 %)"
 )
 
 CASE = Case(
