@@ -289,7 +289,8 @@ XFAIL_REASON = (
     "stopped, but 1-3 parcels near the boom-bank corners still moving at ~5 cm/s, so not "
     "'at rest' by the 0.5 mm/s criterion; boom load 3.58 kN/m (drag balance 3.55). Non-paper "
     "set on the QUICK geometry (V = 0.8 m/s, t_io = 0.3 m, C_w = 0.015) at 4000 s: L2 2.9 %, "
-    "length -0.5 %, toe -1.8 %, not at rest (max 6 cm/s). Plain capped law (no stoppage), QUICK, 4000 s: L2 8.4 %, "
+    "length -0.5 %, toe -1.8 %, not at rest (max 6 cm/s). Plain capped law (no stoppage), "
+    "QUICK, 4000 s: L2 8.4 %, "
     "length -7.0 %, still creeping (max 1.1 cm/s) towards the -P/2 jam (-19 %)"
 )
 
