@@ -100,6 +100,7 @@ riverice_gallery = [
     "compare_kernels.py",
     ("compare_neighbour_searches.py", ["--max-n", "10000", "--repeats", "1", "--out", "{out}"]),
     ("compare_boundaries.py", ["{out}", "--quick"]),
+    "compare_laws.py",
 ]
 riverice_gallery_timeout = 180
 riverice_verify_mode = os.environ.get("RIVERICE_DOCS_VERIFY", "committed")
