@@ -958,11 +958,153 @@ paper, where in addition the jam is thick and partly grounded.
 ]
 
 
+# ---------------------------------------------------------------------------------------
+# 5. The static jam against theory, with and without bank friction
+# ---------------------------------------------------------------------------------------
+
+JAM_THEORY = [
+    md(
+        r"""
+# 5. The static jam against theory, with and without bank friction
+
+Section 4 of the paper verifies the model on an idealised jam: a straight channel
+5000 m long and 500 m wide, a uniform current of 0.6 m/s, no wind, no surface slope, and
+a boom 500 m from the downstream end that holds all the ice. 900 parcels of 50 m by
+50 m (0.2 m thick, concentration 0.6) drift onto the boom and jam. At rest, the jam's
+internal resistance balances the water drag. Two analytic answers exist:
+
+* **without bank friction**, eq. 47 (derived from the corrected eq. 46, see the errata):
+  $t_i^2 = t_{io}^2 + \dfrac{2\rho C_w V^2}{K_p(1-\rho_i/\rho)\rho_i g}\,x_j$, with
+  $K_p = \tan^2(\pi/4+\phi/2)$ and $x_j$ measured from the head of the jam;
+* **with bank friction**, eqs. 48--49 (Pariset & Hausser):
+  $t_i = t_{eq}\left(1 - e^{-2\mu_1 x_j/B}\right)^{1/2}$, which levels off at the
+  equilibrium thickness $t_{eq}$ where the banks carry the drag.
+
+This notebook works out both for the paper's case with `riverice.analytic`, including
+the ice-volume bookkeeping that fixes how long the jam is.
+"""
+    ),
+    SETUP,
+    code(
+        """
+from riverice import analytic
+
+case = dict(v_water=0.6, c_w=0.02)               # current (m/s) and drag coefficient
+t_io, N, width, boom_x = 0.2, 0.6, 500.0, 4500.0
+volume = analytic.ice_volume_per_width(N, t_io, boom_x)   # N t L, m^2 per metre of width
+print(f"ice per unit width: {volume:.0f} m^2")
+"""
+    ),
+    md(
+        """
+## How long is the jam? Volume bookkeeping
+
+Parcels keep their mass, so the integral of $N t$ along the channel is the same before
+the ice drifts (0.6 x 0.2 m x 4500 m) and in the jam, where $N = N_{max} = 0.6$. Solving
+$N_{max}\\int_0^L t(x_j)\\,dx_j = 540$ m$^2$ for $L$:
+"""
+    ),
+    code(
+        """
+L47, toe47 = analytic.jam_length_eq47(volume, t_io=t_io, **case)
+L48, toe48 = analytic.jam_length_eq48(volume, width=width, **case)
+t_eq = analytic.equilibrium_thickness_eq49(width=width, **case)
+mu1, mu2 = analytic.pariset_hausser_coefficients(46.0, N)
+print(f"eq. 47 (no bank friction): jam {L47:.0f} m long, {toe47:.2f} m thick at the boom")
+print(f"eqs. 48-49 (bank friction): jam {L48:.0f} m long, {toe48:.2f} m at the boom, "
+      f"t_eq = {t_eq:.2f} m (mu_1 = {mu1:.3f}, mu_2 = {mu2:.3f})")
+"""
+    ),
+    code(
+        """
+x = np.linspace(3000.0, 4600.0, 1601)
+fig, ax = plt.subplots(figsize=(9, 4))
+for theory, kw, label in [("eq47", dict(t_io=t_io), "eq. 47, no bank friction"),
+                          ("eq48", dict(width=width), "eqs. 48-49, bank friction")]:
+    prof = analytic.static_jam_profile(x, boom_x=boom_x, ice_per_width=volume, theory=theory,
+                                       **kw, **case)
+    ax.plot(prof.x, prof.thickness, label=f"{label}: L = {prof.length:.0f} m")
+ax.axvline(boom_x, color="k", lw=3, label="boom")
+ax.set_xlabel("x along the channel (m), current to the right")
+ax.set_ylabel("thickness (m)")
+ax.legend(fontsize=8);
+"""
+    ),
+    md(
+        """
+With bank friction the thickness rises steeply near the head -- eqs. 48--49 treat the
+ice as a continuum, so the head starts from zero rather than from $t_{io}$ -- and then
+flattens towards $t_{eq} = 1.65$ m, because the banks carry a growing share of the drag.
+This jam (920 m) is not long enough to reach $t_{eq}$: it ends at 1.33 m at the boom.
+It is longer than the eq. 47 jam because the same ice is spread thinner near the boom.
+
+## The rest stress matters: $-P$ or $-P/2$
+
+Eq. 47 assumes the jam at rest carries $\\sigma_{xx} = -P$, the isotropic compressive
+strength (the yield point of the corrected eqs. 22--24). A viscous-plastic law with a
+viscosity cap relaxes to $-P/2$ at rest (tutorial 3), which doubles the slope of $t^2$:
+"""
+    ),
+    code(
+        """
+for factor in [1.0, 0.5]:
+    L, toe = analytic.jam_length_eq47(volume, t_io=t_io, rest_stress_factor=factor, **case)
+    print(f"rest stress {-factor:+.1f} P: jam {L:.0f} m long, {toe:.2f} m at the boom")
+"""
+    ),
+    md(
+        """
+About 20 % shorter and thicker. A simulation that is meant to reproduce eq. 47 has to
+keep the plastic stress when the ice stops -- that is what the critical stoppage of
+eq. 50 is for, and why riverice lets you choose what it freezes (`stoppage=`). The
+verification page of these docs reports riverice's own simulated jams against both
+profiles, with the measured errors.
+
+## Sensitivity
+
+The drag grows with the square of the current, so faster water makes a much thicker,
+shorter jam for the same ice:
+"""
+    ),
+    code(
+        """
+speeds = np.linspace(0.3, 1.2, 10)
+for name, fn in [("eq. 47", lambda v: analytic.jam_length_eq47(volume, t_io=t_io, v_water=v,
+                                                               c_w=0.02)),
+                 ("eq. 48", lambda v: analytic.jam_length_eq48(volume, width=width, v_water=v,
+                                                               c_w=0.02))]:
+    lengths, toes = np.array([fn(v) for v in speeds]).T
+    plt.plot(speeds, toes, "o-", label=f"{name}: thickness at the boom")
+plt.xlabel("current V (m/s)")
+plt.ylabel("thickness at the boom (m)")
+plt.legend();
+"""
+    ),
+    md(
+        """
+## Exercises
+
+1. Show from eq. 46 that the toe thickness of eq. 47 grows like $V$ for a long jam
+   ($t^2 \\gg t_{io}^2$), and check it in the last figure.
+2. For the bank-friction jam, at what distance from the head does the thickness reach
+   95 % of $t_{eq}$? How does that distance scale with the width $B$?
+3. Double the ice supply (a 9000 m long field). How much longer does each jam get?
+   Why is the answer so different for eqs. 47 and 48?
+4. Run the verification case yourself (`riverice verify fig3_static_jam`, once the
+   simulator is installed) and compare its profile with the lines above. Where does
+   the simulated jam depart from theory, and why is the comparison only meaningful once
+   the jam is at rest?
+"""
+    ),
+]
+
+
 NOTEBOOKS = {
     "01_kernels_and_interpolation": (KERNELS, ["riverice.kernels.gaussian", "riverice.sph"]),
     "02_neighbour_searches": (NEIGHBOURS, ["riverice.neighbours.heapsort"]),
     "03_viscous_plastic_law": (LAW, ["riverice.laws.viscous_plastic", "riverice.analytic"]),
     "04_boundary_treatments": (BOUNDARIES, ["riverice.boundaries.images", "riverice.sph"]),
+    "05_static_jam_theory": (JAM_THEORY, ["riverice.analytic"]),
     "06_backwater_under_ice": (HYDRO, ["riverice.hydro.fem", "riverice.hydro.generators"]),
 }
 
