@@ -1090,8 +1090,9 @@ plt.legend();
    95 % of $t_{eq}$? How does that distance scale with the width $B$?
 3. Double the ice supply (a 9000 m long field). How much longer does each jam get?
    Why is the answer so different for eqs. 47 and 48?
-4. Run the verification case yourself (`riverice verify fig3_static_jam`, once the
-   simulator is installed) and compare its profile with the lines above. Where does
+4. Run the static-jam verification cases yourself (`riverice verify --list` shows them
+   once the ice simulator is part of riverice) and compare their profiles with the lines
+   above. Where does
    the simulated jam depart from theory, and why is the comparison only meaningful once
    the jam is at rest?
 """
