@@ -105,6 +105,11 @@ def point_sets(draw, max_n: int = 150):
     return p, radius, window
 
 
+def plain_python(compiled):
+    """The plain-Python function behind a numba dispatcher (itself under NUMBA_DISABLE_JIT)."""
+    return getattr(compiled, "py_func", compiled)
+
+
 def _lattice_case(n: int = 2000) -> tuple[np.ndarray, np.ndarray]:
     p = jittered_lattice(n, seed=3)
     return p, np.random.default_rng(4).uniform(0.5, 2.5, p.shape[0])
@@ -160,6 +165,19 @@ class NeighbourSearchContract:
         found = self.make().pairs(p, radius, window)
         self.check_pairs(found)
         assert found.as_set() == expected
+
+    @pytest.mark.parametrize("guess", [0.0, 0.5, 100.0])
+    def test_output_buffer_guess_does_not_change_the_pairs(self, guess):
+        """A too-small first buffer makes the compiled search run again, exactly."""
+        p, radius = _lattice_case()
+        search = self.make()
+        if not hasattr(search, "_pairs_per_parcel"):
+            pytest.skip("this method sizes its output itself")
+        search._pairs_per_parcel = guess
+        found = search.pairs(p, radius, "circle")
+        self.check_pairs(found)
+        assert found.as_set() == _lattice_reference("circle")
+        assert search._pairs_per_parcel == pytest.approx(len(found) / p.shape[0])
 
     def test_hand_worked_examples(self):
         s = self.make()
@@ -280,7 +298,7 @@ def test_heapsort_sorts(values):
     np.testing.assert_array_equal(keys[order], np.sort(keys))
     # the plain-Python path (what NUMBA_DISABLE_JIT=1 runs) gives the same sort
     k2, items = keys.copy(), np.arange(keys.size)
-    heapsort_segment.py_func(k2, items, 0, keys.size)
+    plain_python(heapsort_segment)(k2, items, 0, keys.size)
     np.testing.assert_array_equal(k2, np.sort(keys))
     np.testing.assert_array_equal(keys[items], k2)
 
@@ -305,7 +323,7 @@ def test_pair_rule_copies_agree(module):
                     big = max(ra, rb)
                     circle = dx * dx + dy * dy < big * big
                     square = abs(dx) < big and abs(dy) < big
-                    for fn in (module.in_window, module.in_window.py_func):
+                    for fn in (module.in_window, plain_python(module.in_window)):
                         assert fn(dx, dy, ra, rb, False) == circle
                         assert fn(dx, dy, ra, rb, True) == square
 
@@ -399,3 +417,22 @@ def test_comparison_detects_a_disagreeing_method(monkeypatch):
                 comparison.Variant("drops", "test-drops-one"))  # fmt: skip
     result = comparison.compare_at(200, variants, repeats=1)
     assert not result.agree and result.disagreeing == ["drops"]
+
+
+def test_benchmark_script_runs_on_a_small_size(capsys):
+    """Smoke test of benchmarks/bench_neighbours.py (its timings are not judged here)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(
+        "bench_neighbours", ROOT / "benchmarks" / "bench_neighbours.py"
+    )
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    result = bench.bench_size(3000, 1, bench.METHODS)
+    assert result["agree"] and all(result["agree"].values())
+    assert result["pairs"] > 3000
+    bench.print_table([result])
+    bench.print_targets([result])
+    out = capsys.readouterr().out
+    assert "every method's pair set equals cKDTree's" in out
+    assert "not run: no target verdicts" in out
