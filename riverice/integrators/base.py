@@ -144,14 +144,18 @@ def leapfrog_positions(position: np.ndarray, v_old: np.ndarray, v_new: np.ndarra
 class Integrator(ABC):
     """Advance the parcels one step: time step (eq. 36), velocity, positions (eq. 35).
 
-    Parameters common to all integrators
-    ------------------------------------
+    Parameters
+    ----------
     courant : float
         beta of eq. 36 (paper: 1.0).
     max_time_step : float
         Upper bound on dt, s.
     max_growth : float
         dt may grow at most by this factor from one step to the next.
+
+    Notes
+    -----
+    These parameters are common to all integrators.
     """
 
     def __init__(self, courant: float = 1.0, max_time_step: float = 60.0,
