@@ -59,6 +59,7 @@ exclude_patterns = [
     "generated/invariants.rst",
     "generated/verification/**",
     "verification_report",
+    "gallery_results",
     "snippets",
     "**.ipynb_checkpoints",
     "jupyter_execute",
@@ -95,11 +96,14 @@ riverice_gallery_mode = os.environ.get("RIVERICE_DOCS_GALLERY", "run")
 #: ``python verification/<script> --quick --output <dir>``; a ``(name, [args])`` entry
 #: gives its own arguments, with ``{out}`` standing for the output folder. Each run must
 #: write PNGs into the folder (and may write ``summary.md`` there) within
-#: ``riverice_gallery_timeout`` seconds.
+#: ``riverice_gallery_timeout`` seconds. A ``{"script": ..., "args": [...]}`` entry is too
+#: slow for a docs build: its outputs are committed in ``docs/gallery_results/<name>/`` by
+#: ``python docs/update_gallery.py`` and only copied at build time.
 riverice_gallery = [
     "compare_kernels.py",
     ("compare_neighbour_searches.py", ["--max-n", "10000", "--repeats", "1", "--out", "{out}"]),
-    ("compare_boundaries.py", ["{out}", "--quick"]),
+    # slow (three jam simulations): outputs committed in docs/gallery_results/
+    {"script": "compare_boundaries.py", "args": ["{out}", "--quick"]},
     "compare_laws.py",
 ]
 riverice_gallery_timeout = 180

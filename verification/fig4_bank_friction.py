@@ -119,9 +119,8 @@ def simulate_bank_jam(
     from riverice.forces import ExternalForces
     from riverice.geometry.channel import Channel
     from riverice.hydro.prescribed import UniformCurrent
-    from riverice.simulation import Simulation, lattice_parcels
-
     from riverice.laws import ViscousPlasticLaw
+    from riverice.simulation import Simulation, lattice_parcels
 
     x_boom = length - boom_from_end
     channel = Channel.straight(length, width, booms_at=(x_boom,))

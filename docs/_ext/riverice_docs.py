@@ -119,7 +119,11 @@ def run_comparison(
 
 
 def gallery_page(
-    script: Path, outdir: Path, ran: bool, args: tuple[str, ...] = DEFAULT_ARGS
+    script: Path,
+    outdir: Path,
+    ran: bool,
+    args: tuple[str, ...] = DEFAULT_ARGS,
+    committed: bool = False,
 ) -> str:
     """MyST page for one comparison script."""
     doc = _docstring(script).strip()
@@ -128,12 +132,23 @@ def gallery_page(
     lines = [f"# {title}", "", body.strip(), ""]
     rel = f"../../../verification/{script.name}"
     shown = " ".join(a.format(out="out/") for a in args)
-    lines += [
-        f"Script: `verification/{script.name}`. This page shows the run "
-        f"`PYTHONPATH=. python verification/{script.name} {shown}` made during the "
-        "documentation build (a reduced size; see the script for the full comparison).",
-        "",
-    ]
+    if committed:
+        stamp = outdir / "RUN.txt"
+        when = stamp.read_text(encoding="utf-8").strip() if stamp.exists() else "an earlier run"
+        lines += [
+            f"Script: `verification/{script.name}`. It is too slow to run during a "
+            f"documentation build; this page shows the outputs of "
+            f"`PYTHONPATH=. python verification/{script.name} {shown}` committed with the "
+            f"docs ({when}). Refresh them with `python docs/update_gallery.py`.",
+            "",
+        ]
+    else:
+        lines += [
+            f"Script: `verification/{script.name}`. This page shows the run "
+            f"`PYTHONPATH=. python verification/{script.name} {shown}` made during the "
+            "documentation build (a reduced size; see the script for the full comparison).",
+            "",
+        ]
     if ran:
         for png in sorted(outdir.glob("*.png")):
             lines += [f"```{{image}} {outdir.name}/{png.name}", ":width: 90%", "```", ""]
@@ -148,13 +163,12 @@ def gallery_page(
             text = "\n".join(stdout.read_text(encoding="utf-8").rstrip().splitlines()[-60:])
             lines += ["## Output of this build's run", "", "```text", text, "```", ""]
     else:
-        lines += [
-            "```{note}",
-            "This build did not run the script (``RIVERICE_DOCS_GALLERY=off``), so no",
-            "figure is shown.",
-            "```",
-            "",
-        ]
+        why = (
+            "no committed outputs exist yet (run `python docs/update_gallery.py`)"
+            if committed
+            else "this build did not run the script (`RIVERICE_DOCS_GALLERY=off`)"
+        )
+        lines += ["```{note}", f"No figure is shown: {why}.", "```", ""]
     lines += ["## Source", "", f"```{{literalinclude}} {rel}", ":language: python", "```", ""]
     return "\n".join(lines)
 
@@ -164,8 +178,13 @@ def build_gallery(app: Sphinx, root: Path, generated: Path) -> None:
     target = generated / "gallery"
     target.mkdir(parents=True, exist_ok=True)
     wanted = set()
+    committed_dir = Path(app.srcdir) / "gallery_results"
     for entry in app.config.riverice_gallery:
-        name, args = (entry, DEFAULT_ARGS) if isinstance(entry, str) else (entry[0], entry[1])
+        committed = isinstance(entry, dict)
+        if committed:
+            name, args = entry["script"], entry.get("args", DEFAULT_ARGS)
+        else:
+            name, args = (entry, DEFAULT_ARGS) if isinstance(entry, str) else (entry[0], entry[1])
         args = tuple(args)
         script = root / "verification" / name
         stem = Path(name).stem
@@ -175,6 +194,17 @@ def build_gallery(app: Sphinx, root: Path, generated: Path) -> None:
             continue
         outdir = target / stem
         ran = False
+        if committed:
+            # too slow for a docs build: show the outputs committed by docs/update_gallery.py
+            if outdir.exists():
+                shutil.rmtree(outdir)
+            if (committed_dir / stem).is_dir() and any((committed_dir / stem).glob("*.png")):
+                shutil.copytree(committed_dir / stem, outdir)
+                ran = True
+            _write_if_changed(
+                target / f"{stem}.md", gallery_page(script, outdir, ran, args, committed=True)
+            )
+            continue
         if app.config.riverice_gallery_mode == "run":
             ok, message = run_comparison(
                 script, outdir, root, app.config.riverice_gallery_timeout, args
