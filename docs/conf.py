@@ -103,7 +103,7 @@ riverice_gallery = [
     "compare_kernels.py",
     ("compare_neighbour_searches.py", ["--max-n", "10000", "--repeats", "1", "--out", "{out}"]),
     # slow (three jam simulations): outputs committed in docs/gallery_results/
-    {"script": "compare_boundaries.py", "args": ["{out}", "--quick"]},
+    {"script": "compare_boundaries.py"},
     "compare_laws.py",
 ]
 riverice_gallery_timeout = 180
