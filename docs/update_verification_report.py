@@ -1,8 +1,8 @@
 """Refresh the verification report included in the docs (``docs/verification_report/``).
 
-Runs ``riverice verify --quick`` into that folder. Commit the result: the docs build
-includes it (``RIVERICE_DOCS_VERIFY=committed``, the default). A failing case is kept in
-the report as it is, never removed.
+Runs ``riverice verify --quick [CASE ...]`` into that folder (all cases by default).
+Commit the result: the docs build includes it (``RIVERICE_DOCS_VERIFY=committed``, the
+default). A failing case is kept in the report as it is, never removed.
 """
 
 from __future__ import annotations
@@ -19,12 +19,12 @@ ROOT = DOCS.parent
 TARGET = DOCS / "verification_report"
 
 
-def main() -> int:
-    """Run the quick verification into ``docs/verification_report``; return its exit status."""
+def main(cases: list[str]) -> int:
+    """Run the quick verification (all cases, or those named) into ``docs/verification_report``."""
     if TARGET.exists():
         shutil.rmtree(TARGET)
     env = dict(os.environ, PYTHONPATH=str(ROOT), MPLBACKEND="Agg")
-    cmd = [sys.executable, "-m", "riverice.cli", "verify", "--quick", "--out", str(TARGET)]
+    cmd = [sys.executable, "-m", "riverice.cli", "verify", "--quick", "--out", str(TARGET), *cases]
     status = subprocess.call(cmd, cwd=ROOT, env=env)
     report_json = TARGET / "report.json"
     if not report_json.exists():
@@ -41,4 +41,4 @@ def main() -> int:
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    raise SystemExit(main(sys.argv[1:]))
