@@ -1060,6 +1060,53 @@ eq. 50 is for, and why riverice lets you choose what it freezes (`stoppage=`). T
 verification page of these docs reports riverice's own simulated jams against both
 profiles, with the measured errors.
 
+## What riverice's simulated jams give
+
+Simulating the paper's jam to rest takes far longer than a tutorial should (thousands of
+steps for 900 parcels). The verification runner does it: `riverice verify` runs the cases
+`fig3_static_jam` (no bank friction, against eq. 47) and `fig4_bank_friction` (against
+eqs. 48--49), and the documentation carries the report of its last quick run. The next
+cell reads that report -- it shows whatever the last run measured, pass or fail, and
+says so when a case is not in it.
+"""
+    ),
+    code(
+        """
+import json
+from pathlib import Path
+
+from IPython.display import Image, display
+
+import riverice
+
+report_dir = Path(riverice.__file__).resolve().parents[1] / "docs" / "verification_report"
+report_file = report_dir / "report.json"
+report = json.loads(report_file.read_text()) if report_file.exists() else {"cases": []}
+print(f"report of {report.get('created_utc', '-')}, quick mode: {report.get('quick')}")
+
+
+def number(x):
+    return f"{x:.4g}" if isinstance(x, float) else str(x)
+
+
+for name in ["fig3_static_jam", "fig4_bank_friction"]:
+    case = next((c for c in report["cases"] if c["name"] == name), None)
+    if case is None:
+        print(f"\\n{name}: not in this report (run `riverice verify {name}`)")
+        continue
+    print(f"\\n{name}: {case['status'].upper()}")
+    for m in case["metrics"]:
+        verdict = "pass" if m["passed"] else "FAIL"
+        print(f"  {m['name']}: {number(m['value'])} ({m['comparison']} "
+              f"{number(m['tolerance'])} {m['unit']}) {verdict}")
+    if case.get("error"):
+        print("  error:", case["error"].strip().splitlines()[-1])
+    for figure in case["figures"]:
+        display(Image(filename=str(report_dir / figure), width=600))
+"""
+    ),
+    md(
+        r"""
 ## Sensitivity
 
 The drag grows with the square of the current, so faster water makes a much thicker,
