@@ -277,6 +277,7 @@ def verification_page(report: dict, descriptions: dict[str, str]) -> str:
         "     - wall time (s)",
     ]
     cases = report.get("cases", [])
+    missing = sorted(set(descriptions) - {c["name"] for c in cases})
     for c in cases:
         metrics = c.get("metrics", [])
         ok = sum(bool(m.get("passed")) for m in metrics)
@@ -285,6 +286,16 @@ def verification_page(report: dict, descriptions: dict[str, str]) -> str:
             f"     - **{str(c.get('status', '?')).upper()}**",
             f"     - {ok}/{len(metrics)}",
             f"     - {c.get('wall_time_s', float('nan')):.2f}",
+        ]
+    if missing:
+        lines += [
+            "",
+            ".. note::",
+            "",
+            "   Cases that exist but were not run for this report (run them with",
+            "   ``riverice verify --quick NAME``): "
+            + ", ".join(f"``{name}``" for name in missing)
+            + ".",
         ]
     for c in cases:
         title = f"{c['name']}: {str(c.get('status', '?')).upper()}"
