@@ -97,13 +97,18 @@ riverice_gallery_mode = os.environ.get("RIVERICE_DOCS_GALLERY", "run")
 #: gives its own arguments, with ``{out}`` standing for the output folder. Each run must
 #: write PNGs into the folder (and may write ``summary.md`` there) within
 #: ``riverice_gallery_timeout`` seconds. A ``{"script": ..., "args": [...]}`` entry is too
-#: slow for a docs build: its outputs are committed in ``docs/gallery_results/<name>/`` by
-#: ``python docs/update_gallery.py`` and only copied at build time.
+#: slow for a docs build: its outputs are committed (in ``"results"``, a folder of the
+#: repository, else ``docs/gallery_results/<name>/`` written by ``docs/update_gallery.py``)
+#: and only copied at build time.
 riverice_gallery = [
     "compare_kernels.py",
     ("compare_neighbour_searches.py", ["--max-n", "10000", "--repeats", "1", "--out", "{out}"]),
-    # slow (three jam simulations): outputs committed in docs/gallery_results/
-    {"script": "compare_boundaries.py"},
+    # slow (full-size jam simulations): show the run committed by the boundaries work
+    {
+        "script": "compare_boundaries.py",
+        "args": [],
+        "results": "verification/results/boundaries/compare_boundaries",
+    },
     "compare_laws.py",
 ]
 riverice_gallery_timeout = 180

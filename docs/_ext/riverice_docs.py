@@ -124,24 +124,28 @@ def gallery_page(
     ran: bool,
     args: tuple[str, ...] = DEFAULT_ARGS,
     committed: bool = False,
+    where: str = "docs/gallery_results",
+    readme: str | None = None,
 ) -> str:
     """MyST page for one comparison script."""
     doc = _docstring(script).strip()
     title, _, body = doc.partition("\n")
     title = title.strip().rstrip(".") or script.stem
-    lines = [f"# {title}", "", body.strip(), ""]
+    # the docstring is reST (roles, literals, literal blocks): render it as such
+    lines = [f"# {title}", "", "```{eval-rst}", body.strip(), "```", ""]
     rel = f"../../../verification/{script.name}"
     shown = " ".join(a.format(out="out/") for a in args)
     if committed:
         stamp = outdir / "RUN.txt"
-        when = stamp.read_text(encoding="utf-8").strip() if stamp.exists() else "an earlier run"
+        when = stamp.read_text(encoding="utf-8").strip() if stamp.exists() else "see there"
         lines += [
             f"Script: `verification/{script.name}`. It is too slow to run during a "
-            f"documentation build; this page shows the outputs of "
-            f"`PYTHONPATH=. python verification/{script.name} {shown}` committed with the "
-            f"docs ({when}). Refresh them with `python docs/update_gallery.py`.",
+            f"documentation build; this page shows the outputs of a run committed in "
+            f"`{where}/` ({when}).",
             "",
         ]
+        if readme:
+            lines += [f"How they were made: `{readme}`.", ""]
     else:
         lines += [
             f"Script: `verification/{script.name}`. This page shows the run "
@@ -198,11 +202,16 @@ def build_gallery(app: Sphinx, root: Path, generated: Path) -> None:
             # too slow for a docs build: show the outputs committed by docs/update_gallery.py
             if outdir.exists():
                 shutil.rmtree(outdir)
-            if (committed_dir / stem).is_dir() and any((committed_dir / stem).glob("*.png")):
-                shutil.copytree(committed_dir / stem, outdir)
+            source = root / entry["results"] if "results" in entry else committed_dir / stem
+            if source.is_dir() and any(source.glob("*.png")):
+                shutil.copytree(source, outdir)
                 ran = True
+            where = source.relative_to(root).as_posix()
+            notes = source.parent / "README.md"
+            readme = notes.relative_to(root).as_posix() if notes.exists() else None
             _write_if_changed(
-                target / f"{stem}.md", gallery_page(script, outdir, ran, args, committed=True)
+                target / f"{stem}.md",
+                gallery_page(script, outdir, ran, args, committed=True, where=where, readme=readme),
             )
             continue
         if app.config.riverice_gallery_mode == "run":
