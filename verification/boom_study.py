@@ -96,6 +96,7 @@ def build(params: reach.ReachParameters, *, spacing: float = 50.0, n_across: int
     converged, steps, residual = reach.spin_up(hydro, max_time=spin_up_hours * HOUR)
     spin_wall = time.perf_counter() - t0
     hydro.time = 0.0
+    _hold_water_step(hydro)
     left, right, boom_line = reach.banks_and_boom(params, stations=n_along + 1)
     channel = Channel(left, right, [Boom(boom_line, name="RM16", n_bins=10)])
     empty = Parcels.from_arrays(np.zeros((0, 2)), np.zeros(0), np.zeros(0), np.zeros(0),
@@ -129,6 +130,41 @@ def build(params: reach.ReachParameters, *, spacing: float = 50.0, n_across: int
     return sim, hydro, info
 
 
+def _hold_water_step(hydro, margin: float = 0.7) -> None:
+    """Work around a time-step ratchet in ``FiniteElementShallowWater.run`` (reported).
+
+    ``run`` shortens its last step to land on the coupling time and then keeps
+    the shortened step as its "previous step" for the next call, so with one
+    call per ice step the water step shrinks call after call (measured on this
+    reach: 36 water steps per 60 s at the first call, 675 at the twelfth, the
+    stability limit staying at 1.93 s). Here each coupling call transfers the
+    ice cover, then fixes the water step at ``margin`` x the stability limit of
+    the new state; should the limit fall below that step within the call, the
+    step is halved and the call continues (``step`` checks before it changes
+    anything). Same arithmetic as ``advance`` otherwise.
+    """
+    import riverice.hydro.fem as fem
+
+    def advance_with_fixed_step(dt, parcels=None):
+        if parcels is not None:
+            hydro.set_ice_cover(fem.ice_cover_from_parcels(
+                hydro.mesh, parcels, max_concentration=hydro.max_concentration))
+        hydro.fixed_time_step = None
+        hydro.fixed_time_step = margin * hydro.stable_time_step()
+        until = hydro.time + dt
+        for _ in range(20):
+            try:
+                hydro.run(until)
+                return
+            except ValueError as exc:
+                if "stability limit" not in str(exc):
+                    raise
+                hydro.fixed_time_step *= 0.5
+        hydro.run(until)
+
+    hydro.advance = advance_with_fixed_step
+
+
 def _centre_points(params, s):
     c = reach.centreline(params)
     seg = np.hypot(*np.diff(c, axis=0).T)
@@ -152,7 +188,8 @@ class Recorder:
         p = sim.parcels
         self.peak_parcels = max(self.peak_parcels, p.n)
         for ts in self.snapshot_times:
-            if ts not in self.snapshots and sim.time >= ts - 1e-6:
+            if ts not in self.snapshots and sim.time >= ts - 1e-6 and not any(
+                    abs(v["time"] - sim.time) < 1e-6 for v in self.snapshots.values()):
                 self.snapshots[ts] = {"x": p.position[:, 0].copy(), "y": p.position[:, 1].copy(),
                                       "t": p.thickness.copy(), "grounded": p.grounded.copy(),
                                       "time": sim.time}
@@ -203,6 +240,8 @@ def run_case(params: reach.ReachParameters, hours: float, out: Path, *,
     except Exception as exc:  # keep what was obtained; report the failure
         error = f"{type(exc).__name__}: {exc}"
     wall = time.perf_counter() - t0
+    rec.snapshot_times.append(sim.time)  # the final state is always mapped
+    rec(sim)
     if profiler is not None:
         profiler.stop()
         (out / "profile.txt").write_text(profiler.output_text(unicode=False, color=False))
@@ -420,7 +459,9 @@ def main(argv=None) -> int:
     ap.add_argument("--spin-up-hours", type=float, default=4.0)
     ap.add_argument("--profile", action="store_true")
     ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--boom-limit", type=float, default=15e3)
+    ap.add_argument("--boom-limits", default="0",
+                    help="comma-separated design loads of the boom, N/m (0 = 100 %% effective)")
+    ap.add_argument("--discharges", default="566,850", help="comma-separated, m^3/s")
     ap.add_argument("--max-wall", type=float, default=math.inf,
                     help="stop a run after this many wall-clock seconds (results still written)")
     ap.add_argument("--out", type=Path, default=Path("boom-study-output"))
@@ -440,10 +481,10 @@ def main(argv=None) -> int:
     os.environ["PYTHONPATH"] = os.pathsep.join(
         [here, *[p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]])
     members = sweep_members([
-        parse_vary("hydraulics.discharge=566,850"),
+        parse_vary(f"hydraulics.discharge={args.discharges}"),
         parse_vary("processes.entrainment=true"),
         parse_vary("processes.erosion=true"),
-        parse_vary(f"processes.boom_limit=0,{args.boom_limit:g}"),
+        parse_vary(f"processes.boom_limit={args.boom_limits}"),
     ])
     result = run_sweep(members, BoomStudyMember(args.hours, max_wall=args.max_wall, **kw),
                        args.out,
