@@ -287,3 +287,26 @@ def test_inflow_distribution_follows_conveyance_under_a_level_surface():
     level[b.inflow] += 0.1 * b.inflow_length[1] / b.inflow_length.sum()
     q3 = model._inflow_targets(0.0, model._ice_state(level))
     assert np.allclose(q2, q3, rtol=1e-12)  # only the section-mean level matters
+
+
+def test_repeated_short_runs_keep_the_time_step_near_the_limit():
+    """Regression (bug report: sub-steps fell from ~1.3 s to ~0.02 s on a 5 km reach).
+
+    ``run`` used to shorten its last steps to land on ``until`` and the next call kept
+    that shortened step (to avoid a leapfrog restart), so every coupling interval that
+    was not a multiple of the step ratcheted the step down, without limit.
+    """
+    mesh, model = channel()
+    limit = model.stable_time_step()
+    taken = []
+    for _ in range(30):
+        until = model.time + 7.3 * limit  # not a multiple of the step
+        start = model.steps
+        model.run(until)
+        taken.append((until - model.time, model._dt_prev, model.steps - start))
+    assert abs(model.time - 30 * 7.3 * limit) < 1e-9 * model.time
+    smallest = min(dt for _, dt, _ in taken)
+    assert smallest > 0.5 * limit, (smallest, limit)
+    # no drift: the number of steps per call stays that of the first calls
+    counts = [k for _, _, k in taken]
+    assert max(counts) <= counts[0] + 1, counts

@@ -268,6 +268,7 @@ class FiniteElementShallowWater(Hydrodynamics):
         self._limit: float | None = None
         #: Steps between re-evaluations of the stability limit (dt keeps a 10 % margin).
         self.limit_interval = 10
+        self._limit_step = -1
         self._dt_prev: float | None = None
         self.last_rate = np.inf
         self._apply_boundaries(self._eta, self._qx, self._qy, self.time, self._ice_state(self._eta))
@@ -588,8 +589,7 @@ class FiniteElementShallowWater(Hydrodynamics):
         """
         if dt is None:
             dt = self._auto_time_step()
-        if self._limit is None or self.steps % self.limit_interval == 0:
-            self._limit = self.stable_time_step()
+        self._refresh_limit()
         limit = self._limit
         dt = check_positive("dt", dt)
         if dt > limit * (1.0 + 1e-9):
@@ -650,27 +650,46 @@ class FiniteElementShallowWater(Hydrodynamics):
         self.steps += 1
         return dt
 
+    def _refresh_limit(self) -> None:
+        """Re-evaluate the stability limit every ``limit_interval`` steps (once per step)."""
+        due = self.steps % self.limit_interval == 0 and self._limit_step != self.steps
+        if self._limit is None or due:
+            self._limit = self.stable_time_step()
+            self._limit_step = self.steps
+
     def _auto_time_step(self) -> float:
-        """The step ``step()`` would take: the fixed one, or the previous one while it stays
-        below the limit (so the leapfrog is not restarted), else 0.9 x the limit."""
+        """The step ``step()`` would take: the fixed one, else the previous one while it stays
+        between half the nominal step and the limit (so the leapfrog is not restarted),
+        else the nominal step 0.9 x the limit.
+
+        The lower bound matters: ``run`` splits each interval into equal steps that may be
+        shorter than the nominal one; keeping any shorter previous step unconditionally
+        ratcheted the step down at every call (bug: sub-steps fell from 1.3 s to 0.02 s
+        when the model was advanced by coupling intervals that were not a multiple of it).
+        """
         if self.fixed_time_step is not None:
             return self.fixed_time_step
-        if self._limit is None or self.steps % self.limit_interval == 0:
-            self._limit = self.stable_time_step()
-        if self._dt_prev is not None and self._dt_prev <= self._limit:
+        self._refresh_limit()
+        nominal = 0.9 * self._limit
+        if self._dt_prev is not None and 0.5 * nominal <= self._dt_prev <= self._limit:
             return self._dt_prev
-        return 0.9 * self._limit
+        return nominal
 
     def run(self, until: float) -> None:
-        """Step to model time ``until`` (s); the last one or two steps are shortened to hit it."""
-        while until - self.time > 1e-12 * max(1.0, abs(until)):
-            h = self._auto_time_step()
+        """Step to model time ``until`` (s) in equal steps no longer than the automatic one.
+
+        The interval is split into ``ceil(interval / step)`` equal steps, so a call changes
+        the step (and restarts the leapfrog) at most once, and repeated calls with the same
+        interval keep the same step.
+        """
+        tol = 1e-12 * max(1.0, abs(until))
+        h = None
+        while until - self.time > tol:
             remaining = until - self.time
-            if remaining <= h * (1.0 + 1e-9):
-                h = remaining
-            elif remaining < 2.0 * h:
-                h = 0.5 * remaining
-            self.step(h)
+            h_auto = self._auto_time_step()  # also refreshes the stability limit when due
+            if h is None or h > self._limit:
+                h = remaining / max(1, int(np.ceil(remaining / h_auto * (1.0 - 1e-9))))
+            self.step(remaining if remaining <= h * (1.0 + 1e-9) else h)
 
     # ----------------------------------------------------------------- contract
     def advance(self, dt: float, parcels: Parcels | None = None) -> None:
