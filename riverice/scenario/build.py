@@ -32,6 +32,7 @@ three columns x y z (whitespace or commas) covering a regular grid.
 from __future__ import annotations
 
 import inspect
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -224,7 +225,24 @@ def _finite_element(data: dict[str, Any], options: dict[str, Any]) -> Any:
     stage = hyd.get("downstream_stage")
     if stage is None:
         stage = bed_out + hyd["depth"]
-    initial = np.maximum(stage, mesh.bed + hyd["depth"]) if hyd["bed_slope"] else stage
+    initial = stage
+    if hyd["bed_slope"]:
+        # start near the steady M1/M2 profile: the level pool below the downstream stage and
+        # Manning's normal depth above it (a uniform depth parallel to the bed, far above
+        # normal depth, drained as a seiche of many times the inflow through the outflow)
+        unit_q = hyd["discharge"] / _mean_width(left, right, geo)
+        normal = (hyd["manning_bed"] * unit_q / np.sqrt(hyd["bed_slope"])) ** 0.6
+        initial = np.maximum(stage, mesh.bed + normal)
+        froude = unit_q / (normal * np.sqrt(9.81 * normal))
+        if froude >= 1.0:
+            warnings.warn(
+                f"hydraulics: the normal flow is supercritical (Froude number {froude:.2f} >= 1 "
+                f"at normal depth {normal:.3g} m for discharge {hyd['discharge']} m^3/s, "
+                f"bed_slope {hyd['bed_slope']}, manning_bed {hyd['manning_bed']}); the "
+                "finite-element model's boundary set (upstream discharge, downstream stage) "
+                "is for subcritical flow and may collapse or stop",
+                stacklevel=2,
+            )
     derived = {
         "initial_stage": initial,
         "inflow_discharge": hyd["discharge"],
