@@ -23,7 +23,8 @@ def test_sloping_reach_starts_near_steady_and_keeps_its_time_step():
     which drained as a seiche with outflows of +-16000 m^3/s for 500 m^3/s in, and the
     sub-steps fell below 0.1 s.
     """
-    model = build_hydrodynamics(load_scenario("default", [*REACH, "hydraulics.mesh_spacing=250.0"]).data)
+    scenario = load_scenario("default", [*REACH, "hydraulics.mesh_spacing=250.0"])
+    model = build_hydrodynamics(scenario.data)
     outflow = []
     for _ in range(60):
         model.advance(7.0)

@@ -310,3 +310,24 @@ def test_repeated_short_runs_keep_the_time_step_near_the_limit():
     # no drift: the number of steps per call stays that of the first calls
     counts = [k for _, _, k in taken]
     assert max(counts) <= counts[0] + 1, counts
+
+
+def test_node_fields_are_consistent_copies():
+    mesh, model = channel(ice_cover=IceCover.uniform(33, 0.6, 0.5))
+    f = model.node_fields()
+    assert set(f) == {
+        "depth",
+        "eta",
+        "bed",
+        "discharge",
+        "under_ice_depth",
+        "ice_concentration",
+        "ice_thickness",
+        "grounded",
+    }
+    np.testing.assert_allclose(f["depth"], f["eta"] - f["bed"])
+    assert f["discharge"].shape == (mesh.n_nodes, 2)
+    np.testing.assert_allclose(f["under_ice_depth"], f["depth"] - 0.917 * 0.5, rtol=1e-12)
+    assert f["grounded"].dtype == bool and not f["grounded"].any()
+    f["eta"][:] = 0.0  # a copy: the model is unchanged
+    assert np.all(model.eta > 0.0)

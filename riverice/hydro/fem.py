@@ -733,6 +733,31 @@ class FiniteElementShallowWater(Hydrodynamics):
         """Lower-layer unit discharge q_l (n, 2), m^2/s."""
         return np.column_stack([self._qx, self._qy])
 
+    def node_fields(self) -> dict[str, np.ndarray]:
+        """The current state on the mesh nodes, one array per field (copies; SI units).
+
+        Returns
+        -------
+        dict of str to ndarray
+            ``depth`` (n,) total depth H = eta - z_b, m; ``eta`` (n,) surface elevation, m;
+            ``bed`` (n,) bed elevation z_b, m; ``discharge`` (n, 2) lower-layer unit
+            discharge q_l, m^2/s; ``under_ice_depth`` (n,) lower-layer depth
+            H' = H - Delta H (eq. 10), zero where grounded, m; ``ice_concentration`` (n,)
+            N, dimensionless; ``ice_thickness`` (n,) single-layer thickness t, m;
+            ``grounded`` (n,) bool, ice reaching the bed (eqs. 12-13).
+        """
+        st = self._ice_state(self._eta)
+        return {
+            "depth": st["depth"].copy(),
+            "eta": self._eta.copy(),
+            "bed": self.mesh.bed.copy(),
+            "discharge": self.discharge,
+            "under_ice_depth": st["lower"].copy(),
+            "ice_concentration": np.array(self.ice.concentration, dtype=float),
+            "ice_thickness": np.array(self.ice.thickness, dtype=float),
+            "grounded": np.array(st["grounded"], dtype=bool),
+        }
+
     def total_discharge(self) -> np.ndarray:
         """Total unit discharge q_l + q_i + q_s at the nodes (n, 2), m^2/s."""
         st = self._ice_state(self._eta)

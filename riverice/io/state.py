@@ -176,31 +176,27 @@ def node_fields_of(hydro: Any, n_nodes: int) -> dict[str, np.ndarray]:
 def _finite_element_fields(hydro: Any, n_nodes: int) -> dict[str, Any]:
     """Fields of :class:`~riverice.hydro.fem.FiniteElementShallowWater` not held as plain arrays.
 
-    Its lower-layer discharge is ``discharge`` (n, 2); the under-ice depth and the
-    grounded flag come from its ice-layer state (``_ice_state``: ``lower`` is
-    H' = H - Delta H, zero where grounded); the ice on the nodes is ``ice``
-    (an IceCover); the bed is ``mesh.bed``.
+    Read from its public :meth:`~riverice.hydro.fem.FiniteElementShallowWater.node_fields`
+    (discharge (n, 2) m^2/s, under-ice depth H' m, grounded flag, ice concentration and
+    thickness, bed elevation m); a model without it contributes nothing here.
     """
     out: dict[str, Any] = {}
-    q = getattr(hydro, "discharge", None)
-    if q is not None and not callable(q) and np.shape(q) == (n_nodes, 2):
+    fields_fn = getattr(hydro, "node_fields", None)
+    if not callable(fields_fn):
+        return out
+    fields = fields_fn()
+    q = fields.get("discharge")
+    if q is not None and np.shape(q) == (n_nodes, 2):
         out["discharge_x"], out["discharge_y"] = np.asarray(q)[:, 0], np.asarray(q)[:, 1]
-    state_fn = getattr(hydro, "_ice_state", None)
-    eta = getattr(hydro, "eta", None)
-    if callable(state_fn) and eta is not None and not callable(eta):
-        try:
-            st = state_fn(np.asarray(eta))
-            out["under_ice_depth"], out["grounded"] = st["lower"], st["grounded"]
-        except (KeyError, TypeError, ValueError):
-            pass
-    ice = getattr(hydro, "ice", None)
-    if ice is not None:
-        for name, attr in (("ice_concentration", "concentration"), ("ice_thickness", "thickness")):
-            if hasattr(ice, attr):
-                out[name] = getattr(ice, attr)
-    bed = getattr(getattr(hydro, "mesh", None), "bed", None)
-    if bed is not None:
-        out["bed_elevation"] = bed
+    for name, key in (
+        ("under_ice_depth", "under_ice_depth"),
+        ("grounded", "grounded"),
+        ("ice_concentration", "ice_concentration"),
+        ("ice_thickness", "ice_thickness"),
+        ("bed_elevation", "bed"),
+    ):
+        if key in fields:
+            out[name] = fields[key]
     return out
 
 
