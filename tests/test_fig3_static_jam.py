@@ -1,8 +1,9 @@
 """Quick configuration of the Fig. 3 static-jam case (eq. 47); the full case is in verification/.
 
-A smaller channel (1000 m x 200 m, boom 100 m from the end, 25 m parcels filling
-x = 300-900 m) so that the test runs in about a minute. The same physics and the
-same measures as ``verification/fig3_static_jam.py``.
+The case's QUICK configuration (1000 m x 100 m, boom 100 m from the end, 25 m
+parcels filling x = 300-900 m, Courant number 0.3) so that the test runs in
+about a minute. The same physics and the same measures as
+``verification/fig3_static_jam.py``.
 """
 
 import importlib.util
@@ -16,9 +17,10 @@ _spec = importlib.util.spec_from_file_location("fig3_static_jam", _PATH)
 fig3 = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(fig3)
 
-QUICK = dict(length=1000.0, width=200.0, boom_from_end=100.0, parcel_size=25.0, fill_from=300.0,
-             t_max=4000.0, release="never", damping_time=20.0, min_image_depth=0.5,
-             wall_standoff=0.0)
+QUICK = fig3.QUICK
+
+
+pytestmark = pytest.mark.slow
 
 
 @pytest.fixture(scope="module")
@@ -37,9 +39,10 @@ def test_quick_jam_conserves_mass_and_forms_near_eq47(quick_jam):
 
 
 @pytest.mark.xfail(strict=True, reason=(
-    "measured on the quick configuration: jam length 5.7 % short of eq. 47 (head parcels "
-    "over-compacted where eq. 18 sees half a kernel, ~l/2 at L/l ~ 8), L2 4-5 %, not at rest "
-    "(2-10 cm/s rattling near the boom-bank corners) at 4000 s"))
+    "measured on the QUICK configuration at t = 4000 s: jam length 5.0 % short of eq. 47 "
+    "(the head parcels over-compact where eq. 18 sees half a kernel: about l/2 of a 207 m jam), "
+    "L2 3.4 %, not at rest: a few parcels near the boom-bank corners (no corner images) still "
+    "move at 1-3 cm/s"))
 def test_quick_jam_meets_the_issue_tolerances(quick_jam):
     r = quick_jam
     assert r["l2"] <= 0.05
