@@ -97,7 +97,9 @@ def test_missing_bathymetry_file(tiny, capsys):
 
 def test_unknown_scenario_name(capsys):
     assert main(["run", "fig5"]) == 1
-    assert "Built-in scenarios: default, fig3, fig4" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "Built-in scenarios: " in err
+    assert all(name in err for name in ("backwater", "default", "fig3", "fig4"))
 
 
 def test_resume_without_checkpoint(tmp_path, capsys):
