@@ -13,8 +13,10 @@ Reference in the same process: ``scipy.spatial.cKDTree(positions).query_pairs(r)
 with the kernel's square-window search radius (Chebyshev metric, as the
 square window needs), on the same positions. Target (issue 3): ratio <= 3.
 
-Usage: ``PYTHONPATH=. python benchmarks/bench_ice_step.py [n_parcels] [integrator] [search]``
-(defaults: 100000, leapfrog-rk4, linked-list).
+Usage: ``PYTHONPATH=. python benchmarks/bench_ice_step.py [n_parcels] [integrator] [search]
+[--clock wall|cpu]`` (defaults: 100000, leapfrog-rk4, linked-list, wall). ``--clock cpu``
+times with :func:`time.process_time` (CPU time of this process), which is less
+disturbed by other load on a shared machine than the wall clock.
 """
 
 from __future__ import annotations
@@ -59,16 +61,28 @@ def build(n_target: int, integrator: str, search: str = "linked-list") -> Simula
                       hydrodynamics=UniformCurrent((0.6, 0.0)))
 
 
-def best_of(f, repeat: int) -> float:
+CLOCKS = {"wall": time.perf_counter, "cpu": time.process_time}
+
+
+def best_of(f, repeat: int, clock=time.perf_counter) -> float:
+    """The shortest of ``repeat`` runs of ``f``, s, timed by ``clock``."""
     times = []
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0 = clock()
         f()
-        times.append(time.perf_counter() - t0)
+        times.append(clock() - t0)
     return min(times)
 
 
 def main(argv: list[str]) -> int:
+    clock_name = "wall"
+    if "--clock" in argv:
+        k = argv.index("--clock")
+        if k + 1 >= len(argv) or argv[k + 1] not in CLOCKS:
+            raise ValueError(f"--clock must be one of {sorted(CLOCKS)}, got {argv[k + 1:k + 2]}")
+        clock_name = argv[k + 1]
+        argv = argv[:k] + argv[k + 2:]
+    clock = CLOCKS[clock_name]
     n = int(float(argv[1])) if len(argv) > 1 else 100_000
     integrator = argv[2] if len(argv) > 2 else "leapfrog-rk4"
     search = argv[3] if len(argv) > 3 else "linked-list"
@@ -85,11 +99,11 @@ def main(argv: list[str]) -> int:
     def reference():
         cKDTree(pos).query_pairs(radius, p=np.inf, output_type="ndarray")
 
-    t_ref = best_of(reference, 3)
-    t_step = best_of(one_step, 3)
+    t_ref = best_of(reference, 3, clock)
+    t_step = best_of(one_step, 3, clock)
     npairs = len(sim.last_problem.geometry)
     print(f"parcels: {sim.parcels.n}, pairs (with ghosts): {npairs}, integrator: {integrator}, "
-          f"search: {search}")
+          f"search: {search}, clock: {clock_name}")
     print(f"cKDTree.query_pairs: {t_ref:.3f} s")
     print(f"full ice step:       {t_step:.3f} s")
     print(f"ratio step / query_pairs = {t_step / t_ref:.2f} (target <= 3)")

@@ -344,7 +344,9 @@ class Simulation:
         l_all = np.concatenate([p.smoothing_length, g0.smoothing_length])
         radius = self.kernel.search_radius(l_all)
         pairs = self.neighbour_search.pairs(pos_all, radius, window=self.kernel.window)
-        geom = pair_geometry(pos_all, l_all, pairs, self.kernel, n_real=n)
+        # the registered search's contract gives 0 <= i < j < n_total: skip the O(n_pairs)
+        # index checks meant for user calls
+        geom = pair_geometry(pos_all, l_all, pairs, self.kernel, n_real=n, validate=False)
         m_all = np.concatenate([p.mass, g0.mass])
         dens = mass_density(m_all, geom)
         conc, thick = concentration_and_thickness(dens, p.single_layer_thickness,

@@ -500,3 +500,23 @@ def test_every_neighbour_search_feeds_the_operators(search_name, kernel):
     if kernel.window == "square":
         inner = interior(pos, 2 * kernel.support * dx)
         np.testing.assert_allclose(got[inner], 0.999928, atol=1e-6)
+
+
+@pytest.mark.parametrize("backend", ["numpy", "numba"])
+def test_unvalidated_geometry_equals_validated(backend):
+    # validate=False (the Simulation's trusted path) skips only the index checks:
+    # on valid pairs, with ghosts, the geometry is identical; validate=True still rejects
+    pos = lattice(5, 1.0) + 0.1 * np.sin(np.arange(50.0)).reshape(25, 2)
+    pos = np.concatenate([pos, pos[:5] * np.array([1.0, -1.0])])
+    l = np.linspace(1.0, 1.3, pos.shape[0])
+    kernel = Gaussian()
+    pairs = neighbours.get("brute-force")().pairs(pos, kernel.search_radius(l), kernel.window)
+    a = pair_geometry(pos, l, pairs, kernel, n_real=25, backend=backend)
+    b = pair_geometry(pos, l, pairs, kernel, n_real=25, backend=backend, validate=False)
+    assert len(a) > 0
+    for name in ("i", "j", "dx", "dy", "r", "w", "gx", "gy", "w_self"):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
+    with pytest.raises(ValueError, match=r"pairs a particle with itself"):
+        pair_geometry(pos, l, (np.array([0, 3]), np.array([1, 3])), kernel, validate=True)
+    with pytest.raises(ValueError, match=r"pair index 30 is outside"):
+        pair_geometry(pos, l, (np.array([0]), np.array([30])), kernel, validate=True)

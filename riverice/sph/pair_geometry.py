@@ -95,6 +95,7 @@ def pair_geometry(
     kernel: Kernel,
     n_real: int | None = None,
     backend: str = "auto",
+    validate: bool = True,
 ) -> PairGeometry:
     """Separations and the symmetrised kernel of eq. 18 for every pair.
 
@@ -124,6 +125,14 @@ def pair_geometry(
         reference); ``"auto"`` is ``"numba"``. Both give the same numbers to
         round-off. With ``"numba"`` the geometry of the built-in kernels is
         computed by compiled loops too (other kernels use the numpy path).
+    validate : bool, default True
+        Check every pair index (inside ``[0, n_total)``, no pair ``(k, k)``).
+        These checks cost O(n_pairs) numpy passes per call; a caller whose
+        pairs come straight from a :class:`~riverice.neighbours.base.NeighbourSearch`
+        (whose contract gives ``0 <= i < j < n_total``), such as
+        :class:`~riverice.simulation.Simulation`, may pass ``False``. The
+        result is the same either way for valid pairs; with ``False`` invalid
+        pairs give undefined results instead of a ValueError.
 
     Returns
     -------
@@ -134,7 +143,8 @@ def pair_geometry(
     ValueError
         For a wrong shape of ``positions`` or ``smoothing_length``, an ``n_real``
         outside ``[0, n_total]``, a pair index outside ``[0, n_total)``, a pair
-        ``(k, k)`` or an unknown ``backend``. (A pair listed twice is not
+        ``(k, k)`` (the last two only with ``validate``) or an unknown
+        ``backend``. (A pair listed twice is not
         detected; the neighbour-search contract lists each pair once.)
     """
     pos = np.asarray(positions, dtype=np.float64)
@@ -153,7 +163,7 @@ def pair_geometry(
     if not 0 <= n_real <= n_total:
         raise ValueError(f"n_real = {n_real} is outside the allowed range [0, {n_total}]")
     i, j = _as_index_arrays(pairs)
-    if i.size:
+    if validate and i.size:
         lo = min(int(i.min()), int(j.min()))
         hi = max(int(i.max()), int(j.max()))
         if lo < 0 or hi >= n_total:
