@@ -50,7 +50,7 @@ import numpy as np
 from riverice.boundaries.base import BOUNDARIES, BoundaryTreatment, Ghosts
 from riverice.boundaries.friction import contact_length, coulomb_friction, normal_bank_force
 from riverice.boundaries.guard import put_back
-from riverice.boundaries.walls import normal_stress, reflection_matrices, wall_frame
+from riverice.boundaries.walls import normal_stress, reflection_matrices, wall_frame_near
 from riverice.constants import RHO_ICE
 from riverice.geometry import Polyline
 from riverice.parcels import Parcels
@@ -125,6 +125,32 @@ class ImageBoundary(BoundaryTreatment):
         self.last_normal_force = np.zeros(0)
         self.last_friction = np.zeros((0, 2))
         self.last_wall_normal_force: list[np.ndarray] = []
+        self._frame_cache: tuple | None = None
+
+    def _frames(self, parcels: Parcels, walls: list[Polyline]) -> list:
+        """Wall frames of every wall at the parcels, for the images and the contact test.
+
+        Only parcels within ``max(image_range * l, contact_range * l0)`` of a
+        wall's bounding box are projected (the others get distance inf, see
+        :func:`~riverice.boundaries.walls.wall_frame_near`). :meth:`ghosts` and
+        :meth:`forces` of one step see the same positions, so the frames are
+        kept and reused while the walls (the same objects), positions and
+        smoothing lengths are unchanged (compared by value: cheap next to the
+        projections).
+        """
+        pos = parcels.position
+        l = parcels.smoothing_length
+        l0 = parcels.initial_smoothing_length
+        c = self._frame_cache
+        if (c is not None and len(c[0]) == len(walls)
+                and all(a is b for a, b in zip(c[0], walls, strict=True))
+                and np.array_equal(c[1], pos) and np.array_equal(c[2], l)
+                and np.array_equal(c[3], l0)):
+            return c[4]
+        reach = np.maximum(self.image_range * l, self.contact_range * l0)
+        frames = [wall_frame_near(wall, pos, reach) for wall in walls]
+        self._frame_cache = (list(walls), pos.copy(), l.copy(), l0.copy(), frames)
+        return frames
 
     # -- ghosts ---------------------------------------------------------------
     def ghosts(self, parcels: Parcels, walls: list[Polyline]) -> Ghosts:
@@ -140,8 +166,7 @@ class ImageBoundary(BoundaryTreatment):
         parts: list[Ghosts] = []
         frames = []
         masks = []
-        for wall in walls:
-            frame = wall_frame(wall, parcels.position)
+        for frame in self._frames(parcels, walls):
             sel = frame.distance < self.image_range * parcels.smoothing_length
             frames.append(frame)
             masks.append(sel)
@@ -230,20 +255,23 @@ class ImageBoundary(BoundaryTreatment):
         total = np.zeros((n, 2))
         normal_total = np.zeros(n)
         per_wall: list[np.ndarray] = []
-        driving = np.asarray(internal_force, float) + np.asarray(other_force, float)
-        l_b = contact_length(parcels, self.rho_ice)
-        for wall in walls:
-            frame = wall_frame(wall, parcels.position)
-            contact = frame.distance < self.contact_range * parcels.initial_smoothing_length
+        driving = None
+        l_b = None
+        for frame in self._frames(parcels, walls):
             f_n = np.zeros(n)
-            if contact.any():
-                sig_n = normal_stress(parcels.sxx, parcels.syy, parcels.sxy, frame.normal)
-                f_n = np.where(
-                    contact,
-                    normal_bank_force(sig_n, parcels.concentration, parcels.thickness, l_b),
-                    0.0,
-                )
+            contact = np.flatnonzero(
+                frame.distance < self.contact_range * parcels.initial_smoothing_length)
+            if contact.size:  # F_N only where in contact: elementwise, same numbers
+                if l_b is None:
+                    l_b = contact_length(parcels, self.rho_ice)
+                sig_n = normal_stress(parcels.sxx[contact], parcels.syy[contact],
+                                      parcels.sxy[contact], frame.normal[contact])
+                f_n[contact] = normal_bank_force(sig_n, parcels.concentration[contact],
+                                                 parcels.thickness[contact], l_b[contact])
                 if self.friction_coefficient > 0 and np.any(f_n > 0):
+                    if driving is None:
+                        driving = (np.asarray(internal_force, float)
+                                   + np.asarray(other_force, float))
                     friction = coulomb_friction(
                         f_n,
                         frame.tangent,

@@ -45,7 +45,7 @@ class WallFrame:
     tangent: np.ndarray
 
 
-def wall_frame(wall: Polyline, points: np.ndarray) -> WallFrame:
+def wall_frame(wall: Polyline, points: np.ndarray, scale: float | None = None) -> WallFrame:
     """Nearest point of ``wall`` and the local (n, t) frame at each of ``points``.
 
     Parameters
@@ -54,6 +54,11 @@ def wall_frame(wall: Polyline, points: np.ndarray) -> WallFrame:
         The bank or boom.
     points : ndarray, shape (n, 2)
         Query points, m.
+    scale : float, optional
+        Length scale (m) of the "on the wall" test ``d <= 1e-12 * max(1, scale)``;
+        default the largest coordinate magnitude of ``points``. A caller that
+        frames a subset of its points passes the scale of the whole set so the
+        subset gets the same frames.
 
     Returns
     -------
@@ -64,11 +69,46 @@ def wall_frame(wall: Polyline, points: np.ndarray) -> WallFrame:
     pr = wall.project(p)
     rel = p - pr.foot
     d = pr.distance
-    on_wall = d <= 1e-12 * np.maximum(1.0, np.abs(p).max(initial=1.0))
+    if scale is None:
+        scale = np.abs(p).max(initial=1.0)
+    on_wall = d <= 1e-12 * np.maximum(1.0, scale)
     safe = np.where(on_wall, 1.0, d)
     normal = np.where(on_wall[:, None], pr.normal, rel / safe[:, None])
     tangent = np.column_stack([normal[:, 1], -normal[:, 0]])
     return WallFrame(distance=d, foot=pr.foot, normal=normal, tangent=tangent)
+
+
+def wall_frame_near(wall: Polyline, points: np.ndarray, reach: np.ndarray | float) -> WallFrame:
+    """:func:`wall_frame` for the points closer than ``reach`` to the wall's bounding box.
+
+    The distance to a polyline is at least the distance to its bounding box,
+    so a point farther than ``reach`` (m, scalar or one per point) from the
+    box is farther than ``reach`` from the wall: it is not projected and gets
+    ``distance = inf``, a zero foot and zero unit vectors. The other points get
+    exactly the frames of :func:`wall_frame` on all points. Use it when only
+    the points within ``reach`` matter (images, contact): for a straight bank
+    the box is the bank itself and most of a wide channel is skipped.
+    """
+    p = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    n = p.shape[0]
+    v = wall.vertices
+    lo, hi = v.min(axis=0), v.max(axis=0)
+    out_x = np.maximum(np.maximum(lo[0] - p[:, 0], p[:, 0] - hi[0]), 0.0)
+    out_y = np.maximum(np.maximum(lo[1] - p[:, 1], p[:, 1] - hi[1]), 0.0)
+    # a relative margin so round-off in the projection cannot drop a point at d ~ reach
+    reach = np.broadcast_to(np.asarray(reach, dtype=np.float64), (n,))
+    idx = np.flatnonzero(np.hypot(out_x, out_y) < reach * (1.0 + 1e-9))
+    if idx.size == n:
+        return wall_frame(wall, p)
+    distance = np.full(n, np.inf)
+    foot = np.zeros((n, 2))
+    normal = np.zeros((n, 2))
+    tangent = np.zeros((n, 2))
+    if idx.size:
+        sub = wall_frame(wall, p[idx], scale=float(np.abs(p).max(initial=1.0)))
+        distance[idx], foot[idx], normal[idx], tangent[idx] = (
+            sub.distance, sub.foot, sub.normal, sub.tangent)
+    return WallFrame(distance=distance, foot=foot, normal=normal, tangent=tangent)
 
 
 def reflection_matrices(normal: np.ndarray) -> np.ndarray:
