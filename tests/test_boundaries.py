@@ -639,3 +639,31 @@ def test_images_keep_every_parcel_inside_end_to_end_with_the_simulation(shape):
         gone |= ch.outflow.crosses(old, sim.parcels.position)
         assert (ch.contains(sim.parcels.position) | gone).all()
     assert (~gone).sum() >= 20  # most of the ice is still in the reach, against the banks
+
+
+def test_wall_frame_near_equals_full_frame_within_reach():
+    # the bounding-box skip must not change the frame of any point within reach
+    from riverice.boundaries.walls import wall_frame, wall_frame_near
+
+    rng = np.random.default_rng(3)
+    wall = Polyline([[0.0, 0.0], [40.0, 5.0], [80.0, -3.0]])
+    pts = rng.uniform([-20.0, -60.0], [100.0, 60.0], size=(400, 2))
+    reach = rng.uniform(2.0, 20.0, size=400)
+    full = wall_frame(wall, pts)
+    near = wall_frame_near(wall, pts, reach)
+    inside = full.distance < reach
+    assert 0 < inside.sum() < 400
+    assert np.all(near.distance[~np.isfinite(near.distance)] == np.inf)
+    for name in ("distance", "foot", "normal", "tangent"):
+        np.testing.assert_array_equal(getattr(near, name)[inside], getattr(full, name)[inside])
+    assert np.all(near.distance[~inside] >= reach[~inside])
+
+
+def test_image_frames_follow_moved_parcels():
+    # ghosts() and forces() share cached frames; a move must invalidate them
+    bottom = Polyline([[0.0, 0.0], [100.0, 0.0]])
+    p = Parcels.from_arrays(np.array([[50.0, 1.0], [50.0, 30.0]]), np.ones(2), 2.0, 0.2, 0.6)
+    boundary = get("images")()
+    assert boundary.ghosts(p, [bottom]).source.tolist() == [0]
+    p.position[:] = [[50.0, 30.0], [50.0, 1.0]]  # moved in place
+    assert boundary.ghosts(p, [bottom]).source.tolist() == [1]
