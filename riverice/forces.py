@@ -363,11 +363,11 @@ def zigzag_damping(velocity_all: np.ndarray, mass_all: np.ndarray, density_all: 
     if getattr(g, "backend", "numpy") == "numba":
         from riverice.sph import _compiled
 
-        weight = _compiled.scatter_weighted(g.i, g.j, g.w, m, g.n_total)[:n]
+        weight, mvx, mvy = _compiled.scatter_weighted_vector(
+            g.i, g.j, g.w, m, m * v[:, 0], m * v[:, 1], g.n_total)
         out = np.empty((n, 2))
-        for c in range(2):
-            mv = _compiled.scatter_weighted(g.i, g.j, g.w, m * v[:, c], g.n_total)[:n]
-            out[:, c] = mv - v[:n, c] * weight
+        for c, mv in enumerate((mvx, mvy)):
+            out[:, c] = mv[:n] - v[:n, c] * weight[:n]
     else:  # numpy reference path
         i, j = g.i, g.j
         dv = v[j] - v[i]

@@ -24,6 +24,29 @@ def scatter_weighted(i, j, w, a, n):
 
 
 @njit(cache=True)
+def scatter_weighted_vector(i, j, w, m, ax, ay, n):
+    """:func:`scatter_weighted` of ``m``, ``ax`` and ``ay`` in one pass over the pairs.
+
+    Returns ``(sum m_j W, sum ax_j W, sum ay_j W)`` per particle, each summed in
+    the same order as three separate :func:`scatter_weighted` calls (same numbers).
+    """
+    out_m = np.zeros(n)
+    out_x = np.zeros(n)
+    out_y = np.zeros(n)
+    for k in range(i.shape[0]):
+        p = i[k]
+        q = j[k]
+        wk = w[k]
+        out_m[p] += m[q] * wk
+        out_m[q] += m[p] * wk
+        out_x[p] += ax[q] * wk
+        out_x[q] += ax[p] * wk
+        out_y[p] += ay[q] * wk
+        out_y[q] += ay[p] * wk
+    return out_m, out_x, out_y
+
+
+@njit(cache=True)
 def scatter_velocity_gradient(i, j, gx, gy, u, v, m, n):
     """Sums of eqs. 25-28 before the division by (M_i)_k."""
     dudx = np.zeros(n)
