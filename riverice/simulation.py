@@ -32,7 +32,8 @@ Order of operations in :meth:`Simulation.step` (state at t^n, velocities at t^(n
 12. smoothing-length update (eqs. 41-42, with a floor: pitfall 3);
 13. outflow (parcels crossing the outflow section are removed and accounted),
     then inflow (new rows at free-drift velocity);
-14. boom loads recorded; the hydrodynamics advanced by dt; time and step count;
+14. boom loads recorded; the hydrodynamics advanced by the time gained since the
+    last coupling, every step or once per ``coupling_interval``; time and step count;
 15. stability check (NaN or unbounded velocity: :class:`SimulationError`
     naming step, parcel and quantity, with the last good state kept);
 16. observers notified.
@@ -105,6 +106,8 @@ class SimulationState:
         Ice mass that entered (inflow) and left (outflow), kg.
     inflow_pending_volume : float
         Ice volume accumulated at the inflow but not yet released, m^3.
+    water_lag : float
+        Ice time not yet handed to the hydrodynamics (coupling interval), s.
     """
 
     parcels: Parcels
@@ -114,6 +117,7 @@ class SimulationState:
     mass_in: float = 0.0
     mass_out: float = 0.0
     inflow_pending_volume: float = 0.0
+    water_lag: float = 0.0
     extra: dict = field(default_factory=dict)
 
     def copy(self) -> SimulationState:
@@ -212,6 +216,12 @@ class Simulation:
         Ice density, kg/m^3.
     start_time : float
         Initial simulated time, s.
+    coupling_interval : float or None
+        Ice-water coupling interval, s. ``None`` (default) advances the water after
+        every ice step; otherwise the water is advanced once the ice has gained at
+        least this much time since the last coupling, by the whole lag, under the
+        ice cover of that moment (the paper: ice and water waves are independent,
+        so they need not be solved simultaneously).
 
     Raises
     ------
@@ -242,10 +252,14 @@ class Simulation:
         max_concentration: float | None = None,
         rho_ice: float = RHO_ICE,
         start_time: float = 0.0,
+        coupling_interval: float | None = None,
     ) -> None:
         if not isinstance(channel, Channel):
             raise ValueError(f"channel = {channel!r}; must be a riverice Channel")
         self.channel = channel
+        if coupling_interval is not None:
+            coupling_interval = check_positive("coupling_interval", coupling_interval)
+        self.coupling_interval = coupling_interval
         self.kernel = _resolve(KERNELS, kernel, "kernel", Kernel)
         self.neighbour_search = _resolve(NEIGHBOUR_SEARCHES, neighbour_search,
                                          "neighbour_search", NeighbourSearch)
@@ -461,7 +475,10 @@ class Simulation:
                 s.mass_in += float(new.mass.sum())
                 s.parcels = Parcels.concatenate(s.parcels, new)
             s.inflow_pending_volume = self.inflow.pending_volume
-        self.hydrodynamics.advance(dt, s.parcels)
+        s.water_lag += dt
+        if self.coupling_interval is None or s.water_lag >= self.coupling_interval * (1 - 1e-12):
+            self.hydrodynamics.advance(s.water_lag, s.parcels)
+            s.water_lag = 0.0
         s.time += dt
         s.step_count += 1
         s.dt_previous = dt

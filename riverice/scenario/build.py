@@ -339,6 +339,7 @@ def build_simulation(scenario: Scenario) -> Any:
         inflow=inflow,
         max_concentration=ice["max_concentration"],
         rho_ice=rho,
+        coupling_interval=data["hydraulics"]["coupling_interval"],
     )
     kwargs.update(opts.get("simulation", {}))
     try:
