@@ -329,6 +329,16 @@ class FiniteElementShallowWater(Hydrodynamics):
     def _ice_state(self, eta: np.ndarray) -> dict[str, np.ndarray]:
         """Depth H, layer Delta H, lower-layer depth H', storage s and grounded flag."""
         depth = eta - self.mesh.bed
+        if not (self.ice.thickness.any() or self.ice.grounded.any()):
+            # open water (the common case): the same values without the temporaries
+            zeros, ones, false = self._open_water_constants()
+            return {
+                "depth": depth,
+                "layer": zeros,
+                "lower": depth,
+                "storage": ones,
+                "grounded": false,
+            }
         tsub = self.ice.submerged_thickness()
         grounded = self.ice.grounded | ((tsub > 0) & (depth - tsub < self.min_depth))
         layer = ice_layer_thickness(depth, tsub, grounded)
@@ -341,6 +351,16 @@ class FiniteElementShallowWater(Hydrodynamics):
             "storage": storage,
             "grounded": grounded,
         }
+
+    def _open_water_constants(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Read-only Delta H = 0, s = 1 and grounded = False arrays of the open-water state."""
+        if getattr(self, "_open_constants", None) is None:
+            n = self.mesh.n_nodes
+            arrays = (np.zeros(n), np.ones(n), np.zeros(n, dtype=bool))
+            for a in arrays:
+                a.setflags(write=False)
+            self._open_constants = arrays
+        return self._open_constants
 
     def set_ice_cover(self, ice: IceCover) -> None:
         """Replace the ice on the nodes, conserving the water volume H - N Delta H per node.
@@ -509,8 +529,8 @@ class FiniteElementShallowWater(Hydrodynamics):
     def _rates(self, eta, qx, qy, lag):
         """Tendencies at level n (centred terms) with the diffusive terms at ``lag`` (n-1).
 
-        Returns (deta_dt, rx, ry, k_total) with the momentum update
-        q^(n+1) = (q^(n-1) + 2 dt r) / (1 + 2 dt k_total).
+        Returns (deta_dt, rx, ry, k_total, state) with the momentum update
+        q^(n+1) = (q^(n-1) + 2 dt r) / (1 + 2 dt k_total) and the ice-layer state of ``eta``.
         """
         st = self._ice_state(eta)
         lower = st["lower"]
@@ -543,7 +563,7 @@ class FiniteElementShallowWater(Hydrodynamics):
             deta[idx] += (
                 q_in[gi] * b.inflow_length[gi] / (self.mesh.nodal_area[idx] * st["storage"][idx])
             )
-        return deta, rx, ry, k_b + k_s
+        return deta, rx, ry, k_b + k_s, st
 
     # ----------------------------------------------------------------- time step
     def stable_time_step(self) -> float:
@@ -608,7 +628,7 @@ class FiniteElementShallowWater(Hydrodynamics):
         else:
             old = self._prev
             span = 2.0 * dt
-        deta, rx, ry, k = self._rates(eta, qx, qy, old)
+        deta, rx, ry, k, st = self._rates(eta, qx, qy, old)
         t_new = self.time + dt
         eta_new = old[0] + span * deta
         denom = 1.0 + span * k
@@ -641,7 +661,7 @@ class FiniteElementShallowWater(Hydrodynamics):
                 self.mesh.nodes[k_bad],
             )
         # commit
-        self.net_inflow_volume += dt * self.boundary_discharge(eta, qx, qy)["net"]
+        self.net_inflow_volume += dt * self.boundary_discharge(eta, qx, qy, st)["net"]
         self.last_rate = float(np.max(np.abs(eta_new - eta))) / dt
         self._prev = (filtered[0], filtered[1], filtered[2])
         self._eta, self._qx, self._qy = eta_new, qx_new, qy_new
@@ -780,16 +800,17 @@ class FiniteElementShallowWater(Hydrodynamics):
         w = water_storage(st["depth"], self.ice.concentration, st["layer"])
         return float(self.mesh.nodal_area @ w)
 
-    def boundary_discharge(self, eta=None, qx=None, qy=None) -> dict[str, float]:
+    def boundary_discharge(self, eta=None, qx=None, qy=None, state=None) -> dict[str, float]:
         """Discharge through the open boundaries, m^3/s: ``inflow``, ``outflow``, ``net``.
 
         Lumped (trapezoidal) boundary integral of the nodal q_l + q_i, plus the element
-        seepage flux through the outflow edges and the grounded inflow flux.
+        seepage flux through the outflow edges and the grounded inflow flux. ``state``
+        may pass the ice-layer state of ``eta`` if already computed.
         """
         eta = self._eta if eta is None else eta
         qx = self._qx if qx is None else qx
         qy = self._qy if qy is None else qy
-        st = self._ice_state(eta)
+        st = self._ice_state(eta) if state is None else state
         qi = self._ice_flux(st)
         fx, fy = qx + qi[:, 0], qy + qi[:, 1]
         b = self.boundary
