@@ -63,7 +63,7 @@ def step_benchmark(n_along: int = 700, n_across: int = 140, repeat: int = 5) -> 
     for _ in range(3):
         model.step()  # warm up, leave the Euler start behind
     t_step = best_of(model.step, repeat)
-    cpu_step = cpu_per_call(model.step, repeat)
+    cpu_step = cpu_per_call(model.step, 20)  # CPU over more calls: robust when loaded
     adj = connectivity(mesh)
     x = np.random.default_rng(0).random(mesh.n_nodes)
     t_mv = best_of(lambda: adj @ x, 20)
