@@ -32,7 +32,8 @@ Order of operations in :meth:`Simulation.step` (state at t^n, velocities at t^(n
 12. smoothing-length update (eqs. 41-42, with a floor: pitfall 3);
 13. outflow (parcels crossing the outflow section are removed and accounted),
     then inflow (new rows at free-drift velocity);
-14. boom loads recorded; the hydrodynamics advanced by dt; time and step count;
+14. boom loads recorded; the hydrodynamics advanced by the time gained since the
+    last coupling, every step or once per ``coupling_interval``; time and step count;
 15. stability check (NaN or unbounded velocity: :class:`SimulationError`
     naming step, parcel and quantity, with the last good state kept);
 16. observers notified.
@@ -105,6 +106,8 @@ class SimulationState:
         Ice mass that entered (inflow) and left (outflow), kg.
     inflow_pending_volume : float
         Ice volume accumulated at the inflow but not yet released, m^3.
+    water_lag : float
+        Ice time not yet handed to the hydrodynamics (coupling interval), s.
     """
 
     parcels: Parcels
@@ -114,6 +117,7 @@ class SimulationState:
     mass_in: float = 0.0
     mass_out: float = 0.0
     inflow_pending_volume: float = 0.0
+    water_lag: float = 0.0
     extra: dict = field(default_factory=dict)
 
     def copy(self) -> SimulationState:
@@ -200,7 +204,10 @@ class Simulation:
         :func:`~riverice.integrators.update_smoothing_length`).
     wall_standoff : float
         A parcel is kept at least ``wall_standoff * min(r_nn, l)`` from every
-        wall, r_nn its nearest-neighbour distance (pitfall 4; 0 = off).
+        wall, r_nn its nearest-neighbour distance, so that its image is never
+        nearer than its nearest real neighbour (pitfall 4; 0 = off, the
+        default: the image treatment's own remedy, images at least l/2 behind
+        the wall, is used instead; 0.5 with exact images is the alternative).
     max_speed : float
         Speeds above this (m/s) count as unbounded and stop the run.
     max_concentration : float, optional
@@ -209,6 +216,12 @@ class Simulation:
         Ice density, kg/m^3.
     start_time : float
         Initial simulated time, s.
+    coupling_interval : float or None
+        Ice-water coupling interval, s. ``None`` (default) advances the water after
+        every ice step; otherwise the water is advanced once the ice has gained at
+        least this much time since the last coupling, by the whole lag, under the
+        ice cover of that moment (the paper: ice and water waves are independent,
+        so they need not be solved simultaneously).
 
     Raises
     ------
@@ -234,15 +247,19 @@ class Simulation:
         damping_time: float = 60.0,
         smoothing_floor: float = 1.0,
         smoothing_ceiling: float = 2.0,
-        wall_standoff: float = 0.5,
+        wall_standoff: float = 0.0,
         max_speed: float = 20.0,
         max_concentration: float | None = None,
         rho_ice: float = RHO_ICE,
         start_time: float = 0.0,
+        coupling_interval: float | None = None,
     ) -> None:
         if not isinstance(channel, Channel):
             raise ValueError(f"channel = {channel!r}; must be a riverice Channel")
         self.channel = channel
+        if coupling_interval is not None:
+            coupling_interval = check_positive("coupling_interval", coupling_interval)
+        self.coupling_interval = coupling_interval
         self.kernel = _resolve(KERNELS, kernel, "kernel", Kernel)
         self.neighbour_search = _resolve(NEIGHBOUR_SEARCHES, neighbour_search,
                                          "neighbour_search", NeighbourSearch)
@@ -341,7 +358,9 @@ class Simulation:
         l_all = np.concatenate([p.smoothing_length, g0.smoothing_length])
         radius = self.kernel.search_radius(l_all)
         pairs = self.neighbour_search.pairs(pos_all, radius, window=self.kernel.window)
-        geom = pair_geometry(pos_all, l_all, pairs, self.kernel, n_real=n)
+        # the registered search's contract gives 0 <= i < j < n_total: skip the O(n_pairs)
+        # index checks meant for user calls
+        geom = pair_geometry(pos_all, l_all, pairs, self.kernel, n_real=n, validate=False)
         m_all = np.concatenate([p.mass, g0.mass])
         dens = mass_density(m_all, geom)
         conc, thick = concentration_and_thickness(dens, p.single_layer_thickness,
@@ -456,7 +475,10 @@ class Simulation:
                 s.mass_in += float(new.mass.sum())
                 s.parcels = Parcels.concatenate(s.parcels, new)
             s.inflow_pending_volume = self.inflow.pending_volume
-        self.hydrodynamics.advance(dt, s.parcels)
+        s.water_lag += dt
+        if self.coupling_interval is None or s.water_lag >= self.coupling_interval * (1 - 1e-12):
+            self.hydrodynamics.advance(s.water_lag, s.parcels)
+            s.water_lag = 0.0
         s.time += dt
         s.step_count += 1
         s.dt_previous = dt

@@ -119,21 +119,40 @@ def run_comparison(
 
 
 def gallery_page(
-    script: Path, outdir: Path, ran: bool, args: tuple[str, ...] = DEFAULT_ARGS
+    script: Path,
+    outdir: Path,
+    ran: bool,
+    args: tuple[str, ...] = DEFAULT_ARGS,
+    committed: bool = False,
+    where: str = "docs/gallery_results",
+    readme: str | None = None,
 ) -> str:
     """MyST page for one comparison script."""
     doc = _docstring(script).strip()
     title, _, body = doc.partition("\n")
     title = title.strip().rstrip(".") or script.stem
-    lines = [f"# {title}", "", body.strip(), ""]
+    # the docstring is reST (roles, literals, literal blocks): render it as such
+    lines = [f"# {title}", "", "```{eval-rst}", body.strip(), "```", ""]
     rel = f"../../../verification/{script.name}"
     shown = " ".join(a.format(out="out/") for a in args)
-    lines += [
-        f"Script: `verification/{script.name}`. This page shows the run "
-        f"`PYTHONPATH=. python verification/{script.name} {shown}` made during the "
-        "documentation build (a reduced size; see the script for the full comparison).",
-        "",
-    ]
+    if committed:
+        stamp = outdir / "RUN.txt"
+        when = stamp.read_text(encoding="utf-8").strip() if stamp.exists() else "see there"
+        lines += [
+            f"Script: `verification/{script.name}`. It is too slow to run during a "
+            f"documentation build; this page shows the outputs of a run committed in "
+            f"`{where}/` ({when}).",
+            "",
+        ]
+        if readme:
+            lines += [f"How they were made: `{readme}`.", ""]
+    else:
+        lines += [
+            f"Script: `verification/{script.name}`. This page shows the run "
+            f"`PYTHONPATH=. python verification/{script.name} {shown}` made during the "
+            "documentation build (a reduced size; see the script for the full comparison).",
+            "",
+        ]
     if ran:
         for png in sorted(outdir.glob("*.png")):
             lines += [f"```{{image}} {outdir.name}/{png.name}", ":width: 90%", "```", ""]
@@ -148,13 +167,12 @@ def gallery_page(
             text = "\n".join(stdout.read_text(encoding="utf-8").rstrip().splitlines()[-60:])
             lines += ["## Output of this build's run", "", "```text", text, "```", ""]
     else:
-        lines += [
-            "```{note}",
-            "This build did not run the script (``RIVERICE_DOCS_GALLERY=off``), so no",
-            "figure is shown.",
-            "```",
-            "",
-        ]
+        why = (
+            "no committed outputs exist yet (run `python docs/update_gallery.py`)"
+            if committed
+            else "this build did not run the script (`RIVERICE_DOCS_GALLERY=off`)"
+        )
+        lines += ["```{note}", f"No figure is shown: {why}.", "```", ""]
     lines += ["## Source", "", f"```{{literalinclude}} {rel}", ":language: python", "```", ""]
     return "\n".join(lines)
 
@@ -164,8 +182,13 @@ def build_gallery(app: Sphinx, root: Path, generated: Path) -> None:
     target = generated / "gallery"
     target.mkdir(parents=True, exist_ok=True)
     wanted = set()
+    committed_dir = Path(app.srcdir) / "gallery_results"
     for entry in app.config.riverice_gallery:
-        name, args = (entry, DEFAULT_ARGS) if isinstance(entry, str) else (entry[0], entry[1])
+        committed = isinstance(entry, dict)
+        if committed:
+            name, args = entry["script"], entry.get("args", DEFAULT_ARGS)
+        else:
+            name, args = (entry, DEFAULT_ARGS) if isinstance(entry, str) else (entry[0], entry[1])
         args = tuple(args)
         script = root / "verification" / name
         stem = Path(name).stem
@@ -175,6 +198,22 @@ def build_gallery(app: Sphinx, root: Path, generated: Path) -> None:
             continue
         outdir = target / stem
         ran = False
+        if committed:
+            # too slow for a docs build: show the outputs committed by docs/update_gallery.py
+            if outdir.exists():
+                shutil.rmtree(outdir)
+            source = root / entry["results"] if "results" in entry else committed_dir / stem
+            if source.is_dir() and any(source.glob("*.png")):
+                shutil.copytree(source, outdir)
+                ran = True
+            where = source.relative_to(root).as_posix()
+            notes = source.parent / "README.md"
+            readme = notes.relative_to(root).as_posix() if notes.exists() else None
+            _write_if_changed(
+                target / f"{stem}.md",
+                gallery_page(script, outdir, ran, args, committed=True, where=where, readme=readme),
+            )
+            continue
         if app.config.riverice_gallery_mode == "run":
             ok, message = run_comparison(
                 script, outdir, root, app.config.riverice_gallery_timeout, args
@@ -247,6 +286,7 @@ def verification_page(report: dict, descriptions: dict[str, str]) -> str:
         "     - wall time (s)",
     ]
     cases = report.get("cases", [])
+    missing = sorted(set(descriptions) - {c["name"] for c in cases})
     for c in cases:
         metrics = c.get("metrics", [])
         ok = sum(bool(m.get("passed")) for m in metrics)
@@ -255,6 +295,16 @@ def verification_page(report: dict, descriptions: dict[str, str]) -> str:
             f"     - **{str(c.get('status', '?')).upper()}**",
             f"     - {ok}/{len(metrics)}",
             f"     - {c.get('wall_time_s', float('nan')):.2f}",
+        ]
+    if missing:
+        lines += [
+            "",
+            ".. note::",
+            "",
+            "   Cases that exist but were not run for this report (run them with",
+            "   ``riverice verify --quick NAME``): "
+            + ", ".join(f"``{name}``" for name in missing)
+            + ".",
         ]
     for c in cases:
         title = f"{c['name']}: {str(c.get('status', '?')).upper()}"

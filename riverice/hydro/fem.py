@@ -268,6 +268,7 @@ class FiniteElementShallowWater(Hydrodynamics):
         self._limit: float | None = None
         #: Steps between re-evaluations of the stability limit (dt keeps a 10 % margin).
         self.limit_interval = 10
+        self._limit_step = -1
         self._dt_prev: float | None = None
         self.last_rate = np.inf
         self._apply_boundaries(self._eta, self._qx, self._qy, self.time, self._ice_state(self._eta))
@@ -328,6 +329,16 @@ class FiniteElementShallowWater(Hydrodynamics):
     def _ice_state(self, eta: np.ndarray) -> dict[str, np.ndarray]:
         """Depth H, layer Delta H, lower-layer depth H', storage s and grounded flag."""
         depth = eta - self.mesh.bed
+        if not (self.ice.thickness.any() or self.ice.grounded.any()):
+            # open water (the common case): the same values without the temporaries
+            zeros, ones, false = self._open_water_constants()
+            return {
+                "depth": depth,
+                "layer": zeros,
+                "lower": depth,
+                "storage": ones,
+                "grounded": false,
+            }
         tsub = self.ice.submerged_thickness()
         grounded = self.ice.grounded | ((tsub > 0) & (depth - tsub < self.min_depth))
         layer = ice_layer_thickness(depth, tsub, grounded)
@@ -340,6 +351,16 @@ class FiniteElementShallowWater(Hydrodynamics):
             "storage": storage,
             "grounded": grounded,
         }
+
+    def _open_water_constants(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Read-only Delta H = 0, s = 1 and grounded = False arrays of the open-water state."""
+        if getattr(self, "_open_constants", None) is None:
+            n = self.mesh.n_nodes
+            arrays = (np.zeros(n), np.ones(n), np.zeros(n, dtype=bool))
+            for a in arrays:
+                a.setflags(write=False)
+            self._open_constants = arrays
+        return self._open_constants
 
     def set_ice_cover(self, ice: IceCover) -> None:
         """Replace the ice on the nodes, conserving the water volume H - N Delta H per node.
@@ -508,8 +529,8 @@ class FiniteElementShallowWater(Hydrodynamics):
     def _rates(self, eta, qx, qy, lag):
         """Tendencies at level n (centred terms) with the diffusive terms at ``lag`` (n-1).
 
-        Returns (deta_dt, rx, ry, k_total) with the momentum update
-        q^(n+1) = (q^(n-1) + 2 dt r) / (1 + 2 dt k_total).
+        Returns (deta_dt, rx, ry, k_total, state) with the momentum update
+        q^(n+1) = (q^(n-1) + 2 dt r) / (1 + 2 dt k_total) and the ice-layer state of ``eta``.
         """
         st = self._ice_state(eta)
         lower = st["lower"]
@@ -542,7 +563,7 @@ class FiniteElementShallowWater(Hydrodynamics):
             deta[idx] += (
                 q_in[gi] * b.inflow_length[gi] / (self.mesh.nodal_area[idx] * st["storage"][idx])
             )
-        return deta, rx, ry, k_b + k_s
+        return deta, rx, ry, k_b + k_s, st
 
     # ----------------------------------------------------------------- time step
     def stable_time_step(self) -> float:
@@ -588,8 +609,7 @@ class FiniteElementShallowWater(Hydrodynamics):
         """
         if dt is None:
             dt = self._auto_time_step()
-        if self._limit is None or self.steps % self.limit_interval == 0:
-            self._limit = self.stable_time_step()
+        self._refresh_limit()
         limit = self._limit
         dt = check_positive("dt", dt)
         if dt > limit * (1.0 + 1e-9):
@@ -608,7 +628,7 @@ class FiniteElementShallowWater(Hydrodynamics):
         else:
             old = self._prev
             span = 2.0 * dt
-        deta, rx, ry, k = self._rates(eta, qx, qy, old)
+        deta, rx, ry, k, st = self._rates(eta, qx, qy, old)
         t_new = self.time + dt
         eta_new = old[0] + span * deta
         denom = 1.0 + span * k
@@ -641,7 +661,7 @@ class FiniteElementShallowWater(Hydrodynamics):
                 self.mesh.nodes[k_bad],
             )
         # commit
-        self.net_inflow_volume += dt * self.boundary_discharge(eta, qx, qy)["net"]
+        self.net_inflow_volume += dt * self.boundary_discharge(eta, qx, qy, st)["net"]
         self.last_rate = float(np.max(np.abs(eta_new - eta))) / dt
         self._prev = (filtered[0], filtered[1], filtered[2])
         self._eta, self._qx, self._qy = eta_new, qx_new, qy_new
@@ -650,27 +670,46 @@ class FiniteElementShallowWater(Hydrodynamics):
         self.steps += 1
         return dt
 
+    def _refresh_limit(self) -> None:
+        """Re-evaluate the stability limit every ``limit_interval`` steps (once per step)."""
+        due = self.steps % self.limit_interval == 0 and self._limit_step != self.steps
+        if self._limit is None or due:
+            self._limit = self.stable_time_step()
+            self._limit_step = self.steps
+
     def _auto_time_step(self) -> float:
-        """The step ``step()`` would take: the fixed one, or the previous one while it stays
-        below the limit (so the leapfrog is not restarted), else 0.9 x the limit."""
+        """The step ``step()`` would take: the fixed one, else the previous one while it stays
+        between half the nominal step and the limit (so the leapfrog is not restarted),
+        else the nominal step 0.9 x the limit.
+
+        The lower bound matters: ``run`` splits each interval into equal steps that may be
+        shorter than the nominal one; keeping any shorter previous step unconditionally
+        ratcheted the step down at every call (bug: sub-steps fell from 1.3 s to 0.02 s
+        when the model was advanced by coupling intervals that were not a multiple of it).
+        """
         if self.fixed_time_step is not None:
             return self.fixed_time_step
-        if self._limit is None or self.steps % self.limit_interval == 0:
-            self._limit = self.stable_time_step()
-        if self._dt_prev is not None and self._dt_prev <= self._limit:
+        self._refresh_limit()
+        nominal = 0.9 * self._limit
+        if self._dt_prev is not None and 0.5 * nominal <= self._dt_prev <= self._limit:
             return self._dt_prev
-        return 0.9 * self._limit
+        return nominal
 
     def run(self, until: float) -> None:
-        """Step to model time ``until`` (s); the last one or two steps are shortened to hit it."""
-        while until - self.time > 1e-12 * max(1.0, abs(until)):
-            h = self._auto_time_step()
+        """Step to model time ``until`` (s) in equal steps no longer than the automatic one.
+
+        The interval is split into ``ceil(interval / step)`` equal steps, so a call changes
+        the step (and restarts the leapfrog) at most once, and repeated calls with the same
+        interval keep the same step.
+        """
+        tol = 1e-12 * max(1.0, abs(until))
+        h = None
+        while until - self.time > tol:
             remaining = until - self.time
-            if remaining <= h * (1.0 + 1e-9):
-                h = remaining
-            elif remaining < 2.0 * h:
-                h = 0.5 * remaining
-            self.step(h)
+            h_auto = self._auto_time_step()  # also refreshes the stability limit when due
+            if h is None or h > self._limit:
+                h = remaining / max(1, int(np.ceil(remaining / h_auto * (1.0 - 1e-9))))
+            self.step(remaining if remaining <= h * (1.0 + 1e-9) else h)
 
     # ----------------------------------------------------------------- contract
     def advance(self, dt: float, parcels: Parcels | None = None) -> None:
@@ -714,6 +753,31 @@ class FiniteElementShallowWater(Hydrodynamics):
         """Lower-layer unit discharge q_l (n, 2), m^2/s."""
         return np.column_stack([self._qx, self._qy])
 
+    def node_fields(self) -> dict[str, np.ndarray]:
+        """The current state on the mesh nodes, one array per field (copies; SI units).
+
+        Returns
+        -------
+        dict of str to ndarray
+            ``depth`` (n,) total depth H = eta - z_b, m; ``eta`` (n,) surface elevation, m;
+            ``bed`` (n,) bed elevation z_b, m; ``discharge`` (n, 2) lower-layer unit
+            discharge q_l, m^2/s; ``under_ice_depth`` (n,) lower-layer depth
+            H' = H - Delta H (eq. 10), zero where grounded, m; ``ice_concentration`` (n,)
+            N, dimensionless; ``ice_thickness`` (n,) single-layer thickness t, m;
+            ``grounded`` (n,) bool, ice reaching the bed (eqs. 12-13).
+        """
+        st = self._ice_state(self._eta)
+        return {
+            "depth": st["depth"].copy(),
+            "eta": self._eta.copy(),
+            "bed": self.mesh.bed.copy(),
+            "discharge": self.discharge,
+            "under_ice_depth": st["lower"].copy(),
+            "ice_concentration": np.array(self.ice.concentration, dtype=float),
+            "ice_thickness": np.array(self.ice.thickness, dtype=float),
+            "grounded": np.array(st["grounded"], dtype=bool),
+        }
+
     def total_discharge(self) -> np.ndarray:
         """Total unit discharge q_l + q_i + q_s at the nodes (n, 2), m^2/s."""
         st = self._ice_state(self._eta)
@@ -736,16 +800,17 @@ class FiniteElementShallowWater(Hydrodynamics):
         w = water_storage(st["depth"], self.ice.concentration, st["layer"])
         return float(self.mesh.nodal_area @ w)
 
-    def boundary_discharge(self, eta=None, qx=None, qy=None) -> dict[str, float]:
+    def boundary_discharge(self, eta=None, qx=None, qy=None, state=None) -> dict[str, float]:
         """Discharge through the open boundaries, m^3/s: ``inflow``, ``outflow``, ``net``.
 
         Lumped (trapezoidal) boundary integral of the nodal q_l + q_i, plus the element
-        seepage flux through the outflow edges and the grounded inflow flux.
+        seepage flux through the outflow edges and the grounded inflow flux. ``state``
+        may pass the ice-layer state of ``eta`` if already computed.
         """
         eta = self._eta if eta is None else eta
         qx = self._qx if qx is None else qx
         qy = self._qy if qy is None else qy
-        st = self._ice_state(eta)
+        st = self._ice_state(eta) if state is None else state
         qi = self._ice_flux(st)
         fx, fy = qx + qi[:, 0], qy + qi[:, 1]
         b = self.boundary

@@ -152,6 +152,10 @@ class Integrator(ABC):
         Upper bound on dt, s.
     max_growth : float
         dt may grow at most by this factor from one step to the next.
+
+    Notes
+    -----
+    These parameters are common to all integrators.
     """
 
     def __init__(self, courant: float = 1.0, max_time_step: float = 60.0,
