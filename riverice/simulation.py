@@ -164,6 +164,61 @@ def _mirror_stress(r: np.ndarray, sxx, syy, sxy):
     return gxx, gyy, gxy
 
 
+class _GhostState:
+    """The fields of :meth:`Ghosts.refreshed` one at a time, for one evaluation.
+
+    :meth:`Simulation.evaluate` needs the ghost state three times (after the
+    density, after the stress), each time only a few fields. This computes
+    the image mask, the sources and the maps R once and then each field on
+    demand with the same expressions as :meth:`Ghosts.refreshed` (same
+    numbers). A :class:`Ghosts` subclass that overrides ``refreshed`` is
+    honoured: then every field comes from its ``refreshed``.
+    """
+
+    def __init__(self, ghosts: Ghosts, parcels: Parcels) -> None:
+        self.ghosts = ghosts
+        self.parcels = parcels
+        self.custom = type(ghosts).refreshed is not Ghosts.refreshed
+        src = np.asarray(ghosts.source, dtype=np.intp)
+        self.image = src >= 0
+        self.src = src[self.image]
+        self.reflection_all = ghosts.reflections(parcels.position)
+        self.r = self.reflection_all[self.image]
+
+    def _pick(self, own: np.ndarray, theirs: np.ndarray) -> np.ndarray:
+        out = np.array(own, dtype=np.float64, copy=True)
+        out[self.image] = theirs
+        return out
+
+    def scalar(self, name: str) -> np.ndarray:
+        """Ghost values of the parcel field ``name`` (mass, density, ...)."""
+        if self.custom:
+            return getattr(self.ghosts.refreshed(self.parcels), name)
+        return self._pick(getattr(self.ghosts, name), getattr(self.parcels, name)[self.src])
+
+    def velocity(self) -> np.ndarray:
+        """Ghost velocities ``R v``, m/s."""
+        if self.custom:
+            return self.ghosts.refreshed(self.parcels).velocity
+        mirrored = np.einsum("gab,gb->ga", self.r, self.parcels.velocity[self.src])
+        return self._pick(self.ghosts.velocity, mirrored)
+
+    def stress(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Ghost stresses ``R S R^T`` (sxx, syy, sxy), Pa."""
+        if self.custom:
+            g = self.ghosts.refreshed(self.parcels)
+            return g.sxx, g.syy, g.sxy
+        p, s = self.parcels, self.src
+        stress = np.empty((s.size, 2, 2))
+        stress[:, 0, 0] = p.sxx[s]
+        stress[:, 1, 1] = p.syy[s]
+        stress[:, 0, 1] = stress[:, 1, 0] = p.sxy[s]
+        m = np.einsum("gab,gbc,gdc->gad", self.r, stress, self.r)
+        g = self.ghosts
+        return (self._pick(g.sxx, m[:, 0, 0]), self._pick(g.syy, m[:, 1, 1]),
+                self._pick(g.sxy, m[:, 0, 1]))
+
+
 def _resolve(registry, value, family: str, base: type):
     if isinstance(value, str):
         return registry.create(value)
@@ -339,33 +394,32 @@ class Simulation:
         src = ghosts.source.astype(np.intp)
         pos_all = np.vstack([p.position, ghosts.position])
         # ghost state from the boundary treatment's contract (Ghosts.refreshed): images
-        # follow their parcel (R v, R S R^T), fixed particles (source == -1) keep their own
-        g0 = ghosts.refreshed(p)
-        l_all = np.concatenate([p.smoothing_length, g0.smoothing_length])
+        # follow their parcel (R v, R S R^T), fixed particles (source == -1) keep their own;
+        # only the fields each stage needs are refreshed
+        gs = _GhostState(ghosts, p)
+        l_all = np.concatenate([p.smoothing_length, gs.scalar("smoothing_length")])
         radius = self.kernel.search_radius(l_all)
         pairs = self.neighbour_search.pairs(pos_all, radius, window=self.kernel.window)
         # the registered search's contract gives 0 <= i < j < n_total: skip the O(n_pairs)
         # index checks meant for user calls
         geom = pair_geometry(pos_all, l_all, pairs, self.kernel, n_real=n, validate=False)
-        m_all = np.concatenate([p.mass, g0.mass])
+        m_all = np.concatenate([p.mass, gs.scalar("mass")])
         dens = mass_density(m_all, geom)
         conc, thick = concentration_and_thickness(dens, p.single_layer_thickness,
                                                   self.max_concentration, self.rho_ice)
         p.density, p.concentration, p.thickness = dens, conc, thick
-        g1 = ghosts.refreshed(p)
-        dens_all = np.concatenate([dens, g1.density])
-        conc_all = np.concatenate([conc, g1.concentration])
-        thick_all = np.concatenate([thick, g1.thickness])
-        refl = ghosts.reflections(p.position)  # zero for fixed particles
+        dens_all = np.concatenate([dens, gs.scalar("density")])
+        conc_all = np.concatenate([conc, gs.scalar("concentration")])
+        thick_all = np.concatenate([thick, gs.scalar("thickness")])
+        refl = gs.reflection_all  # zero for fixed particles
         src = np.where(src >= 0, src, 0)  # with R = 0 a fixed particle's v is 0 in any map
-        vel_all = np.vstack([p.velocity, g1.velocity])
+        vel_all = np.vstack([p.velocity, gs.velocity()])
         rates: StrainRates = velocity_gradient(vel_all, m_all, dens_all, geom)
         pressure = self.law.ice_strength(thick, conc)
         p.pressure = np.asarray(pressure, dtype=np.float64)
         sxx, syy, sxy = self.law.stress(rates, p.pressure, p, dt=self._dt_hint())
         p.sxx, p.syy, p.sxy = (np.asarray(a, dtype=np.float64) for a in (sxx, syy, sxy))
-        g2 = ghosts.refreshed(p)
-        gxx, gyy, gxy = g2.sxx, g2.syy, g2.sxy
+        gxx, gyy, gxy = gs.stress()
         a_int = internal_acceleration(
             np.concatenate([p.sxx, gxx]), np.concatenate([p.syy, gyy]),
             np.concatenate([p.sxy, gxy]), conc_all, thick_all, m_all, dens_all, geom)
