@@ -171,3 +171,27 @@ def test_wall_standoff_keeps_a_parcel_off_its_own_image():
         # that the step saw (the stand-off uses the pre-move pair distances)
         assert rnn_before is not None
         assert np.all(2 * gap >= 0.5 * np.minimum(d.min(axis=1), q.smoothing_length) * 0.5)
+
+
+@pytest.mark.parametrize("boundary", ["images", "fixed"])
+def test_ghost_fields_match_refreshed(boundary):
+    # the per-field ghost refresh of Simulation.evaluate equals Ghosts.refreshed
+    from riverice.boundaries import get as get_boundary
+    from riverice.simulation import _GhostState
+
+    rng = np.random.default_rng(5)
+    p = lattice_parcels(0.0, 200.0, 0.0, 100.0, 20.0, 0.2, 0.6)
+    p.velocity[:] = rng.normal(size=p.velocity.shape)
+    p.sxx[:], p.syy[:], p.sxy[:] = rng.normal(size=(3, p.n)) * 100.0
+    p.density[:] = rng.uniform(100.0, 200.0, p.n)
+    walls = Channel.straight(220.0, 100.0, booms_at=(200.0,)).walls
+    ghosts = get_boundary(boundary)().ghosts(p, walls)
+    assert ghosts.n > 0
+    ref = ghosts.refreshed(p)
+    gs = _GhostState(ghosts, p)
+    for name in ("mass", "smoothing_length", "density", "concentration", "thickness"):
+        np.testing.assert_array_equal(gs.scalar(name), getattr(ref, name))
+    np.testing.assert_array_equal(gs.velocity(), ref.velocity)
+    for a, b in zip(gs.stress(), (ref.sxx, ref.syy, ref.sxy), strict=True):
+        np.testing.assert_array_equal(a, b)
+    np.testing.assert_array_equal(gs.reflection_all, ghosts.reflections(p.position))
