@@ -228,3 +228,22 @@ def test_markdown_table_cells_escape_pipes(tmp_path):
     row = next(line for line in text.splitlines() if line.startswith("| max"))
     assert row.count(" | ") == 5  # six cells: the pipes in the text are escaped
     assert "max \\|x\\|" in row
+
+
+def test_report_survives_non_finite_case_data(tmp_path):
+    """A case's free-form data with NaN/inf (numpy or Python) must not lose the report."""
+    import numpy as np
+
+    from riverice.verify import CaseResult, Metric, write_report
+
+    result = CaseResult(
+        metrics=[Metric("error", 0.01, 0.05, "stated")],
+        data={"run": {"max_speed": np.float64("nan"), "length": 821.8, "steps": np.int64(3)},
+              "limit": float("inf")},
+    )
+    result.name = "nan_data"
+    _, js = write_report([result], tmp_path)
+    data = json.loads(js.read_text())
+    case = data["cases"][0]
+    assert case["data"]["run"] == {"max_speed": "nan", "length": 821.8, "steps": 3.0}
+    assert case["data"]["limit"] == "inf"

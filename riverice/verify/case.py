@@ -78,6 +78,21 @@ def _json_number(x: float) -> float | str:
     return x if math.isfinite(x) else str(x)
 
 
+def _json_ready(value: Any) -> Any:
+    """``value`` with every non-finite float (also numpy scalars) turned into its string."""
+    if isinstance(value, dict):
+        return {str(k): _json_ready(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_json_ready(v) for v in value]
+    if isinstance(value, bool | int | str) or value is None:
+        return value
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        return str(value)
+    return _json_number(x)
+
+
 STATUSES: tuple[str, ...] = ("pass", "fail", "xfail", "xpass", "error")
 """Outcomes of a case: ``xfail`` is an expected failure that did fail (documented,
 not counted as a failure); ``xpass`` an expected failure that passed (flagged:
@@ -164,7 +179,7 @@ class CaseResult:
             "figures": [rel(f) for f in self.figures],
             "notes": list(self.notes),
             "error": self.error,
-            "data": self.data,
+            "data": _json_ready(self.data),
         }
 
 
