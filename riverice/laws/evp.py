@@ -36,14 +36,14 @@ import numpy as np
 
 from riverice.constants import GRAVITY, RHO_ICE, RHO_WATER
 from riverice.laws.base import LAWS, ConstitutiveLaw, StrainRates, check_law_inputs
-from riverice.laws.strength import ice_strength_eq7
+from riverice.laws.strength import Eq7Strength
 from riverice.laws.viscous_plastic import hibler_viscosities
 from riverice.parcels import Parcels
 from riverice.validation import check_positive, check_range
 
 
 @LAWS.register("elastic-viscous-plastic")
-class ElasticViscousPlasticLaw(ConstitutiveLaw):
+class ElasticViscousPlasticLaw(Eq7Strength, ConstitutiveLaw):
     """Hunke & Dukowicz (1997) EVP law: the stress relaxes to Hibler's VP stress.
 
     Parameters
@@ -94,18 +94,6 @@ class ElasticViscousPlasticLaw(ConstitutiveLaw):
         """True: :meth:`stress` advances the prognostic stress over ``dt``."""
         return True
 
-    def ice_strength(self, thickness: np.ndarray, concentration: np.ndarray) -> np.ndarray:
-        """Ice strength P of eq. 7, Pa."""
-        return ice_strength_eq7(
-            thickness,
-            concentration,
-            friction_angle_deg=self.friction_angle_deg,
-            max_concentration=self.max_concentration,
-            exponent=self.exponent,
-            rho_water=self.rho_water,
-            rho_ice=self.rho_ice,
-            gravity=self.gravity,
-        )
 
     def viscosities(
         self,

@@ -6,14 +6,14 @@ import numpy as np
 
 from riverice.constants import GRAVITY, RHO_ICE, RHO_WATER
 from riverice.laws.base import LAWS, ConstitutiveLaw, StrainRates, check_law_inputs
-from riverice.laws.strength import ice_strength_eq7
+from riverice.laws.strength import Eq7Strength
 from riverice.laws.viscous_plastic import viscous_stress
 from riverice.parcels import Parcels
 from riverice.validation import check_positive, check_range
 
 
 @LAWS.register("linear-viscous")
-class LinearViscousLaw(ConstitutiveLaw):
+class LinearViscousLaw(Eq7Strength, ConstitutiveLaw):
     """``sigma = 2 eta eps + (zeta - eta) D_I I - P/2 I`` with constant zeta, eta.
 
     This is eq. 5 with the viscosities of eq. 6 replaced by constants: the law
@@ -62,18 +62,6 @@ class LinearViscousLaw(ConstitutiveLaw):
         self.rho_ice = check_range("rho_ice", rho_ice, 0.0, self.rho_water, low_open=True)
         self.gravity = check_positive("gravity", gravity)
 
-    def ice_strength(self, thickness: np.ndarray, concentration: np.ndarray) -> np.ndarray:
-        """Ice strength P of eq. 7, Pa."""
-        return ice_strength_eq7(
-            thickness,
-            concentration,
-            friction_angle_deg=self.friction_angle_deg,
-            max_concentration=self.max_concentration,
-            exponent=self.exponent,
-            rho_water=self.rho_water,
-            rho_ice=self.rho_ice,
-            gravity=self.gravity,
-        )
 
     def viscosities(
         self,

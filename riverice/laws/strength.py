@@ -65,3 +65,31 @@ def ice_strength_eq7(
     kp = passive_coefficient(friction_angle_deg)
     buoyancy = 1.0 - rho_ice / rho_water
     return kp * buoyancy * rho_ice * gravity * t / 2.0 * (n / max_concentration) ** exponent
+
+
+class Eq7Strength:
+    """Mixin for laws whose strength is eq. 7, computed from the law's own parameters.
+
+    The law sets ``friction_angle_deg``, ``max_concentration``, ``exponent``,
+    ``rho_water``, ``rho_ice`` and ``gravity`` in its constructor.
+    """
+
+    friction_angle_deg: float
+    max_concentration: float
+    exponent: float
+    rho_water: float
+    rho_ice: float
+    gravity: float
+
+    def ice_strength(self, thickness: np.ndarray, concentration: np.ndarray) -> np.ndarray:
+        """Ice strength P of eq. 7, Pa (see :func:`ice_strength_eq7`)."""
+        return ice_strength_eq7(
+            thickness,
+            concentration,
+            friction_angle_deg=self.friction_angle_deg,
+            max_concentration=self.max_concentration,
+            exponent=self.exponent,
+            rho_water=self.rho_water,
+            rho_ice=self.rho_ice,
+            gravity=self.gravity,
+        )

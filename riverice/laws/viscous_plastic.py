@@ -62,7 +62,7 @@ import numpy as np
 
 from riverice.constants import GRAVITY, RHO_ICE, RHO_WATER
 from riverice.laws.base import LAWS, ConstitutiveLaw, StrainRates, check_law_inputs
-from riverice.laws.strength import ice_strength_eq7
+from riverice.laws.strength import Eq7Strength
 from riverice.parcels import Parcels
 from riverice.validation import check_choice, check_positive, check_range
 
@@ -154,7 +154,7 @@ def plastic_stress(
 
 
 @LAWS.register("viscous-plastic")
-class ViscousPlasticLaw(ConstitutiveLaw):
+class ViscousPlasticLaw(Eq7Strength, ConstitutiveLaw):
     """Hibler's viscous-plastic law (eqs. 5-7) with the critical stoppage of eq. 50.
 
     Parameters
@@ -234,18 +234,6 @@ class ViscousPlasticLaw(ConstitutiveLaw):
         self.rho_ice = check_range("rho_ice", rho_ice, 0.0, self.rho_water, low_open=True)
         self.gravity = check_positive("gravity", gravity)
 
-    def ice_strength(self, thickness: np.ndarray, concentration: np.ndarray) -> np.ndarray:
-        """Ice strength P of eq. 7, Pa (see :func:`~riverice.laws.strength.ice_strength_eq7`)."""
-        return ice_strength_eq7(
-            thickness,
-            concentration,
-            friction_angle_deg=self.friction_angle_deg,
-            max_concentration=self.max_concentration,
-            exponent=self.exponent,
-            rho_water=self.rho_water,
-            rho_ice=self.rho_ice,
-            gravity=self.gravity,
-        )
 
     def plain_stress(
         self, rates: StrainRates, pressure: np.ndarray
