@@ -328,7 +328,12 @@ class Simulation:
         if inflow is not None and inflow.section is None:
             inflow.section = channel.inflow
         self.outflow = IceOutflow(channel.outflow, rho_ice) if remove_outflow else None
-        self.damping_time = check_positive("damping_time", damping_time)
+        damping_time = float(damping_time)
+        if not damping_time > 0:  # inf is allowed: no damping
+            raise ValueError(
+                f"damping_time = {damping_time!r} is outside the allowed range (0, inf]"
+            )
+        self.damping_time = damping_time
         self.smoothing_floor = check_positive("smoothing_floor", smoothing_floor, allow_zero=True)
         self.smoothing_ceiling = check_positive("smoothing_ceiling", smoothing_ceiling)
         if self.smoothing_ceiling < self.smoothing_floor:

@@ -195,3 +195,13 @@ def test_ghost_fields_match_refreshed(boundary):
     for a, b in zip(gs.stress(), (ref.sxx, ref.syy, ref.sxy), strict=True):
         np.testing.assert_array_equal(a, b)
     np.testing.assert_array_equal(gs.reflection_all, ghosts.reflections(p.position))
+
+
+def test_infinite_damping_time_switches_the_zigzag_damping_off():
+    """``damping_time=inf`` is documented as "off": accepted, and the damping rate is zero."""
+    sim = small(damping_time=float("inf"))
+    assert sim.evaluate().damping_rate == 0.0
+    sim.step(max_dt=1.0)
+    assert np.isfinite(sim.parcels.velocity).all()
+    with pytest.raises(ValueError, match=r"damping_time = 0.0 .*\(0, inf\]"):
+        small(damping_time=0.0)
