@@ -279,7 +279,11 @@ def run(out_dir: Path, quick: bool = False, refine: bool = False) -> CaseResult:
 
 
 XFAIL_REASON = (
-    "measured (issue 3 targets L2 <= 5 %, length within 5 %, at rest): paper set-up at Courant "
+    "re-measured after the ghost-state fix (Simulation takes Ghosts.refreshed, corner "
+    "images): paper set-up, Courant 0.3, 6 h: L2 5.1 %, length -5.6 % (776 m against 822 m), "
+    "toe -2.0 %, not at rest (max 4.9 cm/s), 4339 steps, 471 s wall; QUICK set-up at 4000 s: "
+    "L2 2.2 %, length -3.3 % (the quick run XPASSes). Earlier "
+    "measurements (issue 3 targets L2 <= 5 %, length within 5 %, at rest): paper set-up at Courant "
     "1.0: L2 1.3 %, length -1.5 % when the jam had formed (t = 7600 s), then parcels near the "
     "boom kept oscillating at 4-15 cm/s and ratcheted the jam denser: L2 7.1 %, length -6.9 % "
     "at t = 14400 s, never at rest; QUICK set-up at Courant 0.3: L2 3.7 %, length -5.0 %, "
