@@ -9,7 +9,7 @@ from riverice.laws.base import LAWS, ConstitutiveLaw, StrainRates, check_law_inp
 from riverice.laws.strength import Eq7Strength
 from riverice.laws.viscous_plastic import viscous_stress
 from riverice.parcels import Parcels
-from riverice.validation import check_positive, check_range
+from riverice.validation import check_positive
 
 
 @LAWS.register("linear-viscous")
@@ -51,16 +51,9 @@ class LinearViscousLaw(Eq7Strength, ConstitutiveLaw):
         self.zeta = check_positive("zeta", zeta)
         self.e = check_positive("e", e)
         self.eta = self.zeta / self.e**2 if eta is None else check_positive("eta", eta)
-        self.friction_angle_deg = check_range(
-            "friction_angle_deg", friction_angle_deg, 0.0, 90.0, low_open=True, high_open=True
+        self._set_strength_parameters(
+            friction_angle_deg, max_concentration, exponent, rho_water, rho_ice, gravity
         )
-        self.max_concentration = check_range(
-            "max_concentration", max_concentration, 0.0, 1.0, low_open=True
-        )
-        self.exponent = check_positive("exponent", exponent, allow_zero=True)
-        self.rho_water = check_positive("rho_water", rho_water)
-        self.rho_ice = check_range("rho_ice", rho_ice, 0.0, self.rho_water, low_open=True)
-        self.gravity = check_positive("gravity", gravity)
 
 
     def viscosities(

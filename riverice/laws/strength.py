@@ -7,6 +7,7 @@ import math
 import numpy as np
 
 from riverice.constants import GRAVITY, RHO_ICE, RHO_WATER
+from riverice.validation import check_positive, check_range
 
 
 def passive_coefficient(friction_angle_deg: float) -> float:
@@ -80,6 +81,27 @@ class Eq7Strength:
     rho_water: float
     rho_ice: float
     gravity: float
+
+    def _set_strength_parameters(
+        self,
+        friction_angle_deg: float,
+        max_concentration: float,
+        exponent: float,
+        rho_water: float,
+        rho_ice: float,
+        gravity: float,
+    ) -> None:
+        """Check and store the parameters of eq. 7 (errors name parameter, value, range)."""
+        self.friction_angle_deg = check_range(
+            "friction_angle_deg", friction_angle_deg, 0.0, 90.0, low_open=True, high_open=True
+        )
+        self.max_concentration = check_range(
+            "max_concentration", max_concentration, 0.0, 1.0, low_open=True
+        )
+        self.exponent = check_positive("exponent", exponent, allow_zero=True)
+        self.rho_water = check_positive("rho_water", rho_water)
+        self.rho_ice = check_range("rho_ice", rho_ice, 0.0, self.rho_water, low_open=True)
+        self.gravity = check_positive("gravity", gravity)
 
     def ice_strength(self, thickness: np.ndarray, concentration: np.ndarray) -> np.ndarray:
         """Ice strength P of eq. 7, Pa (see :func:`ice_strength_eq7`)."""

@@ -64,7 +64,7 @@ from riverice.constants import GRAVITY, RHO_ICE, RHO_WATER
 from riverice.laws.base import LAWS, ConstitutiveLaw, StrainRates, check_law_inputs
 from riverice.laws.strength import Eq7Strength
 from riverice.parcels import Parcels
-from riverice.validation import check_choice, check_positive, check_range
+from riverice.validation import check_choice, check_positive
 
 STOPPAGE_MODES: tuple[str, ...] = ("off", "paper", "plastic", "isotropic")
 """Allowed values of ``ViscousPlasticLaw(stoppage=...)``."""
@@ -206,13 +206,9 @@ class ViscousPlasticLaw(Eq7Strength, ConstitutiveLaw):
         gravity: float = GRAVITY,
     ) -> None:
         self.e = check_positive("e", e)
-        self.friction_angle_deg = check_range(
-            "friction_angle_deg", friction_angle_deg, 0.0, 90.0, low_open=True, high_open=True
+        self._set_strength_parameters(
+            friction_angle_deg, max_concentration, exponent, rho_water, rho_ice, gravity
         )
-        self.max_concentration = check_range(
-            "max_concentration", max_concentration, 0.0, 1.0, low_open=True
-        )
-        self.exponent = check_positive("exponent", exponent, allow_zero=True)
         self.delta_min = check_positive("delta_min", delta_min)
         self.stoppage = check_choice("stoppage", stoppage, STOPPAGE_MODES)
         self.critical_speed = check_positive("critical_speed", critical_speed)
@@ -230,9 +226,6 @@ class ViscousPlasticLaw(Eq7Strength, ConstitutiveLaw):
                 f"critical_strain_rate = {critical_strain_rate!r} (else a released parcel "
                 "would re-enter the critical state at once)"
             )
-        self.rho_water = check_positive("rho_water", rho_water)
-        self.rho_ice = check_range("rho_ice", rho_ice, 0.0, self.rho_water, low_open=True)
-        self.gravity = check_positive("gravity", gravity)
 
 
     def plain_stress(
