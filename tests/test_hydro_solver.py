@@ -59,9 +59,12 @@ def test_time_step_above_the_limit_is_an_error():
     model.step(0.9 * limit)  # below it: fine
 
 
-def test_negative_depth_during_a_run_stops_and_keeps_the_last_good_state():
+@pytest.mark.parametrize("backend", ["numba", "numpy"])
+def test_negative_depth_during_a_run_stops_and_keeps_the_last_good_state(backend):
     mesh = rectangle_mesh(100.0, 10.0, 20, 2, closed=True)
-    model = FiniteElementShallowWater(mesh, 0.05, initial_discharge=(0.5, 0.0), manning_bed=0.0)
+    model = FiniteElementShallowWater(
+        mesh, 0.05, initial_discharge=(0.5, 0.0), manning_bed=0.0, backend=backend
+    )
     with pytest.raises(NegativeDepthError, match=r"node \d+ .* t = ") as info:
         for _ in range(10_000):
             model.step()
@@ -181,64 +184,70 @@ def test_hydrograph_and_stage_series():
     assert model.eta[model.boundary.outflow] == pytest.approx(2.03)
 
 
-def test_numba_and_numpy_backends_agree():
-    from riverice.hydro.fem_kernels import spatial_terms
-
+def _mixed_ice_model(backend, **kw):
+    """A reach with ice of all kinds: floating moving ice with seepage, grounded ice in the
+    downstream third and at part of the inflow section, inflow, outflow and walls."""
     mesh = rectangle_mesh(200.0, 40.0, 12, 4, bed=lambda x, y: 1e-3 * (200 - x) + 0.01 * y)
     x, y = mesh.nodes.T
     ice = IceCover.uniform(mesh.n_nodes, 0.4, 0.3, velocity=(0.2, 0.05))
-    ice.grounded[x > 150] = True
-    ice.thickness[x > 150] = 3.0
+    grounded = (x > 150) | ((x < 20) & (y > 20))
+    ice.grounded[grounded] = True
+    ice.thickness[grounded] = 3.0
     eta0 = 1.5 + 0.05 * np.sin(x / 17.0) + 0.02 * np.cos(y / 5.0)
-    runs = {}
-    for backend in ("numpy", "numba"):
-        model = FiniteElementShallowWater(
-            mesh,
-            eta0,
-            initial_discharge=(0.5, 0.1),
-            inflow_discharge=20.0,
-            outflow_stage=1.5,
-            ice_cover=IceCover(
-                ice.concentration.copy(),
-                ice.thickness.copy(),
-                ice.velocity.copy(),
-                ice.grounded.copy(),
-            ),
-            eddy_viscosity=0.3,
-            backend=backend,
-        )
-        for _ in range(20):
-            model.step()
-        runs[backend] = (model.eta, model.discharge)
-    assert np.allclose(runs["numpy"][0], runs["numba"][0], rtol=1e-12, atol=1e-12)
-    assert np.allclose(runs["numpy"][1], runs["numba"][1], rtol=1e-10, atol=1e-12)
-    # the plain-Python version of the compiled kernel (what NUMBA_DISABLE_JIT=1 runs)
-    py = getattr(spatial_terms, "py_func", spatial_terms)
-    args = (
-        mesh.triangles,
-        mesh.grad_phi,
-        mesh.area,
-        mesh.nodal_area,
-        np.sqrt(2 * mesh.area),
-        eta0,
-        x * 0 + 0.5,
-        x * 0 + 0.1,
-        x * 0 + 0.5,
-        x * 0 + 0.1,
-        1 / (eta0 - mesh.bed),
-        eta0,
-        x * 0 + 0.5,
-        x * 0 + 0.1,
-        eta0 - mesh.bed,
-        x * 0 + 0.2,
-        0.3,
-        0.25,
-        9.81,
-        1.6,
-        1e-5,
+    params = dict(
+        initial_discharge=(0.5, 0.1),
+        inflow_discharge=20.0,
+        outflow_stage=lambda t: 1.5 + 1e-4 * t,
+        ice_cover=ice,
+        eddy_viscosity=0.3,
+        manning_bed=0.03 + 0.01 * (y > 20),
+        backend=backend,
     )
-    for a, b in zip(py(*args), spatial_terms(*args), strict=True):
-        assert np.allclose(a, b, rtol=1e-12, atol=1e-14)
+    params.update(kw)
+    return FiniteElementShallowWater(mesh, eta0, **params)
+
+
+def _run_mixed(model, steps=30):
+    """Steps with a change of dt in the middle (a leapfrog restart); the observables."""
+    limits = []
+    for k in range(steps):
+        limits.append(model.stable_time_step())
+        model.step(0.5 * model._auto_time_step() if k == steps // 2 else None)
+    return {
+        "eta": model.eta,
+        "discharge": model.discharge,
+        "limits": np.array(limits),
+        "net_inflow_volume": model.net_inflow_volume,
+        "last_rate": model.last_rate,
+        "mass_error": model.mass_error(),
+        "grounded": model.node_fields()["grounded"],
+    }
+
+
+@pytest.mark.parametrize("robert", [0.05, 0.0], ids=["raw-filter", "no-filter"])
+def test_compiled_and_reference_steps_agree(robert):
+    # the compiled kernels (backend "numba") against the readable numpy reference
+    runs = {
+        b: _run_mixed(_mixed_ice_model(b, robert_coefficient=robert)) for b in ("numpy", "numba")
+    }
+    ref, fast = runs["numpy"], runs["numba"]
+    assert ref["grounded"].any() and not ref["grounded"].all()
+    np.testing.assert_array_equal(ref["grounded"], fast["grounded"])
+    for key in ("eta", "discharge", "limits", "net_inflow_volume", "last_rate"):
+        np.testing.assert_allclose(fast[key], ref[key], rtol=1e-12, atol=1e-13, err_msg=key)
+    assert fast["mass_error"] == pytest.approx(ref["mass_error"], rel=1e-9, abs=1e-15)
+
+
+def test_kernels_run_as_plain_python_with_the_same_numbers(monkeypatch):
+    # what NUMBA_DISABLE_JIT=1 runs: the kernels' Python functions
+    import riverice.hydro.fem as fem
+
+    compiled = _run_mixed(_mixed_ice_model("numba"), steps=8)
+    for name in ("node_prepass", "leapfrog_update", "finish_step", "stability_rates"):
+        monkeypatch.setattr(fem, name, getattr(fem, name).py_func)
+    plain = _run_mixed(_mixed_ice_model("numba"), steps=8)
+    for key in ("eta", "discharge", "limits", "net_inflow_volume"):
+        np.testing.assert_allclose(plain[key], compiled[key], rtol=1e-13, atol=1e-14, err_msg=key)
 
 
 def test_steady_flow_through_a_curved_reach_conserves_discharge():
@@ -275,17 +284,17 @@ def test_inflow_distribution_follows_conveyance_under_a_level_surface():
     mesh = rectangle_mesh(100.0, 20.0, 5, 4, bed=lambda x, y: -0.05 * y)
     model = FiniteElementShallowWater(mesh, 1.0, inflow_discharge=20.0, outflow_stage=1.0)
     b = model.boundary
-    st = model._ice_state(model.eta)
+    st = model._ice_state(model.eta, b.inflow)  # the inflow nodes' ice-layer state
     q = model._inflow_targets(0.0, st)
     depth = 1.0 + 0.05 * mesh.nodes[b.inflow, 1]
     assert np.allclose(q / q.max(), (depth / depth.max()) ** (5 / 3))
     assert np.sum(q * b.inflow_length) == pytest.approx(20.0)
     bumped = model.eta
     bumped[b.inflow[1]] += 0.1
-    q2 = model._inflow_targets(0.0, model._ice_state(bumped))
+    q2 = model._inflow_targets(0.0, model._ice_state(bumped, b.inflow))
     level = model.eta
     level[b.inflow] += 0.1 * b.inflow_length[1] / b.inflow_length.sum()
-    q3 = model._inflow_targets(0.0, model._ice_state(level))
+    q3 = model._inflow_targets(0.0, model._ice_state(level, b.inflow))
     assert np.allclose(q2, q3, rtol=1e-12)  # only the section-mean level matters
 
 

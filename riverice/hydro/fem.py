@@ -74,13 +74,20 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.sparse as sp
 from numba import config as numba_config
 
-from riverice.constants import GRAVITY
+from riverice.constants import GRAVITY, RHO_ICE, RHO_WATER
 from riverice.hydro.base import HYDRODYNAMICS, Hydrodynamics, WaterSample
 from riverice.hydro.boundary import as_time_function
 from riverice.hydro.coupling import PointSampler, ice_cover_from_parcels
-from riverice.hydro.fem_kernels import spatial_terms
+from riverice.hydro.fem_kernels import (
+    NODE_COLUMNS,
+    finish_step,
+    leapfrog_update,
+    node_prepass,
+    stability_rates,
+)
 from riverice.hydro.friction import friction_coefficients, unit_conveyance
 from riverice.hydro.ice_layer import (
     SEEPAGE_COEFFICIENT,
@@ -130,6 +137,60 @@ class _Boundary:
     wall: np.ndarray
     wall_normal: np.ndarray
     corner: np.ndarray
+    #: For each mesh node its index in ``wall``, -1 for nodes that are not wall nodes.
+    wall_slot: np.ndarray
+
+
+@dataclass
+class _CompiledArrays:
+    """Mesh data and preallocated work arrays of the compiled step (:mod:`.fem_kernels`)."""
+
+    triangles: np.ndarray  # (m, 3) node indices
+    geometry: np.ndarray  # (m, 8): grad phi_0..2 (x, y), A_e, sqrt(2 A_e)
+    row_start: np.ndarray  # (n + 1,) CSR rows of the lumped nodal gradient
+    columns: np.ndarray  # (nnz,) its column indices
+    nodal_gradient: np.ndarray  # (nnz, 2) its x, y weights, 1/m
+    inv_nodal_area: np.ndarray  # (n,) 1 / A_i
+    table: np.ndarray  # (n, NODE_COLUMNS) node quantities of a step
+    nodal: np.ndarray  # (n, 14) lumped and weak-form nodal terms
+    scratch_a: np.ndarray  # (n,)
+    scratch_b: np.ndarray  # (n,)
+    source: np.ndarray  # (n,) continuity source, zero but at grounded inflow nodes
+    grounded_new: np.ndarray  # (n,) bool
+    manning_bed: np.ndarray | None = None  # the array manning_bed_15 was computed from
+    manning_bed_15: np.ndarray | None = None  # n_b^(3/2)
+
+    @classmethod
+    def build(cls, mesh: TriangleMesh, h_element: np.ndarray) -> _CompiledArrays:
+        """Pack the mesh geometry per triangle and allocate the work arrays."""
+        n, m = mesh.n_nodes, mesh.n_triangles
+        geometry = np.empty((m, 8))
+        geometry[:, :6] = mesh.grad_phi.reshape(m, 6)
+        geometry[:, 6] = mesh.area
+        geometry[:, 7] = h_element
+        # the lumped nodal gradient (1/A_i) sum_e (A_e/3) grad phi_j, x and y on one pattern
+        rows = np.repeat(mesh.triangles, 3, axis=1).ravel()
+        cols = np.tile(mesh.triangles, (1, 3)).ravel()
+        weight = np.repeat(mesh.area / 3.0, 9) / mesh.nodal_area[rows]
+        grad = np.tile(mesh.grad_phi, (1, 3, 1)).reshape(-1, 2)
+        both = sp.csr_matrix(  # x + i y: one sparsity pattern for both components
+            (weight * (grad[:, 0] + 1j * grad[:, 1]), (rows, cols)), shape=(n, n)
+        )
+        both.sort_indices()
+        return cls(
+            triangles=np.ascontiguousarray(mesh.triangles),
+            geometry=geometry,
+            row_start=both.indptr.astype(np.int64),
+            columns=both.indices.astype(np.int64),
+            nodal_gradient=np.column_stack([both.data.real, both.data.imag]),
+            inv_nodal_area=1.0 / mesh.nodal_area,
+            table=np.empty((n, NODE_COLUMNS)),
+            nodal=np.empty((n, 14)),
+            scratch_a=np.empty(n),
+            scratch_b=np.empty(n),
+            source=np.zeros(n),
+            grounded_new=np.zeros(n, dtype=np.bool_),
+        )
 
 
 @HYDRODYNAMICS.register("finite-element")
@@ -217,10 +278,12 @@ class FiniteElementShallowWater(Hydrodynamics):
         self.ops = MeshOperators(mesh)
         self.sampler = PointSampler(mesh)
         n = mesh.n_nodes
-        self.manning_bed = np.broadcast_to(np.asarray(manning_bed, np.float64), (n,)).copy()
-        if not np.all(np.isfinite(self.manning_bed) & (self.manning_bed >= 0)):
-            k = int(np.argmax(~(np.isfinite(self.manning_bed) & (self.manning_bed >= 0))))
-            raise ValueError(f"manning_bed[{k}] = {self.manning_bed[k]!r}; must be finite and >= 0")
+        manning_bed = np.broadcast_to(np.asarray(manning_bed, np.float64), (n,)).copy()
+        if not np.all(np.isfinite(manning_bed) & (manning_bed >= 0)):
+            k = int(np.argmax(~(np.isfinite(manning_bed) & (manning_bed >= 0))))
+            raise ValueError(f"manning_bed[{k}] = {manning_bed[k]!r}; must be finite and >= 0")
+        manning_bed.setflags(write=False)  # the compiled path keeps n_b^(3/2) of it
+        self.manning_bed = manning_bed
         self.manning_ice = check_positive("manning_ice", manning_ice, allow_zero=True)
         self.eddy_viscosity = check_positive("eddy_viscosity", eddy_viscosity, allow_zero=True)
         self.seepage_coefficient = check_positive(
@@ -271,6 +334,7 @@ class FiniteElementShallowWater(Hydrodynamics):
         self._limit_step = -1
         self._dt_prev: float | None = None
         self.last_rate = np.inf
+        self._free_arrays: list[np.ndarray] = []  # recycled time levels (compiled path)
         self._apply_boundaries(self._eta, self._qx, self._qy, self.time, self._ice_state(self._eta))
         self.initial_volume = self.volume()
         self.net_inflow_volume = 0.0
@@ -313,6 +377,8 @@ class FiniteElementShallowWater(Hydrodynamics):
             cosang = np.einsum("ij,ij->i", en, nodal[e[:, col]])
             np.minimum.at(min_cos, e[:, col], cosang)
         corner = min_cos[wall] < np.cos(np.radians(30.0))
+        wall_slot = np.full(mesh.n_nodes, -1, dtype=np.int64)
+        wall_slot[wall] = np.arange(wall.size)
         self.boundary = _Boundary(
             inflow=inflow,
             inflow_normal=mesh.boundary_node_normal("inflow")[inflow],
@@ -321,29 +387,40 @@ class FiniteElementShallowWater(Hydrodynamics):
             outflow_normal=mesh.boundary_node_normal("outflow")[outflow],
             outflow_length=mesh.boundary_node_length("outflow")[outflow],
             wall=wall,
-            wall_normal=wall_normal,
+            wall_normal=np.ascontiguousarray(wall_normal),
             corner=corner,
+            wall_slot=wall_slot,
         )
 
     # ----------------------------------------------------------------- ice state
-    def _ice_state(self, eta: np.ndarray) -> dict[str, np.ndarray]:
-        """Depth H, layer Delta H, lower-layer depth H', storage s and grounded flag."""
-        depth = eta - self.mesh.bed
-        if not (self.ice.thickness.any() or self.ice.grounded.any()):
-            # open water (the common case): the same values without the temporaries
-            zeros, ones, false = self._open_water_constants()
-            return {
-                "depth": depth,
-                "layer": zeros,
-                "lower": depth,
-                "storage": ones,
-                "grounded": false,
-            }
-        tsub = self.ice.submerged_thickness()
-        grounded = self.ice.grounded | ((tsub > 0) & (depth - tsub < self.min_depth))
+    def _ice_state(self, eta: np.ndarray, nodes: np.ndarray | None = None) -> dict[str, np.ndarray]:
+        """Depth H, layer Delta H, lower-layer depth H', storage s and grounded flag.
+
+        With ``nodes`` (an index array) the state of those nodes only, from the full ``eta``.
+        """
+        ice = self.ice
+        if nodes is not None:
+            depth = eta[nodes] - self.mesh.bed[nodes]
+            tsub = RHO_ICE * ice.thickness[nodes] / RHO_WATER  # submerged_thickness(), eq. 10
+            grounded_ice, concentration = ice.grounded[nodes], ice.concentration[nodes]
+        else:
+            depth = eta - self.mesh.bed
+            if not (ice.thickness.any() or ice.grounded.any()):
+                # open water (the common case): the same values without the temporaries
+                zeros, ones, false = self._open_water_constants()
+                return {
+                    "depth": depth,
+                    "layer": zeros,
+                    "lower": depth,
+                    "storage": ones,
+                    "grounded": false,
+                }
+            tsub = ice.submerged_thickness()
+            grounded_ice, concentration = ice.grounded, ice.concentration
+        grounded = grounded_ice | ((tsub > 0) & (depth - tsub < self.min_depth))
         layer = ice_layer_thickness(depth, tsub, grounded)
         lower = np.where(grounded, 0.0, depth - layer)
-        storage = np.where(grounded, 1.0 - self.ice.concentration, 1.0)
+        storage = np.where(grounded, 1.0 - concentration, 1.0)
         return {
             "depth": depth,
             "layer": layer,
@@ -351,6 +428,11 @@ class FiniteElementShallowWater(Hydrodynamics):
             "storage": storage,
             "grounded": grounded,
         }
+
+    @staticmethod
+    def _subset(st: dict[str, np.ndarray], nodes: np.ndarray) -> dict[str, np.ndarray]:
+        """The ice-layer state ``st`` of all nodes restricted to ``nodes``."""
+        return {key: value[nodes] for key, value in st.items()}
 
     def _open_water_constants(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Read-only Delta H = 0, s = 1 and grounded = False arrays of the open-water state."""
@@ -392,6 +474,8 @@ class FiniteElementShallowWater(Hydrodynamics):
     def _inflow_targets(self, t: float, st: dict[str, np.ndarray]) -> np.ndarray:
         """Inward unit discharge at each inflow node distributing Q(t) by conveyance, m^2/s.
 
+        ``st`` is the ice-layer state of the inflow nodes (``_ice_state(eta, inflow)``).
+
         The conveyance uses the depths under the section's mean water level (a level
         surface across the section), not the local eta: with the local level, a rise of
         eta at one node raised its share of the inflow, which raised eta further (a
@@ -401,27 +485,36 @@ class FiniteElementShallowWater(Hydrodynamics):
         if b.inflow.size == 0:
             return np.zeros(0)
         i = b.inflow
-        level = float(np.sum(st["depth"][i] * b.inflow_length) / np.sum(b.inflow_length))
+        level = float(np.sum(st["depth"] * b.inflow_length) / np.sum(b.inflow_length))
         level += float(np.sum(self.mesh.bed[i] * b.inflow_length) / np.sum(b.inflow_length))
         section = np.maximum(level - self.mesh.bed[i], self.min_depth)
-        below_ice = section - (st["depth"][i] - st["lower"][i])
-        depth = np.where(st["grounded"][i], section, np.maximum(below_ice, self.min_depth))
+        below_ice = section - (st["depth"] - st["lower"])
+        depth = np.where(st["grounded"], section, np.maximum(below_ice, self.min_depth))
         k = unit_conveyance(depth, self.manning_bed[i], self.manning_ice, self.ice.concentration[i])
         return self.inflow_discharge(t) * k / np.sum(k * b.inflow_length)
 
-    def _ice_flux(self, st) -> np.ndarray:
-        """q_i = V Delta H (1 - N) (eq. 8) with no flow through walls (n, 2), m^2/s."""
-        if not self.ice.velocity.any():
-            return np.zeros((self.mesh.n_nodes, 2))
-        qi = ice_carried_discharge(self.ice.velocity, st["layer"], self.ice.concentration)
+    def _ice_flux(self, st, nodes: np.ndarray | None = None) -> np.ndarray:
+        """q_i = V Delta H (1 - N) (eq. 8) with no flow through walls (n, 2), m^2/s.
+
+        With ``nodes``, q_i at those nodes only (``st`` then is their state).
+        """
+        velocity, concentration = self.ice.velocity, self.ice.concentration
+        if nodes is not None:
+            velocity, concentration = velocity[nodes], concentration[nodes]
+        if not velocity.any():
+            return np.zeros((len(st["layer"]), 2))
+        qi = ice_carried_discharge(velocity, st["layer"], concentration)
         if not qi.any():
             return qi
         b = self.boundary
         if b.wall.size:
-            w = b.wall
-            qn = qi[w, 0] * b.wall_normal[:, 0] + qi[w, 1] * b.wall_normal[:, 1]
-            qi[w] -= qn[:, None] * b.wall_normal
-            qi[w[b.corner]] = 0.0
+            slot = b.wall_slot if nodes is None else b.wall_slot[nodes]
+            at_wall = np.flatnonzero(slot >= 0)
+            k = slot[at_wall]
+            normal = b.wall_normal[k]
+            qn = qi[at_wall, 0] * normal[:, 0] + qi[at_wall, 1] * normal[:, 1]
+            qi[at_wall] -= qn[:, None] * normal
+            qi[at_wall[b.corner[k]]] = 0.0
         return qi
 
     def _apply_boundaries(self, eta, qx, qy, t, st, q_target=None) -> np.ndarray:
@@ -443,7 +536,7 @@ class FiniteElementShallowWater(Hydrodynamics):
             eta[o] = self.outflow_stage(t)
         if b.inflow.size:
             i = b.inflow
-            q_in = self._inflow_targets(t, st) if q_target is None else q_target
+            q_in = self._inflow_targets(t, self._subset(st, i)) if q_target is None else q_target
             q_target = q_in
             floating = ~st["grounded"][i]
             qx[i] = np.where(floating, -q_in * b.inflow_normal[:, 0], 0.0)
@@ -499,38 +592,12 @@ class FiniteElementShallowWater(Hydrodynamics):
         vec[m:, 2] = 2.0 * eps * ge[m:, 2] + kappa * fe[m:, 2]
         return nodal, ops.weak_div @ vec
 
-    def _spatial_terms_numba(self, eta, fx, fy, qx, qy, inv, lag, st_l):
-        """Compiled path of the spatial terms (:func:`.fem_kernels.spatial_terms`)."""
-        mesh = self.mesh
-        return spatial_terms(
-            mesh.triangles,
-            mesh.grad_phi,
-            mesh.area,
-            mesh.nodal_area,
-            self._h_element,
-            eta,
-            fx,
-            fy,
-            qx,
-            qy,
-            inv,
-            lag[0],
-            lag[1],
-            lag[2],
-            st_l["depth"],
-            st_l["layer"],
-            self.eddy_viscosity,
-            self.stabilisation,
-            GRAVITY,
-            self.seepage_coefficient,
-            self.seepage_gradient_floor,
-        )
-
     def _rates(self, eta, qx, qy, lag):
         """Tendencies at level n (centred terms) with the diffusive terms at ``lag`` (n-1).
 
-        Returns (deta_dt, rx, ry, k_total, state) with the momentum update
-        q^(n+1) = (q^(n-1) + 2 dt r) / (1 + 2 dt k_total) and the ice-layer state of ``eta``.
+        The reference (numpy) path. Returns (deta_dt, rx, ry, k_total, state) with the
+        momentum update q^(n+1) = (q^(n-1) + 2 dt r) / (1 + 2 dt k_total) and the
+        ice-layer state of ``eta``.
         """
         st = self._ice_state(eta)
         lower = st["lower"]
@@ -539,8 +606,7 @@ class FiniteElementShallowWater(Hydrodynamics):
         fx, fy = qx + qi[:, 0], qy + qi[:, 1]
         inv = 1.0 / safe
         st_l = self._ice_state(lag[0])
-        terms = self._spatial_terms_numba if self.backend == "numba" else self._spatial_terms_numpy
-        nodal, diffusive = terms(eta, fx, fy, qx, qy, inv, lag, st_l)
+        nodal, diffusive = self._spatial_terms_numpy(eta, fx, fy, qx, qy, inv, lag, st_l)
         deta_dx, deta_dy = nodal[:, 0], nodal[:, 1]
         div_flux, adv_x, adv_y = nodal[:, 2], nodal[:, 3], nodal[:, 4]
 
@@ -557,17 +623,154 @@ class FiniteElementShallowWater(Hydrodynamics):
         # grounded inflow nodes: the prescribed discharge enters as a boundary flux
         b = self.boundary
         if b.inflow.size and st["grounded"][b.inflow].any():
-            q_in = self._inflow_targets(self.time, st)
-            gi = st["grounded"][b.inflow]
-            idx = b.inflow[gi]
-            deta[idx] += (
-                q_in[gi] * b.inflow_length[gi] / (self.mesh.nodal_area[idx] * st["storage"][idx])
-            )
+            idx, extra = self._grounded_inflow_source(self._subset(st, b.inflow))
+            deta[idx] += extra
         return deta, rx, ry, k_b + k_s, st
+
+    def _grounded_inflow_source(self, st_in) -> tuple[np.ndarray, np.ndarray]:
+        """Grounded inflow nodes and their boundary flux into continuity, m/s.
+
+        At a grounded inflow node the prescribed discharge enters d(eta)/dt as the
+        boundary flux q_in L_i / (A_i s_i) (eq. 13); ``st_in`` is the inflow nodes' state.
+        """
+        b = self.boundary
+        q_in = self._inflow_targets(self.time, st_in)
+        gi = st_in["grounded"]
+        idx = b.inflow[gi]
+        storage = st_in["storage"][gi]
+        return idx, q_in[gi] * b.inflow_length[gi] / (self.mesh.nodal_area[idx] * storage)
+
+    # ----------------------------------------------------------------- compiled path
+    def _compiled(self) -> _CompiledArrays:
+        """Arrays of the compiled path, built once (n_b^(3/2) again if ``manning_bed`` changes)."""
+        arrays = getattr(self, "_compiled_arrays", None)
+        if arrays is None:
+            arrays = _CompiledArrays.build(self.mesh, self._h_element)
+            self._compiled_arrays = arrays
+        if arrays.manning_bed is not self.manning_bed:
+            arrays.manning_bed = self.manning_bed
+            arrays.manning_bed_15 = np.ascontiguousarray(self.manning_bed**1.5)
+        return arrays
+
+    def _ice_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The ice cover as contiguous arrays for the kernels (no copy if already so)."""
+        ice = self.ice
+        return (
+            np.ascontiguousarray(ice.concentration, dtype=np.float64),
+            np.ascontiguousarray(ice.thickness, dtype=np.float64),
+            np.ascontiguousarray(ice.grounded, dtype=np.bool_),
+            np.ascontiguousarray(ice.velocity, dtype=np.float64),
+        )
+
+    def _stability_compiled(self) -> tuple[float, float]:
+        """(wave time scale h / (|u| + c), s; largest diffusion rate, 1/s) by the kernel."""
+        c = self._compiled()
+        concentration, thickness, grounded, _velocity = self._ice_arrays()
+        return stability_rates(
+            c.triangles,
+            c.geometry,
+            c.inv_nodal_area,
+            self.mesh.min_altitude,
+            self._eta,
+            self._qx,
+            self._qy,
+            self.mesh.bed,
+            concentration,
+            thickness,
+            grounded,
+            GRAVITY,
+            self.stabilisation,
+            self.eddy_viscosity,
+            self.seepage_coefficient,
+            self.seepage_gradient_floor,
+            (RHO_ICE, RHO_WATER),
+            self.min_depth,
+            c.scratch_a,
+            c.scratch_b,
+        )
+
+    def _leapfrog_compiled(self, old, span: float, t_new: float, apply_filter: bool):
+        """One step by the compiled kernels (:mod:`.fem_kernels`); see ``_leapfrog_numpy``."""
+        c = self._compiled()
+        b = self.boundary
+        concentration, thickness, grounded, velocity = self._ice_arrays()
+        eta, qx, qy = self._eta, self._qx, self._qy
+        densities = (RHO_ICE, RHO_WATER)
+        ni15 = self.manning_ice**1.5
+        node_prepass(
+            eta, qx, qy, old[0], old[1], old[2], self.mesh.bed,
+            concentration, thickness, grounded, velocity,
+            b.wall_slot, b.wall_normal, b.corner,
+            c.manning_bed_15, ni15, densities, self.min_depth,
+            c.table, c.scratch_a, c.scratch_b,
+        )  # fmt: skip
+        np.cbrt(c.scratch_a, out=c.scratch_a)  # numpy's cube root, as in friction.py
+        np.cbrt(c.scratch_b, out=c.scratch_b)
+        source = c.source
+        idx = None
+        if b.inflow.size and grounded[b.inflow].any():
+            st_in = self._ice_state(eta, b.inflow)
+            if st_in["grounded"].any():
+                idx, extra = self._grounded_inflow_source(st_in)
+                source[idx] = extra
+        new = (self._take(), self._take(), self._take())
+        leapfrog_update(
+            c.triangles, c.geometry, c.row_start, c.columns, c.nodal_gradient,
+            c.inv_nodal_area, c.table,
+            eta, qx, qy, old[0], old[1], old[2], self.mesh.bed,
+            concentration, thickness, grounded, velocity,
+            c.scratch_a, c.scratch_b, c.manning_bed_15, ni15, source,
+            span, self.eddy_viscosity, self.stabilisation, GRAVITY,
+            self.seepage_coefficient, self.seepage_gradient_floor, densities, self.min_depth,
+            c.nodal, new[0], new[1], new[2], c.grounded_new,
+        )  # fmt: skip
+        if idx is not None:
+            source[idx] = 0.0
+        # inflow discharge from the new level (walls, stage and inflow: finish_step)
+        if b.inflow.size:
+            st_new = self._ice_state(new[0], b.inflow)
+            q_in = self._inflow_targets(t_new, st_new)
+            floating = ~st_new["grounded"]
+            inflow_qx = np.where(floating, -q_in * b.inflow_normal[:, 0], 0.0)
+            inflow_qy = np.where(floating, -q_in * b.inflow_normal[:, 1], 0.0)
+        else:
+            inflow_qx = inflow_qy = np.zeros(0)
+        stage = self.outflow_stage(t_new) if b.outflow.size else 0.0
+        filtered = (self._take(), self._take(), self._take()) if apply_filter else (eta, qx, qy)
+        bad, change = finish_step(
+            eta, qx, qy, old[0], old[1], old[2], new[0], new[1], new[2], c.grounded_new,
+            filtered[0], filtered[1], filtered[2], apply_filter,
+            self.robert_coefficient, self.raw_alpha, self.mesh.bed,
+            b.wall, b.wall_normal, b.corner, b.outflow, float(stage), b.inflow,
+            inflow_qx, inflow_qy,
+        )  # fmt: skip
+        if bad >= 0:
+            self._release(*new, *(filtered if apply_filter else ()))
+        return new, filtered, int(bad), float(change), None
+
+    def _take(self) -> np.ndarray:
+        """A free nodal array (n,) for a new time level (recycled, else allocated)."""
+        free = self._free_arrays
+        return free.pop() if free else np.empty(self.mesh.n_nodes)
+
+    def _release(self, *arrays: np.ndarray) -> None:
+        """Return arrays no time level refers to any more to the free list."""
+        keep = {id(a) for a in (self._eta, self._qx, self._qy)}
+        if self._prev is not None:
+            keep.update(id(a) for a in self._prev)
+        free = self._free_arrays
+        for a in arrays:
+            if id(a) not in keep and all(a is not f for f in free) and len(free) < 12:
+                free.append(a)
 
     # ----------------------------------------------------------------- time step
     def stable_time_step(self) -> float:
         """Largest stable leapfrog step for the current state, s (see the module docstring)."""
+        if self.backend == "numba":
+            wave, rate = self._stability_compiled()
+            dt_wave = self.courant * wave
+            dt_diff = np.inf if rate <= 0 else 1.0 / rate
+            return float(1.0 / (1.0 / dt_wave + 1.0 / dt_diff))
         st = self._ice_state(self._eta)
         ops = self.ops
         safe = np.maximum(st["lower"], self.min_depth)
@@ -628,15 +831,49 @@ class FiniteElementShallowWater(Hydrodynamics):
         else:
             old = self._prev
             span = 2.0 * dt
-        deta, rx, ry, k, st = self._rates(eta, qx, qy, old)
         t_new = self.time + dt
+        apply_filter = not restart and self.robert_coefficient > 0
+        leapfrog = self._leapfrog_compiled if self.backend == "numba" else self._leapfrog_numpy
+        new, filtered, bad, change, st = leapfrog(old, span, t_new, apply_filter)
+        if bad >= 0:
+            depth_new = new[0][bad] - self.mesh.bed[bad]
+            raise NegativeDepthError(
+                bad,
+                t_new,
+                float(depth_new),
+                float(new[0][bad]),
+                float(self.mesh.bed[bad]),
+                self.mesh.nodes[bad],
+            )
+        # commit
+        self.net_inflow_volume += dt * self.boundary_discharge(eta, qx, qy, st)["net"]
+        self.last_rate = change / dt
+        previous = self._prev
+        self._prev = filtered
+        self._eta, self._qx, self._qy = new
+        self._dt_prev = dt
+        self.time = t_new
+        self.steps += 1
+        if self.backend == "numba":
+            self._release(eta, qx, qy, *(() if previous is None else previous))
+        return dt
+
+    def _leapfrog_numpy(self, old, span: float, t_new: float, apply_filter: bool):
+        """One step by the reference (numpy) path.
+
+        Returns the new level (eta, qx, qy), the filtered level n that becomes the next
+        step's n-1, the first node with a bad new depth (-1 if none), max |eta^(n+1) -
+        eta^n| (m) and the ice-layer state of level n.
+        """
+        eta, qx, qy = self._eta, self._qx, self._qy
+        deta, rx, ry, k, st = self._rates(eta, qx, qy, old)
         eta_new = old[0] + span * deta
         denom = 1.0 + span * k
         qx_new = (old[1] + span * rx) / denom
         qy_new = (old[2] + span * ry) / denom
         st_new = self._ice_state(eta_new)
         q_target = self._apply_boundaries(eta_new, qx_new, qy_new, t_new, st_new)
-        if not restart and self.robert_coefficient > 0:
+        if apply_filter:
             nu, a = self.robert_coefficient, self.raw_alpha
             filtered = []
             for x_old, x, x_new in zip(old, (eta, qx, qy), (eta_new, qx_new, qy_new), strict=True):
@@ -650,25 +887,9 @@ class FiniteElementShallowWater(Hydrodynamics):
         bad = ~(
             np.isfinite(depth_new) & (depth_new > 0) & np.isfinite(qx_new) & np.isfinite(qy_new)
         )
-        if bad.any():
-            k_bad = int(np.argmax(bad))
-            raise NegativeDepthError(
-                k_bad,
-                t_new,
-                float(depth_new[k_bad]),
-                float(eta_new[k_bad]),
-                float(self.mesh.bed[k_bad]),
-                self.mesh.nodes[k_bad],
-            )
-        # commit
-        self.net_inflow_volume += dt * self.boundary_discharge(eta, qx, qy, st)["net"]
-        self.last_rate = float(np.max(np.abs(eta_new - eta))) / dt
-        self._prev = (filtered[0], filtered[1], filtered[2])
-        self._eta, self._qx, self._qy = eta_new, qx_new, qy_new
-        self._dt_prev = dt
-        self.time = t_new
-        self.steps += 1
-        return dt
+        first_bad = int(np.argmax(bad)) if bad.any() else -1
+        change = float(np.max(np.abs(eta_new - eta))) if first_bad < 0 else np.nan
+        return (eta_new, qx_new, qy_new), tuple(filtered), first_bad, change, st
 
     def _refresh_limit(self) -> None:
         """Re-evaluate the stability limit every ``limit_interval`` steps (once per step)."""
@@ -810,35 +1031,36 @@ class FiniteElementShallowWater(Hydrodynamics):
         eta = self._eta if eta is None else eta
         qx = self._qx if qx is None else qx
         qy = self._qy if qy is None else qy
-        st = self._ice_state(eta) if state is None else state
-        qi = self._ice_flux(st)
-        fx, fy = qx + qi[:, 0], qy + qi[:, 1]
+
+        def state_at(nodes):
+            return self._ice_state(eta, nodes) if state is None else self._subset(state, nodes)
+
         b = self.boundary
+        st_in = state_at(b.inflow)
+        qi = self._ice_flux(st_in, b.inflow)
+        fx, fy = qx[b.inflow] + qi[:, 0], qy[b.inflow] + qi[:, 1]
         q_in = -float(
-            np.sum(
-                (fx[b.inflow] * b.inflow_normal[:, 0] + fy[b.inflow] * b.inflow_normal[:, 1])
-                * b.inflow_length
-            )
+            np.sum((fx * b.inflow_normal[:, 0] + fy * b.inflow_normal[:, 1]) * b.inflow_length)
         )
-        if b.inflow.size and st["grounded"][b.inflow].any():
-            t = self._inflow_targets(self.time, st)
-            gi = st["grounded"][b.inflow]
+        if b.inflow.size and st_in["grounded"].any():
+            t = self._inflow_targets(self.time, st_in)
+            gi = st_in["grounded"]
             q_in += float(np.sum(t[gi] * b.inflow_length[gi]))
+        st_out = state_at(b.outflow)
+        qi = self._ice_flux(st_out, b.outflow)
+        fx, fy = qx[b.outflow] + qi[:, 0], qy[b.outflow] + qi[:, 1]
         q_out = float(
-            np.sum(
-                (fx[b.outflow] * b.outflow_normal[:, 0] + fy[b.outflow] * b.outflow_normal[:, 1])
-                * b.outflow_length
-            )
+            np.sum((fx * b.outflow_normal[:, 0] + fy * b.outflow_normal[:, 1]) * b.outflow_length)
         )
-        if self.seepage_coefficient > 0 and b.outflow.size and np.any(st["layer"][b.outflow] > 0):
+        if self.seepage_coefficient > 0 and b.outflow.size and np.any(st_out["layer"] > 0):
             mask = self.mesh.edge_tags == "outflow"
             tri = self.mesh.boundary_triangle[mask]
-            ge = self.ops.grad @ eta
-            m = self.mesh.n_triangles
-            layer_e = st["layer"][self.mesh.triangles[tri]].mean(axis=1)
+            nodes = self.mesh.triangles[tri]
+            ge = np.einsum("kad,ka->kd", self.mesh.grad_phi[tri], eta[nodes])  # grad eta_e
+            layer_e = state_at(nodes.ravel())["layer"].reshape(nodes.shape).mean(axis=1)
             qsx, qsy = seepage_discharge(
-                ge[:m][tri],
-                ge[m:][tri],
+                ge[:, 0],
+                ge[:, 1],
                 layer_e,
                 self.seepage_coefficient,
                 self.seepage_gradient_floor,

@@ -1,22 +1,41 @@
-"""Compiled (numba) element loops for the spatial terms of the shallow-water step.
+"""Compiled (numba) kernels of the shallow-water leapfrog step (the fast path of fem.py).
 
-:meth:`riverice.hydro.fem.FiniteElementShallowWater._spatial_terms_numpy` is the readable
-reference (sparse matrices from :mod:`riverice.hydro.operators`); :func:`spatial_terms`
-computes the same numbers in two fused passes over the triangles, without the
-temporaries of the sparse path. A test checks that both agree; with
-``NUMBA_DISABLE_JIT=1`` this runs as plain Python (slow, same numbers), and the model
-then defaults to the numpy path.
+:class:`riverice.hydro.fem.FiniteElementShallowWater` has two paths that give the same
+numbers to round-off (a test checks it over several steps with ice, grounded nodes,
+seepage and all boundary kinds): the readable reference ("numpy" backend: sparse
+matrices from :mod:`riverice.hydro.operators` and whole-array numpy expressions), and
+these kernels ("numba" backend), which fuse the step into a few loops over
+preallocated arrays without temporaries. With ``NUMBA_DISABLE_JIT=1`` they run as plain
+Python (slow, same numbers) and the model defaults to the reference path.
 
-Pass 1 (per triangle e, area A_e, shape-function gradients grad phi_a):
-    element gradients of eta, f = q_l + q_i, and the momentum fluxes q q / H' at level n,
-    lumped onto the nodes with weight A_e / 3 (the lumped Galerkin gradient and
-    divergence); element gradients of the lagged eta, qx, qy, kept per triangle and
-    lumped onto the nodes (their nodal projection).
-Pass 2 (per triangle):
-    the fluctuation (element gradient minus the element mean of the projected nodal
-    gradient), the stabilisation diffusivity kappa_e, the seepage flux (eq. 9) and the
-    eddy-viscosity stresses T_jk (eqs. 14-15, corrected), scattered in weak form
-    -A_e grad phi_a . v_e / A_i.
+Every formula here is the one of the reference, term by term; the equations are cited
+where they are evaluated (the module docstring of :mod:`riverice.hydro.fem` states the
+scheme). One step of the fast path:
+
+:func:`node_prepass` (loop over nodes)
+    Ice-layer state of levels n and n-1 (eqs. 10, 12-13), the fluxes f = q_l + q_i
+    (eq. 8, no ice-carried flow through walls) and q q / H' at level n; the
+    lower-layer depth floored at ``min_depth`` and the roughness sum
+    S = n_b^(3/2) + N n_i^(3/2) (:mod:`riverice.hydro.friction`) for the friction.
+    The caller takes their cube roots with numpy (``np.cbrt``), so that the friction
+    rates are bit-identical to the reference.
+:func:`leapfrog_update` (a gather over the nodes, a loop over triangles, a node loop)
+    Pass 1 (over the rows of the lumped nodal-gradient operator, a gather: no scatter
+    into the nodes): the lumped Galerkin gradient and divergence of eta, f and
+    q q / H' at level n, and the nodal projection of the element gradients of the
+    lagged eta, qx, qy. Pass 2 (over the triangles): the fluctuation (element
+    gradient minus the element mean of the projected nodal gradient), the
+    stabilisation diffusivity, the seepage flux (eq. 9) and the eddy-viscosity stresses
+    T_jk (eqs. 14-15, corrected), scattered in weak form. Node loop: continuity
+    (eq. 11 / 13), momentum (eqs. 14-15) with semi-implicit composite friction, the
+    leapfrog update X^(n+1) = X^(n-1) + 2 dt R, and q = 0 where the new level is
+    grounded (eq. 12).
+:func:`finish_step` (loop over nodes, loops over the boundary nodes)
+    Walls, outflow stage and inflow discharge; the Robert-Asselin-Williams filter and
+    the boundary conditions again; the check for a non-positive or non-finite depth
+    and the largest change of eta.
+:func:`stability_rates` (loops over nodes and triangles)
+    The wave and diffusion parts of the time-step limit.
 """
 
 from __future__ import annotations
@@ -26,135 +45,530 @@ import math
 import numpy as np
 from numba import njit
 
+#: Columns of the node table written by :func:`node_prepass`.
+NODE_COLUMNS = 11
+
+#: The element mean is sum_a x_a * THIRD, as the reference's ``element_mean`` matrix
+#: (a multiplication, not a division by 3: divisions were a third of the step's cost).
+THIRD = 1.0 / 3.0
+
+
+@njit(cache=True, inline="always")
+def ice_layer_state(depth, submerged, grounded_ice, concentration, min_depth):
+    """Delta H, H', storage s and grounded flag of one node (eqs. 10, 12-13).
+
+    Grounded where the ice is (``grounded_ice``) or where floating ice of submerged
+    thickness t' reaches within ``min_depth`` of the bed. Delta H = H and H' = 0 where
+    grounded (eq. 12), else Delta H = min(t', H) and H' = H - Delta H (eq. 10); the
+    storage coefficient is s = 1 - N where grounded (eq. 13), else 1. Lengths in m.
+    """
+    grounded = grounded_ice or (submerged > 0.0 and depth - submerged < min_depth)
+    if grounded:
+        return depth, 0.0, 1.0 - concentration, True
+    layer = min(submerged, depth)
+    return layer, depth - layer, 1.0, False
+
 
 @njit(cache=True)
-def spatial_terms(
-    tri,
-    grad_phi,
-    area,
-    nodal_area,
-    h_element,
+def node_prepass(
     eta,
-    fx,
-    fy,
     qx,
     qy,
-    inv_depth,
     eta_l,
     qx_l,
     qy_l,
-    depth_l,
-    layer_l,
+    bed,
+    concentration,
+    thickness,
+    grounded_ice,
+    velocity,
+    wall_slot,
+    wall_normal,
+    wall_corner,
+    manning_bed_15,
+    manning_ice_15,
+    densities,
+    min_depth,
+    table,
+    safe_depth,
+    roughness,
+):
+    """Node quantities of one step (see module docstring); writes the three output arrays.
+
+    Parameters
+    ----------
+    eta, qx, qy : ndarray (n,)
+        Level n: surface elevation (m) and lower-layer unit discharge (m^2/s).
+    eta_l, qx_l, qy_l : ndarray (n,)
+        The lagged level n-1 (the same arrays as level n at a restart).
+    bed : ndarray (n,)
+        Bed elevation, m.
+    concentration, thickness, grounded_ice, velocity : ndarray
+        The ice cover: N, t (m), grounded flag, V (n, 2) in m/s.
+    wall_slot : ndarray of int (n,)
+        Index of the node in the wall arrays, -1 if it is not a wall node.
+    wall_normal, wall_corner : ndarray
+        Outward normal (k, 2) and corner flag (k,) of the wall nodes.
+    manning_bed_15 : ndarray (n,)
+        n_b^(3/2), s^(3/2)/m^(1/2).
+    manning_ice_15 : float
+        n_i^(3/2).
+    densities : tuple of float
+        (rho_i, rho), kg/m^3: the submerged thickness is t' = rho_i t / rho (eq. 10).
+    min_depth : float
+        Floor of the lower-layer depth, m.
+    table : ndarray (n, 11), output
+        eta, f_x, f_y, qx qx / H', qx qy / H', qy qy / H' (level n); eta, qx, qy, H,
+        Delta H (level n-1).
+    safe_depth : ndarray (n,), output
+        max(H', min_depth) at level n, m (the caller replaces it by its cube root).
+    roughness : ndarray (n,), output
+        S = n_b^(3/2) + N n_i^(3/2) (the caller replaces it by its cube root).
+    """
+    rho_ice, rho_water = densities
+    n = eta.shape[0]
+    for i in range(n):
+        c = concentration[i]
+        submerged = rho_ice * thickness[i] / rho_water  # t' (eq. 10)
+        g0 = grounded_ice[i]
+        layer, lower, _storage, _gr = ice_layer_state(eta[i] - bed[i], submerged, g0, c, min_depth)
+        safe = max(lower, min_depth)
+        inv = 1.0 / safe
+        # q_i = V Delta H (1 - N) (eq. 8), no normal component at walls, zero at corners
+        carried = layer * (1.0 - c)
+        qix = velocity[i, 0] * carried
+        qiy = velocity[i, 1] * carried
+        k = wall_slot[i]
+        if k >= 0:
+            if wall_corner[k]:
+                qix = 0.0
+                qiy = 0.0
+            else:
+                qn = qix * wall_normal[k, 0] + qiy * wall_normal[k, 1]
+                qix -= qn * wall_normal[k, 0]
+                qiy -= qn * wall_normal[k, 1]
+        table[i, 0] = eta[i]
+        table[i, 1] = qx[i] + qix
+        table[i, 2] = qy[i] + qiy
+        table[i, 3] = qx[i] * qx[i] * inv
+        table[i, 4] = qx[i] * qy[i] * inv
+        table[i, 5] = qy[i] * qy[i] * inv
+        depth_l = eta_l[i] - bed[i]
+        layer_l, _lo, _st, _g = ice_layer_state(depth_l, submerged, g0, c, min_depth)
+        table[i, 6] = eta_l[i]
+        table[i, 7] = qx_l[i]
+        table[i, 8] = qy_l[i]
+        table[i, 9] = depth_l
+        table[i, 10] = layer_l
+        safe_depth[i] = safe
+        roughness[i] = manning_bed_15[i] + c * manning_ice_15
+
+
+@njit(cache=True)
+def leapfrog_update(
+    tri,
+    geometry,
+    row_start,
+    columns,
+    nodal_gradient,
+    inv_nodal_area,
+    table,
+    eta,
+    qx,
+    qy,
+    eta_old,
+    qx_old,
+    qy_old,
+    bed,
+    concentration,
+    thickness,
+    grounded_ice,
+    velocity,
+    cbrt_safe_depth,
+    cbrt_roughness,
+    manning_bed_15,
+    manning_ice_15,
+    continuity_source,
+    span,
     eddy_viscosity,
     stabilisation,
     gravity,
     seepage_coefficient,
     seepage_floor,
+    densities,
+    min_depth,
+    nodal,
+    eta_new,
+    qx_new,
+    qy_new,
+    grounded_new,
 ):
-    """Nodal spatial terms of one step (see module docstring).
+    """Spatial terms and the leapfrog update of one step (see module docstring).
 
-    Returns
-    -------
-    nodal : ndarray (n, 5)
-        d(eta)/dx, d(eta)/dy, div(q_l + q_i), advection x, advection y (lumped Galerkin).
-    diffusive : ndarray (n, 3)
-        Weak-form lagged terms of continuity (stabilisation - seepage) and of the x, y
-        momentum equations (eddy viscosity + stabilisation).
+    Parameters
+    ----------
+    tri : ndarray of int (m, 3)
+        Triangle nodes, counter-clockwise.
+    geometry : ndarray (m, 8)
+        grad phi_0..2 (x, y interleaved, 1/m), area A_e (m^2), sqrt(2 A_e) (m).
+    row_start, columns, nodal_gradient : ndarray
+        The lumped nodal-gradient operator (1/A_i) sum_e (A_e/3) grad phi_j in CSR form:
+        row pointers (n + 1,), column indices (nnz,) and the x, y weights (nnz, 2), 1/m.
+    inv_nodal_area : ndarray (n,)
+        1 / A_i, 1/m^2.
+    table : ndarray (n, 11)
+        From :func:`node_prepass`.
+    eta, qx, qy : ndarray (n,)
+        Level n.
+    eta_old, qx_old, qy_old : ndarray (n,)
+        The level the step starts from: n-1 (leapfrog) or n (Euler restart).
+    bed, concentration, thickness, grounded_ice, velocity : ndarray
+        Bed (m) and ice cover, as in :func:`node_prepass`.
+    cbrt_safe_depth, cbrt_roughness : ndarray (n,)
+        Cube roots of the two outputs of :func:`node_prepass`.
+    manning_bed_15, manning_ice_15 : ndarray (n,), float
+        n_b^(3/2) and n_i^(3/2).
+    continuity_source : ndarray (n,)
+        Added to d(eta)/dt (the grounded inflow flux), m/s; zero elsewhere.
+    span : float
+        2 dt (leapfrog) or dt (restart), s.
+    eddy_viscosity, stabilisation, gravity, seepage_coefficient, seepage_floor : float
+        eps (m^2/s), the stabilisation coefficient, g (m/s^2), lambda (m/s), J_0.
+    densities : tuple of float
+        (rho_i, rho), kg/m^3.
+    min_depth : float
+        Floor of the lower-layer depth, m.
+    nodal : ndarray (n, 14), scratch
+        Lumped terms (5), projected lagged gradients (6), weak-form diffusive terms (3).
+    eta_new, qx_new, qy_new : ndarray (n,), output
+        Level n+1 before the boundary conditions and the filter (q = 0 where grounded).
+    grounded_new : ndarray of bool (n,), output
+        Grounded flag of the new level.
     """
     n = eta.shape[0]
     m = tri.shape[0]
-    nodal = np.zeros((n, 5))
-    proj = np.zeros((n, 6))
-    elem = np.empty((m, 6))
-    for e in range(m):
-        a0, a1, a2 = tri[e, 0], tri[e, 1], tri[e, 2]
-        w = area[e] / 3.0
-        g = grad_phi[e]
-        fxx0, fxx1, fxx2 = (
-            qx[a0] * qx[a0] * inv_depth[a0],
-            qx[a1] * qx[a1] * inv_depth[a1],
-            (qx[a2] * qx[a2] * inv_depth[a2]),
-        )
-        fxy0, fxy1, fxy2 = (
-            qx[a0] * qy[a0] * inv_depth[a0],
-            qx[a1] * qy[a1] * inv_depth[a1],
-            (qx[a2] * qy[a2] * inv_depth[a2]),
-        )
-        fyy0, fyy1, fyy2 = (
-            qy[a0] * qy[a0] * inv_depth[a0],
-            qy[a1] * qy[a1] * inv_depth[a1],
-            (qy[a2] * qy[a2] * inv_depth[a2]),
-        )
-        ex = g[0, 0] * eta[a0] + g[1, 0] * eta[a1] + g[2, 0] * eta[a2]
-        ey = g[0, 1] * eta[a0] + g[1, 1] * eta[a1] + g[2, 1] * eta[a2]
-        div = (g[0, 0] * fx[a0] + g[1, 0] * fx[a1] + g[2, 0] * fx[a2]) + (
-            g[0, 1] * fy[a0] + g[1, 1] * fy[a1] + g[2, 1] * fy[a2]
-        )
-        advx = (g[0, 0] * fxx0 + g[1, 0] * fxx1 + g[2, 0] * fxx2) + (
-            g[0, 1] * fxy0 + g[1, 1] * fxy1 + g[2, 1] * fxy2
-        )
-        advy = (g[0, 0] * fxy0 + g[1, 0] * fxy1 + g[2, 0] * fxy2) + (
-            g[0, 1] * fyy0 + g[1, 1] * fyy1 + g[2, 1] * fyy2
-        )
-        lex = g[0, 0] * eta_l[a0] + g[1, 0] * eta_l[a1] + g[2, 0] * eta_l[a2]
-        ley = g[0, 1] * eta_l[a0] + g[1, 1] * eta_l[a1] + g[2, 1] * eta_l[a2]
-        lqxx = g[0, 0] * qx_l[a0] + g[1, 0] * qx_l[a1] + g[2, 0] * qx_l[a2]
-        lqxy = g[0, 1] * qx_l[a0] + g[1, 1] * qx_l[a1] + g[2, 1] * qx_l[a2]
-        lqyx = g[0, 0] * qy_l[a0] + g[1, 0] * qy_l[a1] + g[2, 0] * qy_l[a2]
-        lqyy = g[0, 1] * qy_l[a0] + g[1, 1] * qy_l[a1] + g[2, 1] * qy_l[a2]
-        elem[e, 0] = lex
-        elem[e, 1] = ley
-        elem[e, 2] = lqxx
-        elem[e, 3] = lqxy
-        elem[e, 4] = lqyx
-        elem[e, 5] = lqyy
-        for a in (a0, a1, a2):
-            nodal[a, 0] += w * ex
-            nodal[a, 1] += w * ey
-            nodal[a, 2] += w * div
-            nodal[a, 3] += w * advx
-            nodal[a, 4] += w * advy
-            for c in range(6):
-                proj[a, c] += w * elem[e, c]
+    rho_ice, rho_water = densities
+    # pass 1 (a gather over the rows of the lumped nodal-gradient operator, as the
+    # reference's ``nodal_grad``): lumped Galerkin gradients and divergences of level n,
+    # the nodal projection of the lagged gradients
     for i in range(n):
-        inv = 1.0 / nodal_area[i]
-        for c in range(5):
-            nodal[i, c] *= inv
-        for c in range(6):
-            proj[i, c] *= inv
-
-    diffusive = np.zeros((n, 3))
+        ex = ey = dfx = dfy = axx = axy = ayx = ayy = 0.0
+        lex = ley = lqxx = lqxy = lqyx = lqyy = 0.0
+        for p in range(row_start[i], row_start[i + 1]):
+            j = columns[p]
+            wx = nodal_gradient[p, 0]
+            wy = nodal_gradient[p, 1]
+            r = table[j]
+            ex += wx * r[0]
+            ey += wy * r[0]
+            dfx += wx * r[1]
+            dfy += wy * r[2]
+            axx += wx * r[3]
+            axy += wy * r[4]
+            ayx += wx * r[4]
+            ayy += wy * r[5]
+            lex += wx * r[6]
+            ley += wy * r[6]
+            lqxx += wx * r[7]
+            lqxy += wy * r[7]
+            lqyx += wx * r[8]
+            lqyy += wy * r[8]
+        acc = nodal[i]
+        acc[0] = ex
+        acc[1] = ey
+        acc[2] = dfx + dfy  # div(q_l + q_i)
+        acc[3] = axx + axy  # div(q qx / H')
+        acc[4] = ayx + ayy  # div(q qy / H')
+        acc[5] = lex
+        acc[6] = ley
+        acc[7] = lqxx
+        acc[8] = lqxy
+        acc[9] = lqyx
+        acc[10] = lqyy
+        acc[11] = 0.0
+        acc[12] = 0.0
+        acc[13] = 0.0
+    # pass 2: lagged diffusive terms in weak form
     seep = seepage_coefficient > 0.0
     for e in range(m):
         a0, a1, a2 = tri[e, 0], tri[e, 1], tri[e, 2]
-        g = grad_phi[e]
-        depth_e = (depth_l[a0] + depth_l[a1] + depth_l[a2]) / 3.0
-        layer_e = (layer_l[a0] + layer_l[a1] + layer_l[a2]) / 3.0
-        kappa = stabilisation * h_element[e] * math.sqrt(gravity * max(depth_e, 0.0))
-        f0 = elem[e, 0] - (proj[a0, 0] + proj[a1, 0] + proj[a2, 0]) / 3.0
-        f1 = elem[e, 1] - (proj[a0, 1] + proj[a1, 1] + proj[a2, 1]) / 3.0
-        f2 = elem[e, 2] - (proj[a0, 2] + proj[a1, 2] + proj[a2, 2]) / 3.0
-        f3 = elem[e, 3] - (proj[a0, 3] + proj[a1, 3] + proj[a2, 3]) / 3.0
-        f4 = elem[e, 4] - (proj[a0, 4] + proj[a1, 4] + proj[a2, 4]) / 3.0
-        f5 = elem[e, 5] - (proj[a0, 5] + proj[a1, 5] + proj[a2, 5]) / 3.0
-        # continuity: stabilisation flux minus the seepage flux (eqs. 8-9)
+        g0x, g0y = geometry[e, 0], geometry[e, 1]
+        g1x, g1y = geometry[e, 2], geometry[e, 3]
+        g2x, g2y = geometry[e, 4], geometry[e, 5]
+        r0, r1, r2 = table[a0], table[a1], table[a2]
+        p0, p1, p2 = nodal[a0], nodal[a1], nodal[a2]
+        lex = g0x * r0[6] + g1x * r1[6] + g2x * r2[6]
+        ley = g0y * r0[6] + g1y * r1[6] + g2y * r2[6]
+        lqxx = g0x * r0[7] + g1x * r1[7] + g2x * r2[7]
+        lqxy = g0y * r0[7] + g1y * r1[7] + g2y * r2[7]
+        lqyx = g0x * r0[8] + g1x * r1[8] + g2x * r2[8]
+        lqyy = g0y * r0[8] + g1y * r1[8] + g2y * r2[8]
+        depth_e = r0[9] * THIRD + r1[9] * THIRD + r2[9] * THIRD
+        layer_e = r0[10] * THIRD + r1[10] * THIRD + r2[10] * THIRD
+        # orthogonal-projection stabilisation, kappa_e = c h_e sqrt(g H_e)
+        kappa = stabilisation * geometry[e, 7] * math.sqrt(gravity * max(depth_e, 0.0))
+        f0 = lex - (p0[5] * THIRD + p1[5] * THIRD + p2[5] * THIRD)
+        f1 = ley - (p0[6] * THIRD + p1[6] * THIRD + p2[6] * THIRD)
+        f2 = lqxx - (p0[7] * THIRD + p1[7] * THIRD + p2[7] * THIRD)
+        f3 = lqxy - (p0[8] * THIRD + p1[8] * THIRD + p2[8] * THIRD)
+        f4 = lqyx - (p0[9] * THIRD + p1[9] * THIRD + p2[9] * THIRD)
+        f5 = lqyy - (p0[10] * THIRD + p1[10] * THIRD + p2[10] * THIRD)
+        # continuity: stabilisation flux minus the seepage flux q_s (eqs. 8-9)
         vx0 = kappa * f0
         vy0 = kappa * f1
         if seep and layer_e > 0.0:
-            j = math.hypot(elem[e, 0], elem[e, 1])
+            j = math.sqrt(lex * lex + ley * ley)  # |grad eta| (np.hypot to round-off)
             coef = -seepage_coefficient * layer_e / math.sqrt(max(j, seepage_floor))
-            vx0 -= coef * elem[e, 0]
-            vy0 -= coef * elem[e, 1]
-        txy = eddy_viscosity * (elem[e, 3] + elem[e, 4])
-        vx1 = 2.0 * eddy_viscosity * elem[e, 2] + kappa * f2
+            vx0 -= coef * lex
+            vy0 -= coef * ley
+        # momentum: T_jk = eps (dq_j/dx_k + dq_k/dx_j) (eqs. 14-15, corrected)
+        txy = eddy_viscosity * (lqxy + lqyx)
+        vx1 = 2.0 * eddy_viscosity * lqxx + kappa * f2
         vy1 = txy + kappa * f3
         vx2 = txy + kappa * f4
-        vy2 = 2.0 * eddy_viscosity * elem[e, 5] + kappa * f5
+        vy2 = 2.0 * eddy_viscosity * lqyy + kappa * f5
+        s = -geometry[e, 6]
+        p0[11] += s * (g0x * vx0 + g0y * vy0)
+        p0[12] += s * (g0x * vx1 + g0y * vy1)
+        p0[13] += s * (g0x * vx2 + g0y * vy2)
+        p1[11] += s * (g1x * vx0 + g1y * vy0)
+        p1[12] += s * (g1x * vx1 + g1y * vy1)
+        p1[13] += s * (g1x * vx2 + g1y * vy2)
+        p2[11] += s * (g2x * vx0 + g2y * vy0)
+        p2[12] += s * (g2x * vx1 + g2y * vy1)
+        p2[13] += s * (g2x * vx2 + g2y * vy2)
+    # node loop: continuity, momentum with semi-implicit friction, leapfrog update
+    for i in range(n):
+        acc = nodal[i]
+        inv_a = inv_nodal_area[i]
+        c = concentration[i]
+        submerged = rho_ice * thickness[i] / rho_water
+        g0 = grounded_ice[i]
+        _layer, lower, storage, _gr = ice_layer_state(eta[i] - bed[i], submerged, g0, c, min_depth)
+        safe = max(lower, min_depth)
+        inv = 1.0 / safe
+        # continuity (eq. 11; eq. 13 with s = 1 - N where grounded)
+        deta = (acc[11] * inv_a - acc[2]) / storage + continuity_source[i]
+        # composite bed / ice friction rates k_b, k_s (riverice.hydro.friction)
+        vx, vy = velocity[i, 0], velocity[i, 1]
+        # |U| and |U - V| (sqrt of the sum of squares: libm's hypot is 10x slower)
+        speed = math.sqrt(qx[i] * qx[i] + qy[i] * qy[i]) * inv
+        ux, uy = qx[i] * inv - vx, qy[i] * inv - vy
+        rel = math.sqrt(ux * ux + uy * uy)
+        base = gravity * cbrt_roughness[i] / (safe * cbrt_safe_depth[i])
+        k_b = base * manning_bed_15[i] * speed
+        k_s = base * c * manning_ice_15 * rel
+        # momentum (eqs. 14-15): advection, pressure g H' grad eta, diffusion, ice drag
+        pressure = gravity * lower
+        rx = -acc[3] - pressure * acc[0] + acc[12] * inv_a + k_s * lower * vx
+        ry = -acc[4] - pressure * acc[1] + acc[13] * inv_a + k_s * lower * vy
+        e_new = eta_old[i] + span * deta
+        denom = 1.0 + span * (k_b + k_s)
+        x_new = (qx_old[i] + span * rx) / denom
+        y_new = (qy_old[i] + span * ry) / denom
+        # q_l = 0 where the new level is grounded (eq. 12)
+        gr = g0 or (submerged > 0.0 and (e_new - bed[i]) - submerged < min_depth)
+        if gr:
+            x_new = 0.0
+            y_new = 0.0
+        eta_new[i] = e_new
+        qx_new[i] = x_new
+        qy_new[i] = y_new
+        grounded_new[i] = gr
+
+
+@njit(cache=True)
+def impose_boundaries(
+    eta,
+    qx,
+    qy,
+    wall,
+    wall_normal,
+    wall_corner,
+    outflow,
+    stage,
+    inflow,
+    inflow_qx,
+    inflow_qy,
+):
+    """Walls (no normal flow, q = 0 at corners), outflow stage, inflow discharge, in place.
+
+    ``inflow_qx, inflow_qy`` are the inflow nodes' imposed discharge (m^2/s; zero where
+    grounded); ``stage`` the outflow surface elevation, m.
+    """
+    for k in range(wall.shape[0]):
+        w = wall[k]
+        if wall_corner[k]:
+            qx[w] = 0.0
+            qy[w] = 0.0
+        else:
+            qn = qx[w] * wall_normal[k, 0] + qy[w] * wall_normal[k, 1]
+            qx[w] -= qn * wall_normal[k, 0]
+            qy[w] -= qn * wall_normal[k, 1]
+    for k in range(outflow.shape[0]):
+        eta[outflow[k]] = stage
+    for k in range(inflow.shape[0]):
+        qx[inflow[k]] = inflow_qx[k]
+        qy[inflow[k]] = inflow_qy[k]
+
+
+@njit(cache=True)
+def finish_step(
+    eta,
+    qx,
+    qy,
+    eta_old,
+    qx_old,
+    qy_old,
+    eta_new,
+    qx_new,
+    qy_new,
+    grounded_new,
+    eta_filtered,
+    qx_filtered,
+    qy_filtered,
+    apply_filter,
+    robert_coefficient,
+    raw_alpha,
+    bed,
+    wall,
+    wall_normal,
+    wall_corner,
+    outflow,
+    stage,
+    inflow,
+    inflow_qx,
+    inflow_qy,
+):
+    """Boundary conditions, RAW filter, boundary conditions again, and the depth check.
+
+    The Robert-Asselin-Williams filter (module docstring of :mod:`riverice.hydro.fem`):
+    d = nu/2 (X^(n-1) - 2 X^n + X^(n+1)); X^n + alpha d is written to the ``*_filtered``
+    arrays and X^(n+1) -= (1 - alpha) d in place. Without the filter the ``*_filtered``
+    arrays are not touched.
+
+    Returns
+    -------
+    bad : int
+        The first node whose new depth is <= 0 or whose new state is not finite; -1 if none.
+    change : float
+        max |eta^(n+1) - eta^n|, m.
+    """
+    n = eta.shape[0]
+    impose_boundaries(
+        eta_new, qx_new, qy_new, wall, wall_normal, wall_corner, outflow, stage, inflow,
+        inflow_qx, inflow_qy,
+    )  # fmt: skip
+    if apply_filter:
+        half_nu = 0.5 * robert_coefficient
+        keep = 1.0 - raw_alpha
+        for i in range(n):
+            d = half_nu * (eta_old[i] - 2.0 * eta[i] + eta_new[i])
+            eta_filtered[i] = eta[i] + raw_alpha * d
+            eta_new[i] -= keep * d
+            d = half_nu * (qx_old[i] - 2.0 * qx[i] + qx_new[i])
+            qx_filtered[i] = qx[i] + raw_alpha * d
+            qx_new[i] -= keep * d
+            d = half_nu * (qy_old[i] - 2.0 * qy[i] + qy_new[i])
+            qy_filtered[i] = qy[i] + raw_alpha * d
+            qy_new[i] -= keep * d
+            if grounded_new[i]:
+                qx_new[i] = 0.0
+                qy_new[i] = 0.0
+        impose_boundaries(
+            eta_new, qx_new, qy_new, wall, wall_normal, wall_corner, outflow, stage, inflow,
+            inflow_qx, inflow_qy,
+        )  # fmt: skip
+    bad = -1
+    change = 0.0
+    for i in range(n):
+        depth = eta_new[i] - bed[i]
+        ok = np.isfinite(depth) and depth > 0.0
+        ok = ok and np.isfinite(qx_new[i]) and np.isfinite(qy_new[i])
+        if not ok:
+            bad = i
+            break
+        change = max(change, abs(eta_new[i] - eta[i]))
+    return bad, change
+
+
+@njit(cache=True)
+def stability_rates(
+    tri,
+    geometry,
+    inv_nodal_area,
+    min_altitude,
+    eta,
+    qx,
+    qy,
+    bed,
+    concentration,
+    thickness,
+    grounded_ice,
+    gravity,
+    stabilisation,
+    eddy_viscosity,
+    seepage_coefficient,
+    seepage_floor,
+    densities,
+    min_depth,
+    speed,
+    rate,
+):
+    """Wave and diffusion parts of the time-step limit (module docstring of fem.py).
+
+    Returns
+    -------
+    wave : float
+        min_e h_e / (|u| + sqrt(g H'))_e, s (the caller multiplies by the Courant number).
+    diffusion_rate : float
+        max_i of the Gershgorin bound 2 / A_i sum_e D_e A_e |grad phi_i|^2 of the lagged
+        diffusion operators, 1/s; D_e = kappa_e + eps + lambda Delta H_e /
+        (sqrt(max(J_e, J_0)) s_e) (seepage over the storage coefficient).
+    """
+    n = eta.shape[0]
+    m = tri.shape[0]
+    rho_ice, rho_water = densities
+    for i in range(n):
+        submerged = rho_ice * thickness[i] / rho_water
+        _l, lower, _s, _g = ice_layer_state(
+            eta[i] - bed[i], submerged, grounded_ice[i], concentration[i], min_depth
+        )
+        safe = max(lower, min_depth)
+        speed[i] = math.sqrt(qx[i] * qx[i] + qy[i] * qy[i]) / safe + math.sqrt(gravity * safe)
+        rate[i] = 0.0
+    wave = np.inf
+    seep = seepage_coefficient > 0.0
+    for e in range(m):
+        a0, a1, a2 = tri[e, 0], tri[e, 1], tri[e, 2]
+        wave = min(wave, min_altitude[e] / max(speed[a0], speed[a1], speed[a2]))
+        depth_sum = 0.0
+        layer_sum = 0.0
+        storage_e = np.inf
+        for a in (a0, a1, a2):
+            depth = eta[a] - bed[a]
+            submerged = rho_ice * thickness[a] / rho_water
+            layer, _lo, storage, _g = ice_layer_state(
+                depth, submerged, grounded_ice[a], concentration[a], min_depth
+            )
+            depth_sum += depth
+            layer_sum += layer
+            storage_e = min(storage_e, storage)
+        depth_e = depth_sum * THIRD
+        layer_e = layer_sum * THIRD
+        diff = stabilisation * geometry[e, 7] * math.sqrt(gravity * max(depth_e, 0.0))
+        diff += eddy_viscosity
+        if seep and layer_e > 0.0:
+            gx = geometry[e, 0] * eta[a0] + geometry[e, 2] * eta[a1] + geometry[e, 4] * eta[a2]
+            gy = geometry[e, 1] * eta[a0] + geometry[e, 3] * eta[a1] + geometry[e, 5] * eta[a2]
+            slope = max(math.sqrt(gx * gx + gy * gy), seepage_floor)
+            diff += seepage_coefficient * layer_e / (math.sqrt(slope) * storage_e)
+        area = geometry[e, 6]
         for k in range(3):
             a = tri[e, k]
-            s = -area[e] / nodal_area[a]
-            gx, gy = g[k, 0], g[k, 1]
-            diffusive[a, 0] += s * (gx * vx0 + gy * vy0)
-            diffusive[a, 1] += s * (gx * vx1 + gy * vy1)
-            diffusive[a, 2] += s * (gx * vx2 + gy * vy2)
-    return nodal, diffusive
+            gx, gy = geometry[e, 2 * k], geometry[e, 2 * k + 1]
+            rate[a] += (gx * gx + gy * gy) * area * inv_nodal_area[a] * diff
+    largest = 0.0
+    for i in range(n):
+        largest = max(largest, rate[i])
+    return wave, 2.0 * largest
