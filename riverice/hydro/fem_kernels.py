@@ -118,8 +118,8 @@ def node_prepass(
     min_depth : float
         Floor of the lower-layer depth, m.
     table : ndarray (n, 11), output
-        eta, f_x, f_y, qx qx / H', qx qy / H', qy qy / H' (level n); eta, qx, qy, H,
-        Delta H (level n-1).
+        eta, f_x, f_y, qx qx / H', qx qy / H', qy qy / H' (level n); eta, qx, qy, H / 3,
+        Delta H / 3 (level n-1).
     safe_depth : ndarray (n,), output
         max(H', min_depth) at level n, m (the caller replaces it by its cube root).
     roughness : ndarray (n,), output
@@ -158,8 +158,8 @@ def node_prepass(
         table[i, 6] = eta_l[i]
         table[i, 7] = qx_l[i]
         table[i, 8] = qy_l[i]
-        table[i, 9] = depth_l
-        table[i, 10] = layer_l
+        table[i, 9] = depth_l * THIRD  # a third: their element means are sums
+        table[i, 10] = layer_l * THIRD
         safe_depth[i] = safe
         roughness[i] = manning_bed_15[i] + c * manning_ice_15
 
@@ -239,7 +239,8 @@ def leapfrog_update(
     min_depth : float
         Floor of the lower-layer depth, m.
     nodal : ndarray (n, 14), scratch
-        Lumped terms (5), projected lagged gradients (6), weak-form diffusive terms (3).
+        Lumped terms (5), a third of the projected lagged gradients (6), weak-form
+        diffusive terms (3).
     eta_new, qx_new, qy_new : ndarray (n,), output
         Level n+1 before the boundary conditions and the filter (q = 0 where grounded).
     grounded_new : ndarray of bool (n,), output
@@ -279,12 +280,13 @@ def leapfrog_update(
         acc[2] = dfx + dfy  # div(q_l + q_i)
         acc[3] = axx + axy  # div(q qx / H')
         acc[4] = ayx + ayy  # div(q qy / H')
-        acc[5] = lex
-        acc[6] = ley
-        acc[7] = lqxx
-        acc[8] = lqxy
-        acc[9] = lqyx
-        acc[10] = lqyy
+        # a third of the projection: its element mean in pass 2 is then a sum
+        acc[5] = lex * THIRD
+        acc[6] = ley * THIRD
+        acc[7] = lqxx * THIRD
+        acc[8] = lqxy * THIRD
+        acc[9] = lqyx * THIRD
+        acc[10] = lqyy * THIRD
         acc[11] = 0.0
         acc[12] = 0.0
         acc[13] = 0.0
@@ -303,16 +305,16 @@ def leapfrog_update(
         lqxy = g0y * r0[7] + g1y * r1[7] + g2y * r2[7]
         lqyx = g0x * r0[8] + g1x * r1[8] + g2x * r2[8]
         lqyy = g0y * r0[8] + g1y * r1[8] + g2y * r2[8]
-        depth_e = r0[9] * THIRD + r1[9] * THIRD + r2[9] * THIRD
-        layer_e = r0[10] * THIRD + r1[10] * THIRD + r2[10] * THIRD
+        depth_e = r0[9] + r1[9] + r2[9]  # the table holds H / 3 and Delta H / 3
+        layer_e = r0[10] + r1[10] + r2[10]
         # orthogonal-projection stabilisation, kappa_e = c h_e sqrt(g H_e)
         kappa = stabilisation * geometry[e, 7] * math.sqrt(gravity * max(depth_e, 0.0))
-        f0 = lex - (p0[5] * THIRD + p1[5] * THIRD + p2[5] * THIRD)
-        f1 = ley - (p0[6] * THIRD + p1[6] * THIRD + p2[6] * THIRD)
-        f2 = lqxx - (p0[7] * THIRD + p1[7] * THIRD + p2[7] * THIRD)
-        f3 = lqxy - (p0[8] * THIRD + p1[8] * THIRD + p2[8] * THIRD)
-        f4 = lqyx - (p0[9] * THIRD + p1[9] * THIRD + p2[9] * THIRD)
-        f5 = lqyy - (p0[10] * THIRD + p1[10] * THIRD + p2[10] * THIRD)
+        f0 = lex - (p0[5] + p1[5] + p2[5])
+        f1 = ley - (p0[6] + p1[6] + p2[6])
+        f2 = lqxx - (p0[7] + p1[7] + p2[7])
+        f3 = lqxy - (p0[8] + p1[8] + p2[8])
+        f4 = lqyx - (p0[9] + p1[9] + p2[9])
+        f5 = lqyy - (p0[10] + p1[10] + p2[10])
         # continuity: stabilisation flux minus the seepage flux q_s (eqs. 8-9)
         vx0 = kappa * f0
         vy0 = kappa * f1
@@ -327,16 +329,18 @@ def leapfrog_update(
         vy1 = txy + kappa * f3
         vx2 = txy + kappa * f4
         vy2 = 2.0 * eddy_viscosity * lqyy + kappa * f5
+        # weak form: -A_e grad phi_a . v_e (divided by A_a in the node loop)
         s = -geometry[e, 6]
-        p0[11] += s * (g0x * vx0 + g0y * vy0)
-        p0[12] += s * (g0x * vx1 + g0y * vy1)
-        p0[13] += s * (g0x * vx2 + g0y * vy2)
-        p1[11] += s * (g1x * vx0 + g1y * vy0)
-        p1[12] += s * (g1x * vx1 + g1y * vy1)
-        p1[13] += s * (g1x * vx2 + g1y * vy2)
-        p2[11] += s * (g2x * vx0 + g2y * vy0)
-        p2[12] += s * (g2x * vx1 + g2y * vy1)
-        p2[13] += s * (g2x * vx2 + g2y * vy2)
+        vx0, vy0, vx1, vy1, vx2, vy2 = s * vx0, s * vy0, s * vx1, s * vy1, s * vx2, s * vy2
+        p0[11] += g0x * vx0 + g0y * vy0
+        p0[12] += g0x * vx1 + g0y * vy1
+        p0[13] += g0x * vx2 + g0y * vy2
+        p1[11] += g1x * vx0 + g1y * vy0
+        p1[12] += g1x * vx1 + g1y * vy1
+        p1[13] += g1x * vx2 + g1y * vy2
+        p2[11] += g2x * vx0 + g2y * vy0
+        p2[12] += g2x * vx1 + g2y * vy1
+        p2[13] += g2x * vx2 + g2y * vy2
     # node loop: continuity, momentum with semi-implicit friction, leapfrog update
     for i in range(n):
         acc = nodal[i]
