@@ -139,6 +139,8 @@ class _Boundary:
     corner: np.ndarray
     #: For each mesh node its index in ``wall``, -1 for nodes that are not wall nodes.
     wall_slot: np.ndarray
+    #: The outflow edges: their triangles, outward normals and lengths.
+    outflow_edges: tuple[np.ndarray, np.ndarray, np.ndarray]
 
 
 @dataclass
@@ -390,6 +392,11 @@ class FiniteElementShallowWater(Hydrodynamics):
             wall_normal=np.ascontiguousarray(wall_normal),
             corner=corner,
             wall_slot=wall_slot,
+            outflow_edges=(
+                mesh.boundary_triangle[mesh.edge_tags == "outflow"],
+                mesh.edge_normal[mesh.edge_tags == "outflow"],
+                mesh.edge_length[mesh.edge_tags == "outflow"],
+            ),
         )
 
     # ----------------------------------------------------------------- ice state
@@ -485,13 +492,14 @@ class FiniteElementShallowWater(Hydrodynamics):
         if b.inflow.size == 0:
             return np.zeros(0)
         i = b.inflow
-        level = float(np.sum(st["depth"] * b.inflow_length) / np.sum(b.inflow_length))
-        level += float(np.sum(self.mesh.bed[i] * b.inflow_length) / np.sum(b.inflow_length))
+        length = b.inflow_length.sum()
+        level = float((st["depth"] * b.inflow_length).sum() / length)
+        level += float((self.mesh.bed[i] * b.inflow_length).sum() / length)
         section = np.maximum(level - self.mesh.bed[i], self.min_depth)
         below_ice = section - (st["depth"] - st["lower"])
         depth = np.where(st["grounded"], section, np.maximum(below_ice, self.min_depth))
         k = unit_conveyance(depth, self.manning_bed[i], self.manning_ice, self.ice.concentration[i])
-        return self.inflow_discharge(t) * k / np.sum(k * b.inflow_length)
+        return self.inflow_discharge(t) * k / (k * b.inflow_length).sum()
 
     def _ice_flux(self, st, nodes: np.ndarray | None = None) -> np.ndarray:
         """q_i = V Delta H (1 - N) (eq. 8) with no flow through walls (n, 2), m^2/s.
@@ -623,22 +631,44 @@ class FiniteElementShallowWater(Hydrodynamics):
         # grounded inflow nodes: the prescribed discharge enters as a boundary flux
         b = self.boundary
         if b.inflow.size and st["grounded"][b.inflow].any():
-            idx, extra = self._grounded_inflow_source(self._subset(st, b.inflow))
+            idx, extra = self._grounded_inflow_source(self._boundary_state(eta, st))
             deta[idx] += extra
         return deta, rx, ry, k_b + k_s, st
 
-    def _grounded_inflow_source(self, st_in) -> tuple[np.ndarray, np.ndarray]:
+    def _grounded_inflow_source(self, level: dict) -> tuple[np.ndarray, np.ndarray]:
         """Grounded inflow nodes and their boundary flux into continuity, m/s.
 
         At a grounded inflow node the prescribed discharge enters d(eta)/dt as the
-        boundary flux q_in L_i / (A_i s_i) (eq. 13); ``st_in`` is the inflow nodes' state.
+        boundary flux q_in L_i / (A_i s_i) (eq. 13); ``level`` is the
+        :meth:`_boundary_state` of level n.
         """
         b = self.boundary
-        q_in = self._inflow_targets(self.time, st_in)
+        st_in = level["inflow"]
+        q_in = self._level_inflow_targets(level)
         gi = st_in["grounded"]
         idx = b.inflow[gi]
         storage = st_in["storage"][gi]
         return idx, q_in[gi] * b.inflow_length[gi] / (self.mesh.nodal_area[idx] * storage)
+
+    def _boundary_state(self, eta: np.ndarray, state: dict | None = None) -> dict:
+        """Ice-layer states of the inflow and outflow nodes of ``eta`` (from ``state`` if given).
+
+        The dict also carries ``eta`` and the full ``state`` (or None) for the seepage
+        through the outflow edges, and caches the inflow targets of :meth:`_inflow_targets`
+        at the model time (``_level_inflow_targets``), so that a step computes them once.
+        """
+        b = self.boundary
+        if state is None:
+            st_in, st_out = self._ice_state(eta, b.inflow), self._ice_state(eta, b.outflow)
+        else:
+            st_in, st_out = self._subset(state, b.inflow), self._subset(state, b.outflow)
+        return {"eta": eta, "state": state, "inflow": st_in, "outflow": st_out}
+
+    def _level_inflow_targets(self, level: dict) -> np.ndarray:
+        """The inflow targets at the model time for a :meth:`_boundary_state` (cached in it)."""
+        if "targets" not in level:
+            level["targets"] = self._inflow_targets(self.time, level["inflow"])
+        return level["targets"]
 
     # ----------------------------------------------------------------- compiled path
     def _compiled(self) -> _CompiledArrays:
@@ -708,11 +738,10 @@ class FiniteElementShallowWater(Hydrodynamics):
         np.cbrt(c.scratch_b, out=c.scratch_b)
         source = c.source
         idx = None
-        if b.inflow.size and grounded[b.inflow].any():
-            st_in = self._ice_state(eta, b.inflow)
-            if st_in["grounded"].any():
-                idx, extra = self._grounded_inflow_source(st_in)
-                source[idx] = extra
+        level = self._boundary_state(eta)
+        if b.inflow.size and level["inflow"]["grounded"].any():
+            idx, extra = self._grounded_inflow_source(level)
+            source[idx] = extra
         new = (self._take(), self._take(), self._take())
         leapfrog_update(
             c.triangles, c.geometry, c.row_start, c.columns, c.nodal_gradient,
@@ -746,7 +775,7 @@ class FiniteElementShallowWater(Hydrodynamics):
         )  # fmt: skip
         if bad >= 0:
             self._release(*new, *(filtered if apply_filter else ()))
-        return new, filtered, int(bad), float(change), None
+        return new, filtered, int(bad), float(change), level
 
     def _take(self) -> np.ndarray:
         """A free nodal array (n,) for a new time level (recycled, else allocated)."""
@@ -759,9 +788,11 @@ class FiniteElementShallowWater(Hydrodynamics):
         if self._prev is not None:
             keep.update(id(a) for a in self._prev)
         free = self._free_arrays
+        keep.update(id(a) for a in free)
         for a in arrays:
-            if id(a) not in keep and all(a is not f for f in free) and len(free) < 12:
+            if id(a) not in keep and len(free) < 12:
                 free.append(a)
+                keep.add(id(a))
 
     # ----------------------------------------------------------------- time step
     def stable_time_step(self) -> float:
@@ -834,7 +865,7 @@ class FiniteElementShallowWater(Hydrodynamics):
         t_new = self.time + dt
         apply_filter = not restart and self.robert_coefficient > 0
         leapfrog = self._leapfrog_compiled if self.backend == "numba" else self._leapfrog_numpy
-        new, filtered, bad, change, st = leapfrog(old, span, t_new, apply_filter)
+        new, filtered, bad, change, level = leapfrog(old, span, t_new, apply_filter)
         if bad >= 0:
             depth_new = new[0][bad] - self.mesh.bed[bad]
             raise NegativeDepthError(
@@ -846,7 +877,7 @@ class FiniteElementShallowWater(Hydrodynamics):
                 self.mesh.nodes[bad],
             )
         # commit
-        self.net_inflow_volume += dt * self.boundary_discharge(eta, qx, qy, st)["net"]
+        self.net_inflow_volume += dt * self._boundary_discharge(qx, qy, level)["net"]
         self.last_rate = change / dt
         previous = self._prev
         self._prev = filtered
@@ -863,7 +894,7 @@ class FiniteElementShallowWater(Hydrodynamics):
 
         Returns the new level (eta, qx, qy), the filtered level n that becomes the next
         step's n-1, the first node with a bad new depth (-1 if none), max |eta^(n+1) -
-        eta^n| (m) and the ice-layer state of level n.
+        eta^n| (m) and the :meth:`_boundary_state` of level n.
         """
         eta, qx, qy = self._eta, self._qx, self._qy
         deta, rx, ry, k, st = self._rates(eta, qx, qy, old)
@@ -889,7 +920,8 @@ class FiniteElementShallowWater(Hydrodynamics):
         )
         first_bad = int(np.argmax(bad)) if bad.any() else -1
         change = float(np.max(np.abs(eta_new - eta))) if first_bad < 0 else np.nan
-        return (eta_new, qx_new, qy_new), tuple(filtered), first_bad, change, st
+        level = self._boundary_state(eta, st)
+        return (eta_new, qx_new, qy_new), tuple(filtered), first_bad, change, level
 
     def _refresh_limit(self) -> None:
         """Re-evaluate the stability limit every ``limit_interval`` steps (once per step)."""
@@ -1031,30 +1063,34 @@ class FiniteElementShallowWater(Hydrodynamics):
         eta = self._eta if eta is None else eta
         qx = self._qx if qx is None else qx
         qy = self._qy if qy is None else qy
+        return self._boundary_discharge(qx, qy, self._boundary_state(eta, state))
+
+    def _boundary_discharge(self, qx, qy, level: dict) -> dict[str, float]:
+        """:meth:`boundary_discharge` for the :meth:`_boundary_state` ``level`` of eta."""
+        eta, state = level["eta"], level["state"]
 
         def state_at(nodes):
             return self._ice_state(eta, nodes) if state is None else self._subset(state, nodes)
 
         b = self.boundary
-        st_in = state_at(b.inflow)
+        st_in = level["inflow"]
         qi = self._ice_flux(st_in, b.inflow)
         fx, fy = qx[b.inflow] + qi[:, 0], qy[b.inflow] + qi[:, 1]
         q_in = -float(
-            np.sum((fx * b.inflow_normal[:, 0] + fy * b.inflow_normal[:, 1]) * b.inflow_length)
+            ((fx * b.inflow_normal[:, 0] + fy * b.inflow_normal[:, 1]) * b.inflow_length).sum()
         )
         if b.inflow.size and st_in["grounded"].any():
-            t = self._inflow_targets(self.time, st_in)
+            t = self._level_inflow_targets(level)
             gi = st_in["grounded"]
-            q_in += float(np.sum(t[gi] * b.inflow_length[gi]))
-        st_out = state_at(b.outflow)
+            q_in += float((t[gi] * b.inflow_length[gi]).sum())
+        st_out = level["outflow"]
         qi = self._ice_flux(st_out, b.outflow)
         fx, fy = qx[b.outflow] + qi[:, 0], qy[b.outflow] + qi[:, 1]
         q_out = float(
-            np.sum((fx * b.outflow_normal[:, 0] + fy * b.outflow_normal[:, 1]) * b.outflow_length)
+            ((fx * b.outflow_normal[:, 0] + fy * b.outflow_normal[:, 1]) * b.outflow_length).sum()
         )
-        if self.seepage_coefficient > 0 and b.outflow.size and np.any(st_out["layer"] > 0):
-            mask = self.mesh.edge_tags == "outflow"
-            tri = self.mesh.boundary_triangle[mask]
+        if self.seepage_coefficient > 0 and b.outflow.size and (st_out["layer"] > 0).any():
+            tri, nrm, length = b.outflow_edges
             nodes = self.mesh.triangles[tri]
             ge = np.einsum("kad,ka->kd", self.mesh.grad_phi[tri], eta[nodes])  # grad eta_e
             layer_e = state_at(nodes.ravel())["layer"].reshape(nodes.shape).mean(axis=1)
@@ -1065,10 +1101,7 @@ class FiniteElementShallowWater(Hydrodynamics):
                 self.seepage_coefficient,
                 self.seepage_gradient_floor,
             )
-            nrm = self.mesh.edge_normal[mask]
-            q_out += float(
-                np.sum((qsx * nrm[:, 0] + qsy * nrm[:, 1]) * self.mesh.edge_length[mask])
-            )
+            q_out += float(((qsx * nrm[:, 0] + qsy * nrm[:, 1]) * length).sum())
         return {"inflow": q_in, "outflow": q_out, "net": q_in - q_out}
 
     def mass_error(self) -> float:
