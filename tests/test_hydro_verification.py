@@ -68,3 +68,30 @@ def test_seepage_through_grounded_ice_short_reach():
         interior = (model.mesh.nodes[:, 0] > 0) & (model.mesh.nodes[:, 0] < 250.0)
         assert np.allclose(q[interior], hydro_seepage.UNIT_Q, rtol=0.05)
     assert errs[1] < 1e-3 and errs[1] < errs[0]
+
+
+def test_shared_level_result_and_pass_criterion():
+    from riverice.hydro.fem import FiniteElementShallowWater
+    from riverice.hydro.generators import rectangle_mesh
+    from verification._hydro_common import LevelResult, level_result, meets_thresholds
+
+    mesh = rectangle_mesh(100.0, 10.0, 10, 2, closed=True)
+    x = mesh.nodes[:, 0]
+    model = FiniteElementShallowWater(mesh, 2.0 + 1e-3 * x / 100.0)
+    ref = np.full(mesh.n_nodes, 2.0)
+    q, q_ref = 0.1 + 0.0 * x, np.full_like(x, 0.11)
+    lv = level_result(model, 10.0, ref, q, q_ref, 1e-9, extra={"converged": True})
+    assert lv.depth == relative_norms(model.depth - ref, ref, mesh.nodal_area)
+    assert lv.discharge["L1"] == pytest.approx(0.01 / 0.11, rel=1e-12)
+    assert (lv.h, lv.nodes, lv.steps, lv.mass_error) == (10.0, mesh.n_nodes, 0, 1e-9)
+    scaled = level_result(model, 10.0, ref, q, q_ref, 0.0, scales=(2 * ref, 2 * q_ref))
+    assert scaled.discharge["L1"] == pytest.approx(0.5 * lv.discharge["L1"], rel=1e-12)
+
+    def level(depth_l1, q_l1, converged=True):
+        return LevelResult(1.0, 3, 1, {"L1": depth_l1}, {"L1": q_l1}, 0.0, {"converged": converged})
+
+    assert meets_thresholds([level(0.5, 0.5, False), level(0.01, 0.02)]) is False  # not steady
+    assert meets_thresholds([level(0.5, 0.5, False), level(0.01, 0.02)], steady=False)
+    assert meets_thresholds([level(0.01, 0.02)])
+    assert not meets_thresholds([level(0.0101, 0.001)])
+    assert not meets_thresholds([level(0.001, 0.0201)])

@@ -185,3 +185,85 @@ def to_case_result(result: HydroCaseResult, extra_metrics=(), order_floor: float
     return CaseResult(
         metrics=metrics, figures=figures, notes=result.summary().splitlines(), data=data
     )
+
+
+def level_result(
+    model,
+    h: float,
+    depth_ref,
+    discharge,
+    discharge_ref,
+    mass_error: float,
+    extra=None,
+    scales=None,
+) -> LevelResult:
+    """The :class:`LevelResult` of a finished ``model`` run on one mesh level.
+
+    Relative norms (:func:`relative_norms`, weighted by the lumped nodal areas) of the
+    depth against ``depth_ref`` (m) and of ``discharge`` against ``discharge_ref``
+    (m^2/s), relative to the references themselves or to ``scales`` = (depth scale,
+    discharge scale) if given; ``h`` the level's mesh size (m), ``mass_error`` its mass
+    error.
+    """
+    area = model.mesh.nodal_area
+    depth_scale, discharge_scale = (depth_ref, discharge_ref) if scales is None else scales
+    return LevelResult(
+        h=h,
+        nodes=model.mesh.n_nodes,
+        steps=model.steps,
+        depth=relative_norms(model.depth - depth_ref, depth_scale, area),
+        discharge=relative_norms(discharge - discharge_ref, discharge_scale, area),
+        mass_error=mass_error,
+        extra={} if extra is None else extra,
+    )
+
+
+def steady_level_result(
+    model, h: float, depth_ref, discharge, unit_discharge: float, width: float, steady
+) -> LevelResult:
+    """:func:`level_result` of a steady-state run against a uniform unit discharge (m^2/s).
+
+    The mass error is |Q_in - Q_out| / Q at the steady state (``width`` in m), and the
+    level records whether ``steady`` (a :class:`riverice.hydro.steady.SteadyResult`)
+    converged and its residual.
+    """
+    return level_result(
+        model,
+        h,
+        depth_ref,
+        discharge,
+        np.full_like(discharge, unit_discharge),
+        abs(model.boundary_discharge()["net"]) / (unit_discharge * width),
+        {"converged": steady.converged, "residual": steady.residual},
+    )
+
+
+def meets_thresholds(levels: list[LevelResult], steady: bool = True) -> bool:
+    """Finest level within the ANUGA thresholds (depth L1 <= 1 %, discharge L1 <= 2 %)
+    and, for a steady case (``steady``), every level converged."""
+    fine = levels[-1]
+    passed = (
+        fine.depth["L1"] <= DEPTH_L1_THRESHOLD and fine.discharge["L1"] <= DISCHARGE_L1_THRESHOLD
+    )
+    if steady:
+        passed = passed and all(lv.extra["converged"] for lv in levels)
+    return passed
+
+
+def new_figure(nrows: int = 1, figsize=(7, 3.5), **kwargs):
+    """A matplotlib figure and axes drawn off-screen (the Agg backend)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt.subplots(nrows, 1, figsize=figsize, **kwargs)
+
+
+def finish_figure(fig, ax, name: str, out_dir, xlabel: str, ylabel: str, title: str) -> str:
+    """Label ``ax``, add its legend and save ``fig`` as ``name`` (:func:`save_figure`)."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.legend()
+    return save_figure(fig, name, out_dir)

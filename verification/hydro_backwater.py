@@ -38,13 +38,12 @@ if _ROOT not in sys.path:  # the runner loads this file by path; the helper sits
     sys.path.insert(0, _ROOT)
 
 from verification._hydro_common import (  # noqa: E402
-    DEPTH_L1_THRESHOLD,
-    DISCHARGE_L1_THRESHOLD,
     HydroCaseResult,
-    LevelResult,
     centreline_profile,
-    relative_norms,
-    save_figure,
+    finish_figure,
+    meets_thresholds,
+    new_figure,
+    steady_level_result,
     to_case_result,
 )
 
@@ -104,41 +103,19 @@ def run_case(
     for n in levels:
         model, steady, ref = run_level(n, ice)
         q = model.discharge[:, 0]
-        lv = LevelResult(
-            h=LENGTH / n,
-            nodes=model.mesh.n_nodes,
-            steps=model.steps,
-            depth=relative_norms(model.depth - ref, ref, model.mesh.nodal_area),
-            discharge=relative_norms(q - UNIT_Q, np.full_like(q, UNIT_Q), model.mesh.nodal_area),
-            mass_error=abs(model.boundary_discharge()["net"]) / (UNIT_Q * WIDTH),
-            extra={"converged": steady.converged, "residual": steady.residual},
-        )
-        results.append(lv)
+        results.append(steady_level_result(model, LENGTH / n, ref, q, UNIT_Q, WIDTH, steady))
         profiles.append((centreline_profile(model.mesh, model.depth), ref, model.mesh.nodes[:, 0]))
-    fine = results[-1]
-    passed = (
-        fine.depth["L1"] <= DEPTH_L1_THRESHOLD
-        and fine.discharge["L1"] <= DISCHARGE_L1_THRESHOLD
-        and all(lv.extra["converged"] for lv in results)
-    )
+    passed = meets_thresholds(results)
     name = "hydro_backwater_ice" if ice else "hydro_backwater"
     path = None
     if plot:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        fig, ax = plt.subplots(figsize=(7, 3.5))
+        fig, ax = new_figure()
         for (xs, hs), _ref, _x in profiles:
             ax.plot(xs, hs, ".", ms=3, label=f"FE, {len(xs) - 1} cells")
         xr = np.linspace(0, LENGTH, 400)
         ax.plot(xr, gvf_reference(xr, ice), "k-", lw=1, label="GVF ODE")
-        ax.set_xlabel("x [m]")
-        ax.set_ylabel("depth H [m]")
-        ax.set_title("M1 backwater" + (" under a fixed ice cover" if ice else ""))
-        ax.legend()
-        path = save_figure(fig, name, out_dir)
+        title = "M1 backwater" + (" under a fixed ice cover" if ice else "")
+        path = finish_figure(fig, ax, name, out_dir, "x [m]", "depth H [m]", title)
     return HydroCaseResult(
         name=name,
         levels=results,

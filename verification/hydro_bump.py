@@ -31,13 +31,12 @@ if _ROOT not in sys.path:  # the runner loads this file by path; the helper sits
     sys.path.insert(0, _ROOT)
 
 from verification._hydro_common import (  # noqa: E402
-    DEPTH_L1_THRESHOLD,
-    DISCHARGE_L1_THRESHOLD,
     HydroCaseResult,
-    LevelResult,
     centreline_profile,
-    relative_norms,
-    save_figure,
+    finish_figure,
+    meets_thresholds,
+    new_figure,
+    steady_level_result,
     to_case_result,
 )
 
@@ -108,46 +107,22 @@ def run_case(
     for n in levels:
         model, steady, ref = run_subcritical_level(n)
         q = model.discharge[:, 0]
-        results.append(
-            LevelResult(
-                h=LENGTH / n,
-                nodes=model.mesh.n_nodes,
-                steps=model.steps,
-                depth=relative_norms(model.depth - ref, ref, model.mesh.nodal_area),
-                discharge=relative_norms(
-                    q - UNIT_Q, np.full_like(q, UNIT_Q), model.mesh.nodal_area
-                ),
-                mass_error=abs(model.boundary_discharge()["net"]) / (UNIT_Q * WIDTH),
-                extra={"converged": steady.converged, "residual": steady.residual},
-            )
-        )
+        results.append(steady_level_result(model, LENGTH / n, ref, q, UNIT_Q, WIDTH, steady))
         profiles.append(centreline_profile(model.mesh, model.depth + model.mesh.bed))
-    fine = results[-1]
     balanced = lake["eta_max_error"] < 1e-12 and lake["q_max"] < 1e-12
-    passed = (
-        balanced
-        and fine.depth["L1"] <= DEPTH_L1_THRESHOLD
-        and fine.discharge["L1"] <= DISCHARGE_L1_THRESHOLD
-        and all(lv.extra["converged"] for lv in results)
-    )
+    passed = balanced and meets_thresholds(results)
     path = None
     if plot:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        fig, ax = plt.subplots(figsize=(7, 3.5))
+        fig, ax = new_figure()
         for xs, etas in profiles:
             ax.plot(xs, etas, ".", ms=3, label=f"FE, {len(xs) - 1} cells")
         xr = np.linspace(0, LENGTH, 500)
         ax.plot(xr, bernoulli_depth(xr) + bump(xr), "k-", lw=1, label="Bernoulli")
         ax.plot(xr, bump(xr), "-", color="0.5", lw=1, label="bed")
-        ax.set_xlabel("x [m]")
-        ax.set_ylabel("elevation [m]")
-        ax.set_title("SWASHES subcritical flow over a bump")
-        ax.legend()
-        path = save_figure(fig, "hydro_bump_subcritical", out_dir)
+        title = "SWASHES subcritical flow over a bump"
+        path = finish_figure(
+            fig, ax, "hydro_bump_subcritical", out_dir, "x [m]", "elevation [m]", title
+        )
     return HydroCaseResult(
         name="hydro_bump",
         levels=results,

@@ -29,12 +29,11 @@ if _ROOT not in sys.path:  # the runner loads this file by path; the helper sits
     sys.path.insert(0, _ROOT)
 
 from verification._hydro_common import (  # noqa: E402
-    DEPTH_L1_THRESHOLD,
-    DISCHARGE_L1_THRESHOLD,
     HydroCaseResult,
-    LevelResult,
     centreline_profile,
-    relative_norms,
+    level_result,
+    meets_thresholds,
+    new_figure,
     save_figure,
     to_case_result,
 )
@@ -90,36 +89,18 @@ def run_case(levels=(200, 400, 800), plot: bool = True, out_dir=None) -> HydroCa
         model = run_level(n)
         x = model.mesh.nodes[:, 0]
         h_ref, q_ref = stoker(x, model.time)
-        results.append(
-            LevelResult(
-                h=LENGTH / n,
-                nodes=model.mesh.n_nodes,
-                steps=model.steps,
-                depth=relative_norms(model.depth - h_ref, h_ref, model.mesh.nodal_area),
-                discharge=relative_norms(
-                    model.discharge[:, 0] - q_ref, q_ref, model.mesh.nodal_area
-                ),
-                mass_error=model.mass_error(),
-            )
-        )
+        q = model.discharge[:, 0]
+        results.append(level_result(model, LENGTH / n, h_ref, q, q_ref, model.mass_error()))
         profiles.append(
             (
                 centreline_profile(model.mesh, model.depth),
                 centreline_profile(model.mesh, model.discharge[:, 0]),
             )
         )
-    fine = results[-1]
-    passed = (
-        fine.depth["L1"] <= DEPTH_L1_THRESHOLD and fine.discharge["L1"] <= DISCHARGE_L1_THRESHOLD
-    )
+    passed = meets_thresholds(results, steady=False)
     path = None
     if plot:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        fig, axes = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
+        fig, axes = new_figure(2, figsize=(7, 5), sharex=True)
         xr = np.linspace(0, LENGTH, 2000)
         h_ref, q_ref = stoker(xr, T_END)
         for (xs, hs), (_, qs) in profiles:

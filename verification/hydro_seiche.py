@@ -31,9 +31,9 @@ if _ROOT not in sys.path:  # the runner loads this file by path; the helper sits
 
 from verification._hydro_common import (  # noqa: E402
     HydroCaseResult,
-    LevelResult,
-    relative_norms,
-    save_figure,
+    finish_figure,
+    level_result,
+    new_figure,
     to_case_result,
 )
 
@@ -93,19 +93,18 @@ def run_case(levels=(20, 40, 80), plot: bool = True, out_dir=None) -> HydroCaseR
         env_h = AMPLITUDE * np.cos(k * x)
         env_q = AMPLITUDE * OMEGA / k * np.sin(k * x)
         results.append(
-            LevelResult(
-                h=LENGTH / n,
-                nodes=model.mesh.n_nodes,
-                steps=model.steps,
-                depth=relative_norms(model.depth - h_ref, env_h, model.mesh.nodal_area),
-                discharge=relative_norms(
-                    model.discharge[:, 0] - q_ref, env_q, model.mesh.nodal_area
-                ),
-                mass_error=model.mass_error(),
+            level_result(
+                model,
+                LENGTH / n,
+                h_ref,
+                model.discharge[:, 0],
+                q_ref,
+                model.mass_error(),
                 extra={
                     "period_error": r["period"] / PERIOD - 1.0,
                     "loss_per_period": r["loss_per_period"],
                 },
+                scales=(env_h, env_q),
             )
         )
         records.append(r)
@@ -117,21 +116,15 @@ def run_case(levels=(20, 40, 80), plot: bool = True, out_dir=None) -> HydroCaseR
     )
     path = None
     if plot:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        fig, ax = plt.subplots(figsize=(7, 3.5))
+        fig, ax = new_figure()
         for n, r in zip(levels, records, strict=True):
             ax.plot(r["t"], r["signal"] * 1e3, lw=0.8, label=f"FE, {n} cells")
         tt = np.linspace(0, PERIODS * PERIOD, 1000)
         ax.plot(tt, AMPLITUDE * np.cos(OMEGA * tt) * 1e3, "k--", lw=0.8, label="linear theory")
-        ax.set_xlabel("t [s]")
-        ax.set_ylabel("eta - H at x = 0 [mm]")
-        ax.set_title("Seiche in a closed basin")
-        ax.legend()
-        path = save_figure(fig, "hydro_seiche", out_dir)
+        title = "Seiche in a closed basin"
+        path = finish_figure(
+            fig, ax, "hydro_seiche", out_dir, "t [s]", "eta - H at x = 0 [mm]", title
+        )
     extra = {
         f"{n} cells": f"period error {lv.extra['period_error']:+.2e}, "
         f"amplitude loss/period {lv.extra['loss_per_period']:+.2e}"
