@@ -119,11 +119,12 @@ def reach_benchmark(
         eddy_viscosity=1.0,
         backend=backend,
     )
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     res = run_to_steady(model, tol=1e-6, max_time=2e5)
     return {
         "nodes": mesh.n_nodes,
         "wall_s": time.perf_counter() - t0,
+        "cpu_s": time.process_time() - c0,
         "steps": res.steps,
         "model_time_s": res.time,
         "converged": res.converged,
@@ -131,17 +132,13 @@ def reach_benchmark(
     }
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--reach", action="store_true", help="also run the 10 km steady reach")
-    parser.add_argument("--backend", default="numba", choices=("numba", "numpy"))
-    args = parser.parse_args()
-    print(f"cores visible: {os.cpu_count()}, load average {os.getloadavg()[0]:.2f}")
-    r = step_benchmark(backend=args.backend)
+def print_step_benchmark(r: dict) -> None:
+    """Print the result of :func:`step_benchmark`."""
     print(
         f"leapfrog step ({r['backend']}): {r['nodes']} nodes, {r['triangles']} triangles: "
         f"{r['step_s'] * 1e3:.1f} ms wall (best of 5), {r['step_cpu_s'] * 1e3:.1f} ms CPU"
-        f" = {r['node_updates_per_s']:.3g} node-updates/s (wall)"
+        f" = {r['node_updates_per_s']:.3g} node-updates/s (wall), "
+        f"{r['nodes'] / r['step_cpu_s']:.3g} per CPU second"
     )
     print(
         f"connectivity mat-vec: {r['matvec_s'] * 1e3:.3f} ms wall, "
@@ -152,11 +149,23 @@ def main() -> None:
         f"ratio step / mat-vec: {r['ratio']:.1f} wall, {r['ratio_cpu']:.1f} CPU "
         f"(target <= 10: {verdict})"
     )
-    if args.reach:
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--reach", action="store_true", help="also run the 10 km steady reach")
+    parser.add_argument("--reach-only", action="store_true", help="only the 10 km reach")
+    parser.add_argument("--backend", default="numba", choices=("numba", "numpy"))
+    args = parser.parse_args()
+    print(f"cores visible: {os.cpu_count()}, load average {os.getloadavg()[0]:.2f}")
+    if not args.reach_only:
+        print_step_benchmark(step_benchmark(backend=args.backend))
+    if args.reach or args.reach_only:
         s = reach_benchmark(backend=args.backend)
         print(
             f"10 km reach at 25 m ({s['nodes']} nodes): converged={s['converged']} in "
-            f"{s['steps']} steps, {s['model_time_s']:.0f} s model time, {s['wall_s']:.1f} s wall, "
+            f"{s['steps']} steps, {s['model_time_s']:.0f} s model time, {s['wall_s']:.1f} s wall "
+            f"({s['cpu_s']:.1f} s CPU, {s['cpu_s'] / s['steps'] * 1e3:.2f} ms CPU per step), "
             f"residual {s['residual']:.2e} m/s"
         )
     print(f"load average at the end: {os.getloadavg()[0]:.2f}")
