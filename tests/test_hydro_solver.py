@@ -238,6 +238,21 @@ def test_compiled_and_reference_steps_agree(robert):
     assert fast["mass_error"] == pytest.approx(ref["mass_error"], rel=1e-9, abs=1e-15)
 
 
+def test_compiled_path_follows_a_new_bed_roughness():
+    # the compiled path keeps n_b^(3/2); a new manning_bed array must be picked up
+    runs = {}
+    for backend in ("numpy", "numba"):
+        model = _mixed_ice_model(backend)
+        model.step()
+        model.manning_bed = np.full(model.mesh.n_nodes, 0.05)
+        for _ in range(5):
+            model.step()
+        runs[backend] = model.discharge
+    np.testing.assert_allclose(runs["numba"], runs["numpy"], rtol=1e-12, atol=1e-13)
+    with pytest.raises(ValueError, match="read-only"):
+        _mixed_ice_model("numba").manning_bed[0] = 0.1  # in place would go unnoticed
+
+
 def test_kernels_run_as_plain_python_with_the_same_numbers(monkeypatch):
     # what NUMBA_DISABLE_JIT=1 runs: the kernels' Python functions
     import riverice.hydro.fem as fem

@@ -214,7 +214,8 @@ class FiniteElementShallowWater(Hydrodynamics):
         Surface elevation at the outflow boundary, m. Required if the mesh has outflow
         edges.
     manning_bed : float or array_like (n,)
-        Manning coefficient of the bed n_b, s/m^(1/3).
+        Manning coefficient of the bed n_b, s/m^(1/3). The model keeps a read-only
+        copy (attribute ``manning_bed``); assign a new array to change it.
     manning_ice : float
         Manning coefficient of the ice underside n_i, s/m^(1/3) (Table I: 0.02-0.06).
     eddy_viscosity : float
@@ -239,9 +240,10 @@ class FiniteElementShallowWater(Hydrodynamics):
     max_concentration : float
         Cap on the concentration interpolated from parcels.
     backend : {"numba", "numpy"}, optional
-        Element loops compiled with numba (default) or the readable sparse-matrix
-        reference; both give the same numbers (tested). With ``NUMBA_DISABLE_JIT=1``
-        the default is "numpy".
+        The step fused into compiled kernels on preallocated arrays
+        (:mod:`riverice.hydro.fem_kernels`, the default) or the readable reference
+        (sparse matrices and whole-array numpy); both give the same numbers to round-off
+        (tested). With ``NUMBA_DISABLE_JIT=1`` the default is "numpy".
 
     Raises
     ------
