@@ -46,7 +46,10 @@ class LeapfrogRK4(Integrator):
         a = problem.frozen_acceleration() + problem.drag_acceleration(p.velocity)
         speed = np.hypot(p.velocity[:, 0], p.velocity[:, 1])
         dt = courant_time_step(p.smoothing_length, speed, a, problem.sound_speed, self.courant)
-        zeta, eta = law_viscosities(problem.law, problem.rates, problem.pressure, p)
+        # the law's linearisation about the stress it returned at t^n, advanced by the
+        # simulation over the previous step (its dt hint); None at the first step
+        dt_law = problem.dt_previous if np.isfinite(problem.dt_previous) else None
+        zeta, eta = law_viscosities(problem.law, problem.rates, problem.pressure, p, dt=dt_law)
         dt_v = viscous_time_step(zeta, eta, problem.concentration_all[:n],
                                  problem.thickness_all[:n], problem.density_all[:n],
                                  p.smoothing_length, self.viscous_coefficient)

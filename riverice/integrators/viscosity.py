@@ -8,6 +8,8 @@ implicitly. Written as ``sigma = 2 eta eps + (zeta - eta) D_I I + sigma_0``
 
 from __future__ import annotations
 
+import inspect
+
 import numpy as np
 
 from riverice.laws.base import ConstitutiveLaw, StrainRates
@@ -15,22 +17,50 @@ from riverice.parcels import Parcels
 
 
 def law_viscosities(law: ConstitutiveLaw, rates: StrainRates, pressure: np.ndarray,
-                    parcels: Parcels | None = None, include_critical: bool = False
-                    ) -> tuple[np.ndarray, np.ndarray]:
+                    parcels: Parcels | None = None, include_critical: bool = False,
+                    dt: float | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Bulk and shear viscosities (zeta, eta) of ``law`` at ``rates``, Pa s.
 
-    - A law with a ``viscosities(rates, pressure, parcels)`` method is asked.
-    - ``"viscous-plastic"``: eq. 6 with the law's floor Delta_min; parcels in
-      the critical state of eq. 50 have a stress independent of the strain
-      rate, so zero viscosity (``include_critical=True``: the capped
-      viscosities of eq. 6 for them too, see
-      :class:`~riverice.integrators.LeapfrogImplicit`).
-    - ``"linear-viscous"``: its constants.
-    - Any other law: zeros (its stress is treated explicitly).
+    - A law with a ``viscosities(rates, pressure, parcels)`` method is asked;
+      ``dt`` (s) is passed on as the keyword ``dt`` if that method takes it
+      (the :class:`~riverice.laws.base.ConstitutiveLaw` signature does: the
+      elastic-viscous-plastic law's effective viscosities are those of one
+      step of length dt). With ``include_critical=True`` the law is asked
+      without ``parcels``, so that a law with the critical stoppage of eq. 50
+      (which gives zero viscosity to its critical parcels: their stress does
+      not depend on the strain rate) returns the capped viscosities of eq. 6
+      for them too (see :class:`~riverice.integrators.LeapfrogImplicit`).
+    - Otherwise, ``"viscous-plastic"``: eq. 6 with the law's floor
+      Delta_min, zero for critical parcels unless ``include_critical``;
+      ``"linear-viscous"``: its constants; any other law: zeros (its stress
+      is treated explicitly).
+
+    Parameters
+    ----------
+    law : ConstitutiveLaw
+        The law.
+    rates : StrainRates
+        Velocity gradient of each parcel, 1/s.
+    pressure : ndarray, shape (n,)
+        Ice strength P, Pa.
+    parcels : Parcels, optional
+        The parcels (critical-stoppage state).
+    include_critical : bool
+        Viscosities of eq. 6 also for parcels in the critical state.
+    dt : float, optional
+        The time step the law's stress is advanced over, s (None: the law's
+        own default, for the EVP law the limit of a long step).
+
+    Returns
+    -------
+    zeta, eta : ndarray, shape (n,)
+        Pa s.
     """
     n = np.asarray(pressure).shape[0]
     if hasattr(law, "viscosities"):
-        zeta, eta = law.viscosities(rates, pressure, parcels)
+        kwargs = {"dt": dt} if dt is not None and _takes_dt(law.viscosities) else {}
+        zeta, eta = law.viscosities(rates, pressure, None if include_critical else parcels,
+                                    **kwargs)
         return np.asarray(zeta, float), np.asarray(eta, float)
     name = getattr(law, "registry_name", "")
     if name == "viscous-plastic":
@@ -46,6 +76,24 @@ def law_viscosities(law: ConstitutiveLaw, rates: StrainRates, pressure: np.ndarr
     if name == "linear-viscous":
         return np.full(n, float(law.zeta)), np.full(n, float(law.eta))
     return np.zeros(n), np.zeros(n)
+
+
+def _takes_dt(method) -> bool:
+    """True if ``method`` accepts a keyword ``dt`` (or any keyword)."""
+    func = getattr(method, "__func__", method)
+    cached = _TAKES_DT.get(func)
+    if cached is None:
+        try:
+            params = inspect.signature(method).parameters.values()
+        except (TypeError, ValueError):
+            params = ()
+        cached = any(q.name == "dt" and q.kind in (q.KEYWORD_ONLY, q.POSITIONAL_OR_KEYWORD)
+                     or q.kind == q.VAR_KEYWORD for q in params)
+        _TAKES_DT[func] = cached
+    return cached
+
+
+_TAKES_DT: dict = {}
 
 
 def viscous_time_step(zeta: np.ndarray, eta: np.ndarray, concentration: np.ndarray,

@@ -1,0 +1,407 @@
+"""Compiled assembly of the velocity Jacobian of the SPH internal force (eqs. 20-28, eq. 5).
+
+The implicit velocity step (:class:`~riverice.integrators.LeapfrogImplicit`)
+needs ``A = d a_int / d [u; v]``: the internal acceleration of eqs. 20-21,
+of the stress ``Q = sigma N t`` of eq. 5 with the viscosities (zeta, eta)
+frozen, of the velocity gradient of eqs. 25-28, ghosts included (velocity
+``v* = R v`` and stress ``S* = R S R`` of their real parcels). The readable
+reference, :func:`riverice.integrators.jacobian.reference_jacobian`, builds it
+as a chain of ``scipy.sparse`` products; here the same matrix is assembled in
+CSR form straight from the pair list, in three compiled passes:
+
+1. :func:`real_adjacency`: the pairs as a neighbour list of each real parcel,
+   with the kernel gradient taken with respect to that parcel.
+2. :func:`stress_blocks`: for each real parcel q, ``Q_q`` (xx, yy, xy) as a
+   combination of the velocities (u_s, v_s) of the real parcels s it depends
+   on (q, its real neighbours, the real parcels behind its ghost neighbours):
+   a 3 x 2 block per (q, s).
+3. :func:`jacobian_csr`: for each real parcel k, ``(a_x, a_y)_k`` of eqs.
+   20-21 as a combination of the ``Q`` of k and of its neighbours (ghost
+   neighbours through ``R Q R``), i.e. a sum of the blocks of step 2, gathered
+   in a dense accumulator (a two-hop stencil); plus the zig-zag damping of
+   :func:`riverice.forces.zigzag_damping`. The rows go to a growing buffer
+   of 2 x 2 blocks, then into the CSR arrays (column indices sorted).
+
+Unknowns are ordered ``[u_0 .. u_{n-1}, v_0 .. v_{n-1}]`` (SI: the matrix is
+in 1/s). ``NUMBA_DISABLE_JIT=1`` runs the same code as plain Python. The
+tests check that both constructions give the same matrix to round-off.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def real_adjacency(i, j, gx, gy, w, n):
+    """Neighbour list of each real parcel (index < n) from the pair arrays.
+
+    Returns ``(offsets, neighbour, grad_x, grad_y, weight)``: the neighbours of
+    real parcel k are ``neighbour[offsets[k]:offsets[k + 1]]``, with the
+    kernel gradient with respect to ``r_k`` (1/m^3; ``-(gx, gy)`` when k is
+    the pair's second member) and the kernel value W (1/m^2).
+    """
+    count = np.zeros(n + 1, dtype=np.int64)
+    for p in range(i.shape[0]):
+        if i[p] < n:
+            count[i[p] + 1] += 1
+        if j[p] < n:
+            count[j[p] + 1] += 1
+    offsets = np.cumsum(count)
+    total = offsets[n]
+    neighbour = np.empty(total, dtype=np.int64)
+    grad_x = np.empty(total)
+    grad_y = np.empty(total)
+    weight = np.empty(total)
+    fill = offsets[:n].copy()
+    for p in range(i.shape[0]):
+        a = i[p]
+        b = j[p]
+        if a < n:
+            s = fill[a]
+            neighbour[s] = b
+            grad_x[s] = gx[p]
+            grad_y[s] = gy[p]
+            weight[s] = w[p]
+            fill[a] += 1
+        if b < n:
+            s = fill[b]
+            neighbour[s] = a
+            grad_x[s] = -gx[p]
+            grad_y[s] = -gy[p]
+            weight[s] = w[p]
+            fill[b] += 1
+    return offsets, neighbour, grad_x, grad_y, weight
+
+
+@njit(cache=True)
+def _source_map(r, n, src, refl):
+    """Real parcel and velocity map (a00, a01, a10, a11) of particle r: identity if real."""
+    if r < n:
+        return r, 1.0, 0.0, 0.0, 1.0
+    g = r - n
+    return src[g], refl[g, 0, 0], refl[g, 0, 1], refl[g, 1, 0], refl[g, 1, 1]
+
+
+@njit(cache=True)
+def stress_blocks(offsets, neighbour, grad_x, grad_y, mass, density, n, src, refl,
+                  c_bulk_plus, c_bulk_minus, c_shear):
+    """``Q = sigma N t`` of each real parcel as blocks over the real velocities (eq. 5, eqs. 25-28).
+
+    With ``(du/dx)_q = sum_r (m_r / M_q) dW_qr/dx_q (u_r - u_q)`` (eq. 25,
+    and eqs. 26-28 likewise; a ghost r has ``u_r = R00 u_s + R01 v_s``,
+    ``v_r = R10 u_s + R11 v_s`` of its real parcel s) and eq. 5 with
+    frozen viscosities::
+
+        Q_xx = c_bulk_plus du/dx + c_bulk_minus dv/dy
+        Q_yy = c_bulk_minus du/dx + c_bulk_plus dv/dy
+        Q_xy = c_shear (du/dy + dv/dx)
+
+    (``c_bulk_plus = N t (zeta + eta)``, ``c_bulk_minus = N t (zeta - eta)``,
+    ``c_shear = N t eta``, Pa s m). Returns ``(block_offsets, block_count,
+    block_column, block_value)``: the blocks of parcel q are rows
+    ``block_offsets[q] .. block_offsets[q] + block_count[q]``; ``block_value``
+    has shape (n_blocks, 6), the derivatives of (Q_xx, Q_yy, Q_xy) with
+    respect to (u_s, v_s) in the order xx_u, xx_v, yy_u, yy_v, xy_u, xy_v,
+    where s = ``block_column``. The first block of each parcel is the parcel itself.
+    """
+    block_offsets = np.empty(n + 1, dtype=np.int64)
+    block_offsets[0] = 0
+    for q in range(n):
+        block_offsets[q + 1] = block_offsets[q] + (offsets[q + 1] - offsets[q]) + 1
+    total = block_offsets[n]
+    block_count = np.zeros(n, dtype=np.int64)
+    block_column = np.empty(total, dtype=np.int64)
+    grad = np.zeros((total, 8))  # d(dudx, dudy, dvdx, dvdy)/d(u_s, v_s)
+    slot = np.full(n, -1, dtype=np.int64)
+    for q in range(n):
+        base = block_offsets[q]
+        block_column[base] = q
+        slot[q] = base
+        used = 1
+        inv_m = 1.0 / density[q]
+        for e in range(offsets[q], offsets[q + 1]):
+            r = neighbour[e]
+            c = mass[r] * inv_m
+            tx = c * grad_x[e]
+            ty = c * grad_y[e]
+            # the -u_q, -v_q parts of (u_r - u_q), (v_r - v_q)
+            grad[base, 0] -= tx
+            grad[base, 2] -= ty
+            grad[base, 5] -= tx
+            grad[base, 7] -= ty
+            s, a00, a01, a10, a11 = _source_map(r, n, src, refl)
+            if a00 == 0.0 and a01 == 0.0 and a10 == 0.0 and a11 == 0.0:
+                continue  # a fixed particle: zero velocity
+            b = slot[s]
+            if b < 0:
+                b = base + used
+                used += 1
+                slot[s] = b
+                block_column[b] = s
+            grad[b, 0] += tx * a00
+            grad[b, 1] += tx * a01
+            grad[b, 2] += ty * a00
+            grad[b, 3] += ty * a01
+            grad[b, 4] += tx * a10
+            grad[b, 5] += tx * a11
+            grad[b, 6] += ty * a10
+            grad[b, 7] += ty * a11
+        block_count[q] = used
+        for b in range(base, base + used):
+            slot[block_column[b]] = -1
+    block_value = np.zeros((total, 6))
+    for q in range(n):
+        cp = c_bulk_plus[q]
+        cm = c_bulk_minus[q]
+        cs = c_shear[q]
+        base = block_offsets[q]
+        for b in range(base, base + block_count[q]):
+            for side in range(2):  # 0: u_s, 1: v_s
+                dudx = grad[b, side]
+                dudy = grad[b, 2 + side]
+                dvdx = grad[b, 4 + side]
+                dvdy = grad[b, 6 + side]
+                block_value[b, side] = cp * dudx + cm * dvdy
+                block_value[b, 2 + side] = cm * dudx + cp * dvdy
+                block_value[b, 4 + side] = cs * (dudy + dvdx)
+    return block_offsets, block_count, block_column, block_value
+
+
+@njit(cache=True)
+def _row_weights(k, offsets, neighbour, grad_x, grad_y, mass, density, n, src, refl,
+                 parcel, weight):
+    """Weights of eqs. 20-21 on the Q of the parcels that row k depends on.
+
+    Fills ``parcel[:used]`` and ``weight[:used]`` (work arrays of at least
+    ``1 + degree`` rows) and returns ``used``:
+    ``(a_x, a_y)_k = sum_e weight[e] . Q_parcel[e]`` with ``weight[e]`` =
+    (ax_xx, ax_yy, ax_xy, ay_xx, ay_yy, ay_xy), the factors
+    ``m dW/dx / M^2`` of eqs. 20-21 (m/kg), parcel k first. Ghost neighbours
+    enter through ``Q* = R Q R`` of their real parcel.
+    """
+    parcel[0] = k
+    for c in range(6):
+        weight[0, c] = 0.0
+    inv_m2 = 1.0 / (density[k] * density[k])
+    used = 1
+    for e in range(offsets[k], offsets[k + 1]):
+        p = neighbour[e]
+        mp = mass[p]
+        # the Q_k / M_k^2 part of each pair term
+        weight[0, 0] += mp * grad_x[e] * inv_m2
+        weight[0, 2] += mp * grad_y[e] * inv_m2
+        weight[0, 5] += mp * grad_x[e] * inv_m2
+        weight[0, 4] += mp * grad_y[e] * inv_m2
+        # the Q_p / M_p^2 part
+        ax = mp * grad_x[e] / (density[p] * density[p])
+        ay = mp * grad_y[e] / (density[p] * density[p])
+        if p < n:
+            parcel[used] = p
+            weight[used, 0] = ax
+            weight[used, 1] = 0.0
+            weight[used, 2] = ay
+            weight[used, 3] = 0.0
+            weight[used, 4] = ay
+            weight[used, 5] = ax
+            used += 1
+            continue
+        g = p - n
+        a = refl[g, 0, 0]
+        b = refl[g, 0, 1]
+        c = refl[g, 1, 1]
+        if a == 0.0 and b == 0.0 and c == 0.0 and refl[g, 1, 0] == 0.0:
+            continue  # a fixed particle: zero velocity, zero viscous stress
+        # S* = R S R, R = [[a, b], [b, c]]: (xx, yy, xy)* in terms of (xx, yy, xy);
+        # a_x = ax Q*_xx + ay Q*_xy, a_y = ax Q*_xy + ay Q*_yy
+        parcel[used] = src[g]
+        weight[used, 0] = ax * a * a + ay * a * b
+        weight[used, 1] = ax * b * b + ay * b * c
+        weight[used, 2] = ax * 2.0 * a * b + ay * (a * c + b * b)
+        weight[used, 3] = ax * a * b + ay * b * b
+        weight[used, 4] = ax * b * c + ay * c * c
+        weight[used, 5] = ax * (a * c + b * b) + ay * 2.0 * b * c
+        used += 1
+    return used
+
+
+@njit(cache=True)
+def jacobian_csr(i, j, gx, gy, w, mass, density, n, src, refl,
+                 c_bulk_plus, c_bulk_minus, c_shear, damping_rate):
+    """CSR arrays of the (2n, 2n) Jacobian of the internal acceleration plus the zig-zag damping.
+
+    See the module docstring. Returns ``(indptr, indices, data, diagonal)``
+    where ``diagonal`` (shape (n, 4)) holds the positions in ``data`` of the
+    entries (k, k), (k, n + k), (n + k, k) and (n + k, n + k), which are
+    always stored (possibly as zeros) so that a caller can add diagonal
+    terms in place. Column indices are sorted within each row.
+    """
+    offsets, neighbour, grad_x, grad_y, weight_w = real_adjacency(i, j, gx, gy, w, n)
+    b_off, b_cnt, b_col, b_val = stress_blocks(
+        offsets, neighbour, grad_x, grad_y, mass, density, n, src, refl,
+        c_bulk_plus, c_bulk_minus, c_shear)
+    max_degree = 0
+    for k in range(n):
+        max_degree = max(max_degree, offsets[k + 1] - offsets[k])
+    parcel = np.empty(max_degree + 1, dtype=np.int64)
+    weight = np.empty((max_degree + 1, 6))
+    # the 2 x 2 blocks d(a_x, a_y)_k / d(u_s, v_s) of each row, in row order
+    capacity = max(16, 4 * b_off[n])
+    out_col = np.empty(capacity, dtype=np.int64)
+    out_val = np.empty((capacity, 4))  # ax_u, ax_v, ay_u, ay_v
+    row_start = np.zeros(n + 1, dtype=np.int64)
+    acc = np.zeros((n, 4))
+    slot = np.full(n, -1, dtype=np.int64)
+    columns = np.empty(n, dtype=np.int64)
+    for k in range(n):
+        used_p = _row_weights(k, offsets, neighbour, grad_x, grad_y, mass, density, n, src,
+                              refl, parcel, weight)
+        used = 1
+        columns[0] = k
+        slot[k] = 0
+        for e in range(used_p):
+            q = parcel[e]
+            wxx = weight[e, 0]
+            wyy = weight[e, 1]
+            wxy = weight[e, 2]
+            vxx = weight[e, 3]
+            vyy = weight[e, 4]
+            vxy = weight[e, 5]
+            for b in range(b_off[q], b_off[q] + b_cnt[q]):
+                s = b_col[b]
+                t = slot[s]
+                if t < 0:
+                    t = used
+                    slot[s] = t
+                    columns[t] = s
+                    used += 1
+                qxx = b_val[b, 0]
+                qyy = b_val[b, 2]
+                qxy = b_val[b, 4]
+                acc[t, 0] += wxx * qxx + wyy * qyy + wxy * qxy
+                acc[t, 2] += vxx * qxx + vyy * qyy + vxy * qxy
+                qxx = b_val[b, 1]
+                qyy = b_val[b, 3]
+                qxy = b_val[b, 5]
+                acc[t, 1] += wxx * qxx + wyy * qyy + wxy * qxy
+                acc[t, 3] += vxx * qxx + vyy * qyy + vxy * qxy
+        if damping_rate != 0.0:
+            # the neighbours' columns are already among the stress columns of row k
+            inv_m = damping_rate / density[k]
+            for e in range(offsets[k], offsets[k + 1]):
+                c = mass[neighbour[e]] * weight_w[e] * inv_m
+                acc[0, 0] -= c  # -u_k
+                acc[0, 3] -= c  # -v_k
+                s, a00, a01, a10, a11 = _source_map(neighbour[e], n, src, refl)
+                if a00 == 0.0 and a01 == 0.0 and a10 == 0.0 and a11 == 0.0:
+                    continue
+                t = slot[s]
+                if t < 0:
+                    t = used
+                    slot[s] = t
+                    columns[t] = s
+                    used += 1
+                acc[t, 0] += c * a00
+                acc[t, 1] += c * a01
+                acc[t, 2] += c * a10
+                acc[t, 3] += c * a11
+        start = row_start[k]
+        if start + used > capacity:
+            capacity = max(2 * capacity, start + used)
+            grown_col = np.empty(capacity, dtype=np.int64)
+            grown_col[:start] = out_col[:start]
+            grown_val = np.empty((capacity, 4))
+            grown_val[:start] = out_val[:start]
+            out_col = grown_col
+            out_val = grown_val
+        ordered = np.sort(columns[:used])
+        for r in range(used):
+            s = ordered[r]
+            t = slot[s]
+            out_col[start + r] = s
+            for c in range(4):
+                out_val[start + r, c] = acc[t, c]
+                acc[t, c] = 0.0
+            slot[s] = -1
+        row_start[k + 1] = start + used
+    total = row_start[n]
+    # row k (a_x) and row n + k (a_y) each hold 2 entries per block column
+    indptr = np.empty(2 * n + 1, dtype=np.int64)
+    indptr[0] = 0
+    for k in range(n):
+        indptr[k + 1] = 2 * row_start[k + 1]
+        indptr[n + k + 1] = 2 * total + 2 * row_start[k + 1]
+    indices = np.empty(4 * total, dtype=np.int64)
+    data = np.empty(4 * total)
+    diagonal = np.empty((n, 4), dtype=np.int64)
+    for k in range(n):
+        start = row_start[k]
+        used = row_start[k + 1] - start
+        row_x = indptr[k]
+        row_y = indptr[n + k]
+        for r in range(used):
+            s = out_col[start + r]
+            indices[row_x + r] = s
+            indices[row_x + used + r] = n + s
+            indices[row_y + r] = s
+            indices[row_y + used + r] = n + s
+            data[row_x + r] = out_val[start + r, 0]
+            data[row_x + used + r] = out_val[start + r, 1]
+            data[row_y + r] = out_val[start + r, 2]
+            data[row_y + used + r] = out_val[start + r, 3]
+            if s == k:
+                diagonal[k, 0] = row_x + r
+                diagonal[k, 1] = row_x + used + r
+                diagonal[k, 2] = row_y + r
+                diagonal[k, 3] = row_y + used + r
+    return indptr, indices, data, diagonal
+
+
+@njit(cache=True)
+def implicit_system(indptr, indices, data, diagonal, n, inv_dt, jxx, jxy, jyy, free):
+    """CSR arrays of ``(I / dt - A - J)`` restricted to the free unknowns.
+
+    ``A`` from :func:`jacobian_csr` (with its ``diagonal`` positions), ``J``
+    the drag Jacobian (per parcel: jxx on (k, k), jxy on (k, n + k) and
+    (n + k, k), jyy on (n + k, n + k); 1/s), ``free`` (length 2n) the
+    unknowns that are solved for; the others are held at zero and dropped,
+    as rows and as columns. Column order is kept (the renumbering is monotone).
+    """
+    n2 = 2 * n
+    extra = np.zeros(data.shape[0])
+    for k in range(n):
+        extra[diagonal[k, 0]] += inv_dt - jxx[k]
+        extra[diagonal[k, 1]] -= jxy[k]
+        extra[diagonal[k, 2]] -= jxy[k]
+        extra[diagonal[k, 3]] += inv_dt - jyy[k]
+    new_index = np.full(n2, -1, dtype=np.int64)
+    m = 0
+    for c in range(n2):
+        if free[c]:
+            new_index[c] = m
+            m += 1
+    nnz = 0
+    for r in range(n2):
+        if free[r]:
+            for e in range(indptr[r], indptr[r + 1]):
+                if free[indices[e]]:
+                    nnz += 1
+    out_ptr = np.empty(m + 1, dtype=np.int64)
+    out_idx = np.empty(nnz, dtype=np.int64)
+    out_val = np.empty(nnz)
+    out_ptr[0] = 0
+    row = 0
+    pos = 0
+    for r in range(n2):
+        if not free[r]:
+            continue
+        for e in range(indptr[r], indptr[r + 1]):
+            c = indices[e]
+            if free[c]:
+                out_idx[pos] = new_index[c]
+                out_val[pos] = extra[e] - data[e]
+                pos += 1
+        row += 1
+        out_ptr[row] = pos
+    return out_ptr, out_idx, out_val

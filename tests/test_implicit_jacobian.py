@@ -1,0 +1,238 @@
+"""The implicit velocity step: compiled Jacobian assembly against the sparse-product reference.
+
+The Jacobian of the SPH internal force (eqs. 25-28 into eq. 5 into eqs. 20-21,
+ghosts included) plus the zig-zag damping is built two ways
+(:mod:`riverice.integrators.jacobian`); both must give the same matrix to
+round-off and the same implicit step. Also: the linearisation is built once
+per step, and the law's viscosities get the time step (EVP law).
+"""
+
+import numpy as np
+import pytest
+
+from riverice.boundaries.images import ImageBoundary
+from riverice.geometry.channel import Channel
+from riverice.hydro.prescribed import UniformCurrent
+from riverice.integrators import LeapfrogImplicit, LeapfrogRK4
+from riverice.integrators import implicit as implicit_module
+from riverice.integrators.jacobian import compiled_jacobian, reference_jacobian
+from riverice.integrators.viscosity import law_viscosities
+from riverice.laws import ElasticViscousPlasticLaw, LinearViscousLaw, ViscousPlasticLaw
+from riverice.simulation import Simulation, lattice_parcels
+
+
+def random_problem(seed: int, damping_time: float = 20.0, law=None, held_fraction=0.25,
+                   critical_fraction=0.25, fixed_ghosts=3):
+    """A jittered, compacted ice field beside banks and a boom, with random velocities.
+
+    Some parcels are marked critical (eq. 50: zero viscosity), some held (stopped),
+    half the ghosts get the reflection R = I - 2 n n^T of an oblique wall (random
+    unit normal n: a straight channel has only diagonal R), and a few ghosts are
+    turned into fixed particles (R = 0).
+    """
+    rng = np.random.default_rng(seed)
+    channel = Channel.straight(400.0, 100.0, booms_at=(300.0,))
+    p = lattice_parcels(150.0, 300.0, 0.0, 100.0, 12.5, 0.2, 0.6)
+    p.position += rng.uniform(-3.0, 3.0, p.position.shape)
+    p.position[:, 1] = np.clip(p.position[:, 1], 0.5, 99.5)
+    p.position[:, 0] = np.clip(p.position[:, 0], 150.0, 299.5)
+    p.mass *= rng.uniform(0.8, 1.2, p.n)
+    p.smoothing_length *= rng.uniform(0.9, 1.3, p.n)
+    p.velocity[:] = rng.normal(0.0, 0.05, (p.n, 2))
+    if law is None:
+        law = ViscousPlasticLaw(delta_min=1e-7, stoppage="isotropic", release="never")
+    sim = Simulation(p, channel, law=law,
+                     boundary=ImageBoundary(friction_coefficient=0.0, min_image_depth=0.0),
+                     hydrodynamics=UniformCurrent((0.6, 0.0)), damping_time=damping_time)
+    sim.state.dt_previous = 2.0
+    problem = sim.evaluate()
+    n = problem.parcels.n
+    problem.parcels.critical[:] = rng.random(n) < critical_fraction
+    problem.held = rng.random(n) < held_fraction
+    ng = problem.ghost_source.size
+    assert ng > fixed_ghosts
+    refl = problem.ghost_reflection.copy()
+    oblique = rng.random(ng) < 0.5
+    angle = rng.uniform(0.0, np.pi, oblique.sum())
+    normal = np.column_stack([np.cos(angle), np.sin(angle)])
+    refl[oblique] = np.eye(2) - 2.0 * normal[:, :, None] * normal[:, None, :]
+    refl[rng.choice(ng, fixed_ghosts, replace=False)] = 0.0
+    problem.ghost_reflection = refl
+    return problem
+
+
+def viscosities(problem):
+    return law_viscosities(problem.law, problem.rates, problem.pressure, problem.parcels)
+
+
+@pytest.mark.parametrize("seed, damping_time", [(0, 20.0), (1, np.inf), (2, 60.0)])
+def test_compiled_jacobian_equals_the_sparse_products(seed, damping_time):
+    problem = random_problem(seed, damping_time)
+    n = problem.parcels.n
+    assert problem.ghost_source.size > 0 and problem.parcels.critical.any()
+    zeta, eta = viscosities(problem)
+    assert np.any(zeta == 0) and np.any(zeta > 0)
+    ref = reference_jacobian(problem, zeta, eta).matrix
+    new = compiled_jacobian(problem, zeta, eta)
+    assert new.matrix.shape == ref.shape == (2 * n, 2 * n)
+    scale = abs(ref).max()
+    assert scale > 0
+    assert abs(new.matrix - ref).max() <= 1e-12 * scale
+    # the stored diagonal positions are those of (k, k), (k, n+k), (n+k, k), (n+k, n+k)
+    dense = new.matrix.toarray()
+    k = np.arange(n)
+    for c, (r, s) in enumerate([(k, k), (k, n + k), (n + k, k), (n + k, n + k)]):
+        np.testing.assert_array_equal(new.matrix.data[new.diagonal[:, c]], dense[r, s])
+    assert new.matrix.has_sorted_indices
+    csr = new.matrix.copy()
+    csr.sort_indices()
+    np.testing.assert_array_equal(csr.indices, new.matrix.indices)
+
+
+def test_compiled_jacobian_of_a_linear_viscous_law_and_no_ghost_velocity():
+    """A law without stoppage (all viscosities non-zero) and every ghost fixed (R = 0)."""
+    problem = random_problem(5, law=LinearViscousLaw(zeta=3e5), fixed_ghosts=0)
+    problem.ghost_reflection = np.zeros_like(problem.ghost_reflection)
+    zeta, eta = viscosities(problem)
+    ref = reference_jacobian(problem, zeta, eta).matrix
+    new = compiled_jacobian(problem, zeta, eta).matrix
+    assert abs(new - ref).max() <= 1e-12 * abs(ref).max()
+
+
+def test_jacobian_is_the_derivative_of_the_internal_acceleration():
+    """A @ [u; v] is the viscous part of eqs. 20-21 at the velocity (u, v), ghosts as R v."""
+    from riverice.laws import StrainRates
+    from riverice.sph import internal_acceleration, velocity_gradient
+
+    problem = random_problem(3, damping_time=np.inf, fixed_ghosts=0)
+    zeta, eta = viscosities(problem)
+    a_mat = compiled_jacobian(problem, zeta, eta).matrix
+    g = problem.geometry
+    n = g.n_real
+    rng = np.random.default_rng(7)
+    vel = rng.normal(0.0, 0.1, (n, 2))
+    refl = problem.ghost_reflection.reshape(-1, 2, 2)
+    ghost_v = np.einsum("gab,gb->ga", refl, vel[problem.ghost_source])
+    rates: StrainRates = velocity_gradient(np.vstack([vel, ghost_v]), problem.mass_all,
+                                           problem.density_all, g)
+    nt_ = problem.concentration_all[:n] * problem.thickness_all[:n]
+    div = rates.dudx + rates.dvdy
+    # eq. 5 without the pressure term: sigma = 2 eta eps + (zeta - eta) D I
+    sxx = (2 * eta * rates.dudx + (zeta - eta) * div)
+    syy = (2 * eta * rates.dvdy + (zeta - eta) * div)
+    sxy = eta * (rates.dudy + rates.dvdx)
+    s = np.array([[sxx, sxy], [sxy, syy]]).transpose(2, 0, 1)[problem.ghost_source]
+    ghost_s = np.einsum("gab,gbc,gcd->gad", refl, s, refl)
+    # the ghosts carry the stress of their parcel with its N t (the reference's choice)
+    scale_g = nt_[problem.ghost_source] / (problem.concentration_all[n:]
+                                           * problem.thickness_all[n:])
+    all_s = [np.concatenate([c, ghost_s[:, a, b] * scale_g])
+             for c, (a, b) in ((sxx, (0, 0)), (syy, (1, 1)), (sxy, (0, 1)))]
+    acc = internal_acceleration(*all_s, problem.concentration_all, problem.thickness_all,
+                                problem.mass_all, problem.density_all, g)
+    lin = a_mat @ np.concatenate([vel[:, 0], vel[:, 1]])
+    np.testing.assert_allclose(np.column_stack([lin[:n], lin[n:]]), acc,
+                               rtol=1e-10, atol=1e-12 * np.abs(acc).max())
+
+
+@pytest.mark.parametrize("seed", [0, 4])
+def test_implicit_step_gives_the_same_velocities_both_ways(seed):
+    problem = random_problem(seed)
+    assert problem.held.any() and not problem.held.all()
+    compiled = LeapfrogImplicit(courant=0.3, assembly="compiled")
+    reference = LeapfrogImplicit(courant=0.3, assembly="reference")
+    dt_c = compiled.time_step(problem)
+    v_c = compiled.new_velocity(problem, dt_c)
+    dt_r = reference.time_step(problem)
+    v_r = reference.new_velocity(problem, dt_r)
+    assert dt_c == pytest.approx(dt_r, rel=1e-12)
+    assert np.all(v_c[problem.held] == 0.0) and np.all(v_r[problem.held] == 0.0)
+    free = ~problem.held
+    assert np.abs(v_r[free]).max() > 1e-3
+    np.testing.assert_allclose(v_c, v_r, rtol=0, atol=1e-10 * np.abs(v_r).max())
+
+
+def test_auto_assembly_follows_the_geometry_backend():
+    problem = random_problem(6)
+    auto = LeapfrogImplicit()
+    assert problem.geometry.backend == "numba"
+    assert auto.linear_parts(problem).jacobian.diagonal is not None
+    with pytest.raises(ValueError, match="assembly = 'fast' is not one of"):
+        LeapfrogImplicit(assembly="fast")
+
+
+def test_linearisation_is_built_once_per_step(monkeypatch):
+    calls = []
+    original = implicit_module.compiled_jacobian
+
+    def counting(*args, **kwargs):
+        calls.append(1)
+        return original(*args, **kwargs)
+
+    monkeypatch.setattr(implicit_module, "compiled_jacobian", counting)
+    problem = random_problem(0)
+    integ = LeapfrogImplicit(courant=0.3, assembly="compiled")
+    dt = integ.time_step(problem)
+    integ.advance(problem, dt)
+    assert len(calls) == 1
+    # another integrator does not reuse what this one built
+    LeapfrogImplicit(courant=0.3, assembly="compiled").time_step(problem)
+    assert len(calls) == 2
+
+
+# ---------------------------------------------------------------- viscosities and dt
+
+
+def test_law_viscosities_pass_dt_to_the_evp_law():
+    law = ElasticViscousPlasticLaw(elastic_time_scale=10.0, delta_min=1e-7)
+    problem = random_problem(1, law=law)
+    args = (problem.rates, problem.pressure, problem.parcels)
+    z5, e5 = law_viscosities(law, *args, dt=5.0)
+    zs, es = law.viscosities(*args, dt=5.0)
+    np.testing.assert_array_equal(z5, zs)
+    np.testing.assert_array_equal(e5, es)
+    z_long, _ = law_viscosities(law, *args)
+    assert np.all(z5 < z_long)  # a step of 5 s = T/2 is far from the long-step limit
+    np.testing.assert_allclose(z5, z_long * 0.5 / 2.5)  # zeta_eff = a zeta / (2 + a), a = 0.5
+
+
+def test_implicit_step_uses_the_evp_viscosities_of_the_stress_step():
+    """The Jacobian linearises the stress the law returned, advanced over the dt hint (2 s)."""
+    law = ElasticViscousPlasticLaw(elastic_time_scale=10.0, delta_min=1e-7)
+    problem = random_problem(2, law=law)
+    assert problem.dt_previous == 2.0
+    parts = LeapfrogImplicit(assembly="compiled").linear_parts(problem)
+    zeta, eta = law.viscosities(problem.rates, problem.pressure, problem.parcels, dt=2.0)
+    expected = compiled_jacobian(problem, zeta, eta).matrix
+    assert abs(parts.jacobian.matrix - expected).max() == 0.0
+    z_long, e_long = law.viscosities(problem.rates, problem.pressure, problem.parcels)
+    undamped = compiled_jacobian(problem, z_long, e_long).matrix
+    assert abs(parts.jacobian.matrix - undamped).max() > 0.1 * abs(undamped).max()
+
+
+def test_explicit_viscous_limit_uses_the_evp_step_viscosities():
+    law = ElasticViscousPlasticLaw(elastic_time_scale=10.0, delta_min=1e-2)
+    problem = random_problem(3, law=law)
+    rk4 = LeapfrogRK4(max_time_step=1e6, courant=1e6)
+    dt_evp = rk4.time_step(problem)
+    problem.dt_previous = float("nan")  # no hint: the long-step (Hibler) viscosities
+    dt_long = rk4.time_step(problem)
+    assert dt_evp > dt_long
+
+
+def test_law_viscosities_without_dt_keyword_and_include_critical():
+    class OldStyleLaw(LinearViscousLaw):
+        def viscosities(self, rates, pressure, parcels=None):  # no dt
+            return super().viscosities(rates, pressure, parcels)
+
+    problem = random_problem(4, law=OldStyleLaw(zeta=2e5))
+    z, _ = law_viscosities(problem.law, problem.rates, problem.pressure, problem.parcels, dt=3.0)
+    assert np.all(z == 2e5)
+    vp = ViscousPlasticLaw(delta_min=1e-7, stoppage="isotropic")
+    crit = problem.parcels.critical
+    assert crit.any()
+    z0, _ = law_viscosities(vp, problem.rates, problem.pressure, problem.parcels)
+    z1, _ = law_viscosities(vp, problem.rates, problem.pressure, problem.parcels,
+                            include_critical=True)
+    assert np.all(z0[crit] == 0) and np.all(z1[crit] > 0)
+    np.testing.assert_array_equal(z0[~crit], z1[~crit])
