@@ -15,7 +15,11 @@ from riverice.geometry.channel import Channel
 from riverice.hydro.prescribed import UniformCurrent
 from riverice.integrators import LeapfrogImplicit, LeapfrogRK4
 from riverice.integrators import implicit as implicit_module
-from riverice.integrators.jacobian import compiled_jacobian, reference_jacobian
+from riverice.integrators.jacobian import (
+    compiled_jacobian,
+    compiled_jacobian_times,
+    reference_jacobian,
+)
 from riverice.integrators.viscosity import law_viscosities
 from riverice.laws import ElasticViscousPlasticLaw, LinearViscousLaw, ViscousPlasticLaw
 from riverice.simulation import Simulation, lattice_parcels
@@ -87,6 +91,30 @@ def test_compiled_jacobian_equals_the_sparse_products(seed, damping_time):
     csr = new.matrix.copy()
     csr.sort_indices()
     np.testing.assert_array_equal(csr.indices, new.matrix.indices)
+
+
+def test_held_parcels_are_left_out_and_the_product_needs_no_matrix():
+    """Skipping held parcels keeps the free block; (A + Z) u without the matrix is A @ u."""
+    problem = random_problem(8)
+    held = problem.held
+    n = problem.parcels.n
+    assert held.any() and not held.all()
+    zeta, eta = viscosities(problem)
+    full = compiled_jacobian(problem, zeta, eta)
+    part = compiled_jacobian(problem, zeta, eta, skip=held)
+    assert part.matrix.nnz < full.matrix.nnz
+    np.testing.assert_array_equal(part.skipped, held)
+    free = np.flatnonzero(~np.concatenate([held, held]))
+    gone = np.flatnonzero(np.concatenate([held, held]))
+    dense_full = full.matrix.toarray()
+    dense_part = part.matrix.toarray()
+    np.testing.assert_array_equal(dense_part[np.ix_(free, free)], dense_full[np.ix_(free, free)])
+    assert np.all(dense_part[:, gone] == 0) and np.all(dense_part[gone] == 0)
+    rng = np.random.default_rng(9)
+    vel = rng.normal(0.0, 0.1, (n, 2))
+    product = compiled_jacobian_times(problem, zeta, eta, vel)
+    expected = full.matrix @ np.concatenate([vel[:, 0], vel[:, 1]])
+    np.testing.assert_allclose(product, expected, rtol=0, atol=1e-12 * np.abs(expected).max())
 
 
 def test_compiled_jacobian_of_a_linear_viscous_law_and_no_ghost_velocity():
@@ -203,10 +231,10 @@ def test_implicit_step_uses_the_evp_viscosities_of_the_stress_step():
     assert problem.dt_previous == 2.0
     parts = LeapfrogImplicit(assembly="compiled").linear_parts(problem)
     zeta, eta = law.viscosities(problem.rates, problem.pressure, problem.parcels, dt=2.0)
-    expected = compiled_jacobian(problem, zeta, eta).matrix
+    expected = compiled_jacobian(problem, zeta, eta, skip=problem.held).matrix
     assert abs(parts.jacobian.matrix - expected).max() == 0.0
     z_long, e_long = law.viscosities(problem.rates, problem.pressure, problem.parcels)
-    undamped = compiled_jacobian(problem, z_long, e_long).matrix
+    undamped = compiled_jacobian(problem, z_long, e_long, skip=problem.held).matrix
     assert abs(parts.jacobian.matrix - undamped).max() > 0.1 * abs(undamped).max()
 
 

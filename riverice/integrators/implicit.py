@@ -37,9 +37,9 @@ from riverice.integrators.base import INTEGRATORS, Integrator, StepProblem, cour
 from riverice.integrators.jacobian import (  # noqa: F401  (internal_jacobian: former home)
     VelocityJacobian,
     compiled_jacobian,
+    compiled_jacobian_times,
     internal_jacobian,
     reference_jacobian,
-    velocity_jacobian,
 )
 from riverice.integrators.viscosity import law_viscosities
 
@@ -111,14 +111,19 @@ class LeapfrogImplicit(Integrator):
         dt_law = problem.dt_previous if np.isfinite(problem.dt_previous) else None
         zeta, eta = law_viscosities(problem.law, problem.rates, problem.pressure, p,
                                     include_critical=self.stabilise_critical, dt=dt_law)
-        if self.assembly == "auto":
-            jac = velocity_jacobian(problem, zeta, eta)
-        elif self.assembly == "compiled":
-            jac = compiled_jacobian(problem, zeta, eta)
+        compiled = (self.assembly == "compiled" or self.assembly == "auto"
+                    and getattr(problem.geometry, "backend", "numpy") == "numba")
+        u0 = np.concatenate([p.velocity[:, 0], p.velocity[:, 1]])
+        if compiled:
+            # held parcels' rows and columns are dropped from the system: not assembled;
+            # (A + Z) u0 over all rows without the matrix (same numbers to round-off)
+            held = problem.held if problem.held.size and problem.held.any() else None
+            jac = compiled_jacobian(problem, zeta, eta, skip=held)
+            a_u0 = compiled_jacobian_times(problem, zeta, eta, p.velocity)
         else:
             jac = reference_jacobian(problem, zeta, eta)
-        u0 = np.concatenate([p.velocity[:, 0], p.velocity[:, 1]])
-        parts = LinearParts(jac, u0, jac.matrix @ u0, self)
+            a_u0 = jac.matrix @ u0
+        parts = LinearParts(jac, u0, a_u0, self)
         problem._implicit_parts = parts
         return parts
 
@@ -167,7 +172,8 @@ class LinearParts:
     Attributes
     ----------
     jacobian : VelocityJacobian
-        ``A + Z`` (1/s).
+        ``A + Z`` (1/s); with the compiled assembly without the rows and
+        columns of the held parcels.
     u0 : ndarray, shape (2n,)
         ``[u; v]`` at V^(n-1/2), m/s.
     a_u0 : ndarray, shape (2n,)

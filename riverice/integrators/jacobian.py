@@ -188,10 +188,14 @@ class VelocityJacobian:
         Positions in ``matrix.data`` of the entries (k, k), (k, n + k),
         (n + k, k) and (n + k, n + k), all stored (compiled assembly); None for
         the reference construction.
+    skipped : ndarray of bool, shape (n,), or None
+        Parcels whose rows and columns were left out (held parcels, which the
+        implicit step drops; compiled assembly only). None: the full matrix.
     """
 
     matrix: sp.csr_matrix
     diagonal: np.ndarray | None = None
+    skipped: np.ndarray | None = None
 
 
 def reference_jacobian(problem: StepProblem, zeta: np.ndarray, eta: np.ndarray
@@ -218,8 +222,8 @@ def reference_jacobian(problem: StepProblem, zeta: np.ndarray, eta: np.ndarray
     return VelocityJacobian(a_mat.tocsr())
 
 
-def compiled_jacobian(problem: StepProblem, zeta: np.ndarray, eta: np.ndarray
-                      ) -> VelocityJacobian:
+def compiled_jacobian(problem: StepProblem, zeta: np.ndarray, eta: np.ndarray,
+                      skip: np.ndarray | None = None) -> VelocityJacobian:
     """``A + Z`` assembled from the pair list by the compiled kernels (one pass per stage).
 
     Parameters
@@ -228,6 +232,9 @@ def compiled_jacobian(problem: StepProblem, zeta: np.ndarray, eta: np.ndarray
         The step (pairs, masses, densities, N, t, ghosts, damping rate).
     zeta, eta : ndarray, shape (n,)
         Bulk and shear viscosities of eq. 5 frozen over the step, Pa s.
+    skip : ndarray of bool, shape (n,), optional
+        Parcels to leave out, as rows and as columns (the held parcels of the
+        implicit step); default none.
 
     Returns
     -------
@@ -236,6 +243,45 @@ def compiled_jacobian(problem: StepProblem, zeta: np.ndarray, eta: np.ndarray
     """
     from riverice.sph import _compiled_jacobian as kernel
 
+    n = problem.geometry.n_real
+    skip_mask = np.zeros(n, dtype=np.bool_) if skip is None else np.asarray(skip, dtype=np.bool_)
+    if skip_mask.shape != (n,):
+        raise ValueError(f"skip must have shape ({n},), got {skip_mask.shape}")
+    indptr, indices, data, diagonal = kernel.jacobian_csr(
+        *_kernel_arguments(problem, zeta, eta), skip_mask)
+    matrix = sp.csr_matrix((data, indices, indptr), shape=(2 * n, 2 * n))
+    matrix.has_sorted_indices = True
+    return VelocityJacobian(matrix, diagonal, skip_mask if skip_mask.any() else None)
+
+
+def compiled_jacobian_times(problem: StepProblem, zeta: np.ndarray, eta: np.ndarray,
+                            velocity: np.ndarray) -> np.ndarray:
+    """``(A + Z) [u; v]`` without forming the matrix (compiled, O(pairs)), m/s^2.
+
+    Parameters
+    ----------
+    problem : StepProblem
+        The step.
+    zeta, eta : ndarray, shape (n,)
+        Bulk and shear viscosities of eq. 5, Pa s.
+    velocity : ndarray, shape (n, 2)
+        (u, v) of the real parcels, m/s.
+
+    Returns
+    -------
+    ndarray, shape (2n,)
+        ``[a_x; a_y]`` of the real parcels.
+    """
+    from riverice.sph import _compiled_jacobian as kernel
+
+    vel = np.asarray(velocity, dtype=np.float64)
+    ax, ay = kernel.jacobian_times(*_kernel_arguments(problem, zeta, eta),
+                                   np.ascontiguousarray(vel[:, 0]),
+                                   np.ascontiguousarray(vel[:, 1]))
+    return np.concatenate([ax, ay])
+
+
+def _kernel_arguments(problem: StepProblem, zeta: np.ndarray, eta: np.ndarray) -> tuple:
     g = problem.geometry
     n = g.n_real
     nt_ = problem.concentration_all[:n] * problem.thickness_all[:n]
@@ -243,14 +289,10 @@ def compiled_jacobian(problem: StepProblem, zeta: np.ndarray, eta: np.ndarray
     eta = np.asarray(eta, dtype=np.float64)
     refl = np.ascontiguousarray(problem.ghost_reflection, dtype=np.float64).reshape(-1, 2, 2)
     src = np.ascontiguousarray(problem.ghost_source, dtype=np.int64)
-    indptr, indices, data, diagonal = kernel.jacobian_csr(
-        np.asarray(g.i, dtype=np.int64), np.asarray(g.j, dtype=np.int64), g.gx, g.gy, g.w,
-        np.asarray(problem.mass_all, dtype=np.float64),
-        np.asarray(problem.density_all, dtype=np.float64), n, src, refl,
-        nt_ * (zeta + eta), nt_ * (zeta - eta), nt_ * eta, float(problem.damping_rate))
-    matrix = sp.csr_matrix((data, indices, indptr), shape=(2 * n, 2 * n))
-    matrix.has_sorted_indices = True
-    return VelocityJacobian(matrix, diagonal)
+    return (np.asarray(g.i, dtype=np.int64), np.asarray(g.j, dtype=np.int64), g.gx, g.gy, g.w,
+            np.asarray(problem.mass_all, dtype=np.float64),
+            np.asarray(problem.density_all, dtype=np.float64), n, src, refl,
+            nt_ * (zeta + eta), nt_ * (zeta - eta), nt_ * eta, float(problem.damping_rate))
 
 
 def velocity_jacobian(problem: StepProblem, zeta: np.ndarray, eta: np.ndarray

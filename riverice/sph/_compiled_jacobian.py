@@ -228,14 +228,18 @@ def _row_weights(k, offsets, neighbour, grad_x, grad_y, mass, density, n, src, r
 
 @njit(cache=True)
 def jacobian_csr(i, j, gx, gy, w, mass, density, n, src, refl,
-                 c_bulk_plus, c_bulk_minus, c_shear, damping_rate):
+                 c_bulk_plus, c_bulk_minus, c_shear, damping_rate, skip):
     """CSR arrays of the (2n, 2n) Jacobian of the internal acceleration plus the zig-zag damping.
 
     See the module docstring. Returns ``(indptr, indices, data, diagonal)``
     where ``diagonal`` (shape (n, 4)) holds the positions in ``data`` of the
     entries (k, k), (k, n + k), (n + k, k) and (n + k, n + k), which are
     always stored (possibly as zeros) so that a caller can add diagonal
-    terms in place. Column indices are sorted within each row.
+    terms in place. Column indices are sorted within each row. Parcels with
+    ``skip[k]`` (held at rest by the implicit step, which drops their rows
+    and columns) get neither rows nor columns: their rows hold only the
+    diagonal block, as zeros, and no row has entries in their columns
+    (the stress of a skipped parcel still enters the rows of its neighbours).
     """
     offsets, neighbour, grad_x, grad_y, weight_w = real_adjacency(i, j, gx, gy, w, n)
     b_off, b_cnt, b_col, b_val = stress_blocks(
@@ -255,11 +259,13 @@ def jacobian_csr(i, j, gx, gy, w, mass, density, n, src, refl,
     slot = np.full(n, -1, dtype=np.int64)
     columns = np.empty(n, dtype=np.int64)
     for k in range(n):
-        used_p = _row_weights(k, offsets, neighbour, grad_x, grad_y, mass, density, n, src,
-                              refl, parcel, weight)
         used = 1
         columns[0] = k
         slot[k] = 0
+        used_p = 0
+        if not skip[k]:
+            used_p = _row_weights(k, offsets, neighbour, grad_x, grad_y, mass, density, n,
+                                  src, refl, parcel, weight)
         for e in range(used_p):
             q = parcel[e]
             wxx = weight[e, 0]
@@ -270,6 +276,8 @@ def jacobian_csr(i, j, gx, gy, w, mass, density, n, src, refl,
             vxy = weight[e, 5]
             for b in range(b_off[q], b_off[q] + b_cnt[q]):
                 s = b_col[b]
+                if skip[s]:
+                    continue
                 t = slot[s]
                 if t < 0:
                     t = used
@@ -286,7 +294,7 @@ def jacobian_csr(i, j, gx, gy, w, mass, density, n, src, refl,
                 qxy = b_val[b, 5]
                 acc[t, 1] += wxx * qxx + wyy * qyy + wxy * qxy
                 acc[t, 3] += vxx * qxx + vyy * qyy + vxy * qxy
-        if damping_rate != 0.0:
+        if damping_rate != 0.0 and not skip[k]:
             # the neighbours' columns are already among the stress columns of row k
             inv_m = damping_rate / density[k]
             for e in range(offsets[k], offsets[k + 1]):
@@ -294,7 +302,7 @@ def jacobian_csr(i, j, gx, gy, w, mass, density, n, src, refl,
                 acc[0, 0] -= c  # -u_k
                 acc[0, 3] -= c  # -v_k
                 s, a00, a01, a10, a11 = _source_map(neighbour[e], n, src, refl)
-                if a00 == 0.0 and a01 == 0.0 and a10 == 0.0 and a11 == 0.0:
+                if skip[s] or (a00 == 0.0 and a01 == 0.0 and a10 == 0.0 and a11 == 0.0):
                     continue
                 t = slot[s]
                 if t < 0:
@@ -356,6 +364,99 @@ def jacobian_csr(i, j, gx, gy, w, mass, density, n, src, refl,
                 diagonal[k, 2] = row_y + r
                 diagonal[k, 3] = row_y + used + r
     return indptr, indices, data, diagonal
+
+
+@njit(cache=True)
+def jacobian_times(i, j, gx, gy, w, mass, density, n, src, refl,
+                   c_bulk_plus, c_bulk_minus, c_shear, damping_rate, u, v):
+    """``(A + Z) [u; v]`` without the matrix: the chain of eqs. 25-28, 5, 20-21 at (u, v).
+
+    The same linear map as :func:`jacobian_csr` (ghosts ``v* = R v``,
+    ``Q* = R Q R``; zig-zag damping), evaluated in O(pairs) passes.
+    Returns ``(a_x, a_y)`` of the real parcels, m/s^2.
+    """
+    nt = mass.shape[0]
+    ua = np.empty(nt)
+    va = np.empty(nt)
+    ua[:n] = u
+    va[:n] = v
+    for g in range(nt - n):
+        s = src[g]
+        ua[n + g] = refl[g, 0, 0] * u[s] + refl[g, 0, 1] * v[s]
+        va[n + g] = refl[g, 1, 0] * u[s] + refl[g, 1, 1] * v[s]
+    dudx = np.zeros(n)
+    dudy = np.zeros(n)
+    dvdx = np.zeros(n)
+    dvdy = np.zeros(n)
+    for p in range(i.shape[0]):
+        a = i[p]
+        b = j[p]
+        du = ua[b] - ua[a]
+        dv = va[b] - va[a]
+        if a < n:
+            c = mass[b]
+            dudx[a] += c * du * gx[p]
+            dudy[a] += c * du * gy[p]
+            dvdx[a] += c * dv * gx[p]
+            dvdy[a] += c * dv * gy[p]
+        if b < n:  # dW/dx_b = -dW/dx_a and u_a - u_b = -du
+            c = mass[a]
+            dudx[b] += c * du * gx[p]
+            dudy[b] += c * du * gy[p]
+            dvdx[b] += c * dv * gx[p]
+            dvdy[b] += c * dv * gy[p]
+    qxx = np.zeros(nt)
+    qyy = np.zeros(nt)
+    qxy = np.zeros(nt)
+    for k in range(n):
+        inv = 1.0 / density[k]
+        ex = dudx[k] * inv
+        ey = dvdy[k] * inv
+        qxx[k] = c_bulk_plus[k] * ex + c_bulk_minus[k] * ey
+        qyy[k] = c_bulk_minus[k] * ex + c_bulk_plus[k] * ey
+        qxy[k] = c_shear[k] * (dudy[k] + dvdx[k]) * inv
+    for g in range(nt - n):
+        s = src[g]
+        ra = refl[g, 0, 0]
+        rb = refl[g, 0, 1]
+        rc = refl[g, 1, 1]
+        qxx[n + g] = ra * ra * qxx[s] + rb * rb * qyy[s] + 2.0 * ra * rb * qxy[s]
+        qyy[n + g] = rb * rb * qxx[s] + rc * rc * qyy[s] + 2.0 * rb * rc * qxy[s]
+        qxy[n + g] = ra * rb * qxx[s] + rb * rc * qyy[s] + (ra * rc + rb * rb) * qxy[s]
+    for k in range(nt):
+        inv2 = 1.0 / (density[k] * density[k])
+        qxx[k] *= inv2
+        qyy[k] *= inv2
+        qxy[k] *= inv2
+    out_x = np.zeros(n)
+    out_y = np.zeros(n)
+    damp_x = np.zeros(n)
+    damp_y = np.zeros(n)
+    for p in range(i.shape[0]):
+        a = i[p]
+        b = j[p]
+        sxx = qxx[a] + qxx[b]
+        syy = qyy[a] + qyy[b]
+        sxy = qxy[a] + qxy[b]
+        fx = sxx * gx[p] + sxy * gy[p]
+        fy = sxy * gx[p] + syy * gy[p]
+        du = ua[b] - ua[a]
+        dv = va[b] - va[a]
+        if a < n:
+            out_x[a] += mass[b] * fx
+            out_y[a] += mass[b] * fy
+            damp_x[a] += mass[b] * w[p] * du
+            damp_y[a] += mass[b] * w[p] * dv
+        if b < n:
+            out_x[b] -= mass[a] * fx
+            out_y[b] -= mass[a] * fy
+            damp_x[b] -= mass[a] * w[p] * du
+            damp_y[b] -= mass[a] * w[p] * dv
+    for k in range(n):
+        c = damping_rate / density[k]
+        out_x[k] += c * damp_x[k]
+        out_y[k] += c * damp_y[k]
+    return out_x, out_y
 
 
 @njit(cache=True)
