@@ -14,13 +14,23 @@ with the kernel's square-window search radius (Chebyshev metric, as the
 square window needs), on the same positions. Target (issue 3): ratio <= 3.
 
 Usage: ``PYTHONPATH=. python benchmarks/bench_ice_step.py [n_parcels] [integrator] [search]
-[--clock wall|cpu]`` (defaults: 100000, leapfrog-rk4, linked-list, wall). ``--clock cpu``
-times with :func:`time.process_time` (CPU time of this process), which is less
-disturbed by other load on a shared machine than the wall clock.
+[--clock wall|cpu] [--implicit-parcels N]`` (defaults: 100000, leapfrog-rk4, linked-list,
+wall, 2000). ``--clock cpu`` times with :func:`time.process_time` (CPU time of this
+process), which is less disturbed by other load on a shared machine than the wall clock.
+
+After the step of ``integrator`` at ``n_parcels`` the script times the implicit
+step (``"leapfrog-implicit"``, the default integrator of the simulation) on the
+same kind of state at ``--implicit-parcels`` parcels (0: skip), twice: with the
+compiled Jacobian assembly and with the sparse-product reference
+(``LeapfrogImplicit(assembly=...)``), and prints both against cKDTree and
+their ratio. Its sparse direct solve (2 unknowns per parcel, a two-hop stencil
+of ~290 parcels per row in this dense state) grows much faster than linearly,
+so it is timed at a medium size; the <= 3 target is the explicit step's.
 """
 
 from __future__ import annotations
 
+import os
 import sys
 import time
 
@@ -34,7 +44,7 @@ from riverice.laws import ViscousPlasticLaw
 from riverice.simulation import Simulation, lattice_parcels
 
 
-def build(n_target: int, integrator: str, search: str = "linked-list") -> Simulation:
+def build(n_target: int, integrator, search: str = "linked-list") -> Simulation:
     """A jam-like state of about ``n_target`` parcels."""
     width = 2000.0
     rows = int(width / 50.0)
@@ -74,19 +84,8 @@ def best_of(f, repeat: int, clock=time.perf_counter) -> float:
     return min(times)
 
 
-def main(argv: list[str]) -> int:
-    clock_name = "wall"
-    if "--clock" in argv:
-        k = argv.index("--clock")
-        if k + 1 >= len(argv) or argv[k + 1] not in CLOCKS:
-            raise ValueError(f"--clock must be one of {sorted(CLOCKS)}, got {argv[k + 1:k + 2]}")
-        clock_name = argv[k + 1]
-        argv = argv[:k] + argv[k + 2:]
-    clock = CLOCKS[clock_name]
-    n = int(float(argv[1])) if len(argv) > 1 else 100_000
-    integrator = argv[2] if len(argv) > 2 else "leapfrog-rk4"
-    search = argv[3] if len(argv) > 3 else "linked-list"
-    sim = build(n, integrator, search)
+def time_step_against_kdtree(sim: Simulation, clock, repeat: int = 3) -> tuple[float, float]:
+    """Best-of-``repeat`` times of one ``sim.step()`` and of cKDTree.query_pairs, s."""
     pos = sim.parcels.position.copy()
     radius = float(sim.kernel.search_radius(50.0))
     sim.step()  # warm-up (numba compilation, first allocation)
@@ -99,14 +98,55 @@ def main(argv: list[str]) -> int:
     def reference():
         cKDTree(pos).query_pairs(radius, p=np.inf, output_type="ndarray")
 
-    t_ref = best_of(reference, 3, clock)
-    t_step = best_of(one_step, 3, clock)
+    return best_of(one_step, repeat, clock), best_of(reference, repeat, clock)
+
+
+def _option(argv: list[str], name: str, default: str) -> tuple[str, list[str]]:
+    if name not in argv:
+        return default, argv
+    k = argv.index(name)
+    if k + 1 >= len(argv):
+        raise ValueError(f"{name} needs a value")
+    return argv[k + 1], argv[:k] + argv[k + 2:]
+
+
+def main(argv: list[str]) -> int:
+    clock_name, argv = _option(argv, "--clock", "wall")
+    if clock_name not in CLOCKS:
+        raise ValueError(f"--clock must be one of {sorted(CLOCKS)}, got {clock_name!r}")
+    n_implicit, argv = _option(argv, "--implicit-parcels", "2000")
+    n_implicit = int(float(n_implicit))
+    clock = CLOCKS[clock_name]
+    n = int(float(argv[1])) if len(argv) > 1 else 100_000
+    integrator = argv[2] if len(argv) > 2 else "leapfrog-rk4"
+    search = argv[3] if len(argv) > 3 else "linked-list"
+    print(f"load average: {os.getloadavg()[0]:.2f} (1 min)")
+    sim = build(n, integrator, search)
+    t_step, t_ref = time_step_against_kdtree(sim, clock)
     npairs = len(sim.last_problem.geometry)
+    ratio = t_step / t_ref
     print(f"parcels: {sim.parcels.n}, pairs (with ghosts): {npairs}, integrator: {integrator}, "
           f"search: {search}, clock: {clock_name}")
     print(f"cKDTree.query_pairs: {t_ref:.3f} s")
     print(f"full ice step:       {t_step:.3f} s")
-    print(f"ratio step / query_pairs = {t_step / t_ref:.2f} (target <= 3)")
+    print(f"ratio step / query_pairs = {ratio:.2f} (target <= 3): "
+          f"{'PASS' if ratio <= 3 else 'MISS'}")
+    if n_implicit > 0:
+        from riverice.integrators import LeapfrogImplicit
+
+        times = {}
+        for assembly in ("compiled", "reference"):
+            sim = build(n_implicit, LeapfrogImplicit(assembly=assembly), search)
+            times[assembly] = time_step_against_kdtree(sim, clock, repeat=2)
+        t_ref = min(t for _, t in times.values())
+        print(f"implicit step (leapfrog-implicit) at {sim.parcels.n} parcels, "
+              f"pairs (with ghosts): {len(sim.last_problem.geometry)}:")
+        print(f"cKDTree.query_pairs: {t_ref:.4f} s")
+        for assembly, (t_step, _) in times.items():
+            print(f"  {assembly:9s} Jacobian: step {t_step:.3f} s, "
+                  f"ratio step / query_pairs = {t_step / t_ref:.1f}")
+        speedup = times["reference"][0] / times["compiled"][0]
+        print(f"  implicit step, reference / compiled = {speedup:.2f}")
     return 0
 
 

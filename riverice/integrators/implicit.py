@@ -38,6 +38,7 @@ from riverice.integrators.jacobian import (  # noqa: F401  (internal_jacobian: f
     VelocityJacobian,
     compiled_jacobian,
     compiled_jacobian_times,
+    csr_from_arrays,
     internal_jacobian,
     reference_jacobian,
 )
@@ -230,9 +231,7 @@ def _system_compiled(parts, n, dt, jxx, jxy, jyy, a0, free):
     a = parts.jacobian.matrix
     ptr, ind, val = implicit_system(a.indptr, a.indices, a.data, parts.jacobian.diagonal, n,
                                     1.0 / dt, jxx, jxy, jyy, free)
-    m = ptr.shape[0] - 1
-    system = sp.csr_matrix((val, ind, ptr), shape=(m, m))
-    system.has_sorted_indices = True
+    system = csr_from_arrays(val, ind, ptr, ptr.shape[0] - 1)
     u, v = parts.u0[:n], parts.u0[n:]
     j_u0 = np.concatenate([jxx * u + jxy * v, jxy * u + jyy * v])
     rhs = parts.u0 / dt + np.concatenate([a0[:, 0], a0[:, 1]]) - (parts.a_u0 + j_u0)

@@ -249,9 +249,31 @@ def compiled_jacobian(problem: StepProblem, zeta: np.ndarray, eta: np.ndarray,
         raise ValueError(f"skip must have shape ({n},), got {skip_mask.shape}")
     indptr, indices, data, diagonal = kernel.jacobian_csr(
         *_kernel_arguments(problem, zeta, eta), skip_mask)
-    matrix = sp.csr_matrix((data, indices, indptr), shape=(2 * n, 2 * n))
-    matrix.has_sorted_indices = True
+    matrix = csr_from_arrays(data, indices, indptr, 2 * n)
     return VelocityJacobian(matrix, diagonal, skip_mask if skip_mask.any() else None)
+
+
+def csr_from_arrays(data: np.ndarray, indices: np.ndarray, indptr: np.ndarray,
+                    size: int) -> sp.csr_matrix:
+    """A square CSR matrix of sorted rows from compiled arrays (32-bit indices when they fit).
+
+    Parameters
+    ----------
+    data, indices, indptr : ndarray
+        The CSR arrays (column indices sorted within each row).
+    size : int
+        Number of rows and columns.
+
+    Returns
+    -------
+    scipy.sparse.csr_matrix
+    """
+    if indptr[-1] < np.iinfo(np.int32).max and size < np.iinfo(np.int32).max:
+        indices = indices.astype(np.int32)
+        indptr = indptr.astype(np.int32)
+    matrix = sp.csr_matrix((data, indices, indptr), shape=(size, size))
+    matrix.has_sorted_indices = True
+    return matrix
 
 
 def compiled_jacobian_times(problem: StepProblem, zeta: np.ndarray, eta: np.ndarray,

@@ -86,7 +86,7 @@ def _source_map(r, n, src, refl):
 
 @njit(cache=True)
 def stress_blocks(offsets, neighbour, grad_x, grad_y, mass, density, n, src, refl,
-                  c_bulk_plus, c_bulk_minus, c_shear):
+                  c_bulk_plus, c_bulk_minus, c_shear, skip):
     """``Q = sigma N t`` of each real parcel as blocks over the real velocities (eq. 5, eqs. 25-28).
 
     With ``(du/dx)_q = sum_r (m_r / M_q) dW_qr/dx_q (u_r - u_q)`` (eq. 25,
@@ -104,7 +104,9 @@ def stress_blocks(offsets, neighbour, grad_x, grad_y, mass, density, n, src, ref
     ``block_offsets[q] .. block_offsets[q] + block_count[q]``; ``block_value``
     has shape (n_blocks, 6), the derivatives of (Q_xx, Q_yy, Q_xy) with
     respect to (u_s, v_s) in the order xx_u, xx_v, yy_u, yy_v, xy_u, xy_v,
-    where s = ``block_column``. The first block of each parcel is the parcel itself.
+    where s = ``block_column``. The first block of each parcel is the parcel
+    itself; no other block has a column s with ``skip[s]`` (parcels whose
+    columns the caller drops).
     """
     block_offsets = np.empty(n + 1, dtype=np.int64)
     block_offsets[0] = 0
@@ -134,6 +136,8 @@ def stress_blocks(offsets, neighbour, grad_x, grad_y, mass, density, n, src, ref
             s, a00, a01, a10, a11 = _source_map(r, n, src, refl)
             if a00 == 0.0 and a01 == 0.0 and a10 == 0.0 and a11 == 0.0:
                 continue  # a fixed particle: zero velocity
+            if skip[s] and s != q:
+                continue
             b = slot[s]
             if b < 0:
                 b = base + used
@@ -244,7 +248,7 @@ def jacobian_csr(i, j, gx, gy, w, mass, density, n, src, refl,
     offsets, neighbour, grad_x, grad_y, weight_w = real_adjacency(i, j, gx, gy, w, n)
     b_off, b_cnt, b_col, b_val = stress_blocks(
         offsets, neighbour, grad_x, grad_y, mass, density, n, src, refl,
-        c_bulk_plus, c_bulk_minus, c_shear)
+        c_bulk_plus, c_bulk_minus, c_shear, skip)
     max_degree = 0
     for k in range(n):
         max_degree = max(max_degree, offsets[k + 1] - offsets[k])
