@@ -18,6 +18,14 @@ Picard iteration per step. Parcels in the critical state (eq. 50) have a
 rate-independent stress and zero viscosity; stopped parcels are held at
 V = 0. The sparse system (2n unknowns) is solved directly (SuperLU).
 
+The linearisation is built once per step (shared by :meth:`LeapfrogImplicit.time_step`
+and :meth:`LeapfrogImplicit.new_velocity`). By default ``A + Z`` is assembled in
+CSR form straight from the pair list by compiled kernels, without the rows and
+columns of the held parcels, and the system ``I/dt - A - Z - J`` on the free
+unknowns likewise; ``assembly="reference"`` builds both by ``scipy.sparse``
+products instead (:mod:`riverice.integrators.jacobian`; same numbers to
+round-off, tested).
+
 Only the time step changes: the steady state solves the same equations, so
 the jam at rest is the same as with the explicit scheme (tested, and measured
 on the Fig. 3 case). The step is eq. 36 with the acceleration ``a`` taken
