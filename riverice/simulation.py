@@ -436,7 +436,13 @@ class Simulation:
         rates: StrainRates = velocity_gradient(vel_all, m_all, dens_all, geom)
         pressure = self.law.ice_strength(thick, conc)
         p.pressure = np.asarray(pressure, dtype=np.float64)
-        sxx, syy, sxy = self.law.stress(rates, p.pressure, p, dt=self._dt_hint())
+        dt_hint = self._dt_hint()
+        if dt_hint is None and self.law.prognostic:
+            # First step of a law with a prognostic stress (EVP): no step has been
+            # taken yet, so the stress is its initial condition, held in the parcels.
+            sxx, syy, sxy = p.sxx.copy(), p.syy.copy(), p.sxy.copy()
+        else:
+            sxx, syy, sxy = self.law.stress(rates, p.pressure, p, dt=dt_hint)
         p.sxx, p.syy, p.sxy = (np.asarray(a, dtype=np.float64) for a in (sxx, syy, sxy))
         gxx, gyy, gxy = gs.stress()
         a_int = internal_acceleration(

@@ -205,3 +205,23 @@ def test_infinite_damping_time_switches_the_zigzag_damping_off():
     assert np.isfinite(sim.parcels.velocity).all()
     with pytest.raises(ValueError, match=r"damping_time = 0.0 .*\(0, inf\]"):
         small(damping_time=0.0)
+
+
+@pytest.mark.parametrize("integrator", ["leapfrog-rk4", "leapfrog-implicit"])
+def test_a_prognostic_law_starts_from_the_parcels_stress(integrator):
+    """The EVP law needs dt; on the first step there is none, so the initial stress is used."""
+    from riverice.integrators import INTEGRATORS
+    from riverice.laws import ElasticViscousPlasticLaw
+
+    channel = Channel.straight(400, 100, booms_at=(300,))
+    p = lattice_parcels(100, 300, 0, 100, 20, 0.2, 0.6)
+    p.sxx[:] = -5.0
+    sim = Simulation(p, channel, law=ElasticViscousPlasticLaw(),
+                     integrator=INTEGRATORS.create(integrator),
+                     hydrodynamics=UniformCurrent((0.6, 0.0)))
+    problem = sim.evaluate()
+    np.testing.assert_array_equal(problem.parcels.sxx, -5.0)
+    sim.run(60.0)
+    assert sim.step_count >= 2
+    assert np.all(np.isfinite(sim.parcels.sxx))
+    assert not np.allclose(sim.parcels.sxx, -5.0)  # later steps advance the EVP stress

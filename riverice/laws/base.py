@@ -48,7 +48,17 @@ class ConstitutiveLaw(ABC):
     evolves with the run (critical-stoppage memory, stopped flags) lives in the
     :class:`~riverice.parcels.Parcels` arrays, so a law can be swapped or a run
     checkpointed without hidden state.
+
+    Attributes
+    ----------
+    prognostic : bool
+        True for a law whose stress is a state advanced over each time step
+        (it needs ``dt`` in :meth:`stress`, e.g. the elastic-viscous-plastic
+        law); False (default) for a law whose stress is a function of the
+        current strain rates.
     """
+
+    prognostic: bool = False
 
     @abstractmethod
     def ice_strength(self, thickness: np.ndarray, concentration: np.ndarray) -> np.ndarray:

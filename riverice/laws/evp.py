@@ -46,6 +46,9 @@ from riverice.validation import check_positive
 class ElasticViscousPlasticLaw(Eq7Strength, ConstitutiveLaw):
     """Hunke & Dukowicz (1997) EVP law: the stress relaxes to Hibler's VP stress.
 
+    The stress is prognostic (:attr:`prognostic` is True): it needs the time
+    step ``dt`` it is advanced over.
+
     Parameters
     ----------
     elastic_time_scale : float
@@ -62,6 +65,8 @@ class ElasticViscousPlasticLaw(Eq7Strength, ConstitutiveLaw):
     rho_water, rho_ice, gravity : float
         rho, rho_i (kg/m^3) and g (m/s^2) of eq. 7.
     """
+
+    prognostic = True
 
     def __init__(
         self,
