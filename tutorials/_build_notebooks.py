@@ -981,7 +981,9 @@ internal resistance balances the water drag. Two analytic answers exist:
   equilibrium thickness $t_{eq}$ where the banks carry the drag.
 
 This notebook works out both for the paper's case with `riverice.analytic`, including
-the ice-volume bookkeeping that fixes how long the jam is.
+the ice-volume bookkeeping that fixes how long the jam is. Then it simulates a small jam
+with riverice's `Simulation`, once without and once with bank friction, and measures
+each against both theories.
 """
     ),
     SETUP,
@@ -1053,21 +1055,221 @@ for factor in [1.0, 0.5]:
 """
     ),
     md(
-        """
+        r"""
 About 20 % shorter and thicker. A simulation that is meant to reproduce eq. 47 has to
 keep the plastic stress when the ice stops -- that is what the critical stoppage of
-eq. 50 is for, and why riverice lets you choose what it freezes (`stoppage=`). The
-verification page of these docs reports riverice's own simulated jams against both
-profiles, with the measured errors.
+eq. 50 is for, and why riverice lets you choose what it freezes (`stoppage=`).
 
-## What riverice's simulated jams give
+## A small jam, simulated
 
-Simulating the paper's jam to rest takes far longer than a tutorial should (thousands of
-steps for 900 parcels). The verification runner does it: `riverice verify` runs the cases
+The paper's jam (900 parcels, hours of simulated time) takes minutes to compute. The
+same physics fits a tutorial on a smaller channel: 800 m long and 100 m wide, a boom at
+$x = 700$ m, and 96 parcels of 25 m filling $x = 100$--$700$ m (0.2 m thick, $N = 0.6$),
+in the same current of 0.6 m/s. The methods are those of the verification case
+`fig3_static_jam`:
+
+* the viscous-plastic law with $\Delta_{min} = 10^{-7}$ 1/s and the critical stoppage
+  freezing the isotropic plastic state $-P\,\mathbf I$ (so the jam can rest at $-P$);
+* the implicit velocity step (`leapfrog-implicit`), here at Courant number 0.5;
+* the method of images at the banks and the boom, images at least $l/2$ behind a wall;
+* zig-zag damping with $\tau = 20$ s.
+
+Bank friction is the one switch: `ImageBoundary(friction_coefficient=...)`, the
+$\tan\phi_B$ of eq. 40 (0 = free slip; the paper's 1.04).
+"""
+    ),
+    code(
+        """
+import time
+
+from riverice.boundaries.images import ImageBoundary
+from riverice.forces import ExternalForces
+from riverice.geometry.channel import Channel
+from riverice.hydro.prescribed import UniformCurrent
+from riverice.integrators import INTEGRATORS
+from riverice.laws import ViscousPlasticLaw
+from riverice.simulation import Simulation, lattice_parcels
+
+small = dict(length=800.0, width=100.0, boom_x=700.0, fill_from=100.0, size=25.0)
+V, c_w = case["v_water"], case["c_w"]
+
+
+def jam_simulation(bank_friction):
+    \"\"\"The small jam, ready to run; bank_friction is tan(phi_B) of eq. 40.\"\"\"
+    channel = Channel.straight(small["length"], small["width"], booms_at=(small["boom_x"],))
+    parcels = lattice_parcels(small["fill_from"], small["boom_x"], 0.0, small["width"],
+                              small["size"], t_io, N)
+    return Simulation(
+        parcels, channel,
+        law=ViscousPlasticLaw(delta_min=1e-7, stoppage="isotropic", release="never"),
+        integrator=INTEGRATORS.create("leapfrog-implicit", courant=0.5),
+        boundary=ImageBoundary(friction_coefficient=bank_friction, min_image_depth=0.5),
+        hydrodynamics=UniformCurrent((V, 0.0)),
+        forces=ExternalForces(water_drag_coefficient=c_w),
+        damping_time=20.0,
+    )
+
+
+class SpeedRecord:
+    \"\"\"Observer: time, largest and median parcel speed after every step (s, m/s).\"\"\"
+
+    def __init__(self):
+        self.rows = []
+
+    def __call__(self, sim):
+        speed = np.hypot(*sim.parcels.velocity.T)
+        self.rows.append((sim.time, speed.max(), np.median(speed)))
+
+
+runs = {}
+for label, friction in [("no bank friction", 0.0), ("bank friction 1.04", 1.04)]:
+    sim, record = jam_simulation(friction), SpeedRecord()
+    start = time.perf_counter()
+    sim.run(3000.0, observers=[record])
+    runs[label] = dict(sim=sim, speeds=np.array(record.rows))
+    print(f"{label}: {sim.parcels.n} parcels, {sim.step_count} steps to t = {sim.time:.0f} s, "
+          f"{time.perf_counter() - start:.1f} s of wall time")
+"""
+    ),
+    md(
+        r"""
+## Measuring a simulated jam
+
+Parcels keep their mass; their thickness comes from the SPH density (eq. 18, and
+$t = M/(\rho_i N_{max})$ once $N$ reaches $N_{max}$). To compare with theory we need
+the head of the jam: here the mean $x$ of the upstream-most row of parcels minus half
+the distance to the second row (a row = as many parcels as fit across, 4). Then each
+parcel has its $x_j$, and the relative $L_2$ error of the thickness is taken over the
+jam body, one parcel size away from the head and from the boom (where an SPH sum sees
+an edge). The ice volume per width is $0.6 \times 0.2 \times 600 = 72$ m$^2$.
+"""
+    ),
+    code(
+        """
+small_volume = analytic.ice_volume_per_width(N, t_io, small["boom_x"] - small["fill_from"])
+width_small = small["width"]
+theories = {
+    "eq. 47": dict(
+        thickness=lambda xj: analytic.jam_thickness_eq47(xj, t_io=t_io, **case),
+        length=analytic.jam_length_eq47(small_volume, t_io=t_io, **case)[0]),
+    "eqs. 48-49": dict(
+        thickness=lambda xj: analytic.jam_thickness_eq48(xj, width=width_small, **case),
+        length=analytic.jam_length_eq48(small_volume, width=width_small, **case)[0]),
+}
+
+
+def measure(sim):
+    \"\"\"Head, length, x_j of every parcel and the L2 error against each theory.\"\"\"
+    p = sim.parcels
+    across = round(width_small / small["size"])
+    x_sorted = np.sort(p.position[:, 0])
+    row1, row2 = x_sorted[:across].mean(), x_sorted[across:2 * across].mean()
+    head = row1 - 0.5 * (row2 - row1)
+    length = small["boom_x"] - head
+    xj = p.position[:, 0] - head
+    body = (xj >= small["size"]) & (xj <= length - small["size"])
+    out = dict(head=head, length=length, xj=xj, thickness=p.thickness.copy())
+    for name, th in theories.items():
+        t_th = th["thickness"](np.clip(xj[body], 0, None))
+        out[name] = np.sqrt(np.sum((p.thickness[body] - t_th) ** 2) / np.sum(t_th**2))
+    return out
+
+
+print(f"theory: eq. 47 jam {theories['eq. 47']['length']:.0f} m, "
+      f"eqs. 48-49 jam {theories['eqs. 48-49']['length']:.0f} m long "
+      f"(t_eq = {analytic.equilibrium_thickness_eq49(width=width_small, **case):.2f} m "
+      f"for B = {width_small:.0f} m)\\n")
+rest_speed = 5e-4  # m/s, the rest criterion of the verification cases
+for label, run in runs.items():
+    m = run["measured"] = measure(run["sim"])
+    t_end, v_max, v_median = run["speeds"][-1]
+    print(f"{label}:")
+    dl = {name: 100 * (m["length"] / th["length"] - 1) for name, th in theories.items()}
+    print(f"  jam length {m['length']:.0f} m  (eq. 47: {dl['eq. 47']:+.1f} %, "
+          f"eqs. 48-49: {dl['eqs. 48-49']:+.1f} %)")
+    print(f"  L2 error of the thickness: {100 * m['eq. 47']:.1f} % against eq. 47, "
+          f"{100 * m['eqs. 48-49']:.1f} % against eqs. 48-49")
+    print(f"  at t = {t_end:.0f} s: largest speed {1000 * v_max:.1f} mm/s, median "
+          f"{1000 * v_median:.1f} mm/s; at rest (all below 0.5 mm/s): {v_max < rest_speed}")
+"""
+    ),
+    code(
+        """
+fig, axes = plt.subplots(1, 2, figsize=(12, 4.2), sharey=True)
+xs = np.linspace(0.0, max(th["length"] for th in theories.values()) * 1.05, 300)
+for ax, (label, run) in zip(axes, runs.items(), strict=True):
+    m = run["measured"]
+    ax.plot(m["xj"], m["thickness"], "o", ms=3, alpha=0.5, label="parcels")
+    bins = np.arange(0.0, m["length"] + small["size"], small["size"] / 2)
+    k = np.digitize(m["xj"], bins)
+    means = [(m["xj"][k == b].mean(), m["thickness"][k == b].mean()) for b in np.unique(k)]
+    ax.plot(*np.array(means).T, "-", color="C0", lw=2, label="width average")
+    for (name, th), style in zip(theories.items(), ["k-", "k--"], strict=True):
+        inside = xs <= th["length"]
+        ax.plot(xs[inside], th["thickness"](xs[inside]), style,
+                label=f"{name} (L2 {100 * m[name]:.1f} %)")
+    ax.axvline(m["length"], color="C3", lw=3, alpha=0.5, label="boom")
+    ax.set(title=label, xlabel="distance from the jam head x_j (m)")
+    ax.legend(fontsize=8)
+axes[0].set_ylabel("thickness (m)");
+"""
+    ),
+    code(
+        """
+for label, run in runs.items():
+    t, v_max, v_median = run["speeds"].T
+    line, = plt.semilogy(t, v_max, label=f"{label}: largest")
+    plt.semilogy(t, v_median, "--", color=line.get_color(), label=f"{label}: median")
+plt.axhline(rest_speed, color="k", lw=0.8)
+plt.text(50, rest_speed * 1.2, "rest criterion 0.5 mm/s", fontsize=8)
+plt.xlabel("time (s)")
+plt.ylabel("parcel speed (m/s)")
+plt.legend(fontsize=8);
+"""
+    ),
+    md(
+        r"""
+How to read this (the numbers above come from this run of the code, whatever they are):
+
+* **Without bank friction** the simulated profile should lie on eq. 47, the theory the
+  stoppage was chosen for. The issue's target for the paper-size case is an $L_2$ error
+  within 5 % and a length within 5 %; a 96-parcel jam with four parcels across is coarse,
+  so expect a few per cent more.
+* **With bank friction** eqs. 48--49 predict a longer, thinner jam, levelling off
+  towards $t_{eq}$. Whether riverice's jam follows them is an open question of the
+  project; the cell below says which theory this run is closer to. The paper-size case
+  `fig4_bank_friction` asks the same question (its status in the report further down is
+  read from the last verification run). Where the simulated jam does not follow
+  eqs. 48--49, the reason measured in that case is this: the friction of eq. 40 acts only
+  on the parcels touching a bank, and reaches the rest of the width only through the
+  shear stress $\sigma_{xy}$ of the ice; a stoppage that freezes $-P\,\mathbf I$ carries
+  no shear, so the interior slides past the bank rows and the boom takes the load, as
+  without friction.
+* **Is the jam at rest?** Theory describes a jam at rest; the speed plot shows how far
+  this one is from the 0.5 mm/s criterion after 3000 s. A comparison made while parcels
+  still creep measures a jam that is still changing (exercise 4).
+"""
+    ),
+    code(
+        """
+m = runs["bank friction 1.04"]["measured"]
+closer = min(theories, key=lambda name: m[name])
+print(f"bank-friction run: L2 {100 * m['eqs. 48-49']:.1f} % against eqs. 48-49, "
+      f"{100 * m['eq. 47']:.1f} % against eq. 47 -> closer to {closer}")
+print(f"within the 5 % L2 target of eqs. 48-49: {m['eqs. 48-49'] <= 0.05}")
+m0 = runs["no bank friction"]["measured"]
+print(f"no-friction run within the 5 % L2 target of eq. 47: {m0['eq. 47'] <= 0.05}")
+"""
+    ),
+    md(
+        r"""
+## The paper-size cases
+
+The verification runner simulates the paper's jam: `riverice verify` runs the cases
 `fig3_static_jam` (no bank friction, against eq. 47) and `fig4_bank_friction` (against
-eqs. 48--49), and the documentation carries the report of its last quick run. The next
-cell reads that report -- it shows whatever the last run measured, pass or fail, and
-says so when a case is not in it.
+eqs. 48--49), and the documentation carries the report of its last run. The next cell
+reads that report -- it shows whatever the last run measured, pass or fail, and says so
+when a case is not in it.
 """
     ),
     code(
@@ -1090,18 +1292,18 @@ def number(x):
 
 
 for name in ["fig3_static_jam", "fig4_bank_friction"]:
-    case = next((c for c in report["cases"] if c["name"] == name), None)
-    if case is None:
+    entry = next((c for c in report["cases"] if c["name"] == name), None)
+    if entry is None:
         print(f"\\n{name}: not in this report (run `riverice verify {name}`)")
         continue
-    print(f"\\n{name}: {case['status'].upper()}")
-    for m in case["metrics"]:
+    print(f"\\n{name}: {entry['status'].upper()}")
+    for m in entry["metrics"]:
         verdict = "pass" if m["passed"] else "FAIL"
         print(f"  {m['name']}: {number(m['value'])} ({m['comparison']} "
               f"{number(m['tolerance'])} {m['unit']}) {verdict}")
-    if case.get("error"):
-        print("  error:", case["error"].strip().splitlines()[-1])
-    for figure in case["figures"]:
+    if entry.get("error"):
+        print("  error:", entry["error"].strip().splitlines()[-1])
+    for figure in entry["figures"]:
         display(Image(filename=str(report_dir / figure), width=600))
 """
     ),
