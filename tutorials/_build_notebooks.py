@@ -1349,6 +1349,318 @@ plt.legend();
 ]
 
 
+# ---------------------------------------------------------------------------------------
+# 7. The boom study
+# ---------------------------------------------------------------------------------------
+
+BOOM = [
+    md(
+        r"""
+# 7. The boom study: ice, water and the load on a boom
+
+Section 5 of the paper asks an engineering question: can a floating ice boom on the
+lower Missouri River hold the ice run, and what load does it take? Answering it needs
+everything at once: the SPH ice, the finite-element (FE) shallow-water model under it
+(tutorial 6), their coupling, and the processes the paper's conclusion names --
+**entrainment** of floes that turn under at the boom, **erosion** of the jam's
+underside, and the boom's **limiting load**, above which it submerges and lets the
+ice pass.
+
+riverice's full study (`verification/boom_study.py` on the reconstructed reach of
+`verification/missouri_reach.py`, the built-in scenario `missouri`, sweeps with
+`riverice sweep`) runs for hours; its results are on the *Ice-boom feasibility study*
+page of these docs. This notebook runs a very small version of the same coupled
+problem in well under a minute: a straight channel, a boom across it, half an hour of an ice
+run. It plots the boom load over time and across the channel, compares it with static
+jam theory, and switches processes on.
+"""
+    ),
+    SETUP,
+    md(
+        r"""
+## The water: a straight channel on the FE model
+
+1500 m long, 150 m wide, 3 m deep, a mean current of 0.6 m/s (discharge
+270 m$^3$/s). The bed slope is chosen so that this is the normal depth (Manning
+$n_b = 0.025$), and the stage is held at the downstream end. Under ice the model adds
+the ice's roughness ($n_i = 0.02$) and its submerged thickness (eqs. 8--11).
+"""
+    ),
+    code(
+        """
+import time
+
+from riverice.hydro import FiniteElementShallowWater, rectangle_mesh
+
+L, B, boom_x = 1500.0, 150.0, 1300.0      # channel length and width, boom position, m
+H, U, n_b = 3.0, 0.6, 0.025                 # depth (m), current (m/s), bed Manning
+q = H * U                                   # discharge per unit width, m^2/s
+S0 = n_b**2 * q**2 / H ** (10 / 3)           # bed slope of uniform flow at depth H
+
+
+def water_model():
+    \"\"\"The FE shallow-water model of the channel, started at uniform flow.\"\"\"
+    mesh = rectangle_mesh(L, B, 30, 3, bed=lambda x, y: S0 * (L - x))   # 50 m cells
+    return FiniteElementShallowWater(
+        mesh, mesh.bed + H, initial_discharge=(q, 0.0), inflow_discharge=q * B,
+        outflow_stage=H, manning_bed=n_b, manning_ice=0.02)
+
+
+water = water_model()
+print(f"{water.mesh.n_nodes} nodes, bed slope {S0:.2e}, discharge {q * B:.0f} m^3/s")
+"""
+    ),
+    md(
+        r"""
+## The ice and the boom
+
+A field of 25 m parcels (0.2 m thick, $N = 0.6$) already drifting between $x = 500$ m
+and the boom, and an ice supply of 2 m$^3$/s at the upstream end. The ice side is set up
+as in the static-jam tutorial: the viscous-plastic law with the critical stoppage, the
+implicit velocity step, images at the banks with bank friction $\tan\phi_B = 1.04$
+(eq. 40). The boom records the force of the ice on it in 6 bins across the channel (N/m).
+The water is advanced every 60 s of ice time under the ice cover of that moment
+(`coupling_interval`).
+
+`processes` are observers called after every step; each can be switched on or off.
+"""
+    ),
+    code(
+        """
+from riverice.boundaries.images import ImageBoundary
+from riverice.forces import ExternalForces
+from riverice.geometry.channel import Channel
+from riverice.inflow import IceInflow
+from riverice.laws import ViscousPlasticLaw
+from riverice.simulation import Simulation, lattice_parcels
+
+t_io, N, size = 0.2, 0.6, 25.0
+
+
+def boom_problem():
+    \"\"\"Ice, water and boom, coupled and ready to run.\"\"\"
+    channel = Channel.straight(L, B, booms_at=(boom_x,), boom_bins=6)
+    parcels = lattice_parcels(500.0, boom_x, 0.0, B, size, t_io, N, velocity=(U, 0.0))
+    return Simulation(
+        parcels, channel,
+        law=ViscousPlasticLaw(delta_min=1e-7, stoppage="isotropic", release="never"),
+        integrator="leapfrog-implicit",
+        boundary=ImageBoundary(friction_coefficient=1.04),
+        hydrodynamics=water_model(),
+        forces=ExternalForces(water_drag_coefficient=0.02),
+        inflow=IceInflow(2.0, N, t_io, size),
+        damping_time=20.0,
+        coupling_interval=60.0,
+    )
+
+
+def run(processes=(), until=1800.0):
+    sim = boom_problem()
+    eta_before = sim.hydrodynamics.eta
+    start = time.perf_counter()
+    sim.run(until, observers=list(processes))
+    print(f"t = {sim.time:.0f} s in {sim.step_count} ice steps and "
+          f"{sim.hydrodynamics.steps} water steps, {time.perf_counter() - start:.1f} s of "
+          f"wall time; {sim.parcels.n} parcels, mass balance error "
+          f"{sim.mass_balance_error(initial_mass):.1e}")
+    return sim, eta_before
+
+
+initial_mass = boom_problem().total_mass()
+base, eta_open = run()
+"""
+    ),
+    md(
+        r"""
+## The boom load over time and across the channel
+
+`boom.load_series()` gives the time of every step and the load in each bin. The mean
+across the channel is the total force per unit width of the boom.
+"""
+    ),
+    code(
+        """
+def boom_of(sim, processes=()):
+    \"\"\"The simulation's boom, also when a BoomLimit has taken it out of the channel.\"\"\"
+    booms = sim.channel.booms or [b for p in processes for b in getattr(p, "removed_booms", [])]
+    return booms[0]
+
+
+times, loads = boom_of(base).load_series()
+edges = boom_of(base).bin_edges
+centres = 0.5 * (edges[1:] + edges[:-1])
+
+fig, ax = plt.subplots(1, 2, figsize=(12, 4))
+ax[0].plot(times / 60, loads.mean(axis=1) / 1000, label="mean across the boom")
+ax[0].plot(times / 60, loads.max(axis=1) / 1000, lw=0.8, label="most loaded bin")
+ax[0].set(xlabel="time (min)", ylabel="boom load (kN/m)", title="Boom load over time")
+ax[0].legend()
+for minutes in [10, 20, 30]:
+    k = min(np.searchsorted(times, 60.0 * minutes), len(times) - 1)
+    window = slice(max(0, k - 10), k + 1)           # average the last 10 steps: less noise
+    ax[1].plot(centres, loads[window].mean(axis=0) / 1000, "o-", label=f"t = {minutes} min")
+ax[1].set(xlabel="position along the boom (m from the right bank)", ylabel="load (kN/m)",
+          title="Load distribution across the channel")
+ax[1].legend();
+"""
+    ),
+    code(
+        """
+p = base.parcels
+fig, ax = plt.subplots(figsize=(12, 2.6))
+sc = ax.scatter(*p.position.T, c=p.thickness, s=12, cmap="viridis")
+ax.axvline(boom_x, color="k", lw=2)
+ax.set(xlim=(0, L), ylim=(0, B), xlabel="x (m)", ylabel="y (m)",
+       title=f"ice thickness at t = {base.time / 60:.0f} min")
+ax.set_aspect("equal")
+fig.colorbar(sc, ax=ax, label="m");
+"""
+    ),
+    md(
+        r"""
+## Static jam theory for the load
+
+A jam at rest against a boom pushes on it with the depth-integrated stress at its
+toe. With the internal resistance of eq. 46, $R_x = \partial(P N_{max} t)/\partial x$,
+and the strength of eq. 7 at $N = N_{max}$, $P = \tfrac12 K_p (1-s)\rho_i g\,t$, that
+force per unit width is
+
+$$F = P N_{max} t = \tfrac12 K_p\,\gamma_e\,N_{max}\,t^2,\qquad
+\gamma_e = (1 - s)\rho_i g,\quad s = \rho_i/\rho,\quad
+K_p = \tan^2(\pi/4 + \phi/2),$$
+
+classical static jam theory's $\tfrac12 K \gamma_e t^2$ at the toe (Pariset, Hausser &
+Gagnon 1966), with the jam's porosity carried by $N_{max}$ as in eq. 46. Bank friction
+enters through the toe thickness $t$ (eqs. 48--49 limit how thick the jam gets).
+`riverice.processes.static_boom_load` computes it. The simulated jam is young and still
+moving, and theory knows nothing of the momentum of arriving ice: compare, do not expect
+equality.
+"""
+    ),
+    code(
+        """
+from riverice.processes import static_boom_load
+
+near = (p.position[:, 0] > boom_x - 2 * size) & (p.position[:, 0] < boom_x)
+toe = p.thickness[near].mean()
+simulated = loads[-10:].mean()                    # mean across the boom, last 10 steps
+static = static_boom_load(toe)
+print(f"toe thickness (parcels within {2 * size:.0f} m of the boom): {toe:.2f} m")
+print(f"static jam theory 1/2 K_p gamma_e N_max t^2 = {static / 1000:.2f} kN/m")
+print(f"simulated mean load on the boom             = {simulated / 1000:.2f} kN/m")
+print(f"ratio simulated / static = {simulated / static:.2f}")
+"""
+    ),
+    md(
+        r"""
+## The water feels the ice
+
+The ice cover adds roughness and blocks part of the depth, so the water upstream of the
+jam rises. The FE model's surface, averaged across the channel, after the run minus before:
+"""
+    ),
+    code(
+        """
+x_nodes = base.hydrodynamics.mesh.nodes[:, 0]
+stations = np.unique(x_nodes)
+change = base.hydrodynamics.eta - eta_open
+rise = [change[x_nodes == x].mean() for x in stations]     # averaged across the channel
+plt.plot(stations, 100 * np.array(rise), "o-")
+plt.axvline(boom_x, color="k", lw=2)
+plt.xlabel("x (m)")
+plt.ylabel("water level rise (cm)")
+plt.title(f"water surface at t = {base.time / 60:.0f} min minus the ice-free surface");
+"""
+    ),
+    md(
+        r"""
+## Switching a process on: entrainment at the boom
+
+A floe arriving at an obstacle turns under when the approach velocity exceeds Ashton's
+(1974) critical velocity $V_c = F_c\sqrt{g t (1-s)}$ with
+$F_c = 2(1 - t/H)/\sqrt{5 - 3(1 - t/H)^2}$. For our 0.2 m floes in 3 m of water:
+"""
+    ),
+    code(
+        """
+from riverice.processes import BoomLimit, Entrainment, critical_entrainment_velocity
+
+print(f"V_c = {critical_entrainment_velocity(t_io, H):.2f} m/s against a current of {U} m/s")
+entrainment = Entrainment()
+with_entrainment, _ = run([entrainment], until=1200.0)
+for event in entrainment.events[:3]:
+    print(event)
+print(f"... {len(entrainment.events)} entrainment events, "
+      f"{entrainment.removed_volume(base.rho_ice):.0f} m^3 of ice passed under the boom")
+"""
+    ),
+    md(
+        r"""
+The current is faster than $V_c$, so the floes that reach the boom turn under (the
+events above) and no load builds up (the comparison plot below). The same reason makes
+the full study find retention unfeasible on the reconstructed Missouri reach (see the
+boom-study page).
+
+## The boom's limiting load
+
+A boom designed to submerge above a design load lets the ice pass once the jam pushes
+too hard. With an (unrealistically small) design load of 0.5 kN/m:
+"""
+    ),
+    code(
+        """
+limit = BoomLimit(design_load=500.0)              # N/m, in any bin
+with_limit, _ = run([limit], until=1200.0)
+print(limit.events)
+
+fig, ax = plt.subplots()
+for label, sim, procs in [("all processes off (the paper's base run)", base, ()),
+                          ("entrainment on", with_entrainment, ()),
+                          ("boom limit 0.5 kN/m", with_limit, (limit,))]:
+    t, f = boom_of(sim, procs).load_series()
+    ax.plot(t / 60, f.mean(axis=1) / 1000, label=label)
+ax.set(xlabel="time (min)", ylabel="mean boom load (kN/m)")
+ax.legend();
+"""
+    ),
+    md(
+        r"""
+After the boom submerges it takes no load; the ice drifts over it and leaves the
+channel at the outflow (counted in `sim.state.mass_out`, so the mass balance still
+closes). The third process, `UnderIceErosion`, thins the thickened ice where the
+under-ice current exceeds a critical velocity (1.2 m/s by default, never reached in
+this slow channel).
+
+## The real study
+
+* `PYTHONPATH=. python verification/boom_study.py base --hours 2 --out OUT` runs the
+  paper's base run on the reconstructed reach (bend, bar, parabolic section, 11 km).
+* `riverice sweep missouri --member static-jam --threads --vary
+  flow.discharge=400,566,850 --out sweep-static` runs the one-dimensional static jam
+  (eqs. 48--49) for three discharges on Dask in seconds; drop `--member static-jam`
+  for full simulations (hours).
+
+## Exercises
+
+1. Run the base case for 60 minutes instead of 30 (`run(until=3600.0)`). Does the
+   mean load keep growing? How does the ratio to static jam theory change as the jam
+   grows and slows down?
+2. Switch the bank friction off (`ImageBoundary(friction_coefficient=0.0)` in
+   `boom_problem`). Where across the channel does the load change most, and why? What
+   does the total load become compared with the drag on the whole jam,
+   $\rho C_w U^2$ times its length?
+3. Make the floes thicker ($t_{io} = 0.5$ m) and repeat the entrainment run. Compute
+   $V_c$ first: do they still turn under? What about a slower current (lower `q`)?
+4. Give the boom a realistic design load (`BoomLimit(design_load=15e3)`). Does it
+   submerge within the run? Estimate with `static_boom_load` how thick the toe would
+   have to be.
+5. Add `UnderIceErosion(critical_velocity=0.5)` to the processes. Where does it thin
+   the jam, and how does the boom load respond?
+"""
+    ),
+]
+
+
 NOTEBOOKS = {
     "01_kernels_and_interpolation": (KERNELS, ["riverice.kernels.gaussian", "riverice.sph"]),
     "02_neighbour_searches": (NEIGHBOURS, ["riverice.neighbours.heapsort"]),
@@ -1356,6 +1668,7 @@ NOTEBOOKS = {
     "04_boundary_treatments": (BOUNDARIES, ["riverice.boundaries.images", "riverice.sph"]),
     "05_static_jam_theory": (JAM_THEORY, ["riverice.analytic"]),
     "06_backwater_under_ice": (HYDRO, ["riverice.hydro.fem", "riverice.hydro.generators"]),
+    "07_boom_study": (BOOM, ["riverice.processes", "riverice.hydro.fem", "riverice.inflow"]),
 }
 
 
