@@ -1070,7 +1070,7 @@ in the same current of 0.6 m/s. The methods are those of the verification case
 
 * the viscous-plastic law with $\Delta_{min} = 10^{-7}$ 1/s and the critical stoppage
   freezing the isotropic plastic state $-P\,\mathbf I$ (so the jam can rest at $-P$);
-* the implicit velocity step (`leapfrog-implicit`), here at Courant number 0.5;
+* the implicit velocity step (`leapfrog-implicit`) at the paper's Courant number 1.0;
 * the method of images at the banks and the boom, images at least $l/2$ behind a wall;
 * zig-zag damping with $\tau = 20$ s.
 
@@ -1102,7 +1102,7 @@ def jam_simulation(bank_friction):
     return Simulation(
         parcels, channel,
         law=ViscousPlasticLaw(delta_min=1e-7, stoppage="isotropic", release="never"),
-        integrator=INTEGRATORS.create("leapfrog-implicit", courant=0.5),
+        integrator=INTEGRATORS.create("leapfrog-implicit", courant=1.0),
         boundary=ImageBoundary(friction_coefficient=bank_friction, min_image_depth=0.5),
         hydrodynamics=UniformCurrent((V, 0.0)),
         forces=ExternalForces(water_drag_coefficient=c_w),
@@ -1125,7 +1125,7 @@ runs = {}
 for label, friction in [("no bank friction", 0.0), ("bank friction 1.04", 1.04)]:
     sim, record = jam_simulation(friction), SpeedRecord()
     start = time.perf_counter()
-    sim.run(3000.0, observers=[record])
+    sim.run(2500.0, observers=[record])
     runs[label] = dict(sim=sim, speeds=np.array(record.rows))
     print(f"{label}: {sim.parcels.n} parcels, {sim.step_count} steps to t = {sim.time:.0f} s, "
           f"{time.perf_counter() - start:.1f} s of wall time")
@@ -1246,7 +1246,7 @@ How to read this (the numbers above come from this run of the code, whatever the
   no shear, so the interior slides past the bank rows and the boom takes the load, as
   without friction.
 * **Is the jam at rest?** Theory describes a jam at rest; the speed plot shows how far
-  this one is from the 0.5 mm/s criterion after 3000 s. A comparison made while parcels
+  this one is from the 0.5 mm/s criterion after 2500 s. A comparison made while parcels
   still creep measures a jam that is still changing (exercise 4).
 """
     ),
@@ -1339,11 +1339,19 @@ plt.legend();
    95 % of $t_{eq}$? How does that distance scale with the width $B$?
 3. Double the ice supply (a 9000 m long field). How much longer does each jam get?
    Why is the answer so different for eqs. 47 and 48?
-4. Run the static-jam verification cases yourself (`riverice verify --list` shows them
-   once the ice simulator is part of riverice) and compare their profiles with the lines
-   above. Where does
-   the simulated jam depart from theory, and why is the comparison only meaningful once
-   the jam is at rest?
+4. Run the small jams for 6000 s instead of 2500 s (`sim.run(6000.0, ...)`). Does the
+   largest speed fall below the rest criterion? How do the $L_2$ errors change -- was
+   the comparison at 2500 s a comparison with a jam at rest?
+5. In `jam_simulation`, switch the critical stoppage off (`stoppage="off"`: the plain
+   capped law) and compare the no-friction jam with the $-P/2$ line of the rest-stress
+   section. (The gallery page on the constitutive laws runs this same jam with four
+   laws.)
+6. Widen the channel to 200 m (`small["width"] = 200.0`, eight parcels across) and
+   rerun with bank friction. How do $t_{eq}$ and the eqs. 48--49 jam change, and does
+   the simulated jam follow them?
+7. Run a paper-size case yourself, `riverice verify --quick fig3_static_jam` (a few
+   minutes), and compare its profile with the lines of the first figure. Where does
+   the simulated jam depart from theory?
 """
     ),
 ]
