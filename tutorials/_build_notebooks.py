@@ -1655,8 +1655,8 @@ this slow channel).
    grows and slows down?
 2. Switch the bank friction off (`ImageBoundary(friction_coefficient=0.0)` in
    `boom_problem`). Where across the channel does the load change most, and why? What
-   does the total load become compared with the drag on the whole jam,
-   $\rho C_w U^2$ times its length?
+   does the total load become compared with the water drag on the whole jam per unit
+   width, $N_{max}\rho C_w U^2$ times its length (eqs. 31 and 46)?
 3. Make the floes thicker ($t_{io} = 0.5$ m) and repeat the entrainment run. Compute
    $V_c$ first: do they still turn under? What about a slower current (lower `q`)?
 4. Give the boom a realistic design load (`BoomLimit(design_load=15e3)`). Does it
