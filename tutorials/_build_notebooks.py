@@ -1639,14 +1639,41 @@ closes). The third process, `UnderIceErosion`, thins the thickened ice where the
 under-ice current exceeds a critical velocity (1.2 m/s by default, never reached in
 this slow channel).
 
-## The real study
+## The real study, and parameter sweeps
 
-* `PYTHONPATH=. python verification/boom_study.py base --hours 2 --out OUT` runs the
-  paper's base run on the reconstructed reach (bend, bar, parabolic section, 11 km).
-* `riverice sweep missouri --member static-jam --threads --vary
-  flow.discharge=400,566,850 --out sweep-static` runs the one-dimensional static jam
-  (eqs. 48--49) for three discharges on Dask in seconds; drop `--member static-jam`
-  for full simulations (hours).
+`PYTHONPATH=. python verification/boom_study.py base --hours 2 --out OUT` runs the
+paper's base run on the reconstructed reach (bend, bar, parabolic section, 11 km):
+tens of minutes. The feasibility question is a **sweep** over discharges, run on Dask
+by `riverice sweep` or its Python API `riverice.sweep`. Each member gets its folder and
+a completion marker (a rerun skips finished members), and the sweep writes a summary
+table. With the `static-jam` member -- the one-dimensional jam of eqs. 48--49 on the
+scenario's mean width and depth, the kind of conventional model the paper says judged
+retention "marginally possible" -- a sweep takes seconds (here on a local cluster of
+threads):
+"""
+    ),
+    code(
+        """
+import csv
+import tempfile
+
+from riverice.sweep import StaticJamMember, parse_vary, run_sweep, sweep_members
+
+members = sweep_members([parse_vary("hydraulics.discharge=400,566,850")])
+sweep = run_sweep(members, StaticJamMember("missouri"), tempfile.mkdtemp(), processes=False)
+print(f"{'discharge':>10} {'toe thickness':>14} {'boom load':>10} {'jam length':>11}")
+with open(sweep.summary_csv) as table:
+    for row in csv.DictReader(table):
+        print(f"{row['hydraulics.discharge']:>6} m3/s {float(row['max_thickness']):>12.2f} m "
+              f"{float(row['max_boom_load']) / 1000:>6.1f} kN/m {float(row['jam_length']):>9.0f} m")
+"""
+    ),
+    md(
+        r"""
+On the command line: `riverice sweep missouri --member static-jam --threads --vary
+flow.discharge=400,566,850 --out sweep-static`; drop `--member static-jam` for full
+simulations of every member (hours), and give `--scheduler ADDRESS` to use a real
+Dask cluster.
 
 ## Exercises
 
