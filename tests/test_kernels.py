@@ -206,3 +206,12 @@ def test_search_radius_reaches_every_nonzero_value(kernel):
         found = r < reach
     assert np.all(found[nonzero])
     np.testing.assert_allclose(kernel.search_radius([1.0, 2.0]), [reach / l, 2 * reach / l])
+
+
+@pytest.mark.parametrize("l", [43.304015723370455, 91.2842821700444, 60.70291399914127])
+def test_quintic_is_exactly_zero_at_its_support_where_r_over_l_rounds_below_3(l):
+    """3 l / l rounds to 2.9999999999999996 for these l: W and dW/dr must still be 0."""
+    kernel = kernels.get("quintic_spline")()
+    assert (3.0 * l) / l < 3.0
+    assert float(kernel.w(3.0 * l, l)) == 0.0
+    assert float(kernel.dw_dr(3.0 * l, l)) == 0.0

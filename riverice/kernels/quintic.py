@@ -29,6 +29,7 @@ class QuinticSpline(Kernel):
         """Kernel value, 1/m^2."""
         l = np.asarray(l, dtype=np.float64)
         q = np.asarray(r, dtype=np.float64) / l
+        q = np.where(np.asarray(r) >= self.support * l, self.support, q)  # exactly 0 there
         a = np.clip(3.0 - q, 0.0, None)
         b = np.clip(2.0 - q, 0.0, None)
         c = np.clip(1.0 - q, 0.0, None)
@@ -38,6 +39,7 @@ class QuinticSpline(Kernel):
         """Radial derivative, 1/m^3."""
         l = np.asarray(l, dtype=np.float64)
         q = np.asarray(r, dtype=np.float64) / l
+        q = np.where(np.asarray(r) >= self.support * l, self.support, q)  # exactly 0 there
         a = np.clip(3.0 - q, 0.0, None)
         b = np.clip(2.0 - q, 0.0, None)
         c = np.clip(1.0 - q, 0.0, None)
