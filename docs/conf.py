@@ -88,6 +88,10 @@ nb_execution_mode = os.environ.get("RIVERICE_DOCS_EXECUTE", "cache")
 nb_execution_timeout = 120
 nb_execution_raise_on_error = True
 nb_execution_cache_path = str(DOCS / "_build" / ".jupyter_cache")  # gitignored
+# The notebook kernels inherit this environment: a non-interactive MPLBACKEND
+# (e.g. Agg, common on headless machines and CI) would stop their inline backend
+# from drawing, and the rendered tutorials would have no figures.
+os.environ.pop("MPLBACKEND", None)
 
 # --- riverice_docs extension (docs/_ext/riverice_docs.py) -------------------
 riverice_root = str(ROOT)
