@@ -45,8 +45,17 @@ import math
 import numpy as np
 from numba import njit
 
-#: Columns of the node table written by :func:`node_prepass`.
+#: Rows of the (field-major) node table written by :func:`node_prepass`.
 NODE_COLUMNS = 11
+
+#: Rows of the (field-major) nodal terms of :func:`leapfrog_update`.
+NODAL_ROWS = 14
+
+#: numba fastmath flags of the kernels: only the contraction of a * b + c into one fused
+#: multiply-add (one rounding instead of two; no reassociation, no assumptions about NaN
+#: or infinity, so the depth check still sees them). The numbers differ from the numpy
+#: reference by round-off only (tested to 1e-12 over 30 steps).
+CONTRACT = {"contract"}
 
 #: The element mean is sum_a x_a * THIRD, as the reference's ``element_mean`` matrix
 #: (a multiplication, not a division by 3: divisions were a third of the step's cost).
@@ -69,7 +78,7 @@ def ice_layer_state(depth, submerged, grounded_ice, concentration, min_depth):
     return layer, depth - layer, 1.0, False
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=CONTRACT)
 def node_prepass(
     eta,
     qx,
@@ -117,16 +126,23 @@ def node_prepass(
         (rho_i, rho), kg/m^3: the submerged thickness is t' = rho_i t / rho (eq. 10).
     min_depth : float
         Floor of the lower-layer depth, m.
-    table : ndarray (n, 11), output
-        eta, f_x, f_y, qx qx / H', qx qy / H', qy qy / H' (level n); eta, qx, qy, H / 3,
-        Delta H / 3 (level n-1).
+    table : ndarray (11, n), output
+        Field-major rows: eta, f_x, f_y, qx qx / H', qx qy / H', qy qy / H' (level n);
+        eta, qx, qy, H / 3, Delta H / 3 (level n-1).
     safe_depth : ndarray (n,), output
         max(H', min_depth) at level n, m (the caller replaces it by its cube root).
     roughness : ndarray (n,), output
         S = n_b^(3/2) + N n_i^(3/2) (the caller replaces it by its cube root).
+
+    Returns
+    -------
+    any_layer : bool
+        Whether some node has an ice layer Delta H > 0 at level n-1 (else no triangle
+        has seepage, and :func:`leapfrog_update` skips its test).
     """
     rho_ice, rho_water = densities
     n = eta.shape[0]
+    any_layer = False
     for i in range(n):
         c = concentration[i]
         submerged = rho_ice * thickness[i] / rho_water  # t' (eq. 10)
@@ -147,24 +163,26 @@ def node_prepass(
                 qn = qix * wall_normal[k, 0] + qiy * wall_normal[k, 1]
                 qix -= qn * wall_normal[k, 0]
                 qiy -= qn * wall_normal[k, 1]
-        table[i, 0] = eta[i]
-        table[i, 1] = qx[i] + qix
-        table[i, 2] = qy[i] + qiy
-        table[i, 3] = qx[i] * qx[i] * inv
-        table[i, 4] = qx[i] * qy[i] * inv
-        table[i, 5] = qy[i] * qy[i] * inv
+        table[0, i] = eta[i]
+        table[1, i] = qx[i] + qix
+        table[2, i] = qy[i] + qiy
+        table[3, i] = qx[i] * qx[i] * inv
+        table[4, i] = qx[i] * qy[i] * inv
+        table[5, i] = qy[i] * qy[i] * inv
         depth_l = eta_l[i] - bed[i]
         layer_l, _lo, _st, _g = ice_layer_state(depth_l, submerged, g0, c, min_depth)
-        table[i, 6] = eta_l[i]
-        table[i, 7] = qx_l[i]
-        table[i, 8] = qy_l[i]
-        table[i, 9] = depth_l * THIRD  # a third: their element means are sums
-        table[i, 10] = layer_l * THIRD
+        table[6, i] = eta_l[i]
+        table[7, i] = qx_l[i]
+        table[8, i] = qy_l[i]
+        table[9, i] = depth_l * THIRD  # a third: their element means are sums
+        table[10, i] = layer_l * THIRD
+        any_layer = any_layer or layer_l > 0.0
         safe_depth[i] = safe
         roughness[i] = manning_bed_15[i] + c * manning_ice_15
+    return any_layer
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=CONTRACT)
 def leapfrog_update(
     tri,
     geometry,
@@ -197,6 +215,7 @@ def leapfrog_update(
     seepage_floor,
     densities,
     min_depth,
+    any_layer,
     nodal,
     eta_new,
     qx_new,
@@ -207,16 +226,19 @@ def leapfrog_update(
 
     Parameters
     ----------
-    tri : ndarray of int (m, 3)
-        Triangle nodes, counter-clockwise.
-    geometry : ndarray (m, 8)
-        grad phi_0..2 (x, y interleaved, 1/m), area A_e (m^2), sqrt(2 A_e) (m).
+    tri : ndarray of uint32 (3, m)
+        Triangle nodes, counter-clockwise (field-major: ``tri[k, e]``; unsigned, so that
+        numba emits no negative-index wraparound).
+    geometry : ndarray (8, m)
+        Field-major rows: grad phi_0..2 (x, y interleaved, 1/m), area A_e (m^2),
+        sqrt(2 A_e) (m).
     row_start, columns, nodal_gradient : ndarray
         The lumped nodal-gradient operator (1/A_i) sum_e (A_e/3) grad phi_j in CSR form:
-        row pointers (n + 1,), column indices (nnz,) and the x, y weights (nnz, 2), 1/m.
+        row pointers (n + 1,) and column indices (nnz,), both uint32, and the x, y
+        weights (2, nnz), 1/m.
     inv_nodal_area : ndarray (n,)
         1 / A_i, 1/m^2.
-    table : ndarray (n, 11)
+    table : ndarray (11, n)
         From :func:`node_prepass`.
     eta, qx, qy : ndarray (n,)
         Level n.
@@ -238,16 +260,18 @@ def leapfrog_update(
         (rho_i, rho), kg/m^3.
     min_depth : float
         Floor of the lower-layer depth, m.
-    nodal : ndarray (n, 14), scratch
-        Lumped terms (5), a third of the projected lagged gradients (6), weak-form
-        diffusive terms (3).
+    any_layer : bool
+        From :func:`node_prepass`: False if no node has an ice layer (no seepage).
+    nodal : ndarray (14, n), scratch
+        Field-major rows: lumped terms (5), a third of the projected lagged gradients
+        (6), weak-form diffusive terms (3).
     eta_new, qx_new, qy_new : ndarray (n,), output
         Level n+1 before the boundary conditions and the filter (q = 0 where grounded).
     grounded_new : ndarray of bool (n,), output
         Grounded flag of the new level.
     """
     n = eta.shape[0]
-    m = tri.shape[0]
+    m = tri.shape[1]
     rho_ice, rho_water = densities
     # pass 1 (a gather over the rows of the lumped nodal-gradient operator, as the
     # reference's ``nodal_grad``): lumped Galerkin gradients and divergences of level n,
@@ -257,72 +281,69 @@ def leapfrog_update(
         lex = ley = lqxx = lqxy = lqyx = lqyy = 0.0
         for p in range(row_start[i], row_start[i + 1]):
             j = columns[p]
-            wx = nodal_gradient[p, 0]
-            wy = nodal_gradient[p, 1]
-            r = table[j]
-            ex += wx * r[0]
-            ey += wy * r[0]
-            dfx += wx * r[1]
-            dfy += wy * r[2]
-            axx += wx * r[3]
-            axy += wy * r[4]
-            ayx += wx * r[4]
-            ayy += wy * r[5]
-            lex += wx * r[6]
-            ley += wy * r[6]
-            lqxx += wx * r[7]
-            lqxy += wy * r[7]
-            lqyx += wx * r[8]
-            lqyy += wy * r[8]
-        acc = nodal[i]
-        acc[0] = ex
-        acc[1] = ey
-        acc[2] = dfx + dfy  # div(q_l + q_i)
-        acc[3] = axx + axy  # div(q qx / H')
-        acc[4] = ayx + ayy  # div(q qy / H')
+            wx = nodal_gradient[0, p]
+            wy = nodal_gradient[1, p]
+            ex += wx * table[0, j]
+            ey += wy * table[0, j]
+            dfx += wx * table[1, j]
+            dfy += wy * table[2, j]
+            axx += wx * table[3, j]
+            axy += wy * table[4, j]
+            ayx += wx * table[4, j]
+            ayy += wy * table[5, j]
+            lex += wx * table[6, j]
+            ley += wy * table[6, j]
+            lqxx += wx * table[7, j]
+            lqxy += wy * table[7, j]
+            lqyx += wx * table[8, j]
+            lqyy += wy * table[8, j]
+        nodal[0, i] = ex
+        nodal[1, i] = ey
+        nodal[2, i] = dfx + dfy  # div(q_l + q_i)
+        nodal[3, i] = axx + axy  # div(q qx / H')
+        nodal[4, i] = ayx + ayy  # div(q qy / H')
         # a third of the projection: its element mean in pass 2 is then a sum
-        acc[5] = lex * THIRD
-        acc[6] = ley * THIRD
-        acc[7] = lqxx * THIRD
-        acc[8] = lqxy * THIRD
-        acc[9] = lqyx * THIRD
-        acc[10] = lqyy * THIRD
-        acc[11] = 0.0
-        acc[12] = 0.0
-        acc[13] = 0.0
-    # pass 2: lagged diffusive terms in weak form
-    seep = seepage_coefficient > 0.0
+        nodal[5, i] = lex * THIRD
+        nodal[6, i] = ley * THIRD
+        nodal[7, i] = lqxx * THIRD
+        nodal[8, i] = lqxy * THIRD
+        nodal[9, i] = lqyx * THIRD
+        nodal[10, i] = lqyy * THIRD
+        nodal[11, i] = 0.0
+        nodal[12, i] = 0.0
+        nodal[13, i] = 0.0
+    # pass 2: lagged diffusive terms in weak form (seepage only where there is a layer)
+    seep = seepage_coefficient > 0.0 and any_layer
     for e in range(m):
-        a0, a1, a2 = tri[e, 0], tri[e, 1], tri[e, 2]
-        g0x, g0y = geometry[e, 0], geometry[e, 1]
-        g1x, g1y = geometry[e, 2], geometry[e, 3]
-        g2x, g2y = geometry[e, 4], geometry[e, 5]
-        r0, r1, r2 = table[a0], table[a1], table[a2]
-        p0, p1, p2 = nodal[a0], nodal[a1], nodal[a2]
-        lex = g0x * r0[6] + g1x * r1[6] + g2x * r2[6]
-        ley = g0y * r0[6] + g1y * r1[6] + g2y * r2[6]
-        lqxx = g0x * r0[7] + g1x * r1[7] + g2x * r2[7]
-        lqxy = g0y * r0[7] + g1y * r1[7] + g2y * r2[7]
-        lqyx = g0x * r0[8] + g1x * r1[8] + g2x * r2[8]
-        lqyy = g0y * r0[8] + g1y * r1[8] + g2y * r2[8]
-        depth_e = r0[9] + r1[9] + r2[9]  # the table holds H / 3 and Delta H / 3
-        layer_e = r0[10] + r1[10] + r2[10]
+        a0, a1, a2 = tri[0, e], tri[1, e], tri[2, e]
+        g0x, g0y = geometry[0, e], geometry[1, e]
+        g1x, g1y = geometry[2, e], geometry[3, e]
+        g2x, g2y = geometry[4, e], geometry[5, e]
+        lex = g0x * table[6, a0] + g1x * table[6, a1] + g2x * table[6, a2]
+        ley = g0y * table[6, a0] + g1y * table[6, a1] + g2y * table[6, a2]
+        lqxx = g0x * table[7, a0] + g1x * table[7, a1] + g2x * table[7, a2]
+        lqxy = g0y * table[7, a0] + g1y * table[7, a1] + g2y * table[7, a2]
+        lqyx = g0x * table[8, a0] + g1x * table[8, a1] + g2x * table[8, a2]
+        lqyy = g0y * table[8, a0] + g1y * table[8, a1] + g2y * table[8, a2]
+        depth_e = table[9, a0] + table[9, a1] + table[9, a2]  # the table holds H / 3
         # orthogonal-projection stabilisation, kappa_e = c h_e sqrt(g H_e)
-        kappa = stabilisation * geometry[e, 7] * math.sqrt(gravity * max(depth_e, 0.0))
-        f0 = lex - (p0[5] + p1[5] + p2[5])
-        f1 = ley - (p0[6] + p1[6] + p2[6])
-        f2 = lqxx - (p0[7] + p1[7] + p2[7])
-        f3 = lqxy - (p0[8] + p1[8] + p2[8])
-        f4 = lqyx - (p0[9] + p1[9] + p2[9])
-        f5 = lqyy - (p0[10] + p1[10] + p2[10])
+        kappa = stabilisation * geometry[7, e] * math.sqrt(gravity * max(depth_e, 0.0))
+        f0 = lex - (nodal[5, a0] + nodal[5, a1] + nodal[5, a2])
+        f1 = ley - (nodal[6, a0] + nodal[6, a1] + nodal[6, a2])
+        f2 = lqxx - (nodal[7, a0] + nodal[7, a1] + nodal[7, a2])
+        f3 = lqxy - (nodal[8, a0] + nodal[8, a1] + nodal[8, a2])
+        f4 = lqyx - (nodal[9, a0] + nodal[9, a1] + nodal[9, a2])
+        f5 = lqyy - (nodal[10, a0] + nodal[10, a1] + nodal[10, a2])
         # continuity: stabilisation flux minus the seepage flux q_s (eqs. 8-9)
         vx0 = kappa * f0
         vy0 = kappa * f1
-        if seep and layer_e > 0.0:
-            j = math.sqrt(lex * lex + ley * ley)  # |grad eta| (np.hypot to round-off)
-            coef = -seepage_coefficient * layer_e / math.sqrt(max(j, seepage_floor))
-            vx0 -= coef * lex
-            vy0 -= coef * ley
+        if seep:
+            layer_e = table[10, a0] + table[10, a1] + table[10, a2]  # Delta H / 3
+            if layer_e > 0.0:
+                j = math.sqrt(lex * lex + ley * ley)  # |grad eta| (np.hypot to round-off)
+                coef = -seepage_coefficient * layer_e / math.sqrt(max(j, seepage_floor))
+                vx0 -= coef * lex
+                vy0 -= coef * ley
         # momentum: T_jk = eps (dq_j/dx_k + dq_k/dx_j) (eqs. 14-15, corrected)
         txy = eddy_viscosity * (lqxy + lqyx)
         vx1 = 2.0 * eddy_viscosity * lqxx + kappa * f2
@@ -330,20 +351,19 @@ def leapfrog_update(
         vx2 = txy + kappa * f4
         vy2 = 2.0 * eddy_viscosity * lqyy + kappa * f5
         # weak form: -A_e grad phi_a . v_e (divided by A_a in the node loop)
-        s = -geometry[e, 6]
+        s = -geometry[6, e]
         vx0, vy0, vx1, vy1, vx2, vy2 = s * vx0, s * vy0, s * vx1, s * vy1, s * vx2, s * vy2
-        p0[11] += g0x * vx0 + g0y * vy0
-        p0[12] += g0x * vx1 + g0y * vy1
-        p0[13] += g0x * vx2 + g0y * vy2
-        p1[11] += g1x * vx0 + g1y * vy0
-        p1[12] += g1x * vx1 + g1y * vy1
-        p1[13] += g1x * vx2 + g1y * vy2
-        p2[11] += g2x * vx0 + g2y * vy0
-        p2[12] += g2x * vx1 + g2y * vy1
-        p2[13] += g2x * vx2 + g2y * vy2
+        nodal[11, a0] += g0x * vx0 + g0y * vy0
+        nodal[12, a0] += g0x * vx1 + g0y * vy1
+        nodal[13, a0] += g0x * vx2 + g0y * vy2
+        nodal[11, a1] += g1x * vx0 + g1y * vy0
+        nodal[12, a1] += g1x * vx1 + g1y * vy1
+        nodal[13, a1] += g1x * vx2 + g1y * vy2
+        nodal[11, a2] += g2x * vx0 + g2y * vy0
+        nodal[12, a2] += g2x * vx1 + g2y * vy1
+        nodal[13, a2] += g2x * vx2 + g2y * vy2
     # node loop: continuity, momentum with semi-implicit friction, leapfrog update
     for i in range(n):
-        acc = nodal[i]
         inv_a = inv_nodal_area[i]
         c = concentration[i]
         submerged = rho_ice * thickness[i] / rho_water
@@ -352,7 +372,7 @@ def leapfrog_update(
         safe = max(lower, min_depth)
         inv = 1.0 / safe
         # continuity (eq. 11; eq. 13 with s = 1 - N where grounded)
-        deta = (acc[11] * inv_a - acc[2]) / storage + continuity_source[i]
+        deta = (nodal[11, i] * inv_a - nodal[2, i]) / storage + continuity_source[i]
         # composite bed / ice friction rates k_b, k_s (riverice.hydro.friction)
         vx, vy = velocity[i, 0], velocity[i, 1]
         # |U| and |U - V| (sqrt of the sum of squares: libm's hypot is 10x slower)
@@ -364,8 +384,8 @@ def leapfrog_update(
         k_s = base * c * manning_ice_15 * rel
         # momentum (eqs. 14-15): advection, pressure g H' grad eta, diffusion, ice drag
         pressure = gravity * lower
-        rx = -acc[3] - pressure * acc[0] + acc[12] * inv_a + k_s * lower * vx
-        ry = -acc[4] - pressure * acc[1] + acc[13] * inv_a + k_s * lower * vy
+        rx = -nodal[3, i] - pressure * nodal[0, i] + nodal[12, i] * inv_a + k_s * lower * vx
+        ry = -nodal[4, i] - pressure * nodal[1, i] + nodal[13, i] * inv_a + k_s * lower * vy
         e_new = eta_old[i] + span * deta
         denom = 1.0 + span * (k_b + k_s)
         x_new = (qx_old[i] + span * rx) / denom
@@ -496,7 +516,7 @@ def finish_step(
     return bad, change
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath=CONTRACT)
 def stability_rates(
     tri,
     geometry,
@@ -516,10 +536,14 @@ def stability_rates(
     seepage_floor,
     densities,
     min_depth,
-    speed,
-    rate,
+    work,
 ):
     """Wave and diffusion parts of the time-step limit (module docstring of fem.py).
+
+    ``tri`` and ``geometry`` are as in :func:`leapfrog_update`; ``work`` is a (5, n)
+    scratch array (per node: the wave speed |u| + sqrt(g H'), H, Delta H, the storage
+    coefficient s and the Gershgorin rate), so that the triangle loop reads the ice-layer
+    state of its vertices instead of evaluating it three times per triangle.
 
     Returns
     -------
@@ -531,48 +555,44 @@ def stability_rates(
         (sqrt(max(J_e, J_0)) s_e) (seepage over the storage coefficient).
     """
     n = eta.shape[0]
-    m = tri.shape[0]
+    m = tri.shape[1]
     rho_ice, rho_water = densities
+    any_layer = False
     for i in range(n):
+        depth = eta[i] - bed[i]
         submerged = rho_ice * thickness[i] / rho_water
-        _l, lower, _s, _g = ice_layer_state(
-            eta[i] - bed[i], submerged, grounded_ice[i], concentration[i], min_depth
+        layer, lower, storage, _g = ice_layer_state(
+            depth, submerged, grounded_ice[i], concentration[i], min_depth
         )
         safe = max(lower, min_depth)
-        speed[i] = math.sqrt(qx[i] * qx[i] + qy[i] * qy[i]) / safe + math.sqrt(gravity * safe)
-        rate[i] = 0.0
+        work[0, i] = math.sqrt(qx[i] * qx[i] + qy[i] * qy[i]) / safe + math.sqrt(gravity * safe)
+        work[1, i] = depth
+        work[2, i] = layer
+        work[3, i] = storage
+        work[4, i] = 0.0
+        any_layer = any_layer or layer > 0.0
     wave = np.inf
-    seep = seepage_coefficient > 0.0
+    seep = seepage_coefficient > 0.0 and any_layer
     for e in range(m):
-        a0, a1, a2 = tri[e, 0], tri[e, 1], tri[e, 2]
-        wave = min(wave, min_altitude[e] / max(speed[a0], speed[a1], speed[a2]))
-        depth_sum = 0.0
-        layer_sum = 0.0
-        storage_e = np.inf
-        for a in (a0, a1, a2):
-            depth = eta[a] - bed[a]
-            submerged = rho_ice * thickness[a] / rho_water
-            layer, _lo, storage, _g = ice_layer_state(
-                depth, submerged, grounded_ice[a], concentration[a], min_depth
-            )
-            depth_sum += depth
-            layer_sum += layer
-            storage_e = min(storage_e, storage)
-        depth_e = depth_sum * THIRD
-        layer_e = layer_sum * THIRD
-        diff = stabilisation * geometry[e, 7] * math.sqrt(gravity * max(depth_e, 0.0))
+        a0, a1, a2 = tri[0, e], tri[1, e], tri[2, e]
+        fastest = max(work[0, a0], work[0, a1], work[0, a2])
+        wave = min(wave, min_altitude[e] / fastest)
+        depth_e = (work[1, a0] + work[1, a1] + work[1, a2]) * THIRD
+        diff = stabilisation * geometry[7, e] * math.sqrt(gravity * max(depth_e, 0.0))
         diff += eddy_viscosity
-        if seep and layer_e > 0.0:
-            gx = geometry[e, 0] * eta[a0] + geometry[e, 2] * eta[a1] + geometry[e, 4] * eta[a2]
-            gy = geometry[e, 1] * eta[a0] + geometry[e, 3] * eta[a1] + geometry[e, 5] * eta[a2]
-            slope = max(math.sqrt(gx * gx + gy * gy), seepage_floor)
-            diff += seepage_coefficient * layer_e / (math.sqrt(slope) * storage_e)
-        area = geometry[e, 6]
-        for k in range(3):
-            a = tri[e, k]
-            gx, gy = geometry[e, 2 * k], geometry[e, 2 * k + 1]
-            rate[a] += (gx * gx + gy * gy) * area * inv_nodal_area[a] * diff
+        if seep:
+            layer_e = (work[2, a0] + work[2, a1] + work[2, a2]) * THIRD
+            if layer_e > 0.0:
+                storage_e = min(work[3, a0], work[3, a1], work[3, a2])
+                gx = geometry[0, e] * eta[a0] + geometry[2, e] * eta[a1] + geometry[4, e] * eta[a2]
+                gy = geometry[1, e] * eta[a0] + geometry[3, e] * eta[a1] + geometry[5, e] * eta[a2]
+                slope = max(math.sqrt(gx * gx + gy * gy), seepage_floor)
+                diff += seepage_coefficient * layer_e / (math.sqrt(slope) * storage_e)
+        area_diff = geometry[6, e] * diff
+        for k, a in ((0, a0), (1, a1), (2, a2)):
+            gx, gy = geometry[2 * k, e], geometry[2 * k + 1, e]
+            work[4, a] += (gx * gx + gy * gy) * area_diff * inv_nodal_area[a]
     largest = 0.0
     for i in range(n):
-        largest = max(largest, rate[i])
+        largest = max(largest, work[4, i])
     return wave, 2.0 * largest
