@@ -166,11 +166,15 @@ class _CompiledArrays:
     scratch_b: np.ndarray  # (n,)
     source: np.ndarray  # (n,) continuity source, zero but at grounded inflow nodes
     grounded_new: np.ndarray  # (n,) bool
+    boundary_nodes: np.ndarray  # the wall, inflow and outflow nodes, each once
+    on_boundary: np.ndarray  # (n,) bool, True at boundary_nodes
     manning_bed: np.ndarray | None = None  # the array manning_bed_15 was computed from
     manning_bed_15: np.ndarray | None = None  # n_b^(3/2)
 
     @classmethod
-    def build(cls, mesh: TriangleMesh, h_element: np.ndarray) -> _CompiledArrays:
+    def build(
+        cls, mesh: TriangleMesh, h_element: np.ndarray, boundary: _Boundary
+    ) -> _CompiledArrays:
         """Pack the mesh geometry per triangle and allocate the work arrays."""
         n, m = mesh.n_nodes, mesh.n_triangles
         if n >= 2**32:
@@ -188,6 +192,9 @@ class _CompiledArrays:
             (weight * (grad[:, 0] + 1j * grad[:, 1]), (rows, cols)), shape=(n, n)
         )
         both.sort_indices()
+        boundary_nodes = np.union1d(np.union1d(boundary.wall, boundary.inflow), boundary.outflow)
+        on_boundary = np.zeros(n, dtype=np.bool_)
+        on_boundary[boundary_nodes] = True
         return cls(
             triangles=np.ascontiguousarray(mesh.triangles.T, dtype=np.uint32),
             geometry=geometry,
@@ -202,6 +209,8 @@ class _CompiledArrays:
             scratch_b=np.empty(n),
             source=np.zeros(n),
             grounded_new=np.zeros(n, dtype=np.bool_),
+            boundary_nodes=boundary_nodes.astype(np.int64),
+            on_boundary=on_boundary,
         )
 
 
@@ -687,7 +696,7 @@ class FiniteElementShallowWater(Hydrodynamics):
         """Arrays of the compiled path, built once (n_b^(3/2) again if ``manning_bed`` changes)."""
         arrays = getattr(self, "_compiled_arrays", None)
         if arrays is None:
-            arrays = _CompiledArrays.build(self.mesh, self._h_element)
+            arrays = _CompiledArrays.build(self.mesh, self._h_element, self.boundary)
             self._compiled_arrays = arrays
         if arrays.manning_bed is not self.manning_bed:
             arrays.manning_bed = self.manning_bed
@@ -754,7 +763,8 @@ class FiniteElementShallowWater(Hydrodynamics):
             idx, extra = self._grounded_inflow_source(level)
             source[idx] = extra
         new = (self._take(), self._take(), self._take())
-        leapfrog_update(
+        filtered = (self._take(), self._take(), self._take()) if apply_filter else (eta, qx, qy)
+        bad, change = leapfrog_update(
             c.triangles, c.geometry, c.row_start, c.columns, c.nodal_gradient,
             c.inv_nodal_area, c.table,
             eta, qx, qy, old[0], old[1], old[2], self.mesh.bed,
@@ -763,6 +773,8 @@ class FiniteElementShallowWater(Hydrodynamics):
             span, self.eddy_viscosity, self.stabilisation, GRAVITY,
             self.seepage_coefficient, self.seepage_gradient_floor, densities, self.min_depth,
             any_layer, c.nodal, new[0], new[1], new[2], c.grounded_new,
+            c.on_boundary, apply_filter, self.robert_coefficient, self.raw_alpha,
+            filtered[0], filtered[1], filtered[2],
         )  # fmt: skip
         if idx is not None:
             source[idx] = 0.0
@@ -776,13 +788,12 @@ class FiniteElementShallowWater(Hydrodynamics):
         else:
             inflow_qx = inflow_qy = np.zeros(0)
         stage = self.outflow_stage(t_new) if b.outflow.size else 0.0
-        filtered = (self._take(), self._take(), self._take()) if apply_filter else (eta, qx, qy)
         bad, change = finish_step(
             eta, qx, qy, old[0], old[1], old[2], new[0], new[1], new[2], c.grounded_new,
             filtered[0], filtered[1], filtered[2], apply_filter,
-            self.robert_coefficient, self.raw_alpha, self.mesh.bed,
+            self.robert_coefficient, self.raw_alpha, self.mesh.bed, c.boundary_nodes,
             b.wall, b.wall_normal, b.corner, b.outflow, float(stage), b.inflow,
-            inflow_qx, inflow_qy,
+            inflow_qx, inflow_qy, bad, change,
         )  # fmt: skip
         if bad >= 0:
             self._release(*new, *(filtered if apply_filter else ()))

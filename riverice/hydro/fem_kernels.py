@@ -30,7 +30,9 @@ scheme). One step of the fast path:
     (eq. 11 / 13), momentum (eqs. 14-15) with semi-implicit composite friction, the
     leapfrog update X^(n+1) = X^(n-1) + 2 dt R, and q = 0 where the new level is
     grounded (eq. 12).
-:func:`finish_step` (loop over nodes, loops over the boundary nodes)
+    Off the boundary (where the boundary conditions change nothing) the same loop
+    applies the Robert-Asselin-Williams filter and checks the new depth.
+:func:`finish_step` (loops over the boundary nodes only)
     Walls, outflow stage and inflow discharge; the Robert-Asselin-Williams filter and
     the boundary conditions again; the check for a non-positive or non-finite depth
     and the largest change of eta.
@@ -221,8 +223,15 @@ def leapfrog_update(
     qx_new,
     qy_new,
     grounded_new,
+    on_boundary,
+    apply_filter,
+    robert_coefficient,
+    raw_alpha,
+    eta_filtered,
+    qx_filtered,
+    qy_filtered,
 ):
-    """Spatial terms and the leapfrog update of one step (see module docstring).
+    """Spatial terms, the leapfrog update, the filter and the depth check (module docstring).
 
     Parameters
     ----------
@@ -266,9 +275,25 @@ def leapfrog_update(
         Field-major rows: lumped terms (5), a third of the projected lagged gradients
         (6), weak-form diffusive terms (3).
     eta_new, qx_new, qy_new : ndarray (n,), output
-        Level n+1 before the boundary conditions and the filter (q = 0 where grounded).
+        Level n+1: final at the nodes off the boundary (filtered, q = 0 where grounded);
+        at the boundary nodes before the boundary conditions and the filter, which
+        :func:`finish_step` applies.
     grounded_new : ndarray of bool (n,), output
         Grounded flag of the new level.
+    on_boundary : ndarray of bool (n,)
+        The wall, inflow and outflow nodes (left to :func:`finish_step`).
+    apply_filter, robert_coefficient, raw_alpha : bool, float, float
+        The Robert-Asselin-Williams filter (see :func:`finish_step`) and its nu, alpha.
+    eta_filtered, qx_filtered, qy_filtered : ndarray (n,), output
+        The filtered level n (not touched without the filter).
+
+    Returns
+    -------
+    bad : int
+        The first node off the boundary whose new depth is <= 0 or whose new state is not
+        finite; -1 if none.
+    change : float
+        max |eta^(n+1) - eta^n| over the nodes off the boundary, m.
     """
     n = eta.shape[0]
     m = tri.shape[1]
@@ -362,7 +387,12 @@ def leapfrog_update(
         nodal[11, a2] += g2x * vx0 + g2y * vy0
         nodal[12, a2] += g2x * vx1 + g2y * vy1
         nodal[13, a2] += g2x * vx2 + g2y * vy2
-    # node loop: continuity, momentum with semi-implicit friction, leapfrog update
+    # node loop: continuity, momentum with semi-implicit friction, leapfrog update, and
+    # off the boundary the filter and the depth check
+    half_nu = 0.5 * robert_coefficient
+    keep = 1.0 - raw_alpha
+    bad = -1
+    change = 0.0
     for i in range(n):
         inv_a = inv_nodal_area[i]
         c = concentration[i]
@@ -395,10 +425,35 @@ def leapfrog_update(
         if gr:
             x_new = 0.0
             y_new = 0.0
+        grounded_new[i] = gr
+        if on_boundary[i]:  # boundary conditions first: finish_step
+            eta_new[i] = e_new
+            qx_new[i] = x_new
+            qy_new[i] = y_new
+            continue
+        if apply_filter:  # the RAW filter, as in finish_step
+            d = half_nu * (eta_old[i] - 2.0 * eta[i] + e_new)
+            eta_filtered[i] = eta[i] + raw_alpha * d
+            e_new -= keep * d
+            d = half_nu * (qx_old[i] - 2.0 * qx[i] + x_new)
+            qx_filtered[i] = qx[i] + raw_alpha * d
+            x_new -= keep * d
+            d = half_nu * (qy_old[i] - 2.0 * qy[i] + y_new)
+            qy_filtered[i] = qy[i] + raw_alpha * d
+            y_new -= keep * d
+            if gr:
+                x_new = 0.0
+                y_new = 0.0
         eta_new[i] = e_new
         qx_new[i] = x_new
         qy_new[i] = y_new
-        grounded_new[i] = gr
+        depth = e_new - bed[i]
+        if not (np.isfinite(depth) and depth > 0.0 and np.isfinite(x_new) and np.isfinite(y_new)):
+            if bad < 0:
+                bad = i
+        else:
+            change = max(change, abs(e_new - eta[i]))
+    return bad, change
 
 
 @njit(cache=True)
@@ -455,6 +510,7 @@ def finish_step(
     robert_coefficient,
     raw_alpha,
     bed,
+    boundary_nodes,
     wall,
     wall_normal,
     wall_corner,
@@ -463,10 +519,15 @@ def finish_step(
     inflow,
     inflow_qx,
     inflow_qy,
+    bad,
+    change,
 ):
-    """Boundary conditions, RAW filter, boundary conditions again, and the depth check.
+    """Boundary conditions, RAW filter, boundary conditions again and the depth check at the
+    boundary nodes (``boundary_nodes``: wall, outflow and inflow nodes, each once).
 
-    The Robert-Asselin-Williams filter (module docstring of :mod:`riverice.hydro.fem`):
+    :func:`leapfrog_update` has done the same at the other nodes (there the boundary
+    conditions change nothing) and passes its ``bad`` and ``change``. The
+    Robert-Asselin-Williams filter (module docstring of :mod:`riverice.hydro.fem`):
     d = nu/2 (X^(n-1) - 2 X^n + X^(n+1)); X^n + alpha d is written to the ``*_filtered``
     arrays and X^(n+1) -= (1 - alpha) d in place. Without the filter the ``*_filtered``
     arrays are not touched.
@@ -478,7 +539,6 @@ def finish_step(
     change : float
         max |eta^(n+1) - eta^n|, m.
     """
-    n = eta.shape[0]
     impose_boundaries(
         eta_new, qx_new, qy_new, wall, wall_normal, wall_corner, outflow, stage, inflow,
         inflow_qx, inflow_qy,
@@ -486,7 +546,8 @@ def finish_step(
     if apply_filter:
         half_nu = 0.5 * robert_coefficient
         keep = 1.0 - raw_alpha
-        for i in range(n):
+        for k in range(boundary_nodes.shape[0]):
+            i = boundary_nodes[k]
             d = half_nu * (eta_old[i] - 2.0 * eta[i] + eta_new[i])
             eta_filtered[i] = eta[i] + raw_alpha * d
             eta_new[i] -= keep * d
@@ -503,16 +564,16 @@ def finish_step(
             eta_new, qx_new, qy_new, wall, wall_normal, wall_corner, outflow, stage, inflow,
             inflow_qx, inflow_qy,
         )  # fmt: skip
-    bad = -1
-    change = 0.0
-    for i in range(n):
+    for k in range(boundary_nodes.shape[0]):
+        i = boundary_nodes[k]
         depth = eta_new[i] - bed[i]
         ok = np.isfinite(depth) and depth > 0.0
         ok = ok and np.isfinite(qx_new[i]) and np.isfinite(qy_new[i])
         if not ok:
-            bad = i
-            break
-        change = max(change, abs(eta_new[i] - eta[i]))
+            if bad < 0 or i < bad:
+                bad = i
+        else:
+            change = max(change, abs(eta_new[i] - eta[i]))
     return bad, change
 
 
