@@ -48,7 +48,7 @@ import numpy as np
 from numba import njit
 
 #: Rows of the (field-major) node table written by :func:`node_prepass`.
-NODE_COLUMNS = 11
+NODE_COLUMNS = 12
 
 #: Rows of the (field-major) nodal terms of :func:`leapfrog_update`.
 NODAL_ROWS = 14
@@ -128,9 +128,10 @@ def node_prepass(
         (rho_i, rho), kg/m^3: the submerged thickness is t' = rho_i t / rho (eq. 10).
     min_depth : float
         Floor of the lower-layer depth, m.
-    table : ndarray (11, n), output
+    table : ndarray (12, n), output
         Field-major rows: eta, f_x, f_y, qx qx / H', qx qy / H', qy qy / H' (level n);
-        eta, qx, qy, H / 3, Delta H / 3 (level n-1).
+        eta, qx, qy, H / 3, Delta H / 3 (level n-1); 1 / max(H', min_depth) (level n,
+        1/m: the node loop of :func:`leapfrog_update` reuses it).
     safe_depth : ndarray (n,), output
         max(H', min_depth) at level n, m (the caller replaces it by its cube root).
     roughness : ndarray (n,), output
@@ -178,6 +179,7 @@ def node_prepass(
         table[8, i] = qy_l[i]
         table[9, i] = depth_l * THIRD  # a third: their element means are sums
         table[10, i] = layer_l * THIRD
+        table[11, i] = inv
         any_layer = any_layer or layer_l > 0.0
         safe_depth[i] = safe
         roughness[i] = manning_bed_15[i] + c * manning_ice_15
@@ -247,7 +249,7 @@ def leapfrog_update(
         weights (2, nnz), 1/m.
     inv_nodal_area : ndarray (n,)
         1 / A_i, 1/m^2.
-    table : ndarray (11, n)
+    table : ndarray (12, n)
         From :func:`node_prepass`.
     eta, qx, qy : ndarray (n,)
         Level n.
@@ -398,17 +400,22 @@ def leapfrog_update(
         c = concentration[i]
         submerged = rho_ice * thickness[i] / rho_water
         g0 = grounded_ice[i]
-        _layer, lower, storage, _gr = ice_layer_state(eta[i] - bed[i], submerged, g0, c, min_depth)
+        _layer, lower, storage, grounded = ice_layer_state(
+            eta[i] - bed[i], submerged, g0, c, min_depth
+        )
         safe = max(lower, min_depth)
-        inv = 1.0 / safe
-        # continuity (eq. 11; eq. 13 with s = 1 - N where grounded)
-        deta = (nodal[11, i] * inv_a - nodal[2, i]) / storage + continuity_source[i]
+        inv = table[11, i]  # 1 / safe, from the prepass (divisions dominate this loop)
+        # continuity (eq. 11; eq. 13 with s = 1 - N where grounded, else s = 1)
+        deta = nodal[11, i] * inv_a - nodal[2, i]
+        if grounded:
+            deta /= storage
+        deta += continuity_source[i]
         # composite bed / ice friction rates k_b, k_s (riverice.hydro.friction)
         vx, vy = velocity[i, 0], velocity[i, 1]
         # |U| and |U - V| (sqrt of the sum of squares: libm's hypot is 10x slower)
         speed = math.sqrt(qx[i] * qx[i] + qy[i] * qy[i]) * inv
         ux, uy = qx[i] * inv - vx, qy[i] * inv - vy
-        rel = math.sqrt(ux * ux + uy * uy)
+        rel = math.sqrt(ux * ux + uy * uy) if c > 0.0 else 0.0  # k_s = 0 without ice
         base = gravity * cbrt_roughness[i] / (safe * cbrt_safe_depth[i])
         k_b = base * manning_bed_15[i] * speed
         k_s = base * c * manning_ice_15 * rel
@@ -417,9 +424,9 @@ def leapfrog_update(
         rx = -nodal[3, i] - pressure * nodal[0, i] + nodal[12, i] * inv_a + k_s * lower * vx
         ry = -nodal[4, i] - pressure * nodal[1, i] + nodal[13, i] * inv_a + k_s * lower * vy
         e_new = eta_old[i] + span * deta
-        denom = 1.0 + span * (k_b + k_s)
-        x_new = (qx_old[i] + span * rx) / denom
-        y_new = (qy_old[i] + span * ry) / denom
+        damping = 1.0 / (1.0 + span * (k_b + k_s))
+        x_new = (qx_old[i] + span * rx) * damping
+        y_new = (qy_old[i] + span * ry) * damping
         # q_l = 0 where the new level is grounded (eq. 12)
         gr = g0 or (submerged > 0.0 and (e_new - bed[i]) - submerged < min_depth)
         if gr:
