@@ -8,17 +8,21 @@
    <= 10x that product. ``--backend numpy`` times the readable reference path instead of
    the compiled kernels.
 2. With ``--reach``: steady state of a 10 km reach at 25 m resolution (wall time, steps).
+3. With ``--kernels``: the CPU time of each compiled kernel per call (smallest and median
+   over the timed steps), in mat-vecs, and the rest of the step (Python and numpy).
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import time
 
 import numpy as np
 import scipy.sparse as sp
 
+import riverice.hydro.fem as fem_module
 from riverice.hydro.fem import FiniteElementShallowWater
 from riverice.hydro.generators import channel_mesh, rectangle_mesh
 from riverice.hydro.steady import run_to_steady
@@ -52,17 +56,46 @@ def connectivity(mesh) -> sp.csr_matrix:
     return a
 
 
+#: The compiled kernels a step calls (names in riverice.hydro.fem).
+KERNELS = ("node_prepass", "leapfrog_update", "finish_step", "stability_rates")
+
+
+@contextlib.contextmanager
+def kernel_timers(record: dict):
+    """Wrap the step's kernels so that each call's CPU time is appended to ``record[name]``."""
+    originals = {name: getattr(fem_module, name) for name in KERNELS}
+
+    def timed(name, kernel):
+        def call(*args):
+            t0 = time.process_time()
+            result = kernel(*args)
+            record.setdefault(name, []).append(time.process_time() - t0)
+            return result
+
+        return call
+
+    try:
+        for name, kernel in originals.items():
+            setattr(fem_module, name, timed(name, kernel))
+        yield record
+    finally:
+        for name, kernel in originals.items():
+            setattr(fem_module, name, kernel)
+
+
 def step_benchmark(
     n_along: int = 700,
     n_across: int = 140,
     repeat: int = 5,
     backend: str = "numba",
     rounds: int = 3,
+    kernels: bool = False,
 ) -> dict:
     """Time one leapfrog step and one connectivity mat-vec on the same mesh.
 
     The CPU-time ratio is the smallest of ``rounds`` alternations of 20 steps and 200
-    mat-vecs (other jobs on a shared machine only ever make either slower).
+    mat-vecs (other jobs on a shared machine only ever make either slower). With
+    ``kernels``, a further 40 steps with each kernel call timed (``kernel_cpu_s``).
     """
     mesh = rectangle_mesh(7000.0, 1400.0, n_along, n_across, bed=lambda x, y: 1e-4 * (7000 - x))
     model = FiniteElementShallowWater(
@@ -84,7 +117,13 @@ def step_benchmark(
     for _ in range(rounds):  # CPU over more calls (20 steps include 2 stability limits)
         cpu.append((cpu_per_call(model.step, 20), cpu_per_call(lambda: adj @ x, 200)))
     cpu_step, cpu_mv = min(c[0] for c in cpu), min(c[1] for c in cpu)
+    per_kernel = {}
+    if kernels:
+        with kernel_timers(per_kernel):
+            per_step = cpu_per_call(model.step, 40)
+        per_kernel["step"] = [per_step]
     return {
+        "kernel_cpu_s": per_kernel,
         "nodes": mesh.n_nodes,
         "triangles": mesh.n_triangles,
         "backend": model.backend,
@@ -151,15 +190,36 @@ def print_step_benchmark(r: dict) -> None:
     )
 
 
+def print_kernel_times(r: dict) -> None:
+    """Print the per-kernel CPU times of :func:`step_benchmark` (``kernels=True``)."""
+    times, mv = r["kernel_cpu_s"], r["matvec_cpu_s"]
+    per_step = times.pop("step")[0]
+    calls = len(times["leapfrog_update"])
+    in_kernels = 0.0
+    for name, t in times.items():
+        t = np.asarray(t)
+        in_kernels += t.sum() / calls
+        print(
+            f"  {name:16s} {len(t):3d} calls: min {t.min() * 1e3:6.3f} ms, median "
+            f"{np.median(t) * 1e3:6.3f} ms CPU per call ({t.min() / mv:.1f} mat-vecs)"
+        )
+    rest = per_step - in_kernels
+    print(f"  rest of the step (Python, np.cbrt): {rest * 1e3:.3f} ms CPU per step (mean)")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--reach", action="store_true", help="also run the 10 km steady reach")
     parser.add_argument("--reach-only", action="store_true", help="only the 10 km reach")
     parser.add_argument("--backend", default="numba", choices=("numba", "numpy"))
+    parser.add_argument("--kernels", action="store_true", help="also time each kernel")
     args = parser.parse_args()
     print(f"cores visible: {os.cpu_count()}, load average {os.getloadavg()[0]:.2f}")
     if not args.reach_only:
-        print_step_benchmark(step_benchmark(backend=args.backend))
+        result = step_benchmark(backend=args.backend, kernels=args.kernels)
+        print_step_benchmark(result)
+        if args.kernels and args.backend == "numba":
+            print_kernel_times(result)
     if args.reach or args.reach_only:
         s = reach_benchmark(backend=args.backend)
         print(

@@ -17,8 +17,8 @@ scheme). One step of the fast path:
     (eq. 8, no ice-carried flow through walls) and q q / H' at level n; the
     lower-layer depth floored at ``min_depth`` and the roughness sum
     S = n_b^(3/2) + N n_i^(3/2) (:mod:`riverice.hydro.friction`) for the friction.
-    The caller takes their cube roots with numpy (``np.cbrt``), so that the friction
-    rates are bit-identical to the reference.
+    The caller takes their cube roots with numpy (``np.cbrt``: vectorised, about 1 ns
+    per node, where a scalar libm cube root in the node loop costs about 20 ns).
 :func:`leapfrog_update` (a gather over the nodes, a loop over triangles, a node loop)
     Pass 1 (over the rows of the lumped nodal-gradient operator, a gather: no scatter
     into the nodes): the lumped Galerkin gradient and divergence of eta, f and
@@ -29,15 +29,27 @@ scheme). One step of the fast path:
     T_jk (eqs. 14-15, corrected), scattered in weak form. Node loop: continuity
     (eq. 11 / 13), momentum (eqs. 14-15) with semi-implicit composite friction, the
     leapfrog update X^(n+1) = X^(n-1) + 2 dt R, and q = 0 where the new level is
-    grounded (eq. 12).
-    Off the boundary (where the boundary conditions change nothing) the same loop
-    applies the Robert-Asselin-Williams filter and checks the new depth.
+    grounded (eq. 12). Off the boundary (where the boundary conditions change nothing)
+    the same loop applies the Robert-Asselin-Williams filter and checks the new depth.
 :func:`finish_step` (loops over the boundary nodes only)
     Walls, outflow stage and inflow discharge; the Robert-Asselin-Williams filter and
     the boundary conditions again; the check for a non-positive or non-finite depth
     and the largest change of eta.
 :func:`stability_rates` (loops over nodes and triangles)
     The wave and diffusion parts of the time-step limit.
+
+Layout (what made these loops about twice as fast, measured on 1e5 nodes): every work
+array is field-major (``table[k, i]``, one contiguous row per quantity; node-major rows
+``table[i, k]`` cost more instructions per access in numba), node indices are uint32
+(numba emits no negative-index wraparound for unsigned indices), and the kernels are
+compiled with ``fastmath={"contract"}`` only, so that a * b + c becomes one fused
+multiply-add (no reassociation, no assumption about NaN or infinity: the depth check
+still sees them). Divisions and square roots are the expensive operations of the node
+loops; each is evaluated once per node (1 / H' in the prepass), or only where it matters
+(the storage coefficient where grounded, |U - V| under ice). The loops stay scalar: the
+gathers from the node arrays by the triangles' indices are not vectorised by LLVM on
+this CPU (it prefers no gather instructions), so the remaining cost is instruction
+throughput, about 3 ns per CSR entry in pass 1 and 13 ns per triangle in pass 2.
 """
 
 from __future__ import annotations
