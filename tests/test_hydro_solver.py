@@ -355,3 +355,48 @@ def test_node_fields_are_consistent_copies():
     assert f["grounded"].dtype == bool and not f["grounded"].any()
     f["eta"][:] = 0.0  # a copy: the model is unchanged
     assert np.all(model.eta > 0.0)
+
+
+@pytest.mark.parametrize("boundary_bad, expected", [(3, 3), (9, 7), (None, 7)])
+def test_first_bad_node_combines_the_interior_and_the_boundary_checks(boundary_bad, expected):
+    # leapfrog_update checks the nodes off the boundary and passes its first bad node
+    # (here 7) to finish_step, which checks the boundary nodes: the smaller index wins
+    from riverice.hydro.fem_kernels import finish_step
+
+    n = 12
+    eta = np.full(n, 1.0)
+    bed = np.zeros(n)
+    new = [np.full(n, 1.0), np.zeros(n), np.zeros(n)]
+    boundary = np.array([0, 3, 9, 11])
+    if boundary_bad is not None:
+        new[0][boundary_bad] = -0.5  # depth -0.5 m at a boundary node
+    none = np.zeros(0, dtype=np.int64)
+    bad, change = finish_step(
+        eta, eta * 0, eta * 0, eta, eta * 0, eta * 0, new[0], new[1], new[2],
+        np.zeros(n, dtype=np.bool_), np.empty(n), np.empty(n), np.empty(n), False, 0.05, 0.53,
+        bed, boundary, none, np.zeros((0, 2)), np.zeros(0, dtype=np.bool_), none, 0.0, none,
+        np.zeros(0), np.zeros(0), 7, 0.25,
+    )  # fmt: skip
+    assert bad == expected
+    assert change == 0.25  # no good boundary node changed eta by more
+
+
+def test_negative_depth_off_the_boundary_names_the_same_node_in_both_backends():
+    # a bump in the middle of a closed basin runs dry first: the node loop's own check
+    def bump(x, y):
+        return 0.3 * np.exp(-((x - 50.0) ** 2 + (y - 10.0) ** 2) / 20.0)
+
+    errors = {}
+    for backend in ("numpy", "numba"):
+        mesh = rectangle_mesh(100.0, 20.0, 20, 4, closed=True, bed=bump)
+        model = FiniteElementShallowWater(
+            mesh, 0.35, initial_discharge=(0.3, 0.0), manning_bed=0.0, backend=backend
+        )
+        with pytest.raises(NegativeDepthError) as info:
+            for _ in range(10_000):
+                model.step()
+        errors[backend] = info.value
+    ref, fast = errors["numpy"], errors["numba"]
+    assert fast.node == ref.node and fast.time == ref.time
+    assert fast.depth == pytest.approx(ref.depth, rel=1e-9)
+    assert mesh.nodes[fast.node].tolist() == [50.0, 10.0]  # the bump's top, off the walls
