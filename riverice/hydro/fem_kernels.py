@@ -17,8 +17,8 @@ scheme). One step of the fast path:
     (eq. 8, no ice-carried flow through walls) and q q / H' at level n; the
     lower-layer depth floored at ``min_depth`` and the roughness sum
     S = n_b^(3/2) + N n_i^(3/2) (:mod:`riverice.hydro.friction`) for the friction.
-    The caller takes their cube roots with numpy (``np.cbrt``: vectorised, about 1 ns
-    per node, where a scalar libm cube root in the node loop costs about 20 ns).
+    The caller takes their cube roots with numpy (``np.cbrt``: vectorised, about 1.2 ns
+    per node, where a loop of scalar cube roots compiled by numba takes about 10 ns).
 :func:`leapfrog_update` (a gather over the nodes, a loop over triangles, a node loop)
     Pass 1 (over the rows of the lumped nodal-gradient operator, a gather: no scatter
     into the nodes): the lumped Galerkin gradient and divergence of eta, f and
@@ -49,7 +49,8 @@ loops; each is evaluated once per node (1 / H' in the prepass), or only where it
 (the storage coefficient where grounded, |U - V| under ice). The loops stay scalar: the
 gathers from the node arrays by the triangles' indices are not vectorised by LLVM on
 this CPU (it prefers no gather instructions), so the remaining cost is instruction
-throughput, about 3 ns per CSR entry in pass 1 and 13 ns per triangle in pass 2.
+throughput and memory traffic: on 1e5 nodes about 3-4 ns per CSR entry in pass 1 and
+12-16 ns per triangle in pass 2 (``benchmarks/README.md``).
 """
 
 from __future__ import annotations
