@@ -13,11 +13,43 @@ damping tau = 20 s (pitfall 2), smoothing-length floor l_0 (pitfall 3),
 images kept at least l/2 behind the wall (the boundary treatment's remedy
 for pitfall 4; the simulator's wall stand-off is the alternative, off here:
 with exact mirrors plus the stand-off the toe kept rattling at 2-10 cm/s in
-the quick configuration), the implicit velocity step (pitfall 5).
+the quick configuration), the implicit velocity step (pitfall 5), and the
+paper's Gaussian (eq. 17) truncated by a 6l x 6l square window (truncation
+T = 3) instead of the paper's 4l x 4l (T = 2): the window-edge force jump
+below (pitfall 7).
+
+Pitfall 7, the window edge (found here; not in the reading notes). The
+Gaussian's gradient is cut to zero outside the square window
+``|dx|, |dy| <= T l``. At the edge of the paper's window (T = 2) a pair's
+force is still ``2 T e^(-T^2) / (sqrt(2) e^(-1/2))`` ~ 9 % of its largest
+value (the gradient of exp(-r^2/l^2) at r = 2l against r = l/sqrt 2), so the
+internal force on a parcel *jumps* whenever a neighbour crosses the window
+edge. In the jam the parcels keep their cross-channel lattice (spacing
+``W / round(W / size)``, equal to l = l_0 at the smoothing-length floor) and
+near the boom they gather in clumps a spacing l apart along the flow as
+well, so many neighbours sit exactly on the edge ``|dy| = 2l`` of each other
+(and of the bank images). Measured on one frozen parcel 10 m from the boom
+and 37 m from the bank (QUICK configuration, t = 3000 s): moving it 0.4 m
+across the channel changes its cross-channel internal acceleration in steps,
+from +6.6e-3 to -7.5e-3 m/s^2, in jumps of 1.4e-3 to 7e-3 m/s^2 where the
+images of a clump at 2l cross the edge; with T = 3 it is a smooth line from
++5e-4 to -1.1e-3 m/s^2. A relay force of jump ``Delta a`` under an explicit
+force evaluation keeps a parcel oscillating at ``~ Delta a dt`` (1.4e-2 m/s^2
+x 3.6 s ~ 5 cm/s, the speeds measured), never slow enough (0.5 mm/s) to be
+stopped, and each stop at the end of a swing ratchets the jam denser. With
+T = 3 the edge force is ``3 e^(-9) / (2 e^(-4))`` ~ 1 % of T = 2's (~ 1e-3
+of the largest pair force), and the jam comes to rest. The wider window keeps
+eq. 17 and eq. 45's normalisation (the lattice sum is 1.0000 instead of
+0.999928) and costs about twice the pairs. ``kernel_truncation=2`` gives the
+paper's window (the report runs it beside, on the quick geometry).
 
 Rest criterion (pitfall 6): the run stops when the largest parcel speed is
 below the stop speed (0.5 mm/s) or at ``t_max`` (default 6 h), whichever
-comes first; the report says which.
+comes first; the report says which. As stopped parcels are held at V = 0 by
+the stoppage, "at rest" alone does not prove equilibrium: the case also
+reports the force residual, ``|a_internal + a_drag + a_other|`` at the final
+state divided by the drag acceleration on a parcel at rest (the load each
+parcel carries), over the jam body (rms and largest).
 
 Measures: jam head ``x_h`` = mean x of the upstream-most row minus half the
 distance to the second row (rows = groups of ``round(W / size)`` parcels in
@@ -27,7 +59,8 @@ at ``x_j = x - x_h``; relative L2 and L-infinity errors over the jam body
 see an edge, and off the boom); toe thickness = mean of the downstream-most row
 against eq. 47 at L_theory; mass change (must be round-off).
 
-The six pitfalls of the reading notes, where each is shown, remedied and tested:
+The pitfalls of the reading notes (and pitfall 7 above), where each is shown,
+remedied and tested:
 
 1. Rest stress -P/2 vs -P: the capped law relaxes to -P/2 (the "plain VP law"
    run beside the stoppage, with the -P/2 theory line in the plot); remedy:
@@ -45,6 +78,9 @@ The six pitfalls of the reading notes, where each is shown, remedied and tested:
 5. Millisecond explicit step: the implicit velocity step
    (verification/fig3_integrators.py measures the speed-up and the difference).
 6. Long creep: the stated rest criterion above.
+7. Window-edge force jump: the 6l x 6l window (T = 3); shown by the T = 2 run
+   in the report and tested in tests/test_fig3_static_jam.py (the jump of the
+   pair force at the edge, and the quick jam coming to rest with T = 3).
 """
 
 from __future__ import annotations
@@ -59,6 +95,7 @@ from riverice.boundaries.images import ImageBoundary
 from riverice.forces import ExternalForces
 from riverice.geometry.channel import Channel
 from riverice.hydro.prescribed import UniformCurrent
+from riverice.kernels.gaussian import Gaussian
 from riverice.laws import LinearViscousLaw, ViscousPlasticLaw
 from riverice.simulation import Simulation, lattice_parcels
 from riverice.verify.case import Case, CaseResult, Metric
@@ -74,13 +111,16 @@ def simulate_jam(*, length=5000.0, width=500.0, boom_from_end=500.0, current=0.6
                  integrator="leapfrog-implicit", t_max=6 * 3600.0, rest_speed=5e-4,
                  damping_time=20.0, max_steps=None, release="never",
                  courant=0.3, min_image_depth=0.5, wall_standoff=0.0, fill_from=0.0,
-                 observers=()) -> dict:
+                 kernel_truncation=3.0, observers=()) -> dict:
     """Run the static-jam case and measure it against eq. 47 (SI units throughout).
 
     ``law``: "stoppage" (VP + eq. 50 freezing -P I), "paper-stoppage" (eq. 50 as
     literally specified), "plain" (VP, no stoppage) or "linear-viscous".
     ``fill_length``: length of the initial ice field from the upstream end
-    (default: up to the boom). Returns a dict of measured numbers and arrays.
+    (default: up to the boom). ``kernel_truncation``: half-width T of the
+    square window of the Gaussian (eq. 17), in units of l (the paper: 2; here
+    3, pitfall 7 of the module docstring). Returns a dict of measured numbers
+    and arrays.
     """
     x_boom = length - boom_from_end
     fill = x_boom if fill_length is None else fill_length
@@ -106,7 +146,8 @@ def simulate_jam(*, length=5000.0, width=500.0, boom_from_end=500.0, current=0.6
     from riverice.integrators import INTEGRATORS
 
     sim = Simulation(
-        parcels, channel, law=the_law, integrator=INTEGRATORS.create(integrator, courant=courant),
+        parcels, channel, law=the_law, kernel=Gaussian(truncation=kernel_truncation),
+        integrator=INTEGRATORS.create(integrator, courant=courant),
         boundary=ImageBoundary(friction_coefficient=0.0, min_image_depth=min_image_depth),
         hydrodynamics=UniformCurrent((current, 0.0)), wall_standoff=wall_standoff,
         forces=ExternalForces(water_drag_coefficient=c_w), damping_time=damping_time,
@@ -127,9 +168,36 @@ def simulate_jam(*, length=5000.0, width=500.0, boom_from_end=500.0, current=0.6
                       current=current, c_w=c_w, friction_angle_deg=friction_angle_deg,
                       concentration=concentration, max_concentration=max_concentration,
                       fill_length=fill - fill_from, rest_speed=rest_speed)
+    out.update(force_residual(sim, out["x_head"], out["length_sim"], parcel_size))
     out.update(mass_change=float(sim.total_mass() / m0 - 1.0), wall_time=wall,
                history=np.asarray(history))
     return out
+
+
+def force_residual(sim: Simulation, x_head: float, length: float, parcel_size: float) -> dict:
+    """Unbalanced force at the final state, relative to the drag on a parcel at rest.
+
+    Evaluates the forces once more at the final positions (on a copy of the
+    state, so the run is not changed): ``a = a_internal + a_other + a_drag(V)``
+    (eqs. 20-21, 31-32), per parcel, divided by ``|a_drag(0)|`` = N rho C_w |V_w|^2 / M,
+    the load a parcel of the jam carries. Near 0 means the jam is in
+    equilibrium, not only held at V = 0 by the stoppage. Returns the rms and
+    the largest value over the jam body (as for the L2 error) and the largest
+    over all parcels, dimensionless.
+    """
+    saved = sim.state.copy()
+    try:
+        prob = sim.evaluate()
+        p = prob.parcels
+        a = prob.frozen_acceleration() + prob.drag_acceleration(p.velocity)
+        load = np.hypot(*prob.drag_acceleration(np.zeros_like(p.velocity)).T)
+        rel = np.hypot(a[:, 0], a[:, 1]) / load
+        xj = p.position[:, 0] - x_head
+        body = (xj >= parcel_size) & (xj <= length - parcel_size)
+    finally:
+        sim.state = saved
+    return dict(residual_rms=float(np.sqrt(np.mean(rel[body] ** 2))),
+                residual_max_body=float(rel[body].max()), residual_max=float(rel.max()))
 
 
 def measure_jam(sim: Simulation, *, width: float, parcel_size: float, x_boom: float,
@@ -217,13 +285,24 @@ def _plot(out_dir: Path, runs: dict, params: dict) -> Path:
 
 QUICK = dict(PAPER, length=1000.0, width=200.0, boom_from_end=100.0, parcel_size=25.0,
              fill_from=300.0, t_max=4000.0, courant=0.3)
-"""A configuration small enough for the test suite (192 parcels, ~1300 steps).
+"""A configuration small enough for the test suite (192 parcels, ~900 steps, ~40 s).
 
-The Courant number of eq. 36 is 0.3 here, not the paper's 1.0: at 1.0 the
-frozen (inviscid) parcels near the boom kept rattling at 2-10 cm/s (measured
-on this geometry: L2 4-5 %, length -5.7 %, not at rest after 6000 s); at 0.3
-95 % of the parcels are at rest by 5600 s (L2 3.7 %, length -5.0 %,
-toe +0.3 %), a few near the boom-bank corners still move at mm/s."""
+The Courant number of eq. 36 is 0.3 (here and in :func:`simulate_jam`), not
+the paper's 1.0: with the paper's 4l x 4l window, at 1.0 the parcels near the
+boom rattled at 2-10 cm/s, at 0.3 at 4-5 cm/s (the relay speed ``Delta a dt``
+of pitfall 7 falls with dt). With the 6l x 6l window the jam comes to rest
+(numbers in :data:`MEASURED`)."""
+
+MEASURED = (
+    "paper set-up (900 parcels of 50 m, Courant 0.3, 6l x 6l window): at rest (max speed "
+    "0.49 mm/s) at t = 14736 s, 2996 steps, 3067 s wall on a shared, heavily loaded machine "
+    "(~22 min CPU); L2 1.90 %, L-inf 2.81 %, length 801.1 m against 821.8 m (-2.5 %), toe "
+    "1.605 m against 1.621 m (-1.0 %), frozen sxx/P = -1, boom load 3.62 kN/m, force residual "
+    "rms 2.7 % (largest 8.6 %) of the drag load over the jam body, 898 of 900 parcels stopped. "
+    "With the paper's 4l x 4l window (same set-up, 6 h): L2 5.1 %, length -5.6 % (776 m), toe "
+    "-2.0 %, not at rest (max 4.9 cm/s), 4339 steps, 471 s wall."
+)
+"""Measured results of the full (paper) case, for the record (the quick report reruns QUICK)."""
 
 NON_PAPER = dict(current=0.8, t_io=0.3, c_w=0.015)
 """Parameters off the paper's values for the second check against eq. 47."""
@@ -234,8 +313,9 @@ def run(out_dir: Path, quick: bool = False, refine: bool = False) -> CaseResult:
 
     ``quick``: the :data:`QUICK` configuration; otherwise the paper's set-up
     (:data:`PAPER`). ``refine``: also the paper's set-up with 4x the parcels
-    (25 m parcels; slow). The non-paper check uses :data:`NON_PAPER` on the
-    quick geometry in both modes.
+    (25 m parcels; slow). The non-paper check (:data:`NON_PAPER`) and the run
+    with the paper's 4l x 4l window (pitfall 7) use the quick geometry in both
+    modes.
     """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -244,11 +324,14 @@ def run(out_dir: Path, quick: bool = False, refine: bool = False) -> CaseResult:
     main = runs["stoppage (-P I)"]
     runs["plain VP law"] = simulate_jam(**dict(base, law="plain"))
     alt = simulate_jam(**dict(QUICK, **NON_PAPER))
+    window2 = simulate_jam(**dict(QUICK, kernel_truncation=2.0))
     metrics = [
         Metric("relative L2 error of thickness over the jam body", main["l2"], 0.05,
                "issue 3 target (trial outside the project: ~2 %)"),
         Metric("jam length error |L/L_47 - 1|", abs(main["length_error"]), 0.05,
                "issue 3 target (trial: 2.5 %)"),
+        Metric("largest parcel speed at the end (rest criterion)", main["max_speed"], 5e-4,
+               "at rest: below the stop speed 0.5 mm/s of section 4 before t_max", unit="m/s"),
         Metric("relative L-infinity error of thickness over the body", main["linf"], 0.15,
                "local error near head/toe of an SPH profile with l = parcel size"),
         Metric("relative mass change", abs(main["mass_change"]), 1e-12,
@@ -257,54 +340,40 @@ def run(out_dir: Path, quick: bool = False, refine: bool = False) -> CaseResult:
                0.05, "same target for other parameters"),
         Metric("non-paper parameters: jam length error", abs(alt["length_error"]), 0.05,
                "same target for other parameters"),
+        Metric("non-paper parameters: largest speed at the end", alt["max_speed"], 5e-4,
+               "same rest criterion", unit="m/s"),
     ]
     runs_for_plot = dict(runs)
     if refine:
         runs_for_plot["4x parcels"] = simulate_jam(**dict(PAPER, parcel_size=25.0))
     fig = _plot(out_dir, runs_for_plot, base)
     notes = [f"configuration: {'QUICK' if quick else 'PAPER'} {base}",
-             "rest criterion: max speed < 0.5 mm/s, else the stated time t_max"]
-    for name, r in list(runs_for_plot.items()) + [("non-paper set", alt)]:
+             "rest criterion: max speed < 0.5 mm/s, else the stated time t_max",
+             "force residual: |a_internal + a_drag + a_other| at the final state over the drag "
+             "on a parcel at rest (rms over the jam body / largest over the body / largest)"]
+    extra = [("non-paper set", alt), ("paper's 4l x 4l window (T = 2), quick geometry", window2)]
+    for name, r in list(runs_for_plot.items()) + extra:
         notes.append(
             f"{name}: n = {r['n_parcels']}, L = {r['length_sim']:.1f} m (eq. 47: "
             f"{r['length_theory']:.1f} m, {100 * r['length_error']:+.1f} %; -P/2 theory "
             f"{r['length_half']:.1f} m), L2 = {100 * r['l2']:.2f} %, Linf = {100 * r['linf']:.2f}"
             f" %, toe {r['toe_sim']:.3f} m vs {r['toe_theory']:.3f} m, at rest: {r['at_rest']} "
             f"(max speed {1000 * r['max_speed']:.2f} mm/s at t = {r['sim_time']:.0f} s, "
-            f"{r['steps']} steps, {r['wall_time']:.0f} s wall), frozen sxx/P = "
-            f"{r['frozen_sxx_over_p']:.3f}, boom load {r['boom_load'] / 1000:.2f} kN/m")
+            f"{r['steps']} steps, {r['wall_time']:.0f} s wall), force residual "
+            f"{r['residual_rms']:.3f} / {r['residual_max_body']:.3f} / {r['residual_max']:.3f}, "
+            f"frozen sxx/P = {r['frozen_sxx_over_p']:.3f}, boom load "
+            f"{r['boom_load'] / 1000:.2f} kN/m")
     data = {name: {k: v for k, v in r.items() if np.isscalar(v)} for name, r in
-            list(runs_for_plot.items()) + [("non-paper set", alt)]}
+            list(runs_for_plot.items()) + extra}
     return CaseResult(metrics=metrics, figures=[fig], notes=notes, data=data)
 
 
-XFAIL_REASON = (
-    "re-measured after the ghost-state fix (Simulation takes Ghosts.refreshed, corner "
-    "images): paper set-up, Courant 0.3, 6 h: L2 5.1 %, length -5.6 % (776 m against 822 m), "
-    "toe -2.0 %, not at rest (max 4.9 cm/s), 4339 steps, 471 s wall; QUICK set-up at 4000 s: "
-    "L2 2.2 %, length -3.3 % (the quick run XPASSes). Earlier "
-    "measurements (issue 3 targets L2 <= 5 %, length within 5 %, at rest): paper set-up at Courant "
-    "1.0: L2 1.3 %, length -1.5 % when the jam had formed (t = 7600 s), then parcels near the "
-    "boom kept oscillating at 4-15 cm/s and ratcheted the jam denser: L2 7.1 %, length -6.9 % "
-    "at t = 14400 s, never at rest; QUICK set-up at Courant 0.3: L2 3.7 %, length -5.0 %, "
-    "95 % of parcels at rest, a few near the boom-bank corners still moving at mm/s; paper "
-    "set-up at Courant 0.3 (the case's default), 6 h: L2 5.3 %, length -5.7 % (775 m against "
-    "822 m), toe -0.9 %, L-inf 5.5 %, frozen from t ~ 11400 s on with 871 of 900 parcels "
-    "stopped, but 1-3 parcels near the boom-bank corners still moving at ~5 cm/s, so not "
-    "'at rest' by the 0.5 mm/s criterion; boom load 3.58 kN/m (drag balance 3.55). Non-paper "
-    "set on the QUICK geometry (V = 0.8 m/s, t_io = 0.3 m, C_w = 0.015) at 4000 s: L2 2.9 %, "
-    "length -0.5 %, toe -1.8 %, not at rest (max 6 cm/s). Plain capped law (no stoppage), "
-    "QUICK, 4000 s: L2 8.4 %, "
-    "length -7.0 %, still creeping (max 1.1 cm/s) towards the -P/2 jam (-19 %)"
-)
-
 CASE = Case(
     name="fig3_static_jam",
-    expected_failure=True,
-    xfail_reason=XFAIL_REASON,
     description="Static jam at a boom without bank friction (Fig. 3, section 4) against eq. 47: "
                 "width-averaged thickness profile, L2/Linf over the jam body, jam length, toe "
-                "thickness, mass; the plain capped law beside the stoppage; a non-paper set.",
+                "thickness, mass, rest and force residual; the plain capped law beside the "
+                "stoppage; a non-paper set; the paper's 4l x 4l window beside the 6l x 6l one.",
     function=run,
 )
 
