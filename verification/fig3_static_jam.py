@@ -66,7 +66,13 @@ remedied and tested:
    run beside the stoppage, with the -P/2 theory line in the plot); remedy:
    ``ViscousPlasticLaw(stoppage="isotropic")`` freezes -P I; tested in
    tests/test_simulation.py (sigma_c/P_c = -1 in a simulated jam) and
-   tests/test_fig3_static_jam.py.
+   tests/test_fig3_static_jam.py. With the 6l x 6l window the plain law's
+   run also meets the speed criterion (QUICK: at 1846 s, length +1.6 %): at
+   0.5 mm/s its strain rates (~ v / L ~ 2e-6 1/s) are still far above
+   Delta_min = 1e-7 1/s, so it is still plastic (stress near -P) and creeps;
+   it relaxes towards the -P/2 jam only over times ~ 1 / Delta_min
+   (pitfall 6). The speed criterion alone does not tell the two apart; the
+   stoppage's frozen sigma/P = -1 does.
 2. Zig-zag modes: invisible to eqs. 25-28 (tests/test_forces.py shows the
    gradient vanishing on a lattice); remedy :func:`riverice.forces.zigzag_damping`.
 3. l below the cross-channel spacing: eq. 42 gives a 1-D chain density 13 %
