@@ -306,7 +306,12 @@ MEASURED = (
     "1.605 m against 1.621 m (-1.0 %), frozen sxx/P = -1, boom load 3.62 kN/m, force residual "
     "rms 2.7 % (largest 8.6 %) of the drag load over the jam body, 898 of 900 parcels stopped. "
     "With the paper's 4l x 4l window (same set-up, 6 h): L2 5.1 %, length -5.6 % (776 m), toe "
-    "-2.0 %, not at rest (max 4.9 cm/s), 4339 steps, 471 s wall."
+    "-2.0 %, not at rest (max 4.9 cm/s), 4339 steps, 471 s wall. 4x the parcels: not run on "
+    "the paper set-up (3600 parcels of 25 m; ~8x the cost, past the time available); on the "
+    "QUICK geometry (768 parcels of 12.5 m against 192 of 25 m): at rest at t = 2894 s, 1821 "
+    "steps, 697 s wall; L2 3.65 % (2.10 % at 25 m), L-inf 5.3 % (2.8 %), length +2.2 % "
+    "(-0.1 %), toe -1.8 % (-2.8 %), force residual rms 3.5 % (2.4 %): within the targets, but "
+    "the error does not fall with the parcel size (why is not yet investigated)."
 )
 """Measured results of the full (paper) case, for the record (the quick report reruns QUICK)."""
 
