@@ -55,11 +55,13 @@ def test_fig3_and_fig4_are_the_papers_cases():
     assert (x1 - x0) / 50.0 * (500.0 / 50.0) == 900
     assert fig3["ice"]["bank_friction"] == 0.0
     assert fig4["ice"]["bank_friction"] == 1.04
-    assert fig4["options"]["simulation"] == {"wall_standoff": 0.0}
+    # the same physical set-up (the numerical options of the two cases may differ)
     fig4.data["ice"]["bank_friction"] = 0.0
-    fig4.data["scenario"] = fig3["scenario"]
-    del fig4.data["options"]["simulation"]
-    assert fig4.data == fig3.data
+    for section in ("geometry", "hydraulics", "ice"):
+        assert fig4.data[section] == fig3.data[section], section
+    # the fig3 scenario runs as the verification case does (docs: theory, pitfall 7)
+    assert fig3["options"]["kernel"] == {"truncation": 3.0}
+    assert fig3["time"]["courant"] == 0.3
 
 
 def test_empty_scenario_gets_every_default():

@@ -26,10 +26,15 @@ unknowns likewise; ``assembly="reference"`` builds both by ``scipy.sparse``
 products instead (:mod:`riverice.integrators.jacobian`; same numbers to
 round-off, tested).
 
-Only the time step changes: the steady state solves the same equations, so
-the jam at rest is the same as with the explicit scheme (tested, and measured
-on the Fig. 3 case). The step is eq. 36 with the acceleration ``a`` taken
-without its viscous part (the viscous part is implicit and imposes no limit).
+The steady state solves the same equations as the explicit scheme, so a state
+at rest is a rest state of both; the transient differs by the step's
+first-order error. What is measured: a viscous compaction agrees with the
+explicit scheme (tests/test_simulation.py), and on the drifting Fig. 3 ice the
+two differ by an amount that shrinks in proportion to the time step (observed
+order ~1, verification/fig3_integrators.py). That both schemes reach the same
+jam at rest from the same start is argued, not measured. The step is eq. 36
+with the acceleration ``a`` taken without its viscous part (the viscous part
+is implicit and imposes no limit).
 """
 
 from __future__ import annotations
