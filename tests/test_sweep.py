@@ -231,3 +231,99 @@ def test_scenario_member_runs_the_simulation(tmp_path):
     assert slow["max_boom_load"] > 0.0  # the jam pushes on the boom
     assert fast["retained"] is False and fast["passed_ice_volume"] > 0.0
     assert (tmp_path / "out" / members[0].name / "timeseries.nc").is_file()
+
+
+def _member_folder_run(path, member, folder, max_steps):
+    """Run ``member``'s scenario through the runner for ``max_steps`` steps (a member
+    stopped part-way)."""
+    from riverice.scenario import load_scenario
+    from riverice.scenario.runner import build_simulation, run_scenario
+    from riverice.sweep.metrics import RunMetrics
+
+    sc = load_scenario(path, [*member.overrides, f"time.max_steps={max_steps}"])
+    recorder = RunMetrics()
+
+    def build(scenario):
+        sim = build_simulation(scenario)
+        recorder.start(sim)
+        sim.processes = [*getattr(sim, "processes", []), recorder]
+        return sim
+
+    return run_scenario(sc, folder, progress=False, figures=False, build=build)
+
+
+def test_scenario_member_resumes_from_its_checkpoint(tmp_path):
+    """A member stopped part-way is continued from its checkpoint by the runner's loop and
+    ends exactly where an uninterrupted member ends (metrics and final state)."""
+    pytest.importorskip("riverice.simulation")
+    import numpy as np
+
+    from riverice.sweep import ScenarioMember
+
+    path = tmp_path / "small.toml"
+    path.write_text(SMALL_RUN.replace("checkpoint_interval = 240.0", "checkpoint_interval = 60.0"))
+    member = sweep_members([parse_vary("processes.entrainment=true")])[0]
+    fresh_dir, resumed_dir = tmp_path / "fresh", tmp_path / "resumed"
+    fresh_dir.mkdir()
+    fresh = ScenarioMember(path)(member, fresh_dir)
+    assert fresh["resumed_from_step"] == 0
+    part = _member_folder_run(path, member, resumed_dir, 7)
+    assert part.steps == 7 and part.time < 240.0
+    resumed = ScenarioMember(path)(member, resumed_dir)
+    assert resumed["resumed_from_step"] == part.steps
+    for key in ("max_boom_load", "max_thickness", "passed_ice_volume", "retained"):
+        assert repr(resumed[key]) == repr(fresh[key]), key
+    from riverice.io.checkpoint import latest_checkpoint, load_checkpoint
+
+    a = load_checkpoint(latest_checkpoint(fresh_dir / "checkpoints"))["simulation"]
+    b = load_checkpoint(latest_checkpoint(resumed_dir / "checkpoints"))["simulation"]
+    assert a.state.step_count == b.state.step_count
+    np.testing.assert_array_equal(a.parcels.position, b.parcels.position)
+
+
+class _FailsAtStep:
+    """A process that raises inside the runner's loop at a given step."""
+
+    def __init__(self, step):
+        self.step = step
+
+    def __call__(self, sim):
+        if sim.state.step_count >= self.step:
+            raise FloatingPointError("injected failure")
+
+
+def _failing_member(path):
+    def run(member, folder):
+        from riverice.scenario import load_scenario
+        from riverice.scenario.runner import build_simulation, run_scenario
+
+        def build(scenario):
+            sim = build_simulation(scenario)
+            sim.processes = [*getattr(sim, "processes", []), _FailsAtStep(3)]
+            return sim
+
+        run_scenario(load_scenario(path, member.overrides), folder, progress=False,
+                     figures=False, build=build)
+        return {}
+
+    return run
+
+
+def test_member_failure_inside_the_loop_is_diagnosed_in_its_folder(tmp_path):
+    """A member whose run fails inside the runner's loop: the runner's diagnosis
+    (FAILED.txt and a failure snapshot) and the sweep's FAILED.json in the member
+    folder, the member reported as failed with that diagnosis in the summary."""
+    pytest.importorskip("riverice.simulation")
+    path = tmp_path / "small.toml"
+    path.write_text(SMALL_RUN)
+    members = sweep_members([parse_vary("hydraulics.current_u=0.5")])
+    result = run_sweep(members, _failing_member(path), tmp_path / "out", processes=False)
+    folder = tmp_path / "out" / members[0].name
+    assert result.results[0].status == "failed"
+    assert "run failed at step 3" in result.results[0].error
+    assert "injected failure" in (folder / "FAILED.txt").read_text()
+    assert list((folder / "snapshots").glob("failure_*.nc"))
+    assert json.loads((folder / FAILED_MARKER).read_text())["error"].startswith(
+        "SimulationFailure")
+    rows = list(csv.DictReader(open(result.summary_csv)))
+    assert rows[0]["status"] == "failed" and "run failed at step 3" in rows[0]["error"]

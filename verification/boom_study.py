@@ -29,6 +29,7 @@ The reach is a reconstruction (see verification/missouri_reach.py).
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import math
 import os
@@ -61,6 +62,7 @@ class Timed:
         self.seconds: dict[str, float] = {}
 
     def wrap(self, name: str, fn):
+        @functools.wraps(fn)  # keeps the signature (the runner looks for ``max_dt``)
         def timed(*args, **kwargs):
             t0 = time.perf_counter()
             try:
@@ -96,7 +98,6 @@ def build(params: reach.ReachParameters, *, spacing: float = 50.0, n_across: int
     converged, steps, residual = reach.spin_up(hydro, max_time=spin_up_hours * HOUR)
     spin_wall = time.perf_counter() - t0
     hydro.time = 0.0
-    _hold_water_step(hydro)
     left, right, boom_line = reach.banks_and_boom(params, stations=n_along + 1)
     channel = Channel(left, right, [Boom(boom_line, name="RM16", n_bins=10)])
     empty = Parcels.from_arrays(np.zeros((0, 2)), np.zeros(0), np.zeros(0), np.zeros(0),
@@ -108,7 +109,7 @@ def build(params: reach.ReachParameters, *, spacing: float = 50.0, n_across: int
         boundary=ImageBoundary(friction_coefficient=bank_friction),
         hydrodynamics=hydro,
         forces=ExternalForces(water_drag_coefficient=0.02, bed_friction_coefficient=bed_friction),
-        inflow=inflow, damping_time=60.0,
+        inflow=inflow, damping_time=60.0, coupling_interval=coupling_interval,
     )
     profile_s = np.linspace(0.0, params.length, 226)
     centre = _centre_points(params, profile_s)
@@ -128,41 +129,6 @@ def build(params: reach.ReachParameters, *, spacing: float = 50.0, n_across: int
         hydro.step = timer.wrap("hydrodynamics: water steps", hydro.step)
         sim.step = timer.wrap("total step", sim.step)
     return sim, hydro, info
-
-
-def _hold_water_step(hydro, margin: float = 0.7) -> None:
-    """Work around a time-step ratchet in ``FiniteElementShallowWater.run`` (reported).
-
-    ``run`` shortens its last step to land on the coupling time and then keeps
-    the shortened step as its "previous step" for the next call, so with one
-    call per ice step the water step shrinks call after call (measured on this
-    reach: 36 water steps per 60 s at the first call, 675 at the twelfth, the
-    stability limit staying at 1.93 s). Here each coupling call transfers the
-    ice cover, then fixes the water step at ``margin`` x the stability limit of
-    the new state; should the limit fall below that step within the call, the
-    step is halved and the call continues (``step`` checks before it changes
-    anything). Same arithmetic as ``advance`` otherwise.
-    """
-    import riverice.hydro.fem as fem
-
-    def advance_with_fixed_step(dt, parcels=None):
-        if parcels is not None:
-            hydro.set_ice_cover(fem.ice_cover_from_parcels(
-                hydro.mesh, parcels, max_concentration=hydro.max_concentration))
-        hydro.fixed_time_step = None
-        hydro.fixed_time_step = margin * hydro.stable_time_step()
-        until = hydro.time + dt
-        for _ in range(20):
-            try:
-                hydro.run(until)
-                return
-            except ValueError as exc:
-                if "stability limit" not in str(exc):
-                    raise
-                hydro.fixed_time_step *= 0.5
-        hydro.run(until)
-
-    hydro.advance = advance_with_fixed_step
 
 
 def _centre_points(params, s):
@@ -203,54 +169,178 @@ class Recorder:
             self._next += self.every
 
 
-def run_case(params: reach.ReachParameters, hours: float, out: Path, *,
+class _ProfileFrom:
+    """Observer: switch the profiler on once the simulated time passes ``start`` (s)."""
+
+    def __init__(self, profiler, start: float) -> None:
+        self.profiler = profiler
+        self.start = start
+        self.on = False
+
+    def __call__(self, sim) -> None:
+        if not self.on and sim.time >= self.start:
+            self.profiler.enable()
+            self.on = True
+
+
+def study_scenario(hours: float, overrides=()) -> Any:
+    """The ``missouri`` built-in scenario with ``time.end = hours`` and ``overrides``.
+
+    Its data drive a study run: flows and n_i (``hydraulics.*``), the ice
+    (``ice.*``), the processes (``processes.*``), the coupling interval and the
+    output and checkpoint intervals (``time.*``, ``output.*``); the mesh is the
+    reconstructed reach of ``missouri_reach`` (not the scenario's plane bed).
+    """
+    from riverice.scenario import load_scenario
+
+    return load_scenario("missouri", [f"time.end={hours * HOUR!r}", "ice.initial_cover=false",
+                                      "output.figures=false", *overrides])
+
+
+def _params_of(data) -> reach.ReachParameters:
+    from dataclasses import replace
+
+    h = data["hydraulics"]
+    return replace(reach.ReachParameters(), discharge=float(h["discharge"]),
+                   manning_ice=float(h["manning_ice"]))
+
+
+class _WallLimit:
+    """Observer: stop the run (``_WallLimitReached``) after ``seconds`` of wall time."""
+
+    def __init__(self, seconds: float) -> None:
+        self.seconds = seconds
+        self.t0 = time.perf_counter()
+
+    def __call__(self, sim) -> None:
+        if time.perf_counter() - self.t0 > self.seconds:
+            raise _WallLimitReached(f"wall-time limit of {self.seconds:g} s reached")
+
+
+class _WallLimitReached(RuntimeError):
+    pass
+
+
+def run_case(params: reach.ReachParameters | None, hours: float, out: Path, *,
              entrainment: bool = False, erosion: bool = False, boom_limit: float | None = None,
-             profile: bool = False, figures: bool = True, max_wall: float = math.inf,
+             profile: bool = False, profile_from: float = 0.0, figures: bool = True,
+             max_wall: float = math.inf, overrides=(), resume: bool = False,
              **build_kw) -> dict[str, Any]:
     """Run one case for ``hours`` simulated hours; write figures and results.json to ``out``.
 
-    ``max_wall``: stop (and report what was reached) after this many seconds of wall time.
+    The run goes through the scenario runner's loop
+    (:func:`riverice.scenario.runner.run_loop`: the processes, the state checks
+    and failure diagnosis with ``FAILED.txt``, snapshots, ``timeseries.nc``,
+    checkpoints in ``out/checkpoints``) with the ``missouri`` scenario's data
+    (:func:`study_scenario`). ``params``: None = from the scenario data (the
+    discharge and n_i there); ``entrainment``, ``erosion``, ``boom_limit`` are
+    turned into ``processes.*`` overrides. ``resume``: continue from the newest
+    checkpoint in ``out`` (the scenario, the study's recorders and timers come
+    from the checkpoint). ``max_wall``: stop (and report what was reached) after
+    this many seconds of wall time.
     """
+    import pickle
+
+    from riverice.io.checkpoint import latest_checkpoint, load_checkpoint
+    from riverice.observers import restore_observers
+    from riverice.scenario.build import build_processes
+    from riverice.scenario.runner import SimulationFailure, make_observers, run_loop
+
     out.mkdir(parents=True, exist_ok=True)
-    timer = Timed()
     t_build = time.perf_counter()
-    sim, hydro, info = build(params, timer=timer, **build_kw)
+    if resume:
+        payload = load_checkpoint(latest_checkpoint(out / "checkpoints"))
+        sim, data = payload["simulation"], payload["scenario"]
+        data["time"]["end"] = hours * HOUR
+        study = sim.study
+        with open(out / "study_info.pkl", "rb") as fh:
+            info = pickle.load(fh)
+    else:
+        procs = [f"processes.entrainment={str(bool(entrainment)).lower()}",
+                 f"processes.erosion={str(bool(erosion)).lower()}",
+                 f"processes.boom_limit={float(boom_limit or 0.0)!r}"]
+        sc = study_scenario(hours, [*procs, *overrides])
+        data = sc.data
+        sc.write(out / "scenario.toml")
+        params = _params_of(data) if params is None else params
+        timer = Timed()
+        ice = data["ice"]
+        kw = dict(parcel_size=ice["parcel_size"], t_io=ice["inflow_thickness"],
+                  inflow_concentration=ice["inflow_concentration"],
+                  bank_friction=ice["bank_friction"],
+                  coupling_interval=data["hydraulics"]["coupling_interval"])
+        kw.update(build_kw)
+        sim, hydro, info = build(params, timer=timer, **kw)
+        info["params"] = params
+        info["build_kw"] = kw
+        with open(out / "study_info.pkl", "wb") as fh:
+            pickle.dump(info, fh)
+        snap_times = [h * HOUR for h in (8.0, 10.0, 14.0) if h <= hours + 1e-9]
+        metrics = RunMetrics()
+        rec = Recorder(snap_times)
+        metrics.start(sim)
+        # the scenario's processes, then the study's recorders: all in sim.processes, so
+        # that a checkpoint holds their state (the runner applies them after every step)
+        sim.processes = [*build_processes(data), metrics, rec]
+        sim.study = {"timer": timer, "metrics": metrics, "recorder": rec,
+                     "wall_s": 0.0, "cpu_s": 0.0}
+        study = sim.study
+    params = info["params"]
+    build_kw = info["build_kw"]
+    timer, metrics, rec = study["timer"], study["metrics"], study["recorder"]
+    processes = [pr for pr in sim.processes if pr is not metrics and pr is not rec]
+    if hours * HOUR not in rec.snapshot_times:
+        rec.snapshot_times.append(hours * HOUR)
     build_wall = time.perf_counter() - t_build
-    processes = [Entrainment(enabled=entrainment), UnderIceErosion(enabled=erosion),
-                 BoomLimit(enabled=boom_limit is not None,
-                           design_load=boom_limit if boom_limit else 1.0)]
-    metrics = RunMetrics()
-    snap_times = [h * HOUR for h in (8.0, 10.0, 14.0) if h <= hours + 1e-9]
-    if hours * HOUR not in snap_times:
-        snap_times.append(hours * HOUR)
-    rec = Recorder(snap_times)
-    metrics.start(sim)
-    observers = [*processes, metrics, rec]
-    t0 = time.perf_counter()
+    observers = make_observers(data, out, progress=False)
+    if resume:
+        restore_observers(observers, payload["observers"])
     profiler = None
     if profile:
-        from pyinstrument import Profiler
+        import cProfile
 
-        profiler = Profiler()
-        profiler.start()
+        profiler = cProfile.Profile()
+        if profile_from <= 0.0:
+            profiler.enable()
+        else:  # profile only the slice after ``profile_from`` hours (e.g. the jam phase)
+            observers.append(_ProfileFrom(profiler, profile_from * HOUR))
+    if math.isfinite(max_wall):
+        observers.append(_WallLimit(max_wall))
+    t0, c0 = time.perf_counter(), time.process_time()
     error = ""
     try:
-        sim.run(hours * HOUR, observers=observers,
-                stop_when=lambda s: time.perf_counter() - t0 > max_wall)
-    except Exception as exc:  # keep what was obtained; report the failure
-        error = f"{type(exc).__name__}: {exc}"
+        run_loop(sim, data, out, observers)
+    except _WallLimitReached:
+        pass
+    except SimulationFailure as exc:  # keep what was obtained; report the failure
+        error = f"SimulationFailure: {exc}"
     wall = time.perf_counter() - t0
+    study["wall_s"] += wall
+    study["cpu_s"] += time.process_time() - c0
+    wall_total, cpu_total = study["wall_s"], study["cpu_s"]
     rec.snapshot_times.append(sim.time)  # the final state is always mapped
     rec(sim)
     if profiler is not None:
-        profiler.stop()
-        (out / "profile.txt").write_text(profiler.output_text(unicode=False, color=False))
-    boom = sim.channel.booms[0] if sim.channel.booms else processes[2].removed_booms[0]
+        import io
+        import pstats
+
+        profiler.disable()
+        profiler.dump_stats(out / "profile.pstats")
+        text = io.StringIO()
+        stats = pstats.Stats(profiler, stream=text).sort_stats("cumulative")
+        stats.print_stats(60)
+        stats.sort_stats("tottime").print_stats(40)
+        (out / "profile.txt").write_text(text.getvalue())
+    hydro = sim.hydrodynamics
+    limit = next((pr for pr in processes if isinstance(pr, BoomLimit)), None)
+    removed_booms = limit.removed_booms if limit is not None else []
+    boom = sim.channel.booms[0] if sim.channel.booms else removed_booms[0]
     times, loads = boom.load_series()
     centre = _centre_points(params, info["profile_s"])
     stage_ice = hydro.sample(centre, sim.time).eta.copy()
-    passed = sum(pr.removed_mass for pr in processes[:2]) / sim.rho_ice
-    m = metrics.result(sim, passed_by_processes=passed, extra_booms=processes[2].removed_booms)
+    passed = sum(pr.removed_mass for pr in processes
+                 if isinstance(pr, Entrainment | UnderIceErosion)) / sim.rho_ice
+    m = metrics.result(sim, passed_by_processes=passed, extra_booms=removed_booms)
     # static jam check: toe thickness = mean thickness of parcels within 2 parcel sizes of the boom
     p = sim.parcels
     size = build_kw.get("parcel_size", 50.0)
@@ -263,23 +353,29 @@ def run_case(params: reach.ReachParameters, hours: float, out: Path, *,
     final_mean = float(np.mean(mean_load[-max(1, len(mean_load) // 20):])) if loads.size else 0.0
     static = static_boom_load(toe) if math.isfinite(toe) else float("nan")
     split = dict(timer.seconds)
-    total = split.get("total step", wall)
+    total = split.get("total step", wall_total)
     hyd = split.get("hydrodynamics: water steps", 0.0)
     cpl = split.get("coupling: parcels -> nodes", 0.0) + split.get(
         "coupling: sample water at parcels", 0.0)
+    removed = {pr.name: pr.removed_mass / sim.rho_ice for pr in processes}
     results = {
         "what_ran": {"hours_requested": hours, "max_wall_s": max_wall,
                      "stopped_by_wall_limit": bool(sim.time < hours * HOUR - 1e-6
                                                    and not error),
-                     "entrainment": entrainment, "erosion": erosion,
-                     "boom_limit_N_per_m": boom_limit, **{k: v for k, v in build_kw.items()}},
+                     "processes": dict(data["processes"]),
+                     "discharge": params.discharge, "manning_ice": params.manning_ice,
+                     "coupling_interval_s": data["hydraulics"]["coupling_interval"],
+                     "resumed": resume, **{k: v for k, v in build_kw.items()}},
         "error": error,
         "simulated_time_s": sim.time, "steps": sim.step_count,
-        "wall_time_run_s": wall, "wall_time_build_and_spin_up_s": build_wall,
+        "water_steps": int(getattr(hydro, "steps", -1)),
+        "wall_time_run_s": wall_total, "cpu_time_run_s": cpu_total,
+        "wall_time_build_and_spin_up_s": build_wall,
         "spin_up": info["spin_up"], "mesh_nodes": info["mesh_nodes"],
         "peak_parcels": rec.peak_parcels, "final_parcels": int(p.n),
         "time_split_s": {"ice (SPH step minus water and coupling)": total - hyd - cpl,
                          "hydrodynamics (FE water steps)": hyd, "coupling": cpl,
+                         "outside the step (processes, observers, output)": wall_total - total,
                          "details": split},
         "metrics": m,
         "max_boom_load_bin_N_per_m": m["max_boom_load"],
@@ -292,8 +388,7 @@ def run_case(params: reach.ReachParameters, hours: float, out: Path, *,
         "stage_rise_profile_max_m": float(np.max(stage_ice - info["ice_free_stage"])),
         "mass_out_kg": sim.state.mass_out, "mass_in_kg": sim.state.mass_in,
         "process_events": {pr.name: pr.events[:20] for pr in processes},
-        "process_removed_volume_m3": {pr.name: pr.removed_mass / sim.rho_ice
-                                      for pr in processes},
+        "process_removed_volume_m3": removed,
     }
     (out / "results.json").write_text(json.dumps(_clean(results), indent=2))
     np.savez(out / "series.npz", load_times=times, loads=loads, series=np.array(rec.series),
@@ -416,9 +511,13 @@ def _figures(out, params, rec, times, loads, info, stage_ice, sim) -> None:
 class BoomStudyMember:
     """Sweep member: one coupled run of the reach (``riverice.sweep`` member protocol).
 
-    Keys understood in the member's parameters: ``hydraulics.discharge`` (m^3/s),
-    ``hydraulics.manning_ice``, ``processes.entrainment`` / ``processes.erosion``
-    (bool), ``processes.boom_limit`` (design load N/m, 0 = 100 % effective).
+    The member's parameters are ``missouri`` scenario keys (``hydraulics.discharge``,
+    ``hydraulics.manning_ice``, ``processes.entrainment``, ``processes.erosion``,
+    ``processes.boom_limit`` (design load N/m, 0 = 100 % effective), ...), applied
+    as overrides; the run goes through the scenario runner's loop (:func:`run_case`),
+    so a member has the snapshots, time series, checkpoints and ``FAILED.txt`` of
+    any scenario run. A member that failed or was stopped part-way is resumed
+    from its newest checkpoint when the sweep is re-run.
     """
 
     def __init__(self, hours: float, max_wall: float = math.inf, **build_kw) -> None:
@@ -427,24 +526,20 @@ class BoomStudyMember:
         self.build_kw = build_kw
 
     def __call__(self, member, folder):
-        from dataclasses import replace
-
-        kv = member.as_dict()
-        params = replace(reach.ReachParameters(),
-                         discharge=float(kv.get("hydraulics.discharge", 566.0)),
-                         manning_ice=float(kv.get("hydraulics.manning_ice", 0.02)))
-        limit = float(kv.get("processes.boom_limit", 0.0))
-        res = run_case(params, self.hours, Path(folder),
-                       entrainment=bool(kv.get("processes.entrainment", False)),
-                       erosion=bool(kv.get("processes.erosion", False)),
-                       boom_limit=limit if limit > 0 else None, max_wall=self.max_wall,
-                       **self.build_kw)
+        folder = Path(folder)
+        resume = any((folder / "checkpoints").glob("checkpoint_*.pkl"))
+        res = run_case(None, self.hours, folder, max_wall=self.max_wall, resume=resume,
+                       overrides=list(member.overrides), **self.build_kw)
         if res["error"]:
             raise RuntimeError(res["error"])
+        if res["what_ran"]["stopped_by_wall_limit"]:
+            raise RuntimeError(f"stopped by the wall-time limit at t = {res['simulated_time_s']:g}"
+                               " s (re-run the sweep to resume from the checkpoint)")
         m = dict(res["metrics"])
         m["toe_thickness"] = res["toe_thickness_m"]
-        m["entrained_m3"] = res["process_removed_volume_m3"]["entrainment"]
-        m["eroded_m3"] = res["process_removed_volume_m3"]["erosion"]
+        removed = res["process_removed_volume_m3"]
+        m["entrained_m3"] = removed.get("entrainment", 0.0)
+        m["eroded_m3"] = removed.get("erosion", 0.0)
         m["wall_time_run"] = res["wall_time_run_s"]
         return m
 
@@ -458,19 +553,27 @@ def main(argv=None) -> int:
     ap.add_argument("--n-across", type=int, default=8)
     ap.add_argument("--spin-up-hours", type=float, default=4.0)
     ap.add_argument("--profile", action="store_true")
+    ap.add_argument("--profile-from", type=float, default=0.0,
+                    help="with --profile: profile only after this many simulated hours")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--boom-limits", default="0",
                     help="comma-separated design loads of the boom, N/m (0 = 100 %% effective)")
     ap.add_argument("--discharges", default="566,850", help="comma-separated, m^3/s")
     ap.add_argument("--max-wall", type=float, default=math.inf,
                     help="stop a run after this many wall-clock seconds (results still written)")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="override a key of the missouri scenario (e.g. "
+                         "hydraulics.coupling_interval=60); repeatable")
+    ap.add_argument("--resume", action="store_true",
+                    help="base: continue the run in --out from its newest checkpoint")
     ap.add_argument("--out", type=Path, default=Path("boom-study-output"))
     args = ap.parse_args(argv)
     kw = dict(parcel_size=args.parcel_size, spacing=args.spacing, n_across=args.n_across,
               spin_up_hours=args.spin_up_hours)
     if args.case == "base":
-        res = run_case(reach.ReachParameters(), args.hours, args.out, profile=args.profile,
-                       max_wall=args.max_wall, **kw)
+        res = run_case(None, args.hours, args.out, profile=args.profile,
+                       profile_from=args.profile_from, max_wall=args.max_wall,
+                       overrides=args.set, resume=args.resume, **kw)
         print(json.dumps(_clean({k: v for k, v in res.items() if k != "process_events"}),
                          indent=2))
         return 0 if not res["error"] else 3
@@ -481,6 +584,7 @@ def main(argv=None) -> int:
     os.environ["PYTHONPATH"] = os.pathsep.join(
         [here, *[p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]])
     members = sweep_members([
+        *[parse_vary(item) for item in args.set],
         parse_vary(f"hydraulics.discharge={args.discharges}"),
         parse_vary("processes.entrainment=true"),
         parse_vary("processes.erosion=true"),

@@ -151,29 +151,49 @@ class ScenarioMember:
         """Run the member; return its metrics (SI units).
 
         The run is :func:`riverice.scenario.runner.run_scenario` (snapshots,
-        time series, checkpoints, figures, the scenario's ``[processes]``) with a
+        time series, checkpoints, figures, the scenario's ``[processes]``, the
+        failure diagnosis with ``FAILED.txt``) with a
         :class:`~riverice.sweep.metrics.RunMetrics` appended to the
-        simulation's processes, so it sees the state after every step.
+        simulation's processes, so it sees the state after every step and its
+        state is part of every checkpoint. A member folder that already holds
+        a checkpoint (a member killed or failed part-way) is continued from the
+        newest one with :func:`riverice.scenario.runner.resume_run` to the
+        member's ``time.end``; the metrics then say from which step
+        (``resumed_from_step``, 0 for a fresh run).
         """
-        from riverice.scenario.runner import build_simulation, run_scenario
+        from riverice.io.checkpoint import latest_checkpoint
+        from riverice.scenario.runner import build_simulation, resume_run, run_scenario
         from riverice.sweep.metrics import RunMetrics, simulation_metrics
 
         sc = _load(self.source, self.overrides, member)
-        recorder = RunMetrics()
+        folder = Path(folder)
+        resumed_from = 0
+        checkpoints = folder / "checkpoints"
+        if checkpoints.is_dir() and any(checkpoints.glob("checkpoint_*.pkl")):
+            # checkpoint_<step>.pkl (riverice.io.checkpoint)
+            resumed_from = int(latest_checkpoint(checkpoints).stem.rsplit("_", 1)[-1])
+            result = resume_run(folder, end=sc["time"]["end"],
+                                max_steps=sc["time"]["max_steps"], progress=False)
+            sim = result.simulation
+            recorder = next(p for p in sim.processes if isinstance(p, RunMetrics))
+        else:
+            recorder = RunMetrics()
 
-        def build(scenario):
-            sim = build_simulation(scenario)
-            recorder.start(sim)
-            procs = getattr(sim, "processes", None)
-            if procs is None:
-                sim.processes = procs = []
-            procs.append(recorder)
-            return sim
+            def build(scenario):
+                sim = build_simulation(scenario)
+                recorder.start(sim)
+                procs = getattr(sim, "processes", None)
+                if procs is None:
+                    sim.processes = procs = []
+                procs.append(recorder)
+                return sim
 
-        result = run_scenario(sc, folder, progress=False, build=build)
-        sim = result.simulation
+            result = run_scenario(sc, folder, progress=False, build=build)
+            sim = result.simulation
         fn = self.metrics or simulation_metrics
-        return fn(sim, sc, recorder)
+        metrics = dict(fn(sim, sc, recorder))
+        metrics["resumed_from_step"] = resumed_from
+        return metrics
 
 
 #: ``riverice sweep --member`` choices: name -> class taking (source, overrides).
