@@ -98,6 +98,7 @@ def build(params: reach.ReachParameters, *, spacing: float = 50.0, n_across: int
     converged, steps, residual = reach.spin_up(hydro, max_time=spin_up_hours * HOUR)
     spin_wall = time.perf_counter() - t0
     hydro.time = 0.0
+    _hold_water_step(hydro)
     left, right, boom_line = reach.banks_and_boom(params, stations=n_along + 1)
     channel = Channel(left, right, [Boom(boom_line, name="RM16", n_bins=10)])
     empty = Parcels.from_arrays(np.zeros((0, 2)), np.zeros(0), np.zeros(0), np.zeros(0),
@@ -129,6 +130,58 @@ def build(params: reach.ReachParameters, *, spacing: float = 50.0, n_across: int
         hydro.step = timer.wrap("hydrodynamics: water steps", hydro.step)
         sim.step = timer.wrap("total step", sim.step)
     return sim, hydro, info
+
+
+def _hold_water_step(hydro, margin: float = 0.7, refresh: int = 10) -> None:
+    """Water stepping of a coupling call: after the ice cover is transferred, steps of
+    ``margin`` x the stability limit, the limit re-evaluated every ``refresh`` steps.
+
+    The model's own stepping (``FiniteElementShallowWater.run``: 0.9 x a limit
+    re-evaluated every 10 steps, the evaluation not tied to a change of the ice
+    cover) drives the depth on the reconstructed bar negative at t = 3.9 h of
+    the base run (``NegativeDepthError`` at x, y = 6520, 645 m): a new ice cover
+    can lower the limit by two orders of magnitude (measured: from 1.3 s to
+    0.011 s, a node whose lower layer becomes thin while its discharge is still
+    that of open water) and the stale limit is used for up to 10 steps. Here
+    the limit is evaluated right after the transfer. The previous version of
+    this function held that first step for the whole call, so a transient
+    spike made every water step of the call 100 times too short (measured: one
+    13-s call in 4 took 1744 water steps instead of 15; most of the hydro time
+    of the jam phase); re-evaluating every ``refresh`` steps lets the step grow
+    back as soon as the spike has passed. Each change of the step restarts the
+    leapfrog with a forward-Euler step (at most one in ``refresh``). Should
+    the limit fall below the step within a chunk, the step is halved (``step``
+    checks before it changes anything).
+    """
+    import riverice.hydro.fem as fem
+
+    def advance_in_chunks(dt, parcels=None):
+        if parcels is not None:
+            hydro.set_ice_cover(fem.ice_cover_from_parcels(
+                hydro.mesh, parcels, max_concentration=hydro.max_concentration))
+        until = hydro.time + dt
+        tol = 1e-12 * max(1.0, abs(until))
+        while until - hydro.time > tol:
+            hydro.fixed_time_step = None
+            step = margin * hydro.stable_time_step()
+            remaining = until - hydro.time
+            # land on ``until`` in equal steps when it is within reach of this chunk
+            chunk = remaining if remaining <= refresh * step * (1 + 1e-9) else refresh * step
+            hydro.fixed_time_step = chunk / max(1, math.ceil(chunk / step * (1 - 1e-9)))
+            for _ in range(20):
+                try:
+                    hydro.run(hydro.time + chunk)
+                    break
+                except ValueError as exc:
+                    if "stability limit" not in str(exc):
+                        raise
+                    hydro.fixed_time_step *= 0.5
+                    chunk = min(chunk, until - hydro.time)
+            else:
+                hydro.run(hydro.time + chunk)
+        hydro.fixed_time_step = None
+
+    hydro.advance = advance_in_chunks
 
 
 def _centre_points(params, s):
