@@ -194,8 +194,9 @@ def _centre_points(params, s):
 class Recorder:
     """Observer: snapshots at given times, grounded area and parcel count over time."""
 
-    def __init__(self, snapshot_times, every: float = 120.0) -> None:
+    def __init__(self, snapshot_times, every: float = 120.0, profile_points=None) -> None:
         self.snapshot_times = sorted(snapshot_times)
+        self.profile_points = profile_points
         self.snapshots: dict[float, dict[str, np.ndarray]] = {}
         self.every = every
         self._next = 0.0
@@ -212,6 +213,9 @@ class Recorder:
                 self.snapshots[ts] = {"x": p.position[:, 0].copy(), "y": p.position[:, 1].copy(),
                                       "t": p.thickness.copy(), "grounded": p.grounded.copy(),
                                       "time": sim.time}
+                if self.profile_points is not None:  # water-surface profile (Fig. 10)
+                    self.snapshots[ts]["eta"] = sim.hydrodynamics.sample(
+                        self.profile_points, sim.time).eta.copy()
         if sim.time >= self._next:
             if int(self._next) % 600 == 0:
                 print(f"t = {sim.time / HOUR:6.2f} h  parcels {p.n:5d}  steps {sim.step_count}  "
@@ -223,15 +227,15 @@ class Recorder:
 
 
 class _ProfileFrom:
-    """Observer: switch the profiler on once the simulated time passes ``start`` (s)."""
+    """Observer: switch the profiler on once the simulated time passes ``from_time`` (s)."""
 
-    def __init__(self, profiler, start: float) -> None:
+    def __init__(self, profiler, from_time: float) -> None:
         self.profiler = profiler
-        self.start = start
+        self.from_time = from_time  # not ``start``: the runner calls an observer's start()
         self.on = False
 
     def __call__(self, sim) -> None:
-        if not self.on and sim.time >= self.start:
+        if not self.on and sim.time >= self.from_time:
             self.profiler.enable()
             self.on = True
 
@@ -278,7 +282,7 @@ def run_case(params: reach.ReachParameters | None, hours: float, out: Path, *,
              entrainment: bool = False, erosion: bool = False, boom_limit: float | None = None,
              profile: bool = False, profile_from: float = 0.0, figures: bool = True,
              max_wall: float = math.inf, overrides=(), resume: bool = False,
-             **build_kw) -> dict[str, Any]:
+             resume_max_steps: int = 0, **build_kw) -> dict[str, Any]:
     """Run one case for ``hours`` simulated hours; write figures and results.json to ``out``.
 
     The run goes through the scenario runner's loop
@@ -289,7 +293,8 @@ def run_case(params: reach.ReachParameters | None, hours: float, out: Path, *,
     discharge and n_i there); ``entrainment``, ``erosion``, ``boom_limit`` are
     turned into ``processes.*`` overrides. ``resume``: continue from the newest
     checkpoint in ``out`` (the scenario, the study's recorders and timers come
-    from the checkpoint). ``max_wall``: stop (and report what was reached) after
+    from the checkpoint; ``time.max_steps`` becomes ``resume_max_steps``, 0 = no
+    limit). ``max_wall``: stop (and report what was reached) after
     this many seconds of wall time.
     """
     import pickle
@@ -305,6 +310,7 @@ def run_case(params: reach.ReachParameters | None, hours: float, out: Path, *,
         payload = load_checkpoint(latest_checkpoint(out / "checkpoints"))
         sim, data = payload["simulation"], payload["scenario"]
         data["time"]["end"] = hours * HOUR
+        data["time"]["max_steps"] = int(resume_max_steps)
         study = sim.study
         with open(out / "study_info.pkl", "rb") as fh:
             info = pickle.load(fh)
@@ -330,7 +336,7 @@ def run_case(params: reach.ReachParameters | None, hours: float, out: Path, *,
             pickle.dump(info, fh)
         snap_times = [h * HOUR for h in (8.0, 10.0, 14.0) if h <= hours + 1e-9]
         metrics = RunMetrics()
-        rec = Recorder(snap_times)
+        rec = Recorder(snap_times, profile_points=_centre_points(params, info["profile_s"]))
         metrics.start(sim)
         # the scenario's processes, then the study's recorders: all in sim.processes, so
         # that a checkpoint holds their state (the runner applies them after every step)
@@ -341,7 +347,9 @@ def run_case(params: reach.ReachParameters | None, hours: float, out: Path, *,
     params = info["params"]
     build_kw = info["build_kw"]
     timer, metrics, rec = study["timer"], study["metrics"], study["recorder"]
-    processes = [pr for pr in sim.processes if pr is not metrics and pr is not rec]
+    # the scenario's processes (riverice.processes.Process: name, removed_mass, events)
+    processes = [pr for pr in sim.processes if pr is not metrics and pr is not rec
+                 and hasattr(pr, "removed_mass")]
     if hours * HOUR not in rec.snapshot_times:
         rec.snapshot_times.append(hours * HOUR)
     build_wall = time.perf_counter() - t_build
@@ -466,6 +474,11 @@ def _clean(x):
     return x
 
 
+def _hours_label(t: float) -> str:
+    """'8', '10', '8.3' for t = 8, 10, 8.28 h (t in s)."""
+    return f"{t / HOUR:.1f}".rstrip("0").rstrip(".")
+
+
 def _figures(out, params, rec, times, loads, info, stage_ice, sim) -> None:
     import matplotlib
 
@@ -490,7 +503,7 @@ def _figures(out, params, rec, times, loads, info, stage_ice, sim) -> None:
         ax.set_ylabel("y (m)")
         ax.legend(loc="lower left", fontsize=8)
         fig.tight_layout()
-        fig.savefig(out / f"fig7-9_thickness_{snap['time'] / HOUR:.0f}h.png", dpi=110)
+        fig.savefig(out / f"fig7-9_thickness_{_hours_label(snap['time'])}h.png", dpi=90)
         plt.close(fig)
     series = np.array(rec.series) if rec.series else np.zeros((0, 4))
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
@@ -513,13 +526,17 @@ def _figures(out, params, rec, times, loads, info, stage_ice, sim) -> None:
     a2.set_ylabel("grounded area (ha)")
     a2.grid(alpha=0.3)
     fig.tight_layout()
-    fig.savefig(out / "fig_grounded.png", dpi=110)
+    fig.savefig(out / "fig_grounded.png", dpi=90)
     plt.close(fig)
 
     fig, ax = plt.subplots(figsize=(9, 4))
     rm = 20.0 - info["profile_s"] / reach.MILE
     ax.plot(rm, info["ice_free_stage"], "b--", label="without ice (steady, 566 m$^3$/s)")
-    ax.plot(rm, stage_ice, "k-", label=f"with ice, t = {sim.time / HOUR:.1f} h")
+    shown = [snap for _, snap in sorted(rec.snapshots.items()) if "eta" in snap]
+    if not any(abs(snap["time"] - sim.time) < 1e-6 for snap in shown):
+        shown.append({"time": sim.time, "eta": stage_ice})
+    for snap in shown:
+        ax.plot(rm, snap["eta"], "-", lw=1.0, label=f"with ice, t = {snap['time'] / HOUR:.1f} h")
     ax.axvline(16.0, color="r", lw=1, label="boom (RM 16)")
     ax.invert_xaxis()
     ax.set_xlabel("river mile")
@@ -527,7 +544,7 @@ def _figures(out, params, rec, times, loads, info, stage_ice, sim) -> None:
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
     fig.tight_layout()
-    fig.savefig(out / "fig10_water_surface.png", dpi=110)
+    fig.savefig(out / "fig10_water_surface.png", dpi=90)
     plt.close(fig)
 
     if loads.size:
@@ -545,7 +562,7 @@ def _figures(out, params, rec, times, loads, info, stage_ice, sim) -> None:
         ax.grid(alpha=0.3)
         ax.set_title("Boom load across the channel (means over the last 50 records)")
         fig.tight_layout()
-        fig.savefig(out / "fig11_boom_load_distribution.png", dpi=110)
+        fig.savefig(out / "fig11_boom_load_distribution.png", dpi=90)
         plt.close(fig)
         fig, ax = plt.subplots(figsize=(8, 4))
         ax.plot(times / HOUR, loads.max(axis=1) / 1e3, lw=0.6, label="largest bin")
@@ -556,7 +573,7 @@ def _figures(out, params, rec, times, loads, info, stage_ice, sim) -> None:
         ax.legend(fontsize=8)
         ax.grid(alpha=0.3)
         fig.tight_layout()
-        fig.savefig(out / "fig_boom_load_series.png", dpi=110)
+        fig.savefig(out / "fig_boom_load_series.png", dpi=90)
         plt.close(fig)
 
 
@@ -573,16 +590,18 @@ class BoomStudyMember:
     from its newest checkpoint when the sweep is re-run.
     """
 
-    def __init__(self, hours: float, max_wall: float = math.inf, **build_kw) -> None:
+    def __init__(self, hours: float, max_wall: float = math.inf, figures: bool = True,
+                 **build_kw) -> None:
         self.hours = float(hours)
         self.max_wall = float(max_wall)
+        self.figures = bool(figures)
         self.build_kw = build_kw
 
     def __call__(self, member, folder):
         folder = Path(folder)
         resume = any((folder / "checkpoints").glob("checkpoint_*.pkl"))
         res = run_case(None, self.hours, folder, max_wall=self.max_wall, resume=resume,
-                       overrides=list(member.overrides), **self.build_kw)
+                       figures=self.figures, overrides=list(member.overrides), **self.build_kw)
         if res["error"]:
             raise RuntimeError(res["error"])
         if res["what_ran"]["stopped_by_wall_limit"]:

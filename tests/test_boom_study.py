@@ -1,0 +1,81 @@
+"""The boom study's runs go through the scenario runner's loop (verification/boom_study.py).
+
+A tiny configuration of the reconstructed reach (300 m cells, 4 across, a few
+minutes of model time) so that the test runs in seconds: the member writes the
+runner's outputs (time series, checkpoints, the resolved scenario), a run
+resumed from its checkpoint ends exactly where the uninterrupted run ends, and
+a run that fails inside the loop leaves the runner's diagnosis.
+"""
+
+import importlib.util
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+_PATH = Path(__file__).resolve().parents[1] / "verification" / "boom_study.py"
+_spec = importlib.util.spec_from_file_location("boom_study", _PATH)
+boom_study = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(boom_study)
+
+TINY = dict(spacing=400.0, n_across=3, spin_up_hours=0.02)
+HOURS = 0.05
+
+
+def test_member_goes_through_the_runner_loop_and_resumes_exactly(tmp_path):
+    """A sweep member writes the runner's outputs; a member stopped part-way and run
+    again resumes from its checkpoint and ends exactly where the uninterrupted one ends."""
+    from riverice.io.checkpoint import latest_checkpoint, load_checkpoint
+    from riverice.sweep import COMPLETE_MARKER, run_member, sweep_members
+    from riverice.sweep.plan import parse_vary
+
+    member = sweep_members([parse_vary("processes.entrainment=true")])[0]
+    fn = boom_study.BoomStudyMember(HOURS, figures=False, **TINY)
+    res = run_member(fn, member, tmp_path / "fresh")
+    folder = tmp_path / "fresh"
+    assert res.status == "complete", res.error
+    assert (folder / COMPLETE_MARKER).is_file()
+    assert (folder / "timeseries.nc").is_file()
+    assert (folder / "scenario.toml").is_file()
+    assert list((folder / "checkpoints").glob("checkpoint_*.pkl"))
+    fresh = json.loads((folder / "results.json").read_text())
+    assert fresh["what_ran"]["processes"]["entrainment"] is True
+    assert fresh["simulated_time_s"] == pytest.approx(HOURS * 3600.0)  # lands on time.end
+    assert "entrainment" in fresh["process_removed_volume_m3"]
+
+    part = boom_study.run_case(None, HOURS, tmp_path / "part", figures=False,
+                               overrides=[*member.overrides, "time.max_steps=2"], **TINY)
+    assert part["steps"] == 2 and part["simulated_time_s"] < HOURS * 3600.0
+    again = run_member(fn, member, tmp_path / "part")  # the member finds the checkpoint
+    assert again.status == "complete", again.error
+    done = json.loads((tmp_path / "part" / "results.json").read_text())
+    assert done["what_ran"]["resumed"] is True
+    assert done["steps"] == fresh["steps"]
+    assert again.metrics["max_thickness"] == res.metrics["max_thickness"]
+    a = load_checkpoint(latest_checkpoint(tmp_path / "fresh" / "checkpoints"))["simulation"]
+    b = load_checkpoint(latest_checkpoint(tmp_path / "part" / "checkpoints"))["simulation"]
+    np.testing.assert_array_equal(a.parcels.position, b.parcels.position)
+    np.testing.assert_array_equal(a.hydrodynamics.eta, b.hydrodynamics.eta)
+
+
+def test_failure_inside_the_loop_is_diagnosed(tmp_path, monkeypatch):
+    class Fails:
+        def __call__(self, sim):
+            if sim.state.step_count >= 2:
+                raise FloatingPointError("injected failure")
+
+    from riverice.scenario import build as scenario_build
+
+    real = scenario_build.build_processes
+    monkeypatch.setattr(scenario_build, "build_processes", lambda data: [*real(data), Fails()])
+    from riverice.sweep import FAILED_MARKER, SweepMember, run_member
+
+    fn = boom_study.BoomStudyMember(HOURS, figures=False, **TINY)
+    res = run_member(fn, SweepMember(0, ()), tmp_path / "bad")
+    assert res.status == "failed"
+    assert "run failed at step 2" in res.error
+    assert "injected failure" in (tmp_path / "bad" / "FAILED.txt").read_text()
+    assert (tmp_path / "bad" / FAILED_MARKER).is_file()
+    results = json.loads((tmp_path / "bad" / "results.json").read_text())
+    assert results["error"].startswith("SimulationFailure: run failed at step 2")
