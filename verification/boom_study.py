@@ -577,6 +577,35 @@ def _figures(out, params, rec, times, loads, info, stage_ice, sim) -> None:
         plt.close(fig)
 
 
+def compare_runs(reference: Path, other: Path, hours=(3.0, 4.0, 5.0, 6.0)) -> dict[str, Any]:
+    """Differences between two runs' boom loads, thickness and grounded area at ``hours``.
+
+    Reads each folder's ``series.npz``; the mean load across the boom is
+    averaged over the 10 minutes before each time (the records are noisy).
+    Returns (and writes to ``other/compare.json``) per time: the reference's
+    and the other's mean boom load (N/m), largest thickness (m) and grounded
+    area (m^2), and the relative differences.
+    """
+    def at(folder, t):
+        z = np.load(folder / "series.npz")
+        lt, loads, ser = z["load_times"], z["loads"], z["series"]
+        win = (lt > t - 600.0) & (lt <= t + 1e-6)
+        load = float(loads[win].mean()) if win.any() else 0.0
+        k = int(np.argmin(np.abs(ser[:, 0] - t)))
+        return {"mean_boom_load": load, "max_thickness": float(ser[k, 3]),
+                "grounded_area": float(ser[k, 2])}
+
+    rows = {}
+    for h in hours:
+        a, b = at(reference, h * HOUR), at(other, h * HOUR)
+        rows[f"{h:g} h"] = {
+            "reference": a, "other": b,
+            "relative_difference": {k: (b[k] - a[k]) / a[k] if a[k] else float("nan")
+                                    for k in a}}
+    (other / "compare.json").write_text(json.dumps(_clean(rows), indent=2))
+    return rows
+
+
 # ------------------------------------------------------------------ sweep member
 class BoomStudyMember:
     """Sweep member: one coupled run of the reach (``riverice.sweep`` member protocol).
@@ -618,7 +647,7 @@ class BoomStudyMember:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("case", choices=["base", "feasibility"])
+    ap.add_argument("case", choices=["base", "feasibility", "compare"])
     ap.add_argument("--hours", type=float, default=14.0)
     ap.add_argument("--parcel-size", type=float, default=50.0)
     ap.add_argument("--spacing", type=float, default=50.0)
@@ -639,7 +668,13 @@ def main(argv=None) -> int:
     ap.add_argument("--resume", action="store_true",
                     help="base: continue the run in --out from its newest checkpoint")
     ap.add_argument("--out", type=Path, default=Path("boom-study-output"))
+    ap.add_argument("--reference", type=Path,
+                    help="compare: the reference run's folder (--out is the other run)")
     args = ap.parse_args(argv)
+    if args.case == "compare":
+        rows = compare_runs(args.reference, args.out)
+        print(json.dumps(_clean(rows), indent=2))
+        return 0
     kw = dict(parcel_size=args.parcel_size, spacing=args.spacing, n_across=args.n_across,
               spin_up_hours=args.spin_up_hours)
     if args.case == "base":

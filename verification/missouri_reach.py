@@ -75,7 +75,13 @@ class ReachParameters:
     discharge : float
         Water discharge, m^3/s.
     downstream_stage : float
-        Water-surface elevation at RM 13, m.
+        Water-surface elevation at RM 13 at ``bed_discharge``, m (the paper's
+        123.6 m at 566 m^3/s).
+    bed_discharge : float
+        The discharge whose normal depth under ``downstream_stage`` fixes the
+        bed, m^3/s. The bed is the same for every ``discharge`` (before this
+        field it was rebuilt from ``discharge``, so the 850 m^3/s runs had a
+        deeper channel); see :func:`outflow_stage` for the stage at RM 13.
     ice_discharge : float
         Ice inflow, m^3/s of solid ice.
     bank_depth_ratio : float
@@ -97,6 +103,7 @@ class ReachParameters:
     manning_ice: float = 0.02
     discharge: float = 566.0
     downstream_stage: float = 123.6
+    bed_discharge: float = 566.0
     ice_discharge: float = 11.3
     bank_depth_ratio: float = 0.3
     bend_angle_deg: float = 35.0
@@ -123,6 +130,24 @@ def cross_section_shape(n_over_b: np.ndarray, bank_ratio: float) -> np.ndarray:
     """
     e = 2.0 * np.asarray(n_over_b, dtype=np.float64)
     return 1.0 - (1.0 - bank_ratio) * e * e
+
+
+def bed_parameters(p: ReachParameters) -> ReachParameters:
+    """``p`` at its ``bed_discharge``: the parameters that fix the bed."""
+    from dataclasses import replace
+
+    return replace(p, discharge=p.bed_discharge)
+
+
+def outflow_stage(p: ReachParameters) -> float:
+    """Water-surface elevation at RM 13 for ``p.discharge``, m.
+
+    The paper gives 123.6 m for 566 m^3/s only. For another discharge the stage
+    is the normal-flow stage on the same bed: ``downstream_stage`` plus the
+    difference of the normal centre depths at ``discharge`` and at
+    ``bed_discharge`` (an assumption; 0 at 566 m^3/s).
+    """
+    return p.downstream_stage + normal_centre_depth(p) - normal_centre_depth(bed_parameters(p))
 
 
 def normal_centre_depth(p: ReachParameters, samples: int = 201) -> float:
@@ -173,7 +198,7 @@ def bed_elevation(p: ReachParameters, s: np.ndarray, n: np.ndarray,
     ``s``: arclength from the upstream end, m; ``n``: offset from the centreline,
     positive to the left, m.
     """
-    dc = normal_centre_depth(p) if centre_depth is None else centre_depth
+    dc = normal_centre_depth(bed_parameters(p)) if centre_depth is None else centre_depth
     s = np.asarray(s, dtype=np.float64)
     n = np.asarray(n, dtype=np.float64)
     surface = p.downstream_stage + p.slope * (p.length - s)
@@ -227,7 +252,7 @@ def reach_mesh(p: ReachParameters, spacing: float = 50.0, n_across: int = 8):
     """
     from riverice.hydro.generators import channel_mesh
 
-    dc = normal_centre_depth(p)
+    dc = normal_centre_depth(bed_parameters(p))  # the bed does not change with the discharge
     n_along = max(4, int(round(p.length / spacing)))
     c = centreline(p)
 
@@ -250,7 +275,8 @@ def open_water_model(p: ReachParameters, mesh, **kwargs):
     seg = np.hypot(*np.diff(c, axis=0).T)
     cum = np.concatenate([[0.0], np.cumsum(seg)])
     proj_s = station_of(p, mesh.nodes)
-    eta0 = p.downstream_stage + p.slope * (p.length - proj_s)
+    stage = outflow_stage(p)
+    eta0 = stage + p.slope * (p.length - proj_s)
     eta0 = np.maximum(eta0, mesh.bed + 0.05)
     tx = np.interp(proj_s, cum[1:], np.diff(c[:, 0]) / seg)
     ty = np.interp(proj_s, cum[1:], np.diff(c[:, 1]) / seg)
@@ -259,7 +285,7 @@ def open_water_model(p: ReachParameters, mesh, **kwargs):
     k = depth ** (5.0 / 3.0)
     q = p.discharge / p.width * k / np.mean(k)
     params = dict(manning_bed=p.manning_bed, manning_ice=p.manning_ice,
-                  inflow_discharge=p.discharge, outflow_stage=p.downstream_stage,
+                  inflow_discharge=p.discharge, outflow_stage=stage,
                   eddy_viscosity=1.0)
     params.update(kwargs)
     return FiniteElementShallowWater(mesh, eta0, initial_discharge=np.column_stack(
@@ -302,7 +328,7 @@ def scenario_toml(p: ReachParameters | None = None, stations: int = 46) -> str:
     """
     p = p or ReachParameters()
     left, right, boom = banks_and_boom(p, stations=stations)
-    dc = normal_centre_depth(p)
+    dc = normal_centre_depth(bed_parameters(p))
 
     def poly(a):
         return "[" + ", ".join(f"[{x:.1f}, {y:.1f}]" for x, y in a) + "]"
