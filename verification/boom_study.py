@@ -606,6 +606,74 @@ def compare_runs(reference: Path, other: Path, hours=(3.0, 4.0, 5.0, 6.0)) -> di
     return rows
 
 
+def feasibility_evidence(root: Path, floe: float = 0.3) -> dict[str, Any]:
+    """Water speed against Ashton's under-turning velocity along the boom, per member.
+
+    For each member folder of a feasibility sweep in ``root``: the water speed
+    and depth at 60 points along the boom at the end of the run (newest
+    checkpoint), the critical velocity V_c of ``floe``-thick floes (m) there,
+    and the largest V_c any floe thickness (0.05-3 m) reaches at that depth
+    (Ashton's F_c falls with t/H, so V_c(t) has a maximum). Writes
+    ``evidence.json`` and ``feasibility_boom_velocity.png`` into ``root``.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from riverice.io.checkpoint import latest_checkpoint, load_checkpoint
+    from riverice.processes.entrainment import critical_entrainment_velocity
+
+    fig, ax = plt.subplots(figsize=(8, 4))
+    rows: dict[str, Any] = {}
+    thicknesses = np.linspace(0.05, 3.0, 300)
+    for folder in sorted(Path(root).glob("discharge=*")):
+        if not (folder / "checkpoints").is_dir():
+            continue
+        q = folder.name.split("discharge=")[1].split("__")[0]
+        sim = load_checkpoint(latest_checkpoint(folder / "checkpoints"))["simulation"]
+        v = sim.channel.booms[0].line.vertices if sim.channel.booms else None
+        if v is None:
+            continue
+        pts = v[0] + np.linspace(0.02, 0.98, 60)[:, None] * (v[-1] - v[0])
+        w = sim.hydrodynamics.sample(pts, sim.time)
+        speed, depth = np.hypot(w.u, w.v), np.asarray(w.depth)
+        vc = critical_entrainment_velocity(np.full(pts.shape[0], floe), depth)
+        vc_any = np.array([critical_entrainment_velocity(thicknesses, np.full(thicknesses.size, h))
+                           .max() for h in depth])
+        res = json.loads((folder / "results.json").read_text())
+        rows[q] = {"time_s": sim.time,
+                   "water_speed_along_boom_min_mean_max_m_s": [float(speed.min()),
+                                                               float(speed.mean()),
+                                                               float(speed.max())],
+                   "depth_along_boom_min_max_m": [float(depth.min()), float(depth.max())],
+                   f"critical_velocity_t={floe:g}m_min_max_m_s": [float(vc.min()),
+                                                                  float(vc.max())],
+                   "largest_critical_velocity_any_thickness_min_max_m_s": [
+                       float(vc_any.min()), float(vc_any.max())],
+                   "fraction_of_boom_faster_than_vc": float(np.mean(speed > vc)),
+                   "fraction_of_boom_faster_than_any_vc": float(np.mean(speed > vc_any)),
+                   "ice_in_m3": res["mass_in_kg"] / sim.rho_ice,
+                   "ice_in_reach_at_end_m3": float(sim.parcels.mass.sum()) / sim.rho_ice,
+                   "removed_m3": res["process_removed_volume_m3"]}
+        d = np.hypot(*(pts - v[0]).T)
+        (line,) = ax.plot(d, speed, "-", label=f"water speed, {q} m$^3$/s")
+        ax.plot(d, vc, "--", color=line.get_color(),
+                label=f"Ashton $V_c$ (t = {floe:g} m), {q} m$^3$/s")
+        ax.plot(d, vc_any, ":", color=line.get_color(),
+                label=f"largest $V_c$ of any thickness, {q} m$^3$/s")
+    ax.set_xlabel("distance along the boom from its first vertex (m)")
+    ax.set_ylabel("velocity (m/s)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    ax.set_title("At the boom, end of the run: water speed vs the under-turning threshold")
+    fig.tight_layout()
+    fig.savefig(Path(root) / "feasibility_boom_velocity.png", dpi=90)
+    plt.close(fig)
+    (Path(root) / "evidence.json").write_text(json.dumps(_clean(rows), indent=2))
+    return rows
+
+
 # ------------------------------------------------------------------ sweep member
 class BoomStudyMember:
     """Sweep member: one coupled run of the reach (``riverice.sweep`` member protocol).
@@ -647,7 +715,7 @@ class BoomStudyMember:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("case", choices=["base", "feasibility", "compare"])
+    ap.add_argument("case", choices=["base", "feasibility", "compare", "evidence"])
     ap.add_argument("--hours", type=float, default=14.0)
     ap.add_argument("--parcel-size", type=float, default=50.0)
     ap.add_argument("--spacing", type=float, default=50.0)
@@ -671,6 +739,9 @@ def main(argv=None) -> int:
     ap.add_argument("--reference", type=Path,
                     help="compare: the reference run's folder (--out is the other run)")
     args = ap.parse_args(argv)
+    if args.case == "evidence":
+        print(json.dumps(_clean(feasibility_evidence(args.out)), indent=2))
+        return 0
     if args.case == "compare":
         rows = compare_runs(args.reference, args.out)
         print(json.dumps(_clean(rows), indent=2))
@@ -702,6 +773,7 @@ def main(argv=None) -> int:
                        workers=args.workers,
                        on_result=lambda r: print(r.status, r.member.name, r.error, flush=True))
     print(f"summary: {result.summary_csv}")
+    feasibility_evidence(args.out)
     return 0 if not result.failed else 4
 
 
