@@ -21,12 +21,17 @@ in two settings. Ice strength P = 1000 Pa in the material-point part.
 **Inside a jam** (one simulation per law): the small static jam of tutorial 5 -- a
 channel 800 m x 100 m, a boom at x = 700 m, 96 parcels of 25 m (t_io = 0.2 m, N = 0.6)
 filling x = 100-700 m, current 0.6 m/s, C_w = 0.02, no bank friction (images, at
-least l/2 deep), implicit velocity step, zig-zag damping 20 s -- run for the same time
-with each law:
+least l/2 deep), the Gaussian in a 6l x 6l window (the Fig. 3 case's remedy for
+pitfall 7), implicit velocity step, zig-zag damping 20 s -- run for the same time with
+each law:
 
 * ``VP + stoppage``: viscous-plastic, ``delta_min`` = 1e-7 1/s, stoppage freezing
   -P I (the Fig. 3 case's law);
-* ``plain VP``: the same law without stoppage (the capped law, rest stress -P/2);
+* ``plain VP``: the same law without stoppage (the capped law). Its rest stress is
+  -P/2 only once the strain rates have fallen below ``delta_min``; with 1e-7 1/s it is
+  still plastic (-P) when the jam meets the rest criterion, so over this time it ends
+  like the stoppage run and creeps towards the -P/2 jam only over far longer times.
+  The stoppage is what holds -P for good;
 * ``linear viscous``: constant ``zeta`` = 1e6 Pa s (the law's default), eta = zeta/4;
 * ``EVP``: Hunke & Dukowicz, elastic time scale 30 s, ``delta_min`` = 1e-9 1/s.
 
@@ -60,6 +65,7 @@ from riverice.forces import ExternalForces  # noqa: E402
 from riverice.geometry.channel import Channel  # noqa: E402
 from riverice.hydro.prescribed import UniformCurrent  # noqa: E402
 from riverice.integrators import INTEGRATORS  # noqa: E402
+from riverice.kernels.gaussian import Gaussian  # noqa: E402
 from riverice.laws import (  # noqa: E402
     ElasticViscousPlasticLaw,
     LinearViscousLaw,
@@ -141,8 +147,12 @@ def stopping_parcel(n_steps: int) -> tuple[np.ndarray, dict[str, np.ndarray], di
 # ----------------------------------------------------------------------- in a jam
 
 JAM = dict(length=800.0, width=100.0, boom_x=700.0, fill_from=100.0, size=25.0, t_io=0.2,
-           concentration=0.6, current=0.6, c_w=0.02)
-"""The small jam of tutorial 5 (SI units): no bank friction, ice filling 100-700 m."""
+           concentration=0.6, current=0.6, c_w=0.02, kernel_truncation=3.0)
+"""The small jam of tutorial 5 (SI units): no bank friction, ice filling 100-700 m.
+
+``kernel_truncation`` is the half-width of the Gaussian's square window in units
+of l: 3 (a 6l x 6l window) as in the Fig. 3 case, whose docstring shows that the
+paper's 4l x 4l window leaves parcels near the boom rattling (pitfall 7)."""
 
 
 def jam_laws() -> dict[str, object]:
@@ -163,7 +173,7 @@ def run_jam(law, t_max: float, courant: float) -> dict:
     parcels = lattice_parcels(j["fill_from"], j["boom_x"], 0.0, j["width"], j["size"],
                               j["t_io"], j["concentration"])
     sim = Simulation(
-        parcels, channel, law=law,
+        parcels, channel, law=law, kernel=Gaussian(truncation=j["kernel_truncation"]),
         integrator=INTEGRATORS.create("leapfrog-implicit", courant=courant),
         boundary=ImageBoundary(friction_coefficient=0.0, min_image_depth=0.5),
         hydrodynamics=UniformCurrent((j["current"], 0.0)),
