@@ -295,6 +295,7 @@ def jam_thickness_eq48(
     c_w: float,
     concentration: float = 0.6,
     friction_angle_deg: float = 46.0,
+    head_thickness: float = 0.0,
     **params,
 ) -> np.ndarray:
     """Jam thickness with bank friction, eq. 48 (Pariset & Hausser), m.
@@ -303,6 +304,11 @@ def jam_thickness_eq48(
     (``params``: rho_water, rho_ice, gravity). It solves
     ``d(t^2)/dx_j = (2 mu_1 / B)(t_eq^2 - t^2)`` with t = 0 at the head (the
     continuum assumption: not limited by t_io).
+
+    ``head_thickness`` t_h (m, default 0 = eq. 48 as printed) starts the same
+    equation from t = t_h at the head instead, as eq. 47 starts from t_io:
+    ``t^2 = t_eq^2 - (t_eq^2 - t_h^2) exp(-2 mu_1 x_j / B)`` (a diagnostic for
+    a jam that cannot be thinner than its single layer).
     """
     mu1, _ = pariset_hausser_coefficients(friction_angle_deg, concentration)
     t_eq = equilibrium_thickness_eq49(
@@ -314,7 +320,10 @@ def jam_thickness_eq48(
         **params,
     )
     x = np.asarray(x_j, dtype=np.float64)
-    return t_eq * np.sqrt(-np.expm1(-2.0 * mu1 * x / width))
+    th = check_positive("head_thickness", head_thickness, allow_zero=True)
+    if th == 0.0:
+        return t_eq * np.sqrt(-np.expm1(-2.0 * mu1 * x / width))
+    return np.sqrt(t_eq**2 - (t_eq**2 - th**2) * np.exp(-2.0 * mu1 * x / width))
 
 
 def jam_length_eq48(

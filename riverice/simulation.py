@@ -24,8 +24,12 @@ Order of operations in :meth:`Simulation.step` (state at t^n, velocities at t^(n
    wind (29-30), gravity (33-34), bed friction of grounded parcels (37);
    zig-zag damping (pitfall 2);
 9. boundary forces (bank friction, eq. 40) from the boundary treatment;
-10. time step (eq. 36, and the integrator's own limits) and integration:
-    V^(n+1/2) (RK4 drag or implicit), bed friction rule (38-39), positions (eq. 35);
+10. time step (eq. 36, the integrator's own limits and the boundary treatment's
+    ``max_time_step``) and integration: V^(n+1/2) (RK4 drag or implicit; an
+    integrator with ``solves_wall_friction`` takes the Coulomb stick-slip of the
+    wall contacts of a ``stick_slip`` boundary), bed friction rule (38-39),
+    positions (eq. 35); stopped parcels are held at rest except those whose rest
+    the wall friction governs (``BoundaryTreatment.friction_governed``);
 11. constraints: the boundary treatment's crossing guard, then the wall
     stand-off (pitfall 4: no parcel nearer a wall than half its nearest
     neighbour distance, so it cannot sit on its own image);
@@ -51,6 +55,7 @@ from riverice.boundaries.base import BOUNDARIES, BoundaryTreatment, Ghosts
 from riverice.constants import RHO_ICE
 from riverice.forces import ExternalForces, bed_friction_magnitude, zigzag_damping
 from riverice.geometry.channel import Channel
+from riverice.geometry.checks import check_parcels_inside
 from riverice.hydro.base import HYDRODYNAMICS, Hydrodynamics
 from riverice.inflow import IceInflow, IceOutflow, free_drift_velocity
 from riverice.integrators.base import INTEGRATORS, Integrator, StepProblem, sound_speed
@@ -366,9 +371,14 @@ class Simulation:
         inside = self.channel.contains(p.position)
         if not inside.all():
             k = int(np.flatnonzero(~inside)[0])
+            where = ""
+            try:  # which bank, how far, within one smoothing length or not (section 5)
+                check_parcels_inside(p.position, p.smoothing_length, self.channel.banks)
+            except ValueError as err:
+                where = f" ({err})"
             raise ValueError(
                 f"parcels.position[{k}] = {p.position[k].tolist()} is outside the banks; every "
-                "parcel must start inside the channel"
+                f"parcel must start inside the channel{where}"
             )
         over = p.concentration > self.max_concentration * (1 + 1e-9)
         if over.any():
@@ -436,20 +446,23 @@ class Simulation:
         rates: StrainRates = velocity_gradient(vel_all, m_all, dens_all, geom)
         pressure = self.law.ice_strength(thick, conc)
         p.pressure = np.asarray(pressure, dtype=np.float64)
+        water = self.hydrodynamics.sample(p.position, self.time)
+        vw = np.column_stack([water.u, water.v])
+        extra = {}
+        if getattr(self.law, "uses_load_direction", False):
+            extra["load_direction"] = vw - p.velocity  # the water drag orients a rest state
         dt_hint = self._dt_hint()
         if dt_hint is None and self.law.prognostic:
             # First step of a law with a prognostic stress (EVP): no step has been
             # taken yet, so the stress is its initial condition, held in the parcels.
             sxx, syy, sxy = p.sxx.copy(), p.syy.copy(), p.sxy.copy()
         else:
-            sxx, syy, sxy = self.law.stress(rates, p.pressure, p, dt=dt_hint)
+            sxx, syy, sxy = self.law.stress(rates, p.pressure, p, dt=dt_hint, **extra)
         p.sxx, p.syy, p.sxy = (np.asarray(a, dtype=np.float64) for a in (sxx, syy, sxy))
         gxx, gyy, gxy = gs.stress()
         a_int = internal_acceleration(
             np.concatenate([p.sxx, gxx]), np.concatenate([p.syy, gyy]),
             np.concatenate([p.sxy, gxy]), conc_all, thick_all, m_all, dens_all, geom)
-        water = self.hydrodynamics.sample(p.position, self.time)
-        vw = np.column_stack([water.u, water.v])
         cw = self.forces.drag_coefficient(water.depth)
         drag_factor = conc * self.forces.rho_water * cw / dens
         f_other = self.forces.non_drag(dens, conc, water.deta_dx, water.deta_dy)
@@ -458,6 +471,13 @@ class Simulation:
         drag = (drag_factor * np.hypot(rel[:, 0], rel[:, 1]))[:, None] * rel * dens[:, None]
         f_bnd = self.boundary.forces(p, walls, a_int * p.mass[:, None],
                                      (f_other + drag) * area[:, None], dt=self._dt_hint())
+        contacts = None
+        if getattr(self.integrator, "solves_wall_friction", False) and hasattr(
+                self.boundary, "wall_contacts"):
+            contacts = self.boundary.wall_contacts(p)
+            if contacts is not None:  # the integrator solves the stick-slip itself
+                f_bnd = np.array(f_bnd, dtype=np.float64, copy=True)
+                np.add.at(f_bnd, contacts[0], -contacts[3])
         rate = 0.0 if not np.isfinite(self.damping_time) else 1.0 / self.damping_time
         a_damp = zigzag_damping(vel_all, m_all, dens_all, geom, rate)
         other = f_other / dens[:, None] + np.asarray(f_bnd) / p.mass[:, None] + a_damp
@@ -467,6 +487,10 @@ class Simulation:
                                          self.forces.bed_friction_coefficient,
                                          self.rho_ice, self.forces.rho_water, self.forces.g) / dens
         p.grounded = bed > 0
+        held = p.stopped.copy()
+        governed = self.boundary.friction_governed(p)
+        if governed is not None:  # stick-slip at the walls: friction, not the hold
+            held &= ~np.asarray(governed, dtype=bool)
         c = sound_speed(p.pressure, conc, thick, dens, self.max_concentration,
                         float(getattr(self.law, "exponent", 15.0)))
         problem = StepProblem(
@@ -475,9 +499,12 @@ class Simulation:
             ghost_reflection=refl, rates=rates, pressure=p.pressure, stress=(p.sxx, p.syy, p.sxy),
             internal_acceleration=a_int, other_acceleration=other, water_velocity=vw,
             drag_factor=drag_factor, bed_friction=bed, sound_speed=c, law=self.law,
-            damping_rate=rate, held=p.stopped.copy(), dt_previous=self.state.dt_previous,
+            damping_rate=rate, held=held, dt_previous=self.state.dt_previous,
         )
         problem.ghosts = ghosts
+        if contacts is not None:
+            problem.wall_contacts = contacts[:3]
+            problem.wall_friction = np.zeros((n, 2))
         self.last_problem = problem
         return problem
 
@@ -514,12 +541,17 @@ class Simulation:
             problem = self.evaluate()
             p = problem.parcels
             dt = self.integrator.time_step(problem)
+            # a stiff boundary treatment (the repulsive wall) limits the step too
+            dt = min(dt, float(self.boundary.max_time_step(p, self.channel.walls)))
             if max_dt is not None:
                 dt = min(dt, float(max_dt))
             if not np.isfinite(dt) or dt <= 0:
                 raise FloatingPointError(f"time step {dt!r} is not finite and > 0")
             self._record_boom_loads(problem)
             old = self.integrator.advance(problem, dt)
+            if problem.wall_contacts is not None and hasattr(self.boundary, "last_friction"):
+                # the friction the integrator's stick-slip applied, for diagnostics
+                self.boundary.last_friction = problem.wall_friction.copy()
             walls = self.channel.walls
             self.boundary.constrain(p, old, walls)
             self._stand_off(problem, old)

@@ -171,6 +171,16 @@ class BoundaryTreatment(ABC):
         """Correct positions/velocities in place after a move (default: nothing)."""
         return None
 
+    def friction_governed(self, parcels: Parcels) -> np.ndarray | None:
+        """Parcels whose rest the bank friction governs, not the stoppage hold (or None).
+
+        A simulator holds stopped parcels (eq. 50) at V = 0 except these: they
+        stay free, and the treatment's static Coulomb friction (eq. 40 read as
+        stick-slip) decides whether they stick or slide. Default: None (every
+        stopped parcel is held).
+        """
+        return None
+
     def max_time_step(self, parcels: Parcels, walls: list[Polyline]) -> float:
         """Largest stable time step the treatment allows, s (default: no limit, ``inf``).
 

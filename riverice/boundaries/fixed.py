@@ -31,11 +31,17 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from riverice.boundaries.base import BOUNDARIES, BoundaryTreatment, Ghosts
-from riverice.boundaries.friction import contact_length, coulomb_friction, normal_bank_force
+from riverice.boundaries.friction import (
+    StickSlipContacts,
+    contact_length,
+    coulomb_friction,
+    normal_bank_force,
+)
 from riverice.boundaries.guard import CrossingCounter
 from riverice.boundaries.walls import normal_stress, wall_frame
 from riverice.constants import RHO_ICE
 from riverice.geometry import Polyline
+from riverice.geometry.checks import check_friction_coefficient
 from riverice.parcels import Parcels
 from riverice.validation import check_positive
 
@@ -57,7 +63,7 @@ def wall_particle_positions(wall: Polyline, spacing: float, layers: int, side: f
 
 
 @BOUNDARIES.register("fixed")
-class FixedParticleBoundary(CrossingCounter, BoundaryTreatment):
+class FixedParticleBoundary(StickSlipContacts, CrossingCounter, BoundaryTreatment):
     """Immobile boundary particles in the SPH sums, velocity zero.
 
     Parameters
@@ -75,6 +81,9 @@ class FixedParticleBoundary(CrossingCounter, BoundaryTreatment):
         Contact parcels for the friction: distance < ``contact_range * l0``.
     rho_ice : float
         Ice density for l_B, kg/m^3.
+    stick_slip : bool
+        Coulomb stick-slip at the walls (as for
+        :class:`~riverice.boundaries.images.ImageBoundary`): default False.
 
     Attributes
     ----------
@@ -91,16 +100,16 @@ class FixedParticleBoundary(CrossingCounter, BoundaryTreatment):
         friction_coefficient: float = 1.04,
         contact_range: float = 1.0,
         rho_ice: float = RHO_ICE,
+        stick_slip: bool = False,
     ) -> None:
         self.spacing = None if spacing is None else check_positive("spacing", spacing)
         if int(layers) != layers or layers < 1:
             raise ValueError(f"layers = {layers!r} must be an integer >= 1")
         self.layers = int(layers)
-        self.friction_coefficient = check_positive(
-            "friction_coefficient", friction_coefficient, allow_zero=True
-        )
+        self.friction_coefficient = check_friction_coefficient(friction_coefficient)
         self.contact_range = check_positive("contact_range", contact_range)
         self.rho_ice = check_positive("rho_ice", rho_ice)
+        self.stick_slip = bool(stick_slip)
         self._placed: dict[tuple[bytes, float], np.ndarray] = {}
         self.reset_counters()
 
@@ -174,6 +183,7 @@ class FixedParticleBoundary(CrossingCounter, BoundaryTreatment):
         per_wall: list[np.ndarray] = []
         driving = np.asarray(internal_force, float) + np.asarray(other_force, float)
         l_b = contact_length(parcels, self.rho_ice)
+        contacts: list[tuple] = []
         for wall in walls:
             frame = wall_frame(wall, parcels.position)
             contact = frame.distance < self.contact_range * parcels.initial_smoothing_length
@@ -184,7 +194,7 @@ class FixedParticleBoundary(CrossingCounter, BoundaryTreatment):
                 0.0,
             )
             if self.friction_coefficient > 0 and np.any(f_n > 0):
-                total += coulomb_friction(
+                friction = coulomb_friction(
                     f_n,
                     frame.tangent,
                     parcels.velocity,
@@ -193,11 +203,16 @@ class FixedParticleBoundary(CrossingCounter, BoundaryTreatment):
                     self.friction_coefficient,
                     dt,
                 )
+                total += friction
+                k = np.flatnonzero(f_n > 0)
+                contacts.append((k, frame.tangent[k].copy(),
+                                 self.friction_coefficient * f_n[k], friction[k].copy()))
             per_wall.append(f_n)
             normal_total += f_n
         self.last_normal_force = normal_total
         self.last_friction = total.copy()
         self.last_wall_normal_force = per_wall
+        self.last_contacts = contacts
         return total
 
     def constrain(self, parcels: Parcels, old_position: np.ndarray, walls: list[Polyline]) -> None:

@@ -87,3 +87,52 @@ def coulomb_friction(
         limit = np.where(sliding, np.maximum(stop, 0.0), np.abs(f_t))
     magnitude = np.minimum(available, limit)
     return -(direction * magnitude)[:, None] * tangent
+
+
+class StickSlipContacts:
+    """Coulomb stick-slip at the walls, for a boundary treatment with bank friction (eq. 40).
+
+    A treatment using this mixin sets ``stick_slip`` (bool) and
+    ``friction_coefficient`` in its constructor and, in ``forces``, stores
+    ``last_normal_force`` (n,) and ``last_contacts``: one tuple per wall
+    ``(parcel, tangent, F_N tan(phi_B), explicit friction)`` for the parcels
+    pressing on it. With ``stick_slip`` a simulator leaves the rest of those
+    parcels to the friction (:meth:`friction_governed`) and an integrator that
+    can solve the stick-slip takes the contacts (:meth:`wall_contacts`).
+    """
+
+    stick_slip: bool = False
+    last_contacts: list | tuple = ()
+
+    def friction_governed(self, parcels: Parcels) -> np.ndarray | None:
+        """With ``stick_slip``: the parcels pressing on a wall with friction (last :meth:`forces`).
+
+        Their rest is left to the static Coulomb friction instead of the
+        stoppage hold; None without ``stick_slip`` or without friction.
+        """
+        if not self.stick_slip or self.friction_coefficient <= 0:
+            return None
+        f_n = self.last_normal_force
+        if f_n.shape[0] != parcels.n:
+            return None
+        return f_n > 0
+
+    def wall_contacts(self, parcels: Parcels) -> tuple | None:
+        """With ``stick_slip``: the Coulomb contacts of the last :meth:`forces` call, or None.
+
+        Returns ``(parcel, tangent, capacity, explicit)``: for each contact of
+        a parcel pressing on a wall, the parcel index, the wall's unit tangent
+        (shape (k, 2)), the friction capacity ``F_N tan(phi_B)`` (N) and the
+        explicit friction :meth:`forces` added for it (N, shape (k, 2)). An
+        integrator that solves the stick-slip itself
+        (:class:`~riverice.integrators.LeapfrogImplicit`) takes the contacts
+        and the simulator removes the explicit friction.
+        """
+        if not self.stick_slip or self.friction_coefficient <= 0 or not self.last_contacts:
+            return None
+        if self.last_normal_force.shape[0] != parcels.n:
+            return None
+        parts = list(zip(*self.last_contacts, strict=True))
+        return (np.concatenate(parts[0]).astype(np.intp), np.concatenate(parts[1]),
+                np.concatenate(parts[2]), np.concatenate(parts[3]))
+

@@ -48,17 +48,23 @@ from __future__ import annotations
 import numpy as np
 
 from riverice.boundaries.base import BOUNDARIES, BoundaryTreatment, Ghosts
-from riverice.boundaries.friction import contact_length, coulomb_friction, normal_bank_force
+from riverice.boundaries.friction import (
+    StickSlipContacts,
+    contact_length,
+    coulomb_friction,
+    normal_bank_force,
+)
 from riverice.boundaries.guard import put_back
 from riverice.boundaries.walls import normal_stress, reflection_matrices, wall_frame_near
 from riverice.constants import RHO_ICE
 from riverice.geometry import Polyline
+from riverice.geometry.checks import check_friction_coefficient
 from riverice.parcels import Parcels
 from riverice.validation import check_positive
 
 
 @BOUNDARIES.register("images")
-class ImageBoundary(BoundaryTreatment):
+class ImageBoundary(StickSlipContacts, BoundaryTreatment):
     """Method of images with partial-slip Coulomb bank friction (section 3.3, eq. 40).
 
     Parameters
@@ -82,6 +88,12 @@ class ImageBoundary(BoundaryTreatment):
         Add the double image of parcels near two walls (see :meth:`ghosts`).
     rho_ice : float
         Ice density rho_i for l_B, kg/m^3.
+    stick_slip : bool
+        Coulomb stick-slip at the walls: a stopped parcel (eq. 50) pressing on
+        a wall with friction is not held at rest by the stoppage; the static
+        friction (up to F_N tan(phi_B), against the tangential force) holds it
+        or lets it slide (:meth:`friction_governed`). Default False: every
+        stopped parcel is held, the friction acts only while ice moves.
 
     Attributes
     ----------
@@ -106,16 +118,16 @@ class ImageBoundary(BoundaryTreatment):
         guard_inset: float = 0.01,
         corner_images: bool = True,
         rho_ice: float = RHO_ICE,
+        stick_slip: bool = False,
     ) -> None:
-        self.friction_coefficient = check_positive(
-            "friction_coefficient", friction_coefficient, allow_zero=True
-        )
+        self.friction_coefficient = check_friction_coefficient(friction_coefficient)
         self.image_range = check_positive("image_range", image_range)
         self.min_image_depth = check_positive("min_image_depth", min_image_depth, allow_zero=True)
         self.contact_range = check_positive("contact_range", contact_range)
         self.guard_inset = check_positive("guard_inset", guard_inset)
         self.corner_images = bool(corner_images)
         self.rho_ice = check_positive("rho_ice", rho_ice)
+        self.stick_slip = bool(stick_slip)
         self.reset_counters()
 
     def reset_counters(self) -> None:
@@ -125,6 +137,7 @@ class ImageBoundary(BoundaryTreatment):
         self.last_normal_force = np.zeros(0)
         self.last_friction = np.zeros((0, 2))
         self.last_wall_normal_force: list[np.ndarray] = []
+        self.last_contacts: list[tuple] = []
         self._frame_cache: tuple | None = None
 
     def _frames(self, parcels: Parcels, walls: list[Polyline]) -> list:
@@ -257,6 +270,7 @@ class ImageBoundary(BoundaryTreatment):
         per_wall: list[np.ndarray] = []
         driving = None
         l_b = None
+        contacts: list[tuple] = []
         for frame in self._frames(parcels, walls):
             f_n = np.zeros(n)
             contact = np.flatnonzero(
@@ -282,11 +296,16 @@ class ImageBoundary(BoundaryTreatment):
                         dt,
                     )
                     total += friction
+                    pressing = contact[f_n[contact] > 0]
+                    contacts.append((pressing, frame.tangent[pressing].copy(),
+                                     self.friction_coefficient * f_n[pressing],
+                                     friction[pressing].copy()))
             per_wall.append(f_n)
             normal_total += f_n
         self.last_normal_force = normal_total
         self.last_friction = total.copy()
         self.last_wall_normal_force = per_wall
+        self.last_contacts = contacts
         return total
 
     # -- constrain ------------------------------------------------------------

@@ -32,10 +32,11 @@ from __future__ import annotations
 import numpy as np
 
 from riverice.boundaries.base import BOUNDARIES, BoundaryTreatment, Ghosts
-from riverice.boundaries.friction import coulomb_friction
+from riverice.boundaries.friction import StickSlipContacts, coulomb_friction
 from riverice.boundaries.guard import CrossingCounter
 from riverice.boundaries.walls import wall_frame
 from riverice.geometry import Polyline
+from riverice.geometry.checks import check_friction_coefficient
 from riverice.parcels import Parcels
 from riverice.validation import check_positive
 
@@ -55,7 +56,7 @@ def lennard_jones_acceleration(
 
 
 @BOUNDARIES.register("repulsive")
-class RepulsiveBoundary(CrossingCounter, BoundaryTreatment):
+class RepulsiveBoundary(StickSlipContacts, CrossingCounter, BoundaryTreatment):
     """Monaghan-type Lennard-Jones wall force with Coulomb bank friction.
 
     Parameters
@@ -73,6 +74,9 @@ class RepulsiveBoundary(CrossingCounter, BoundaryTreatment):
         tan(phi_B) >= 0 of eq. 40 (paper: 1.04).
     courant : float
         Safety factor of :meth:`max_time_step`.
+    stick_slip : bool
+        Coulomb stick-slip at the walls (as for
+        :class:`~riverice.boundaries.images.ImageBoundary`): default False.
 
     Attributes
     ----------
@@ -95,6 +99,7 @@ class RepulsiveBoundary(CrossingCounter, BoundaryTreatment):
         p2: float = 4.0,
         friction_coefficient: float = 1.04,
         courant: float = 0.5,
+        stick_slip: bool = False,
     ) -> None:
         self.strength = check_positive("strength", strength)
         self.courant = check_positive("courant", courant)
@@ -104,9 +109,8 @@ class RepulsiveBoundary(CrossingCounter, BoundaryTreatment):
         self.p1 = check_positive("p1", p1)
         if self.p1 <= self.p2:
             raise ValueError(f"p1 = {p1!r} must be larger than p2 = {p2!r}")
-        self.friction_coefficient = check_positive(
-            "friction_coefficient", friction_coefficient, allow_zero=True
-        )
+        self.friction_coefficient = check_friction_coefficient(friction_coefficient)
+        self.stick_slip = bool(stick_slip)
         self.reset_counters()
 
     def reset_counters(self) -> None:
@@ -148,11 +152,12 @@ class RepulsiveBoundary(CrossingCounter, BoundaryTreatment):
             per_wall.append(f_n)
             frames.append(frame)
         friction_total = np.zeros((n, 2))
+        contacts: list[tuple] = []
         if self.friction_coefficient > 0:
             driving = np.asarray(internal_force, float) + np.asarray(other_force, float) + total
             for frame, f_n in zip(frames, per_wall, strict=True):
                 if np.any(f_n > 0):
-                    friction_total += coulomb_friction(
+                    friction = coulomb_friction(
                         f_n,
                         frame.tangent,
                         parcels.velocity,
@@ -161,9 +166,14 @@ class RepulsiveBoundary(CrossingCounter, BoundaryTreatment):
                         self.friction_coefficient,
                         dt,
                     )
+                    friction_total += friction
+                    k = np.flatnonzero(f_n > 0)
+                    contacts.append((k, frame.tangent[k].copy(),
+                                     self.friction_coefficient * f_n[k], friction[k].copy()))
         self.last_normal_force = np.sum(per_wall, axis=0) if per_wall else np.zeros(n)
         self.last_friction = friction_total
         self.last_wall_normal_force = per_wall
+        self.last_contacts = contacts
         return total + friction_total
 
     def max_time_step(self, parcels: Parcels, walls: list[Polyline]) -> float:

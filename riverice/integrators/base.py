@@ -66,6 +66,13 @@ class StepProblem:
         Parcels held at rest (stopped by the critical stoppage).
     dt_previous : float
         The previous step, s (``nan`` at the first step).
+    wall_contacts : tuple or None
+        Coulomb wall contacts for an integrator that solves the stick-slip
+        itself (``solves_wall_friction``): ``(parcel, tangent, capacity)``,
+        parcel index (k,), unit wall tangent (k, 2), ``F_N tan(phi_B)`` (k,), N
+        (eq. 40). None: the boundary friction is in ``other_acceleration``.
+    wall_friction : ndarray or None
+        The friction force the integrator applied at those contacts, (n, 2), N.
     """
 
     parcels: Parcels
@@ -89,6 +96,8 @@ class StepProblem:
     damping_rate: float = 0.0
     held: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
     dt_previous: float = float("nan")
+    wall_contacts: tuple | None = None
+    wall_friction: np.ndarray | None = None
 
     def drag_acceleration(self, velocity: np.ndarray) -> np.ndarray:
         """Water-drag acceleration of eqs. 31-32 divided by M for ``velocity``, m/s^2."""

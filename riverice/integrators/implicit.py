@@ -52,12 +52,150 @@ from riverice.integrators.jacobian import (  # noqa: F401  (internal_jacobian: f
     compiled_jacobian,
     compiled_jacobian_times,
     csr_from_arrays,
+    divergence_operators,
+    extension_operators,
+    gradient_operators,
     internal_jacobian,
     reference_jacobian,
+    stress_extension,
 )
 from riverice.integrators.viscosity import law_viscosities
 
 ASSEMBLIES = ("auto", "compiled", "reference")
+
+
+def _contact_keys(ids: np.ndarray, parcel: np.ndarray, tangent: np.ndarray) -> list[tuple]:
+    """A contact's identity from step to step: parcel id and wall direction (to 0.01 rad)."""
+    angle = np.round(np.arctan2(tangent[:, 1], tangent[:, 0]) % np.pi, 2)
+    return list(zip(ids[parcel].tolist(), angle.tolist(), strict=True))
+
+
+def _rest_shear_stress(nt_, dudx, dudy, dvdx, dvdy, eta_c, cos, sin) -> tuple:
+    """Operators (n, 2n) of ``N t`` times the rest-state frame shear (xx, yy, xy parts)."""
+    eta_c, c, s = (np.asarray(a, dtype=np.float64) for a in (eta_c, cos, sin))
+    d = sp.diags
+    g = d(-2 * c * s) @ dudx + d(c * c - s * s) @ (dudy + dvdx) + d(2 * c * s) @ dvdy
+    w = nt_ * eta_c
+    return d(w * (-2 * c * s)) @ g, d(w * (2 * c * s)) @ g, d(w * (c * c - s * s)) @ g
+
+
+def rest_shear_jacobian(problem: StepProblem, eta_c: np.ndarray, cos: np.ndarray,
+                        sin: np.ndarray) -> sp.csr_matrix:
+    """Jacobian (2n, 2n) of the frame shear of a law's rest state w.r.t. [u; v].
+
+    The stress ``eta_c g (d n^T + n d^T)`` with d = (cos, sin), n normal to d and
+    ``g = 2 eps_dn = -2cs du/dx + (c^2 - s^2)(du/dy + dv/dx) + 2cs dv/dy``
+    (:meth:`~riverice.laws.ViscousPlasticLaw.rest_shear`; eta_c in Pa s, zero
+    for parcels without it), through eqs. 25-28 and 20-21 with ghosts, by
+    sparse products (:mod:`riverice.integrators.jacobian`'s operators).
+    """
+    n = problem.geometry.n_real
+    if not np.any(np.asarray(eta_c) > 0):
+        return sp.csr_matrix((2 * n, 2 * n))
+    nt_ = problem.concentration_all[:n] * problem.thickness_all[:n]
+    gx, gy = gradient_operators(problem)
+    dx, dy = divergence_operators(problem)
+    eu, ev = extension_operators(problem)
+    qxx, qyy, qxy = _rest_shear_stress(nt_, gx @ eu, gy @ eu, gx @ ev, gy @ ev, eta_c, cos, sin)
+    t = stress_extension(problem)
+    q_all = [t[a][0] @ qxx + t[a][1] @ qyy + t[a][2] @ qxy for a in range(3)]
+    return sp.vstack([dx @ q_all[0] + dy @ q_all[2], dx @ q_all[2] + dy @ q_all[1]]).tocsr()
+
+
+def solve_stick_slip(system: sp.csc_matrix, rhs: np.ndarray, dof: np.ndarray, n: int,
+                     mass: np.ndarray, parcel: np.ndarray, tangent: np.ndarray,
+                     capacity: np.ndarray, max_iterations: int = 8,
+                     initial_stick: np.ndarray | None = None
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Solve ``system v = rhs + f`` with Coulomb stick-slip friction f at wall contacts.
+
+    Eq. 40 (F_f = F_N tan(phi_B), F_c = 0) read as a static and dynamic
+    Coulomb law with the rule of eqs. 38-39 (friction stops the motion it can
+    stop and never reverses it): each contact r (parcel k, wall tangent t)
+    either sticks, ``t . v_k = 0``, with the friction acceleration
+    ``phi_r = -lambda_r`` its Lagrange multiplier, allowed while
+    ``|phi_r| m_k <= capacity_r``; or slips, with ``phi_r`` of magnitude
+    ``capacity_r / m_k`` against the tendency, allowed while it does not push
+    the parcel along its own direction (``phi_r (t . v_k) <= 0``). Starting from
+    every contact sticking, contacts that break a condition switch (an active
+    set iteration, at most ``max_iterations`` solves; ``initial_stick``, the
+    contacts' state at the previous step, shortens it).
+
+    Parameters
+    ----------
+    system : sparse matrix, (m, m)
+        The step's system ``I/dt - A - J`` restricted to the free unknowns, 1/s.
+    rhs : ndarray, (m,)
+        Its right-hand side, m/s^2.
+    dof : ndarray of int, (m,)
+        The global unknown of each row (``k`` for u_k, ``n + k`` for v_k).
+    n : int
+        Number of parcels.
+    mass : ndarray, (n,)
+        Parcel masses, kg.
+    parcel, tangent, capacity : ndarray
+        The contacts: parcel index (c,), unit wall tangent (c, 2), capacity (c,), N.
+    max_iterations : int
+        Largest number of active-set solves.
+    initial_stick : ndarray of bool, (c,), optional
+        First guess of which contacts stick (default: all).
+
+    Returns
+    -------
+    (v, friction, stick) : tuple of ndarray
+        The solution on the free unknowns (m/s), the friction force on each
+        parcel, (n, 2), N, and which contacts stick, (c,) (held parcels' contacts:
+        True).
+    """
+    where = np.full(2 * n, -1, dtype=np.intp)
+    where[dof] = np.arange(dof.size)
+    ru, rv = where[parcel], where[n + parcel]
+    ok = (ru >= 0) & (rv >= 0)  # contacts of held parcels are not solved
+    parcel, tangent, capacity, ru, rv = (a[ok] for a in (parcel, tangent, capacity, ru, rv))
+    limit = capacity / mass[parcel]  # m/s^2
+    stick = np.ones(parcel.size, dtype=bool)
+    if initial_stick is not None:
+        stick = np.asarray(initial_stick, dtype=bool)[ok].copy()
+    phi = np.zeros(parcel.size)
+    if (~stick).any():  # a contact sliding at the last step: full friction against the drive
+        drive = rhs[ru] * tangent[:, 0] + rhs[rv] * tangent[:, 1]
+        phi[~stick] = -np.sign(drive[~stick]) * limit[~stick]
+    m = dof.size
+    sol = None
+    for _ in range(max_iterations):
+        slip = ~stick
+        b = rhs.copy()
+        np.add.at(b, ru[slip], phi[slip] * tangent[slip, 0])
+        np.add.at(b, rv[slip], phi[slip] * tangent[slip, 1])
+        rows = np.flatnonzero(stick)
+        k = rows.size
+        if k:
+            c = sp.csr_matrix((np.concatenate([tangent[rows, 0], tangent[rows, 1]]),
+                               (np.concatenate([np.arange(k), np.arange(k)]),
+                                np.concatenate([ru[rows], rv[rows]]))), shape=(k, m))
+            big = sp.bmat([[system, c.T], [c, None]], format="csc")
+            full = spla.spsolve(big, np.concatenate([b, np.zeros(k)]))
+            sol, lam = full[:m], full[m:]
+            phi[rows] = -lam
+        else:
+            sol = spla.spsolve(system, b)
+        v_t = sol[ru] * tangent[:, 0] + sol[rv] * tangent[:, 1]
+        too_much = stick & (np.abs(phi) > limit)
+        reversing = ~stick & (phi * v_t > 0)
+        # a sliding contact without a direction yet: against its slip (or stuck if none)
+        unset = ~stick & (phi == 0) & (limit > 0)
+        if not too_much.any() and not reversing.any() and not unset.any():
+            break
+        phi[too_much] = np.sign(phi[too_much]) * limit[too_much]
+        stick[too_much] = False
+        stick[reversing] = True
+        phi[unset] = -np.sign(v_t[unset]) * limit[unset]
+        stick[unset & (v_t == 0)] = True
+    friction = np.zeros((n, 2))
+    np.add.at(friction, parcel, (phi * mass[parcel])[:, None] * tangent)
+    state = np.ones(ok.size, dtype=bool)
+    state[ok] = stick
+    return sol, friction, state
 
 
 @INTEGRATORS.register("leapfrog-implicit")
@@ -91,6 +229,9 @@ class LeapfrogImplicit(Integrator):
         to round-off (tested).
     """
 
+    #: Solves the Coulomb stick-slip of wall contacts (:func:`solve_stick_slip`).
+    solves_wall_friction = True
+
     def __init__(self, courant: float = 1.0, max_time_step: float = 60.0,
                  max_growth: float = 1.5, stabilise_critical: bool = False,
                  assembly: str = "auto") -> None:
@@ -99,6 +240,7 @@ class LeapfrogImplicit(Integrator):
         super().__init__(courant, max_time_step, max_growth)
         self.stabilise_critical = bool(stabilise_critical)
         self.assembly = check_choice("assembly", assembly, ASSEMBLIES)
+        self._stick_memory: dict = {}  # contact -> stuck at the last step (a first guess only)
 
     def linear_parts(self, problem: StepProblem) -> LinearParts:
         """The linearisation of the step, built once and kept on ``problem``.
@@ -137,6 +279,14 @@ class LeapfrogImplicit(Integrator):
         else:
             jac = reference_jacobian(problem, zeta, eta)
             a_u0 = jac.matrix @ u0
+        rest = problem.law.rest_shear(problem.pressure, p) if hasattr(
+            problem.law, "rest_shear") else None
+        if rest is not None and np.any(np.asarray(rest[0]) > 0):
+            # the frame shear of a rest state (stoppage "pariset-hausser"), by sparse
+            # products; the sum has its own pattern, so the system is built by sparse algebra
+            r_mat = rest_shear_jacobian(problem, *rest)
+            jac = VelocityJacobian((jac.matrix + r_mat).tocsr())
+            a_u0 = a_u0 + r_mat @ u0
         parts = LinearParts(jac, u0, a_u0, self)
         problem._implicit_parts = parts
         return parts
@@ -169,7 +319,15 @@ class LeapfrogImplicit(Integrator):
         else:
             system, rhs = _system_reference(parts, n, dt, jxx, jxy, jyy, a0, idx)
         sol = np.zeros(2 * n)
-        if idx.size:
+        if idx.size and problem.wall_contacts is not None and len(problem.wall_contacts[0]):
+            keys = _contact_keys(p.ids, *problem.wall_contacts[:2])
+            guess = np.array([self._stick_memory.get(k, True) for k in keys], dtype=bool)
+            sol[idx], friction, stick = solve_stick_slip(
+                system.tocsc(), rhs[idx], idx, n, p.mass, *problem.wall_contacts,
+                initial_stick=guess)
+            self._stick_memory = dict(zip(keys, stick.tolist(), strict=True))
+            problem.wall_friction = friction
+        elif idx.size:
             sol[idx] = spla.spsolve(system, rhs[idx])
         v1 = np.column_stack([sol[:n], sol[n:]])
         if np.any(problem.bed_friction > 0):

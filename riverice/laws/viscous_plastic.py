@@ -39,6 +39,27 @@ What is frozen is the design choice (``stoppage``):
 ``"isotropic"``
     ``-P I``, the isotropic compressive corner of the ellipse: the rest stress
     from which eq. 47 follows exactly (``R_x = -d(P N t)/dx``).
+``"pariset-hausser"``
+    A granular rest state in the frame of the load when the parcel froze
+    (unit vector d along the water drag ``V_w - V`` on the parcel, passed by
+    the simulator as ``load_direction``; without it, along the parcel's
+    velocity; the principal compressive strain-rate direction if both are
+    zero): ``-P`` along d and
+    ``-K P`` across it, ``sigma_c = -P (K I + (1 - K) d d^T)``, with the
+    lateral stress ratio K (``lateral_stress_ratio``, default ``1 - sin phi``,
+    the ratio behind Pariset & Hausser's ``mu_1 = tan(phi)(1 - sin(phi))`` of
+    eq. 48, read as bank friction ``tan(phi)`` times lateral stress
+    ``(1 - sin(phi)) sigma_xx``). On top of the frozen state the critical
+    parcel keeps a shear resistance in that frame,
+    ``sigma_dn = 2 eta_c eps_dn`` with the capped shear viscosity
+    ``eta_c = P / (2 e^2 Delta_min)`` of eq. 6, so that a jam at rest can carry
+    shear to its banks (the isotropic and plastic states, frozen, carry none
+    while the ice creeps: the Fig. 4 jam then follows the frictionless
+    eq. 47; see verification/fig4_bank_friction.py). The shear part is
+    linear in the strain rate: :meth:`ViscousPlasticLaw.rest_shear` gives it
+    to the implicit integrator. Along the frame the rest state is as
+    ``"isotropic"``'s, so the longitudinal balance is eq. 47's
+    ``R_x = -d(P N t)/dx``.
 ``"off"``
     No stoppage: the plain capped law.
 
@@ -58,15 +79,17 @@ called once per time step (condition (2) compares with the previous call).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from riverice.constants import GRAVITY, RHO_ICE, RHO_WATER
 from riverice.laws.base import LAWS, ConstitutiveLaw, StrainRates, check_law_inputs
 from riverice.laws.strength import Eq7Strength
 from riverice.parcels import Parcels
-from riverice.validation import check_choice, check_positive
+from riverice.validation import check_choice, check_positive, check_range
 
-STOPPAGE_MODES: tuple[str, ...] = ("off", "paper", "plastic", "isotropic")
+STOPPAGE_MODES: tuple[str, ...] = ("off", "paper", "plastic", "isotropic", "pariset-hausser")
 """Allowed values of ``ViscousPlasticLaw(stoppage=...)``."""
 
 RELEASE_MODES: tuple[str, ...] = ("strain-rate", "never")
@@ -170,8 +193,11 @@ class ViscousPlasticLaw(Eq7Strength, ConstitutiveLaw):
     delta_min : float
         Floor on Delta in eq. 6 (the viscosity cap), 1/s, default 1e-4;
         ``zeta_max = P / (2 delta_min)``. See the module docstring.
-    stoppage : {"paper", "plastic", "isotropic", "off"}
+    stoppage : {"paper", "plastic", "isotropic", "pariset-hausser", "off"}
         What the critical stoppage freezes (module docstring), default "paper".
+    lateral_stress_ratio : float or None
+        K of the ``"pariset-hausser"`` rest state, in [0, 1); None (default)
+        means ``1 - sin(phi)``. Ignored by the other modes.
     critical_speed : float
         Stoppage condition (1), m/s, default 0.001.
     critical_strain_rate : float
@@ -201,6 +227,7 @@ class ViscousPlasticLaw(Eq7Strength, ConstitutiveLaw):
         stop_speed: float = 5e-4,
         release: str = "strain-rate",
         release_strain_rate: float | None = None,
+        lateral_stress_ratio: float | None = None,
         rho_water: float = RHO_WATER,
         rho_ice: float = RHO_ICE,
         gravity: float = GRAVITY,
@@ -219,6 +246,11 @@ class ViscousPlasticLaw(Eq7Strength, ConstitutiveLaw):
             self.critical_strain_rate
             if release_strain_rate is None
             else check_positive("release_strain_rate", release_strain_rate)
+        )
+        if lateral_stress_ratio is None:
+            lateral_stress_ratio = 1.0 - math.sin(math.radians(self.friction_angle_deg))
+        self.lateral_stress_ratio = check_range(
+            "lateral_stress_ratio", lateral_stress_ratio, 0.0, 1.0, high_open=True
         )
         if self.release_strain_rate < self.critical_strain_rate:
             raise ValueError(
@@ -261,6 +293,7 @@ class ViscousPlasticLaw(Eq7Strength, ConstitutiveLaw):
         parcels: Parcels | None = None,
         *,
         dt: float | None = None,
+        load_direction: np.ndarray | None = None,
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Stress of each parcel, Pa: eqs. 5-6 (capped), then eq. 50 for critical parcels.
 
@@ -277,6 +310,9 @@ class ViscousPlasticLaw(Eq7Strength, ConstitutiveLaw):
             ``stoppage="off"``, the plain capped law is returned.
         dt : float, optional
             Ignored (the stress is diagnostic).
+        load_direction : ndarray, shape (n, 2), optional
+            The load on each parcel (the simulator passes the water drag
+            ``V_w - V``, m/s); it orients the ``"pariset-hausser"`` rest state.
         """
         check_law_inputs(rates, pressure, parcels)
         sxx, syy, sxy = self.plain_stress(rates, pressure)
@@ -302,6 +338,9 @@ class ViscousPlasticLaw(Eq7Strength, ConstitutiveLaw):
                 cxx, cyy, cxy = sxx, syy, sxy
             elif self.stoppage == "plastic":
                 cxx, cyy, cxy = plastic_stress(rates, p, self.e)
+            elif self.stoppage == "pariset-hausser":
+                load = parcels.velocity if load_direction is None else load_direction
+                cxx, cyy, cxy = self._granular_rest_state(rates, p, np.asarray(load, float))
             else:  # "isotropic"
                 cxx, cyy, cxy = -p, -p, np.zeros_like(p)
             parcels.sxx_c[enter] = cxx[enter]
@@ -320,9 +359,60 @@ class ViscousPlasticLaw(Eq7Strength, ConstitutiveLaw):
             sxx[crit] = parcels.sxx_c[crit] * ratio  # eq. 50
             syy[crit] = parcels.syy_c[crit] * ratio
             sxy[crit] = parcels.sxy_c[crit] * ratio
+            if self.stoppage == "pariset-hausser":
+                eta_s, c, sn = self.rest_shear(p, parcels)
+                g = (-2 * c * sn * rates.dudx + (c * c - sn * sn) * (rates.dudy + rates.dvdx)
+                     + 2 * c * sn * rates.dvdy)
+                tau = eta_s * g  # sigma_dn = 2 eta_c eps_dn
+                sxx += tau * (-2 * c * sn)
+                syy += tau * (2 * c * sn)
+                sxy += tau * (c * c - sn * sn)
         parcels.stopped |= crit & (speed < self.stop_speed)
         parcels.prev_speed[:] = speed
         return sxx, syy, sxy
+
+    #: The simulator passes ``load_direction`` (the water drag) to :meth:`stress`.
+    uses_load_direction = True
+
+    def _granular_rest_state(
+        self, rates: StrainRates, p: np.ndarray, velocity: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``-P (K I + (1 - K) d d^T)``, d along ``velocity`` (module docstring), Pa."""
+        speed = np.hypot(velocity[:, 0], velocity[:, 1])
+        # principal compressive strain-rate direction, for parcels exactly at rest
+        theta = 0.5 * np.arctan2(rates.dudy + rates.dvdx, rates.dudx - rates.dvdy) + 0.5 * np.pi
+        moving = speed > 0
+        safe = np.where(moving, speed, 1.0)
+        c = np.where(moving, velocity[:, 0] / safe, np.cos(theta))
+        s = np.where(moving, velocity[:, 1] / safe, np.sin(theta))
+        k = self.lateral_stress_ratio
+        return -p * (k + (1 - k) * c * c), -p * (k + (1 - k) * s * s), -p * (1 - k) * c * s
+
+    def rest_shear(
+        self, pressure: np.ndarray, parcels: Parcels
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Shear viscosity of the rest state and its frame, ``(eta_c, cos, sin)``.
+
+        For critical parcels under ``stoppage="pariset-hausser"``:
+        ``eta_c = P / (2 e^2 Delta_min)`` (Pa s, the capped shear viscosity of
+        eq. 6) and the direction d = (cos, sin) of the frozen state's principal
+        compression; zero elsewhere. The stress adds ``2 eta_c eps_dn`` to the
+        component sigma_dn (n normal to d), i.e. ``eta_c g (d n^T + n d^T)``
+        with ``g = 2 eps_dn = -2cs du/dx + (c^2 - s^2)(du/dy + dv/dx) + 2cs dv/dy``.
+        """
+        p = np.asarray(pressure, dtype=np.float64)
+        n = p.shape[0]
+        if self.stoppage != "pariset-hausser":
+            z = np.zeros(n)
+            return z, np.ones(n), z
+        crit = parcels.critical
+        sxx = np.where(crit, parcels.sxx_c, 0.0)
+        syy = np.where(crit, parcels.syy_c, 0.0)
+        sxy = np.where(crit, parcels.sxy_c, 0.0)
+        # the most compressive principal direction of the frozen state
+        theta = 0.5 * np.arctan2(-2.0 * sxy, syy - sxx)
+        eta = np.where(crit, p / (2.0 * self.e**2 * self.delta_min), 0.0)
+        return eta, np.cos(theta), np.sin(theta)
 
     @staticmethod
     def release_parcels(parcels: Parcels, mask: np.ndarray) -> None:

@@ -1,0 +1,297 @@
+"""Bank friction that holds ice at rest (issue 4, Fig. 4): stick-slip, rest state, wiring.
+
+- :func:`riverice.integrators.implicit.solve_stick_slip`: eq. 40 read as a
+  static and dynamic Coulomb law with the rule of eqs. 38-39;
+- the ``"pariset-hausser"`` rest state of :class:`ViscousPlasticLaw` and its
+  frame shear (stress and implicit Jacobian agree);
+- :class:`Simulation` honours ``BoundaryTreatment.max_time_step`` and calls the
+  section-5 input checks of :mod:`riverice.geometry.checks`;
+- a small jam with bank friction follows eq. 48's balance.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+from riverice.boundaries.images import ImageBoundary
+from riverice.geometry.channel import Boom, Channel
+from riverice.hydro.prescribed import UniformCurrent
+from riverice.integrators.implicit import (
+    divergence_operators,
+    extension_operators,
+    gradient_operators,
+    internal_jacobian,
+    solve_stick_slip,
+    stress_extension,
+)
+from riverice.laws import ViscousPlasticLaw
+from riverice.laws.base import StrainRates
+from riverice.simulation import Simulation, lattice_parcels
+
+# --- stick-slip ----------------------------------------------------------------------
+
+
+def _one_parcel(v0, a, dt, mass, capacity, tangent=(1.0, 0.0)):
+    """One free parcel, no coupling: (I/dt) v = v0/dt + a + friction/m."""
+    system = sp.identity(2, format="csc") / dt
+    rhs = np.asarray(v0, float) / dt + np.asarray(a, float)
+    rhs = np.array([rhs[0], rhs[1]])
+    v, f, _ = solve_stick_slip(system, rhs, np.arange(2), 1, np.array([mass]), np.array([0]),
+                               np.array([tangent], float), np.array([capacity]))
+    return v, f
+
+
+def test_static_friction_holds_a_parcel_up_to_its_capacity():
+    dt, m = 2.0, 10.0
+    v, f = _one_parcel((0, 0), (0.3, 0.1), dt, m, capacity=5.0)  # needs 3 N < 5 N
+    assert v[0] == pytest.approx(0.0, abs=1e-12)
+    assert f[0, 0] == pytest.approx(-3.0)  # exactly the tangential force, no more
+    assert v[1] == pytest.approx(0.1 * dt)  # the normal direction is not frictional
+    assert f[0, 1] == 0.0
+
+
+def test_friction_beyond_capacity_slides_with_the_coulomb_force():
+    dt, m = 2.0, 10.0
+    v, f = _one_parcel((0, 0), (-0.8, 0), dt, m, capacity=5.0)  # needs 8 N > 5 N
+    assert f[0, 0] == pytest.approx(5.0)  # full capacity against the tendency
+    assert v[0] == pytest.approx(dt * (-0.8 + 0.5))
+
+
+def test_friction_stops_a_sliding_parcel_but_never_reverses_it():
+    dt, m = 1.0, 10.0
+    # capacity large enough to stop it within the step: it stops, and no more
+    v, f = _one_parcel((0.2, 0), (0, 0), dt, m, capacity=50.0)
+    assert v[0] == pytest.approx(0.0, abs=1e-12) and f[0, 0] == pytest.approx(-2.0)
+    # small capacity: it slows by capacity/m dt and keeps its direction
+    v, f = _one_parcel((0.2, 0), (0, 0), dt, m, capacity=0.5)
+    assert f[0, 0] == pytest.approx(-0.5)
+    assert v[0] == pytest.approx(0.2 - 0.05)
+
+
+def test_friction_acts_along_an_oblique_wall_tangent():
+    t = np.array([math.cos(0.4), math.sin(0.4)])
+    v, f = _one_parcel((0, 0), 0.2 * t + 0.05 * np.array([-t[1], t[0]]), 1.0, 1.0, 1.0, t)
+    assert np.dot(v, t) == pytest.approx(0.0, abs=1e-12)
+    assert np.allclose(f[0], -0.2 * t)
+
+
+def test_stick_slip_with_coupled_parcels_carries_the_load_of_the_chain():
+    # parcel 0 touches the wall; parcel 1 is tied to it by a stiff viscous coupling and
+    # pushed along the wall: the wall must take the whole load up to its capacity
+    dt, m, k = 1.0, np.array([1.0, 1.0]), 100.0
+    n = 2
+    a = np.zeros((4, 4))
+    a[0, 0], a[0, 1], a[1, 0], a[1, 1] = -k, k, k, -k  # u-coupling
+    system = sp.csc_matrix(np.eye(4) / dt - a)
+    rhs = np.array([0.0, 0.4, 0.0, 0.0])  # drive parcel 1 along x
+    v, f, stick = solve_stick_slip(system, rhs, np.arange(4), n, m, np.array([0]),
+                                   np.array([[1.0, 0.0]]), np.array([1.0]))
+    assert stick[0] and v[0] == pytest.approx(0.0, abs=1e-12)
+    assert f[0, 0] == pytest.approx(-0.4 * k / (1 / dt + k))  # the coupled share
+    for guess in (None, np.array([False]), np.array([True])):  # any first guess: same answer
+        v, f, stick = solve_stick_slip(system, 10 * rhs, np.arange(4), n, m, np.array([0]),
+                                       np.array([[1.0, 0.0]]), np.array([1.0]),
+                                       initial_stick=guess)
+        assert f[0, 0] == pytest.approx(-1.0) and v[0] > 0 and not stick[0]  # slides
+    v, f, stick = solve_stick_slip(system, rhs, np.arange(4), n, m, np.array([0]),
+                                   np.array([[1.0, 0.0]]), np.array([1.0]),
+                                   initial_stick=np.array([False]))
+    assert stick[0] and v[0] == pytest.approx(0.0, abs=1e-12)  # a wrong guess is corrected
+
+
+# --- the Pariset-Hausser rest state -----------------------------------------------------
+
+
+def _critical_parcels(n=1, velocity=(1e-4, 0.0)):
+    p = lattice_parcels(0, 50.0 * n, 0, 50, 50.0, 1.0, 0.6)
+    p.velocity[:] = velocity
+    p.prev_speed[:] = 1.0  # condition (2): slower than before
+    return p
+
+
+def test_rest_state_is_minus_p_along_the_load_and_minus_k_p_across():
+    law = ViscousPlasticLaw(stoppage="pariset-hausser", release="never", delta_min=1e-7)
+    assert law.lateral_stress_ratio == pytest.approx(1 - math.sin(math.radians(46.0)))
+    for angle in (0.0, 0.5, 2.0):
+        d = np.array([[math.cos(angle), math.sin(angle)]])
+        p = _critical_parcels()
+        zero = np.zeros(1)
+        rates = StrainRates(zero, zero, zero, zero)
+        pressure = np.array([1000.0])
+        sxx, syy, sxy = law.stress(rates, pressure, p, load_direction=3.0 * d)
+        assert p.critical.all()
+        s = np.array([[sxx[0], sxy[0]], [sxy[0], syy[0]]])
+        n = np.array([-d[0, 1], d[0, 0]])
+        assert d[0] @ s @ d[0] == pytest.approx(-1000.0)
+        assert n @ s @ n == pytest.approx(-1000.0 * law.lateral_stress_ratio)
+        assert d[0] @ s @ n == pytest.approx(0.0, abs=1e-9)
+        eta, c, sn = law.rest_shear(pressure, p)
+        assert eta[0] == pytest.approx(1000.0 / (2 * 4 * 1e-7))
+        assert abs(c[0] * d[0, 0] + sn[0] * d[0, 1]) == pytest.approx(1.0)
+
+
+def test_rest_state_keeps_a_shear_resistance_in_its_frame():
+    law = ViscousPlasticLaw(stoppage="pariset-hausser", release="never", delta_min=1e-7)
+    p = _critical_parcels()
+    zero = np.zeros(1)
+    pressure = np.array([1000.0])
+    law.stress(StrainRates(zero, zero, zero, zero), pressure, p, load_direction=[[1.0, 0.0]])
+    g = np.array([2e-9])
+    sxx, syy, sxy = law.stress(StrainRates(zero, g, zero, zero), pressure, p)
+    eta = 1000.0 / (2 * 4 * 1e-7)
+    assert sxy[0] == pytest.approx(eta * 2e-9)
+    assert sxx[0] == pytest.approx(-1000.0)  # a shear rate does not change the normal state
+    # the frozen state scales with P (eq. 50), its shear viscosity too
+    sxx2, _, sxy2 = law.stress(StrainRates(zero, g, zero, zero), 2 * pressure, p)
+    assert sxx2[0] == pytest.approx(-2000.0) and sxy2[0] == pytest.approx(2 * eta * 2e-9)
+
+
+@pytest.mark.parametrize("bad", [1.0, -0.1, float("nan")])
+def test_lateral_stress_ratio_outside_zero_one_is_rejected(bad):
+    with pytest.raises(ValueError, match=r"lateral_stress_ratio"):
+        ViscousPlasticLaw(stoppage="pariset-hausser", lateral_stress_ratio=bad)
+
+
+def test_implicit_jacobian_of_the_rest_shear_matches_the_law():
+    """A @ dv equals the change of the SPH internal acceleration of the law's stress."""
+    rng = np.random.default_rng(4)
+    channel = Channel.straight(400.0, 150.0)
+    p = lattice_parcels(100, 300, 0, 150, 25.0, 1.0, 0.6)
+    p.position += rng.uniform(-3, 3, p.position.shape)
+    p.velocity[:] = rng.normal(0, 1e-4, p.velocity.shape)
+    law = ViscousPlasticLaw(stoppage="pariset-hausser", release="never", delta_min=1e-7)
+    sim = Simulation(p, channel, law=law, boundary=ImageBoundary(friction_coefficient=0.0),
+                     hydrodynamics=UniformCurrent((0.6, 0.2)))
+    p.critical[:] = True  # freeze a rest state oriented along a varied load
+    ang = rng.uniform(0, np.pi, p.n)
+    p.pressure_c[:] = 500.0
+    k = law.lateral_stress_ratio
+    p.sxx_c[:] = -500.0 * (k + (1 - k) * np.cos(ang) ** 2)
+    p.syy_c[:] = -500.0 * (k + (1 - k) * np.sin(ang) ** 2)
+    p.sxy_c[:] = -500.0 * (1 - k) * np.cos(ang) * np.sin(ang)
+    problem = sim.evaluate()
+    n = p.n
+    rest = law.rest_shear(problem.pressure, p)
+    assert np.all(rest[0] > 0)
+    a_mat = internal_jacobian(problem, np.zeros(n), np.zeros(n), rest)
+    gx, gy = gradient_operators(problem)
+    dx, dy = divergence_operators(problem)
+    eu, ev = extension_operators(problem)
+    ext = stress_extension(problem)
+    nt = problem.concentration_all[:n] * problem.thickness_all[:n]
+
+    def accel(w):
+        u_all, v_all = eu @ w, ev @ w
+        rates = StrainRates(gx @ u_all, gy @ u_all, gx @ v_all, gy @ v_all)
+        q = p.copy()
+        s = law.stress(rates, problem.pressure, q)
+        qs = [nt * c for c in s]
+        q_all = [sum(ext[a][b] @ qs[b] for b in range(3)) for a in range(3)]
+        return np.concatenate([dx @ q_all[0] + dy @ q_all[2], dx @ q_all[2] + dy @ q_all[1]])
+
+    w0 = np.concatenate([p.velocity[:, 0], p.velocity[:, 1]])
+    dw = rng.normal(0, 1e-6, 2 * n)
+    change = accel(w0 + dw) - accel(w0)
+    assert np.allclose(a_mat @ dw, change, rtol=1e-6, atol=1e-9 * np.abs(change).max())
+
+
+# --- Simulation: time-step limit of the boundary, input checks -------------------------
+
+
+class _CappedImages(ImageBoundary):
+    def max_time_step(self, parcels, walls):
+        return 0.37
+
+
+def test_simulation_honours_the_boundary_time_step_limit():
+    channel = Channel.straight(600.0, 100.0)
+    p = lattice_parcels(0, 300, 0, 100, 20, 0.2, 0.6)
+    sim = Simulation(p, channel, boundary=_CappedImages(friction_coefficient=0.0),
+                     hydrodynamics=UniformCurrent((0.6, 0.0)))
+    for _ in range(3):
+        assert sim.step() <= 0.37
+    free = Simulation(lattice_parcels(0, 300, 0, 100, 20, 0.2, 0.6), channel,
+                      boundary=ImageBoundary(friction_coefficient=0.0),
+                      hydrodynamics=UniformCurrent((0.6, 0.0)))
+    assert free.step() > 0.37  # without the limit the step is longer: the cap acts
+
+
+def test_channel_rejects_a_self_intersecting_bank_naming_segment_and_point():
+    with pytest.raises(ValueError, match=r"left bank self-intersects: segment 0 .* segment 2 "
+                                         r".* near \(75, 100\)"):
+        Channel([[0, 100], [100, 100], [100, 150], [50, 50], [0, 120], [300, 120]],
+                [[0, 0], [300, 0]])
+
+
+def test_channel_rejects_a_boom_not_anchored_between_the_banks():
+    ch = Channel.straight(1000.0, 100.0)
+    with pytest.raises(ValueError, match=r"boom 'short' is not anchored between the banks: its "
+                                         r"last end \(500, 60\) is 40 m from the nearest bank"):
+        ch.add_boom(Boom([(500.0, 0.0), (500.0, 60.0)], name="short"))
+    with pytest.raises(ValueError, match=r"boom 'b0' is not anchored.*both ends lie on the "
+                                         r"right bank"):
+        Channel([[0, 100], [1000, 100]], [[0, 0], [1000, 0]],
+                booms=[Boom([(400, 0), (450, 50), (500, 0)], name="b0")])
+
+
+def test_simulation_names_a_parcel_within_one_smoothing_length_outside_a_bank():
+    ch = Channel.straight(600.0, 100.0)
+    p = lattice_parcels(0, 300, 0, 100, 20, 0.2, 0.6)
+    p.position[3] = [50.0, -5.0]
+    with pytest.raises(ValueError, match=r"position\[3\] = \[50.0, -5.0\] is outside the banks.*"
+                                         r"5 m outside the right bank, within one smoothing "
+                                         r"length \(l = 20 m\)"):
+        Simulation(p, ch)
+    p = lattice_parcels(0, 300, 0, 100, 20, 0.2, 0.6)
+    p.position[0] = [50.0, 160.0]
+    with pytest.raises(ValueError, match=r"banks do not enclose the parcels: parcel 0 at "
+                                         r"\(50, 160\) lies 60 m outside the left bank"):
+        Simulation(p, ch)
+
+
+@pytest.mark.parametrize("bad", [-0.5, float("inf")])
+def test_bank_friction_coefficient_outside_zero_inf_is_rejected(bad):
+    with pytest.raises(ValueError, match=r"friction_coefficient = .* \[0, inf\)"):
+        ImageBoundary(friction_coefficient=bad, stick_slip=True)
+
+
+def test_eq48_from_a_head_thickness_satisfies_the_same_ode():
+    from riverice import analytic as A
+
+    mu1, _ = A.pariset_hausser_coefficients()
+    kw = dict(width=200.0, v_water=0.6, c_w=0.02)
+    t_eq = A.equilibrium_thickness_eq49(**kw)
+    x = np.linspace(0.0, 2000.0, 20001)
+    t = A.jam_thickness_eq48(x, head_thickness=0.2, **kw)
+    assert t[0] == pytest.approx(0.2)
+    np.testing.assert_allclose(np.gradient(t**2, x)[1:-1],
+                               (2 * mu1 / 200.0 * (t_eq**2 - t**2))[1:-1], rtol=1e-6)
+    assert np.all(t > A.jam_thickness_eq48(x, **kw))
+
+
+# --- a small jam with bank friction -----------------------------------------------------
+
+
+def test_small_jam_with_bank_friction_follows_eq48_not_eq47():
+    """Stick-slip + Pariset-Hausser rest state: the bank carries the drag (eq. 48 balance).
+
+    A 100 m wide channel, 4 parcels of 25 m across, the paper's other parameters.
+    With the old rest state (isotropic, held bank rows) this jam follows eq. 47.
+    """
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+    from verification.fig4_bank_friction import PAPER, simulate_bank_jam
+
+    cfg = dict(PAPER, length=1000.0, width=100.0, boom_from_end=100.0, fill_from=100.0,
+               parcel_size=25.0, t_max=2500.0)
+    r = simulate_bank_jam(**cfg)
+    assert r["outside_at_end"] == 0 and abs(r["mass_change"]) < 1e-12
+    assert r["l2"] < 0.10, r["l2"]  # eq. 48 (paper set-up size: see the verification case)
+    assert r["l2"] < 0.5 * r["l2_vs_eq47"], (r["l2"], r["l2_vs_eq47"])
+    assert r["friction_mobilised"] > 0.3  # the banks carry load
