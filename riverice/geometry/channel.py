@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from riverice.geometry.checks import channel_polygon, check_boom
 from riverice.geometry.polyline import Polyline
 
 
@@ -100,6 +101,10 @@ class Boom:
         return np.asarray(self.times), np.vstack(self.load_history)
 
 
+BOOM_ANCHOR_TOLERANCE = 1.0
+"""Largest distance of a boom end from a bank, m (the boom must be anchored on both banks)."""
+
+
 class Channel:
     """A reach bounded by two banks, an inflow and an outflow section.
 
@@ -114,16 +119,17 @@ class Channel:
     Raises
     ------
     ValueError
-        If a bank self-intersects, the banks cross, or a boom is not inside the
-        channel (the message names the boom and the offending vertex).
+        If a bank self-intersects or the banks cross (naming the segments and
+        the point), or a boom is not anchored between the banks or not inside
+        the channel (naming the boom and the offending end or vertex).
     """
 
     def __init__(self, left_bank, right_bank, booms=()) -> None:
         self.left_bank = _as_polyline("left_bank", left_bank)
         self.right_bank = _as_polyline("right_bank", right_bank)
-        for name, bank in (("left_bank", self.left_bank), ("right_bank", self.right_bank)):
-            if bank.self_intersects():
-                raise ValueError(f"{name} intersects itself; a bank must be a simple polyline")
+        # section 5 input checks: a bank crossing itself, the banks crossing each other
+        # or the inflow/outflow sections cutting a bank (errors name segments and points)
+        channel_polygon([self.left_bank, self.right_bank])
         lv, rv = self.left_bank.vertices, self.right_bank.vertices
         self.inflow = Polyline(np.vstack([lv[0], rv[0]]))
         self.outflow = Polyline(np.vstack([lv[-1], rv[-1]]))
@@ -161,7 +167,19 @@ class Channel:
         return cls(left, right, booms)
 
     def add_boom(self, boom: Boom) -> None:
-        """Add a boom after checking that it lies inside the channel."""
+        """Add a boom after checking that it lies inside the channel, anchored on both banks.
+
+        Raises
+        ------
+        ValueError
+            If the boom crosses itself, an end is more than
+            :data:`BOOM_ANCHOR_TOLERANCE` from a bank, both ends lie on the same
+            bank (:func:`~riverice.geometry.checks.check_boom`), or a vertex or
+            segment lies outside the channel; the message names the boom and
+            the offending end or vertex.
+        """
+        check_boom(boom.line, self.banks, tolerance=BOOM_ANCHOR_TOLERANCE,
+                   name=f"boom {boom.name!r}")
         v = boom.line.vertices
         tol = 1e-6 * max(1.0, float(np.ptp(self._polygon, axis=0).max()))
         inside = self.contains(v)

@@ -137,7 +137,7 @@ def points_in_polygon(points: np.ndarray, polygon: np.ndarray) -> np.ndarray:
     b = np.roll(polygon, -1, axis=0)
     for (x1, y1), (x2, y2) in zip(a, b, strict=True):
         cond = (y1 > y) != (y2 > y)
-        with np.errstate(divide="ignore", invalid="ignore"):
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             xc = x1 + (y - y1) * (x2 - x1) / (y2 - y1)
         inside ^= cond & (x < xc)
     return inside
