@@ -14,6 +14,12 @@ reports, per treatment:
   bank at the end, N/m;
 * the run time (wall clock, s) and the number of steps.
 
+Every treatment runs with the case's friction at rest (Coulomb stick-slip at
+the walls, ``stick_slip=True``, and the ``"pariset-hausser"`` rest state; see
+the case's docstring), so the comparison is of the walls only. The repulsive
+wall's own step limit (``BoundaryTreatment.max_time_step``) is honoured by
+:class:`~riverice.simulation.Simulation` itself.
+
 It also sweeps the wall-push probe (:mod:`riverice.boundaries.probe`: a
 block of ice pushed onto a wall, load ratio Pi = carried weight / pressure
 capacity) to show where each treatment starts to let parcels through.

@@ -8,11 +8,15 @@ eq. 40 with tan(phi_B) = 1.04 on both banks (and on the boom), phi = 46 deg.
 Every physical parameter is an argument of :func:`simulate_bank_jam`.
 
 Method choices: the Fig. 3 case's (viscous-plastic law, Delta_min = 1e-7 1/s,
-stoppage freezing the isotropic plastic state -P I, zig-zag damping 60 s,
-smoothing-length floor l_0, implicit velocity step), with the boundary
-treatment under test (default: the method of images with its minimum image
-depth 0.5 l against pitfall 4, and no simulator wall stand-off, so that each
-boundary treatment stands on its own in the comparison script).
+zig-zag damping 60 s, smoothing-length floor l_0, implicit velocity step),
+the boundary treatment under test (default: the method of images with its
+minimum image depth 0.5 l against pitfall 4, and no simulator wall stand-off,
+so that each boundary treatment stands on its own in the comparison script),
+and two choices for friction at rest that Fig. 3 does not need (see "Why" below):
+Coulomb stick-slip at the walls (``stick_slip=True``: a parcel pressing on a
+bank is held by static friction up to F_N tan(phi_B), not by the stoppage)
+and the stoppage ``"pariset-hausser"`` (rest state -P along the water drag,
+-K P across, K = 1 - sin(phi), with a shear resistance in that frame).
 
 Rest criterion: largest parcel speed below 0.5 mm/s (after 600 s) or
 ``t_max`` (default 6 h); the notes say which.
@@ -28,21 +32,28 @@ eqs. 48-49. Eq. 48 is a continuum solution with t = 0 at the head; the SPH
 jam cannot be thinner than t_io, so the first parcel size is left out of the
 body.
 
-Why the SPH answer is not eq. 48 (measured; see the notes of the case):
-eqs. 48-49 assume that the jam's shear strength carries the drag of the whole
-width to the banks, where Coulomb friction holds it. In the SPH jam the bank
-friction of eq. 40 acts on the parcels touching a bank only; it reaches the
-rest of the jam only through the shear stress sigma_xy of the ice. The
-stoppage used here (as in Fig. 3) freezes the isotropic state -P I, which has
-no shear, so the interior slides past the bank rows and the boom carries the
-load: at rest the bank friction uses about 1.5 % of its Coulomb capacity
-tan(phi_B) F_N and the profile follows the frictionless eq. 47 (L2 3 %)
-instead of eq. 48 (L2 20 %). A stoppage that freezes the plastic state with
-its shear (``stoppage="plastic"``) was tried too (paper set, 6 h): L2 16.2 %
-against eq. 48, 4.2 % against eq. 47, 3 % of the friction capacity
-mobilised -- the same picture. A width-wide balance with the bank stress ratio
-k = sigma_yy/sigma_xx (eq. 48's form with mu_1 = tan(phi_B) k) is also
-reported ("SPH-consistent"); it does not describe these runs either.
+Why the rest state matters (measured; docs: theory, "Bank friction at rest"):
+eqs. 48-49 assume that the jam's shear carries the drag of the whole width to
+the banks, where a Coulomb friction proportional to the lateral stress holds
+it: the bank takes mu_1 P N t per unit length, mu_1 = tan(phi)(1 - sin(phi))
+read as bank friction tan(phi) times lateral stress (1 - sin(phi)) sigma_xx.
+With the Fig. 3 choices (stoppage freezing -P I, every stopped parcel held at
+V = 0) the SPH jam cannot do that: the held bank rows are anchors, so at rest
+the bank friction uses about 1.5 % of its capacity; while the jam creeps, its
+critical parcels carry no shear (-P I; a frozen plastic state does not respond
+either), so the interior slides past the bank rows and compacts until the
+pressure gradient alone balances the drag: the profile follows the
+frictionless eq. 47 (paper set, 6 h: L2 3.0 % against eq. 47, 19.9 % against
+eq. 48; stoppage "plastic": 16.2 %). The two choices above remove both
+causes: the bank rows are Coulomb contacts solved in the implicit step
+(:func:`riverice.integrators.implicit.solve_stick_slip`), and the rest state
+has a shear resistance and the lateral stress K P, so the bank coefficient of
+the SPH jam is tan(phi_B) K (= mu_1 when tan(phi_B) = tan(phi): 1.04 against
+tan 46 deg = 1.036). K is the one assumption taken from the theory under test,
+so the case also runs a mechanism check with K = 0.6 against the eq. 48 form
+for mu = tan(phi_B) K (``l2_vs_designed``). Eq. 48 starts from t = 0 at the
+head (a continuum); the SPH jam cannot be thinner than t_io, so its head is
+thicker (``l2_vs_eq48_from_t_io``: eq. 48 started from t_io, a diagnostic).
 """
 
 from __future__ import annotations
@@ -108,13 +119,17 @@ def simulate_bank_jam(
     boundary_options=None,
     wall_standoff=0.0,
     delta_min=1e-7,
-    stoppage="isotropic",
+    stoppage="pariset-hausser",
+    stick_slip=True,
     integrator="leapfrog-implicit",
     t_max=6 * 3600.0,
     rest_speed=5e-4,
     damping_time=60.0,
     max_steps=None,
     progress=None,
+    courant=1.0,
+    fill_from=0.0,
+    lateral_stress_ratio=None,
 ) -> dict:
     """Run the Fig. 4 jam with the given boundary treatment and measure it (SI units).
 
@@ -125,25 +140,29 @@ def simulate_bank_jam(
     from riverice.forces import ExternalForces
     from riverice.geometry.channel import Channel
     from riverice.hydro.prescribed import UniformCurrent
+    from riverice.integrators import INTEGRATORS
     from riverice.laws import ViscousPlasticLaw
     from riverice.simulation import Simulation, lattice_parcels
 
     x_boom = length - boom_from_end
     channel = Channel.straight(length, width, booms_at=(x_boom,))
-    parcels = lattice_parcels(0.0, x_boom, 0.0, width, parcel_size, t_io, concentration)
+    parcels = lattice_parcels(fill_from, x_boom, 0.0, width, parcel_size, t_io, concentration)
     law = ViscousPlasticLaw(
         delta_min=delta_min,
         stoppage=stoppage,
+        lateral_stress_ratio=lateral_stress_ratio,
         release="never",
         friction_angle_deg=friction_angle_deg,
         max_concentration=max_concentration,
     )
-    treatment = boundary_for(boundary, bank_friction, **(boundary_options or {}))
+    treatment = boundary_for(
+        boundary, bank_friction, **dict(dict(stick_slip=stick_slip), **(boundary_options or {}))
+    )
     sim = Simulation(
         parcels,
         channel,
         law=law,
-        integrator=integrator,
+        integrator=INTEGRATORS.create(integrator, courant=courant),
         boundary=treatment,
         hydrodynamics=UniformCurrent((current, 0.0)),
         forces=ExternalForces(water_drag_coefficient=c_w),
@@ -168,15 +187,8 @@ def simulate_bank_jam(
         return s.time > 600.0 and vmax < rest_speed
 
     wall0 = time.perf_counter()
-    # the loop of Simulation.run, with the boundary treatment's own step limit
-    # (the stiff repulsive wall needs one; the others return inf)
-    taken = 0
-    while sim.time < t_max - 1e-9:
-        cap = treatment.max_time_step(sim.parcels, channel.walls)
-        sim.step(max_dt=min(t_max - sim.time, cap))
-        taken += 1
-        if watch(sim) or (max_steps is not None and taken >= max_steps):
-            break
+    # Simulation honours the treatment's own step limit (the stiff repulsive wall)
+    sim.run(t_max, stop_when=watch, max_steps=max_steps)
     wall = time.perf_counter() - wall0
     p = sim.parcels
     vmax = float(np.hypot(p.velocity[:, 0], p.velocity[:, 1]).max())
@@ -192,9 +204,10 @@ def simulate_bank_jam(
         max_concentration=max_concentration,
         friction_angle_deg=friction_angle_deg,
         bank_friction=bank_friction,
-        fill=x_boom,
+        fill=x_boom - fill_from,
         treatment=treatment,
         banks=channel.banks,
+        lateral_stress_ratio=law.lateral_stress_ratio if stoppage == "pariset-hausser" else None,
     )
     inside = channel.contains(p.position)
     res.update(
@@ -233,8 +246,17 @@ def measure(
     fill,
     treatment=None,
     banks=(),
+    lateral_stress_ratio=None,
 ) -> dict:
-    """Compare a jam at rest (parcels ``p``) with eqs. 48-49; numbers in SI units."""
+    """Compare a jam at rest (parcels ``p``) with eqs. 48-49; numbers in SI units.
+
+    Besides the errors against eq. 48 as printed: against eq. 48 started from
+    ``t = t_io`` at the head (``l2_vs_eq48_from_t_io``), and, when the rest
+    state's lateral stress ratio K is given, against the eq. 48 form for a bank
+    coefficient ``mu = tan(phi_B) K`` (``l2_vs_designed``: the width-averaged
+    Coulomb balance the SPH jam is built to satisfy; equal to eq. 48 when
+    ``tan(phi_B) K = mu_1``).
+    """
     n_across = max(1, int(round(width / parcel_size)))
     inside = (p.position[:, 1] > 0) & (p.position[:, 1] < width) & (p.position[:, 0] < x_boom)
     order = np.argsort(np.where(inside, p.position[:, 0], np.inf))
@@ -302,6 +324,15 @@ def measure(
         mu1_sph_consistent=mu1_sph,
     )
     out.update(_bank_forces(treatment, p, banks, length_sim))
+    t_h = analytic.jam_thickness_eq48(np.clip(xj, 0, None), head_thickness=t_io, **eq)
+    out["l2_vs_eq48_from_t_io"] = _rel_l2(p.thickness[body], t_h[body])
+    out["designed_mu"] = float("nan")
+    out["l2_vs_designed"] = float("nan")
+    if lateral_stress_ratio is not None:
+        mu = bank_friction * lateral_stress_ratio
+        t_d = _eq48_form(np.clip(xj, 0, None), mu, width, current, c_w, friction_angle_deg, t_io)
+        out["designed_mu"] = float(mu)
+        out["l2_vs_designed"] = _rel_l2(p.thickness[body], t_d[body])
     # diagnostics: the frictionless theory (eq. 47) on the same body, and how much of the
     # Coulomb capacity tan(phi_B) F_N the bank friction uses at rest
     t47 = analytic.jam_thickness_eq47(
@@ -331,6 +362,25 @@ def measure(
     else:
         out["l2_vs_sph_consistent"] = float("nan")
     return out
+
+
+def _rel_l2(value: np.ndarray, reference: np.ndarray) -> float:
+    return float(np.sqrt(np.sum((value - reference) ** 2) / np.sum(reference**2)))
+
+
+def _eq48_form(xj, mu, width, current, c_w, friction_angle_deg, t_io=0.0) -> np.ndarray:
+    """Eq. 48's width-averaged balance for a bank coefficient ``mu``, m.
+
+    ``d(C t^2)/dx = rho C_w V^2 - (2 mu / B) C t^2`` with eq. 47's
+    ``C = K_p (1 - rho_i/rho) rho_i g / 2``, from ``t = t_io`` at the head:
+    ``t_eq^2 = B rho C_w V^2 / (2 mu C)``; with ``mu = mu_1`` this is eq. 48-49
+    (eq. 49's t_eq, identically).
+    """
+    phi = math.radians(friction_angle_deg)
+    kp = math.tan(math.pi / 4 + phi / 2) ** 2
+    c = kp * (1 - RHO_ICE / RHO_WATER) * RHO_ICE * GRAVITY / 2
+    t_eq2 = width * RHO_WATER * c_w * current**2 / (2 * mu * c)
+    return np.sqrt(t_eq2 - (t_eq2 - t_io**2) * np.exp(-2 * mu * np.asarray(xj) / width))
 
 
 def _sph_consistent(
@@ -463,7 +513,11 @@ def _note(name: str, r: dict) -> str:
         f"{100 * r['l2']:.2f} %, Linf = {100 * r['linf']:.2f} %, near boom "
         f"{r['t_near_boom']:.3f} m vs eq. 48 {r['t_theory_near_boom']:.3f} m "
         f"({100 * r['near_boom_error']:+.1f} %; {100 * r['fraction_of_t_eq']:.0f} % of t_eq = "
-        f"{r['t_eq']:.3f} m), bank stress ratio k = sigma_yy/sigma_xx = "
+        f"{r['t_eq']:.3f} m), L2 against eq. 48 from t_io at the head "
+        f"{100 * r.get('l2_vs_eq48_from_t_io', float('nan')):.1f} %, against the eq. 48 form "
+        f"with mu = tan(phi_B) K = {r.get('designed_mu', float('nan')):.3f}: "
+        f"{100 * r.get('l2_vs_designed', float('nan')):.1f} %, bank stress ratio k = "
+        f"sigma_yy/sigma_xx = "
         f"{r['bank_stress_ratio']:.3f} -> SPH-consistent t_eq {r['t_eq_sph_consistent']:.3f} m, "
         f"L2 against that form {100 * r['l2_vs_sph_consistent']:.1f} %; L2 against the "
         f"frictionless eq. 47 {100 * r.get('l2_vs_eq47', float('nan')):.1f} %; bank normal force "
@@ -477,31 +531,79 @@ def _note(name: str, r: dict) -> str:
     )
 
 
+QUICK = dict(
+    PAPER, length=1400.0, width=150.0, boom_from_end=100.0, fill_from=100.0, parcel_size=25.0,
+    t_max=4000.0,
+)
+"""The quick configuration: the paper's parameters on a 150 m wide channel (288 parcels of
+25 m filling 1200 m up to the boom), 4000 s simulated."""
+
+QUICK_OTHER = dict(
+    OTHER, length=1400.0, width=150.0, boom_from_end=100.0, fill_from=100.0, parcel_size=25.0,
+    t_max=4000.0,
+)
+"""The non-paper set (V 0.8 m/s, phi 40 deg, tan(phi_B) = tan 40 deg) on the quick geometry."""
+
+MECHANISM_K = 0.6
+"""Lateral stress ratio of the mechanism check (not Pariset & Hausser's 1 - sin phi)."""
+
+
 def run(out_dir: Path, quick: bool = False) -> CaseResult:
-    """The verification case for ``riverice verify`` (quick: the other set runs 2 h, not 3 h)."""
-    main = simulate_bank_jam(**PAPER)
-    main["params"] = PAPER
-    alt = simulate_bank_jam(**OTHER, t_max=(2 if quick else 3) * 3600.0)
-    alt["params"] = OTHER
-    return evaluate(Path(out_dir), main, alt)
+    """The verification case for ``riverice verify``.
+
+    Full: the paper's set (:data:`PAPER`, 6 h) and the non-paper set
+    (:data:`OTHER`, 3 h). Quick: both on the 150 m geometry (:data:`QUICK`,
+    :data:`QUICK_OTHER`). Both modes add the mechanism check on the quick
+    geometry: the rest state's lateral stress ratio K = :data:`MECHANISM_K`
+    instead of 1 - sin phi, measured against the eq. 48 form with
+    ``mu = tan(phi_B) K``.
+    """
+    main_cfg = QUICK if quick else PAPER
+    other_cfg = QUICK_OTHER if quick else dict(OTHER, t_max=3 * 3600.0)
+    main = simulate_bank_jam(**main_cfg)
+    main["params"] = main_cfg
+    alt = simulate_bank_jam(**other_cfg)
+    alt["params"] = other_cfg
+    mech_cfg = dict(QUICK, lateral_stress_ratio=MECHANISM_K)
+    mech = simulate_bank_jam(**mech_cfg)
+    mech["params"] = mech_cfg
+    return evaluate(Path(out_dir), main, alt, mech, quick=quick)
 
 
-def evaluate(out_dir: Path, main: dict, alt: dict) -> CaseResult:
-    """Figures, metrics and notes from the paper-set run ``main`` and the other set ``alt``."""
+def evaluate(
+    out_dir: Path, main: dict, alt: dict, mech: dict | None = None, quick: bool = False
+) -> CaseResult:
+    """Figures, metrics and notes from the runs: paper set ``main``, other set ``alt``, and
+    the mechanism check ``mech`` (K = :data:`MECHANISM_K`)."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
+    def label(r):
+        q = r["params"]
+        return (
+            f"B = {q['width']:g} m, V = {q['current']:g} m/s, phi = {q['friction_angle_deg']:g} "
+            f"deg, tan phi_B = {q['bank_friction']:g}"
+        )
+
     figs = [
         plot_profiles(
             out_dir / "fig4_bank_friction.png",
             {"images": main},
-            "Static jam with bank friction (Fig. 4)",
+            f"Static jam with bank friction (Fig. 4{', quick' if quick else ''}): {label(main)}",
         ),
         plot_profiles(
             out_dir / "fig4_other_set.png",
             {"images": alt},
-            "Static jam with bank friction: B = 300 m, V = 0.8 m/s, phi = 40 deg",
+            f"Static jam with bank friction: {label(alt)}",
         ),
     ]
+    if mech is not None:
+        figs.append(
+            plot_profiles(
+                out_dir / "fig4_mechanism.png",
+                {f"K = {MECHANISM_K:g}": mech},
+                f"Mechanism check, lateral stress ratio K = {MECHANISM_K:g}: {label(mech)}",
+            )
+        )
     metrics = [
         Metric(
             "relative L2 error of thickness over the jam body vs eq. 48",
@@ -541,7 +643,7 @@ def evaluate(out_dir: Path, main: dict, alt: dict) -> CaseResult:
             "parcel masses are constant; only round-off",
         ),
         Metric(
-            "other set (B 300 m, V 0.8 m/s, phi 40 deg): L2 vs eq. 48",
+            f"other set ({label(alt)}): L2 vs eq. 48",
             alt["l2"],
             0.05,
             "same target for other parameters",
@@ -553,11 +655,27 @@ def evaluate(out_dir: Path, main: dict, alt: dict) -> CaseResult:
             "same target for other parameters",
         ),
     ]
-    notes = [_note("paper set", main), _note("other set", alt)]
-    data = {
-        name: {k: v for k, v in r.items() if np.isscalar(v)}
-        for name, r in (("paper set", main), ("other set", alt))
-    }
+    runs = [("paper set", main), ("other set", alt)]
+    if mech is not None:
+        metrics += [
+            Metric(
+                f"mechanism check (K = {MECHANISM_K:g}): L2 vs the eq. 48 form with "
+                "mu = tan(phi_B) K",
+                mech["l2_vs_designed"],
+                0.05,
+                "the width-averaged Coulomb balance holds for a rest state other than "
+                "Pariset & Hausser's (the choice of K is not what makes eq. 48 come out)",
+            ),
+            Metric(
+                f"mechanism check: bank stress ratio sigma_yy/sigma_xx vs K = {MECHANISM_K:g}",
+                abs(mech["bank_stress_ratio"] / MECHANISM_K - 1.0),
+                0.1,
+                "the banks see the lateral stress of the rest state",
+            ),
+        ]
+        runs.append(("mechanism check", mech))
+    notes = [f"configuration: {'QUICK' if quick else 'PAPER'}"] + [_note(n, r) for n, r in runs]
+    data = {name: {k: v for k, v in r.items() if np.isscalar(v)} for name, r in runs}
     result = CaseResult(metrics=metrics, figures=figs, notes=notes, data=data)
     return result
 
