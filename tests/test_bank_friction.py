@@ -295,3 +295,21 @@ def test_small_jam_with_bank_friction_follows_eq48_not_eq47():
     assert r["l2"] < 0.10, r["l2"]  # eq. 48 (paper set-up size: see the verification case)
     assert r["l2"] < 0.5 * r["l2_vs_eq47"], (r["l2"], r["l2_vs_eq47"])
     assert r["friction_mobilised"] > 0.3  # the banks carry load
+
+
+def test_rest_shear_jacobian_alone_is_the_difference_of_the_full_ones():
+    from riverice.integrators.implicit import rest_shear_jacobian
+
+    channel = Channel.straight(400.0, 150.0)
+    p = lattice_parcels(100, 300, 0, 150, 25.0, 1.0, 0.6)
+    law = ViscousPlasticLaw(stoppage="pariset-hausser", release="never", delta_min=1e-7)
+    sim = Simulation(p, channel, law=law, boundary=ImageBoundary(friction_coefficient=0.0))
+    problem = sim.evaluate()
+    n = p.n
+    rest = (np.full(n, 3e9), np.full(n, math.cos(0.3)), np.full(n, math.sin(0.3)))
+    z = np.zeros(n)
+    both = internal_jacobian(problem, z + 1e6, z + 2e5, rest)
+    plain = internal_jacobian(problem, z + 1e6, z + 2e5)
+    alone = rest_shear_jacobian(problem, *rest)
+    assert abs(both - plain - alone).max() <= 1e-9 * abs(alone).max()
+    assert abs(alone).max() > 0
