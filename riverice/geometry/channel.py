@@ -178,8 +178,6 @@ class Channel:
             segment lies outside the channel; the message names the boom and
             the offending end or vertex.
         """
-        check_boom(boom.line, self.banks, tolerance=BOOM_ANCHOR_TOLERANCE,
-                   name=f"boom {boom.name!r}")
         v = boom.line.vertices
         tol = 1e-6 * max(1.0, float(np.ptp(self._polygon, axis=0).max()))
         inside = self.contains(v)
@@ -195,6 +193,8 @@ class Channel:
         mid = 0.5 * (v[:-1] + v[1:])
         if not self.contains(mid).all():
             raise ValueError(f"boom {boom.name!r} leaves the channel between its vertices")
+        check_boom(boom.line, self.banks, tolerance=BOOM_ANCHOR_TOLERANCE,
+                   name=f"boom {boom.name!r}")
         self.booms.append(boom)
 
     @property
