@@ -25,6 +25,7 @@ from riverice.integrators.implicit import (
     extension_operators,
     gradient_operators,
     internal_jacobian,
+    rest_shear_jacobian,
     solve_stick_slip,
     stress_extension,
 )
@@ -177,7 +178,8 @@ def test_implicit_jacobian_of_the_rest_shear_matches_the_law():
     n = p.n
     rest = law.rest_shear(problem.pressure, p)
     assert np.all(rest[0] > 0)
-    a_mat = internal_jacobian(problem, np.zeros(n), np.zeros(n), rest)
+    a_mat = internal_jacobian(problem, np.zeros(n), np.zeros(n)) + rest_shear_jacobian(
+        problem, *rest)
     gx, gy = gradient_operators(problem)
     dx, dy = divergence_operators(problem)
     eu, ev = extension_operators(problem)
@@ -297,19 +299,22 @@ def test_small_jam_with_bank_friction_follows_eq48_not_eq47():
     assert r["friction_mobilised"] > 0.3  # the banks carry load
 
 
-def test_rest_shear_jacobian_alone_is_the_difference_of_the_full_ones():
-    from riverice.integrators.implicit import rest_shear_jacobian
+def test_implicit_step_with_the_rest_shear_matches_both_assemblies():
+    """Compiled and reference assembly give the same step with the rest-state shear."""
+    from riverice.integrators import INTEGRATORS
 
-    channel = Channel.straight(400.0, 150.0)
-    p = lattice_parcels(100, 300, 0, 150, 25.0, 1.0, 0.6)
-    law = ViscousPlasticLaw(stoppage="pariset-hausser", release="never", delta_min=1e-7)
-    sim = Simulation(p, channel, law=law, boundary=ImageBoundary(friction_coefficient=0.0))
-    problem = sim.evaluate()
-    n = p.n
-    rest = (np.full(n, 3e9), np.full(n, math.cos(0.3)), np.full(n, math.sin(0.3)))
-    z = np.zeros(n)
-    both = internal_jacobian(problem, z + 1e6, z + 2e5, rest)
-    plain = internal_jacobian(problem, z + 1e6, z + 2e5)
-    alone = rest_shear_jacobian(problem, *rest)
-    assert abs(both - plain - alone).max() <= 1e-9 * abs(alone).max()
-    assert abs(alone).max() > 0
+    out = {}
+    for assembly in ("reference", "compiled"):
+        channel = Channel.straight(400.0, 150.0)
+        p = lattice_parcels(100, 300, 0, 150, 25.0, 1.0, 0.6)
+        p.velocity[:] = [1e-4, 0.0]
+        law = ViscousPlasticLaw(stoppage="pariset-hausser", release="never", delta_min=1e-7)
+        sim = Simulation(p, channel, law=law, boundary=ImageBoundary(stick_slip=True),
+                         integrator=INTEGRATORS.create("leapfrog-implicit", assembly=assembly),
+                         hydrodynamics=UniformCurrent((0.6, 0.0)))
+        p.critical[: p.n // 2] = True  # half of them in the rest state
+        p.pressure_c[:] = 500.0
+        p.sxx_c[:], p.syy_c[:], p.sxy_c[:] = -500.0, -500.0 * law.lateral_stress_ratio, 0.0
+        sim.step()
+        out[assembly] = sim.parcels.velocity.copy()
+    assert np.allclose(out["compiled"], out["reference"], rtol=1e-8, atol=1e-12)

@@ -270,18 +270,23 @@ class LeapfrogImplicit(Integrator):
         compiled = (self.assembly == "compiled" or self.assembly == "auto"
                     and getattr(problem.geometry, "backend", "numpy") == "numba")
         u0 = np.concatenate([p.velocity[:, 0], p.velocity[:, 1]])
+        rest = problem.law.rest_shear(problem.pressure, p) if hasattr(
+            problem.law, "rest_shear") else None
+        if rest is not None and not np.any(np.asarray(rest[0]) > 0):
+            rest = None
         if compiled:
             # held parcels' rows and columns are dropped from the system: not assembled;
             # (A + Z) u0 over all rows without the matrix (same numbers to round-off)
-            held = problem.held if problem.held.size and problem.held.any() else None
+            # (with a rest-state shear the system is built by sparse algebra from the
+            # whole matrix: nothing is dropped)
+            held = (problem.held if problem.held.size and problem.held.any()
+                    and rest is None else None)
             jac = compiled_jacobian(problem, zeta, eta, skip=held)
             a_u0 = compiled_jacobian_times(problem, zeta, eta, p.velocity)
         else:
             jac = reference_jacobian(problem, zeta, eta)
             a_u0 = jac.matrix @ u0
-        rest = problem.law.rest_shear(problem.pressure, p) if hasattr(
-            problem.law, "rest_shear") else None
-        if rest is not None and np.any(np.asarray(rest[0]) > 0):
+        if rest is not None:
             # the frame shear of a rest state (stoppage "pariset-hausser"), by sparse
             # products; the sum has its own pattern, so the system is built by sparse algebra
             r_mat = rest_shear_jacobian(problem, *rest)
