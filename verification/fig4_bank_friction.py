@@ -57,10 +57,11 @@ fits mu = 0.21 (capacity 0.16). For the paper's parameters both limits are
 close to mu_1 = 0.29, which is why the jam follows eq. 48; the mechanism
 check (K = 0.15 against the eq. 48 form for mu = tan(phi_B) K,
 ``l2_vs_designed``) tests the friction limit alone, and ``mu_fit`` reports
-the best-fitting coefficient of every run. Also: every parcel is left to its
-force balance (``stop_speed`` 1e-12 m/s: no parcel is held by the stoppage;
-with the paper's 0.5 mm/s hold the parcels near the boom froze while the jam
-was short and the toe stayed 11 % thin, L2 5.8 %, paper set, 6 h).
+the best-fitting coefficient of every run. Stopped parcels are held at rest
+(the paper's 0.5 mm/s, ``stop_speed``), except the bank contacts; with no
+parcel held (``stop_speed=1e-12``) the quick jam came out a little closer
+(L2 5.3 % against 6.0 %) but the paper-size jam kept parcels moving at up
+to 0.7 m/s near the end of 6 h (Courant 1.0).
 Eq. 48 starts from t = 0 at the
 head (a continuum); the SPH jam cannot be thinner than t_io, so its head is
 thicker (``l2_vs_eq48_from_t_io``: eq. 48 started from t_io, a diagnostic).
@@ -140,7 +141,7 @@ def simulate_bank_jam(
     courant=1.0,
     fill_from=0.0,
     lateral_stress_ratio=None,
-    stop_speed=1e-12,
+    stop_speed=5e-4,
 ) -> dict:
     """Run the Fig. 4 jam with the given boundary treatment and measure it (SI units).
 
@@ -714,13 +715,14 @@ CASE = Case(
     function=run,
     expected_failure=True,
     xfail_reason=(
-        "measured (images, paper set, 6 h, not fully at rest: max speed 0.13 m/s): L2 19.9 % "
-        "vs eq. 48 (target 5 %), Linf 26.3 %, jam length -13.7 %, thickness near the boom "
-        "+22 %; other set L2 21.2 %, length -14.6 %. The jam follows the frictionless eq. 47 "
-        "instead (L2 3.0 %): the stoppage's rest stress -P I has no shear, so eq.-40 bank "
-        "friction holds only the bank rows (1.5 % of its Coulomb capacity is mobilised) and "
-        "the boom carries the load; a plastic-state stoppage gives the same (L2 16.2 %) "
-        "(module docstring)"
+        "measured 2026-12-15 with Coulomb stick-slip and the Pariset-Hausser rest state "
+        "(images, Courant 1.0): paper set, 6 h: L2 5.8 % vs eq. 48 (target 5 %; before these "
+        "choices 19.9 %), length -1.2 %, Linf 19.3 %, thickness near the boom -10.9 % (the "
+        "parcels near the boom froze while the jam was short), L2 vs the frictionless eq. 47 "
+        "18.7 %, max speed 1.6 mm/s (not at rest by 0.5 mm/s); quick geometry (150 m): L2 6.0 %; "
+        "with no parcel held 5.3 % (length -7.0 %), other set 8.5 % (length -8.7 %); mechanism "
+        "check K = 0.15: 4.8 % vs the eq. 48 form for mu = tan(phi_B) K (K = 0.6 fits mu = 0.29: "
+        "the ice's shear strength caps the bank coefficient near mu_1; module docstring)"
     ),
 )
 
