@@ -142,8 +142,13 @@ def simulate_bank_jam(
     fill_from=0.0,
     lateral_stress_ratio=None,
     stop_speed=5e-4,
+    kernel_truncation=2.0,
 ) -> dict:
     """Run the Fig. 4 jam with the given boundary treatment and measure it (SI units).
+
+    ``kernel_truncation``: half-width of the Gaussian's square window in units of l
+    (2 = the paper's 4l x 4l window, the case's setting; 3 = the Fig. 3 case's 6l x 6l
+    window; the measured sensitivity is in the expected-failure reason).
 
     Returns a dict of measured numbers (see module docstring) and arrays
     (final positions, thicknesses, the binned profile). ``progress``, if given,
@@ -153,6 +158,7 @@ def simulate_bank_jam(
     from riverice.geometry.channel import Channel
     from riverice.hydro.prescribed import UniformCurrent
     from riverice.integrators import INTEGRATORS
+    from riverice.kernels.gaussian import Gaussian
     from riverice.laws import ViscousPlasticLaw
     from riverice.simulation import Simulation, lattice_parcels
 
@@ -175,6 +181,7 @@ def simulate_bank_jam(
         parcels,
         channel,
         law=law,
+        kernel=Gaussian(truncation=kernel_truncation),
         integrator=INTEGRATORS.create(integrator, courant=courant),
         boundary=treatment,
         hydrodynamics=UniformCurrent((current, 0.0)),
@@ -722,7 +729,14 @@ CASE = Case(
         "18.7 %, max speed 1.6 mm/s (not at rest by 0.5 mm/s); quick geometry (150 m): L2 6.0 %; "
         "with no parcel held 5.3 % (length -7.0 %), other set 8.5 % (length -8.7 %); mechanism "
         "check K = 0.15: 4.8 % vs the eq. 48 form for mu = tan(phi_B) K (K = 0.6 fits mu = 0.29: "
-        "the ice's shear strength caps the bank coefficient near mu_1; module docstring)"
+        "the ice's shear strength caps the bank coefficient near mu_1; module docstring). "
+        "Sensitivity to numerical choices, quick geometry, re-measured after the merge with "
+        "the compiled implicit step: Courant 1.0, 4000 s: L2 6.4 % (paper's 4l x 4l window), "
+        "5.6 % (6l x 6l window, kernel_truncation=3); Courant 0.3, 6000 s: L2 4.3 %, length "
+        "-4.6 % (4l window), 6.3 %, length -6.8 % (6l window); none at rest (max 2.6-27 mm/s). "
+        "The error straddles the 5 % target by +-1-2 % with the step and the window, so the "
+        "case stays an expected failure at its stated configuration rather than being tuned "
+        "to a passing one"
     ),
 )
 
