@@ -1065,17 +1065,26 @@ eq. 50 is for, and why riverice lets you choose what it freezes (`stoppage=`).
 The paper's jam (900 parcels, hours of simulated time) takes minutes to compute. The
 same physics fits a tutorial on a smaller channel: 800 m long and 100 m wide, a boom at
 $x = 700$ m, and 96 parcels of 25 m filling $x = 100$--$700$ m (0.2 m thick, $N = 0.6$),
-in the same current of 0.6 m/s. The methods are those of the verification case
-`fig3_static_jam`:
+in the same current of 0.6 m/s. Both runs use:
 
-* the viscous-plastic law with $\Delta_{min} = 10^{-7}$ 1/s and the critical stoppage
-  freezing the isotropic plastic state $-P\,\mathbf I$ (so the jam can rest at $-P$);
+* the viscous-plastic law with $\Delta_{min} = 10^{-7}$ 1/s and a critical stoppage
+  (eq. 50) that freezes a plastic state when a parcel stops;
 * the implicit velocity step (`leapfrog-implicit`) at the paper's Courant number 1.0;
-* the method of images at the banks and the boom, images at least $l/2$ behind a wall;
-* zig-zag damping with $\tau = 20$ s.
+* the method of images at the banks and the boom, images at least $l/2$ behind a wall.
 
-Bank friction is the one switch: `ImageBoundary(friction_coefficient=...)`, the
-$\tan\phi_B$ of eq. 40 (0 = free slip; the paper's 1.04).
+Without bank friction the methods are those of the verification case
+`fig3_static_jam`: the stoppage freezes the isotropic state $-P\,\mathbf I$ (so the jam
+rests at $-P$, as eq. 47 assumes), zig-zag damping $\tau = 20$ s, and the Gaussian kernel
+in a $6l \times 6l$ window (with the paper's $4l \times 4l$ window the force jumps where a
+neighbour crosses the window's edge and parcels near the boom keep rattling at cm/s:
+pitfall 7 in the theory pages).
+
+With bank friction ($\tan\phi_B = 1.04$ in eq. 40) they are those of
+`fig4_bank_friction`: Coulomb stick-slip at the banks (`stick_slip=True`: static
+friction up to $F_N \tan\phi_B$ can hold ice at rest), a stoppage that freezes
+$-P$ along the drag and $-K P$ across it (`stoppage="pariset-hausser"`,
+$K = 1 - \sin\phi$) so the frozen ice still carries the shear that takes the drag to the
+banks, zig-zag damping $\tau = 60$ s and the paper's window.
 """
     ),
     code(
@@ -1087,6 +1096,7 @@ from riverice.forces import ExternalForces
 from riverice.geometry.channel import Channel
 from riverice.hydro.prescribed import UniformCurrent
 from riverice.integrators import INTEGRATORS
+from riverice.kernels.gaussian import Gaussian
 from riverice.laws import ViscousPlasticLaw
 from riverice.simulation import Simulation, lattice_parcels
 
@@ -1099,14 +1109,21 @@ def jam_simulation(bank_friction):
     channel = Channel.straight(small["length"], small["width"], booms_at=(small["boom_x"],))
     parcels = lattice_parcels(small["fill_from"], small["boom_x"], 0.0, small["width"],
                               small["size"], t_io, N)
+    if bank_friction == 0.0:  # the fig3_static_jam methods
+        law = ViscousPlasticLaw(delta_min=1e-7, stoppage="isotropic", release="never")
+        boundary = ImageBoundary(friction_coefficient=0.0, min_image_depth=0.5)
+        kernel, damping = Gaussian(truncation=3.0), 20.0
+    else:  # the fig4_bank_friction methods
+        law = ViscousPlasticLaw(delta_min=1e-7, stoppage="pariset-hausser", release="never")
+        boundary = ImageBoundary(friction_coefficient=bank_friction, min_image_depth=0.5,
+                                 stick_slip=True)
+        kernel, damping = Gaussian(), 60.0
     return Simulation(
-        parcels, channel,
-        law=ViscousPlasticLaw(delta_min=1e-7, stoppage="isotropic", release="never"),
+        parcels, channel, law=law, kernel=kernel, boundary=boundary,
         integrator=INTEGRATORS.create("leapfrog-implicit", courant=1.0),
-        boundary=ImageBoundary(friction_coefficient=bank_friction, min_image_depth=0.5),
         hydrodynamics=UniformCurrent((V, 0.0)),
         forces=ExternalForces(water_drag_coefficient=c_w),
-        damping_time=20.0,
+        damping_time=damping,
     )
 
 
@@ -1239,12 +1256,14 @@ How to read this (the numbers above come from this run of the code, whatever the
   towards $t_{eq}$. Whether riverice's jam follows them is an open question of the
   project; the cell below says which theory this run is closer to. The paper-size case
   `fig4_bank_friction` asks the same question (its status in the report further down is
-  read from the last verification run). Where the simulated jam does not follow
-  eqs. 48--49, the reason measured in that case is this: the friction of eq. 40 acts only
-  on the parcels touching a bank, and reaches the rest of the width only through the
-  shear stress $\sigma_{xy}$ of the ice; a stoppage that freezes $-P\,\mathbf I$ carries
-  no shear, so the interior slides past the bank rows and the boom takes the load, as
-  without friction.
+  read from the last verification run). Two things are needed for the jam to follow
+  eqs. 48--49, both measured in that case: the friction of eq. 40 acts only on the
+  parcels touching a bank and reaches the rest of the width only through the shear
+  stress $\sigma_{xy}$ of the ice, so the frozen state must carry shear (a stoppage that
+  freezes $-P\,\mathbf I$ carries none: the interior slides past the bank rows and the
+  jam follows eq. 47, exercise 7); and friction that acts only on moving ice lets a
+  jam at rest creep until the boom takes the whole load, so the banks need static
+  (stick-slip) friction.
 * **Is the jam at rest?** Theory describes a jam at rest; the speed plot shows how far
   this one is from the 0.5 mm/s criterion after 2500 s. A comparison made while parcels
   still creep measures a jam that is still changing (exercise 4).
@@ -1349,6 +1368,9 @@ plt.legend();
 6. Widen the channel to 200 m (`small["width"] = 200.0`, eight parcels across) and
    rerun with bank friction. How do $t_{eq}$ and the eqs. 48--49 jam change, and does
    the simulated jam follow them?
+7. In the bank-friction branch of `jam_simulation`, freeze $-P\,\mathbf I$ instead
+   (`stoppage="isotropic"`), then separately turn the static friction off
+   (`stick_slip=False`). Which theory does each jam follow now, and why?
 7. Run a paper-size case yourself, `riverice verify --quick fig3_static_jam` (a few
    minutes), and compare its profile with the lines of the first figure. Where does
    the simulated jam depart from theory?
