@@ -1368,7 +1368,7 @@ plt.legend();
 6. Widen the channel to 200 m (`small["width"] = 200.0`, eight parcels across) and
    rerun with bank friction. How do $t_{eq}$ and the eqs. 48--49 jam change, and does
    the simulated jam follow them?
-7. In the bank-friction branch of `jam_simulation`, freeze $-P\,\mathbf I$ instead
+7. In the bank-friction branch of `jam_simulation`, freeze $-P\\,\\mathbf I$ instead
    (`stoppage="isotropic"`), then separately turn the static friction off
    (`stick_slip=False`). Which theory does each jam follow now, and why?
 7. Run a paper-size case yourself, `riverice verify --quick fig3_static_jam` (a few
