@@ -247,6 +247,14 @@ def plots(out: Path, runs: dict[str, dict], probe: dict[str, list[dict]] | None)
 QUICK_CASE = dict(length=1000.0, width=100.0, boom_from_end=100.0, parcel_size=20.0)
 """The quick (docs-build) jam: a 1/5-scale channel with 225 parcels of 20 m."""
 
+MEDIUM_CASE = dict(length=1400.0, width=150.0, boom_from_end=100.0, fill_from=100.0,
+                   parcel_size=25.0)
+"""The fig4_bank_friction case's quick geometry: 288 parcels of 25 m on a 150 m channel,
+run for :data:`MEDIUM_T_MAX` (the jam forms; the paper-size runs take hours)."""
+
+MEDIUM_T_MAX = 4000.0
+"""Simulated time of every treatment in the ``--medium`` comparison, s."""
+
 
 def report(
     out: Path,
@@ -254,6 +262,7 @@ def report(
     probe: dict[str, list[dict]],
     quick: bool,
     t_max: dict[str, float],
+    medium: bool = False,
 ) -> str:
     """Write ``summary.md``, CSV, JSON and figures for ``runs`` into ``out``; return the table."""
     out.mkdir(parents=True, exist_ok=True)
@@ -262,7 +271,8 @@ def report(
     head = (
         f"Fig. 4 jam ({params['length']:g} m x {params['width']:g} m, parcels "
         f"{params['parcel_size']:g} m, bank friction tan(phi_B) = {params['bank_friction']:g}"
-        f"){' -- QUICK: reduced case, not at rest, errors only indicative' if quick else ''}.\n"
+        f"){' -- QUICK: reduced case, not at rest, errors only indicative' if quick else ''}"
+        f"{' -- MEDIUM: the fig4 case quick geometry' if medium else ''}.\n"
         "Simulated time per treatment (s): "
         + ", ".join(f"{k} {v:g}" for k, v in t_max.items())
         + ". Crossings are moves counted before any guard; images also list the guard's "
@@ -280,6 +290,7 @@ def report(
             {
                 "units": "SI (m, s, N/m); l2/linf as fractions",
                 "quick": quick,
+                "medium": medium,
                 "t_max_s": t_max,
                 "runs": scalars,
                 "probe": probe,
@@ -302,6 +313,11 @@ def main(argv: list[str] | None = None) -> int:
         action="store_true",
         help="reduced jam (1000 m x 100 m, 20 m parcels, 900 s) and fewer probes",
     )
+    parser.add_argument(
+        "--medium",
+        action="store_true",
+        help="the fig4 case's quick geometry (1400 m x 150 m, 25 m parcels), 4000 s each",
+    )
     parser.add_argument("--output", type=Path, default=Path("out/compare_boundaries"))
     parser.add_argument(
         "--repulsive-t-max",
@@ -312,14 +328,19 @@ def main(argv: list[str] | None = None) -> int:
     )
     args = parser.parse_args(argv)
     probe = probe_sweep(PROBE_LOADS[:4] if args.quick else PROBE_LOADS)
-    overrides = QUICK_CASE if args.quick else {}
+    overrides = QUICK_CASE if args.quick else MEDIUM_CASE if args.medium else {}
     runs: dict[str, dict] = {}
     t_max: dict[str, float] = {}
     for name in TREATMENTS:
-        t = 900.0 if args.quick else (args.repulsive_t_max if name == "repulsive" else 6 * 3600.0)
+        if args.quick:
+            t = 900.0
+        elif args.medium:
+            t = MEDIUM_T_MAX
+        else:
+            t = args.repulsive_t_max if name == "repulsive" else 6 * 3600.0
         runs.update(run_jams(t, treatments=(name,), **overrides))
         t_max[name] = t
-    md = report(args.output, runs, probe, args.quick, t_max)
+    md = report(args.output, runs, probe, args.quick, t_max, medium=args.medium)
     print(md)
     return 0
 
