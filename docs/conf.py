@@ -107,11 +107,14 @@ riverice_gallery_mode = os.environ.get("RIVERICE_DOCS_GALLERY", "run")
 riverice_gallery = [
     "compare_kernels.py",
     ("compare_neighbour_searches.py", ["--max-n", "10000", "--repeats", "1", "--out", "{out}"]),
-    # slow (full-size jam simulations): show the run committed by the boundaries work
+    # slow (jam simulations, minutes): show the committed run of
+    # `compare_boundaries.py --medium` (the fig4 case's quick geometry, current methods:
+    # stick-slip bank friction, Pariset-Hausser rest state). The paper-size run in
+    # verification/results/boundaries/compare_boundaries/ predates those methods.
     {
         "script": "compare_boundaries.py",
-        "args": [],
-        "results": "verification/results/boundaries/compare_boundaries",
+        "args": ["--medium"],
+        "results": "verification/results/boundaries/compare_boundaries_medium",
     },
     "compare_laws.py",
 ]
