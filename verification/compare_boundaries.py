@@ -27,14 +27,20 @@ capacity) to show where each treatment starts to let parcels through.
 Writes ``summary.md`` (tables), ``compare_boundaries.csv``,
 ``compare_boundaries.json`` and PNG figures into the output folder::
 
-    PYTHONPATH=$PWD python verification/compare_boundaries.py [--quick] [--output DIR]
+    PYTHONPATH=$PWD python verification/compare_boundaries.py [--quick | --medium] [--output DIR]
 
 The full run takes the paper's case to rest (6 h simulated) for images and
 fixed particles; the repulsive wall's stiffness limits its step to about 1 s
 (against ~15 s for the others), so it runs 1 h of simulated time by default
 (``--repulsive-t-max``): its cost is part of the result. ``--quick`` (docs
 build) runs a 1/5-scale jam for 900 s (not at rest: errors only indicative)
-and fewer probe loads.
+and fewer probe loads. ``--medium`` runs every treatment on the
+``fig4_bank_friction`` case's quick geometry (1400 m x 150 m, 288 parcels of
+25 m) for 4000 s, long enough for the jam to form (minutes; the docs gallery
+shows its committed run, in ``verification/results/boundaries/compare_boundaries_medium``).
+Measured there on 2026-12-15: images L2 6.4 %, repulsive 9.0 % (17x the steps),
+fixed particles unstable at step 241 with the Pariset-Hausser rest state (stable
+with ``stoppage="isotropic"``; an open defect).
 """
 
 from __future__ import annotations
