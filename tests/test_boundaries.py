@@ -13,7 +13,7 @@ from hypothesis import assume, given
 from hypothesis import strategies as st
 
 from riverice.boundaries import BOUNDARIES, Ghosts, available, get
-from riverice.boundaries.friction import coulomb_friction, normal_bank_force
+from riverice.boundaries.friction import REST_SPEED, coulomb_friction, normal_bank_force
 from riverice.boundaries.guard import crossing_mask
 from riverice.boundaries.repulsive import lennard_jones_acceleration
 from riverice.boundaries.walls import (
@@ -330,7 +330,9 @@ def test_bank_friction_never_reverses_and_never_exceeds_coulomb(
     ft = f @ tangent[0]
     assert abs(ft) <= coefficient * f_n * (1 + 1e-12) + 1e-12
     np.testing.assert_allclose(f, ft * tangent[0], atol=1e-9 * (abs(ft) + 1))
-    if abs(v_t) > 1e-9:
+    # sliding or static exactly as coulomb_friction classifies it (the projected speed
+    # against REST_SPEED: v_t = 1e-9 projects to 1.0000000000000002e-9, which slides)
+    if abs(vel[0] @ tangent[0]) > REST_SPEED:
         assert ft * v_t <= 0  # opposes the sliding
         new = mass * v_t + dt * (f_t + ft)
         old_dir = np.sign(v_t)
