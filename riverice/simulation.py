@@ -449,7 +449,7 @@ class Simulation:
         water = self.hydrodynamics.sample(p.position, self.time)
         vw = np.column_stack([water.u, water.v])
         extra = {}
-        if getattr(self.law, "uses_load_direction", False):
+        if self.law.uses_load_direction:
             extra["load_direction"] = vw - p.velocity  # the water drag orients a rest state
         dt_hint = self._dt_hint()
         if dt_hint is None and self.law.prognostic:
@@ -472,8 +472,7 @@ class Simulation:
         f_bnd = self.boundary.forces(p, walls, a_int * p.mass[:, None],
                                      (f_other + drag) * area[:, None], dt=self._dt_hint())
         contacts = None
-        if getattr(self.integrator, "solves_wall_friction", False) and hasattr(
-                self.boundary, "wall_contacts"):
+        if self.integrator.solves_wall_friction:
             contacts = self.boundary.wall_contacts(p)
             if contacts is not None:  # the integrator solves the stick-slip itself
                 f_bnd = np.array(f_bnd, dtype=np.float64, copy=True)

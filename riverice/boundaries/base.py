@@ -181,6 +181,15 @@ class BoundaryTreatment(ABC):
         """
         return None
 
+    def wall_contacts(self, parcels: Parcels) -> tuple | None:
+        """Coulomb contacts for an integrator that solves the stick-slip, or None.
+
+        Default: None (no contacts: the friction, if any, is the explicit
+        force of :meth:`forces`). See
+        :meth:`riverice.boundaries.friction.StickSlipContacts.wall_contacts`.
+        """
+        return None
+
     def max_time_step(self, parcels: Parcels, walls: list[Polyline]) -> float:
         """Largest stable time step the treatment allows, s (default: no limit, ``inf``).
 

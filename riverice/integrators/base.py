@@ -162,10 +162,19 @@ class Integrator(ABC):
     max_growth : float
         dt may grow at most by this factor from one step to the next.
 
+    Attributes
+    ----------
+    solves_wall_friction : bool
+        True for an integrator that solves the Coulomb stick-slip of the wall
+        contacts itself (``StepProblem.wall_contacts``); False (default): the
+        boundary treatment's explicit friction force is used.
+
     Notes
     -----
     These parameters are common to all integrators.
     """
+
+    solves_wall_friction: bool = False
 
     def __init__(self, courant: float = 1.0, max_time_step: float = 60.0,
                  max_growth: float = 1.5) -> None:

@@ -56,9 +56,14 @@ class ConstitutiveLaw(ABC):
         (it needs ``dt`` in :meth:`stress`, e.g. the elastic-viscous-plastic
         law); False (default) for a law whose stress is a function of the
         current strain rates.
+    uses_load_direction : bool
+        True for a law whose :meth:`stress` takes a keyword ``load_direction``
+        (the water drag direction, per parcel) that orients its rest state
+        (the ``"pariset-hausser"`` stoppage); False (default) otherwise.
     """
 
     prognostic: bool = False
+    uses_load_direction: bool = False
 
     @abstractmethod
     def ice_strength(self, thickness: np.ndarray, concentration: np.ndarray) -> np.ndarray:
