@@ -232,8 +232,13 @@ def apply_bed_friction(
     a = np.asarray(acceleration, dtype=np.float64)
     f = np.asarray(friction, dtype=np.float64)
     speed = np.hypot(v[:, 0], v[:, 1])
-    moving = speed > 0
-    ex = np.where(moving[:, None], v / np.where(moving, speed, 1.0)[:, None], [1.0, 0.0])
+    # The unit direction of V^n from V scaled by its largest component first, so
+    # that a subnormal speed (hypot rounded in the last bit) still gives |e_x| = 1.
+    scale = np.maximum(np.abs(v[:, 0]), np.abs(v[:, 1]))
+    moving = scale > 0
+    w = v / np.where(moving, scale, 1.0)[:, None]
+    w_norm = np.hypot(w[:, 0], w[:, 1])
+    ex = np.where(moving[:, None], w / np.where(moving, w_norm, 1.0)[:, None], [1.0, 0.0])
     ey = np.column_stack([-ex[:, 1], ex[:, 0]])
     u_loc = np.where(moving, speed, 0.0)
     ax = np.sum(a * ex, axis=1)

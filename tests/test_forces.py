@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import example, given
 from hypothesis import strategies as st
 
 from riverice.forces import (
@@ -56,6 +56,8 @@ def test_bed_friction_magnitude_eq37_only_when_grounded():
 
 @given(st.floats(-2, 2), st.floats(-2, 2), st.floats(-1, 1), st.floats(-1, 1),
        st.floats(0, 2), st.floats(0.1, 20))
+@example(5e-324, 5e-324, 0.0, 1.0, 0.0, 1.0)  # subnormal speed: the local frame stays unit
+@example(5e-324, 5e-324, 0.0, 1.0, 1.0, 1.0)
 def test_bed_friction_never_reverses_motion(u, v, ax, ay, f, dt):
     """Eqs. 38-39 (errata: magnitudes): friction may stop a parcel, never reverse it."""
     v0 = np.array([[u, v]])
