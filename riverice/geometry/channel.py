@@ -15,7 +15,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from riverice.geometry.checks import channel_polygon, check_boom
-from riverice.geometry.polyline import Polyline
+from riverice.geometry.polyline import BACKENDS, Polyline
+from riverice.validation import check_choice
 
 
 def _as_polyline(name: str, line) -> Polyline:
@@ -212,10 +213,20 @@ class Channel:
         """Outline of the water surface (left bank, then right bank reversed), m."""
         return self._polygon.copy()
 
-    def contains(self, points: np.ndarray) -> np.ndarray:
-        """Whether each point lies strictly inside the water surface (even-odd rule)."""
-        p = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    def contains(self, points: np.ndarray, backend: str = "auto") -> np.ndarray:
+        """Whether each point (m) lies strictly inside the water surface (even-odd rule).
+
+        ``backend``: ``"numpy"`` (the reference below), ``"numba"`` or ``"auto"``
+        (the compiled loop of :mod:`riverice.geometry._compiled_polyline`); both
+        give the same answers (tested).
+        """
+        check_choice("backend", backend, BACKENDS)
+        p = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 2)
         poly = self._polygon
+        if backend != "numpy":
+            from riverice.geometry._compiled_polyline import inside_polygon
+
+            return inside_polygon(p[:, 0].copy(), p[:, 1].copy(), poly)
         a = poly
         b = np.roll(poly, -1, axis=0)
         inside = np.zeros(p.shape[0], dtype=bool)

@@ -6,7 +6,19 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from riverice.validation import check_finite_array
+from riverice.validation import check_choice, check_finite_array
+
+BACKENDS = ("auto", "numpy", "numba")
+"""Paths of :meth:`Polyline.project` and :meth:`Polyline.crosses`: ``"numpy"`` is the
+readable reference (one vectorised pass per segment), ``"numba"`` the compiled loops of
+:mod:`riverice.geometry._compiled_polyline`, ``"auto"`` the compiled one. Both give the
+same numbers (tested)."""
+
+
+def _compiled():
+    from riverice.geometry import _compiled_polyline
+
+    return _compiled_polyline
 
 
 @dataclass(frozen=True)
@@ -84,22 +96,19 @@ class Polyline:
         """Number of straight segments."""
         return int(self._seg.shape[0])
 
-    def project(self, points: np.ndarray) -> Projection:
-        """Nearest point of the polyline to each of ``points`` (shape (n, 2))."""
-        p = np.asarray(points, dtype=np.float64).reshape(-1, 2)
-        n = p.shape[0]
-        best_d2 = np.full(n, np.inf)
-        best_seg = np.zeros(n, dtype=np.int64)
-        best_s = np.zeros(n)
-        for k in range(self.n_segments):  # segments are few; points are many
-            rel = p - self._start[k]
-            s = np.clip(rel @ self._tangent[k], 0.0, self._length[k])
-            foot = self._start[k] + s[:, None] * self._tangent[k]
-            d2 = np.sum((p - foot) ** 2, axis=1)
-            better = d2 < best_d2
-            best_d2[better] = d2[better]
-            best_seg[better] = k
-            best_s[better] = s[better]
+    def project(self, points: np.ndarray, backend: str = "auto") -> Projection:
+        """Nearest point of the polyline to each of ``points`` (shape (n, 2), m).
+
+        ``backend``: one of :data:`BACKENDS`; the paths agree to round-off (a
+        tie between two segments goes to the first in both).
+        """
+        check_choice("backend", backend, BACKENDS)
+        p = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 2)
+        if backend == "numpy":
+            best_seg, best_s, best_d2 = self._nearest_numpy(p)
+        else:
+            best_seg, best_s, best_d2 = _compiled().nearest_segment(
+                p[:, 0].copy(), p[:, 1].copy(), self._start, self._tangent, self._length)
         tangent = self._tangent[best_seg]
         normal = self._normal[best_seg]
         foot = self._start[best_seg] + best_s[:, None] * tangent
@@ -117,6 +126,24 @@ class Polyline:
             arclength=self._cum[best_seg] + best_s,
         )
 
+    def _nearest_numpy(self, p: np.ndarray):
+        """Reference path of :meth:`project`: nearest segment, foot offset, squared distance."""
+        n = p.shape[0]
+        best_d2 = np.full(n, np.inf)
+        best_seg = np.zeros(n, dtype=np.int64)
+        best_s = np.zeros(n)
+        for k in range(self.n_segments):  # one vectorised pass over the points per segment
+            rel = p - self._start[k]
+            s = np.clip(rel[:, 0] * self._tangent[k, 0] + rel[:, 1] * self._tangent[k, 1],
+                        0.0, self._length[k])
+            foot = self._start[k] + s[:, None] * self._tangent[k]
+            d2 = np.sum((p - foot) ** 2, axis=1)
+            better = d2 < best_d2
+            best_d2[better] = d2[better]
+            best_seg[better] = k
+            best_s[better] = s[better]
+        return best_seg, best_s, best_d2
+
     def point_at(self, s: np.ndarray) -> np.ndarray:
         """Points at arclength ``s`` (m) from the first vertex, clipped to the ends."""
         s = np.clip(np.asarray(s, dtype=np.float64), 0.0, self.length)
@@ -130,13 +157,21 @@ class Polyline:
         d = np.sum((p - pr.foot) * pr.normal, axis=1)
         return p - 2.0 * d[:, None] * pr.normal
 
-    def crosses(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        """Whether the straight move from ``a[k]`` to ``b[k]`` crosses the polyline.
+    def crosses(self, a: np.ndarray, b: np.ndarray, backend: str = "auto") -> np.ndarray:
+        """Whether the straight move from ``a[k]`` to ``b[k]`` (m) crosses the polyline.
 
-        A move that ends exactly on the polyline counts as crossing.
+        A move that ends exactly on the polyline counts as crossing; a move
+        parallel to a segment never crosses it. ``backend``: one of
+        :data:`BACKENDS` (the compiled path also skips the segments whose
+        bounding box misses the move's, which cannot be crossed).
         """
-        a = np.asarray(a, dtype=np.float64).reshape(-1, 2)
-        b = np.asarray(b, dtype=np.float64).reshape(-1, 2)
+        check_choice("backend", backend, BACKENDS)
+        a = np.ascontiguousarray(a, dtype=np.float64).reshape(-1, 2)
+        b = np.ascontiguousarray(b, dtype=np.float64).reshape(-1, 2)
+        if a.shape != b.shape:
+            raise ValueError(f"a and b must have the same shape, got {a.shape} and {b.shape}")
+        if backend != "numpy":
+            return _compiled().moves_crossing(a, b, self._start, self._seg)
         out = np.zeros(a.shape[0], dtype=bool)
         d = b - a
         for k in range(self.n_segments):
