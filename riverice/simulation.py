@@ -173,6 +173,10 @@ def _mirror_stress(r: np.ndarray, sxx, syy, sxy):
     return gxx, gyy, gxy
 
 
+_CARRIED = ("concentration", "thickness", "pressure")
+"""Scalar fields a fixed particle with a ``stress_source`` takes from its parcel."""
+
+
 class _GhostState:
     """The fields of :meth:`Ghosts.refreshed` one at a time, for one evaluation.
 
@@ -193,6 +197,10 @@ class _GhostState:
         self.src = src[self.image]
         self.reflection_all = ghosts.reflections(parcels.position)
         self.r = self.reflection_all[self.image]
+        # fixed particles that carry their parcel's state (Ghosts.stress_source)
+        self.copy = ghosts.copies()
+        self.copy_src = ghosts.stress_source[self.copy]
+        self.stress_source_all, self.stress_map_all = ghosts.stress_maps(parcels.position)
 
     def _pick(self, own: np.ndarray, theirs: np.ndarray) -> np.ndarray:
         out = np.array(own, dtype=np.float64, copy=True)
@@ -203,7 +211,10 @@ class _GhostState:
         """Ghost values of the parcel field ``name`` (mass, density, ...)."""
         if self.custom:
             return getattr(self.ghosts.refreshed(self.parcels), name)
-        return self._pick(getattr(self.ghosts, name), getattr(self.parcels, name)[self.src])
+        out = self._pick(getattr(self.ghosts, name), getattr(self.parcels, name)[self.src])
+        if name in _CARRIED and self.copy.any():
+            out[self.copy] = getattr(self.parcels, name)[self.copy_src]
+        return out
 
     def velocity(self) -> np.ndarray:
         """Ghost velocities ``R v``, m/s."""
@@ -224,8 +235,12 @@ class _GhostState:
         stress[:, 0, 1] = stress[:, 1, 0] = p.sxy[s]
         m = np.einsum("gab,gbc,gdc->gad", self.r, stress, self.r)
         g = self.ghosts
-        return (self._pick(g.sxx, m[:, 0, 0]), self._pick(g.syy, m[:, 1, 1]),
-                self._pick(g.sxy, m[:, 0, 1]))
+        out = (self._pick(g.sxx, m[:, 0, 0]), self._pick(g.syy, m[:, 1, 1]),
+               self._pick(g.sxy, m[:, 0, 1]))
+        if self.copy.any():
+            for a, name in zip(out, ("sxx", "syy", "sxy"), strict=True):
+                a[self.copy] = getattr(p, name)[self.copy_src]
+        return out
 
 
 def _resolve(registry, value, family: str, base: type):
@@ -501,6 +516,9 @@ class Simulation:
             damping_rate=rate, held=held, dt_previous=self.state.dt_previous,
         )
         problem.ghosts = ghosts
+        if gs.copy.any():  # fixed particles carrying their parcel's stress: its own map
+            problem.ghost_stress_source = gs.stress_source_all
+            problem.ghost_stress_reflection = gs.stress_map_all
         if contacts is not None:
             problem.wall_contacts = contacts[:3]
             problem.wall_friction = np.zeros((n, 2))

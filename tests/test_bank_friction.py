@@ -318,3 +318,119 @@ def test_implicit_step_with_the_rest_shear_matches_both_assemblies():
         sim.step()
         out[assembly] = sim.parcels.velocity.copy()
     assert np.allclose(out["compiled"], out["reference"], rtol=1e-8, atol=1e-12)
+
+
+# --- fixed boundary particles with the rest-state shear ---------------------------------
+
+
+def _critical_rest_state(p, law, rng, pressure=500.0):
+    """Every parcel frozen in a Pariset-Hausser rest state along a varied load direction."""
+    p.critical[:] = True
+    ang = rng.uniform(0, np.pi, p.n)
+    k = law.lateral_stress_ratio
+    p.pressure_c[:] = pressure
+    p.sxx_c[:] = -pressure * (k + (1 - k) * np.cos(ang) ** 2)
+    p.syy_c[:] = -pressure * (k + (1 - k) * np.sin(ang) ** 2)
+    p.sxy_c[:] = -pressure * (1 - k) * np.cos(ang) * np.sin(ang)
+
+
+def test_fixed_particles_carry_the_current_stress_and_the_implicit_step_knows_it():
+    """Fixed particles take their parcel's stress of this step, and A is its derivative.
+
+    The defect this pins (issue 4, Fig. 4 with fixed particles): the particles
+    carried the stress their parcel had when they were made, i.e. the previous
+    step's, outside the implicit step's Jacobian; with the rest-state shear
+    (eta_c = P / (2 e^2 Delta_min)) that lagged explicit term blew the jam up.
+    Here the internal acceleration of the step must be that of the particles
+    carrying the parcels' current stress and N t, and the implicit step's
+    linearisation (compiled assembly plus the rest-shear operator) must be the
+    derivative of that acceleration with respect to the parcels' velocities.
+    """
+    from riverice.boundaries.fixed import FixedParticleBoundary
+    from riverice.integrators import LeapfrogImplicit
+    from riverice.sph import internal_acceleration, velocity_gradient
+
+    rng = np.random.default_rng(12)
+    channel = Channel.straight(400.0, 100.0, booms_at=(300.0,))
+    p = lattice_parcels(150, 300, 0, 100, 25.0, 1.0, 0.6)
+    p.position += rng.uniform(-3, 3, p.position.shape)
+    p.position[:, 0] = np.clip(p.position[:, 0], 150.0, 299.0)
+    p.position[:, 1] = np.clip(p.position[:, 1], 1.0, 99.0)
+    p.velocity[:] = rng.normal(0, 1e-4, p.velocity.shape)
+    law = ViscousPlasticLaw(stoppage="pariset-hausser", release="never", delta_min=1e-7)
+    integ = LeapfrogImplicit(assembly="compiled")
+    sim = Simulation(p, channel, law=law, boundary=FixedParticleBoundary(),
+                     integrator=integ, hydrodynamics=UniformCurrent((0.6, 0.1)),
+                     damping_time=np.inf)
+    _critical_rest_state(p, law, rng)
+    p.sxx[:], p.syy[:], p.sxy[:] = 0.0, 0.0, 0.0  # the stress before this step's pass
+    problem = sim.evaluate()
+    g = problem.ghosts
+    n = p.n
+    assert g.n > 0 and np.all(g.source == -1) and np.all(g.stress_source >= 0)
+    near = g.stress_source
+    geom = problem.geometry
+
+    def accel(vel):
+        """Eqs. 20-21 of the law's stress at ``vel``, fixed particles copying it (m/s^2)."""
+        vel_all = np.vstack([vel, np.zeros((g.n, 2))])
+        rates = velocity_gradient(vel_all, problem.mass_all, problem.density_all, geom)
+        s = law.stress(rates, problem.pressure, p.copy())
+        conc = np.concatenate([p.concentration, p.concentration[near]])
+        thick = np.concatenate([p.thickness, p.thickness[near]])
+        return internal_acceleration(*(np.concatenate([c, c[near]]) for c in s), conc, thick,
+                                     problem.mass_all, problem.density_all, geom)
+
+    # the step's internal acceleration is that of the particles carrying the current stress
+    a0 = accel(p.velocity)
+    np.testing.assert_allclose(problem.internal_acceleration, a0, rtol=1e-10,
+                               atol=1e-12 * np.abs(a0).max())
+    assert np.abs(p.sxy).max() > 0  # this step's stress differs from the zeros before it
+    # and the implicit linearisation is its derivative
+    parts = integ.linear_parts(problem)
+    dv = rng.normal(0, 1e-6, (n, 2))
+    change = accel(p.velocity + dv) - a0
+    lin = parts.jacobian.matrix @ np.concatenate([dv[:, 0], dv[:, 1]])
+    np.testing.assert_allclose(np.column_stack([lin[:n], lin[n:]]), change, rtol=1e-6,
+                               atol=1e-9 * np.abs(change).max())
+    # the fixed particles' share of it is not negligible
+    problem.ghost_stress_source = problem.ghost_stress_reflection = None
+    problem._implicit_parts = None
+    without = LeapfrogImplicit(assembly="reference").linear_parts(problem).jacobian.matrix
+    lin0 = without @ np.concatenate([dv[:, 0], dv[:, 1]])
+    assert np.abs(lin0 - lin).max() > 0.01 * np.abs(lin).max()
+
+
+def test_small_fig4_jam_with_fixed_particles_and_the_rest_shear_stays_stable():
+    """Regression: fixed particles + the Pariset-Hausser rest state + stick-slip (Fig. 4 set).
+
+    The smallest failing set-up found: a 50 m wide channel, 2 x 8 parcels of 25 m
+    against a boom. With the fixed particles carrying their parcel's stress of
+    the previous step (before the fix) it blew up at step 13 (parcel 15 at
+    20.4 m/s; the step-12 state had a rest shear |sigma_xy| = 2.8e3 P); with the
+    current stress in the implicit step the largest speed over these 60 steps is
+    0.74 m/s (a one-step transient at step 48; bound here 2 m/s, a tenth of the
+    simulator's max_speed), and the jam is at rest by step 300 (0.2 mm/s).
+    """
+    from riverice.boundaries.fixed import FixedParticleBoundary
+    from riverice.forces import ExternalForces
+    from riverice.kernels.gaussian import Gaussian
+
+    channel = Channel.straight(400.0, 50.0, booms_at=(300.0,))
+    p = lattice_parcels(100.0, 300.0, 0.0, 50.0, 25.0, 0.2, 0.6)
+    law = ViscousPlasticLaw(delta_min=1e-7, stoppage="pariset-hausser", stop_speed=5e-4,
+                            release="never", friction_angle_deg=46.0, max_concentration=0.6)
+    sim = Simulation(p, channel, law=law, kernel=Gaussian(truncation=2.0),
+                     boundary=FixedParticleBoundary(friction_coefficient=1.04, stick_slip=True),
+                     hydrodynamics=UniformCurrent((0.6, 0.0)),
+                     forces=ExternalForces(water_drag_coefficient=0.02), damping_time=60.0)
+    top = 0.0
+    critical_seen = False
+    for _ in range(60):
+        sim.step()
+        v = sim.parcels.velocity
+        top = max(top, float(np.hypot(v[:, 0], v[:, 1]).max()))
+        critical_seen |= bool(sim.parcels.critical.any())
+    assert critical_seen  # the rest shear was active next to the fixed particles
+    assert top < 2.0, top
+

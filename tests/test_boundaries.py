@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from hypothesis import assume, given
 from hypothesis import strategies as st
+from scipy.spatial import cKDTree
 
 from riverice.boundaries import BOUNDARIES, Ghosts, available, get
 from riverice.boundaries.friction import REST_SPEED, coulomb_friction, normal_bank_force
@@ -492,9 +493,24 @@ def test_refreshed_ghosts_follow_their_parcels_and_fixed_ones_keep_their_state()
         np.testing.assert_allclose(getattr(r, name), getattr(fresh, name), atol=1e-12)
     fixed = get("fixed")(spacing=5.0)
     gf = fixed.ghosts(p, banks)
+    # fixed particles keep their own velocity (zero), mass, density and size, and carry the
+    # state of their nearest parcel as it is now (not as it was when they were made)
+    p.sxx[:], p.syy[:], p.sxy[:] = rng.normal(size=(3, 60))
+    p.concentration[:] = rng.uniform(0.3, 0.6, 60)
+    p.thickness[:] = rng.uniform(0.2, 2.0, 60)
+    p.pressure[:] = rng.uniform(10.0, 900.0, 60)
     rf = gf.refreshed(p)
-    for name in ("velocity", "sxx", "density", "mass", "smoothing_length"):
+    for name in ("velocity", "density", "mass", "smoothing_length"):
         np.testing.assert_array_equal(getattr(rf, name), getattr(gf, name))
+    assert np.all(gf.source == -1) and np.all(gf.stress_source >= 0)
+    near = cKDTree(p.position).query(gf.position)[1]
+    np.testing.assert_array_equal(gf.stress_source, near)
+    for name in ("sxx", "syy", "sxy", "concentration", "thickness", "pressure"):
+        np.testing.assert_array_equal(getattr(rf, name), getattr(p, name)[near])
+        assert not np.array_equal(getattr(gf, name), getattr(rf, name))
+    src, r = gf.stress_maps(p.position)
+    np.testing.assert_array_equal(src, near)
+    np.testing.assert_array_equal(r, np.broadcast_to(np.eye(2), r.shape))
 
 
 def test_corner_image_in_a_right_angled_corner_is_the_point_reflection():

@@ -26,13 +26,15 @@ from riverice.simulation import Simulation, lattice_parcels
 
 
 def random_problem(seed: int, damping_time: float = 20.0, law=None, held_fraction=0.25,
-                   critical_fraction=0.25, fixed_ghosts=3):
+                   critical_fraction=0.25, fixed_ghosts=3, copying_ghosts=0):
     """A jittered, compacted ice field beside banks and a boom, with random velocities.
 
     Some parcels are marked critical (eq. 50: zero viscosity), some held (stopped),
     half the ghosts get the reflection R = I - 2 n n^T of an oblique wall (random
-    unit normal n: a straight channel has only diagonal R), and a few ghosts are
-    turned into fixed particles (R = 0).
+    unit normal n: a straight channel has only diagonal R), a few ghosts are
+    turned into fixed particles (R = 0), and ``copying_ghosts`` of them into fixed
+    particles that carry the stress of a random parcel (velocity map 0, stress map
+    I: :meth:`riverice.boundaries.base.Ghosts.stress_maps`).
     """
     rng = np.random.default_rng(seed)
     channel = Channel.straight(400.0, 100.0, booms_at=(300.0,))
@@ -60,8 +62,16 @@ def random_problem(seed: int, damping_time: float = 20.0, law=None, held_fractio
     angle = rng.uniform(0.0, np.pi, oblique.sum())
     normal = np.column_stack([np.cos(angle), np.sin(angle)])
     refl[oblique] = np.eye(2) - 2.0 * normal[:, :, None] * normal[:, None, :]
-    refl[rng.choice(ng, fixed_ghosts, replace=False)] = 0.0
+    chosen = rng.choice(ng, fixed_ghosts + copying_ghosts, replace=False)
+    refl[chosen] = 0.0
     problem.ghost_reflection = refl
+    if copying_ghosts:
+        copying = chosen[fixed_ghosts:]
+        s_src = problem.ghost_source.copy()
+        s_src[copying] = rng.integers(0, n, copying.size)
+        s_refl = refl.copy()
+        s_refl[copying] = np.eye(2)
+        problem.ghost_stress_source, problem.ghost_stress_reflection = s_src, s_refl
     return problem
 
 
@@ -91,6 +101,27 @@ def test_compiled_jacobian_equals_the_sparse_products(seed, damping_time):
     csr = new.matrix.copy()
     csr.sort_indices()
     np.testing.assert_array_equal(csr.indices, new.matrix.indices)
+
+
+@pytest.mark.parametrize("seed", [10, 11])
+def test_compiled_jacobian_with_fixed_particles_carrying_a_parcels_stress(seed):
+    """Both assemblies and the matrix-free product agree when fixed particles copy a stress."""
+    problem = random_problem(seed, copying_ghosts=6)
+    zeta, eta = viscosities(problem)
+    ref = reference_jacobian(problem, zeta, eta).matrix
+    new = compiled_jacobian(problem, zeta, eta)
+    scale = abs(ref).max()
+    assert abs(new.matrix - ref).max() <= 1e-12 * scale
+    # the copies matter: the same problem without them gives another matrix
+    src, refl = problem.ghost_stress_source, problem.ghost_stress_reflection
+    problem.ghost_stress_source = problem.ghost_stress_reflection = None
+    without = reference_jacobian(problem, zeta, eta).matrix
+    assert abs(without - ref).max() > 1e-6 * scale
+    problem.ghost_stress_source, problem.ghost_stress_reflection = src, refl
+    vel = np.random.default_rng(seed).normal(0.0, 0.1, (problem.parcels.n, 2))
+    product = compiled_jacobian_times(problem, zeta, eta, vel)
+    expected = ref @ np.concatenate([vel[:, 0], vel[:, 1]])
+    np.testing.assert_allclose(product, expected, rtol=0, atol=1e-12 * np.abs(expected).max())
 
 
 def test_held_parcels_are_left_out_and_the_product_needs_no_matrix():
@@ -127,12 +158,17 @@ def test_compiled_jacobian_of_a_linear_viscous_law_and_no_ghost_velocity():
     assert abs(new - ref).max() <= 1e-12 * abs(ref).max()
 
 
-def test_jacobian_is_the_derivative_of_the_internal_acceleration():
-    """A @ [u; v] is the viscous part of eqs. 20-21 at the velocity (u, v), ghosts as R v."""
+@pytest.mark.parametrize("copying", [0, 6])
+def test_jacobian_is_the_derivative_of_the_internal_acceleration(copying):
+    """A @ [u; v] is the viscous part of eqs. 20-21 at the velocity (u, v), ghosts as R v.
+
+    With ``copying`` fixed particles that carry the stress of a parcel (zero
+    velocity, the parcel's stress and N t: what the fixed-particle treatment does).
+    """
     from riverice.laws import StrainRates
     from riverice.sph import internal_acceleration, velocity_gradient
 
-    problem = random_problem(3, damping_time=np.inf, fixed_ghosts=0)
+    problem = random_problem(3, damping_time=np.inf, fixed_ghosts=0, copying_ghosts=copying)
     zeta, eta = viscosities(problem)
     a_mat = compiled_jacobian(problem, zeta, eta).matrix
     g = problem.geometry
@@ -149,11 +185,15 @@ def test_jacobian_is_the_derivative_of_the_internal_acceleration():
     sxx = (2 * eta * rates.dudx + (zeta - eta) * div)
     syy = (2 * eta * rates.dvdy + (zeta - eta) * div)
     sxy = eta * (rates.dudy + rates.dvdx)
-    s = np.array([[sxx, sxy], [sxy, syy]]).transpose(2, 0, 1)[problem.ghost_source]
-    ghost_s = np.einsum("gab,gbc,gcd->gad", refl, s, refl)
+    s_src, s_refl = problem.ghost_stress_map()
+    s_refl = s_refl.reshape(-1, 2, 2)
+    if copying:  # the velocity map of a copying particle is zero, its stress map I
+        copies = np.all(refl == 0, axis=(1, 2)) & np.all(s_refl == np.eye(2), axis=(1, 2))
+        assert copies.sum() == copying
+    s = np.array([[sxx, sxy], [sxy, syy]]).transpose(2, 0, 1)[s_src]
+    ghost_s = np.einsum("gab,gbc,gcd->gad", s_refl, s, s_refl)
     # the ghosts carry the stress of their parcel with its N t (the reference's choice)
-    scale_g = nt_[problem.ghost_source] / (problem.concentration_all[n:]
-                                           * problem.thickness_all[n:])
+    scale_g = nt_[s_src] / (problem.concentration_all[n:] * problem.thickness_all[n:])
     all_s = [np.concatenate([c, ghost_s[:, a, b] * scale_g])
              for c, (a, b) in ((sxx, (0, 0)), (syy, (1, 1)), (sxy, (0, 1)))]
     acc = internal_acceleration(*all_s, problem.concentration_all, problem.thickness_all,

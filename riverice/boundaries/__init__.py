@@ -30,8 +30,11 @@ banks, booms and parcel placement are in :mod:`riverice.geometry.checks`.
 Simulator contract (see :class:`Ghosts`): ghosts are made before the density
 and stress passes; refresh images from their parcels with
 :meth:`Ghosts.refreshed` and keep the own state of fixed particles
-(``source == -1``); honour :meth:`BoundaryTreatment.max_time_step`; pass
-``dt`` to :meth:`BoundaryTreatment.forces`.
+(``source == -1``), except the stress, N, t and P of those with a
+``stress_source``, which are their parcel's current ones (and the
+integrator's stress map, :meth:`Ghosts.stress_maps`); honour
+:meth:`BoundaryTreatment.max_time_step`; pass ``dt`` to
+:meth:`BoundaryTreatment.forces`.
 """
 
 from riverice.boundaries.base import BOUNDARIES, BoundaryTreatment, Ghosts

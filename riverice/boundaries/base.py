@@ -29,7 +29,17 @@ class Ghosts:
     images from their parcels' new state with :meth:`refreshed` (velocity
     ``R v``, stress ``R S R^T``; M, N, t, P, m, l copied) and must keep the
     ghosts' own values for rows with ``source == -1`` (fixed particles are not
-    images of anything).
+    images of anything), except that a fixed particle with a ``stress_source``
+    carries that parcel's current state.
+
+    ``stress_source`` (optional, shape (n_ghost,), int): for a fixed particle
+    (``source == -1``), the real parcel whose stress, concentration, thickness
+    and pressure it carries, refreshed after each pass like an image's (a copy:
+    the stress map is ``R = I``, :meth:`stress_maps`), so that this state is
+    that of the parcel now, at the same time level as the parcels' own, and
+    an implicit integrator can take its dependence on the velocities into
+    its Jacobian; -1 (the default for every row): the particle keeps its own
+    values. Ignored for images.
     """
 
     position: np.ndarray
@@ -45,6 +55,18 @@ class Ghosts:
     pressure: np.ndarray
     source: np.ndarray
     reflection: np.ndarray | None = None
+    stress_source: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        if self.stress_source is None:
+            self.stress_source = np.full(np.shape(self.source)[0], -1, dtype=np.int64)
+        else:
+            self.stress_source = np.asarray(self.stress_source, dtype=np.int64)
+        if self.stress_source.shape != np.shape(self.source):
+            raise ValueError(
+                f"stress_source has shape {self.stress_source.shape}; it must have one entry "
+                f"per ghost, shape {np.shape(self.source)}"
+            )
 
     @property
     def n(self) -> int:
@@ -69,6 +91,7 @@ class Ghosts:
             z,
             np.zeros(0, dtype=np.int64),
             np.zeros((0, 2, 2)),
+            np.zeros(0, dtype=np.int64),
         )
 
     def reflections(self, positions: np.ndarray) -> np.ndarray:
@@ -91,6 +114,25 @@ class Ghosts:
         out[image] = np.eye(2)[None] - 2.0 * n[:, :, None] * n[:, None, :]
         return out
 
+    def copies(self) -> np.ndarray:
+        """Mask of the fixed particles that carry a parcel's state (``stress_source >= 0``)."""
+        return (np.asarray(self.source) < 0) & (self.stress_source >= 0)
+
+    def stress_maps(self, positions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Parcel and map ``(s, R)`` of each ghost's stress ``S* = R S_s R^T``.
+
+        Images: their parcel and :meth:`reflections`; fixed particles with a
+        ``stress_source``: that parcel and ``R = I`` (a copy); other fixed
+        particles: parcel 0 and ``R = 0`` (their own, constant stress).
+        Shapes (n_ghost,) and (n_ghost, 2, 2).
+        """
+        src = np.asarray(self.source, dtype=np.intp)
+        r = self.reflections(positions)
+        copy = self.copies()
+        r[copy] = np.eye(2)
+        s = np.where(src >= 0, src, np.where(copy, self.stress_source, 0))
+        return s.astype(np.intp), r
+
     def refreshed(self, parcels: Parcels) -> Ghosts:
         """These ghosts with every image's state taken from its parcel now (section 3.3).
 
@@ -99,7 +141,10 @@ class Ghosts:
         ``R v`` and stress ``R S R^T`` with R of :meth:`reflections` (for a
         single image ``R = I - 2 n n^T``: normal velocity and wall-frame shear
         reversed). Fixed-particle rows (``source == -1``)
-        keep their own values. Positions are unchanged.
+        keep their own values, except that those with a ``stress_source``
+        take that parcel's current stress, concentration, thickness and
+        pressure (velocity, mass, density and smoothing length stay their own).
+        Positions are unchanged.
         """
         src = np.asarray(self.source, dtype=np.intp)
         image = src >= 0
@@ -118,20 +163,29 @@ class Ghosts:
         stress[:, 0, 1] = stress[:, 1, 0] = parcels.sxy[s]
         mirrored = np.einsum("gab,gbc,gdc->gad", r, stress, r)
         gxx, gyy, gxy = mirrored[:, 0, 0], mirrored[:, 1, 1], mirrored[:, 0, 1]
+        copy = self.copies()
+        c = self.stress_source[copy]
+
+        def carried(own: np.ndarray, theirs: np.ndarray, field: str) -> np.ndarray:
+            out = pick(own, theirs)
+            out[copy] = getattr(parcels, field)[c]
+            return out
+
         return Ghosts(
             position=self.position.copy(),
             velocity=vel,
             mass=pick(self.mass, parcels.mass[s]),
             smoothing_length=pick(self.smoothing_length, parcels.smoothing_length[s]),
             density=pick(self.density, parcels.density[s]),
-            concentration=pick(self.concentration, parcels.concentration[s]),
-            thickness=pick(self.thickness, parcels.thickness[s]),
-            sxx=pick(self.sxx, gxx),
-            syy=pick(self.syy, gyy),
-            sxy=pick(self.sxy, gxy),
-            pressure=pick(self.pressure, parcels.pressure[s]),
+            concentration=carried(self.concentration, parcels.concentration[s], "concentration"),
+            thickness=carried(self.thickness, parcels.thickness[s], "thickness"),
+            sxx=carried(self.sxx, gxx, "sxx"),
+            syy=carried(self.syy, gyy, "syy"),
+            sxy=carried(self.sxy, gxy, "sxy"),
+            pressure=carried(self.pressure, parcels.pressure[s], "pressure"),
             source=self.source.copy(),
             reflection=None if self.reflection is None else self.reflection.copy(),
+            stress_source=self.stress_source.copy(),
         )
 
 

@@ -12,12 +12,23 @@ Particles with no real parcel within ``2 l`` are left out of the sums (they
 could not be anyone's neighbour).
 
 State of a fixed particle (the paper leaves it open; this is the choice):
-smoothing length = ``spacing`` (fixed size); the mass density M,
+smoothing length = ``spacing`` (fixed size); the mass density M of the
+nearest real parcel when the particles are made (start of the step), and
+mass = M * spacing^2 (a particle of area spacing^2 at the local density);
+velocity zero (a no-slip wall in the strain-rate sums); and the
 concentration N, thickness t, stress and pressure P of the nearest real
-parcel (so the wall carries the local ice pressure, like a frozen image but
-without mirroring the shear); mass = M * spacing^2 (a particle of area
-spacing^2 at the local density); velocity zero (a no-slip wall in the
-strain-rate sums).
+parcel *now* (``Ghosts.stress_source``: refreshed after the density and
+stress passes, as an image's are), so the wall carries the local ice
+pressure like an image but without mirroring the shear. Because the copy is
+of the current stress, the implicit step's Jacobian carries it (stress map
+``R = I``, velocity map 0): the stress of the parcel next to the wall acts on
+its neighbours through the fixed particle at the new velocity, not one step
+late. A copy made when the particles were placed, i.e. the previous step's
+stress, was tried first and is unstable wherever that stress depends
+steeply on the strain rate: with the ``"pariset-hausser"`` rest state (shear
+viscosity eta_c = P / (2 e^2 Delta_min), about 2e9 Pa s at Delta_min =
+1e-7 1/s) the quick Fig. 4 jam blew up at step 241 (a fixed particle at the
+boom carried sxy = 4.8e4 Pa = 30 P of its parcel's stale rest shear).
 
 Bank friction (eq. 40) is applied as for the images, from the normal stress of
 the contact parcels. There is no crossing guard: parcels pushed through the
@@ -166,6 +177,7 @@ class FixedParticleBoundary(StickSlipContacts, CrossingCounter, BoundaryTreatmen
             pressure=parcels.pressure[idx].copy(),
             source=np.full(k, -1, dtype=np.int64),
             reflection=np.zeros((k, 2, 2)),
+            stress_source=idx.astype(np.int64),
         )
 
     def forces(

@@ -38,7 +38,8 @@ class StepProblem:
     ghost_source : ndarray of int, (n_ghost,)
         Real parcel mirrored by each ghost.
     ghost_reflection : ndarray, (n_ghost, 2, 2)
-        Reflection R = I - 2 n n^T of each ghost (velocity v* = R v, stress S* = R S R).
+        Reflection R = I - 2 n n^T of each ghost (velocity v* = R v, stress S* = R S R);
+        zero for fixed particles (velocity zero).
     rates : StrainRates
         Velocity gradient at t^n from V^(n-1/2) (eqs. 25-28), 1/s.
     pressure : ndarray, (n,)
@@ -73,6 +74,13 @@ class StepProblem:
         (eq. 40). None: the boundary friction is in ``other_acceleration``.
     wall_friction : ndarray or None
         The friction force the integrator applied at those contacts, (n, 2), N.
+    ghost_stress_source, ghost_stress_reflection : ndarray or None
+        Parcel s and map R of each ghost's stress ``S* = R S_s R^T`` where it
+        differs from the velocity map (a fixed particle that carries its
+        parcel's stress: R = I with zero velocity; see
+        :meth:`riverice.boundaries.base.Ghosts.stress_maps`). None (default):
+        ``ghost_source`` and ``ghost_reflection``. Read them through
+        :meth:`ghost_stress_map`.
     """
 
     parcels: Parcels
@@ -98,6 +106,21 @@ class StepProblem:
     dt_previous: float = float("nan")
     wall_contacts: tuple | None = None
     wall_friction: np.ndarray | None = None
+    ghost_stress_source: np.ndarray | None = None
+    ghost_stress_reflection: np.ndarray | None = None
+
+    def ghost_stress_map(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(s, R)`` of each ghost's stress ``S* = R S_s R^T``, shapes (n_ghost,), (n_ghost, 2, 2).
+
+        Returns
+        -------
+        tuple of ndarray
+            The stress source and map; ``ghost_source`` and ``ghost_reflection``
+            when no separate stress map was given.
+        """
+        if self.ghost_stress_source is None or self.ghost_stress_reflection is None:
+            return self.ghost_source, self.ghost_reflection
+        return self.ghost_stress_source, self.ghost_stress_reflection
 
     def drag_acceleration(self, velocity: np.ndarray) -> np.ndarray:
         """Water-drag acceleration of eqs. 31-32 divided by M for ``velocity``, m/s^2."""

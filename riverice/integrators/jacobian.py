@@ -8,8 +8,11 @@ v_{n-1}]`` of the real parcels), the chain
     velocity gradient (eqs. 25-28) -> stress Q = sigma N t (eq. 5) -> divergence (eqs. 20-21)
 
 with ghosts included (velocity ``v* = R v``, stress ``S* = R S R`` of their
-real parcel; fixed particles have R = 0), plus the Jacobian ``Z`` of the
-zig-zag damping (:func:`riverice.forces.zigzag_damping`).
+real parcel; fixed particles have velocity zero and, when they carry the
+state of a parcel, its stress, ``S* = S``: a stress map separate from the
+velocity map, :meth:`~riverice.integrators.base.StepProblem.ghost_stress_map`),
+plus the Jacobian ``Z`` of the zig-zag damping
+(:func:`riverice.forces.zigzag_damping`).
 
 Two constructions of the same matrix (tested equal to round-off):
 
@@ -126,14 +129,16 @@ def extension_operators(problem: StepProblem) -> tuple[sp.csr_matrix, sp.csr_mat
 def stress_extension(problem: StepProblem) -> list[list[sp.csr_matrix]]:
     """Maps (n_total, n) from real Q components to all: ghosts S* = R S R.
 
-    Returns ``T[a][b]``: contribution of real component b to all component a,
-    components ordered (xx, yy, xy).
+    The ghosts' stress map (:meth:`StepProblem.ghost_stress_map`): for images
+    their velocity map, for fixed particles that carry their parcel's stress
+    ``R = I`` (else 0). Returns ``T[a][b]``: contribution of real component b
+    to all component a, components ordered (xx, yy, xy).
     """
     n = problem.geometry.n_real
     nt = problem.geometry.n_total
-    src = problem.ghost_source
+    src, refl = problem.ghost_stress_map()
     ng = src.size
-    r = problem.ghost_reflection.reshape(ng, 2, 2)
+    r = refl.reshape(ng, 2, 2)
     a, b, c = r[:, 0, 0], r[:, 0, 1], r[:, 1, 1]
     coef = {  # S* = R S R with R = [[a, b], [b, c]]
         ("xx", "xx"): a * a, ("xx", "yy"): b * b, ("xx", "xy"): 2 * a * b,
@@ -311,9 +316,12 @@ def _kernel_arguments(problem: StepProblem, zeta: np.ndarray, eta: np.ndarray) -
     eta = np.asarray(eta, dtype=np.float64)
     refl = np.ascontiguousarray(problem.ghost_reflection, dtype=np.float64).reshape(-1, 2, 2)
     src = np.ascontiguousarray(problem.ghost_source, dtype=np.int64)
+    s_src, s_refl = problem.ghost_stress_map()
+    s_refl = np.ascontiguousarray(s_refl, dtype=np.float64).reshape(-1, 2, 2)
+    s_src = np.ascontiguousarray(s_src, dtype=np.int64)
     return (np.asarray(g.i, dtype=np.int64), np.asarray(g.j, dtype=np.int64), g.gx, g.gy, g.w,
             np.asarray(problem.mass_all, dtype=np.float64),
-            np.asarray(problem.density_all, dtype=np.float64), n, src, refl,
+            np.asarray(problem.density_all, dtype=np.float64), n, src, refl, s_src, s_refl,
             nt_ * (zeta + eta), nt_ * (zeta - eta), nt_ * eta, float(problem.damping_rate))
 
 

@@ -17,7 +17,9 @@ CSR form straight from the pair list, in three compiled passes:
    a 3 x 2 block per (q, s).
 3. :func:`jacobian_csr`: for each real parcel k, ``(a_x, a_y)_k`` of eqs.
    20-21 as a combination of the ``Q`` of k and of its neighbours (ghost
-   neighbours through ``R Q R``), i.e. a sum of the blocks of step 2, gathered
+   neighbours through ``R Q R`` with the ghosts' stress map, which for a
+   fixed particle carrying its parcel's stress is ``R = I`` while its
+   velocity map is zero), i.e. a sum of the blocks of step 2, gathered
    in a dense accumulator (a two-hop stencil); plus the zig-zag damping of
    :func:`riverice.forces.zigzag_damping`. The rows go to a growing buffer
    of 2 x 2 blocks, then into the CSR arrays (column indices sorted).
@@ -183,7 +185,9 @@ def _row_weights(k, offsets, neighbour, grad_x, grad_y, mass, density, n, src, r
     ``(a_x, a_y)_k = sum_e weight[e] . Q_parcel[e]`` with ``weight[e]`` =
     (ax_xx, ax_yy, ax_xy, ay_xx, ay_yy, ay_xy), the factors
     ``m dW/dx / M^2`` of eqs. 20-21 (m/kg), parcel k first. Ghost neighbours
-    enter through ``Q* = R Q R`` of their real parcel.
+    enter through ``Q* = R Q R`` of their real parcel; here ``src, refl`` are
+    the ghosts' stress map (R = I for a fixed particle carrying its parcel's
+    stress, R = 0 for one with a constant stress).
     """
     parcel[0] = k
     for c in range(6):
@@ -216,7 +220,7 @@ def _row_weights(k, offsets, neighbour, grad_x, grad_y, mass, density, n, src, r
         b = refl[g, 0, 1]
         c = refl[g, 1, 1]
         if a == 0.0 and b == 0.0 and c == 0.0 and refl[g, 1, 0] == 0.0:
-            continue  # a fixed particle: zero velocity, zero viscous stress
+            continue  # a fixed particle with its own, constant stress
         # S* = R S R, R = [[a, b], [b, c]]: (xx, yy, xy)* in terms of (xx, yy, xy);
         # a_x = ax Q*_xx + ay Q*_xy, a_y = ax Q*_xy + ay Q*_yy
         parcel[used] = src[g]
@@ -231,11 +235,14 @@ def _row_weights(k, offsets, neighbour, grad_x, grad_y, mass, density, n, src, r
 
 
 @njit(cache=True)
-def jacobian_csr(i, j, gx, gy, w, mass, density, n, src, refl,
+def jacobian_csr(i, j, gx, gy, w, mass, density, n, src, refl, stress_src, stress_refl,
                  c_bulk_plus, c_bulk_minus, c_shear, damping_rate, skip):
     """CSR arrays of the (2n, 2n) Jacobian of the internal acceleration plus the zig-zag damping.
 
-    See the module docstring. Returns ``(indptr, indices, data, diagonal)``
+    See the module docstring. ``src, refl`` map the ghosts' velocities
+    (``v* = R v``), ``stress_src, stress_refl`` their stresses (``Q* = R Q R``;
+    the same for images, R = I for a fixed particle carrying its parcel's
+    stress, whose velocity map is zero). Returns ``(indptr, indices, data, diagonal)``
     where ``diagonal`` (shape (n, 4)) holds the positions in ``data`` of the
     entries (k, k), (k, n + k), (n + k, k) and (n + k, n + k), which are
     always stored (possibly as zeros) so that a caller can add diagonal
@@ -269,7 +276,7 @@ def jacobian_csr(i, j, gx, gy, w, mass, density, n, src, refl,
         used_p = 0
         if not skip[k]:
             used_p = _row_weights(k, offsets, neighbour, grad_x, grad_y, mass, density, n,
-                                  src, refl, parcel, weight)
+                                  stress_src, stress_refl, parcel, weight)
         for e in range(used_p):
             q = parcel[e]
             wxx = weight[e, 0]
@@ -371,12 +378,13 @@ def jacobian_csr(i, j, gx, gy, w, mass, density, n, src, refl,
 
 
 @njit(cache=True)
-def jacobian_times(i, j, gx, gy, w, mass, density, n, src, refl,
+def jacobian_times(i, j, gx, gy, w, mass, density, n, src, refl, stress_src, stress_refl,
                    c_bulk_plus, c_bulk_minus, c_shear, damping_rate, u, v):
     """``(A + Z) [u; v]`` without the matrix: the chain of eqs. 25-28, 5, 20-21 at (u, v).
 
-    The same linear map as :func:`jacobian_csr` (ghosts ``v* = R v``,
-    ``Q* = R Q R``; zig-zag damping), evaluated in O(pairs) passes.
+    The same linear map as :func:`jacobian_csr` (ghosts ``v* = R v`` by
+    ``src, refl``, ``Q* = R Q R`` by ``stress_src, stress_refl``; zig-zag
+    damping), evaluated in O(pairs) passes.
     Returns ``(a_x, a_y)`` of the real parcels, m/s^2.
     """
     nt = mass.shape[0]
@@ -420,10 +428,10 @@ def jacobian_times(i, j, gx, gy, w, mass, density, n, src, refl,
         qyy[k] = c_bulk_minus[k] * ex + c_bulk_plus[k] * ey
         qxy[k] = c_shear[k] * (dudy[k] + dvdx[k]) * inv
     for g in range(nt - n):
-        s = src[g]
-        ra = refl[g, 0, 0]
-        rb = refl[g, 0, 1]
-        rc = refl[g, 1, 1]
+        s = stress_src[g]
+        ra = stress_refl[g, 0, 0]
+        rb = stress_refl[g, 0, 1]
+        rc = stress_refl[g, 1, 1]
         qxx[n + g] = ra * ra * qxx[s] + rb * rb * qyy[s] + 2.0 * ra * rb * qxy[s]
         qyy[n + g] = rb * rb * qxx[s] + rc * rc * qyy[s] + 2.0 * rb * rc * qxy[s]
         qxy[n + g] = ra * rb * qxx[s] + rb * rc * qyy[s] + (ra * rc + rb * rb) * qxy[s]
