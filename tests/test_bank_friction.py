@@ -434,3 +434,25 @@ def test_small_fig4_jam_with_fixed_particles_and_the_rest_shear_stays_stable():
     assert critical_seen  # the rest shear was active next to the fixed particles
     assert top < 2.0, top
 
+
+def test_explicit_time_step_resolves_the_rest_state_shear_viscosity():
+    """leapfrog-rk4's viscous limit includes eta_c of the rest state (zero in the law's
+    viscosities for critical parcels, which left the explicit step unlimited)."""
+    from riverice.integrators import LeapfrogRK4
+    from riverice.integrators.viscosity import viscous_time_step
+
+    rng = np.random.default_rng(5)
+    channel = Channel.straight(400.0, 150.0)
+    p = lattice_parcels(100, 300, 0, 150, 25.0, 1.0, 0.6)
+    law = ViscousPlasticLaw(stoppage="pariset-hausser", release="never", delta_min=1e-7)
+    sim = Simulation(p, channel, law=law, boundary=ImageBoundary(friction_coefficient=0.0),
+                     integrator=LeapfrogRK4(), hydrodynamics=UniformCurrent((0.6, 0.0)))
+    _critical_rest_state(p, law, rng)
+    problem = sim.evaluate()
+    n = p.n
+    eta_c = law.rest_shear(problem.pressure, p)[0]
+    limit = viscous_time_step(np.zeros(n), eta_c, problem.concentration_all[:n],
+                              problem.thickness_all[:n], problem.density_all[:n],
+                              p.smoothing_length, 0.1)
+    assert np.isfinite(limit) and limit < 1e-3
+    assert sim.integrator.time_step(problem) <= limit * (1 + 1e-12)

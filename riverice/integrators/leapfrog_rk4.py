@@ -24,7 +24,12 @@ class LeapfrogRK4(Integrator):
     The time step is eq. 36 (``a`` including the drag at V^(n-1/2)) and, since
     the viscous stress is explicit, the viscous limit
     :func:`~riverice.integrators.viscosity.viscous_time_step` (milliseconds
-    for Delta_min = 1e-4 1/s; reading notes pitfall 5).
+    for Delta_min = 1e-4 1/s; reading notes pitfall 5), with the shear
+    viscosity of a law's rest state added (``rest_shear``: the
+    ``"pariset-hausser"`` stoppage's eta_c, whose parcels the law reports with
+    zero viscosity; measured on the quick Fig. 4 jam at step 236 with 12
+    critical parcels: limit 2.7e-5 s with it, 1.1e-3 s without, and the
+    explicit run blew up within 19 steps at the longer step).
 
     Parameters
     ----------
@@ -50,6 +55,12 @@ class LeapfrogRK4(Integrator):
         # simulation over the previous step (its dt hint); None at the first step
         dt_law = problem.dt_previous if np.isfinite(problem.dt_previous) else None
         zeta, eta = law_viscosities(problem.law, problem.rates, problem.pressure, p, dt=dt_law)
+        rest_shear = getattr(problem.law, "rest_shear", None)
+        if rest_shear is not None:
+            # the frame shear 2 eta_c eps_dn of a rest state ("pariset-hausser") is viscous
+            # too, with the capped eta_c of eq. 6, though the law reports its critical
+            # parcels with zero viscosity: without it the step ignores the stiffest term
+            eta = eta + np.asarray(rest_shear(problem.pressure, p)[0], dtype=np.float64)
         dt_v = viscous_time_step(zeta, eta, problem.concentration_all[:n],
                                  problem.thickness_all[:n], problem.density_all[:n],
                                  p.smoothing_length, self.viscous_coefficient)
