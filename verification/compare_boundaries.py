@@ -38,9 +38,16 @@ and fewer probe loads. ``--medium`` runs every treatment on the
 ``fig4_bank_friction`` case's quick geometry (1400 m x 150 m, 288 parcels of
 25 m) for 4000 s, long enough for the jam to form (minutes; the docs gallery
 shows its committed run, in ``verification/results/boundaries/compare_boundaries_medium``).
-Measured there on 2026-12-15: images L2 6.4 %, repulsive 9.0 % (17x the steps),
-fixed particles unstable at step 241 with the Pariset-Hausser rest state (stable
-with ``stoppage="isotropic"``; an open defect).
+Measured there (re-run after the fixed-particle fix; none of the three at rest by
+0.5 mm/s after 4000 s): images L2 6.0 % (Linf 12.1 %, length -7.6 %, near the
+boom +2.8 %), repulsive 8.4 % (Linf 32.1 %, near the boom -17.7 %, 17x the
+steps), fixed particles 5.4 % (Linf 17.1 %, length +2.1 %, but 16 % thin near the
+boom, and the banks' friction at 24 % of its Coulomb capacity against 52 % for
+the images); no parcel crossed with any of them. The fixed particles used to blow
+up at step 241 with the Pariset-Hausser rest state: they carried the previous
+step's stress of their parcel, outside the implicit step; they now carry its
+current stress, inside the step's Jacobian (see
+:mod:`riverice.boundaries.fixed`).
 """
 
 from __future__ import annotations
