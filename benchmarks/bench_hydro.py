@@ -57,7 +57,7 @@ def connectivity(mesh) -> sp.csr_matrix:
 
 
 #: The compiled kernels a step calls (names in riverice.hydro.fem).
-KERNELS = ("node_prepass", "leapfrog_update", "finish_step", "stability_rates")
+KERNELS = ("leapfrog_step", "finish_step", "stability_rates")
 
 
 @contextlib.contextmanager
@@ -194,7 +194,7 @@ def print_kernel_times(r: dict) -> None:
     """Print the per-kernel CPU times of :func:`step_benchmark` (``kernels=True``)."""
     times, mv = r["kernel_cpu_s"], r["matvec_cpu_s"]
     per_step = times.pop("step")[0]
-    calls = len(times["leapfrog_update"])
+    calls = len(times["leapfrog_step"])
     in_kernels = 0.0
     for name, t in times.items():
         t = np.asarray(t)

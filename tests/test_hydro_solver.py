@@ -184,10 +184,11 @@ def test_hydrograph_and_stage_series():
     assert model.eta[model.boundary.outflow] == pytest.approx(2.03)
 
 
-def _mixed_ice_model(backend, **kw):
+def _mixed_ice_model(backend, mesh=None, **kw):
     """A reach with ice of all kinds: floating moving ice with seepage, grounded ice in the
     downstream third and at part of the inflow section, inflow, outflow and walls."""
-    mesh = rectangle_mesh(200.0, 40.0, 12, 4, bed=lambda x, y: 1e-3 * (200 - x) + 0.01 * y)
+    if mesh is None:
+        mesh = rectangle_mesh(200.0, 40.0, 12, 4, bed=lambda x, y: 1e-3 * (200 - x) + 0.01 * y)
     x, y = mesh.nodes.T
     ice = IceCover.uniform(mesh.n_nodes, 0.4, 0.3, velocity=(0.2, 0.05))
     grounded = (x > 150) | ((x < 20) & (y > 20))
@@ -238,6 +239,122 @@ def test_compiled_and_reference_steps_agree(robert):
     assert fast["mass_error"] == pytest.approx(ref["mass_error"], rel=1e-9, abs=1e-15)
 
 
+def _renumbered(mesh, seed):
+    """The same mesh with its nodes in a random order (tags and bed carried along)."""
+    from riverice.hydro.mesh import TriangleMesh
+
+    perm = np.random.default_rng(seed).permutation(mesh.n_nodes)  # new node k = old perm[k]
+    new_of_old = np.empty_like(perm)
+    new_of_old[perm] = np.arange(perm.size)
+    tags = {
+        tag: new_of_old[mesh.boundary_edges[mesh.edge_tags == tag]]
+        for tag in set(mesh.edge_tags.tolist())
+    }
+    return TriangleMesh(mesh.nodes[perm], new_of_old[mesh.triangles], mesh.bed[perm], tags)
+
+
+def _brute_force_ring_check(schedule, row_start, columns, triangles):
+    """Run the schedule's stages symbolically: no ring row may be reused while live."""
+    n = row_start.size - 1
+    size = schedule["ring_size"]
+    last = triangles.max(axis=1)[schedule["order"]]
+    tri = triangles[schedule["order"]]
+    slot = {}  # ring row -> node living there
+    done = {"pre": set(), "gather": set(), "tri": [0] * n, "upd": set()}
+    n_tri = np.bincount(triangles.ravel(), minlength=n)
+    pre = upd = 0
+    for b, (pe, ue) in enumerate(zip(schedule["pre_end"], schedule["upd_end"], strict=True)):
+        for j in range(pre, pe):
+            old = slot.get(j % size)
+            assert old is None or old in done["upd"], (j, old)  # the old node is finished
+            slot[j % size] = j
+            done["pre"].add(j)
+        pre = pe
+        r0, r1 = b * schedule["block"], min((b + 1) * schedule["block"], n)
+        for i in range(r0, r1):
+            for j in columns[row_start[i] : row_start[i + 1]]:
+                assert j in done["pre"] and slot[j % size] == j, (i, j)
+            done["gather"].add(i)
+        for e in range(schedule["tri_start"][b], schedule["tri_start"][b + 1]):
+            assert r0 <= last[e] < r1
+            for a in tri[e]:
+                assert a in done["gather"] and slot[a % size] == a, (e, a)
+                done["tri"][a] += 1
+        for u in range(upd, ue):
+            assert done["tri"][u] == n_tri[u] and slot[u % size] == u, u
+            done["upd"].add(u)
+        upd = ue
+    assert upd == n and len(done["upd"]) == n
+
+
+@pytest.mark.parametrize("seed, block", [(None, 4), (1, 8), (2, 64)])
+def test_wavefront_schedule_orders_every_stage_after_its_inputs(seed, block):
+    # any node numbering: banded (the generator's), or random (a bandwidth of the whole mesh)
+    import scipy.sparse as sp
+
+    from riverice.hydro.fem_kernels import wavefront_schedule
+
+    mesh = rectangle_mesh(300.0, 60.0, 15, 6)
+    if seed is not None:
+        mesh = _renumbered(mesh, seed)
+    t = mesh.triangles
+    adjacency = sp.csr_matrix(
+        (np.ones(9 * len(t)), (np.repeat(t, 3, axis=1).ravel(), np.tile(t, (1, 3)).ravel()))
+    )
+    schedule = wavefront_schedule(adjacency.indptr, adjacency.indices, t, block)
+    assert np.array_equal(np.sort(schedule["order"]), np.arange(len(t)))
+    if seed is None:
+        assert schedule["ring_size"] < mesh.n_nodes  # the ring wraps around: tested
+    _brute_force_ring_check(schedule, adjacency.indptr, adjacency.indices, t)
+    if schedule["ring_size"] < mesh.n_nodes:  # the check fails on a ring half as long
+        halved = dict(schedule, ring_size=schedule["ring_size"] // 2)
+        with pytest.raises(AssertionError):
+            _brute_force_ring_check(halved, adjacency.indptr, adjacency.indices, t)
+    with pytest.raises(ValueError, match="block"):
+        wavefront_schedule(adjacency.indptr, adjacency.indices, t, 0)
+
+
+@pytest.mark.parametrize("renumber", [False, True], ids=["banded", "random-numbering"])
+def test_compiled_step_with_a_wrapping_ring_agrees_with_the_reference(monkeypatch, renumber):
+    # small blocks on a larger mesh: the ring is shorter than the node count and wraps
+    import riverice.hydro.fem_kernels as kernels
+
+    monkeypatch.setattr(kernels, "WAVEFRONT_BLOCK", 8)
+    mesh = rectangle_mesh(400.0, 40.0, 24, 4, bed=lambda x, y: 1e-3 * (400 - x) + 0.01 * y)
+    if renumber:
+        mesh = _renumbered(mesh, 3)
+    runs = {b: _run_mixed(_mixed_ice_model(b, mesh=mesh), steps=16) for b in ("numpy", "numba")}
+    model = _mixed_ice_model("numba", mesh=mesh)
+    model.step()
+    if not renumber:
+        ring_rows = model._compiled().ring.size // kernels.RING_WIDTH
+        assert ring_rows < mesh.n_nodes
+    ref, fast = runs["numpy"], runs["numba"]
+    assert ref["grounded"].any() and not ref["grounded"].all()
+    np.testing.assert_array_equal(ref["grounded"], fast["grounded"])
+    for key in ("eta", "discharge", "limits", "net_inflow_volume", "last_rate"):
+        np.testing.assert_allclose(fast[key], ref[key], rtol=1e-12, atol=1e-13, err_msg=key)
+
+
+def test_cube_root_matches_numpy_and_its_plain_python_version():
+    from riverice.hydro.fem_kernels import cube_root
+
+    rng = np.random.default_rng(5)
+    z = np.concatenate(
+        [
+            10.0 ** rng.uniform(-300, 300, 2000),
+            rng.uniform(0.5, 8.0, 2000),  # every mantissa of the estimate
+            [0.0, 5e-324, 1e-310, 1e-300, 1.0, 8.0, 1e300, 1.7e308, np.inf],
+        ]
+    )
+    compiled = np.array([cube_root(v) for v in z])
+    plain = np.array([cube_root.py_func(v) for v in z])
+    np.testing.assert_array_equal(compiled, plain)
+    # z y^2 after four Newton steps: within a few ulp (measured: 8.4e-16 at most)
+    np.testing.assert_allclose(compiled, np.cbrt(z), rtol=1e-15, atol=0)
+    assert np.isnan(cube_root(np.nan))
+
+
 def test_compiled_path_follows_a_new_bed_roughness():
     # the compiled path keeps n_b^(3/2); a new manning_bed array must be picked up
     runs = {}
@@ -258,7 +375,7 @@ def test_kernels_run_as_plain_python_with_the_same_numbers(monkeypatch):
     import riverice.hydro.fem as fem
 
     compiled = _run_mixed(_mixed_ice_model("numba"), steps=8)
-    for name in ("node_prepass", "leapfrog_update", "finish_step", "stability_rates"):
+    for name in ("leapfrog_step", "finish_step", "stability_rates"):
         monkeypatch.setattr(fem, name, getattr(fem, name).py_func)
     plain = _run_mixed(_mixed_ice_model("numba"), steps=8)
     for key in ("eta", "discharge", "limits", "net_inflow_volume"):
@@ -359,7 +476,7 @@ def test_node_fields_are_consistent_copies():
 
 @pytest.mark.parametrize("boundary_bad, expected", [(3, 3), (9, 7), (None, 7)])
 def test_first_bad_node_combines_the_interior_and_the_boundary_checks(boundary_bad, expected):
-    # leapfrog_update checks the nodes off the boundary and passes its first bad node
+    # leapfrog_step checks the nodes off the boundary and passes its first bad node
     # (here 7) to finish_step, which checks the boundary nodes: the smaller index wins
     from riverice.hydro.fem_kernels import finish_step
 

@@ -81,13 +81,14 @@ from riverice.constants import GRAVITY, RHO_ICE, RHO_WATER
 from riverice.hydro.base import HYDRODYNAMICS, Hydrodynamics, WaterSample
 from riverice.hydro.boundary import as_time_function
 from riverice.hydro.coupling import PointSampler, ice_cover_from_parcels
+from riverice.hydro import fem_kernels
 from riverice.hydro.fem_kernels import (
-    NODAL_ROWS,
-    NODE_COLUMNS,
+    RING_WIDTH,
     finish_step,
-    leapfrog_update,
-    node_prepass,
+    leapfrog_step,
+    slp_vectoriser,
     stability_rates,
+    wavefront_schedule,
 )
 from riverice.hydro.friction import friction_coefficients, unit_conveyance
 from riverice.hydro.ice_layer import (
@@ -146,24 +147,23 @@ class _Boundary:
 
 @dataclass
 class _CompiledArrays:
-    """Mesh data and preallocated work arrays of the compiled step (:mod:`.fem_kernels`).
+    """Mesh data, schedule and preallocated work arrays of the compiled step (:mod:`.fem_kernels`).
 
-    Field-major (one contiguous row per quantity) with uint32 node indices: the kernels'
-    loops then address every array with one index and no negative-index wraparound,
-    which halved the cost of their loops against node-major rows and int64 indices.
+    The triangles are in the order of the wavefront schedule (sorted by their largest
+    vertex), one row of geometry per triangle; node indices are uint32 (numba emits no
+    negative-index wraparound for unsigned indices).
     """
 
-    triangles: np.ndarray  # (3, m) uint32 node indices
-    geometry: np.ndarray  # (8, m): grad phi_0..2 (x, y), A_e, sqrt(2 A_e)
+    triangles: np.ndarray  # (m, 3) uint32 node indices, in the schedule's order
+    geometry: np.ndarray  # (m, 8): grad phi_0..2 (x, y), A_e, sqrt(2 A_e)
+    min_altitude: np.ndarray  # (m,) in the same order
     row_start: np.ndarray  # (n + 1,) uint32 CSR rows of the lumped nodal gradient
     columns: np.ndarray  # (nnz,) uint32 its column indices
-    nodal_gradient: np.ndarray  # (2, nnz) its x, y weights, 1/m
+    nodal_gradient: np.ndarray  # (nnz, 2) its x, y weights, 1/m
     inv_nodal_area: np.ndarray  # (n,) 1 / A_i
-    table: np.ndarray  # (NODE_COLUMNS, n) node quantities of a step
-    nodal: np.ndarray  # (NODAL_ROWS, n) lumped and weak-form nodal terms
+    schedule: dict  # wavefront_schedule(): block, pre_end, upd_end, tri_start
+    ring: np.ndarray  # (ring_size * RING_WIDTH,) per-node work values of a step
     work: np.ndarray  # (5, n) scratch of the stability limit
-    scratch_a: np.ndarray  # (n,)
-    scratch_b: np.ndarray  # (n,)
     source: np.ndarray  # (n,) continuity source, zero but at grounded inflow nodes
     grounded_new: np.ndarray  # (n,) bool
     boundary_nodes: np.ndarray  # the wall, inflow and outflow nodes, each once
@@ -173,16 +173,15 @@ class _CompiledArrays:
 
     @classmethod
     def build(
-        cls, mesh: TriangleMesh, h_element: np.ndarray, boundary: _Boundary
+        cls, mesh: TriangleMesh, h_element: np.ndarray, boundary: _Boundary, block: int = 0
     ) -> _CompiledArrays:
-        """Pack the mesh geometry per triangle and allocate the work arrays."""
+        """Pack the mesh geometry per triangle, schedule the step and allocate the work arrays.
+
+        ``block``: nodes per block of the wavefront (0: ``fem_kernels.WAVEFRONT_BLOCK``).
+        """
         n, m = mesh.n_nodes, mesh.n_triangles
         if n >= 2**32:
             raise ValueError(f"the compiled path indexes nodes by uint32; the mesh has {n} nodes")
-        geometry = np.empty((8, m))
-        geometry[:6] = mesh.grad_phi.reshape(m, 6).T
-        geometry[6] = mesh.area
-        geometry[7] = h_element
         # the lumped nodal gradient (1/A_i) sum_e (A_e/3) grad phi_j, x and y on one pattern
         rows = np.repeat(mesh.triangles, 3, axis=1).ravel()
         cols = np.tile(mesh.triangles, (1, 3)).ravel()
@@ -192,21 +191,28 @@ class _CompiledArrays:
             (weight * (grad[:, 0] + 1j * grad[:, 1]), (rows, cols)), shape=(n, n)
         )
         both.sort_indices()
+        schedule = wavefront_schedule(
+            both.indptr, both.indices, mesh.triangles, block or fem_kernels.WAVEFRONT_BLOCK
+        )
+        order = schedule.pop("order")
+        geometry = np.empty((m, 8))
+        geometry[:, :6] = mesh.grad_phi.reshape(m, 6)[order]
+        geometry[:, 6] = mesh.area[order]
+        geometry[:, 7] = h_element[order]
         boundary_nodes = np.union1d(np.union1d(boundary.wall, boundary.inflow), boundary.outflow)
         on_boundary = np.zeros(n, dtype=np.bool_)
         on_boundary[boundary_nodes] = True
         return cls(
-            triangles=np.ascontiguousarray(mesh.triangles.T, dtype=np.uint32),
+            triangles=np.ascontiguousarray(mesh.triangles[order], dtype=np.uint32),
             geometry=geometry,
+            min_altitude=np.ascontiguousarray(mesh.min_altitude[order]),
             row_start=both.indptr.astype(np.uint32),
             columns=both.indices.astype(np.uint32),
-            nodal_gradient=np.vstack([both.data.real, both.data.imag]),
+            nodal_gradient=np.column_stack([both.data.real, both.data.imag]),
             inv_nodal_area=1.0 / mesh.nodal_area,
-            table=np.empty((NODE_COLUMNS, n)),
-            nodal=np.empty((NODAL_ROWS, n)),
+            schedule=schedule,
+            ring=np.zeros(schedule.pop("ring_size") * RING_WIDTH),
             work=np.empty((5, n)),
-            scratch_a=np.empty(n),
-            scratch_b=np.empty(n),
             source=np.zeros(n),
             grounded_new=np.zeros(n, dtype=np.bool_),
             boundary_nodes=boundary_nodes.astype(np.int64),
@@ -717,27 +723,28 @@ class FiniteElementShallowWater(Hydrodynamics):
         """(wave time scale h / (|u| + c), s; largest diffusion rate, 1/s) by the kernel."""
         c = self._compiled()
         concentration, thickness, grounded, _velocity = self._ice_arrays()
-        return stability_rates(
-            c.triangles,
-            c.geometry,
-            c.inv_nodal_area,
-            self.mesh.min_altitude,
-            self._eta,
-            self._qx,
-            self._qy,
-            self.mesh.bed,
-            concentration,
-            thickness,
-            grounded,
-            GRAVITY,
-            self.stabilisation,
-            self.eddy_viscosity,
-            self.seepage_coefficient,
-            self.seepage_gradient_floor,
-            (RHO_ICE, RHO_WATER),
-            self.min_depth,
-            c.work,
-        )
+        with slp_vectoriser():
+            return stability_rates(
+                c.triangles,
+                c.geometry,
+                c.inv_nodal_area,
+                c.min_altitude,
+                self._eta,
+                self._qx,
+                self._qy,
+                self.mesh.bed,
+                concentration,
+                thickness,
+                grounded,
+                GRAVITY,
+                self.stabilisation,
+                self.eddy_viscosity,
+                self.seepage_coefficient,
+                self.seepage_gradient_floor,
+                (RHO_ICE, RHO_WATER),
+                self.min_depth,
+                c.work,
+            )
 
     def _leapfrog_compiled(self, old, span: float, t_new: float, apply_filter: bool):
         """One step by the compiled kernels (:mod:`.fem_kernels`); see ``_leapfrog_numpy``."""
@@ -745,17 +752,6 @@ class FiniteElementShallowWater(Hydrodynamics):
         b = self.boundary
         concentration, thickness, grounded, velocity = self._ice_arrays()
         eta, qx, qy = self._eta, self._qx, self._qy
-        densities = (RHO_ICE, RHO_WATER)
-        ni15 = self.manning_ice**1.5
-        any_layer = node_prepass(
-            eta, qx, qy, old[0], old[1], old[2], self.mesh.bed,
-            concentration, thickness, grounded, velocity,
-            b.wall_slot, b.wall_normal, b.corner,
-            c.manning_bed_15, ni15, densities, self.min_depth,
-            c.table, c.scratch_a, c.scratch_b,
-        )  # fmt: skip
-        np.cbrt(c.scratch_a, out=c.scratch_a)  # numpy's cube root, as in friction.py
-        np.cbrt(c.scratch_b, out=c.scratch_b)
         source = c.source
         idx = None
         level = self._boundary_state(eta)
@@ -764,18 +760,21 @@ class FiniteElementShallowWater(Hydrodynamics):
             source[idx] = extra
         new = (self._take(), self._take(), self._take())
         filtered = (self._take(), self._take(), self._take()) if apply_filter else (eta, qx, qy)
-        bad, change = leapfrog_update(
-            c.triangles, c.geometry, c.row_start, c.columns, c.nodal_gradient,
-            c.inv_nodal_area, c.table,
-            eta, qx, qy, old[0], old[1], old[2], self.mesh.bed,
-            concentration, thickness, grounded, velocity,
-            c.scratch_a, c.scratch_b, c.manning_bed_15, ni15, source,
-            span, self.eddy_viscosity, self.stabilisation, GRAVITY,
-            self.seepage_coefficient, self.seepage_gradient_floor, densities, self.min_depth,
-            any_layer, c.nodal, new[0], new[1], new[2], c.grounded_new,
-            c.on_boundary, apply_filter, self.robert_coefficient, self.raw_alpha,
-            filtered[0], filtered[1], filtered[2],
-        )  # fmt: skip
+        sch = c.schedule
+        with slp_vectoriser():  # compiles with it on the first call
+            bad, change = leapfrog_step(
+                sch["block"], sch["pre_end"], sch["upd_end"], sch["tri_start"], c.ring,
+                c.triangles, c.geometry, c.row_start, c.columns, c.nodal_gradient,
+                c.inv_nodal_area, self.mesh.bed,
+                eta, qx, qy, old[0], old[1], old[2],
+                concentration, thickness, grounded, velocity, b.wall_slot, b.wall_normal, b.corner,
+                c.manning_bed_15, self.manning_ice**1.5, source,
+                span, self.eddy_viscosity, self.stabilisation, GRAVITY,
+                self.seepage_coefficient, self.seepage_gradient_floor, (RHO_ICE, RHO_WATER),
+                self.min_depth, c.on_boundary, apply_filter, self.robert_coefficient,
+                self.raw_alpha, new[0], new[1], new[2], c.grounded_new,
+                filtered[0], filtered[1], filtered[2],
+            )  # fmt: skip
         if idx is not None:
             source[idx] = 0.0
         # inflow discharge from the new level (walls, stage and inflow: finish_step)
