@@ -78,10 +78,10 @@ import scipy.sparse as sp
 from numba import config as numba_config
 
 from riverice.constants import GRAVITY, RHO_ICE, RHO_WATER
+from riverice.hydro import fem_kernels
 from riverice.hydro.base import HYDRODYNAMICS, Hydrodynamics, WaterSample
 from riverice.hydro.boundary import as_time_function
 from riverice.hydro.coupling import PointSampler, ice_cover_from_parcels
-from riverice.hydro import fem_kernels
 from riverice.hydro.fem_kernels import (
     RING_WIDTH,
     finish_step,
