@@ -40,6 +40,25 @@ def test_rectangle_area_and_perimeter(length, width, na, nc):
     assert np.all(mesh.area > 0)
 
 
+def test_renumbered_mesh_is_the_same_mesh_and_rcm_restores_a_banded_numbering():
+    mesh = rectangle_mesh(400.0, 60.0, 40, 6, bed=lambda x, y: 1e-3 * x + 0.01 * y)
+    assert mesh.bandwidth() == 8  # the generator's numbering: one column of 7 nodes + 1
+    perm = np.random.default_rng(0).permutation(mesh.n_nodes)
+    shuffled, order = mesh.renumbered(perm)
+    np.testing.assert_array_equal(order, perm)
+    assert shuffled.bandwidth() > 10 * mesh.bandwidth()
+    rcm, order2 = shuffled.renumbered()
+    assert rcm.bandwidth() <= 3 * mesh.bandwidth()  # measured: 21 (random: hundreds)
+    for new, old_index in ((shuffled, perm), (rcm, perm[order2])):
+        np.testing.assert_array_equal(new.nodes, mesh.nodes[old_index])
+        np.testing.assert_array_equal(new.bed, mesh.bed[old_index])
+        np.testing.assert_allclose(np.sort(new.area), np.sort(mesh.area), rtol=1e-14)
+        for tag in ("inflow", "outflow", "wall"):
+            assert set(old_index[new.nodes_tagged(tag)]) == set(mesh.nodes_tagged(tag))
+    with pytest.raises(ValueError, match="permutation"):
+        mesh.renumbered(np.zeros(mesh.n_nodes, dtype=int))
+
+
 def test_inverted_and_degenerate_triangles_are_errors():
     nodes = [[0, 0], [1, 0], [0, 1], [1, 1]]
     with pytest.raises(ValueError, match="inverted"):

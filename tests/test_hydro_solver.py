@@ -241,16 +241,7 @@ def test_compiled_and_reference_steps_agree(robert):
 
 def _renumbered(mesh, seed):
     """The same mesh with its nodes in a random order (tags and bed carried along)."""
-    from riverice.hydro.mesh import TriangleMesh
-
-    perm = np.random.default_rng(seed).permutation(mesh.n_nodes)  # new node k = old perm[k]
-    new_of_old = np.empty_like(perm)
-    new_of_old[perm] = np.arange(perm.size)
-    tags = {
-        tag: new_of_old[mesh.boundary_edges[mesh.edge_tags == tag]]
-        for tag in set(mesh.edge_tags.tolist())
-    }
-    return TriangleMesh(mesh.nodes[perm], new_of_old[mesh.triangles], mesh.bed[perm], tags)
+    return mesh.renumbered(np.random.default_rng(seed).permutation(mesh.n_nodes))[0]
 
 
 def _brute_force_ring_check(schedule, row_start, columns, triangles):
@@ -337,22 +328,25 @@ def test_compiled_step_with_a_wrapping_ring_agrees_with_the_reference(monkeypatc
 
 
 def test_cube_root_matches_numpy_and_its_plain_python_version():
-    from riverice.hydro.fem_kernels import cube_root
+    from riverice.hydro.fem_kernels import CBRT_RANGE, cube_root
 
     rng = np.random.default_rng(5)
     z = np.concatenate(
         [
             10.0 ** rng.uniform(-300, 300, 2000),
             rng.uniform(0.5, 8.0, 2000),  # every mantissa of the estimate
-            [0.0, 5e-324, 1e-310, 1e-300, 1.0, 8.0, 1e300, 1.7e308, np.inf],
+            [1e-300, 1.0, 8.0, 1e300],
         ]
     )
+    assert z.min() >= CBRT_RANGE[0] and z.max() <= CBRT_RANGE[1]
     compiled = np.array([cube_root(v) for v in z])
     plain = np.array([cube_root.py_func(v) for v in z])
     np.testing.assert_array_equal(compiled, plain)
     # z y^2 after four Newton steps: within a few ulp (measured: 8.4e-16 at most)
     np.testing.assert_allclose(compiled, np.cbrt(z), rtol=1e-15, atol=0)
-    assert np.isnan(cube_root(np.nan))
+    for special in (0.0, np.inf):  # outside the range: exact at zero and infinity
+        assert cube_root(special) == np.cbrt(special) == cube_root.py_func(special)
+    assert np.isnan(cube_root(np.nan)) and np.isnan(cube_root.py_func(np.nan))
 
 
 def test_compiled_path_follows_a_new_bed_roughness():

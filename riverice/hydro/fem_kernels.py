@@ -97,6 +97,9 @@ def slp_vectoriser():
 #: (a multiplication, not a division by 3: divisions were a third of the step's cost).
 THIRD = 1.0 / 3.0
 
+#: 3 as a uint32 (for the 32-bit integer division of :func:`cube_root`).
+THREE = np.uint32(3)
+
 
 def float_bits(x: float) -> int:
     """The IEEE 754 bit pattern of the float64 ``x`` as an int64 (a reinterpretation)."""
@@ -134,24 +137,32 @@ def _bits_float_compiled(b):
     return lambda b: _bitcast_to_float(b)
 
 
-#: Initial estimate of z^(-1/3) from the bit pattern: bits(y0) = CBRT_MAGIC - bits(z) // 3
-#: (the exponent divided by -3; the constant is tuned so that |y0 z^(1/3) - 1| <= 0.035
-#: over the mantissas, four Newton steps then reach round-off).
-CBRT_MAGIC = 0x553EF00000000000
+#: Initial estimate of z^(-1/3) from the high 32 bits of z: hi(y0) = CBRT_MAGIC - hi(z) // 3
+#: (the biased exponent divided by -3; the constant is tuned so that |y0 z^(1/3) - 1| <=
+#: 0.035 over the mantissas, and four Newton steps then reach round-off). 32-bit, so that
+#: a loop of cube roots vectorises (AVX2 has no 64-bit integer division or high multiply).
+CBRT_MAGIC = np.uint32(0x553EF000)
+
+#: The range of :func:`cube_root` (outside it z is clamped for the estimate).
+CBRT_RANGE = (1e-300, 1e300)
 
 
 @njit(cache=True, inline="always")
 def cube_root(z):
-    """z^(1/3) of a float z, to within a few units in the last place of ``np.cbrt``.
+    """z^(1/3) of a float z in CBRT_RANGE, to within 4 units in the last place (np.cbrt).
 
-    Four division-free Newton steps y <- y (4 - z y^3) / 3 for y = z^(-1/3) from the
-    bit-pattern estimate, then z^(1/3) = z y^2: about 6 ns where libm's cbrt takes 18 ns
-    (numpy's ``np.cbrt`` 14 ns per value on the benchmark machine, AMD Zen 3). Zero,
-    subnormal, huge and non-finite z go to ``np.cbrt``.
+    Four division-free Newton steps y <- y (4 - z y^3) / 3 for y = z^(-1/3) from a
+    bit-pattern estimate, then z^(1/3) = z y^2. No branch and no call: a loop of it
+    vectorises, 3 ns per value, where libm's cbrt takes 18 ns and numpy's ``np.cbrt``
+    14 ns (on the benchmark machine, AMD Zen 3, without SVML). Outside CBRT_RANGE the
+    estimate uses the nearest bound, so that z = 0 gives 0 exactly, inf gives inf and NaN
+    gives NaN, and other values are not cube roots; the friction base S / H'^4 in the
+    step lies far inside the range (H' >= ``min_depth``).
     """
-    if not (1e-300 <= z <= 1e300):
-        return np.cbrt(z)
-    y = bits_float(CBRT_MAGIC - float_bits(z) // 3)
+    y = bits_float(
+        np.int64(CBRT_MAGIC - np.uint32(float_bits(min(max(z, 1e-300), 1e300)) >> 32) // THREE)
+        << 32
+    )
     y = y * (4.0 - z * y * y * y) * THIRD
     y = y * (4.0 - z * y * y * y) * THIRD
     y = y * (4.0 - z * y * y * y) * THIRD
@@ -195,7 +206,7 @@ def ice_layer_state(depth, submerged, grounded_ice, concentration, min_depth):
 RING_WIDTH = 32
 
 #: Nodes per block of the wavefront (the stages' loops run over one block at a time).
-WAVEFRONT_BLOCK = 256
+WAVEFRONT_BLOCK = 128
 
 
 def wavefront_schedule(
@@ -439,11 +450,18 @@ def leapfrog_step(
             ring[w + R_DEPTH] = depth_l * THIRD  # a third: their element means are sums
             ring[w + R_LAYER] = layer_l * THIRD
             seep = seep or layer_l > 0.0
-        # a separate tight loop: the cube root's chain of dependent multiplications
-        # overlaps across nodes here, not inside the long loop above (0.5 ms on 1e5 nodes)
-        for j in range(pre, pre_end[b]):
-            w = (np.uint64(j) & mask) * width
-            ring[w + R_BASE] = gravity * cube_root(ring[w + R_BASE])
+        # the cube roots in a loop of their own: it vectorises (4 at a time with AVX2), and
+        # their chains of dependent multiplications do not stall the long loop above;
+        # in segments that do not wrap around the ring, so that the offset is affine
+        lo = pre
+        while lo < pre_end[b]:
+            start = np.uint64(lo) & mask
+            hi = min(pre_end[b], lo + int(mask + np.uint64(1) - start))
+            first = np.uint64(lo)
+            for j in range(first, np.uint64(hi)):
+                w = (start + (j - first)) * width + R_BASE
+                ring[w] = gravity * cube_root(ring[w])
+            lo = hi
         pre = pre_end[b]
         # stage 2, gather over the rows of the lumped nodal-gradient operator (as the
         # reference's ``nodal_grad``): lumped Galerkin gradient of eta and divergences of

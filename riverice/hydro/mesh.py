@@ -245,6 +245,60 @@ class TriangleMesh:
         """Area of the mesh, m^2."""
         return float(self.area.sum())
 
+    def bandwidth(self) -> int:
+        """Largest difference of the node indices of a triangle: the numbering's bandwidth.
+
+        The compiled shallow-water step keeps the values of about four bandwidths of
+        nodes in a ring in cache (``riverice.hydro.fem_kernels.wavefront_schedule``): a
+        banded numbering (the generators') keeps it small; see :meth:`renumbered`.
+        """
+        return int((self.triangles.max(axis=1) - self.triangles.min(axis=1)).max())
+
+    def renumbered(self, order: np.ndarray | None = None) -> tuple[TriangleMesh, np.ndarray]:
+        """The same mesh with its nodes in another order (bed and boundary tags carried along).
+
+        Parameters
+        ----------
+        order : array_like of int (n,), optional
+            Node k of the new mesh is node ``order[k]`` of this one (a permutation).
+            Default: the reverse Cuthill-McKee order of the node adjacency
+            (``scipy.sparse.csgraph.reverse_cuthill_mckee``), which makes the numbering
+            banded; worth it for a mesh read from a file in an arbitrary order.
+
+        Returns
+        -------
+        mesh : TriangleMesh
+            The renumbered mesh (the triangles keep their order and orientation).
+        order : ndarray of int (n,)
+            The permutation used: ``new.nodes == old.nodes[order]``.
+
+        Raises
+        ------
+        ValueError
+            If ``order`` is not a permutation of range(n).
+        """
+        n = self.n_nodes
+        if order is None:
+            import scipy.sparse as sp
+            from scipy.sparse.csgraph import reverse_cuthill_mckee
+
+            t = self.triangles
+            rows = np.repeat(t, 3, axis=1).ravel()
+            cols = np.tile(t, (1, 3)).ravel()
+            adjacency = sp.csr_matrix((np.ones(rows.size), (rows, cols)), shape=(n, n))
+            order = reverse_cuthill_mckee(adjacency, symmetric_mode=True)
+        order = np.asarray(order)
+        if order.shape != (n,) or not np.array_equal(np.sort(order), np.arange(n)):
+            raise ValueError(f"order must be a permutation of range({n}); got shape {order.shape}")
+        new_of_old = np.empty(n, dtype=np.int64)
+        new_of_old[order] = np.arange(n)
+        tags = {
+            tag: new_of_old[self.boundary_edges[self.edge_tags == tag]]
+            for tag in np.unique(self.edge_tags)
+        }
+        mesh = TriangleMesh(self.nodes[order], new_of_old[self.triangles], self.bed[order], tags)
+        return mesh, order.astype(np.int64)
+
     def __repr__(self) -> str:
         counts = {t: int((self.edge_tags == t).sum()) for t in BOUNDARY_TAGS}
         return (
