@@ -1,5 +1,7 @@
 """The finite-element shallow-water model: contract, bad input, balance, friction, ice layer."""
 
+import warnings
+
 import numpy as np
 import pytest
 
@@ -511,3 +513,19 @@ def test_negative_depth_off_the_boundary_names_the_same_node_in_both_backends():
     assert fast.node == ref.node and fast.time == ref.time
     assert fast.depth == pytest.approx(ref.depth, rel=1e-9)
     assert mesh.nodes[fast.node].tolist() == [50.0, 10.0]  # the bump's top, off the walls
+
+
+def test_a_mesh_numbering_with_a_large_bandwidth_gets_a_warning(monkeypatch):
+    import riverice.hydro.fem as fem
+    import riverice.hydro.fem_kernels as kernels
+
+    mesh = _renumbered(rectangle_mesh(300.0, 60.0, 15, 6), 4)
+    # this small mesh as a large one: blocks of 4 nodes, and a ring of 100 rows fits
+    monkeypatch.setattr(kernels, "WAVEFRONT_BLOCK", 4)
+    monkeypatch.setattr(fem, "RING_ROWS_IN_CACHE", 100)
+    with pytest.warns(UserWarning, match=r"bandwidth \d+ .*renumbered\(\)"):
+        FiniteElementShallowWater(mesh, 1.0, inflow_discharge=1.0, outflow_stage=1.0).step()
+    banded, _order = mesh.renumbered()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        FiniteElementShallowWater(banded, 1.0, inflow_discharge=1.0, outflow_stage=1.0).step()

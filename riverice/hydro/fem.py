@@ -71,6 +71,7 @@ Boundary conditions
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -145,6 +146,11 @@ class _Boundary:
     outflow_edges: tuple[np.ndarray, np.ndarray, np.ndarray]
 
 
+#: Ring rows (of RING_WIDTH doubles, 256 B) above which the compiled step warns that the
+#: mesh numbering's bandwidth keeps its work values out of cache (16384 rows: 4 MB).
+RING_ROWS_IN_CACHE = 2**14
+
+
 @dataclass
 class _CompiledArrays:
     """Mesh data, schedule and preallocated work arrays of the compiled step (:mod:`.fem_kernels`).
@@ -195,6 +201,14 @@ class _CompiledArrays:
             both.indptr, both.indices, mesh.triangles, block or fem_kernels.WAVEFRONT_BLOCK
         )
         order = schedule.pop("order")
+        if schedule["ring_size"] > RING_ROWS_IN_CACHE:
+            warnings.warn(
+                f"the mesh's node numbering has bandwidth {mesh.bandwidth()} (of {n} nodes): "
+                f"the compiled step's work ring needs {schedule['ring_size']} node rows and "
+                "leaves the cache, so the step runs several times slower; renumber the mesh "
+                "first (mesh, order = mesh.renumbered(), reverse Cuthill-McKee)",
+                stacklevel=4,
+            )
         geometry = np.empty((m, 8))
         geometry[:, :6] = mesh.grad_phi.reshape(m, 6)[order]
         geometry[:, 6] = mesh.area[order]
