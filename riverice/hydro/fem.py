@@ -449,8 +449,20 @@ class FiniteElementShallowWater(Hydrodynamics):
         ice = self.ice
         if nodes is not None:
             depth = eta[nodes] - self.mesh.bed[nodes]
-            tsub = RHO_ICE * ice.thickness[nodes] / RHO_WATER  # submerged_thickness(), eq. 10
-            grounded_ice, concentration = ice.grounded[nodes], ice.concentration[nodes]
+            thickness, grounded_ice = ice.thickness[nodes], ice.grounded[nodes]
+            if not (thickness.any() or grounded_ice.any()):
+                # open water at these nodes (the boundary nodes, every step): the same values
+                # with fewer numpy calls (Delta H = min(0, H) = 0 for the H > 0 of a valid state)
+                k = depth.size
+                return {
+                    "depth": depth,
+                    "layer": np.zeros(k),
+                    "lower": depth,
+                    "storage": np.ones(k),
+                    "grounded": np.zeros(k, dtype=bool),
+                }
+            tsub = RHO_ICE * thickness / RHO_WATER  # submerged_thickness(), eq. 10
+            concentration = ice.concentration[nodes]
         else:
             depth = eta - self.mesh.bed
             if not (ice.thickness.any() or ice.grounded.any()):
