@@ -46,13 +46,9 @@ class UniformCurrent(Hydrodynamics):
         Surface elevation at the origin, m.
     """
 
-    def __init__(
-        self,
-        velocity: tuple[float, float] = (0.6, 0.0),
-        surface_slope: tuple[float, float] = (0.0, 0.0),
-        depth: float = float("inf"),
-        eta0: float = 0.0,
-    ) -> None:
+    def __init__(self, velocity: tuple[float, float] = (0.6, 0.0),
+                 surface_slope: tuple[float, float] = (0.0, 0.0), depth: float = float("inf"),
+                 eta0: float = 0.0) -> None:
         vel = tuple(float(c) for c in velocity)
         slope = tuple(float(c) for c in surface_slope)
         if len(vel) != 2 or not np.all(np.isfinite(vel)):
@@ -86,10 +82,8 @@ class UniformCurrent(Hydrodynamics):
         self.time += float(dt)
 
     def __repr__(self) -> str:
-        return (
-            f"UniformCurrent(velocity={self.velocity!r}, surface_slope={self.surface_slope!r},"
-            f" depth={self.depth!r}, eta0={self.eta0!r})"
-        )
+        return (f"UniformCurrent(velocity={self.velocity!r}, surface_slope={self.surface_slope!r},"
+                f" depth={self.depth!r}, eta0={self.eta0!r})")
 
 
 @HYDRODYNAMICS.register("function")
@@ -139,17 +133,13 @@ class FunctionCurrent(Hydrodynamics):
                 "(u, v, eta, deta_dx, deta_dy)"
             )
         depth = self.depth(x, y, t) if callable(self.depth) else self.depth
-        arrs = [
-            np.ascontiguousarray(np.broadcast_to(np.asarray(a, np.float64), x.shape))
-            for a in (u, v, eta, dx, dy, depth)
-        ]
+        arrs = [np.ascontiguousarray(np.broadcast_to(np.asarray(a, np.float64), x.shape))
+                for a in (u, v, eta, dx, dy, depth)]
         for name, a in zip(("u", "v", "eta", "deta_dx", "deta_dy"), arrs[:5], strict=True):
             if not np.all(np.isfinite(a)):
                 k = int(np.flatnonzero(~np.isfinite(a))[0])
-                raise ValueError(
-                    f"current function gave {name}[{k}] = {a[k]!r} at "
-                    f"({x[k]!r}, {y[k]!r}), t = {t!r}; must be finite"
-                )
+                raise ValueError(f"current function gave {name}[{k}] = {a[k]!r} at "
+                                 f"({x[k]!r}, {y[k]!r}), t = {t!r}; must be finite")
         return WaterSample(*arrs)
 
     def advance(self, dt: float, parcels: Parcels | None = None) -> None:
