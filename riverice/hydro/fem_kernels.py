@@ -193,15 +193,16 @@ def ice_layer_state(depth, submerged, grounded_ice, concentration, min_depth):
 #: level n as the gather reads it (eta, f = q_l + q_i, q q / H'), 1/H' and the friction
 #: base; line 2: the lagged eta, qx, qy, a third of H and Delta H, and from column 13 a
 #: third of the projected lagged gradients (eta x, y; qx x, y; qy x, y); then the
-#: weak-form diffusive sums of the three equations and the lumped terms (grad eta,
-#: div f, div(q qx / H'), div(q qy / H')).
+#: weak-form diffusive sums of the three equations, t' and H' of level n, the lumped
+#: terms (grad eta, div f, div(q qx / H'), div(q qy / H')) and the storage coefficient s
+#: of level n (the prepass's ice-layer state, which the node update reads).
 (
     R_ETA, R_FX, R_FY, R_FXX, R_FXY, R_FYY, R_INV, R_BASE,
     R_LETA, R_LQX, R_LQY, R_DEPTH, R_LAYER,
     R_PEX, R_PEY, R_PQXX, R_PQXY, R_PQYX, R_PQYY,
-    R_DIFF_C, R_DIFF_X, R_DIFF_Y, _R_FREE_0, _R_FREE_1,
-    R_GRAD_X, R_GRAD_Y, R_DIV_F, R_ADV_X, R_ADV_Y,
-) = (np.uint64(k) for k in range(29))  # fmt: skip
+    R_DIFF_C, R_DIFF_X, R_DIFF_Y, R_SUBMERGED, R_LOWER,
+    R_GRAD_X, R_GRAD_Y, R_DIV_F, R_ADV_X, R_ADV_Y, R_STORAGE,
+) = (np.uint64(k) for k in range(30))  # fmt: skip
 #: Doubles per node row of the ring (a power of two: the row offset is a shift).
 RING_WIDTH = 32
 
@@ -415,7 +416,11 @@ def leapfrog_step(
             c = concentration[j]
             submerged = rho_ice * thickness[j] / rho_water  # t' (eq. 10)
             g0 = grounded_ice[j]
-            layer, lower, _st, _gr = ice_layer_state(eta[j] - bed[j], submerged, g0, c, min_depth)
+            depth = eta[j] - bed[j]
+            layer, lower, storage, _g = ice_layer_state(depth, submerged, g0, c, min_depth)
+            ring[w + R_SUBMERGED] = submerged
+            ring[w + R_LOWER] = lower
+            ring[w + R_STORAGE] = storage  # 1 but where grounded
             inv = 1.0 / max(lower, min_depth)
             carried = layer * (1.0 - c)  # q_i = V Delta H (1 - N) (eq. 8)
             qix = velocity[j, 0] * carried
@@ -566,15 +571,14 @@ def leapfrog_step(
             w = (np.uint64(u) & mask) * width
             inv_a = inv_nodal_area[u]
             c = concentration[u]
-            submerged = rho_ice * thickness[u] / rho_water
+            submerged = ring[w + R_SUBMERGED]  # the ice-layer state of level n, prepassed
+            lower = ring[w + R_LOWER]
+            storage = ring[w + R_STORAGE]
             g0 = grounded_ice[u]
-            _layer, lower, storage, grounded = ice_layer_state(
-                eta[u] - bed[u], submerged, g0, c, min_depth
-            )
             inv = ring[w + R_INV]
             # continuity (eq. 11; eq. 13 with s = 1 - N where grounded, else s = 1)
             deta = ring[w + R_DIFF_C] * inv_a - ring[w + R_DIV_F]
-            if grounded:
+            if storage != 1.0:  # grounded (s = 1 - N; s = 1 gives the same numbers)
                 deta /= storage
             deta += continuity_source[u]
             # composite bed / ice friction rates k_b, k_s (riverice.hydro.friction)
