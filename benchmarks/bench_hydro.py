@@ -9,7 +9,11 @@
    the compiled kernels.
 2. With ``--reach``: steady state of a 10 km reach at 25 m resolution (wall time, steps).
 3. With ``--kernels``: the CPU time of each compiled kernel per call (smallest and median
-   over the timed steps), in mat-vecs, and the rest of the step (Python and numpy).
+   over the timed steps), in mat-vecs, and the rest of the step (the Python around them).
+   The step is one fused kernel, ``leapfrog_step``, plus ``finish_step`` on the boundary
+   nodes and ``stability_rates`` every ``limit_interval`` steps.
+
+Measured figures, and what was tried: ``benchmarks/README.md``.
 """
 
 from __future__ import annotations
@@ -204,7 +208,7 @@ def print_kernel_times(r: dict) -> None:
             f"{np.median(t) * 1e3:6.3f} ms CPU per call ({t.min() / mv:.1f} mat-vecs)"
         )
     rest = per_step - in_kernels
-    print(f"  rest of the step (Python, np.cbrt): {rest * 1e3:.3f} ms CPU per step (mean)")
+    print(f"  rest of the step (the Python around them): {rest * 1e3:.3f} ms CPU per step (mean)")
 
 
 def main() -> None:

@@ -35,23 +35,27 @@ figures are in ``benchmarks/README.md``):
 
 - A wavefront over blocks of nodes (:func:`wavefront_schedule`): the four stages run
   block by block in node order, each as soon as what it reads is complete, so that the
-  per-node values between stages live in a small ring (about a thousand node rows,
-  in the L2 cache) instead of full-size tables: one pass over the input arrays, no
-  temporaries, and the values of a stage are still in cache when the next reads them.
+  per-node values between stages live in a small ring (512 node rows of 256 bytes on
+  the benchmark mesh, in the L2 cache) instead of full-size tables: one pass over the
+  input arrays, no temporaries, and the values of a stage are still in cache when the
+  next reads them.
 - The ring is node-major (one row of RING_WIDTH doubles per node: a stage's values of one
   node are adjacent) and flat with unsigned offsets, node indices are uint32: numba adds
   a negative-index wraparound to every signed index.
 - No numpy call inside the step: the friction's cube root is :func:`cube_root` (four
-  division-free Newton steps, about 6 ns) in a tight loop of its own, where ``np.cbrt``
-  took 14-15 ns per value on the benchmark machine (AMD Zen 3, no SVML), twice per step.
+  division-free Newton steps) in a loop of its own, which vectorises: 3.6 ns per node,
+  where the two ``np.cbrt`` calls took 14-15 ns per value each on the benchmark machine
+  (AMD Zen 3, no SIMD cube root in numpy there).
 - ``fastmath={"contract"}`` only (a * b + c becomes one fused multiply-add; no
   reassociation, no assumption about NaN or infinity, so the depth check still sees them)
   and ``error_model="numpy"`` (no Python zero-division checks; no division here can be by
   zero). The kernels compile with LLVM's SLP vectoriser (:func:`slp_vectoriser`).
 
 The loops over CSR entries and triangles stay scalar: they read node data by index, and
-LLVM emits no gather instructions for them on this CPU. The remaining cost is instruction
-throughput: on 1e5 nodes about 3 ns per CSR entry and 15 ns per triangle.
+LLVM emits no gather instructions for them on this CPU (AVX2 has no scatter). The
+remaining cost is instruction throughput, the same per node on meshes inside and outside
+the caches: on 1e5 nodes about 3 ns per CSR entry, 18 ns per triangle, 10 ns per node
+in the prepass and 21 in the update, 90 ns per node in all (``benchmarks/README.md``).
 """
 
 from __future__ import annotations
@@ -153,8 +157,8 @@ def cube_root(z):
 
     Four division-free Newton steps y <- y (4 - z y^3) / 3 for y = z^(-1/3) from a
     bit-pattern estimate, then z^(1/3) = z y^2. No branch and no call: a loop of it
-    vectorises, 3 ns per value, where libm's cbrt takes 18 ns and numpy's ``np.cbrt``
-    14 ns (on the benchmark machine, AMD Zen 3, without SVML). Outside CBRT_RANGE the
+    vectorises, 3-4 ns per value, where libm's cbrt takes 18 ns and numpy's ``np.cbrt``
+    14 ns (on the benchmark machine, AMD Zen 3). Outside CBRT_RANGE the
     estimate uses the nearest bound, so that z = 0 gives 0 exactly, inf gives inf and NaN
     gives NaN, and other values are not cube roots; the friction base S / H'^4 in the
     step lies far inside the range (H' >= ``min_depth``).
