@@ -16,7 +16,21 @@ zig-zag damping and ``J`` that of the drag (Newton). For a linear-viscous law
 the stress part is exact backward Euler; for the viscous-plastic law it is one
 Picard iteration per step. Parcels in the critical state (eq. 50) have a
 rate-independent stress and zero viscosity; stopped parcels are held at
-V = 0. The sparse system (2n unknowns) is solved directly (SuperLU).
+V = 0. The sparse system (2n unknowns) is solved directly: by block-tridiagonal
+dense LU with the parcels numbered along the channel
+(:mod:`riverice.integrators.block_solve`; the default for 1000 unknowns and
+more), or by SuperLU (``solver="superlu"``, the reference; the default for
+smaller systems). Both are exact solves of the same system (same answer to
+round-off, tested). On a compacted jam the system couples each parcel with
+every parcel within two kernel windows (hundreds to a thousand entries per
+row) and SuperLU's factors are nearly dense; the block solve does the same
+elimination with level-3 BLAS (benchmarks/bench_implicit_solve.py; measured
+in benchmarks/README.md). Iterative solves were measured and not kept: the
+system is not symmetric (the zig-zag damping, the images held off the boom),
+and Krylov methods needed 160-520 iterations with a Jacobi preconditioner,
+80-160 with smoothed-aggregation or classical AMG (pyamg), 60-110 with
+block-Jacobi on 50-150 m cells, each iteration a 4-12 ms product, where the
+block solve takes 0.13-2 s in all.
 
 The linearisation is built once per step (shared by :meth:`LeapfrogImplicit.time_step`
 and :meth:`LeapfrogImplicit.new_velocity`). By default ``A + Z`` is assembled in
@@ -62,6 +76,12 @@ from riverice.integrators.jacobian import (  # noqa: F401  (internal_jacobian: f
 from riverice.integrators.viscosity import law_viscosities
 
 ASSEMBLIES = ("auto", "compiled", "reference")
+SOLVERS = ("auto", "block-tridiagonal", "superlu")
+#: Smallest system (unknowns) that ``solver="auto"`` hands to the block solve: below it
+#: the Python around the blocks costs more than SuperLU (measured: 192 unknowns,
+#: 2.1 ms against 1.2-1.3 ms per solve; 1796 unknowns of a packed 900-parcel jam,
+#: 0.13 s against 0.39 s).
+AUTO_BLOCK_UNKNOWNS = 1000
 
 
 def _contact_keys(ids: np.ndarray, parcel: np.ndarray, tangent: np.ndarray) -> list[tuple]:
@@ -227,6 +247,16 @@ class LeapfrogImplicit(Integrator):
         readable path, slower); ``"auto"`` (default) follows the pair
         geometry's backend (``"numba"``: compiled). Both give the same numbers
         to round-off (tested).
+    solver : {"auto", "block-tridiagonal", "superlu"}
+        The direct solve of the step's system: ``"block-tridiagonal"``, dense
+        block LU with the parcels numbered along the channel
+        (:mod:`riverice.integrators.block_solve`), or ``"superlu"``, the
+        general sparse LU of ``scipy.sparse.linalg.spsolve`` (the reference).
+        ``"auto"`` (default): block-tridiagonal for systems of at least
+        :data:`AUTO_BLOCK_UNKNOWNS` unknowns, else SuperLU. Both solve the same
+        system exactly; their answers differ by round-off (tested). With wall
+        contacts (stick-slip friction) the bordered systems of
+        :func:`solve_stick_slip` are always solved by SuperLU.
     """
 
     #: Solves the Coulomb stick-slip of wall contacts (:func:`solve_stick_slip`).
@@ -234,13 +264,18 @@ class LeapfrogImplicit(Integrator):
 
     def __init__(self, courant: float = 1.0, max_time_step: float = 60.0,
                  max_growth: float = 1.5, stabilise_critical: bool = False,
-                 assembly: str = "auto") -> None:
+                 assembly: str = "auto", solver: str = "auto") -> None:
         from riverice.validation import check_choice
 
         super().__init__(courant, max_time_step, max_growth)
         self.stabilise_critical = bool(stabilise_critical)
         self.assembly = check_choice("assembly", assembly, ASSEMBLIES)
+        self.solver = check_choice("solver", solver, SOLVERS)
         self._stick_memory: dict = {}  # contact -> stuck at the last step (a first guess only)
+        #: The last solve: ``solver`` and, for the block solve, its ``blocks``,
+        #: ``largest`` block, estimated ``work`` (flop) and ``order``.
+        self.last_solve: dict = {}
+        self._workspace = None  # the block solve's buffers, kept between steps
 
     def linear_parts(self, problem: StepProblem) -> LinearParts:
         """The linearisation of the step, built once and kept on ``problem``.
@@ -333,13 +368,78 @@ class LeapfrogImplicit(Integrator):
             self._stick_memory = dict(zip(keys, stick.tolist(), strict=True))
             problem.wall_friction = friction
         elif idx.size:
-            sol[idx] = spla.spsolve(system, rhs[idx])
+            sol[idx] = self.solve(system, rhs[idx], problem, idx)
         v1 = np.column_stack([sol[:n], sol[n:]])
         if np.any(problem.bed_friction > 0):
             g = problem.bed_friction > 0
             eff = (v1[g] - v0[g]) / dt
             v1[g] = apply_bed_friction(v0[g], eff, problem.bed_friction[g], dt)
         return v1
+
+
+    def solve(self, system: sp.spmatrix, rhs: np.ndarray, problem: StepProblem,
+              dof: np.ndarray) -> np.ndarray:
+        """Solve the step's system ``system x = rhs`` on the free unknowns, by :attr:`solver`.
+
+        Parameters
+        ----------
+        system : sparse matrix, (m, m)
+            ``I/dt - A - Z - J`` on the free unknowns, 1/s.
+        rhs : ndarray, (m,)
+            Right-hand side, m/s^2.
+        problem : StepProblem
+            The step (positions and pairs, for the block order).
+        dof : ndarray of int, (m,)
+            Global unknown of each row (``k`` for u_k, ``n + k`` for v_k).
+
+        Returns
+        -------
+        ndarray, (m,)
+            The new velocities on the free unknowns, m/s.
+        """
+        if self.solver == "superlu" or (self.solver == "auto"
+                                        and rhs.size < AUTO_BLOCK_UNKNOWNS):
+            self.last_solve = dict(solver="superlu")
+            return spla.spsolve(system, rhs)
+        from riverice.integrators import block_solve
+
+        n = problem.parcels.n
+        matrix = system.tocsr()
+        parcel = np.where(dof < n, dof, dof - n).astype(np.int64)
+        component = (dof >= n).astype(np.int64)
+        g = problem.geometry
+        backend = "numba" if getattr(g, "backend", "numpy") == "numba" else "numpy"
+        perm, starts, work, order = block_solve.strip_order(
+            matrix, problem.parcels.position, parcel, component, pairs=parcel_pairs(problem),
+            backend=backend)
+        sizes = np.diff(starts)
+        self.last_solve = dict(solver="block-tridiagonal", blocks=int(sizes.size),
+                               largest=int(sizes.max(initial=0)), work=work, order=order)
+        if self._workspace is None:
+            self._workspace = block_solve.BlockWorkspace()
+        lu = block_solve.BlockTridiagonalLU.factor(matrix, perm, starts, backend,
+                                                   self._workspace)
+        return lu.solve(rhs)
+
+
+def parcel_pairs(problem: StepProblem) -> tuple[np.ndarray, np.ndarray]:
+    """Coupled parcels (i, j < n) of the step: real pairs, and through the ghosts that follow.
+
+    A pair of parcel k with a ghost whose velocity follows its parcel s
+    (an image, ``v* = R v``) couples k with s; fixed particles (R = 0)
+    couple nothing. For the reverse Cuthill-McKee order of the block solve.
+    """
+    n = problem.parcels.n
+    g = problem.geometry
+    i, j = np.asarray(g.i, dtype=np.int64), np.asarray(g.j, dtype=np.int64)
+    src = np.asarray(problem.ghost_source, dtype=np.int64)
+    if src.size == 0:
+        keep = j < n
+        return i[keep], j[keep]
+    follows = np.abs(np.asarray(problem.ghost_reflection).reshape(src.size, -1)).sum(1) > 0
+    ghost = np.clip(j - n, 0, src.size - 1)
+    keep = (i < n) & ((j < n) | follows[ghost])
+    return i[keep], np.where(j < n, j, src[ghost])[keep]
 
 
 @dataclass(frozen=True)

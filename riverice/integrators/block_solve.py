@@ -1,0 +1,430 @@
+"""A direct solver for the implicit step's system along a channel: block-tridiagonal dense LU.
+
+The system ``I/dt - A - Z - J`` of :class:`~riverice.integrators.LeapfrogImplicit`
+couples two parcels when they are within two kernel windows of each other
+(the velocity gradient of eqs. 25-28, then the divergence of eqs. 20-21). In
+a compacted jam every row holds hundreds to a thousand parcels' entries, and
+the LU factors of a general sparse solver are nearly dense where the jam is:
+measured on the Fig. 3 jam at 4x the paper's parcels (3600 parcels, 7200
+unknowns), SuperLU's factors held 4.8 to 28 million entries and took 0.7 to
+10 s per step, at 1-3 GFLOP/s (its kernels are level-2 BLAS).
+
+A river jam is long and narrow, so with the parcels numbered along the
+channel the matrix is banded, with a band that varies along it. This module
+cuts that numbering into consecutive blocks such that each block couples only
+with its neighbours (block-tridiagonal form, found from the sparsity pattern,
+so it holds for any geometry and any interaction range), and solves by block
+Gaussian elimination with dense LAPACK LU (partial pivoting) inside the
+blocks and level-3 BLAS for the Schur complements:
+
+    D'_0 = D_0,   D'_(k+1) = D_(k+1) - L_k D'_k^-1 U_k,
+
+``U_k``, ``L_k`` the couplings of blocks k and k + 1. The answer is the exact
+solution of the same system (a direct solve; it differs from SuperLU's by
+round-off only). Elimination without pivoting between blocks needs the
+Schur complements ``D'_k`` to be regular; they are when the symmetric part of
+the matrix is positive definite (then every Schur complement's is), which is
+the case of the implicit step's system (``1/dt`` plus a viscous operator
+whose symmetric part is positive semi-definite, plus a drag Jacobian that is
+negative semi-definite, entering with a minus sign); a singular block raises
+``numpy.linalg.LinAlgError`` (scipy's ``LinAlgError``), as a singular system
+does for SuperLU.
+
+Numbering: the parcels are sorted along the principal axis of their positions
+(a straight channel: along it) or by reverse Cuthill-McKee on the system's
+pattern (a winding reach); of the two, the one with the smaller estimated
+work ``sum 14/3 s_k^3`` over the block sizes ``s_k`` is used.
+
+The compiled kernels (:mod:`riverice.integrators._compiled_blocks`) find
+the blocks and copy them out of the CSR arrays; :func:`block_partition` and
+:func:`dense_blocks` with ``backend="numpy"`` are their plain references
+(same numbers, tested).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sp
+from scipy.sparse.csgraph import reverse_cuthill_mckee
+
+BACKENDS = ("numba", "numpy")
+
+
+def principal_axis_order(position: np.ndarray) -> np.ndarray:
+    """Parcels sorted by their coordinate along the principal axis of the cloud.
+
+    Parameters
+    ----------
+    position : ndarray, shape (n, 2)
+        Parcel positions, m.
+
+    Returns
+    -------
+    ndarray of int, shape (n,)
+        The parcels in order (a stable sort; ties keep their index order).
+    """
+    pos = np.asarray(position, dtype=np.float64)
+    if pos.shape[0] < 2:
+        return np.arange(pos.shape[0])
+    centred = pos - pos.mean(axis=0)
+    cov = centred.T @ centred
+    _, vec = np.linalg.eigh(cov)
+    return np.argsort(centred @ vec[:, -1], kind="stable")
+
+
+def unknown_permutation(parcel_order: np.ndarray, parcel: np.ndarray,
+                        component: np.ndarray, n: int) -> np.ndarray:
+    """Order of the unknowns: parcel by parcel in ``parcel_order``, u before v.
+
+    Parameters
+    ----------
+    parcel_order : ndarray of int, shape (n,)
+        Parcels in their new order.
+    parcel, component : ndarray of int, shape (m,)
+        Parcel (0..n-1) and component (0: u, 1: v) of each unknown.
+    n : int
+        Number of parcels.
+
+    Returns
+    -------
+    ndarray of int, shape (m,)
+        ``perm[i]``: the old index of the unknown put at position i.
+    """
+    rank = np.empty(n, dtype=np.int64)
+    rank[np.asarray(parcel_order, dtype=np.int64)] = np.arange(n)
+    return np.argsort(2 * rank[parcel] + component, kind="stable")
+
+
+def block_partition(matrix: sp.csr_matrix, perm: np.ndarray, backend: str = "numba"
+                    ) -> np.ndarray:
+    """Block boundaries that make ``matrix[perm][:, perm]`` block tridiagonal.
+
+    With ``reach(i)`` the largest new index coupled (as row or column: the
+    pattern is symmetrised) to any unknown ``<= i``, the first block is
+    ``[0, f]`` for some ``f`` and each next block ends at the reach of the block
+    before it, so a block couples only with its two neighbours; of the chains
+    with ``f`` = 1, 3/4, 1/2 and 1/4 of ``reach(0) + 1`` the one with the
+    smallest :func:`block_work` is returned.
+
+    Parameters
+    ----------
+    matrix : scipy.sparse.csr_matrix, (m, m)
+        The system; every row and column must hold its diagonal entry (true of
+        the implicit step's system, whose diagonal holds ``1/dt``).
+    perm : ndarray of int, (m,)
+        New order of the unknowns (``perm[i]`` = old index at position i).
+    backend : {"numba", "numpy"}
+        Compiled kernel or the plain reference.
+
+    Returns
+    -------
+    ndarray of int, shape (K + 1,)
+        ``starts``: block k holds new indices ``starts[k] .. starts[k+1] - 1``.
+    """
+    from riverice.validation import check_choice
+
+    check_choice("backend", backend, BACKENDS)
+    m = matrix.shape[0]
+    perm = np.asarray(perm, dtype=np.int64)
+    inverse = np.empty(m, dtype=np.int64)
+    inverse[perm] = np.arange(m)
+    if backend == "numba":
+        from riverice.integrators import _compiled_blocks as kernel
+
+        reach = kernel.reach(matrix.indptr, matrix.indices, inverse)
+    else:
+        coo = matrix.tocoo()
+        rows, cols = inverse[coo.row], inverse[coo.col]
+        far = np.arange(m)
+        np.maximum.at(far, rows, cols)
+        np.maximum.at(far, cols, rows)
+        reach = np.maximum.accumulate(far)
+    # every first block is valid; a few are tried and the cheapest chain is kept
+    best = None
+    for frac in (1.0, 0.75, 0.5, 0.25):
+        starts = _starts_from_reach(reach, max(1, int(frac * (int(reach[0]) + 1))) if m else 0)
+        if best is None or block_work(starts) < block_work(best):
+            best = starts
+    return best
+
+
+def _starts_from_reach(reach: np.ndarray, first: int | None = None) -> np.ndarray:
+    """Block boundaries from the reach (see :func:`block_partition`), first block ``first``."""
+    m = reach.size
+    if m == 0:
+        return np.zeros(1, dtype=np.int64)
+    first = int(reach[0]) + 1 if first is None else int(first)
+    starts = [0, min(max(first, 1), m)]
+    while starts[-1] < m:
+        starts.append(max(starts[-1] + 1, int(reach[starts[-1] - 1]) + 1))
+    return np.asarray(starts, dtype=np.int64)
+
+
+def block_work(starts: np.ndarray) -> float:
+    """Floating-point operations of the block elimination, ``sum 14/3 s_k^3`` (an estimate)."""
+    s = np.diff(np.asarray(starts, dtype=np.float64))
+    return float(np.sum(14.0 / 3.0 * s**3))
+
+
+class BlockWorkspace:
+    """Buffers for the dense blocks, kept from one solve to the next.
+
+    Fresh memory costs a page fault per page on its first touch (measured:
+    20-100 ms for the 50 MB of blocks of a 7200-unknown jam system on the
+    shared machine, against 8 ms to rewrite it), so an integrator keeps one
+    workspace; it grows when a system needs more.
+    """
+
+    def __init__(self) -> None:
+        self._d = np.zeros(0)
+        self._u = np.zeros(0)
+        self._l = np.zeros(0)
+
+    def buffers(self, diagonal: int, coupling: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Flat buffers of at least ``diagonal`` and ``coupling`` (twice) entries."""
+        if self._d.size < diagonal:
+            self._d = np.empty(int(1.25 * diagonal))
+        if self._u.size < coupling:
+            self._u = np.empty(int(1.25 * coupling))
+            self._l = np.empty(int(1.25 * coupling))
+        return self._d, self._u, self._l
+
+
+def dense_blocks(matrix: sp.csr_matrix, perm: np.ndarray, starts: np.ndarray,
+                 backend: str = "numba", workspace: BlockWorkspace | None = None
+                 ) -> tuple[list, list, list]:
+    """The diagonal blocks and the couplings of ``matrix[perm][:, perm]``, as dense arrays.
+
+    Parameters
+    ----------
+    matrix : scipy.sparse.csr_matrix, (m, m)
+        The system.
+    perm : ndarray of int, (m,)
+        New order of the unknowns.
+    starts : ndarray of int, (K + 1,)
+        Block boundaries from :func:`block_partition`.
+    backend : {"numba", "numpy"}
+        Compiled copy (into column-major views of ``workspace``) or
+        ``scipy.sparse`` slicing (new arrays).
+    workspace : BlockWorkspace, optional
+        Buffers to reuse (compiled copy); the blocks returned are views of
+        them, valid until the workspace is used again.
+
+    Returns
+    -------
+    (diagonal, upper, lower) : tuple of lists of ndarray
+        ``diagonal[k]`` (s_k, s_k), ``upper[k]`` = block (k, k + 1) and
+        ``lower[k]`` = block (k + 1, k), for k < K - 1.
+
+    Raises
+    ------
+    ValueError
+        If an entry lies outside the three block diagonals (``starts`` not
+        from this matrix and order).
+    """
+    from riverice.validation import check_choice
+
+    check_choice("backend", backend, BACKENDS)
+    perm = np.asarray(perm, dtype=np.int64)
+    starts = np.asarray(starts, dtype=np.int64)
+    k_blocks = starts.size - 1
+    sizes = np.diff(starts)
+    if backend == "numba":
+        from riverice.integrators import _compiled_blocks as kernel
+
+        m = matrix.shape[0]
+        inverse = np.empty(m, dtype=np.int64)
+        inverse[perm] = np.arange(m)
+        d_off = np.concatenate([[0], np.cumsum(sizes * sizes)])
+        c_off = np.concatenate([[0], np.cumsum(sizes[:-1] * sizes[1:])])
+        work = workspace if workspace is not None else BlockWorkspace()
+        d_buf, u_buf, l_buf = work.buffers(int(d_off[-1]), int(c_off[-1]))
+        bad = kernel.scatter_blocks(matrix.indptr, matrix.indices, matrix.data, inverse,
+                                    starts, d_off, c_off, d_buf, u_buf, l_buf)
+        if bad:
+            raise ValueError(f"{bad} entries of the matrix lie outside the block-tridiagonal "
+                             "pattern of starts; starts must come from block_partition of the "
+                             "same matrix and order")
+        diag = [d_buf[d_off[k]:d_off[k + 1]].reshape(sizes[k], sizes[k], order="F")
+                for k in range(k_blocks)]
+        upper = [u_buf[c_off[k]:c_off[k + 1]].reshape(sizes[k], sizes[k + 1], order="F")
+                 for k in range(k_blocks - 1)]
+        lower = [l_buf[c_off[k]:c_off[k + 1]].reshape(sizes[k + 1], sizes[k], order="F")
+                 for k in range(k_blocks - 1)]
+        return diag, upper, lower
+    pm = matrix.tocsr()[perm][:, perm].tocsr()
+    sl = [slice(starts[k], starts[k + 1]) for k in range(k_blocks)]
+    kept = sum(pm[sl[k], sl[k]].nnz for k in range(k_blocks)) + sum(
+        pm[sl[k], sl[k + 1]].nnz + pm[sl[k + 1], sl[k]].nnz for k in range(k_blocks - 1))
+    if kept != pm.nnz:
+        raise ValueError(f"{pm.nnz - kept} entries of the matrix lie outside the "
+                         "block-tridiagonal pattern of starts; starts must come from "
+                         "block_partition of the same matrix and order")
+    diag = [pm[sl[k], sl[k]].toarray() for k in range(k_blocks)]
+    upper = [pm[sl[k], sl[k + 1]].toarray() for k in range(k_blocks - 1)]
+    lower = [pm[sl[k + 1], sl[k]].toarray() for k in range(k_blocks - 1)]
+    return diag, upper, lower
+
+
+@dataclass
+class BlockTridiagonalLU:
+    """Block LU factors of a block-tridiagonal matrix (module docstring).
+
+    Attributes
+    ----------
+    perm : ndarray of int, (m,)
+        New order of the unknowns.
+    starts : ndarray of int, (K + 1,)
+        Block boundaries in the new order.
+    factors : list
+        ``scipy.linalg.lu_factor`` of each Schur complement ``D'_k``.
+    couplings : list of ndarray
+        ``X_k = D'_k^-1 U_k``.
+    lower : list of ndarray
+        ``L_k``.
+    """
+
+    perm: np.ndarray
+    starts: np.ndarray
+    factors: list
+    couplings: list
+    lower: list
+
+    @classmethod
+    def factor(cls, matrix: sp.csr_matrix, perm: np.ndarray, starts: np.ndarray,
+               backend: str = "numba", workspace: BlockWorkspace | None = None
+               ) -> BlockTridiagonalLU:
+        """Factor ``matrix`` in the order ``perm`` with the blocks ``starts``.
+
+        Parameters
+        ----------
+        matrix : scipy.sparse.csr_matrix, (m, m)
+            The system.
+        perm, starts : ndarray of int
+            From :func:`strip_order` (or :func:`unknown_permutation` and
+            :func:`block_partition`).
+        backend : {"numba", "numpy"}
+            For :func:`dense_blocks`.
+        workspace : BlockWorkspace, optional
+            Buffers to reuse; the factors live in them until the next use.
+
+        Returns
+        -------
+        BlockTridiagonalLU
+
+        Raises
+        ------
+        numpy.linalg.LinAlgError
+            If a Schur complement is singular.
+        """
+        diag, upper, lower = dense_blocks(matrix, perm, starts, backend, workspace)
+        factors, couplings = [], []
+        schur = np.asfortranarray(diag[0])
+        for k in range(len(diag)):
+            lu = sla.lu_factor(schur, overwrite_a=True, check_finite=False)
+            pivots = lu[0].diagonal()
+            if not np.all(np.isfinite(pivots)) or np.any(pivots == 0):
+                raise np.linalg.LinAlgError(f"singular diagonal block {k} of the "
+                                            "block-tridiagonal system")
+            factors.append(lu)
+            if k + 1 < len(diag):
+                x = sla.lu_solve(lu, np.asfortranarray(upper[k]), overwrite_b=True,
+                                 check_finite=False)
+                couplings.append(x)
+                # D'_(k+1) = D_(k+1) - L_k X_k, in place (level-3 BLAS)
+                schur = np.asfortranarray(diag[k + 1])
+                schur = sla.blas.dgemm(-1.0, np.asfortranarray(lower[k]), x, beta=1.0,
+                                       c=schur, overwrite_c=True)
+        return cls(np.asarray(perm, dtype=np.int64), np.asarray(starts, dtype=np.int64),
+                   factors, couplings, lower)
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        """Solve for one right-hand side (old order in, old order out)."""
+        b = np.asarray(rhs, dtype=np.float64)[self.perm]
+        st = self.starts
+        k_blocks = len(self.factors)
+        z = []
+        y = b[st[0]:st[1]]
+        for k in range(k_blocks):
+            zk = sla.lu_solve(self.factors[k], y, check_finite=False)
+            z.append(zk)
+            if k + 1 < k_blocks:
+                y = b[st[k + 1]:st[k + 2]] - self.lower[k] @ zk
+        out = np.empty_like(b)
+        out[st[k_blocks - 1]:st[k_blocks]] = z[-1]
+        for k in range(k_blocks - 2, -1, -1):
+            out[st[k]:st[k + 1]] = z[k] - self.couplings[k] @ out[st[k + 1]:st[k + 2]]
+        sol = np.empty_like(out)
+        sol[self.perm] = out
+        return sol
+
+
+def strip_order(matrix: sp.csr_matrix, position: np.ndarray, parcel: np.ndarray,
+                component: np.ndarray, pairs: tuple[np.ndarray, np.ndarray] | None = None,
+                backend: str = "numba") -> tuple[np.ndarray, np.ndarray, float, str]:
+    """The unknowns' order and blocks for :class:`BlockTridiagonalLU` (module docstring).
+
+    Tries the principal-axis order of the parcels and reverse Cuthill-McKee on
+    the parcels' neighbour graph (``pairs``, or the pattern of the system),
+    and keeps the one with the smaller :func:`block_work`.
+
+    Parameters
+    ----------
+    matrix : scipy.sparse.csr_matrix, (m, m)
+        The system.
+    position : ndarray, (n, 2)
+        Parcel positions, m.
+    parcel, component : ndarray of int, (m,)
+        Parcel and component (0: u, 1: v) of each unknown.
+    pairs : (i, j), optional
+        Pairs of neighbouring parcels (indices < n), for the reverse
+        Cuthill-McKee order; default: the system's own pattern (slower).
+    backend : {"numba", "numpy"}
+        For :func:`block_partition`.
+
+    Returns
+    -------
+    (perm, starts, work, name)
+        The order, the blocks, their :func:`block_work` and ``"principal-axis"``
+        or ``"rcm"``.
+    """
+    n = np.asarray(position).shape[0]
+    best = None
+    for name in ("principal-axis", "rcm"):
+        if name == "principal-axis":
+            order = principal_axis_order(position)
+        elif pairs is not None:
+            order = parcel_rcm(pairs[0], pairs[1], n)
+        else:
+            coo = matrix.tocoo()
+            order = parcel_rcm(parcel[coo.row], parcel[coo.col], n)
+        perm = unknown_permutation(order, parcel, component, n)
+        starts = block_partition(matrix, perm, backend)
+        work = block_work(starts)
+        if best is None or work < best[2]:
+            best = (perm, starts, work, name)
+    return best
+
+
+def parcel_rcm(i: np.ndarray, j: np.ndarray, n: int) -> np.ndarray:
+    """Reverse Cuthill-McKee order of ``n`` parcels on the graph of the pairs (i, j).
+
+    Parameters
+    ----------
+    i, j : ndarray of int
+        Coupled parcels (indices < n).
+    n : int
+        Number of parcels.
+
+    Returns
+    -------
+    ndarray of int, shape (n,)
+    """
+    i = np.asarray(i, dtype=np.int64)
+    j = np.asarray(j, dtype=np.int64)
+    graph = sp.csr_matrix((np.ones(2 * i.size, dtype=np.int8),
+                           (np.concatenate([i, j]), np.concatenate([j, i]))), shape=(n, n))
+    return np.asarray(reverse_cuthill_mckee(graph, symmetric_mode=True), dtype=np.int64)
