@@ -28,9 +28,9 @@ elimination with level-3 BLAS (benchmarks/bench_implicit_solve.py; measured
 in benchmarks/README.md). Iterative solves were measured and not kept: the
 system is not symmetric (the zig-zag damping, the images held off the boom),
 and Krylov methods needed 160-520 iterations with a Jacobi preconditioner,
-80-160 with smoothed-aggregation or classical AMG (pyamg), 60-110 with
-block-Jacobi on 50-150 m cells, each iteration a 4-12 ms product, where the
-block solve takes 0.13-2 s in all.
+80-160 with smoothed-aggregation or classical AMG (pyamg), 70-290 with
+block-Jacobi on 50-150 m cells (relative residual 1e-8), each iteration
+costing a 4-12 ms product, where the block solve takes 0.13-2 s in all.
 
 The linearisation is built once per step (shared by :meth:`LeapfrogImplicit.time_step`
 and :meth:`LeapfrogImplicit.new_velocity`). By default ``A + Z`` is assembled in
