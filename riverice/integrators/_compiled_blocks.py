@@ -33,12 +33,14 @@ def reach(indptr, indices, inverse):
 
 @njit(cache=True)
 def scatter_blocks(indptr, indices, data, inverse, starts, d_off, c_off, d, u, lo):
-    """Dense blocks of the permuted matrix into flat buffers (column-major blocks).
+    """Dense blocks of the permuted matrix into flat buffers (row-major blocks).
 
     Block k of size s_k: diagonal ``d[d_off[k]:]`` as (s_k, s_k), upper
     (k, k+1) ``u[c_off[k]:]`` as (s_k, s_(k+1)), lower (k+1, k)
-    ``lo[c_off[k]:]`` as (s_(k+1), s_k), each column-major (Fortran order, for
-    LAPACK in place). The buffers are zeroed first (their used part).
+    ``lo[c_off[k]:]`` as (s_(k+1), s_k), each row-major (the CSR rows are
+    written in order, so the writes stay within a few cache lines; written
+    column-major the same copy took 3x longer). The buffers are zeroed first
+    (their used part).
     Returns the number of entries outside the three block diagonals (0 for a
     valid partition; such entries are dropped).
     """
@@ -56,17 +58,17 @@ def scatter_blocks(indptr, indices, data, inverse, starts, d_off, c_off, d, u, l
         i = inverse[r]
         bi = block[i]
         ri = i - starts[bi]
-        si = starts[bi + 1] - starts[bi]
         for e in range(indptr[r], indptr[r + 1]):
             j = inverse[indices[e]]
             bj = block[j]
             cj = j - starts[bj]
+            sj = starts[bj + 1] - starts[bj]
             if bj == bi:
-                d[d_off[bi] + cj * si + ri] += data[e]
+                d[d_off[bi] + ri * sj + cj] += data[e]
             elif bj == bi + 1:
-                u[c_off[bi] + cj * si + ri] += data[e]
+                u[c_off[bi] + ri * sj + cj] += data[e]
             elif bj == bi - 1:
-                lo[c_off[bj] + cj * si + ri] += data[e]
+                lo[c_off[bj] + ri * sj + cj] += data[e]
             else:
                 bad += 1
     return bad

@@ -207,7 +207,7 @@ def dense_blocks(matrix: sp.csr_matrix, perm: np.ndarray, starts: np.ndarray,
     starts : ndarray of int, (K + 1,)
         Block boundaries from :func:`block_partition`.
     backend : {"numba", "numpy"}
-        Compiled copy (into column-major views of ``workspace``) or
+        Compiled copy (into row-major views of ``workspace``) or
         ``scipy.sparse`` slicing (new arrays).
     workspace : BlockWorkspace, optional
         Buffers to reuse (compiled copy); the blocks returned are views of
@@ -248,11 +248,11 @@ def dense_blocks(matrix: sp.csr_matrix, perm: np.ndarray, starts: np.ndarray,
             raise ValueError(f"{bad} entries of the matrix lie outside the block-tridiagonal "
                              "pattern of starts; starts must come from block_partition of the "
                              "same matrix and order")
-        diag = [d_buf[d_off[k]:d_off[k + 1]].reshape(sizes[k], sizes[k], order="F")
+        diag = [d_buf[d_off[k]:d_off[k + 1]].reshape(sizes[k], sizes[k])
                 for k in range(k_blocks)]
-        upper = [u_buf[c_off[k]:c_off[k + 1]].reshape(sizes[k], sizes[k + 1], order="F")
+        upper = [u_buf[c_off[k]:c_off[k + 1]].reshape(sizes[k], sizes[k + 1])
                  for k in range(k_blocks - 1)]
-        lower = [l_buf[c_off[k]:c_off[k + 1]].reshape(sizes[k + 1], sizes[k], order="F")
+        lower = [l_buf[c_off[k]:c_off[k + 1]].reshape(sizes[k + 1], sizes[k])
                  for k in range(k_blocks - 1)]
         return diag, upper, lower
     pm = matrix.tocsr()[perm][:, perm].tocsr()
@@ -280,7 +280,8 @@ class BlockTridiagonalLU:
     starts : ndarray of int, (K + 1,)
         Block boundaries in the new order.
     factors : list
-        ``scipy.linalg.lu_factor`` of each Schur complement ``D'_k``.
+        ``scipy.linalg.lu_factor`` of the transpose of each Schur complement
+        ``D'_k`` (solves with ``trans=1``).
     couplings : list of ndarray
         ``X_k = D'_k^-1 U_k``.
     lower : list of ndarray
@@ -321,23 +322,27 @@ class BlockTridiagonalLU:
             If a Schur complement is singular.
         """
         diag, upper, lower = dense_blocks(matrix, perm, starts, backend, workspace)
+        diag = [np.ascontiguousarray(a) for a in diag]
+        lower = [np.ascontiguousarray(a) for a in lower]
         factors, couplings = [], []
-        schur = np.asfortranarray(diag[0])
+        # A row-major block is the column-major (LAPACK) array of its transpose: LAPACK
+        # factors D'^T in place, and the solves with D' use trans=1.
+        schur_t = diag[0].T
         for k in range(len(diag)):
-            lu = sla.lu_factor(schur, overwrite_a=True, check_finite=False)
+            lu = sla.lu_factor(schur_t, overwrite_a=True, check_finite=False)
             pivots = lu[0].diagonal()
             if not np.all(np.isfinite(pivots)) or np.any(pivots == 0):
                 raise np.linalg.LinAlgError(f"singular diagonal block {k} of the "
                                             "block-tridiagonal system")
             factors.append(lu)
             if k + 1 < len(diag):
-                x = sla.lu_solve(lu, np.asfortranarray(upper[k]), overwrite_b=True,
+                # X_k = D'_k^-1 U_k (column-major, for the level-3 BLAS below)
+                x = sla.lu_solve(lu, np.asfortranarray(upper[k]), trans=1, overwrite_b=True,
                                  check_finite=False)
                 couplings.append(x)
-                # D'_(k+1) = D_(k+1) - L_k X_k, in place (level-3 BLAS)
-                schur = np.asfortranarray(diag[k + 1])
-                schur = sla.blas.dgemm(-1.0, np.asfortranarray(lower[k]), x, beta=1.0,
-                                       c=schur, overwrite_c=True)
+                # D'_(k+1)^T = D_(k+1)^T - X_k^T L_k^T, in place
+                schur_t = sla.blas.dgemm(-1.0, x, lower[k].T, beta=1.0, c=diag[k + 1].T,
+                                         trans_a=1, overwrite_c=True)
         return cls(np.asarray(perm, dtype=np.int64), np.asarray(starts, dtype=np.int64),
                    factors, couplings, lower)
 
@@ -349,7 +354,7 @@ class BlockTridiagonalLU:
         z = []
         y = b[st[0]:st[1]]
         for k in range(k_blocks):
-            zk = sla.lu_solve(self.factors[k], y, check_finite=False)
+            zk = sla.lu_solve(self.factors[k], y, trans=1, check_finite=False)
             z.append(zk)
             if k + 1 < k_blocks:
                 y = b[st[k + 1]:st[k + 2]] - self.lower[k] @ zk
