@@ -155,5 +155,9 @@ def test_solver_choice_is_checked_and_auto_picks_by_size(monkeypatch):
     integ.new_velocity(problem, integ.time_step(problem))
     assert integ.last_solve == {"solver": "superlu"}  # 2n < AUTO_BLOCK_UNKNOWNS
     monkeypatch.setattr(implicit, "AUTO_BLOCK_UNKNOWNS", 10)
-    integ.new_velocity(problem, integ.time_step(problem))
+    v_block = integ.new_velocity(problem, integ.time_step(problem))
     assert integ.last_solve["solver"] == "block-tridiagonal"
+    monkeypatch.setattr(implicit, "AUTO_BLOCK_MEMORY", 1.0)  # blocks too large: SuperLU
+    v_superlu = integ.new_velocity(problem, integ.time_step(problem))
+    assert integ.last_solve["solver"] == "superlu" and integ.last_solve["block_memory"] > 1
+    np.testing.assert_allclose(v_block, v_superlu, rtol=0, atol=1e-11 * np.abs(v_superlu).max())

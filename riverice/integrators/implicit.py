@@ -82,6 +82,10 @@ SOLVERS = ("auto", "block-tridiagonal", "superlu")
 #: 2.1 ms against 1.2-1.3 ms per solve; 1796 unknowns of a packed 900-parcel jam,
 #: 0.13 s against 0.39 s).
 AUTO_BLOCK_UNKNOWNS = 1000
+#: Largest memory (bytes) of the dense blocks that ``solver="auto"`` accepts; a
+#: system whose blocks would need more (a field wide against the kernel, with
+#: no long axis) goes to SuperLU.
+AUTO_BLOCK_MEMORY = 2e9
 
 
 def _contact_keys(ids: np.ndarray, parcel: np.ndarray, tangent: np.ndarray) -> list[tuple]:
@@ -253,7 +257,8 @@ class LeapfrogImplicit(Integrator):
         (:mod:`riverice.integrators.block_solve`), or ``"superlu"``, the
         general sparse LU of ``scipy.sparse.linalg.spsolve`` (the reference).
         ``"auto"`` (default): block-tridiagonal for systems of at least
-        :data:`AUTO_BLOCK_UNKNOWNS` unknowns, else SuperLU. Both solve the same
+        :data:`AUTO_BLOCK_UNKNOWNS` unknowns whose blocks fit in
+        :data:`AUTO_BLOCK_MEMORY`, else SuperLU. Both solve the same
         system exactly; their answers differ by round-off (tested). With wall
         contacts (stick-slip friction) the bordered systems of
         :func:`solve_stick_slip` are always solved by SuperLU.
@@ -413,6 +418,11 @@ class LeapfrogImplicit(Integrator):
             matrix, problem.parcels.position, parcel, component, pairs=parcel_pairs(problem),
             backend=backend)
         sizes = np.diff(starts)
+        memory = 8.0 * (np.sum(sizes.astype(np.float64) ** 2)
+                        + 2.0 * np.sum(sizes[:-1].astype(np.float64) * sizes[1:]))
+        if self.solver == "auto" and memory > AUTO_BLOCK_MEMORY:
+            self.last_solve = dict(solver="superlu", block_memory=float(memory))
+            return spla.spsolve(system, rhs)
         self.last_solve = dict(solver="block-tridiagonal", blocks=int(sizes.size),
                                largest=int(sizes.max(initial=0)), work=work, order=order)
         if self._workspace is None:
