@@ -161,3 +161,29 @@ def test_solver_choice_is_checked_and_auto_picks_by_size(monkeypatch):
     v_superlu = integ.new_velocity(problem, integ.time_step(problem))
     assert integ.last_solve["solver"] == "superlu" and integ.last_solve["block_memory"] > 1
     np.testing.assert_allclose(v_block, v_superlu, rtol=0, atol=1e-11 * np.abs(v_superlu).max())
+
+
+def test_blas_threads_is_checked_and_limits_the_block_solve():
+    from threadpoolctl import threadpool_info
+
+    for bad in (0, -1, 1.5, True, "2"):
+        with pytest.raises(ValueError, match="blas_threads = "):
+            LeapfrogImplicit(blas_threads=bad)
+    seen = []
+    import riverice.integrators.block_solve as module
+
+    original = module.BlockTridiagonalLU.factor.__func__
+
+    def spy(cls, *args, **kwargs):
+        seen.append({i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"})
+        return original(cls, *args, **kwargs)
+
+    problem = random_problem(0)
+    integ = LeapfrogImplicit(solver="block-tridiagonal")
+    try:
+        module.BlockTridiagonalLU.factor = classmethod(spy)
+        integ.new_velocity(problem, integ.time_step(problem))
+    finally:
+        module.BlockTridiagonalLU.factor = classmethod(original)
+    assert seen == [{1}]
+    assert LeapfrogImplicit(blas_threads=None).blas_threads is None

@@ -53,6 +53,7 @@ is implicit and imposes no limit).
 
 from __future__ import annotations
 
+import contextlib
 from dataclasses import dataclass
 
 import numpy as np
@@ -269,13 +270,20 @@ class LeapfrogImplicit(Integrator):
 
     def __init__(self, courant: float = 1.0, max_time_step: float = 60.0,
                  max_growth: float = 1.5, stabilise_critical: bool = False,
-                 assembly: str = "auto", solver: str = "auto") -> None:
+                 assembly: str = "auto", solver: str = "auto",
+                 blas_threads: int | None = 1) -> None:
         from riverice.validation import check_choice
 
         super().__init__(courant, max_time_step, max_growth)
         self.stabilise_critical = bool(stabilise_critical)
         self.assembly = check_choice("assembly", assembly, ASSEMBLIES)
         self.solver = check_choice("solver", solver, SOLVERS)
+        if blas_threads is not None and (isinstance(blas_threads, bool)
+                                         or not isinstance(blas_threads, int | np.integer)
+                                         or blas_threads < 1):
+            raise ValueError(f"blas_threads = {blas_threads!r}; must be a positive integer or "
+                             "None (the BLAS library's own setting)")
+        self.blas_threads = None if blas_threads is None else int(blas_threads)
         self._stick_memory: dict = {}  # contact -> stuck at the last step (a first guess only)
         #: The last solve: ``solver`` and, for the block solve, its ``blocks``,
         #: ``largest`` block, estimated ``work`` (flop) and ``order``.
@@ -427,9 +435,25 @@ class LeapfrogImplicit(Integrator):
                                largest=int(sizes.max(initial=0)), work=work, order=order)
         if self._workspace is None:
             self._workspace = block_solve.BlockWorkspace()
-        lu = block_solve.BlockTridiagonalLU.factor(matrix, perm, starts, backend,
-                                                   self._workspace)
-        return lu.solve(rhs)
+        with _blas_threads(self.blas_threads):
+            lu = block_solve.BlockTridiagonalLU.factor(matrix, perm, starts, backend,
+                                                       self._workspace)
+            return lu.solve(rhs)
+
+
+_BLAS_CONTROLLER = None
+
+
+def _blas_threads(threads: int | None):
+    """A context that limits the BLAS library to ``threads`` (None: no change)."""
+    global _BLAS_CONTROLLER
+    if threads is None:
+        return contextlib.nullcontext()
+    if _BLAS_CONTROLLER is None:
+        from threadpoolctl import ThreadpoolController
+
+        _BLAS_CONTROLLER = ThreadpoolController()
+    return _BLAS_CONTROLLER.limit(limits=threads, user_api="blas")
 
 
 def parcel_pairs(problem: StepProblem) -> tuple[np.ndarray, np.ndarray]:
