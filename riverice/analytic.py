@@ -3,7 +3,9 @@
 * Free drift of one parcel in a uniform current: eq. 19 with the water drag of
   eqs. 31-32 (``k = rho C_w / (rho_i t)``), solved exactly.
 * The static jam without bank friction: eq. 46 and its solution eq. 47, with
-  the jam length and toe thickness fixed by ice-volume bookkeeping.
+  the jam length and toe thickness fixed by ice-volume bookkeeping; and eq. 46
+  solved with a stress-free head (:func:`jam_free_head_eq47`), which eq. 47's
+  ``t(0) = t_io`` at N_max is not.
 * The static jam with bank friction: eqs. 48-49 (Pariset & Hausser), again
   with the jam length from the ice volume.
 
@@ -245,6 +247,111 @@ def jam_length_eq47(
     a = eq47_slope(v_water=v_water, c_w=c_w, **params)
     t_toe = (t_io**3 + 1.5 * a * vol / n_max) ** (1.0 / 3.0)
     return (t_toe**2 - t_io**2) / a, t_toe
+
+
+@dataclass(frozen=True)
+class FreeHeadJam:
+    """The frictionless static jam with a stress-free head (see :func:`jam_free_head_eq47`).
+
+    Attributes
+    ----------
+    length : float
+        Jam length L, head to boom, m.
+    head_length : float
+        Length x_c of the head zone (N < N_max, t = t_io), m.
+    toe_thickness : float
+        Thickness at the boom, m.
+    slope : float
+        ``a`` of eq. 47 (:func:`eq47_slope`), m.
+    t_io : float
+        Single-layer thickness, m.
+    max_concentration : float
+        N_max.
+    exponent : float
+        j of eq. 7.
+    """
+
+    length: float
+    head_length: float
+    toe_thickness: float
+    slope: float
+    t_io: float
+    max_concentration: float
+    exponent: float
+
+    def thickness(self, x_j) -> np.ndarray:
+        """Thickness at ``x_j`` (m from the head, clipped to [0, L]), m."""
+        x = np.clip(np.asarray(x_j, dtype=np.float64), 0.0, self.length)
+        return np.sqrt(self.t_io**2 + self.slope * np.maximum(x - self.head_length, 0.0))
+
+    def concentration(self, x_j) -> np.ndarray:
+        """Concentration N at ``x_j`` (m from the head, clipped to [0, L])."""
+        x = np.clip(np.asarray(x_j, dtype=np.float64), 0.0, self.length)
+        frac = np.minimum(x / self.head_length, 1.0)
+        return self.max_concentration * frac ** (1.0 / self.exponent)
+
+
+def jam_free_head_eq47(
+    ice_per_width: float,
+    *,
+    t_io: float,
+    v_water: float,
+    c_w: float,
+    max_concentration: float = 0.6,
+    exponent: float = 15.0,
+    **params,
+) -> FreeHeadJam:
+    """Eq. 46 solved with a stress-free jam head instead of eq. 47's ``t(0) = t_io`` at N_max.
+
+    Eq. 47 starts at the head with ``t = t_io`` and ``N = N_max``, i.e. with the
+    internal stress ``P N_max t_io`` (eq. 7) already there, and nothing upstream
+    to balance it. At a free head (no ice upstream, as in Fig. 3) the stress
+    must vanish; eq. 7's factor ``(N/N_max)^j`` lets it: in a head zone the ice
+    stays one layer thick (``t = t_io``) below the cap, and eq. 46 with the
+    drag of eq. 1 (``F = N rho C_w V^2``) and ``R_x = -d(P N t)/dx`` gives
+    ``(N/N_max)^j = x_j / x_c`` with ``x_c = (j + 1) t_io^2 / (j a)`` (a of
+    :func:`eq47_slope`). Beyond x_c the jam is eq. 47 shifted by x_c:
+    ``t^2 = t_io^2 + a (x_j - x_c)``. The head zone holds the ice volume
+    ``N_max t_io^3 / a`` per width (whatever j), so
+    ``t_toe^3 = 1.5 a V / N_max - t_io^3 / 2`` (V = ice_per_width) and
+    ``L = x_c + (t_toe^2 - t_io^2) / a``. A volume below ``N_max t_io^3 / a``
+    is all head zone, ``L = x_c (V a / (N_max t_io^3))^(j / (j + 1))``.
+
+    The head zone does not shrink with the parcel size: its length x_c is
+    physical (13.5 m for the paper's V = 0.6 m/s, C_w = 0.02, t_io = 0.2 m,
+    phi = 46 deg, j = 15), so a converging simulation tends to this solution, not to
+    eq. 47; they differ by about ``x_c / L`` (verification/fig3_static_jam.py).
+
+    Parameters
+    ----------
+    ice_per_width : float
+        Ice volume per unit width, ``int N t dx``, m^2.
+    t_io, v_water, c_w : float
+        As in :func:`jam_thickness_eq47` (m, m/s, dimensionless).
+    max_concentration : float
+        N_max, in (0, 1].
+    exponent : float
+        j of eq. 7, > 0.
+    **params
+        Passed to :func:`eq47_slope` (friction_angle_deg, rest_stress_factor,
+        rho_water, rho_ice, gravity).
+
+    Returns
+    -------
+    FreeHeadJam
+    """
+    vol = check_positive("ice_per_width", ice_per_width)
+    n_max = check_range("max_concentration", max_concentration, 0.0, 1.0, low_open=True)
+    t_io = check_positive("t_io", t_io)
+    j = check_positive("exponent", exponent)
+    a = eq47_slope(v_water=v_water, c_w=c_w, **params)
+    x_c = (j + 1.0) * t_io**2 / (j * a)
+    head_volume = n_max * t_io**3 / a
+    if vol <= head_volume:
+        length = x_c * (vol / head_volume) ** (j / (j + 1.0))
+        return FreeHeadJam(length, x_c, t_io, a, t_io, n_max, j)
+    t_toe = (1.5 * a * vol / n_max - 0.5 * t_io**3) ** (1.0 / 3.0)
+    return FreeHeadJam(x_c + (t_toe**2 - t_io**2) / a, x_c, t_toe, a, t_io, n_max, j)
 
 
 # --------------------------------------------------------------------- eqs. 48-49

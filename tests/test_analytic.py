@@ -143,6 +143,53 @@ def test_static_jam_profile_eq47_along_channel():
                              t_io=0.2, theory="eq99")
 
 
+def test_free_head_jam_satisfies_eq46_with_zero_stress_at_the_head():
+    """d(P N t)/dx_j = N rho C_w V^2 (eq. 46, eq. 1 drag), P of eq. 7, P N t = 0 at the head."""
+    law = ViscousPlasticLaw()
+    jam = A.jam_free_head_eq47(72.0, **PAPER)
+    x = np.linspace(0.0, jam.length, 200001)
+    t, n = jam.thickness(x), jam.concentration(x)
+    resistance = law.ice_strength(t, n) * n * t
+    assert resistance[0] == 0.0
+    # eq. 47's head carries P N_max t_io, which the free head reaches at x_c
+    assert float(law.ice_strength(0.2, 0.6) * 0.6 * 0.2) == pytest.approx(
+        float(np.interp(jam.head_length, x, resistance)), rel=1e-9)
+    drag = n * 1000.0 * 0.02 * 0.6**2
+    inner = (x > 1.0) & (np.abs(x - jam.head_length) > 0.05) & (x < jam.length - 0.05)
+    np.testing.assert_allclose(np.gradient(resistance, x)[inner], drag[inner], rtol=2e-3)
+    assert jam.head_length == pytest.approx(16 * 0.2**2 / (15 * A.eq47_slope(v_water=0.6,
+                                                                                   c_w=0.02)))
+    assert np.all(t[x < jam.head_length] == 0.2) and np.all(n[x >= jam.head_length] == 0.6)
+    assert float(jam.thickness(jam.length)) == pytest.approx(jam.toe_thickness, rel=1e-12)
+
+
+@given(vol=st.floats(0.01, 5000.0), t_io=st.floats(0.05, 1.0), v=st.floats(0.1, 2.0),
+       j=st.floats(1.0, 30.0))
+def test_free_head_jam_volume_bookkeeping_closes(vol, t_io, v, j):
+    """The stress-free-head jam holds the given ice volume, head zone included (both branches)."""
+    jam = A.jam_free_head_eq47(vol, t_io=t_io, v_water=v, c_w=0.02, exponent=j)
+    integral = quad(lambda x: float(jam.concentration(x) * jam.thickness(x)), 0.0,
+                    min(jam.head_length, jam.length), limit=200)[0]
+    if jam.length > jam.head_length:
+        integral += quad(lambda x: float(0.6 * jam.thickness(x)), jam.head_length, jam.length,
+                         limit=200)[0]
+    assert integral == pytest.approx(vol, rel=1e-6)
+
+
+def test_free_head_jam_tends_to_eq47_when_the_head_zone_is_short():
+    """Length difference against eq. 47 shrinks like x_c / L as the ice volume grows."""
+    diffs = []
+    for vol in (72.0, 540.0, 5000.0, 50000.0):
+        jam = A.jam_free_head_eq47(vol, **PAPER)
+        length47, toe47 = A.jam_length_eq47(vol, **PAPER)
+        diffs.append((jam.length - length47) / length47)
+        assert 0 < jam.length - length47 < jam.head_length
+        assert jam.toe_thickness < toe47
+    assert all(b < a for a, b in zip(diffs, diffs[1:], strict=False))
+    with pytest.raises(ValueError, match="exponent"):
+        A.jam_free_head_eq47(72.0, exponent=0.0, **PAPER)
+
+
 # --------------------------------------------------------------------- eqs. 48-49
 
 
