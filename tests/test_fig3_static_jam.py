@@ -54,6 +54,26 @@ def test_quick_jam_meets_the_issue_tolerances_at_rest(quick_jam):
     assert r["residual_rms"] < 0.1
 
 
+def test_quick_jam_falls_short_of_the_stress_free_head_by_about_half_a_smoothing_length(
+        quick_jam):
+    """The simulated head is stress-free (analytic.jam_free_head_eq47), smeared over ~l.
+
+    Against the free head the jam is short by 0.43-0.47 l at 25, 16.7 and 12.5 m
+    parcels (the case's module docstring, "Convergence with the parcel size"); at
+    25 m that nearly cancels the free head's extra length over eq. 47.
+    """
+    from riverice import analytic
+
+    r = quick_jam
+    volume = QUICK["concentration"] * QUICK["t_io"] * (r["x_boom"] - QUICK["fill_from"])
+    free = analytic.jam_free_head_eq47(volume, t_io=QUICK["t_io"], v_water=QUICK["current"],
+                                       c_w=QUICK["c_w"])
+    assert r["length_free_head"] == pytest.approx(free.length)
+    assert free.length > r["length_theory"]
+    short = (r["length_free_head"] - r["length_sim"]) / QUICK["parcel_size"]
+    assert 0.3 < short < 0.6
+
+
 def _pair_acceleration(separation: float, truncation: float, l: float = 25.0) -> float:
     """Cross-channel internal acceleration of parcel 0 from parcel 1 at ``separation`` (m)."""
     pos = np.array([[0.0, 0.0], [0.0, separation]])

@@ -59,6 +59,60 @@ at ``x_j = x - x_h``; relative L2 and L-infinity errors over the jam body
 see an edge, and off the boom); toe thickness = mean of the downstream-most row
 against eq. 47 at L_theory; mass change (must be round-off).
 
+Convergence with the parcel size: the jam head. Eq. 47 starts the jam at
+``t = t_io`` with N = N_max, so its head already carries the stress
+``P N_max t_io`` (eq. 7) with no ice upstream to balance it. The simulated
+head is stress-free: eq. 7's ``(N/N_max)^j`` lets the front parcels stay one
+layer thick below the cap. Eq. 46 solved that way
+(:func:`riverice.analytic.jam_free_head_eq47`) has a head zone of length
+``x_c = (j + 1) t_io^2 / (j a)`` (13.5 m for V = 0.6 m/s, C_w = 0.02,
+t_io = 0.2 m; 22.9 m for :data:`NON_PAPER`) with ``t = t_io``, N < N_max, and
+beyond it eq. 47 shifted by x_c. That zone is physical, so it does not
+shrink with the parcels, and it is not small on the QUICK geometry: the free
+head is 5.1 % longer than eq. 47 there (217.3 m against 206.9 m), and 6.9 %
+for NON_PAPER, but 1.5 % on the paper's 822 m jam. Measured on QUICK
+(192 / 432 / 768 parcels of 25 / 16.7 / 12.5 m; 48 of 50 m came to rest only
+at 5632 s): L2 against eq. 47 2.10 / 3.13 / 3.65 % (50 m: 4.6 %), length
+-0.1 / +1.5 / +2.2 % (-9.8 %); against the free head L2 3.96 / 3.24 / 2.72 %
+(12.2 %), length -4.9 / -3.4 / -2.7 % (-14.2 %). The length falls short of
+the free head by 10.7 / 7.4 / 5.8 m, about 0.45 l (the head smeared over a
+smoothing length): first order in l, and extrapolated to l = 0 it gives
+216.1-216.3 m, within 0.6 % of the free head and 4.5 % above eq. 47. In mass
+coordinates (the distance from the boom of the row that holds a given
+volume, which needs no head position) the 12.5 m rows lie within 0.2-0.9 m
+of the free head's over the body (the head row 3.4 m, the toe rows 1.3-3.3 m),
+while their offset from eq. 47's grows from 0 mid-jam to +3.7 m near the
+head and +5.8 m at the head row. At 25 m the smeared head (0.43 l = 10.7 m
+short) cancels the free head's extra length over eq. 47 (10.5 m): the good
+25 m numbers against eq. 47 are that cancellation, not accuracy, and they
+fade as l drops below x_c. The same on :data:`NON_PAPER` (x_c = 22.9 m), 25 /
+12.5 m parcels: L2 against eq. 47 4.67 / 6.10 % (over the 5 % target at
+12.5 m; L-inf 5.6 / 9.6 %), length +2.3 / +4.5 %; against the free head L2
+4.20 / 2.02 %, length -4.4 / -2.2 % (11.3 / 5.8 m short, again 0.45 l).
+Eq. 47 is therefore not the l -> 0 limit of this simulation (nor of the
+model it discretises) wherever x_c / L is not small. Parcels placed exactly
+on the free-head solution and measured as here read, against eq. 47,
+L2 5.05 / 5.48 / 5.63 / 5.67 % and length +3.2 / +4.2 / +4.6 / +4.9 % at
+25 / 16.7 / 12.5 / 6.25 m (the body window ``size <= x_j`` moves with the
+size; against the free head itself they read 1.4 / 0.8 / 0.7 / 0.4 %): a
+converged QUICK run would miss the 5 % L2 target by about 0.7 %, NON_PAPER
+by about 2.7 % (7.7 %, length +6.6 % at 12.5 m), the paper's geometry would
+not (placed parcels: L2 1.0 / 1.4 %, length +0.3 / +1.0 % at 50 / 25 m).
+Not the cause: the stoppage's path. Releasing the 12.5 m stopped state (no
+parcel held, -P I kept) and letting it relax for 743 s moves it to L2 3.83 %,
+length +2.44 %, residual rms 0.3-1.1 %; at 25 m a relaxation from parcels
+placed on eq. 47 (none held) ends at L2 2.12 %, length -0.06 % (the case's
+run: 2.10 %, -0.09 %). The stoppage can hold a state that is not in balance,
+though: started at rest on eq. 47's profile (12.5 m) the parcels freeze within
+50 steps and stay there (L2 0.58 %, length -0.5 %), but with a force residual
+of 10.8 % rms (42 % largest) against 3.5 % for the run from the open ice
+field; hence the residual beside the errors. Nor is the balanced state
+unique: rows solved for zero force from eq. 47's placement (25 m) settle in
+clumps about l apart, L2 2.6 %, length +0.5 %. Also not the cause: the toe.
+The toe row sits 8.0 / 6.1 / 4.8 m off the boom (the image depth l/2 and the
+clumping there, first order in l), and the toe error -2.8 / -1.9 / -1.8 %
+tends to the free head's -0.7 %.
+
 The pitfalls of the reading notes (and pitfall 7 above), where each is shown,
 remedied and tested:
 
@@ -237,12 +291,20 @@ def measure_jam(sim: Simulation, *, width: float, parcel_size: float, x_boom: fl
     t_half = analytic.jam_thickness_eq47(np.clip(xj, 0, None), rest_stress_factor=0.5, **params)
     l2_half = float(np.sqrt(np.sum((p.thickness[body] - t_half[body]) ** 2)
                             / np.sum(t_half[body] ** 2)))
+    # eq. 46 with a stress-free head (module docstring, "Convergence with the parcel size")
+    free = analytic.jam_free_head_eq47(ice_per_width, max_concentration=max_concentration, **params)
+    t_free = free.thickness(xj)
+    l2_free = float(np.sqrt(np.sum((p.thickness[body] - t_free[body]) ** 2)
+                            / np.sum(t_free[body] ** 2)))
     crit = p.critical
     ratio = p.sxx_c[crit] / p.pressure_c[crit] if crit.any() else np.zeros(0)
     return dict(
         l2=l2, linf=linf, length_sim=float(length_sim), length_theory=float(length_th),
         length_error=float(length_sim / length_th - 1.0), toe_sim=toe_sim, toe_theory=float(toe_th),
         toe_error=float(toe_sim / toe_th - 1.0), length_half=float(half[0]), l2_vs_half=l2_half,
+        length_free_head=float(free.length), l2_vs_free_head=l2_free,
+        length_error_free_head=float(length_sim / free.length - 1.0),
+        toe_error_free_head=float(toe_sim / free.toe_thickness - 1.0),
         at_rest=vmax < rest_speed,
         max_speed=vmax, sim_time=float(sim.time), steps=int(sim.step_count),
         frozen_sxx_over_p=float(np.mean(ratio)) if ratio.size else float("nan"),
@@ -279,6 +341,12 @@ def _plot(out_dir: Path, runs: dict, params: dict) -> Path:
     xs2 = np.linspace(0, ref["length_half"], 200)
     ax.plot(xs2, analytic.jam_thickness_eq47(xs2, rest_stress_factor=0.5, **kw), "k--",
             label="rest stress -P/2 (plain capped law)")
+    free = analytic.jam_free_head_eq47(
+        params["concentration"] * params["t_io"] * (ref["x_boom"] - params.get("fill_from", 0.0)),
+        max_concentration=params["max_concentration"], **kw)
+    xs3 = np.linspace(0, free.length, 400)
+    ax.plot(xs3, free.thickness(xs3), "k:",
+            label=f"eq. 46, stress-free head (L = {free.length:.0f} m)")
     ax.set(xlabel="distance from jam head x_j (m)", ylabel="width-averaged thickness (m)",
            title="Static jam without bank friction (Fig. 3)")
     ax.legend(fontsize=7)
@@ -311,7 +379,10 @@ MEASURED = (
     "QUICK geometry (768 parcels of 12.5 m against 192 of 25 m): at rest at t = 2894 s, 1821 "
     "steps, 697 s wall; L2 3.65 % (2.10 % at 25 m), L-inf 5.3 % (2.8 %), length +2.2 % "
     "(-0.1 %), toe -1.8 % (-2.8 %), force residual rms 3.5 % (2.4 %): within the targets, but "
-    "the error does not fall with the parcel size (why is not yet investigated)."
+    "the error against eq. 47 grows with refinement (16.7 m: L2 3.13 %, length +1.5 %): the run "
+    "converges to eq. 46 with a stress-free head (analytic.jam_free_head_eq47, 5.1 % longer than "
+    "eq. 47 here), L2 against it 3.96 / 3.24 / 2.72 % at 25 / 16.7 / 12.5 m, length -4.9 / -3.4 "
+    "/ -2.7 % (module docstring, 'Convergence with the parcel size')."
 )
 """Measured results of the full (paper) case, for the record (the quick report reruns QUICK)."""
 
@@ -373,7 +444,9 @@ def run(out_dir: Path, quick: bool = False, refine: bool = False) -> CaseResult:
             f"{r['steps']} steps, {r['wall_time']:.0f} s wall), force residual "
             f"{r['residual_rms']:.3f} / {r['residual_max_body']:.3f} / {r['residual_max']:.3f}, "
             f"frozen sxx/P = {r['frozen_sxx_over_p']:.3f}, boom load "
-            f"{r['boom_load'] / 1000:.2f} kN/m")
+            f"{r['boom_load'] / 1000:.2f} kN/m; against the stress-free head "
+            f"(L = {r['length_free_head']:.1f} m): length {100 * r['length_error_free_head']:+.1f}"
+            f" %, L2 = {100 * r['l2_vs_free_head']:.2f} %")
     data = {name: {k: v for k, v in r.items() if np.isscalar(v)} for name, r in
             list(runs_for_plot.items()) + extra}
     return CaseResult(metrics=metrics, figures=[fig], notes=notes, data=data)
