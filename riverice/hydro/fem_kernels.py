@@ -56,6 +56,9 @@ LLVM emits no gather instructions for them on this CPU (AVX2 has no scatter). Th
 remaining cost is instruction throughput, the same per node on meshes inside and outside
 the caches: on 1e5 nodes about 3 ns per CSR entry, 18 ns per triangle, 10 ns per node
 in the prepass and 21 in the update, 90 ns per node in all (``benchmarks/README.md``).
+An edge-based form of stage 3 (per-edge coefficients, kappa_e per triangle; prototype in
+``benchmarks/proto_hydro_edge.py``) gives the same numbers but was measured 4-23 % slower
+on the whole kernel, so the triangle pass stays.
 """
 
 from __future__ import annotations
