@@ -16,6 +16,7 @@ from riverice.hydro.prescribed import UniformCurrent
 from riverice.integrators import LeapfrogImplicit, LeapfrogRK4
 from riverice.integrators import implicit as implicit_module
 from riverice.integrators.jacobian import (
+    JacobianWorkspace,
     compiled_jacobian,
     compiled_jacobian_times,
     reference_jacobian,
@@ -146,6 +147,20 @@ def test_held_parcels_are_left_out_and_the_product_needs_no_matrix():
     product = compiled_jacobian_times(problem, zeta, eta, vel)
     expected = full.matrix @ np.concatenate([vel[:, 0], vel[:, 1]])
     np.testing.assert_allclose(product, expected, rtol=0, atol=1e-12 * np.abs(expected).max())
+
+
+def test_a_reused_workspace_gives_the_same_matrix():
+    """The assembly's scratch buffers kept from step to step (grown, then reused) change nothing."""
+    work = JacobianWorkspace()
+    for seed in (8, 3, 8):  # different problems in turn through one workspace
+        problem = random_problem(seed)
+        zeta, eta = viscosities(problem)
+        fresh = compiled_jacobian(problem, zeta, eta, skip=problem.held)
+        kept = compiled_jacobian(problem, zeta, eta, skip=problem.held, workspace=work)
+        assert work.columns.size > 0
+        for name in ("indptr", "indices", "data"):
+            np.testing.assert_array_equal(getattr(kept.matrix, name), getattr(fresh.matrix, name))
+        np.testing.assert_array_equal(kept.diagonal, fresh.diagonal)
 
 
 def test_compiled_jacobian_of_a_linear_viscous_law_and_no_ghost_velocity():

@@ -63,6 +63,7 @@ import scipy.sparse.linalg as spla
 from riverice.forces import apply_bed_friction
 from riverice.integrators.base import INTEGRATORS, Integrator, StepProblem, courant_time_step
 from riverice.integrators.jacobian import (  # noqa: F401  (internal_jacobian: former home)
+    JacobianWorkspace,
     VelocityJacobian,
     compiled_jacobian,
     compiled_jacobian_times,
@@ -289,6 +290,7 @@ class LeapfrogImplicit(Integrator):
         #: ``largest`` block, estimated ``work`` (flop) and ``order``.
         self.last_solve: dict = {}
         self._workspace = None  # the block solve's buffers, kept between steps
+        self._jacobian_workspace = None  # the compiled assembly's scratch buffers
 
     def linear_parts(self, problem: StepProblem) -> LinearParts:
         """The linearisation of the step, built once and kept on ``problem``.
@@ -329,7 +331,10 @@ class LeapfrogImplicit(Integrator):
             # whole matrix: nothing is dropped)
             held = (problem.held if problem.held.size and problem.held.any()
                     and rest is None else None)
-            jac = compiled_jacobian(problem, zeta, eta, skip=held)
+            if self._jacobian_workspace is None:
+                self._jacobian_workspace = JacobianWorkspace()
+            jac = compiled_jacobian(problem, zeta, eta, skip=held,
+                                    workspace=self._jacobian_workspace)
             a_u0 = compiled_jacobian_times(problem, zeta, eta, p.velocity)
         else:
             jac = reference_jacobian(problem, zeta, eta)
@@ -536,12 +541,17 @@ def _system_reference(parts, n, dt, jxx, jxy, jyy, a0, idx):
 
 def _system_compiled(parts, n, dt, jxx, jxy, jyy, a0, free):
     """The same system, assembled in place from the CSR arrays of ``A + Z`` (compiled)."""
-    from riverice.sph._compiled_jacobian import implicit_system
+    from riverice.sph._compiled_jacobian import implicit_system_fill, implicit_system_size
 
     a = parts.jacobian.matrix
-    ptr, ind, val = implicit_system(a.indptr, a.indices, a.data, parts.jacobian.diagonal, n,
-                                    1.0 / dt, jxx, jxy, jyy, free)
-    system = csr_from_arrays(val, ind, ptr, ptr.shape[0] - 1)
+    m, nnz = implicit_system_size(a.indptr, a.indices, n, free)
+    index = np.int32 if max(nnz, m) < np.iinfo(np.int32).max else np.int64
+    ptr = np.empty(m + 1, dtype=index)
+    ind = np.empty(nnz, dtype=index)
+    val = np.empty(nnz)
+    implicit_system_fill(a.indptr, a.indices, a.data, parts.jacobian.diagonal, n, 1.0 / dt,
+                         jxx, jxy, jyy, free, ptr, ind, val)
+    system = csr_from_arrays(val, ind, ptr, m)
     u, v = parts.u0[:n], parts.u0[n:]
     j_u0 = np.concatenate([jxx * u + jxy * v, jxy * u + jyy * v])
     rhs = parts.u0 / dt + np.concatenate([a0[:, 0], a0[:, 1]]) - (parts.a_u0 + j_u0)

@@ -227,8 +227,24 @@ def reference_jacobian(problem: StepProblem, zeta: np.ndarray, eta: np.ndarray
     return VelocityJacobian(a_mat.tocsr())
 
 
+class JacobianWorkspace:
+    """Scratch buffers of :func:`compiled_jacobian`, kept from one step to the next.
+
+    The compiled assembly gathers the rows' 2 x 2 blocks in a buffer (tens of
+    MB on a compacted 3600-parcel jam) before writing the CSR arrays; fresh
+    memory costs a page fault per page at its first touch, so an integrator
+    keeps one workspace (it grows when a step needs more). The matrix returned
+    does not use it.
+    """
+
+    def __init__(self) -> None:
+        self.columns = np.zeros(0, dtype=np.int64)
+        self.values = np.zeros((0, 4))
+
+
 def compiled_jacobian(problem: StepProblem, zeta: np.ndarray, eta: np.ndarray,
-                      skip: np.ndarray | None = None) -> VelocityJacobian:
+                      skip: np.ndarray | None = None,
+                      workspace: JacobianWorkspace | None = None) -> VelocityJacobian:
     """``A + Z`` assembled from the pair list by the compiled kernels (one pass per stage).
 
     Parameters
@@ -240,6 +256,8 @@ def compiled_jacobian(problem: StepProblem, zeta: np.ndarray, eta: np.ndarray,
     skip : ndarray of bool, shape (n,), optional
         Parcels to leave out, as rows and as columns (the held parcels of the
         implicit step); default none.
+    workspace : JacobianWorkspace, optional
+        Scratch buffers to reuse (default: fresh ones).
 
     Returns
     -------
@@ -252,8 +270,9 @@ def compiled_jacobian(problem: StepProblem, zeta: np.ndarray, eta: np.ndarray,
     skip_mask = np.zeros(n, dtype=np.bool_) if skip is None else np.asarray(skip, dtype=np.bool_)
     if skip_mask.shape != (n,):
         raise ValueError(f"skip must have shape ({n},), got {skip_mask.shape}")
-    indptr, indices, data, diagonal = kernel.jacobian_csr(
-        *_kernel_arguments(problem, zeta, eta), skip_mask)
+    work = workspace if workspace is not None else JacobianWorkspace()
+    indptr, indices, data, diagonal, work.columns, work.values = kernel.jacobian_csr(
+        *_kernel_arguments(problem, zeta, eta), skip_mask, work.columns, work.values)
     matrix = csr_from_arrays(data, indices, indptr, 2 * n)
     return VelocityJacobian(matrix, diagonal, skip_mask if skip_mask.any() else None)
 
@@ -274,8 +293,8 @@ def csr_from_arrays(data: np.ndarray, indices: np.ndarray, indptr: np.ndarray,
     scipy.sparse.csr_matrix
     """
     if indptr[-1] < np.iinfo(np.int32).max and size < np.iinfo(np.int32).max:
-        indices = indices.astype(np.int32)
-        indptr = indptr.astype(np.int32)
+        indices = indices.astype(np.int32, copy=False)
+        indptr = indptr.astype(np.int32, copy=False)
     matrix = sp.csr_matrix((data, indices, indptr), shape=(size, size))
     matrix.has_sorted_indices = True
     return matrix

@@ -22,7 +22,9 @@ CSR form straight from the pair list, in three compiled passes:
    velocity map is zero), i.e. a sum of the blocks of step 2, gathered
    in a dense accumulator (a two-hop stencil); plus the zig-zag damping of
    :func:`riverice.forces.zigzag_damping`. The rows go to a growing buffer
-   of 2 x 2 blocks, then into the CSR arrays (column indices sorted).
+   of 2 x 2 blocks, then into the CSR arrays (column indices sorted);
+   :func:`implicit_system_size` and :func:`implicit_system_fill` then give
+   the step's system on the free unknowns.
 
 Unknowns are ordered ``[u_0 .. u_{n-1}, v_0 .. v_{n-1}]`` (SI: the matrix is
 in 1/s). ``NUMBA_DISABLE_JIT=1`` runs the same code as plain Python. The
@@ -236,7 +238,7 @@ def _row_weights(k, offsets, neighbour, grad_x, grad_y, mass, density, n, src, r
 
 @njit(cache=True)
 def jacobian_csr(i, j, gx, gy, w, mass, density, n, src, refl, stress_src, stress_refl,
-                 c_bulk_plus, c_bulk_minus, c_shear, damping_rate, skip):
+                 c_bulk_plus, c_bulk_minus, c_shear, damping_rate, skip, out_col, out_val):
     """CSR arrays of the (2n, 2n) Jacobian of the internal acceleration plus the zig-zag damping.
 
     See the module docstring. ``src, refl`` map the ghosts' velocities
@@ -251,6 +253,12 @@ def jacobian_csr(i, j, gx, gy, w, mass, density, n, src, refl, stress_src, stres
     and columns) get neither rows nor columns: their rows hold only the
     diagonal block, as zeros, and no row has entries in their columns
     (the stress of a skipped parcel still enters the rows of its neighbours).
+    ``out_col`` (int64) and ``out_val`` (shape (c, 4)) are scratch buffers for
+    the rows' blocks, replaced by larger ones when too small; they are
+    returned last, for the caller to keep (a page fault per page of fresh
+    memory is a large part of the cost otherwise). The row accumulator is
+    indexed by the column parcel, so each entry is summed in the same order
+    as before (the same numbers to the bit).
     """
     offsets, neighbour, grad_x, grad_y, weight_w = real_adjacency(i, j, gx, gy, w, n)
     b_off, b_cnt, b_col, b_val = stress_blocks(
@@ -261,18 +269,22 @@ def jacobian_csr(i, j, gx, gy, w, mass, density, n, src, refl, stress_src, stres
         max_degree = max(max_degree, offsets[k + 1] - offsets[k])
     parcel = np.empty(max_degree + 1, dtype=np.int64)
     weight = np.empty((max_degree + 1, 6))
-    # the 2 x 2 blocks d(a_x, a_y)_k / d(u_s, v_s) of each row, in row order
-    capacity = max(16, 4 * b_off[n])
-    out_col = np.empty(capacity, dtype=np.int64)
-    out_val = np.empty((capacity, 4))  # ax_u, ax_v, ay_u, ay_v
+    # the 2 x 2 blocks d(a_x, a_y)_k / d(u_s, v_s) of each row, in row order, in the
+    # caller's buffers (out_col, out_val; grown here if too small, and returned)
+    capacity = out_col.shape[0]
+    if capacity < 4 * b_off[n] or out_val.shape[0] != capacity:
+        capacity = max(16, 4 * b_off[n])
+        out_col = np.empty(capacity, dtype=np.int64)
+        out_val = np.empty((capacity, 4))  # ax_u, ax_v, ay_u, ay_v
     row_start = np.zeros(n + 1, dtype=np.int64)
+    # accumulator indexed by the column parcel; mark[s] == k: s is a column of row k
     acc = np.zeros((n, 4))
-    slot = np.full(n, -1, dtype=np.int64)
+    mark = np.full(n, -1, dtype=np.int64)
     columns = np.empty(n, dtype=np.int64)
     for k in range(n):
         used = 1
         columns[0] = k
-        slot[k] = 0
+        mark[k] = k
         used_p = 0
         if not skip[k]:
             used_p = _row_weights(k, offsets, neighbour, grad_x, grad_y, mass, density, n,
@@ -285,46 +297,42 @@ def jacobian_csr(i, j, gx, gy, w, mass, density, n, src, refl, stress_src, stres
             vxx = weight[e, 3]
             vyy = weight[e, 4]
             vxy = weight[e, 5]
-            for b in range(b_off[q], b_off[q] + b_cnt[q]):
+            # the first block of q is q itself, the only one that can be a skipped column
+            first = b_off[q] + 1 if skip[q] else b_off[q]
+            for b in range(first, b_off[q] + b_cnt[q]):
                 s = b_col[b]
-                if skip[s]:
-                    continue
-                t = slot[s]
-                if t < 0:
-                    t = used
-                    slot[s] = t
-                    columns[t] = s
+                if mark[s] != k:
+                    mark[s] = k
+                    columns[used] = s
                     used += 1
                 qxx = b_val[b, 0]
                 qyy = b_val[b, 2]
                 qxy = b_val[b, 4]
-                acc[t, 0] += wxx * qxx + wyy * qyy + wxy * qxy
-                acc[t, 2] += vxx * qxx + vyy * qyy + vxy * qxy
+                acc[s, 0] += wxx * qxx + wyy * qyy + wxy * qxy
+                acc[s, 2] += vxx * qxx + vyy * qyy + vxy * qxy
                 qxx = b_val[b, 1]
                 qyy = b_val[b, 3]
                 qxy = b_val[b, 5]
-                acc[t, 1] += wxx * qxx + wyy * qyy + wxy * qxy
-                acc[t, 3] += vxx * qxx + vyy * qyy + vxy * qxy
+                acc[s, 1] += wxx * qxx + wyy * qyy + wxy * qxy
+                acc[s, 3] += vxx * qxx + vyy * qyy + vxy * qxy
         if damping_rate != 0.0 and not skip[k]:
             # the neighbours' columns are already among the stress columns of row k
             inv_m = damping_rate / density[k]
             for e in range(offsets[k], offsets[k + 1]):
                 c = mass[neighbour[e]] * weight_w[e] * inv_m
-                acc[0, 0] -= c  # -u_k
-                acc[0, 3] -= c  # -v_k
+                acc[k, 0] -= c  # -u_k
+                acc[k, 3] -= c  # -v_k
                 s, a00, a01, a10, a11 = _source_map(neighbour[e], n, src, refl)
                 if skip[s] or (a00 == 0.0 and a01 == 0.0 and a10 == 0.0 and a11 == 0.0):
                     continue
-                t = slot[s]
-                if t < 0:
-                    t = used
-                    slot[s] = t
-                    columns[t] = s
+                if mark[s] != k:
+                    mark[s] = k
+                    columns[used] = s
                     used += 1
-                acc[t, 0] += c * a00
-                acc[t, 1] += c * a01
-                acc[t, 2] += c * a10
-                acc[t, 3] += c * a11
+                acc[s, 0] += c * a00
+                acc[s, 1] += c * a01
+                acc[s, 2] += c * a10
+                acc[s, 3] += c * a11
         start = row_start[k]
         if start + used > capacity:
             capacity = max(2 * capacity, start + used)
@@ -334,15 +342,14 @@ def jacobian_csr(i, j, gx, gy, w, mass, density, n, src, refl, stress_src, stres
             grown_val[:start] = out_val[:start]
             out_col = grown_col
             out_val = grown_val
-        ordered = np.sort(columns[:used])
+        ordered = columns[:used]
+        ordered.sort()
         for r in range(used):
             s = ordered[r]
-            t = slot[s]
             out_col[start + r] = s
             for c in range(4):
-                out_val[start + r, c] = acc[t, c]
-                acc[t, c] = 0.0
-            slot[s] = -1
+                out_val[start + r, c] = acc[s, c]
+                acc[s, c] = 0.0
         row_start[k + 1] = start + used
     total = row_start[n]
     # row k (a_x) and row n + k (a_y) each hold 2 entries per block column
@@ -374,7 +381,7 @@ def jacobian_csr(i, j, gx, gy, w, mass, density, n, src, refl, stress_src, stres
                 diagonal[k, 1] = row_x + used + r
                 diagonal[k, 2] = row_y + r
                 diagonal[k, 3] = row_y + used + r
-    return indptr, indices, data, diagonal
+    return indptr, indices, data, diagonal, out_col, out_val
 
 
 @njit(cache=True)
@@ -472,49 +479,68 @@ def jacobian_times(i, j, gx, gy, w, mass, density, n, src, refl, stress_src, str
 
 
 @njit(cache=True)
-def implicit_system(indptr, indices, data, diagonal, n, inv_dt, jxx, jxy, jyy, free):
-    """CSR arrays of ``(I / dt - A - J)`` restricted to the free unknowns.
+def implicit_system_size(indptr, indices, n, free):
+    """Rows and stored entries of :func:`implicit_system_fill`'s system (free rows and columns)."""
+    m = 0
+    nnz = 0
+    for r in range(2 * n):
+        if free[r]:
+            m += 1
+            for e in range(indptr[r], indptr[r + 1]):
+                if free[indices[e]]:
+                    nnz += 1
+    return m, nnz
+
+
+@njit(cache=True)
+def implicit_system_fill(indptr, indices, data, diagonal, n, inv_dt, jxx, jxy, jyy, free,
+                         out_ptr, out_idx, out_val):
+    """CSR arrays of ``(I / dt - A - J)`` restricted to the free unknowns, into the out arrays.
 
     ``A`` from :func:`jacobian_csr` (with its ``diagonal`` positions), ``J``
     the drag Jacobian (per parcel: jxx on (k, k), jxy on (k, n + k) and
     (n + k, k), jyy on (n + k, n + k); 1/s), ``free`` (length 2n) the
     unknowns that are solved for; the others are held at zero and dropped,
     as rows and as columns. Column order is kept (the renumbering is monotone).
+    ``out_ptr``, ``out_idx``, ``out_val`` have the sizes of
+    :func:`implicit_system_size` (plus one for the pointers); the index arrays
+    may be 32-bit.
     """
     n2 = 2 * n
-    extra = np.zeros(data.shape[0])
-    for k in range(n):
-        extra[diagonal[k, 0]] += inv_dt - jxx[k]
-        extra[diagonal[k, 1]] -= jxy[k]
-        extra[diagonal[k, 2]] -= jxy[k]
-        extra[diagonal[k, 3]] += inv_dt - jyy[k]
     new_index = np.full(n2, -1, dtype=np.int64)
     m = 0
     for c in range(n2):
         if free[c]:
             new_index[c] = m
             m += 1
-    nnz = 0
-    for r in range(n2):
-        if free[r]:
-            for e in range(indptr[r], indptr[r + 1]):
-                if free[indices[e]]:
-                    nnz += 1
-    out_ptr = np.empty(m + 1, dtype=np.int64)
-    out_idx = np.empty(nnz, dtype=np.int64)
-    out_val = np.empty(nnz)
     out_ptr[0] = 0
     row = 0
     pos = 0
     for r in range(n2):
         if not free[r]:
             continue
+        # the row's two diagonal-block entries and what the step adds to them
+        k = r if r < n else r - n
+        if r < n:
+            d_a = diagonal[k, 0]
+            add_a = inv_dt - jxx[k]
+            d_b = diagonal[k, 1]
+            add_b = 0.0 - jxy[k]
+        else:
+            d_a = diagonal[k, 2]
+            add_a = 0.0 - jxy[k]
+            d_b = diagonal[k, 3]
+            add_b = inv_dt - jyy[k]
         for e in range(indptr[r], indptr[r + 1]):
             c = indices[e]
             if free[c]:
                 out_idx[pos] = new_index[c]
-                out_val[pos] = extra[e] - data[e]
+                extra = 0.0
+                if e == d_a:
+                    extra = add_a
+                elif e == d_b:
+                    extra = add_b
+                out_val[pos] = extra - data[e]
                 pos += 1
         row += 1
         out_ptr[row] = pos
-    return out_ptr, out_idx, out_val
