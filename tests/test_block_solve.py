@@ -172,7 +172,7 @@ def test_blas_threads_is_checked_and_limits_the_block_solve():
     seen = []
     import riverice.integrators.block_solve as module
 
-    original = module.BlockTridiagonalLU.factor.__func__
+    original = module.BlockBandedLU.factor.__func__
 
     def spy(cls, *args, **kwargs):
         seen.append({i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"})
@@ -181,9 +181,92 @@ def test_blas_threads_is_checked_and_limits_the_block_solve():
     problem = random_problem(0)
     integ = LeapfrogImplicit(solver="block-tridiagonal")
     try:
-        module.BlockTridiagonalLU.factor = classmethod(spy)
+        module.BlockBandedLU.factor = classmethod(spy)
         integ.new_velocity(problem, integ.time_step(problem))
     finally:
-        module.BlockTridiagonalLU.factor = classmethod(original)
+        module.BlockBandedLU.factor = classmethod(original)
     assert seen == [{1}]
     assert LeapfrogImplicit(blas_threads=None).blas_threads is None
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_banded_lu_of_a_tridiagonal_partition_is_the_tridiagonal_lu(seed):
+    """Depth 1: the same operations in the same order as BlockTridiagonalLU (same numbers)."""
+    a, pos, b = strip_system(seed)
+    parcel, comp = unknowns(pos.shape[0])
+    perm, starts, _, _ = bs.strip_order(a, pos, parcel, comp)
+    np.testing.assert_array_equal(bs.band_partition(a, perm, 1), starts)
+    banded = bs.BlockBandedLU.factor(a, perm, starts)
+    assert np.all(banded.last == np.minimum(np.arange(starts.size - 1) + 1, starts.size - 2))
+    np.testing.assert_array_equal(banded.solve(b), bs.BlockTridiagonalLU.factor(
+        a, perm, starts).solve(b))
+
+
+@pytest.mark.parametrize("depth", [2, 3, 5])
+@pytest.mark.parametrize("seed", [0, 2])
+def test_banded_lu_equals_superlu(seed, depth):
+    a, pos, b = strip_system(seed)
+    parcel, comp = unknowns(pos.shape[0])
+    perm, starts, work, _ = bs.strip_order(a, pos, parcel, comp, depth=depth)
+    lu = bs.BlockBandedLU.factor(a, perm, starts)
+    # tiles about 1/depth of the coupling range: each couples with up to `depth` tiles ahead
+    ahead = lu.last - np.arange(lu.last.size)
+    assert ahead.max() == depth and starts.size > 3 * depth
+    assert work < bs.band_work(*_tridiagonal(a, perm))
+    ref = spla.spsolve(a.tocsc(), b)
+    x = lu.solve(b)
+    np.testing.assert_allclose(x, ref, rtol=0, atol=1e-11 * np.abs(ref).max())
+    assert np.linalg.norm(a @ x - b) < 1e-11 * np.linalg.norm(b)
+
+
+def _tridiagonal(a, perm):
+    starts = bs.block_partition(a, perm)
+    return starts, bs.band_extent(bs._reach(a, perm, "numba"), starts)
+
+
+@pytest.mark.parametrize("seed", [0, 2])
+def test_banded_kernels_equal_their_references(seed):
+    a, pos, _ = strip_system(seed)
+    parcel, comp = unknowns(pos.shape[0])
+    perm = bs.unknown_permutation(bs.principal_axis_order(pos), parcel, comp, pos.shape[0])
+    np.testing.assert_array_equal(bs._reach(a, perm, "numba"), bs._reach(a, perm, "numpy"))
+    starts = bs.band_partition(a, perm, 3, "numba")
+    np.testing.assert_array_equal(starts, bs.band_partition(a, perm, 3, "numpy"))
+    last = bs.band_extent(bs._reach(a, perm, "numba"), starts)
+    compiled = bs.dense_band(a, perm, starts, last, "numba")
+    reference = bs.dense_band(a, perm, starts, last, "numpy")
+    for got, want in zip(compiled, reference, strict=True):
+        assert len(got) == len(want)
+        for g, w in zip(got, want, strict=True):
+            np.testing.assert_array_equal(g, w)
+    # the upper panels are Fortran-ordered (the LAPACK solves work in place)
+    assert all(u.flags.f_contiguous for u in compiled[1])
+    total = sum(np.abs(blk).sum() for part in compiled for blk in part)
+    assert total == pytest.approx(np.abs(a.data).sum(), rel=1e-12)
+
+
+def test_band_partition_refuses_a_bad_depth_and_bad_tiles():
+    a, pos, _ = strip_system(3)
+    parcel, comp = unknowns(pos.shape[0])
+    perm = bs.unknown_permutation(bs.principal_axis_order(pos), parcel, comp, pos.shape[0])
+    for depth in (0, 1.5, True):
+        with pytest.raises(ValueError, match="depth"):
+            bs.band_partition(a, perm, depth)
+    starts = bs.band_partition(a, perm, 3)
+    last = bs.band_extent(bs._reach(a, perm, "numba"), starts)
+    for backend in ("numba", "numpy"):
+        with pytest.raises(ValueError, match="outside the block-banded pattern"):
+            bs.dense_band(a, perm, starts, np.maximum(last - 1, np.arange(last.size)), backend)
+    with pytest.raises(ValueError, match="block_depth"):
+        LeapfrogImplicit(block_depth=0)
+
+
+@pytest.mark.parametrize("depth", [1, 4])
+def test_implicit_step_with_banded_tiles_equals_superlu(depth):
+    problem = random_problem(4)
+    block = LeapfrogImplicit(courant=0.3, solver="block-tridiagonal", block_depth=depth)
+    superlu = LeapfrogImplicit(courant=0.3, solver="superlu")
+    v_b = block.new_velocity(problem, block.time_step(problem))
+    v_s = superlu.new_velocity(problem, superlu.time_step(problem))
+    assert block.last_solve["depth"] == depth and block.last_solve["blocks"] >= 2
+    np.testing.assert_allclose(v_b, v_s, rtol=0, atol=1e-11 * np.abs(v_s).max())

@@ -84,6 +84,11 @@ SOLVERS = ("auto", "block-tridiagonal", "superlu")
 #: 2.1 ms against 1.2-1.3 ms per solve; 1796 unknowns of a packed 900-parcel jam,
 #: 0.13 s against 0.39 s).
 AUTO_BLOCK_UNKNOWNS = 1000
+#: Tiles per coupling range of the block solve
+#: (:func:`~riverice.integrators.block_solve.band_partition`; 1: block tridiagonal). On the
+#: 4x Fig. 3 jam at step 2200 (6940 unknowns) depth 4 took 0.79 s CPU to factor and solve
+#: against 0.90 s for the block-tridiagonal LU (benchmarks/README.md).
+DEFAULT_BLOCK_DEPTH = 4
 #: Largest memory (bytes) of the dense blocks that ``solver="auto"`` accepts; a
 #: system whose blocks would need more (a field wide against the kernel, with
 #: no long axis) goes to SuperLU.
@@ -272,7 +277,7 @@ class LeapfrogImplicit(Integrator):
     def __init__(self, courant: float = 1.0, max_time_step: float = 60.0,
                  max_growth: float = 1.5, stabilise_critical: bool = False,
                  assembly: str = "auto", solver: str = "auto",
-                 blas_threads: int | None = 1) -> None:
+                 blas_threads: int | None = 1, block_depth: int = DEFAULT_BLOCK_DEPTH) -> None:
         from riverice.validation import check_choice
 
         super().__init__(courant, max_time_step, max_growth)
@@ -285,6 +290,10 @@ class LeapfrogImplicit(Integrator):
             raise ValueError(f"blas_threads = {blas_threads!r}; must be a positive integer or "
                              "None (the BLAS library's own setting)")
         self.blas_threads = None if blas_threads is None else int(blas_threads)
+        if (isinstance(block_depth, bool) or not isinstance(block_depth, int | np.integer)
+                or block_depth < 1):
+            raise ValueError(f"block_depth = {block_depth!r}; must be a positive integer")
+        self.block_depth = int(block_depth)
         self._stick_memory: dict = {}  # contact -> stuck at the last step (a first guess only)
         #: The last solve: ``solver`` and, for the block solve, its ``blocks``,
         #: ``largest`` block, estimated ``work`` (flop) and ``order``.
@@ -429,20 +438,22 @@ class LeapfrogImplicit(Integrator):
         backend = "numba" if getattr(g, "backend", "numpy") == "numba" else "numpy"
         perm, starts, work, order = block_solve.strip_order(
             matrix, problem.parcels.position, parcel, component, pairs=parcel_pairs(problem),
-            backend=backend)
-        sizes = np.diff(starts)
-        memory = 8.0 * (np.sum(sizes.astype(np.float64) ** 2)
-                        + 2.0 * np.sum(sizes[:-1].astype(np.float64) * sizes[1:]))
+            backend=backend, depth=self.block_depth)
+        last = block_solve.band_extent(block_solve._reach(matrix, perm, backend), starts)
+        sizes = np.diff(starts).astype(np.float64)
+        widths = (starts[last + 1] - starts[1:]).astype(np.float64)
+        memory = 8.0 * (np.sum(sizes ** 2) + 2.0 * np.sum(sizes * widths))
         if self.solver == "auto" and memory > AUTO_BLOCK_MEMORY:
             self.last_solve = dict(solver="superlu", block_memory=float(memory))
             return spla.spsolve(system, rhs)
         self.last_solve = dict(solver="block-tridiagonal", blocks=int(sizes.size),
-                               largest=int(sizes.max(initial=0)), work=work, order=order)
+                               largest=int(sizes.max(initial=0)), work=work, order=order,
+                               depth=self.block_depth)
         if self._workspace is None:
             self._workspace = block_solve.BlockWorkspace()
         with _blas_threads(self.blas_threads):
-            lu = block_solve.BlockTridiagonalLU.factor(matrix, perm, starts, backend,
-                                                       self._workspace)
+            lu = block_solve.BlockBandedLU.factor(matrix, perm, starts, backend,
+                                                  self._workspace, last=last)
             return lu.solve(rhs)
 
 
