@@ -221,7 +221,7 @@ def test_banded_lu_equals_superlu(seed, depth):
 
 def _tridiagonal(a, perm):
     starts = bs.block_partition(a, perm)
-    return starts, bs.band_extent(bs._reach(a, perm, "numba"), starts)
+    return starts, bs.band_extent(bs.coupling_reach(a, perm, "numba"), starts)
 
 
 @pytest.mark.parametrize("seed", [0, 2])
@@ -229,10 +229,11 @@ def test_banded_kernels_equal_their_references(seed):
     a, pos, _ = strip_system(seed)
     parcel, comp = unknowns(pos.shape[0])
     perm = bs.unknown_permutation(bs.principal_axis_order(pos), parcel, comp, pos.shape[0])
-    np.testing.assert_array_equal(bs._reach(a, perm, "numba"), bs._reach(a, perm, "numpy"))
+    np.testing.assert_array_equal(bs.coupling_reach(a, perm, "numba"),
+                                  bs.coupling_reach(a, perm, "numpy"))
     starts = bs.band_partition(a, perm, 3, "numba")
     np.testing.assert_array_equal(starts, bs.band_partition(a, perm, 3, "numpy"))
-    last = bs.band_extent(bs._reach(a, perm, "numba"), starts)
+    last = bs.band_extent(bs.coupling_reach(a, perm, "numba"), starts)
     compiled = bs.dense_band(a, perm, starts, last, "numba")
     reference = bs.dense_band(a, perm, starts, last, "numpy")
     for got, want in zip(compiled, reference, strict=True):
@@ -253,7 +254,7 @@ def test_band_partition_refuses_a_bad_depth_and_bad_tiles():
         with pytest.raises(ValueError, match="depth"):
             bs.band_partition(a, perm, depth)
     starts = bs.band_partition(a, perm, 3)
-    last = bs.band_extent(bs._reach(a, perm, "numba"), starts)
+    last = bs.band_extent(bs.coupling_reach(a, perm, "numba"), starts)
     for backend in ("numba", "numpy"):
         with pytest.raises(ValueError, match="outside the block-banded pattern"):
             bs.dense_band(a, perm, starts, np.maximum(last - 1, np.arange(last.size)), backend)

@@ -30,15 +30,22 @@ negative semi-definite, entering with a minus sign); a singular block raises
 ``numpy.linalg.LinAlgError`` (scipy's ``LinAlgError``), as a singular system
 does for SuperLU.
 
+Tiles narrower than the coupling range (:func:`band_partition`, ``depth`` p):
+each tile then couples with up to p tiles on either side, and
+:class:`BlockBandedLU` eliminates tile by tile the same way, updating the p
+tiles ahead; about ``(2/3 + 2p + 2p^2) / p^2`` instead of 14/3 times the cube
+of the range per range of unknowns (1.57x fewer operations on the 4x Fig. 3
+jam at p = 4), in more and smaller BLAS calls (benchmarks/README.md).
+
 Numbering: the parcels are sorted along the principal axis of their positions
 (a straight channel: along it) or by reverse Cuthill-McKee on the system's
 pattern (a winding reach); of the two, the one with the smaller estimated
 work ``sum 14/3 s_k^3`` over the block sizes ``s_k`` is used.
 
 The compiled kernels (:mod:`riverice.integrators._compiled_blocks`) find
-the blocks and copy them out of the CSR arrays; :func:`block_partition` and
-:func:`dense_blocks` with ``backend="numpy"`` are their plain references
-(same numbers, tested).
+the blocks and copy them out of the CSR arrays; :func:`block_partition`,
+:func:`coupling_reach`, :func:`dense_blocks` and :func:`dense_band` with
+``backend="numpy"`` are their plain references (same numbers, tested).
 """
 
 from __future__ import annotations
@@ -418,9 +425,9 @@ def strip_order(matrix: sp.csr_matrix, position: np.ndarray, parcel: np.ndarray,
             best = (perm, starts, work, name)
     if depth != 1 and best[0].size:
         perm = best[0]
-        starts = band_partition(matrix, perm, depth, backend)
-        best = (perm, starts, band_work(starts, band_extent(_reach(matrix, perm, backend),
-                                                            starts)), best[3])
+        reach = coupling_reach(matrix, perm, backend)
+        starts = band_partition(matrix, perm, depth, backend, reach=reach)
+        best = (perm, starts, band_work(starts, band_extent(reach, starts)), best[3])
     return best
 
 
@@ -445,8 +452,24 @@ def parcel_rcm(i: np.ndarray, j: np.ndarray, n: int) -> np.ndarray:
     return np.asarray(reverse_cuthill_mckee(graph, symmetric_mode=True), dtype=np.int64)
 
 
-def _reach(matrix: sp.csr_matrix, perm: np.ndarray, backend: str) -> np.ndarray:
-    """``reach[i]``: largest new index coupled to any new index ``<= i`` (pattern symmetrised)."""
+def coupling_reach(matrix: sp.csr_matrix, perm: np.ndarray, backend: str = "numba"
+                   ) -> np.ndarray:
+    """``reach[i]``: the largest new index coupled to any new index ``<= i``.
+
+    Parameters
+    ----------
+    matrix : scipy.sparse.csr_matrix, (m, m)
+        The system (its pattern is symmetrised: row or column).
+    perm : ndarray of int, (m,)
+        New order of the unknowns.
+    backend : {"numba", "numpy"}
+        Compiled kernel or the plain reference.
+
+    Returns
+    -------
+    ndarray of int, (m,)
+        Non-decreasing.
+    """
     m = matrix.shape[0]
     inverse = np.empty(m, dtype=np.int64)
     inverse[np.asarray(perm, dtype=np.int64)] = np.arange(m)
@@ -500,7 +523,7 @@ def band_work(starts: np.ndarray, last: np.ndarray) -> float:
 
 
 def band_partition(matrix: sp.csr_matrix, perm: np.ndarray, depth: int = 1,
-                   backend: str = "numba") -> np.ndarray:
+                   backend: str = "numba", reach: np.ndarray | None = None) -> np.ndarray:
     """Tile boundaries that make ``matrix[perm][:, perm]`` block banded, ``depth`` tiles wide.
 
     ``depth = 1`` is :func:`block_partition` (block tridiagonal). For
@@ -523,6 +546,8 @@ def band_partition(matrix: sp.csr_matrix, perm: np.ndarray, depth: int = 1,
         Tiles per coupling range, >= 1.
     backend : {"numba", "numpy"}
         For the reach.
+    reach : ndarray of int, (m,), optional
+        The reach of the matrix in this order, if already known (``depth`` > 1).
 
     Returns
     -------
@@ -539,7 +564,8 @@ def band_partition(matrix: sp.csr_matrix, perm: np.ndarray, depth: int = 1,
     m = matrix.shape[0]
     if m == 0:
         return np.zeros(1, dtype=np.int64)
-    reach = _reach(matrix, perm, backend)
+    if reach is None:
+        reach = coupling_reach(matrix, perm, backend)
     best, best_work = None, np.inf
     for frac in (1.0, 0.75, 0.5, 0.25):
         first = min(m, max(1, int(frac * (int(reach[0]) + 1))))
@@ -710,7 +736,7 @@ class BlockBandedLU:
         """
         starts = np.asarray(starts, dtype=np.int64)
         if last is None:
-            last = band_extent(_reach(matrix, perm, backend), starts)
+            last = band_extent(coupling_reach(matrix, perm, backend), starts)
         last = np.asarray(last, dtype=np.int64)
         diag, upper, lower = dense_band(matrix, perm, starts, last, backend, workspace)
         st = starts

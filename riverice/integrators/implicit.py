@@ -16,10 +16,10 @@ zig-zag damping and ``J`` that of the drag (Newton). For a linear-viscous law
 the stress part is exact backward Euler; for the viscous-plastic law it is one
 Picard iteration per step. Parcels in the critical state (eq. 50) have a
 rate-independent stress and zero viscosity; stopped parcels are held at
-V = 0. The sparse system (2n unknowns) is solved directly: by block-tridiagonal
+V = 0. The sparse system (2n unknowns) is solved directly: by block-banded
 dense LU with the parcels numbered along the channel
-(:mod:`riverice.integrators.block_solve`; the default for 1000 unknowns and
-more), or by SuperLU (``solver="superlu"``, the reference; the default for
+(:mod:`riverice.integrators.block_solve`, tiles of 1/``block_depth`` of the
+coupling range; the default for 1000 unknowns and more), or by SuperLU (``solver="superlu"``, the reference; the default for
 smaller systems). Both are exact solves of the same system (same answer to
 round-off, tested). On a compacted jam the system couples each parcel with
 every parcel within two kernel windows (hundreds to a thousand entries per
@@ -269,6 +269,16 @@ class LeapfrogImplicit(Integrator):
         system exactly; their answers differ by round-off (tested). With wall
         contacts (stick-slip friction) the bordered systems of
         :func:`solve_stick_slip` are always solved by SuperLU.
+    blas_threads : int or None
+        Threads of the BLAS library during the block solve (default 1;
+        None: the library's own setting).
+    block_depth : int
+        The block solve's tiles per coupling range
+        (:func:`~riverice.integrators.block_solve.band_partition`):
+        1 is the block-tridiagonal form; the default
+        :data:`DEFAULT_BLOCK_DEPTH` (4) takes fewer operations in smaller
+        BLAS calls (:class:`~riverice.integrators.block_solve.BlockBandedLU`).
+        The same system is solved; answers differ by round-off.
     """
 
     #: Solves the Coulomb stick-slip of wall contacts (:func:`solve_stick_slip`).
@@ -438,8 +448,13 @@ class LeapfrogImplicit(Integrator):
         backend = "numba" if getattr(g, "backend", "numpy") == "numba" else "numpy"
         perm, starts, work, order = block_solve.strip_order(
             matrix, problem.parcels.position, parcel, component, pairs=parcel_pairs(problem),
-            backend=backend, depth=self.block_depth)
-        last = block_solve.band_extent(block_solve._reach(matrix, perm, backend), starts)
+            backend=backend)
+        reach = block_solve.coupling_reach(matrix, perm, backend)
+        if self.block_depth > 1:
+            starts = block_solve.band_partition(matrix, perm, self.block_depth, backend,
+                                                reach=reach)
+        last = block_solve.band_extent(reach, starts)
+        work = block_solve.band_work(starts, last)
         sizes = np.diff(starts).astype(np.float64)
         widths = (starts[last + 1] - starts[1:]).astype(np.float64)
         memory = 8.0 * (np.sum(sizes ** 2) + 2.0 * np.sum(sizes * widths))
