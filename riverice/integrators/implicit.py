@@ -16,21 +16,22 @@ zig-zag damping and ``J`` that of the drag (Newton). For a linear-viscous law
 the stress part is exact backward Euler; for the viscous-plastic law it is one
 Picard iteration per step. Parcels in the critical state (eq. 50) have a
 rate-independent stress and zero viscosity; stopped parcels are held at
-V = 0. The sparse system (2n unknowns) is solved directly: by block-banded
-dense LU with the parcels numbered along the channel
+V = 0. The sparse system (2n unknowns) is solved directly: by block-banded dense
+LU with the parcels numbered along the channel
 (:mod:`riverice.integrators.block_solve`, tiles of 1/``block_depth`` of the
-coupling range; the default for 1000 unknowns and more), or by SuperLU (``solver="superlu"``, the reference; the default for
-smaller systems). Both are exact solves of the same system (same answer to
-round-off, tested). On a compacted jam the system couples each parcel with
-every parcel within two kernel windows (hundreds to a thousand entries per
-row) and SuperLU's factors are nearly dense; the block solve does the same
-elimination with level-3 BLAS (benchmarks/bench_implicit_solve.py; measured
-in benchmarks/README.md). Iterative solves were measured and not kept: the
-system is not symmetric (the zig-zag damping, the images held off the boom),
-and Krylov methods needed 160-520 iterations with a Jacobi preconditioner,
-80-160 with smoothed-aggregation or classical AMG (pyamg), 70-290 with
-block-Jacobi on 50-150 m cells (relative residual 1e-8), each iteration
-costing a 4-12 ms product, where the block solve takes 0.13-2 s in all.
+coupling range; the default for 1000 unknowns and more), or by SuperLU
+(``solver="superlu"``, the reference; the default for smaller systems). Both are
+exact solves of the same system (same answer to round-off, tested). On a
+compacted jam the system couples each parcel with every parcel within two kernel
+windows (hundreds to a thousand entries per row) and SuperLU's factors are
+nearly dense; the block solve does the same elimination with level-3 BLAS
+(benchmarks/bench_implicit_solve.py; measured in benchmarks/README.md).
+Iterative solves were measured and not kept: the system is not symmetric (the
+zig-zag damping, the images held off the boom), and Krylov methods needed
+160-520 iterations with a Jacobi preconditioner, 80-160 with
+smoothed-aggregation or classical AMG (pyamg), 70-290 with block-Jacobi on
+50-150 m cells (relative residual 1e-8), each iteration costing a 4-12 ms
+product, where the block solve takes 0.13-2 s in all.
 
 The linearisation is built once per step (shared by :meth:`LeapfrogImplicit.time_step`
 and :meth:`LeapfrogImplicit.new_velocity`). By default ``A + Z`` is assembled in
