@@ -306,8 +306,9 @@ class LeapfrogImplicit(Integrator):
             raise ValueError(f"block_depth = {block_depth!r}; must be a positive integer")
         self.block_depth = int(block_depth)
         self._stick_memory: dict = {}  # contact -> stuck at the last step (a first guess only)
-        #: The last solve: ``solver`` and, for the block solve, its ``blocks``,
-        #: ``largest`` block, estimated ``work`` (flop) and ``order``.
+        #: The last solve: ``solver`` and, for the block solve, its ``blocks``
+        #: (tiles), ``largest`` tile, estimated ``work`` (flop, ``band_work``),
+        #: ``order`` and ``depth``.
         self.last_solve: dict = {}
         self._workspace = None  # the block solve's buffers, kept between steps
         self._jacobian_workspace = None  # the compiled assembly's scratch buffers
