@@ -456,3 +456,27 @@ def test_explicit_time_step_resolves_the_rest_state_shear_viscosity():
                               p.smoothing_length, 0.1)
     assert np.isfinite(limit) and limit < 1e-3
     assert sim.integrator.time_step(problem) <= limit * (1 + 1e-12)
+
+
+def test_force_balance_of_the_fig4_case_measures_the_unbalanced_drag():
+    """An isolated parcel at rest in a current carries its whole drag unbalanced (1); one
+    drifting with the water carries none (0)."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+    from verification.fig4_bank_friction import force_balance
+
+    def lone(velocity):
+        channel = Channel.straight(2000.0, 500.0)
+        p = lattice_parcels(975.0, 1025.0, 225.0, 275.0, 50.0, 0.2, 0.6)
+        p.velocity[:] = velocity
+        law = ViscousPlasticLaw(stoppage="pariset-hausser", release="never", delta_min=1e-7)
+        return Simulation(p, channel, law=law, boundary=ImageBoundary(stick_slip=True),
+                          hydrodynamics=UniformCurrent((0.6, 0.0)))
+
+    at_rest = force_balance(lone((0.0, 0.0)), 900.0, 200.0, 50.0)
+    assert at_rest["residual_rms"] == pytest.approx(1.0)
+    assert at_rest["unbalanced_drag_share"] == pytest.approx(1.0)
+    drifting = force_balance(lone((0.6, 0.0)), 900.0, 200.0, 50.0)
+    assert drifting["residual_rms"] == pytest.approx(0.0, abs=1e-12)

@@ -1083,8 +1083,10 @@ With bank friction ($\tan\phi_B = 1.04$ in eq. 40) they are those of
 `fig4_bank_friction`: Coulomb stick-slip at the banks (`stick_slip=True`: static
 friction up to $F_N \tan\phi_B$ can hold ice at rest), a stoppage that freezes
 $-P$ along the drag and $-K P$ across it (`stoppage="pariset-hausser"`,
-$K = 1 - \sin\phi$) so the frozen ice still carries the shear that takes the drag to the
-banks, zig-zag damping $\tau = 60$ s and the paper's window.
+$K = 1 - \sin\phi$) with a viscous shear resistance, so that the creeping ice carries
+the shear that takes the drag to the banks; here with zig-zag damping $\tau = 60$ s and
+the paper's window, which keep this small run quick (the verification case itself uses
+the Fig. 3 case's $\tau = 20$ s, $6l \times 6l$ window and Courant number 0.3).
 """
     ),
     code(
@@ -1263,7 +1265,9 @@ How to read this (the numbers above come from this run of the code, whatever the
   freezes $-P\,\mathbf I$ carries none: the interior slides past the bank rows and the
   jam follows eq. 47, exercise 7); and friction that acts only on moving ice lets a
   jam at rest creep until the boom takes the whole load, so the banks need static
-  (stick-slip) friction.
+  (stick-slip) friction. The shear of this rest state is viscous: once the parcels
+  stop, the stoppage, not the banks, holds the interior (the case measures the force
+  residual), and the profile is the one the jam had when it stopped.
 * **Is the jam at rest?** Theory describes a jam at rest; the speed plot shows how far
   this one is from the 0.5 mm/s criterion after 2500 s. A comparison made while parcels
   still creep measures a jam that is still changing (exercise 4).

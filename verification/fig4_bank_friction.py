@@ -8,7 +8,10 @@ eq. 40 with tan(phi_B) = 1.04 on both banks (and on the boom), phi = 46 deg.
 Every physical parameter is an argument of :func:`simulate_bank_jam`.
 
 Method choices: the Fig. 3 case's (viscous-plastic law, Delta_min = 1e-7 1/s,
-zig-zag damping 60 s, smoothing-length floor l_0, implicit velocity step),
+smoothing-length floor l_0, implicit velocity step, and its numerical choices
+:data:`CASE_METHOD`: the 6l x 6l kernel window, Courant number 0.3, zig-zag
+damping 20 s; :func:`simulate_bank_jam`'s defaults keep the paper's window,
+Courant 1.0 and 60 s),
 the boundary treatment under test (default: the method of images with its
 minimum image depth 0.5 l against pitfall 4, and no simulator wall stand-off,
 so that each boundary treatment stands on its own in the comparison script),
@@ -19,7 +22,10 @@ and the stoppage ``"pariset-hausser"`` (rest state -P along the water drag,
 -K P across, K = 1 - sin(phi), with a shear resistance in that frame).
 
 Rest criterion: largest parcel speed below 0.5 mm/s (after 600 s) or
-``t_max`` (default 6 h); the notes say which.
+``t_max`` (default 6 h); the notes say which, and a metric holds the case to it.
+As stopped parcels are held at V = 0, "at rest" does not prove equilibrium:
+:func:`force_balance` reports the force residual of the final state (the Fig. 3
+case's, with the bank friction allowed up to its capacity).
 
 Measures: the jam head x_h as in Fig. 3 (mean x of the upstream-most row minus
 half the distance to the second row); the width-averaged thickness profile
@@ -65,6 +71,58 @@ to 0.7 m/s near the end of 6 h (Courant 1.0).
 Eq. 48 starts from t = 0 at the
 head (a continuum); the SPH jam cannot be thinner than t_io, so its head is
 thicker (``l2_vs_eq48_from_t_io``: eq. 48 started from t_io, a diagnostic).
+
+Held, not balanced, at rest (measured, 2026-12-17; quick geometry unless stated,
+Courant 1.0 and the paper's window where not stated). The rest state's shear
+resistance is viscous (``2 eta_c eps_dn``): it carries the drag to the banks
+while the jam creeps and vanishes when the parcels stop. The bank friction then
+carries at most what it carried during the creep: its share of the total drag
+peaks at 52 % (50-56 % of its capacity) at t = 2800-4300 s, near eq. 48's 49 %
+for this jam, and falls to 30 % at rest; the stick-slip contacts switch 0-5
+times a step (497 switches in 694 steps, all stuck at rest): no chattering.
+At rest the interior parcels are held by the stoppage, not by their stresses:
+force residual rms 0.43 of the drag load on the interior parcels, 0.00 on the
+wall contacts (their friction balances them within its capacity), the internal
+force of the body balancing half its drag (paper set: 0.77, 0.002, 0.43). Let go
+(hold removed after rest), the interior stays near rest (rms speed 0.1-0.3
+mm/s: the viscous shear takes the load again at a slow creep). Two consequences:
+
+* Not at rest (the paper set's 1.6-2.9 mm/s at 6 h, the quick jam's late rest):
+  the parcels still moving are the wall contacts, which the stoppage does not
+  hold (``stick_slip``). With the paper's 4l x 4l window the last of them are a
+  clumped pair of boom parcels (0.3 m apart, l = 25 m, 17.7 m from the boom)
+  moving apart normal to the boom at +-1.5 mm/s until a force jump of 1e-3 m/s^2
+  at the window edge throws them back at 3.6 mm/s (a relay cycle of 11 steps,
+  pitfall 7 of the Fig. 3 case); with the 6l x 6l window they are bank contacts
+  creeping towards their images at 0.5-0.6 mm/s, slowed by the viscous rest
+  shear. Parcels this close (a neighbour within 1 m: 54 of 288 in the quick jam,
+  133 of 900 in the paper-size jam with the 4l window; 6 of 288 with the 6l
+  window) move relative to each other almost unseen by the SPH sums (the
+  Gaussian's gradient vanishes at r -> 0). The quick configuration's former
+  4000 s ended while the jam was still forming (head parcels at 5 cm/s).
+* Where the profile error comes from: stopped parcels are held for good
+  (``release="never"``), and the bank friction shelters the toe, so the toe stops
+  while the jam is still growing. Paper set (6 h, 4l window, Courant 1.0): the
+  downstream fifth stopped at t = 6160 s (median) with the jam 400 m long (918 m
+  at the end) and grew only 4.5 % thicker after; it is 9 % thinner than eq. 48
+  (1.17 m against 1.32 m near the boom) and holds 69 % of the squared error
+  (L2 6.5 %). With a 10x lower stop speed the thickness near the boom at 9700 s
+  was 1.22 m instead of 1.14 m (that run was cut short). The quick jam (B = 150
+  m) is closer to t_eq and less sensitive: its toe also stopped early (at 3460 s,
+  jam 176 m of 379 m) but ends within 1 % of eq. 48 near the boom; its error is a
+  uniform 4 % excess thickness (best-fitting mu 0.26-0.27 instead of 0.29) and
+  the head (first 75 m: 18 % of the squared error, t_io floor).
+  Bank-adjacent parcels and the centre share the error in proportion to their
+  number (25 % of the squared error in a third of the parcels).
+
+Tried and not kept: a rate-independent, elastic-plastic rest shear (shear
+modulus P / 1e-3, Mohr-Coulomb cap 0.288 P, backward Euler in the implicit
+step) that would stay at rest: its plastic branch, explicit, chatters (quick:
+55 mm/s at 16000 s, L2 36 %; with the elastic tangent kept at the cap 7.3 mm/s,
+L2 8.1 %); without the hold every variant rattled at 1-20 cm/s. The standard
+leapfrog position update (``r += dt V^(n+1/2)``, neutral for an oscillation,
+instead of eq. 35's mean velocity) did not change the outcome (at rest at 6950
+s against 7390 s, L2 5.8 % against 4.8 %).
 """
 
 from __future__ import annotations
@@ -147,8 +205,8 @@ def simulate_bank_jam(
     """Run the Fig. 4 jam with the given boundary treatment and measure it (SI units).
 
     ``kernel_truncation``: half-width of the Gaussian's square window in units of l
-    (2 = the paper's 4l x 4l window, the case's setting; 3 = the Fig. 3 case's 6l x 6l
-    window; the measured sensitivity is in the expected-failure reason).
+    (2, the default = the paper's 4l x 4l window; 3 = the Fig. 3 case's 6l x 6l window,
+    which the verification case uses, :data:`CASE_METHOD`).
 
     Returns a dict of measured numbers (see module docstring) and arrays
     (final positions, thicknesses, the binned profile). ``progress``, if given,
@@ -190,13 +248,18 @@ def simulate_bank_jam(
         wall_standoff=wall_standoff,
     )
     m0 = sim.total_mass()
-    history: list[tuple[float, float]] = []
+    history: list[tuple[float, float, float]] = []
     outside_max = [0]
+    stop_time = np.full(int(parcels.ids.max()) + 1, np.nan)  # when each parcel was stopped
 
     def watch(s) -> bool:
         v = s.parcels.velocity
         vmax = float(np.hypot(v[:, 0], v[:, 1]).max())
-        history.append((s.time, vmax))
+        crit = s.parcels.critical
+        extent = x_boom - float(s.parcels.position[crit, 0].min()) if crit.any() else 0.0
+        history.append((s.time, vmax, extent))
+        new = s.parcels.stopped & np.isnan(stop_time[s.parcels.ids])
+        stop_time[s.parcels.ids[new]] = s.time
         out = int(np.sum(~s.channel.contains(s.parcels.position)))
         outside_max[0] = max(outside_max[0], out)
         if progress is not None and s.step_count % 100 == 0:
@@ -229,6 +292,8 @@ def simulate_bank_jam(
         banks=channel.banks,
         lateral_stress_ratio=law.lateral_stress_ratio if stoppage == "pariset-hausser" else None,
     )
+    res.update(force_balance(sim, res["x_head"], res["length_sim"], parcel_size))
+    res.update(_toe_stop(p, stop_time, res, parcel_size, np.asarray(history)))
     inside = channel.contains(p.position)
     res.update(
         boundary=boundary,
@@ -248,6 +313,77 @@ def simulate_bank_jam(
         history=np.asarray(history),
     )
     return res
+
+
+def force_balance(sim, x_head: float, length: float, parcel_size: float) -> dict:
+    """Static force balance of the final state, relative to the drag on a parcel at rest.
+
+    Evaluates the forces once more at the final positions and velocities (on a
+    copy of the state, as the Fig. 3 case's ``force_residual``):
+    ``a = a_internal + a_other + a_drag(V)`` (eqs. 20-21, 31-32). A parcel in
+    contact with a wall may also take bank friction (eq. 40) along the wall up
+    to its capacity ``F_N tan(phi_B)`` (the static friction of the stick-slip
+    solve), so the tangential part of its ``a`` is cancelled within that
+    capacity. The residual ``|a|`` is divided by ``|a_drag(0)|``, the load a
+    parcel of the jam carries. Near 0 means the jam is held by its stresses and
+    its banks; a held parcel (stopped by eq. 50) with a large residual is held
+    by the stoppage. Returns (dimensionless unless stated) the rms over the jam
+    body (as for the L2 error), over its wall contacts and over its other
+    (interior) parcels, the largest over the body, the share of the total drag
+    on the body that its forces do not balance (``unbalanced_drag_share``: the
+    part the stoppage holds), and the bank friction this balance needs over its
+    capacity (``friction_needed``).
+    """
+    saved = sim.state.copy()
+    try:
+        prob = sim.evaluate()
+        p = prob.parcels
+        a = prob.frozen_acceleration() + prob.drag_acceleration(p.velocity)
+        load = np.hypot(*prob.drag_acceleration(np.zeros_like(p.velocity)).T)
+        contact = np.zeros(p.n, dtype=bool)
+        needed = capacity = 0.0
+        if prob.wall_contacts is not None:
+            parcel, tangent, cap = prob.wall_contacts
+            for k, t, c in zip(parcel, tangent, cap, strict=True):
+                at = float(a[k] @ t)
+                use = float(np.clip(at, -c / p.mass[k], c / p.mass[k]))
+                a[k] -= use * t
+                contact[k] = True
+                needed += abs(use) * p.mass[k]
+                capacity += c
+        rel = np.hypot(a[:, 0], a[:, 1]) / load
+        xj = p.position[:, 0] - x_head
+        body = (xj >= parcel_size) & (xj <= length - parcel_size)
+        force = np.hypot(a[:, 0], a[:, 1]) * p.mass
+        drag = load * p.mass
+    finally:
+        sim.state = saved
+
+    def rms(mask):
+        return float(np.sqrt(np.mean(rel[mask] ** 2))) if mask.any() else float("nan")
+
+    return dict(
+        residual_rms=rms(body),
+        residual_contacts_rms=rms(body & contact),
+        residual_interior_rms=rms(body & ~contact),
+        residual_max_body=float(rel[body].max()) if body.any() else float("nan"),
+        unbalanced_drag_share=float(force[body].sum() / drag[body].sum())
+        if body.any() else float("nan"),
+        friction_needed=float(needed / capacity) if capacity > 0 else float("nan"),
+    )
+
+
+def _toe_stop(p, stop_time, res, parcel_size, history) -> dict:
+    """When the parcels of the downstream fifth of the jam were stopped, and how long the
+    jam (the extent of the critical parcels from the boom) was then, s and m."""
+    xj = p.position[:, 0] - res["x_head"]
+    toe = xj > 0.8 * res["length_sim"]
+    t_stop = stop_time[p.ids[toe]]
+    if not np.isfinite(t_stop).any() or history.size == 0:
+        return dict(toe_stop_time=float("nan"), length_at_toe_stop=float("nan"))
+    t_med = float(np.nanmedian(t_stop))
+    k = int(np.argmin(np.abs(history[:, 0] - t_med)))
+    return dict(toe_stop_time=t_med, length_at_toe_stop=float(history[k, 2]))
 
 
 def measure(
@@ -562,6 +698,15 @@ def _note(name: str, r: dict) -> str:
         f"{r['bank_normal_force_per_length']:.1f} N/m, bank friction "
         f"{r['bank_friction_per_length']:.1f} N/m ("
         f"{100 * r.get('friction_mobilised', float('nan')):.1f} % of tan(phi_B) F_N); "
+        f"force balance at the end (residual over the drag load, bank friction within its "
+        f"capacity): rms {r.get('residual_rms', float('nan')):.3f} over the body (wall "
+        f"contacts {r.get('residual_contacts_rms', float('nan')):.3f}, interior "
+        f"{r.get('residual_interior_rms', float('nan')):.3f}), largest "
+        f"{r.get('residual_max_body', float('nan')):.3f}, drag not balanced (held by the "
+        f"stoppage) {100 * r.get('unbalanced_drag_share', float('nan')):.0f} %, bank friction "
+        f"needed {100 * r.get('friction_needed', float('nan')):.0f} % of its capacity; toe "
+        f"(downstream fifth) stopped at t = {r.get('toe_stop_time', float('nan')):.0f} s with the "
+        f"jam {r.get('length_at_toe_stop', float('nan')):.0f} m long; "
         f"at rest: {r['at_rest']} (max speed "
         f"{1000 * r['max_speed']:.2f} mm/s at t = {r['sim_time']:.0f} s, {r['steps']} steps, "
         f"{r['wall_time']:.0f} s wall); crossings {r['crossings']} ({r['crossed']} parcels), "
@@ -569,16 +714,28 @@ def _note(name: str, r: dict) -> str:
     )
 
 
+CASE_METHOD = dict(kernel_truncation=3.0, courant=0.3, damping_time=20.0)
+"""The Fig. 3 case's numerical choices, which the case (:func:`run`) adds to every run: the
+Gaussian in a 6l x 6l window (pitfall 7: with the paper's 4l x 4l window a force jump of
+~1e-3 m/s^2 where a neighbour crosses the window edge keeps a clumped pair of boom parcels
+in a relay cycle at 1.5-3.6 mm/s, measured on the quick geometry), the Courant number 0.3
+(eq. 35 advances positions with the mean of the two half-step velocities, which amplifies an
+undamped oscillation of frequency omega by (1 + (omega dt)^2 / 2)^(1/2) per step: 22 % at
+omega dt = 1, 2 % at 0.3) and zig-zag damping tau = 20 s. :func:`simulate_bank_jam`'s own
+defaults (the paper's window, Courant 1.0, tau = 60 s) are kept for the method comparison
+(verification/compare_boundaries.py) and the cheap test of the mechanism."""
+
 QUICK = dict(
     PAPER, length=1400.0, width=150.0, boom_from_end=100.0, fill_from=100.0, parcel_size=25.0,
-    t_max=4000.0,
+    t_max=16000.0,
 )
 """The quick configuration: the paper's parameters on a 150 m wide channel (288 parcels of
-25 m filling 1200 m up to the boom), 4000 s simulated."""
+25 m filling 1200 m up to the boom), until at rest or 16000 s (the jam is still forming at
+4000 s: parcels at its head at 5 cm/s; with :data:`CASE_METHOD` it came to rest at 8817 s)."""
 
 QUICK_OTHER = dict(
     OTHER, length=1400.0, width=150.0, boom_from_end=100.0, fill_from=100.0, parcel_size=25.0,
-    t_max=4000.0,
+    t_max=16000.0,
 )
 """The non-paper set (V 0.8 m/s, phi 40 deg, tan(phi_B) = tan 40 deg) on the quick geometry."""
 
@@ -592,18 +749,18 @@ def run(out_dir: Path, quick: bool = False) -> CaseResult:
 
     Full: the paper's set (:data:`PAPER`, 6 h) and the non-paper set
     (:data:`OTHER`, 3 h). Quick: both on the 150 m geometry (:data:`QUICK`,
-    :data:`QUICK_OTHER`). Both modes add the mechanism check on the quick
-    geometry: the rest state's lateral stress ratio K = :data:`MECHANISM_K`
-    instead of 1 - sin phi, measured against the eq. 48 form with
+    :data:`QUICK_OTHER`). Every run uses :data:`CASE_METHOD`. Both modes add the
+    mechanism check on the quick geometry: the rest state's lateral stress ratio
+    K = :data:`MECHANISM_K` instead of 1 - sin phi, measured against the eq. 48 form with
     ``mu = tan(phi_B) K``.
     """
-    main_cfg = QUICK if quick else PAPER
-    other_cfg = QUICK_OTHER if quick else dict(OTHER, t_max=3 * 3600.0)
+    main_cfg = dict(QUICK if quick else PAPER, **CASE_METHOD)
+    other_cfg = dict(QUICK_OTHER if quick else dict(OTHER, t_max=3 * 3600.0), **CASE_METHOD)
     main = simulate_bank_jam(**main_cfg)
     main["params"] = main_cfg
     alt = simulate_bank_jam(**other_cfg)
     alt["params"] = other_cfg
-    mech_cfg = dict(QUICK, lateral_stress_ratio=MECHANISM_K)
+    mech_cfg = dict(QUICK, lateral_stress_ratio=MECHANISM_K, **CASE_METHOD)
     mech = simulate_bank_jam(**mech_cfg)
     mech["params"] = mech_cfg
     return evaluate(Path(out_dir), main, alt, mech, quick=quick)
@@ -669,6 +826,14 @@ def evaluate(
             "same target as Fig. 3",
         ),
         Metric(
+            "largest parcel speed at the end (rest criterion)",
+            main["max_speed"],
+            5e-4,
+            "issue 4: compare once the ice is at rest (the stop speed 0.5 mm/s of section 4, "
+            "before t_max)",
+            unit="m/s",
+        ),
+        Metric(
             "parcels outside the banks at the end",
             main["outside_at_end"],
             0,
@@ -692,6 +857,13 @@ def evaluate(
             abs(alt["length_error"]),
             0.05,
             "same target for other parameters",
+        ),
+        Metric(
+            "other set: largest parcel speed at the end",
+            alt["max_speed"],
+            5e-4,
+            "same rest criterion",
+            unit="m/s",
         ),
     ]
     runs = [("paper set", main), ("other set", alt)]
