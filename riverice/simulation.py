@@ -29,7 +29,9 @@ Order of operations in :meth:`Simulation.step` (state at t^n, velocities at t^(n
     integrator with ``solves_wall_friction`` takes the Coulomb stick-slip of the
     wall contacts of a ``stick_slip`` boundary), bed friction rule (38-39),
     positions (eq. 35); stopped parcels are held at rest except those whose rest
-    the wall friction governs (``BoundaryTreatment.friction_governed``);
+    the wall friction governs (``BoundaryTreatment.friction_governed``) and,
+    under a law that ``releases_on_load``, those it releases because the hold
+    would carry more than their own drag (``ConstitutiveLaw.release_loaded``);
 11. constraints: the boundary treatment's crossing guard, then the wall
     stand-off (pitfall 4: no parcel nearer a wall than half its nearest
     neighbour distance, so it cannot sit on its own image);
@@ -505,6 +507,13 @@ class Simulation:
         governed = self.boundary.friction_governed(p)
         if governed is not None:  # stick-slip at the walls: friction, not the hold
             held &= ~np.asarray(governed, dtype=bool)
+        if self.law.releases_on_load and held.any():
+            # the force the hold would carry (the parcel at rest: V = 0, its drag is that
+            # at rest) against the parcel's own drag at rest
+            a_rest_drag = drag_factor[:, None] * np.hypot(vw[:, 0], vw[:, 1])[:, None] * vw
+            a_drag = np.where(held[:, None], a_rest_drag, drag / dens[:, None])
+            net = a_int + other + a_drag
+            held &= ~self.law.release_loaded(p, held, net, np.hypot(*a_rest_drag.T))
         c = sound_speed(p.pressure, conc, thick, dens, self.max_concentration,
                         float(getattr(self.law, "exponent", 15.0)))
         problem = StepProblem(

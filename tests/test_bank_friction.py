@@ -480,3 +480,45 @@ def test_force_balance_of_the_fig4_case_measures_the_unbalanced_drag():
     assert at_rest["unbalanced_drag_share"] == pytest.approx(1.0)
     drifting = force_balance(lone((0.6, 0.0)), 900.0, 200.0, 50.0)
     assert drifting["residual_rms"] == pytest.approx(0.0, abs=1e-12)
+
+
+# --- release of a stopped parcel the jam pushes (release="load") ---------------------------
+
+
+def test_release_loaded_frees_only_the_parcels_held_beyond_their_own_drag():
+    law = ViscousPlasticLaw(stoppage="pariset-hausser", release="load", release_load_ratio=1.0)
+    p = lattice_parcels(0.0, 100.0, 0.0, 25.0, 25.0, 0.2, 0.6)  # 4 parcels
+    p.critical[:] = p.stopped[:] = True
+    p.pressure_c[:] = 100.0
+    held = np.array([True, True, True, False])
+    net = np.array([[2.0, 0.0], [0.0, 0.9], [0.0, 0.0], [5.0, 0.0]])
+    left = law.release_loaded(p, held, net, np.ones(4))
+    assert left.tolist() == [True, False, False, False]  # |net| > load, held
+    assert p.stopped.tolist() == [False, True, True, True]
+    assert not p.critical[0] and np.isnan(p.pressure_c[0]) and p.pressure_c[1] == 100.0
+    never = ViscousPlasticLaw(stoppage="pariset-hausser", release="never")
+    assert not never.releases_on_load
+    assert not never.release_loaded(p, p.stopped.copy(), net * 10, np.ones(4)).any()
+    with pytest.raises(ValueError, match="release_load_ratio"):
+        ViscousPlasticLaw(release="load", release_load_ratio=0.0)
+
+
+@pytest.mark.parametrize(("ratio", "released"), [(0.5, True), (2.0, False)])
+def test_simulation_releases_a_stopped_parcel_when_the_hold_exceeds_the_ratio(ratio, released):
+    """A lone parcel stopped in a current is held against exactly its own drag at rest: a
+    ratio below 1 releases it (it then drifts), one above keeps it held at V = 0."""
+    channel = Channel.straight(2000.0, 500.0)
+    p = lattice_parcels(975.0, 1025.0, 225.0, 275.0, 50.0, 0.2, 0.6)
+    p.velocity[:] = 0.0
+    law = ViscousPlasticLaw(stoppage="pariset-hausser", release="load", delta_min=1e-7,
+                            release_load_ratio=ratio)
+    sim = Simulation(p, channel, law=law, boundary=ImageBoundary(stick_slip=True),
+                     hydrodynamics=UniformCurrent((0.6, 0.0)))
+    sim.parcels.critical[:] = sim.parcels.stopped[:] = True
+    sim.parcels.pressure_c[:] = 1.0
+    sim.parcels.sxx_c[:] = sim.parcels.syy_c[:] = -1.0
+    sim.parcels.sxy_c[:] = 0.0
+    sim.step()
+    assert bool(sim.parcels.stopped[0]) is not released
+    speed = float(np.hypot(*sim.parcels.velocity[0]))
+    assert (speed > 1e-3) if released else (speed == 0.0)

@@ -60,10 +60,27 @@ class ConstitutiveLaw(ABC):
         True for a law whose :meth:`stress` takes a keyword ``load_direction``
         (the water drag direction, per parcel) that orients its rest state
         (the ``"pariset-hausser"`` stoppage); False (default) otherwise.
+    releases_on_load : bool
+        True for a law that releases a stopped parcel when the force holding it
+        at rest grows beyond a bound (:meth:`release_loaded`, called by the
+        simulator with the forces of the step); False (default) otherwise.
     """
 
     prognostic: bool = False
     uses_load_direction: bool = False
+    releases_on_load: bool = False
+
+    def release_loaded(
+        self, parcels: Parcels, held: np.ndarray, net: np.ndarray, load: np.ndarray
+    ) -> np.ndarray:
+        """Release held parcels whose holding force is too large; returns the released mask.
+
+        ``held`` selects the parcels held at rest, ``net`` (m/s^2, shape (n, 2)) is the
+        acceleration the forces of the step would give them at rest and ``load``
+        (m/s^2, shape (n,)) the magnitude of their own water drag at rest. The
+        default releases none.
+        """
+        return np.zeros(parcels.n, dtype=bool)
 
     @abstractmethod
     def ice_strength(self, thickness: np.ndarray, concentration: np.ndarray) -> np.ndarray:

@@ -68,8 +68,19 @@ parcel returns to the plain law as soon as ``delta`` exceeds
 ``release_strain_rate`` (default delta_c) or its speed exceeds
 ``critical_speed`` again, i.e. when its neighbours deform it or it is moving
 again. With ``"never"`` the critical state is permanent (the paper says
-nothing about release). An integrator may also release parcels itself, e.g.
-when the net force on a stopped parcel would accelerate it, by calling
+nothing about release). With ``"load"`` it is permanent as long as the hold
+carries no more than the parcel's own load: the simulator evaluates the net
+force a stopped parcel would feel at rest (its internal force, eqs. 20-21, its
+water drag at rest, eqs. 31-32, and the other forces of the step) and the law
+releases the parcel (:meth:`ViscousPlasticLaw.release_loaded`) when that force
+exceeds ``release_load_ratio`` (default 1) times its own drag at rest. The
+stoppage stands in for the rest shear that carried the parcel's drag while it
+crept (a held parcel carries up to its own drag unbalanced); a holding force
+beyond that is the rest of the jam pushing on it, which a parcel at rest in a
+growing jam must take by compacting, as eq. 50's ``P / P_c`` scaling of the
+frozen stress presumes. A released parcel re-enters the critical state with
+its new stress and strength when conditions (1)-(3) hold again. An integrator
+may also release parcels itself by calling
 :meth:`ViscousPlasticLaw.release_parcels`.
 
 Bookkeeping: when ``parcels`` is given and the stoppage is on, :meth:`stress`
@@ -92,7 +103,7 @@ from riverice.validation import check_choice, check_positive, check_range
 STOPPAGE_MODES: tuple[str, ...] = ("off", "paper", "plastic", "isotropic", "pariset-hausser")
 """Allowed values of ``ViscousPlasticLaw(stoppage=...)``."""
 
-RELEASE_MODES: tuple[str, ...] = ("strain-rate", "never")
+RELEASE_MODES: tuple[str, ...] = ("strain-rate", "never", "load")
 """Allowed values of ``ViscousPlasticLaw(release=...)``."""
 
 
@@ -204,12 +215,16 @@ class ViscousPlasticLaw(Eq7Strength, ConstitutiveLaw):
         delta_c of condition (3), 1/s, default 1e-4.
     stop_speed : float
         A critical parcel slower than this is stopped, m/s, default 5e-4.
-    release : {"strain-rate", "never"}
+    release : {"strain-rate", "never", "load"}
         How a critical/stopped parcel returns to the plain law, default
-        "strain-rate".
+        "strain-rate" (module docstring).
     release_strain_rate : float or None
         delta above which a critical parcel is released, 1/s; None means
         ``critical_strain_rate``; must not be below it.
+    release_load_ratio : float
+        With ``release="load"``: a stopped parcel is released when the net force
+        holding it exceeds this multiple of its own water drag at rest
+        (dimensionless, > 0), default 1.
     rho_water, rho_ice, gravity : float
         rho, rho_i (kg/m^3) and g (m/s^2) of eq. 7.
     """
@@ -227,6 +242,7 @@ class ViscousPlasticLaw(Eq7Strength, ConstitutiveLaw):
         stop_speed: float = 5e-4,
         release: str = "strain-rate",
         release_strain_rate: float | None = None,
+        release_load_ratio: float = 1.0,
         lateral_stress_ratio: float | None = None,
         rho_water: float = RHO_WATER,
         rho_ice: float = RHO_ICE,
@@ -247,6 +263,7 @@ class ViscousPlasticLaw(Eq7Strength, ConstitutiveLaw):
             if release_strain_rate is None
             else check_positive("release_strain_rate", release_strain_rate)
         )
+        self.release_load_ratio = check_positive("release_load_ratio", release_load_ratio)
         if lateral_stress_ratio is None:
             lateral_stress_ratio = 1.0 - math.sin(math.radians(self.friction_angle_deg))
         self.lateral_stress_ratio = check_range(
@@ -413,6 +430,41 @@ class ViscousPlasticLaw(Eq7Strength, ConstitutiveLaw):
         theta = 0.5 * np.arctan2(-2.0 * sxy, syy - sxx)
         eta = np.where(crit, p / (2.0 * self.e**2 * self.delta_min), 0.0)
         return eta, np.cos(theta), np.sin(theta)
+
+    @property
+    def releases_on_load(self) -> bool:  # type: ignore[override]
+        """True with ``release="load"`` (the simulator then calls :meth:`release_loaded`)."""
+        return self.release == "load" and self.stoppage != "off"
+
+    def release_loaded(
+        self, parcels: Parcels, held: np.ndarray, net: np.ndarray, load: np.ndarray
+    ) -> np.ndarray:
+        """Release held parcels carried beyond their own load (``release="load"``).
+
+        Parameters
+        ----------
+        parcels : Parcels
+            Their ``critical``/``stopped`` flags and eq. 50 memory are reset in place.
+        held : ndarray of bool, shape (n,)
+            The parcels held at rest this step.
+        net : ndarray, shape (n, 2)
+            The acceleration the step's forces would give each parcel at rest, m/s^2.
+        load : ndarray, shape (n,)
+            The magnitude of each parcel's own water drag at rest, per unit mass, m/s^2.
+
+        Returns
+        -------
+        ndarray of bool
+            The released parcels: ``held & (|net| > release_load_ratio * load)``.
+        """
+        held = np.asarray(held, dtype=bool)
+        if not self.releases_on_load or not held.any():
+            return np.zeros(parcels.n, dtype=bool)
+        net = np.asarray(net, dtype=np.float64)
+        leave = held & (np.hypot(net[:, 0], net[:, 1])
+                        > self.release_load_ratio * np.asarray(load, dtype=np.float64))
+        self.release_parcels(parcels, leave)
+        return leave
 
     @staticmethod
     def release_parcels(parcels: Parcels, mask: np.ndarray) -> None:
