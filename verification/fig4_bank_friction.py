@@ -123,6 +123,25 @@ L2 8.1 %); without the hold every variant rattled at 1-20 cm/s. The standard
 leapfrog position update (``r += dt V^(n+1/2)``, neutral for an oscillation,
 instead of eq. 35's mean velocity) did not change the outcome (at rest at 6950
 s against 7390 s, L2 5.8 % against 4.8 %).
+
+With :data:`CASE_METHOD`, quick geometry, to rest (measured 2026-12-17; CPU time of
+each run at load 4-5): paper set at 8817 s (2847 steps, 326 s CPU), L2 3.7 %, Linf
+8.3 %, length -4.3 %, near the boom -0.7 %, force residual rms 0.34 (interior 0.42,
+largest 1.41), drag held by the stoppage 23 %; other set at 6882 s (2114 steps, 462 s
+CPU), L2 7.7 %, length -8.2 %, near the boom +10.0 %, best-fitting mu 0.19 against
+tan(phi_B) (1 - sin phi) = 0.30, bank friction 29 % of its capacity; mechanism check
+(K = 0.15) at 13216 s (4044 steps, 465 s CPU), L2 6.5 % against the eq. 48 form with mu
+= 0.156 (best fit mu 0.20), length -7.5 %. Paper-size set not measured to rest with it
+(stopped at 3151 s, 700 steps, while the jam was forming).
+
+Release of a loaded parcel (``release="load"``, the law's option: a stopped
+parcel is let go when the force holding it exceeds its own drag at rest, i.e.
+when the jam pushes it), measured 2026-12-17 on the quick geometry with
+:data:`CASE_METHOD`: not used. It keeps the jam moving: max speed 18.6 mm/s at
+t = 7050 s (2400 steps; run stopped there) against 2.0 mm/s at 7245 s with
+``release="never"``, because the jam at rest holds parcels beyond their own drag
+(largest holding force over the body 1.41 times the parcel's drag in the
+``"never"`` run at rest), so released parcels stop and are released again.
 """
 
 from __future__ import annotations
@@ -201,6 +220,7 @@ def simulate_bank_jam(
     lateral_stress_ratio=None,
     stop_speed=5e-4,
     kernel_truncation=2.0,
+    release="never",
 ) -> dict:
     """Run the Fig. 4 jam with the given boundary treatment and measure it (SI units).
 
@@ -228,7 +248,7 @@ def simulate_bank_jam(
         stoppage=stoppage,
         lateral_stress_ratio=lateral_stress_ratio,
         stop_speed=stop_speed,
-        release="never",
+        release=release,
         friction_angle_deg=friction_angle_deg,
         max_concentration=max_concentration,
     )
@@ -251,6 +271,8 @@ def simulate_bank_jam(
     history: list[tuple[float, float, float]] = []
     outside_max = [0]
     stop_time = np.full(int(parcels.ids.max()) + 1, np.nan)  # when each parcel was stopped
+    was_stopped = np.zeros(int(parcels.ids.max()) + 1, dtype=bool)
+    releases = [0]
 
     def watch(s) -> bool:
         v = s.parcels.velocity
@@ -258,8 +280,12 @@ def simulate_bank_jam(
         crit = s.parcels.critical
         extent = x_boom - float(s.parcels.position[crit, 0].min()) if crit.any() else 0.0
         history.append((s.time, vmax, extent))
-        new = s.parcels.stopped & np.isnan(stop_time[s.parcels.ids])
-        stop_time[s.parcels.ids[new]] = s.time
+        ids = s.parcels.ids
+        stopped = s.parcels.stopped
+        releases[0] += int(np.sum(was_stopped[ids] & ~stopped))
+        was_stopped[ids] = stopped
+        new = stopped & np.isnan(stop_time[ids])
+        stop_time[ids[new]] = s.time  # the first stop
         out = int(np.sum(~s.channel.contains(s.parcels.position)))
         outside_max[0] = max(outside_max[0], out)
         if progress is not None and s.step_count % 100 == 0:
@@ -297,6 +323,7 @@ def simulate_bank_jam(
     inside = channel.contains(p.position)
     res.update(
         boundary=boundary,
+        releases=releases[0],
         at_rest=vmax < rest_speed,
         max_speed=vmax,
         sim_time=float(sim.time),
@@ -709,7 +736,8 @@ def _note(name: str, r: dict) -> str:
         f"jam {r.get('length_at_toe_stop', float('nan')):.0f} m long; "
         f"at rest: {r['at_rest']} (max speed "
         f"{1000 * r['max_speed']:.2f} mm/s at t = {r['sim_time']:.0f} s, {r['steps']} steps, "
-        f"{r['wall_time']:.0f} s wall); crossings {r['crossings']} ({r['crossed']} parcels), "
+        f"{r['wall_time']:.0f} s wall; {r.get('releases', 0)} releases of stopped parcels); "
+        f"crossings {r['crossings']} ({r['crossed']} parcels), "
         f"guard actions {r['guard_actions']}, outside at end {r['outside_at_end']}"
     )
 
@@ -894,21 +922,24 @@ CASE = Case(
     function=run,
     expected_failure=True,
     xfail_reason=(
-        "measured 2026-12-15 with Coulomb stick-slip and the Pariset-Hausser rest state "
-        "(images, Courant 1.0): paper set, 6 h: L2 5.8 % vs eq. 48 (target 5 %; before these "
-        "choices 19.9 %), length -1.2 %, Linf 19.3 %, thickness near the boom -10.9 % (the "
-        "parcels near the boom froze while the jam was short), L2 vs the frictionless eq. 47 "
-        "18.7 %, max speed 1.6 mm/s (not at rest by 0.5 mm/s); quick geometry (150 m): L2 6.0 %; "
-        "with no parcel held 5.3 % (length -7.0 %), other set 8.5 % (length -8.7 %); mechanism "
-        "check K = 0.15: 4.8 % vs the eq. 48 form for mu = tan(phi_B) K (K = 0.6 fits mu = 0.29: "
-        "the ice's shear strength caps the bank coefficient near mu_1; module docstring). "
-        "Sensitivity to numerical choices, quick geometry, re-measured after the merge with "
-        "the compiled implicit step: Courant 1.0, 4000 s: L2 6.4 % (paper's 4l x 4l window), "
-        "5.6 % (6l x 6l window, kernel_truncation=3); Courant 0.3, 6000 s: L2 4.3 %, length "
-        "-4.6 % (4l window), 6.3 %, length -6.8 % (6l window); none at rest (max 2.6-27 mm/s). "
-        "The error straddles the 5 % target by +-1-2 % with the step and the window, so the "
-        "case stays an expected failure at its stated configuration rather than being tuned "
-        "to a passing one"
+        "measured 2026-12-17 with CASE_METHOD (6l x 6l window, Courant 0.3, tau 20 s), "
+        "quick geometry (B = 150 m, 288 parcels), each run to rest: paper set at rest at "
+        "8817 s, L2 3.7 % vs eq. 48, Linf 8.3 %, length -4.3 %, near the boom -0.7 % (within "
+        "every target); other set (V 0.8 m/s, phi 40 deg) at rest at 6882 s, L2 7.7 %, "
+        "length -8.2 %, near the boom +10.0 % (target 5 %: the jam is short and thick, "
+        "best-fitting eq. 48 form mu = 0.19 against 0.30, its banks carry less drag at rest "
+        "than eq. 48's balance); mechanism check K = 0.15: L2 6.5 % vs the eq. 48 form for "
+        "mu = tan(phi_B) K (target 5 %; at rest at 13216 s; vs eq. 48 itself 10.7 %, length "
+        "-7.5 %; 4.8 % before CASE_METHOD, not at rest). The paper-size set was not re-run "
+        "with CASE_METHOD to rest (about 4800 steps; a run stopped at 3151 s while the jam "
+        "was forming). "
+        "Before CASE_METHOD (2026-12-15, Courant 1.0, the paper's 4l x 4l window): paper "
+        "set, 6 h: L2 5.8 % (before stick-slip and the Pariset-Hausser rest state 19.9 %), "
+        "length -1.2 %, Linf 19.3 %, thickness near the boom -10.9 % (the toe froze while "
+        "the jam was short), max speed 1.6 mm/s (not at rest); quick geometry, 4000 s: L2 "
+        "6.0-6.4 % (not at rest). Releasing stopped parcels the jam pushes beyond their own "
+        "drag (release='load') did not come to rest (18.6 mm/s at 7050 s). The case stays an "
+        "expected failure: the non-paper set and the mechanism check miss the target"
     ),
 )
 
