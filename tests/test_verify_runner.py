@@ -173,6 +173,25 @@ def test_run_cases_writes_report(tmp_path):
     assert "| too-strict | FAIL | 0/1 |" in text
 
 
+def test_report_rebuilt_from_its_json_is_the_same(tmp_path):
+    """CaseResult.from_dict inverts to_dict: a report rebuilt from report.json (as
+    docs/update_verification_report.py does when only some cases are rerun) says the same."""
+    from riverice.verify.report import write_report
+
+    folder = write_cases(tmp_path / "verification", good=GOOD, failing=FAILING, xf=XFAIL)
+    cases = discover_cases(folder)
+    results, md, js = run_cases(cases, tmp_path / "report", quick=True, cases_dir=folder)
+    stored = json.loads(js.read_text())
+    rebuilt = [CaseResult.from_dict(c, base=tmp_path / "report") for c in stored["cases"]]
+    assert [r.status for r in rebuilt] == [r.status for r in results]
+    md2, js2 = write_report(rebuilt, tmp_path / "report", quick=True, cases_dir=folder,
+                            descriptions={c.name: c.description for c in cases})
+    again = json.loads(js2.read_text())
+    for key in ("summary", "cases"):
+        assert again[key] == stored[key], key
+    assert md2.read_text() == md.read_text()
+
+
 def test_cli_verify_exit_status_and_list(tmp_path, capsys):
     folder = write_cases(tmp_path / "verification", good=GOOD, failing=FAILING, xf=XFAIL)
     out = tmp_path / "rep"

@@ -61,6 +61,13 @@ class Metric:
                 self.passed = self.value >= self.tolerance
         self.passed = bool(self.passed)
 
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> Metric:
+        """The metric back from :meth:`to_dict`'s dict (non-finite strings become floats)."""
+        return cls(name=d["name"], value=float(d["value"]), tolerance=float(d["tolerance"]),
+                   reason=d["reason"], unit=d.get("unit", "1"), passed=d.get("passed"),
+                   comparison=d.get("comparison", "<="))
+
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dict (non-finite numbers become the strings "nan", "inf", "-inf")."""
         return {
@@ -155,6 +162,22 @@ class CaseResult:
     def is_failure(self) -> bool:
         """True for the statuses that make ``riverice verify`` exit non-zero (fail, error)."""
         return self.status in ("fail", "error")
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any], base: Path | None = None) -> CaseResult:
+        """The result back from :meth:`to_dict`'s dict; relative figures joined to ``base``.
+
+        Used to rebuild a report from its ``report.json`` (e.g. when only some
+        cases are rerun). ``data`` comes back as stored (non-finite numbers as strings).
+        """
+        figures = [Path(f) if base is None or Path(f).is_absolute() else Path(base) / f
+                   for f in d.get("figures", [])]
+        return cls(name=d["name"], metrics=[Metric.from_dict(m) for m in d.get("metrics", [])],
+                   figures=figures, notes=list(d.get("notes", [])),
+                   expected_failure=bool(d.get("expected_failure", False)),
+                   xfail_reason=d.get("xfail_reason", ""),
+                   wall_time=float(d.get("wall_time_s", 0.0)), error=d.get("error"),
+                   data=dict(d.get("data", {})))
 
     def to_dict(self, relative_to: Path | None = None) -> dict[str, Any]:
         """JSON-ready dict; figure paths relative to ``relative_to`` if given."""
