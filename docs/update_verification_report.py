@@ -61,6 +61,7 @@ def _relative_paths(folder: Path) -> None:
 
 def _rerun_some(cases: list[str]) -> int:
     """Rerun the named cases into a scratch folder and merge them into the committed report."""
+    sys.path.insert(0, str(ROOT))  # this checkout's package, as the subprocess's PYTHONPATH
     from riverice.verify import discover_cases, find_cases_dir
     from riverice.verify.case import CaseResult
     from riverice.verify.report import write_report
