@@ -176,6 +176,8 @@ def simulate_jam(*, length=5000.0, width=500.0, boom_from_end=500.0, current=0.6
 
     ``law``: "stoppage" (VP + eq. 50 freezing -P I), "paper-stoppage" (eq. 50 as
     literally specified), "plain" (VP, no stoppage) or "linear-viscous".
+    ``integrator``: a registered name (made with ``courant``) or an
+    :class:`~riverice.integrators.base.Integrator` instance (used as it is).
     ``fill_length``: length of the initial ice field from the upstream end
     (default: up to the boom). ``kernel_truncation``: half-width T of the
     square window of the Gaussian (eq. 17), in units of l (the paper: 2; here
@@ -203,17 +205,19 @@ def simulate_jam(*, length=5000.0, width=500.0, boom_from_end=500.0, current=0.6
     else:
         raise ValueError(f"law = {law!r}; known: stoppage, plastic-stoppage, paper-stoppage, "
                          "plain, linear-viscous")
-    from riverice.integrators import INTEGRATORS
+    from riverice.integrators import INTEGRATORS, Integrator
 
+    if not isinstance(integrator, Integrator):
+        integrator = INTEGRATORS.create(integrator, courant=courant)
     sim = Simulation(
         parcels, channel, law=the_law, kernel=Gaussian(truncation=kernel_truncation),
-        integrator=INTEGRATORS.create(integrator, courant=courant),
+        integrator=integrator,
         boundary=ImageBoundary(friction_coefficient=0.0, min_image_depth=min_image_depth),
         hydrodynamics=UniformCurrent((current, 0.0)), wall_standoff=wall_standoff,
         forces=ExternalForces(water_drag_coefficient=c_w), damping_time=damping_time,
     )
     m0 = sim.total_mass()
-    wall0 = time.perf_counter()
+    wall0, cpu0 = time.perf_counter(), time.process_time()
     history = []
 
     def at_rest(s: Simulation) -> bool:
@@ -223,14 +227,14 @@ def simulate_jam(*, length=5000.0, width=500.0, boom_from_end=500.0, current=0.6
         return s.time > 600.0 and vmax < rest_speed
 
     sim.run(t_max, stop_when=at_rest, max_steps=max_steps, observers=observers)
-    wall = time.perf_counter() - wall0
+    wall, cpu = time.perf_counter() - wall0, time.process_time() - cpu0
     out = measure_jam(sim, width=width, parcel_size=parcel_size, x_boom=x_boom, t_io=t_io,
                       current=current, c_w=c_w, friction_angle_deg=friction_angle_deg,
                       concentration=concentration, max_concentration=max_concentration,
                       fill_length=fill - fill_from, rest_speed=rest_speed)
     out.update(force_residual(sim, out["x_head"], out["length_sim"], parcel_size))
     out.update(mass_change=float(sim.total_mass() / m0 - 1.0), wall_time=wall,
-               history=np.asarray(history))
+               cpu_time=cpu, history=np.asarray(history))
     return out
 
 
