@@ -73,3 +73,21 @@ def test_the_fig3_rest_state_is_a_rest_state_of_the_explicit_scheme():
     assert cont["max_thickness_change"] < 1e-3
     # the simulation given is left as it was
     assert case["simulation"].time == pytest.approx(case["sim_time"])
+
+
+def test_run_to_rest_resumed_from_its_checkpoint_continues_the_same_run(tmp_path):
+    """150 + 150 explicit steps through a pickled state = 300 steps in one go (EXPLICIT_REST)."""
+    config, dm = fi.EXPLICIT_REST, fi.EXPLICIT_REST_DELTA_MIN
+    whole = fi.run_to_rest(config, dm, "explicit", max_steps=300)
+    ckpt = tmp_path / "state.pkl"
+    first = fi.run_to_rest(config, dm, "explicit", checkpoint=ckpt, max_steps=150)
+    assert first["steps"] == 150 and ckpt.exists()
+    second = fi.run_to_rest(config, dm, "explicit", resume=ckpt, max_steps=150)
+    assert second["resumed_from_step"] == 150 and second["steps"] == 300
+    assert second["sim_time"] == whole["sim_time"]
+    np.testing.assert_array_equal(second["x"], whole["x"])
+    np.testing.assert_array_equal(second["thickness"], whole["thickness"])
+    # the CPU time of the first part is carried over
+    assert second["cpu_time"] > first["cpu_time"]
+    with pytest.raises(ValueError, match="integrator = 'rk4'"):
+        fi.run_to_rest(config, dm, "rk4")

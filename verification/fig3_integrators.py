@@ -9,18 +9,34 @@ law, kernel, boundary, rest criterion) from the same initial lattice to rest,
 and the two rest states are measured against each other and against eq. 47.
 
 The explicit scheme's step is its viscous limit
-``0.1 l^2 M / ((zeta + eta) N t) ~ 0.16 l^2 rho_i Delta_min / P`` (pitfall 5);
-at the Fig. 3 case's Delta_min = 1e-7 1/s that is ~2e-5 s on the quick
-geometry (measured), so an explicit run to rest (~3000 s) would be ~1e8
-steps. The comparison to rest is therefore made at a larger Delta_min, the
-law's default 1e-4 1/s (equal to the stoppage threshold delta_c), where both
-integrators solve the same equations and the explicit step is ~5-20 ms; the
-speed-up at the case's own 1e-7 is estimated: the implicit run carries a
+``0.1 l^2 M / ((zeta + eta) N t) ~ 0.16 l^2 rho_i Delta_min / P`` (pitfall 5).
+At the Fig. 3 case's Delta_min = 1e-7 1/s that is 2e-5 s on the quick
+geometry (5.9e-6 s the smallest met; measured), ~1.1e8 steps to rest: not
+runnable. The comparison to rest is therefore made at a larger floor,
+:data:`COMPARISON_DELTA_MIN` = 1e-5 1/s, the largest tried at which the quick
+jam still gives the case's answer and comes to rest (implicit, measured: L2
+2.09 % against 2.10 % at 1e-7, length -0.07 % against -0.09 %; at 2e-5 and
+3e-5 the profile is the same but the jam still creeps at 3.5-5 mm/s at
+t_max = 4000 s, at the law's default 1e-4 it creeps at 2.2 cm/s with L2 9.3 %
+and the length 7 % short). That the 1e-5 jam is the 1e-7 one is a metric of
+this case (same tolerances as below). At 1e-5 the explicit step is 0.6-2 ms,
+~2e6 steps to rest: hours of CPU, so the explicit run to rest is made in the
+full mode only, and its numbers are recorded in :data:`MEASURED`.
+
+The speed-up at the case's own 1e-7 is estimated: the implicit run carries a
 counter (:class:`ExplicitStepCounter`) that evaluates the explicit scheme's
 time step on every state of its trajectory, which gives the number of
-explicit steps the run would need, times the explicit cost per step measured
-in the explicit run. (The counter is checked where both run: its estimate
-against the explicit run's actual step count.)
+explicit steps the run would need; times the explicit CPU time per step
+(measured on the same configuration; it does not depend on Delta_min). The
+counter is checked against explicit runs: over their first 2000 steps
+(both modes) and over the whole run to rest (full mode).
+
+Both modes also continue the case's rest state (1e-7) with the explicit
+scheme for 200 s: a rest state of the implicit step must stay at rest under
+the explicit one. (At rest 190 of the 192 parcels are stopped, i.e. held by
+the stoppage in both schemes, and all are critical, with zero viscosity, so
+the explicit step there is eq. 36's, seconds; what this checks is that the
+free parcels and the held ones' forces leave the state at rest.)
 
 Measures of the rest states (explicit = reference):
 
@@ -205,6 +221,93 @@ def explicit_run(config: dict, delta_min: float, **kwargs) -> dict:
     return simulate_jam(**dict(config, delta_min=delta_min, integrator=explicit, **kwargs))
 
 
+def run_to_rest(config: dict, delta_min: float, integrator: str = "explicit", *,
+                checkpoint: str | Path | None = None, resume: str | Path | None = None,
+                checkpoint_every: float = 300.0, progress_every: int = 0,
+                max_steps: int | None = None, log=print) -> dict:
+    """:func:`simulate_jam` to rest with either integrator, resumable from a checkpoint.
+
+    Parameters
+    ----------
+    config : dict
+        Arguments of :func:`simulate_jam` (e.g. :data:`EXPLICIT_REST`).
+    delta_min : float
+        Delta_min of the law, 1/s.
+    integrator : {"explicit", "implicit"}
+        ``leapfrog-rk4`` or the implicit step with an :class:`ExplicitStepCounter`.
+    checkpoint : path, optional
+        Where to pickle ``sim.state`` every ``checkpoint_every`` s of CPU time and
+        at the end. The CPU and wall time spent so far go with it, in
+        ``state.extra["cpu_time"]`` and ``["wall_time"]`` (s).
+    resume : path, optional
+        A pickled state written by an earlier call on the same set-up: the run
+        continues from it (``sim.state = pickle.load(...)`` before ``sim.run``)
+        and its CPU and wall times are added.
+    progress_every : int
+        Print (through ``log``) step, time, largest speed and CPU per step every
+        so many steps (0: never).
+    max_steps : int, optional
+        Stop after so many steps of this call.
+
+    Returns
+    -------
+    dict
+        The :func:`simulate_jam` result; ``cpu_time`` and ``wall_time`` include
+        the resumed run's, s; ``resumed_from_step`` is the step it started at.
+    """
+    import pickle
+    import time
+
+    if integrator not in ("explicit", "implicit"):
+        raise ValueError(f"integrator = {integrator!r}; allowed: 'explicit', 'implicit'")
+    courant = config.get("courant", 0.3)
+    integ = (LeapfrogRK4(courant=courant) if integrator == "explicit"
+             else ExplicitStepCounter(courant=courant))
+    state = None
+    if resume is not None:
+        with open(resume, "rb") as f:
+            state = pickle.load(f)
+    prior_cpu = state.extra.get("cpu_time", 0.0) if state is not None else 0.0
+    prior_wall = state.extra.get("wall_time", 0.0) if state is not None else 0.0
+    cpu0, wall0 = time.process_time(), time.perf_counter()
+    last = dict(cpu=cpu0, saved=cpu0, step=state.step_count if state is not None else 0)
+
+    def save(sim: Simulation) -> None:
+        s = sim.state.copy()
+        s.extra.update(cpu_time=prior_cpu + time.process_time() - cpu0,
+                       wall_time=prior_wall + time.perf_counter() - wall0)
+        tmp = Path(str(checkpoint) + ".tmp")
+        with open(tmp, "wb") as f:
+            pickle.dump(s, f)
+        tmp.replace(checkpoint)
+
+    def observe(sim: Simulation) -> None:
+        now = time.process_time()
+        if progress_every and sim.step_count % progress_every == 0:
+            v = sim.parcels.velocity
+            per = (now - last["cpu"]) / max(1, sim.step_count - last["step"])
+            log(f"{integrator} step {sim.step_count}: t = {sim.time:.2f} s, dt = "
+                f"{sim.state.dt_previous:.3g} s, max speed {1000 * np.hypot(*v.T).max():.3f} "
+                f"mm/s, CPU {prior_cpu + now - cpu0:.0f} s ({1000 * per:.2f} ms/step)")
+            last.update(cpu=now, step=sim.step_count)
+        if checkpoint is not None and now - last["saved"] >= checkpoint_every:
+            save(sim)
+            last["saved"] = now
+
+    box: dict = {}
+    r = simulate_jam(**dict(config, delta_min=delta_min, integrator=integ, max_steps=max_steps),
+                     observers=(observe, lambda sim: box.__setitem__("sim", sim)),
+                     initial_state=state)
+    if checkpoint is not None and "sim" in box:
+        save(box["sim"])
+    r["cpu_time"] += prior_cpu
+    r["wall_time"] += prior_wall
+    r["resumed_from_step"] = state.step_count if state is not None else 0
+    if integrator == "implicit":
+        r["counter"] = integ
+    return r
+
+
 def continue_explicitly(simulation: Simulation, window: float = 200.0,
                         max_steps: int = 5000) -> dict:
     """Run the explicit scheme for ``window`` s from a state at rest of the implicit one.
@@ -310,8 +413,20 @@ CASE_DELTA_MIN = 1e-7
 COMPARISON_DELTA_MIN = 1e-5
 """Delta_min of the explicit/implicit comparison to rest, 1/s (module docstring)."""
 
-MEASURED = ("not yet measured: the explicit run to rest at Delta_min 1e-5 1/s on the QUICK "
-            "configuration (~2e6 steps counted) is running")
+EXPLICIT_REST = dict(QUICK, width=100.0, fill_from=600.0)
+"""Configuration of the explicit run to rest: QUICK with half the width and half the ice field.
+
+48 parcels of 25 m (4 across a 100 m channel, 12 rows over 300 m up to the
+boom), the same boom, current, C_w, t_io, N, law, kernel, Courant number and
+rest criterion as :data:`fig3_static_jam.QUICK`. Chosen (module docstring)
+because an explicit run to rest fits in well under an hour of CPU there.
+"""
+
+EXPLICIT_REST_DELTA_MIN = 2e-5
+"""Delta_min of the explicit/implicit comparison to rest on :data:`EXPLICIT_REST`, 1/s."""
+
+MEASURED = ("not yet measured: the explicit run to rest on EXPLICIT_REST at Delta_min 2e-5 1/s "
+            "is running")
 """Measured results of the full comparison (the explicit run to rest), for the record."""
 
 
@@ -320,28 +435,29 @@ def _profile(r: dict, n_across: int) -> tuple[np.ndarray, np.ndarray]:
     return r["x_boom"] - x, t
 
 
-def _plot(out_dir: Path, runs: dict, config: dict) -> Path:
+def _plot(out_dir: Path, panels: list[tuple[str, dict, dict]]) -> Path:
+    """One panel per configuration: ``(title, config, runs)``; profiles and eq. 47."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    n_across = max(1, int(round(config["width"] / config["parcel_size"])))
-    fig, ax = plt.subplots(figsize=(8, 4.5))
-    for (name, r), marker in zip(runs.items(), "os^v", strict=False):
-        d, t = _profile(r, n_across)
-        ax.plot(d, t, marker + "-", ms=4, mfc="none",
-                label=f"{name}: L = {r['length_sim']:.1f} m, L2 = {100 * r['l2']:.2f} %")
-    ref = next(iter(runs.values()))
-    kw = dict(t_io=config["t_io"], v_water=config["current"], c_w=config["c_w"],
-              friction_angle_deg=config["friction_angle_deg"])
-    d = np.linspace(0.0, ref["length_theory"], 200)
-    ax.plot(d, analytic.jam_thickness_eq47(ref["length_theory"] - d, **kw), "k-", lw=1.5,
-            label=f"eq. 47 (L = {ref['length_theory']:.1f} m)")
-    ax.set(xlabel="distance upstream of the boom (m)",
-           ylabel="width-averaged thickness, rows (m)",
-           title="Fig. 3 jam at rest: explicit and implicit integration")
-    ax.legend(fontsize=7)
+    fig, axes = plt.subplots(1, len(panels), figsize=(6.5 * len(panels), 4.5), squeeze=False)
+    for ax, (title, config, runs) in zip(axes[0], panels, strict=True):
+        n_across = max(1, int(round(config["width"] / config["parcel_size"])))
+        for (name, r), marker in zip(runs.items(), "os^v", strict=False):
+            d, t = _profile(r, n_across)
+            ax.plot(d, t, marker + "-", ms=4, mfc="none",
+                    label=f"{name}: L = {r['length_sim']:.1f} m, L2 = {100 * r['l2']:.2f} %")
+        ref = next(iter(runs.values()))
+        kw = dict(t_io=config["t_io"], v_water=config["current"], c_w=config["c_w"],
+                  friction_angle_deg=config["friction_angle_deg"])
+        d = np.linspace(0.0, ref["length_theory"], 200)
+        ax.plot(d, analytic.jam_thickness_eq47(ref["length_theory"] - d, **kw), "k-", lw=1.5,
+                label=f"eq. 47 (L = {ref['length_theory']:.1f} m)")
+        ax.set(xlabel="distance upstream of the boom (m)",
+               ylabel="width-averaged thickness, rows (m)", title=title)
+        ax.legend(fontsize=7)
     fig.tight_layout()
     path = out_dir / "fig3_integrators.png"
     fig.savefig(path, dpi=120)
@@ -363,16 +479,34 @@ def _difference_metrics(label: str, d: dict) -> list[Metric]:
     ]
 
 
+def _run_note(name: str, r: dict) -> str:
+    return (f"{name}: at rest {r['at_rest']} (max speed {1000 * r['max_speed']:.2f} mm/s at "
+            f"t = {r['sim_time']:.0f} s), {r['steps']} steps, {r['cpu_time']:.1f} s CPU, "
+            f"{r['wall_time']:.1f} s wall; L = {r['length_sim']:.2f} m "
+            f"({100 * r['length_error']:+.2f} % vs eq. 47), L2 {100 * r['l2']:.2f} %, Linf "
+            f"{100 * r['linf']:.2f} %, toe "
+            f"{r['toe_sim']:.4f} m ({100 * r['toe_error']:+.2f} %), force residual rms "
+            f"{r['residual_rms']:.3f}")
+
+
+CHECKPOINT_NAME = "fig3_integrators_explicit_state.pkl"
+"""File in the output folder where the full mode's explicit run pickles its state."""
+
+
 def run(out_dir: Path, quick: bool = False) -> CaseResult:
     """Verification-runner entry (module docstring).
 
-    Both modes, on the Fig. 3 case's QUICK configuration: the case at its
+    Both modes: on the Fig. 3 case's QUICK configuration, the case at its
     Delta_min = 1e-7 1/s (implicit, with the explicit-step counter), its rest
-    state continued with the explicit scheme, the implicit run at the
-    comparison's Delta_min = 1e-5 1/s against it, the counter checked against
-    a short explicit run, and the transient note. Not ``quick``: also the
-    explicit run to rest at 1e-5 1/s and the rest-state comparison (hours of
-    CPU; the numbers of the last such run are in :data:`MEASURED`).
+    state continued with the explicit scheme, the implicit run at 1e-5 1/s
+    against it, the counter checked against a short explicit run, and the
+    transient note; on :data:`EXPLICIT_REST`, the implicit runs at 1e-7 and at
+    :data:`EXPLICIT_REST_DELTA_MIN` against each other, and the explicit CPU
+    per step. Not ``quick``: also the explicit run to rest on
+    :data:`EXPLICIT_REST` (~30 min of CPU) and the rest-state comparison. It
+    pickles its state to ``out_dir /`` :data:`CHECKPOINT_NAME` every 5 min of
+    CPU and at the end, and continues from that file if it is there (delete it
+    to start afresh); the numbers of the last such run are in :data:`MEASURED`.
     """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -387,8 +521,25 @@ def run(out_dir: Path, quick: bool = False) -> CaseResult:
     est_cpu = case["counter"].explicit_steps * cpu_step
     transient = (transient_comparison(t_start=900.0, window=60.0) if quick
                  else transient_comparison())
-    metrics = _difference_metrics(f"Delta_min {COMPARISON_DELTA_MIN:g} against the case's "
-                                  f"{CASE_DELTA_MIN:g} (implicit)", dmin)
+    small = EXPLICIT_REST
+    dm = EXPLICIT_REST_DELTA_MIN
+    s_case = run_to_rest(small, CASE_DELTA_MIN, "implicit")
+    s_imp = run_to_rest(small, dm, "implicit")
+    s_dmin = rest_state_difference(s_case, s_imp, width=small["width"],
+                                   parcel_size=small["parcel_size"])
+    if quick:
+        s_cpu_step, s_check, _ = _cpu_per_step(small, dm, 1000)
+    else:
+        checkpoint = out_dir / CHECKPOINT_NAME
+        s_exp = run_to_rest(small, dm, "explicit", checkpoint=checkpoint,
+                            resume=checkpoint if checkpoint.exists() else None,
+                            checkpoint_every=300.0)
+        s_cpu_step, s_check = s_exp["cpu_time"] / s_exp["steps"], s_exp["steps"]
+    s_est_cpu = s_case["counter"].explicit_steps * s_cpu_step
+    metrics = _difference_metrics(f"QUICK: Delta_min {COMPARISON_DELTA_MIN:g} against the "
+                                  f"case's {CASE_DELTA_MIN:g} (implicit)", dmin)
+    metrics += _difference_metrics(f"EXPLICIT_REST: Delta_min {dm:g} against "
+                                   f"{CASE_DELTA_MIN:g} (implicit)", s_dmin)
     metrics += [
         Metric("case's rest state continued 200 s with the explicit scheme: largest speed",
                cont["max_speed"] if cont["window"] >= 200.0 - 1e-6 else np.inf, 5e-4,
@@ -401,81 +552,94 @@ def run(out_dir: Path, quick: bool = False) -> CaseResult:
                "initial state): |counted / taken - 1|", abs(counted / check_steps - 1.0), 0.05,
                "the counter evaluates the explicit scheme's own time step on a trajectory "
                "that, over the first seconds, is the explicit one's to well within this"),
-        Metric(f"estimated speed-up to rest at the case's Delta_min {CASE_DELTA_MIN:g} "
+        Metric(f"QUICK: estimated speed-up to rest at the case's Delta_min {CASE_DELTA_MIN:g} "
                "(explicit CPU: counted steps x measured CPU per step; implicit: measured)",
                est_cpu / case["cpu_time"], 10.0, "the point of the implicit step (pitfall 5)",
                comparison=">="),
+        Metric(f"EXPLICIT_REST: estimated speed-up to rest at Delta_min {CASE_DELTA_MIN:g} "
+               "(same estimate)", s_est_cpu / s_case["cpu_time"], 10.0,
+               "the point of the implicit step (pitfall 5)", comparison=">="),
         Metric("transient: observed order of the position difference in the implicit dt "
                "(Courant 1 to 1/8)", transient["observed_order_position"], 0.8,
                "the implicit step is first order: over a window of the transient the two "
                "schemes differ by its O(dt) error, which must shrink like dt", comparison=">="),
     ]
-    runs = {f"implicit, Delta_min {CASE_DELTA_MIN:g} (the case)": case,
-            f"implicit, Delta_min {COMPARISON_DELTA_MIN:g}": comp}
+    quick_runs = {f"implicit, Delta_min {CASE_DELTA_MIN:g} (the case)": case,
+                  f"implicit, Delta_min {COMPARISON_DELTA_MIN:g}": comp}
+    small_runs = {f"implicit, Delta_min {dm:g}": s_imp,
+                  f"implicit, Delta_min {CASE_DELTA_MIN:g}": s_case}
     data = dict(delta_min_difference={k: v for k, v in dmin.items() if np.isscalar(v)},
+                explicit_rest_delta_min_difference={k: v for k, v in s_dmin.items()
+                                                    if np.isscalar(v)},
                 continuation=cont, counter_check=dict(explicit_steps=check_steps,
                                                       window=check_time, counted=counted),
                 explicit_cpu_per_step=cpu_step, case_counted_explicit_steps=(
                     case["counter"].explicit_steps),
-                case_estimated_explicit_cpu=est_cpu, transient=transient)
+                case_estimated_explicit_cpu=est_cpu, transient=transient,
+                explicit_rest=dict(explicit_cpu_per_step=s_cpu_step,
+                                   counted_explicit_steps_case_delta_min=(
+                                       s_case["counter"].explicit_steps),
+                                   counted_explicit_steps=s_imp["counter"].explicit_steps,
+                                   estimated_explicit_cpu_case_delta_min=s_est_cpu))
     notes = [
-        f"configuration: QUICK {config}",
-        f"explicit CPU per step (QUICK, first {check_steps} steps): {1000 * cpu_step:.2f} ms",
+        f"configuration: QUICK {config}; EXPLICIT_REST {small}",
+        f"explicit CPU per step (QUICK, first {check_steps} steps): {1000 * cpu_step:.2f} ms; "
+        f"EXPLICIT_REST ({s_check} steps): {1000 * s_cpu_step:.2f} ms",
         f"the case (Delta_min {CASE_DELTA_MIN:g}), implicit: {case['steps']} steps, "
         f"{case['cpu_time']:.1f} s CPU, {case['wall_time']:.1f} s wall; explicit steps counted "
         f"on its trajectory: {case['counter'].explicit_steps:.3g} (smallest explicit step "
         f"{case['counter'].smallest_explicit_step:.2g} s), i.e. ~{est_cpu:.3g} s CPU "
         "explicitly",
+        f"EXPLICIT_REST at Delta_min {CASE_DELTA_MIN:g}, implicit: explicit steps counted "
+        f"{s_case['counter'].explicit_steps:.3g}, i.e. ~{s_est_cpu:.3g} s CPU explicitly; at "
+        f"{dm:g}: {s_imp['counter'].explicit_steps:.3g} counted",
         f"its rest state continued explicitly: {cont}",
         f"transient (former pass criterion; first-order difference): {transient}",
     ]
     if not quick:
-        exp = explicit_run(config, COMPARISON_DELTA_MIN)
-        diff = rest_state_difference(exp, comp, width=width, parcel_size=size)
-        label = f"explicit vs implicit at rest (Delta_min {COMPARISON_DELTA_MIN:g})"
+        diff = rest_state_difference(s_exp, s_imp, width=small["width"],
+                                     parcel_size=small["parcel_size"])
+        label = f"EXPLICIT_REST: explicit vs implicit at rest (Delta_min {dm:g})"
         metrics += [
-            Metric("explicit run: largest speed at the end (rest criterion)", exp["max_speed"],
-                   5e-4, "the case's rest criterion, before t_max", unit="m/s"),
-            Metric("implicit run: largest speed at the end (rest criterion)", comp["max_speed"],
-                   5e-4, "the case's rest criterion, before t_max", unit="m/s"),
+            Metric("EXPLICIT_REST explicit run: largest speed at the end (rest criterion)",
+                   s_exp["max_speed"], 5e-4, "the case's rest criterion, before t_max",
+                   unit="m/s"),
+            Metric("EXPLICIT_REST implicit run: largest speed at the end (rest criterion)",
+                   s_imp["max_speed"], 5e-4, "the case's rest criterion, before t_max",
+                   unit="m/s"),
             *_difference_metrics(label, diff),
-            Metric("explicit run: relative L2 error against eq. 47", exp["l2"], 0.05,
-                   "the case's target"),
-            Metric("implicit run: relative L2 error against eq. 47", comp["l2"], 0.05,
-                   "the case's target"),
-            Metric(f"speed-up to rest at Delta_min {COMPARISON_DELTA_MIN:g} (explicit CPU / "
-                   "implicit CPU)", exp["cpu_time"] / comp["cpu_time"], 10.0,
+            Metric("EXPLICIT_REST explicit run: relative L2 error against eq. 47", s_exp["l2"],
+                   0.05, "the case's target"),
+            Metric("EXPLICIT_REST implicit run: relative L2 error against eq. 47", s_imp["l2"],
+                   0.05, "the case's target"),
+            Metric(f"EXPLICIT_REST: speed-up to rest at Delta_min {dm:g} (explicit CPU / "
+                   "implicit CPU)", s_exp["cpu_time"] / s_imp["cpu_time"], 10.0,
                    "the point of the implicit step (pitfall 5)", comparison=">="),
         ]
-        t_common = min(exp["sim_time"], comp["sim_time"])
-        taken = int(np.sum(exp["history"][:, 0] <= t_common))
-        counted_all = comp["counter"].explicit_steps_until(t_common)
-        runs[f"explicit, Delta_min {COMPARISON_DELTA_MIN:g}"] = exp
-        data.update(rest_difference={k: v for k, v in diff.items() if np.isscalar(v)},
-                    counter_to_rest=dict(window=t_common, taken=taken, counted=counted_all))
-        notes.append(f"counter over the runs to rest (first {t_common:.0f} s): {counted_all:.4g}"
-                     f" counted on the implicit trajectory, {taken} taken by the explicit run")
+        small_runs = {f"explicit, Delta_min {dm:g}": s_exp, **small_runs}
+        data.update(rest_difference={k: v for k, v in diff.items() if np.isscalar(v)})
+        notes.append(f"EXPLICIT_REST explicit run to rest: {s_exp['steps']} steps taken "
+                     f"(resumed from step {s_exp['resumed_from_step']}); counted on the "
+                     f"implicit trajectory: {s_imp['counter'].explicit_steps:.4g}")
     else:
         notes.append(f"not rerun in quick mode, the explicit run to rest (MEASURED): {MEASURED}")
-    for name, r in runs.items():
-        notes.append(
-            f"{name}: at rest {r['at_rest']} (max speed {1000 * r['max_speed']:.2f} mm/s at "
-            f"t = {r['sim_time']:.0f} s), {r['steps']} steps, {r['cpu_time']:.1f} s CPU, "
-            f"{r['wall_time']:.1f} s wall; L = {r['length_sim']:.2f} m "
-            f"({100 * r['length_error']:+.2f} % vs eq. 47), L2 {100 * r['l2']:.2f} %, Linf "
-            f"{100 * r['linf']:.2f} %, toe "
-            f"{r['toe_sim']:.4f} m ({100 * r['toe_error']:+.2f} %), force residual rms "
-            f"{r['residual_rms']:.3f}")
-    data["runs"] = {name: _scalars(r) for name, r in runs.items()}
-    fig = _plot(out_dir, runs, config)
+    for name, r in quick_runs.items():
+        notes.append(_run_note(f"QUICK {name}", r))
+    for name, r in small_runs.items():
+        notes.append(_run_note(f"EXPLICIT_REST {name}", r))
+    data["runs"] = {f"QUICK {name}": _scalars(r) for name, r in quick_runs.items()}
+    data["runs"].update({f"EXPLICIT_REST {name}": _scalars(r) for name, r in small_runs.items()})
+    fig = _plot(out_dir, [("Fig. 3 case, QUICK (implicit)", config, quick_runs),
+                          ("EXPLICIT_REST: explicit and implicit to rest", small, small_runs)])
     return CaseResult(metrics=metrics, figures=[fig], notes=notes, data=data)
 
 
 CASE = Case(
     name="fig3_integrators",
-    description="Fig. 3 jam (QUICK configuration): the explicit leapfrog-RK4 and the implicit "
-                "velocity step run to rest from the same initial state; the rest states "
-                "against each other and eq. 47, and the speed-up to rest.",
+    description="Fig. 3 jam: the explicit leapfrog-RK4 and the implicit velocity step run to "
+                "rest from the same initial state (EXPLICIT_REST, 48 parcels); the rest "
+                "states against each other and eq. 47, the speed-up to rest, and the "
+                "Delta_min of the comparison against the case's.",
     function=run,
 )
 

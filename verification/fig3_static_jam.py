@@ -171,7 +171,7 @@ def simulate_jam(*, length=5000.0, width=500.0, boom_from_end=500.0, current=0.6
                  integrator="leapfrog-implicit", t_max=6 * 3600.0, rest_speed=5e-4,
                  damping_time=20.0, max_steps=None, release="never",
                  courant=0.3, min_image_depth=0.5, wall_standoff=0.0, fill_from=0.0,
-                 kernel_truncation=3.0, observers=()) -> dict:
+                 kernel_truncation=3.0, observers=(), initial_state=None) -> dict:
     """Run the static-jam case and measure it against eq. 47 (SI units throughout).
 
     ``law``: "stoppage" (VP + eq. 50 freezing -P I), "paper-stoppage" (eq. 50 as
@@ -181,8 +181,11 @@ def simulate_jam(*, length=5000.0, width=500.0, boom_from_end=500.0, current=0.6
     ``fill_length``: length of the initial ice field from the upstream end
     (default: up to the boom). ``kernel_truncation``: half-width T of the
     square window of the Gaussian (eq. 17), in units of l (the paper: 2; here
-    3, pitfall 7 of the module docstring). Returns a dict of measured numbers
-    and arrays.
+    3, pitfall 7 of the module docstring). ``initial_state``: a
+    :class:`~riverice.simulation.SimulationState` of an earlier run of the same
+    set-up (e.g. a pickled checkpoint) to continue from instead of the initial
+    lattice (a copy is used; the returned CPU and wall times, and ``history``,
+    cover only this call). Returns a dict of measured numbers and arrays.
     """
     x_boom = length - boom_from_end
     fill = x_boom if fill_length is None else fill_length
@@ -217,6 +220,9 @@ def simulate_jam(*, length=5000.0, width=500.0, boom_from_end=500.0, current=0.6
         forces=ExternalForces(water_drag_coefficient=c_w), damping_time=damping_time,
     )
     m0 = sim.total_mass()
+    if initial_state is not None:
+        sim.state = initial_state.copy()
+        sim.hydrodynamics.time = sim.time
     wall0, cpu0 = time.perf_counter(), time.process_time()
     history = []
 
