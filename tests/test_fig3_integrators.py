@@ -1,11 +1,11 @@
 """The explicit/implicit comparison of the Fig. 3 jam (verification/fig3_integrators.py).
 
-The verification case runs the paper's explicit scheme to rest (hours of CPU
-at a Delta_min that gives the case's answer; its numbers are in the case's
-MEASURED). Here, within the suite's budget: the rest-state measures on known
-profiles, the explicit-step counter against an explicit run, and the Fig. 3
-case's rest state (QUICK, implicit, Delta_min = 1e-7 1/s) continued with the
-explicit scheme, which must keep it at rest.
+The verification case's full mode runs the paper's explicit scheme to rest
+(EXPLICIT_REST, ~30 min of CPU; its numbers are in the case's MEASURED).
+Here, within the suite's budget: the rest-state measures on known profiles,
+the explicit-step counter against an explicit run, the Fig. 3 case's rest
+state (QUICK, implicit, Delta_min = 1e-7 1/s) continued with the explicit
+scheme, which must keep it at rest, and the driver's checkpoint and resume.
 """
 
 import numpy as np

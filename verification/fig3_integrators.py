@@ -12,16 +12,40 @@ The explicit scheme's step is its viscous limit
 ``0.1 l^2 M / ((zeta + eta) N t) ~ 0.16 l^2 rho_i Delta_min / P`` (pitfall 5).
 At the Fig. 3 case's Delta_min = 1e-7 1/s that is 2e-5 s on the quick
 geometry (5.9e-6 s the smallest met; measured), ~1.1e8 steps to rest: not
-runnable. The comparison to rest is therefore made at a larger floor,
-:data:`COMPARISON_DELTA_MIN` = 1e-5 1/s, the largest tried at which the quick
-jam still gives the case's answer and comes to rest (implicit, measured: L2
-2.09 % against 2.10 % at 1e-7, length -0.07 % against -0.09 %; at 2e-5 and
-3e-5 the profile is the same but the jam still creeps at 3.5-5 mm/s at
-t_max = 4000 s, at the law's default 1e-4 it creeps at 2.2 cm/s with L2 9.3 %
-and the length 7 % short). That the 1e-5 jam is the 1e-7 one is a metric of
-this case (same tolerances as below). At 1e-5 the explicit step is 0.6-2 ms,
-~2e6 steps to rest: hours of CPU, so the explicit run to rest is made in the
-full mode only, and its numbers are recorded in :data:`MEASURED`.
+runnable. On the quick geometry the implicit run gives the case's answer
+up to :data:`COMPARISON_DELTA_MIN` = 1e-5 1/s (measured: L2 2.09 % against
+2.10 % at 1e-7, length -0.07 % against -0.09 %; that is a metric of this
+case, same tolerances as below; at 2e-5 and 3e-5 the QUICK jam still creeps
+at 3.5-5 mm/s at t_max = 4000 s, at the law's default 1e-4 at 2.2 cm/s with
+L2 9.3 % and the length 7 % short), but there the explicit run still needs
+~2e6 steps (counted): one was stopped at 573k steps, t = 1389 s, 2918 s
+CPU (5.1 ms per step), not at rest.
+
+The explicit step's cost is Python overhead, not arithmetic: 3.2-5.3 ms of
+CPU per step (load-dependent) for 48, 96 or 192 parcels alike. Profiled
+(192 parcels, 1000 steps, 4.7 s): ~1850 function calls per step; the image
+boundary's ghosts (wall frames and projections recomputed every step) 32 %,
+the boom-load record 13 %, pairs and pair geometry 12 %, the stress, forces
+and time step the rest. Caching the wall frames of a fixed channel and
+recording the boom load less often would save at most 1.8x (if both cost
+nothing); that cannot bring the 1e8 steps at 1e-7 within reach and was not
+done. What makes an explicit run
+to rest affordable is fewer steps, i.e. a shorter run with a larger step:
+:data:`EXPLICIT_REST`, the QUICK set-up with half the width (100 m) and half
+the ice field (300 m up to the boom), 48 parcels of 25 m. Implicit runs
+there, with the counter (explicit steps counted to rest): 2.4e7 at 1e-7,
+7.9e5 at 1e-5, 6.5e5 at 1.5e-5, 4.4e5 at 2e-5, 1.15e6 at 3e-5 (that jam
+comes to rest only at 3101 s against ~1450 s). (On QUICK's 600 m field at
+100 m width, 96 parcels: 2.1e6 at 1e-5, 6.5e5 at 3e-5, not at rest at 4000 s
+at 5e-5 and 1e-4, 10 and 20 mm/s, profile 1.1 and 3.9 % off the 1e-7 one.)
+The comparison to rest is made on EXPLICIT_REST at
+:data:`EXPLICIT_REST_DELTA_MIN` = 2e-5 1/s, where the implicit rest state is
+the 1e-7 one (profile L2 0.11 %, L-inf 0.15 %, length 0.10 %, toe 0.02 %;
+a metric in both modes) and the explicit run takes ~4.4e5 steps (~30 min of
+CPU: full mode only; :func:`run_to_rest` checkpoints and resumes it; its
+numbers are in :data:`MEASURED`). EXPLICIT_REST's jam is shorter (125 m,
+5 parcel rows) and its L2 against eq. 47 is 3.1 % (QUICK 2.1 %): it is the
+comparison's configuration, not a better answer of the case.
 
 The speed-up at the case's own 1e-7 is estimated: the implicit run carries a
 counter (:class:`ExplicitStepCounter`) that evaluates the explicit scheme's
