@@ -1,7 +1,7 @@
 """The explicit/implicit comparison of the Fig. 3 jam (verification/fig3_integrators.py).
 
 The verification case's full mode runs the paper's explicit scheme to rest
-(EXPLICIT_REST, ~30 min of CPU; its numbers are in the case's MEASURED).
+(EXPLICIT_REST, more than 40 min of CPU; its numbers are in the case's MEASURED).
 Here, within the suite's budget: the rest-state measures on known profiles,
 the explicit-step counter against an explicit run, the Fig. 3 case's rest
 state (QUICK, implicit, Delta_min = 1e-7 1/s) continued with the explicit

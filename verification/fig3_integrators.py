@@ -41,9 +41,11 @@ at 5e-5 and 1e-4, 10 and 20 mm/s, profile 1.1 and 3.9 % off the 1e-7 one.)
 The comparison to rest is made on EXPLICIT_REST at
 :data:`EXPLICIT_REST_DELTA_MIN` = 2e-5 1/s, where the implicit rest state is
 the 1e-7 one (profile L2 0.11 %, L-inf 0.15 %, length 0.10 %, toe 0.02 %;
-a metric in both modes) and the explicit run takes ~4.4e5 steps (~30 min of
-CPU: full mode only; :func:`run_to_rest` checkpoints and resumes it; its
-numbers are in :data:`MEASURED`). EXPLICIT_REST's jam is shorter (125 m,
+a metric in both modes). The explicit run is the full mode's (:func:`run_to_rest`
+checkpoints and resumes it): the counter predicted 4.4e5 steps, but the
+explicit step stayed at 1.26 ms late in the run and the one made here had
+taken 5.6e5 steps (38 min of CPU) at t = 1357 s, still at 3.4 mm/s, when it
+was stopped; its numbers are in :data:`MEASURED`. EXPLICIT_REST's jam is shorter (125 m,
 5 parcel rows) and its L2 against eq. 47 is 3.1 % (QUICK 2.1 %): it is the
 comparison's configuration, not a better answer of the case.
 
@@ -443,14 +445,28 @@ EXPLICIT_REST = dict(QUICK, width=100.0, fill_from=600.0)
 48 parcels of 25 m (4 across a 100 m channel, 12 rows over 300 m up to the
 boom), the same boom, current, C_w, t_io, N, law, kernel, Courant number and
 rest criterion as :data:`fig3_static_jam.QUICK`. Chosen (module docstring)
-because an explicit run to rest fits in well under an hour of CPU there.
+because there an explicit run to rest was expected (counted steps) to take
+~30 min of CPU; measured: more than 38 min (:data:`MEASURED`).
 """
 
 EXPLICIT_REST_DELTA_MIN = 2e-5
 """Delta_min of the explicit/implicit comparison to rest on :data:`EXPLICIT_REST`, 1/s."""
 
-MEASURED = ("not yet measured: the explicit run to rest on EXPLICIT_REST at Delta_min 2e-5 1/s "
-            "is running")
+MEASURED = (
+    "explicit run to rest on EXPLICIT_REST at Delta_min 2e-5 1/s (run_to_rest, stopped at the "
+    "session's deadline, NOT at rest): 563454 steps to t = 1357 s, largest speed still 3.44 "
+    "mm/s (rest: 0.5 mm/s), 2280 s CPU (4.05 ms/step; 2.5-5.9 ms under varying load), 5365 s "
+    "wall; explicit step 4 ms while drifting, 1.26 ms from t ~ 900 s on (the counter on the "
+    "implicit trajectory predicted 4.43e5 steps to rest at 1439 s; the explicit run had taken "
+    "5.6e5 by 1357 s). Its state at 1357 s against the implicit rest state (2e-5, at rest at "
+    "1439 s, 411 steps, 2.2-2.6 s CPU): profile L2 0.39 %, L-inf 0.65 %, length -0.60 %, toe "
+    "-0.30 % (tolerances 1 / 3 / 1 / 1 %); against the implicit state at the same 1357 s "
+    "(2.35 mm/s): 0.37 / 0.59 / -0.50 / -0.30 %; against eq. 47: L2 4.34 %, length -0.50 %, "
+    "toe -3.41 % (implicit at rest: 3.26 %, -1.10 %, -3.71 %). CPU to the same 1357 s: "
+    "explicit 2280 s, implicit 2.2 s (~1000x). Implicit at 1e-7: 421 steps, 2.3 s CPU, "
+    "2.4e7 explicit steps counted, x 4.05 ms = 9.7e4 s CPU: estimated speed-up 4.2e4. The "
+    "state at 1357 s was pickled (run_to_rest(..., resume=...) continues it)."
+)
 """Measured results of the full comparison (the explicit run to rest), for the record."""
 
 
@@ -527,7 +543,7 @@ def run(out_dir: Path, quick: bool = False) -> CaseResult:
     transient note; on :data:`EXPLICIT_REST`, the implicit runs at 1e-7 and at
     :data:`EXPLICIT_REST_DELTA_MIN` against each other, and the explicit CPU
     per step. Not ``quick``: also the explicit run to rest on
-    :data:`EXPLICIT_REST` (~30 min of CPU) and the rest-state comparison. It
+    :data:`EXPLICIT_REST` (more than 40 min of CPU) and the rest-state comparison. It
     pickles its state to ``out_dir /`` :data:`CHECKPOINT_NAME` every 5 min of
     CPU and at the end, and continues from that file if it is there (delete it
     to start afresh); the numbers of the last such run are in :data:`MEASURED`.

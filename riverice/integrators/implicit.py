@@ -47,7 +47,10 @@ first-order error. What is measured: a viscous compaction agrees with the
 explicit scheme (tests/test_simulation.py), and on the drifting Fig. 3 ice the
 two differ by an amount that shrinks in proportion to the time step (observed
 order ~1, verification/fig3_integrators.py). That both schemes reach the same
-jam at rest from the same start is argued, not measured. The step is eq. 36
+jam at rest from the same start is measured there only in part: an explicit
+run on a 48-parcel jam stopped short of rest (3.4 mm/s at 1357 s) was within
+0.4 % (profile L2) and 0.6 % (length) of the implicit rest state
+(fig3_integrators.MEASURED). The step is eq. 36
 with the acceleration ``a`` taken without its viscous part (the viscous part
 is implicit and imposes no limit).
 """
