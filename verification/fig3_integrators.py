@@ -44,10 +44,12 @@ the 1e-7 one (profile L2 0.11 %, L-inf 0.15 %, length 0.10 %, toe 0.02 %;
 a metric in both modes). The explicit run is the full mode's (:func:`run_to_rest`
 checkpoints and resumes it): the counter predicted 4.4e5 steps, but the
 explicit step stayed at 1.26 ms late in the run and the one made here had
-taken 5.6e5 steps (38 min of CPU) at t = 1357 s, still at 3.4 mm/s, when it
-was stopped; its numbers are in :data:`MEASURED`. EXPLICIT_REST's jam is shorter (125 m,
-5 parcel rows) and its L2 against eq. 47 is 3.1 % (QUICK 2.1 %): it is the
-comparison's configuration, not a better answer of the case.
+taken 5.6e5 steps (38 min of CPU) at t = 1357 s, still at 3.4 mm/s; resumed, it
+reached t = 1803 s at 1.1 mm/s (9.2e5 steps, 59 min of CPU), within 0.11 % (profile
+L2) of the implicit rest state, when it was stopped; its numbers are in
+:data:`MEASURED`. EXPLICIT_REST's jam is shorter (125 m, 5 parcel rows) and its
+L2 against eq. 47 is 3.1 % (QUICK 2.1 %): it is the comparison's configuration,
+not a better answer of the case.
 
 The speed-up at the case's own 1e-7 is estimated: the implicit run carries a
 counter (:class:`ExplicitStepCounter`) that evaluates the explicit scheme's
@@ -453,19 +455,20 @@ EXPLICIT_REST_DELTA_MIN = 2e-5
 """Delta_min of the explicit/implicit comparison to rest on :data:`EXPLICIT_REST`, 1/s."""
 
 MEASURED = (
-    "explicit run to rest on EXPLICIT_REST at Delta_min 2e-5 1/s (run_to_rest, stopped at the "
-    "session's deadline, NOT at rest): 563454 steps to t = 1357 s, largest speed still 3.44 "
-    "mm/s (rest: 0.5 mm/s), 2280 s CPU (4.05 ms/step; 2.5-5.9 ms under varying load), 5365 s "
-    "wall; explicit step 4 ms while drifting, 1.26 ms from t ~ 900 s on (the counter on the "
-    "implicit trajectory predicted 4.43e5 steps to rest at 1439 s; the explicit run had taken "
-    "5.6e5 by 1357 s). Its state at 1357 s against the implicit rest state (2e-5, at rest at "
-    "1439 s, 411 steps, 2.2-2.6 s CPU): profile L2 0.39 %, L-inf 0.65 %, length -0.60 %, toe "
-    "-0.30 % (tolerances 1 / 3 / 1 / 1 %); against the implicit state at the same 1357 s "
-    "(2.35 mm/s): 0.37 / 0.59 / -0.50 / -0.30 %; against eq. 47: L2 4.34 %, length -0.50 %, "
-    "toe -3.41 % (implicit at rest: 3.26 %, -1.10 %, -3.71 %). CPU to the same 1357 s: "
-    "explicit 2280 s, implicit 2.2 s (~1000x). Implicit at 1e-7: 421 steps, 2.3 s CPU, "
-    "2.4e7 explicit steps counted, x 4.05 ms = 9.7e4 s CPU: estimated speed-up 4.2e4. The "
-    "state at 1357 s was pickled (run_to_rest(..., resume=...) continues it)."
+    "explicit run to rest on EXPLICIT_REST at Delta_min 2e-5 1/s (run_to_rest, resumed once; "
+    "stopped at the session's deadline, NOT at rest): 919550 steps to t = 1803 s, largest speed "
+    "1.13 mm/s (rest: 0.5 mm/s; 3.44 mm/s at 1357 s, 2.3 mm/s at 1654 s, then flat near 1.1 "
+    "mm/s: the head row, one layer thick, creeping at 1-3 mm/s), 3540 s CPU (2.5-5.9 ms/step "
+    "under varying load); explicit step 4 ms while drifting, 1.25 ms from t ~ 900 s on (the "
+    "counter on the implicit trajectory predicted 4.43e5 steps to rest at 1439 s; the explicit "
+    "run had taken 5.6e5 by 1357 s). Its state at 1803 s against the implicit rest state "
+    "(2e-5, at rest at 1439 s, 411 steps, 2.2-2.7 s CPU): profile L2 0.11 %, L-inf 0.17 %, "
+    "length -0.18 %, toe +0.33 % (tolerances 1 / 3 / 1 / 1 %; at 1357 s: 0.39 / 0.65 / -0.60 "
+    "/ -0.30 %); against eq. 47: L2 3.19 %, length -1.28 %, toe -3.38 % (implicit at rest: "
+    "3.26 %, -1.10 %, -3.71 %). CPU: explicit 3540 s to 1803 s (not at rest), implicit 2.7 s "
+    "to rest (>1300x). Implicit at 1e-7: 421 steps, 2.3 s CPU, 2.4e7 explicit steps counted, "
+    "x 4.05 ms = 9.7e4 s CPU: estimated speed-up 4.2e4. The state at 1803 s was pickled "
+    "(run_to_rest(..., resume=...) continues it)."
 )
 """Measured results of the full comparison (the explicit run to rest), for the record."""
 

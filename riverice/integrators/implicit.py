@@ -48,8 +48,8 @@ explicit scheme (tests/test_simulation.py), and on the drifting Fig. 3 ice the
 two differ by an amount that shrinks in proportion to the time step (observed
 order ~1, verification/fig3_integrators.py). That both schemes reach the same
 jam at rest from the same start is measured there only in part: an explicit
-run on a 48-parcel jam stopped short of rest (3.4 mm/s at 1357 s) was within
-0.4 % (profile L2) and 0.6 % (length) of the implicit rest state
+run on a 48-parcel jam stopped short of rest (1.1 mm/s at 1803 s, 9.2e5 steps)
+was within 0.11 % (profile L2) and 0.18 % (length) of the implicit rest state
 (fig3_integrators.MEASURED). The step is eq. 36
 with the acceleration ``a`` taken without its viscous part (the viscous part
 is implicit and imposes no limit).
