@@ -48,7 +48,7 @@ def test_block_solve_equals_superlu_on_a_strip(seed):
     parcel, comp = unknowns(pos.shape[0])
     perm, starts, work, _ = bs.strip_order(a, pos, parcel, comp)
     assert starts.size > 4  # a real block structure, not one dense block
-    x = bs.BlockTridiagonalLU.factor(a, perm, starts).solve(b)
+    x = bs.BlockBandedLU.factor(a, perm, starts).solve(b)
     ref = spla.spsolve(a.tocsc(), b)
     np.testing.assert_allclose(x, ref, rtol=0, atol=1e-11 * np.abs(ref).max())
     assert np.linalg.norm(a @ x - b) < 1e-11 * np.linalg.norm(b)
@@ -61,8 +61,9 @@ def test_compiled_kernels_equal_their_references(seed):
     perm = bs.unknown_permutation(bs.principal_axis_order(pos), parcel, comp, pos.shape[0])
     starts = bs.block_partition(a, perm, "numba")
     np.testing.assert_array_equal(starts, bs.block_partition(a, perm, "numpy"))
-    compiled = bs.dense_blocks(a, perm, starts, "numba")
-    reference = bs.dense_blocks(a, perm, starts, "numpy")
+    last = bs.band_extent(bs.coupling_reach(a, perm, "numba"), starts)
+    compiled = bs.dense_band(a, perm, starts, last, "numba")
+    reference = bs.dense_band(a, perm, starts, last, "numpy")
     for got, want in zip(compiled, reference, strict=True):
         assert len(got) == len(want)
         for g, w in zip(got, want, strict=True):
@@ -84,15 +85,16 @@ def test_partition_is_block_tridiagonal_and_bad_starts_are_refused():
     bad = np.sort(np.concatenate([starts, [(starts[1] + starts[2]) // 2 + 1,
                                            (starts[2] + starts[3]) // 2]]))
     for backend in ("numba", "numpy"):
-        with pytest.raises(ValueError, match="outside the block-tridiagonal pattern"):
-            bs.dense_blocks(a, perm, bad, backend)
+        with pytest.raises(ValueError, match="outside the block-banded pattern"):
+            bs.dense_band(a, perm, bad, np.minimum(np.arange(bad.size - 1) + 1, bad.size - 2),
+                          backend)
 
 
 @pytest.mark.filterwarnings("ignore::scipy.linalg.LinAlgWarning")
 def test_a_singular_block_raises():
     a = sp.csr_matrix(np.array([[1.0, 2.0], [2.0, 4.0]]))
     with pytest.raises(np.linalg.LinAlgError, match="singular"):
-        bs.BlockTridiagonalLU.factor(a, np.arange(2), np.array([0, 2]))
+        bs.BlockBandedLU.factor(a, np.arange(2), np.array([0, 2]))
 
 
 def test_workspace_is_reused_and_grows():
@@ -100,15 +102,15 @@ def test_workspace_is_reused_and_grows():
     a, pos, b = strip_system(4, n=120)
     parcel, comp = unknowns(pos.shape[0])
     perm, starts, _, _ = bs.strip_order(a, pos, parcel, comp)
-    first = bs.BlockTridiagonalLU.factor(a, perm, starts, workspace=work).solve(b)
+    first = bs.BlockBandedLU.factor(a, perm, starts, workspace=work).solve(b)
     held = work.buffers(0, 0)[0]
-    again = bs.BlockTridiagonalLU.factor(a, perm, starts, workspace=work).solve(b)
+    again = bs.BlockBandedLU.factor(a, perm, starts, workspace=work).solve(b)
     assert work.buffers(0, 0)[0] is held
     np.testing.assert_array_equal(first, again)
     big, pos2, b2 = strip_system(5, n=300)
     p2, c2 = unknowns(pos2.shape[0])
     perm2, starts2, _, _ = bs.strip_order(big, pos2, p2, c2)
-    x = bs.BlockTridiagonalLU.factor(big, perm2, starts2, workspace=work).solve(b2)
+    x = bs.BlockBandedLU.factor(big, perm2, starts2, workspace=work).solve(b2)
     np.testing.assert_allclose(big @ x, b2, atol=1e-10 * np.abs(b2).max())
 
 
@@ -190,16 +192,14 @@ def test_blas_threads_is_checked_and_limits_the_block_solve():
 
 
 @pytest.mark.parametrize("seed", [0, 1])
-def test_banded_lu_of_a_tridiagonal_partition_is_the_tridiagonal_lu(seed):
-    """Depth 1: the same operations in the same order as BlockTridiagonalLU (same numbers)."""
-    a, pos, b = strip_system(seed)
+def test_banded_partition_of_depth_one_is_block_tridiagonal(seed):
+    """Depth 1: band_partition is block_partition and each tile couples with the next only."""
+    a, pos, _ = strip_system(seed)
     parcel, comp = unknowns(pos.shape[0])
     perm, starts, _, _ = bs.strip_order(a, pos, parcel, comp)
     np.testing.assert_array_equal(bs.band_partition(a, perm, 1), starts)
     banded = bs.BlockBandedLU.factor(a, perm, starts)
     assert np.all(banded.last == np.minimum(np.arange(starts.size - 1) + 1, starts.size - 2))
-    np.testing.assert_array_equal(banded.solve(b), bs.BlockTridiagonalLU.factor(
-        a, perm, starts).solve(b))
 
 
 @pytest.mark.parametrize("depth", [2, 3, 5])

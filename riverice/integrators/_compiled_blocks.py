@@ -1,10 +1,9 @@
 """Compiled kernels of :mod:`riverice.integrators.block_solve` (plain references there).
 
 :func:`reach` finds, for a new numbering of the unknowns, the largest index
-coupled to any unknown up to each position; :func:`scatter_blocks` copies the
-CSR entries into the dense blocks of the block-tridiagonal form and
-:func:`scatter_band` into the tiles of the block-banded form. All are single
-passes over the CSR arrays.
+coupled to any unknown up to each position; :func:`scatter_band` copies the
+CSR entries into the tiles of the block-banded form (block tridiagonal at
+depth 1). Both are single passes over the CSR arrays.
 """
 
 from __future__ import annotations
@@ -30,49 +29,6 @@ def reach(indptr, indices, inverse):
         if far[i - 1] > far[i]:
             far[i] = far[i - 1]
     return far
-
-
-@njit(cache=True)
-def scatter_blocks(indptr, indices, data, inverse, starts, d_off, c_off, d, u, lo):
-    """Dense blocks of the permuted matrix into flat buffers (row-major blocks).
-
-    Block k of size s_k: diagonal ``d[d_off[k]:]`` as (s_k, s_k), upper
-    (k, k+1) ``u[c_off[k]:]`` as (s_k, s_(k+1)), lower (k+1, k)
-    ``lo[c_off[k]:]`` as (s_(k+1), s_k), each row-major (the CSR rows are
-    written in order, so the writes stay within a few cache lines; written
-    column-major the same copy took 3x longer). The buffers are zeroed first
-    (their used part).
-    Returns the number of entries outside the three block diagonals (0 for a
-    valid partition; such entries are dropped).
-    """
-    m = indptr.shape[0] - 1
-    k_blocks = starts.shape[0] - 1
-    block = np.empty(m, dtype=np.int64)
-    for k in range(k_blocks):
-        for i in range(starts[k], starts[k + 1]):
-            block[i] = k
-    d[:d_off[k_blocks]] = 0.0
-    u[:c_off[k_blocks - 1]] = 0.0
-    lo[:c_off[k_blocks - 1]] = 0.0
-    bad = 0
-    for r in range(m):
-        i = inverse[r]
-        bi = block[i]
-        ri = i - starts[bi]
-        for e in range(indptr[r], indptr[r + 1]):
-            j = inverse[indices[e]]
-            bj = block[j]
-            cj = j - starts[bj]
-            sj = starts[bj + 1] - starts[bj]
-            if bj == bi:
-                d[d_off[bi] + ri * sj + cj] += data[e]
-            elif bj == bi + 1:
-                u[c_off[bi] + ri * sj + cj] += data[e]
-            elif bj == bi - 1:
-                lo[c_off[bj] + ri * sj + cj] += data[e]
-            else:
-                bad += 1
-    return bad
 
 
 @njit(cache=True)

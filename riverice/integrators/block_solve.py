@@ -1,4 +1,4 @@
-"""A direct solver for the implicit step's system along a channel: block-tridiagonal dense LU.
+"""A direct solver for the implicit step's system along a channel: block-banded dense LU.
 
 The system ``I/dt - A - Z - J`` of :class:`~riverice.integrators.LeapfrogImplicit`
 couples two parcels when they are within two kernel windows of each other
@@ -33,8 +33,9 @@ does for SuperLU.
 Tiles narrower than the coupling range (:func:`band_partition`, ``depth`` p):
 each tile then couples with up to p tiles on either side, and
 :class:`BlockBandedLU` eliminates tile by tile the same way, updating the p
-tiles ahead; about ``(2/3 + 2p + 2p^2) / p^2`` instead of 14/3 times the cube
-of the range per range of unknowns (1.57x fewer operations on the 4x Fig. 3
+tiles ahead (p = 1 is the block-tridiagonal elimination above); about
+``(2/3 + 2p + 2p^2) / p^2`` instead of 14/3 times the cube of the range per
+range of unknowns (1.57x fewer operations on the 4x Fig. 3
 jam at p = 4), in more and smaller BLAS calls (benchmarks/README.md).
 
 Numbering: the parcels are sorted along the principal axis of their positions
@@ -44,7 +45,7 @@ work ``sum 14/3 s_k^3`` over the block sizes ``s_k`` is used.
 
 The compiled kernels (:mod:`riverice.integrators._compiled_blocks`) find
 the blocks and copy them out of the CSR arrays; :func:`block_partition`,
-:func:`coupling_reach`, :func:`dense_blocks` and :func:`dense_band` with
+:func:`coupling_reach` and :func:`dense_band` with
 ``backend="numpy"`` are their plain references (same numbers, tested).
 """
 
@@ -200,185 +201,11 @@ class BlockWorkspace:
         return self._d, self._u, self._l
 
 
-def dense_blocks(matrix: sp.csr_matrix, perm: np.ndarray, starts: np.ndarray,
-                 backend: str = "numba", workspace: BlockWorkspace | None = None
-                 ) -> tuple[list, list, list]:
-    """The diagonal blocks and the couplings of ``matrix[perm][:, perm]``, as dense arrays.
-
-    Parameters
-    ----------
-    matrix : scipy.sparse.csr_matrix, (m, m)
-        The system.
-    perm : ndarray of int, (m,)
-        New order of the unknowns.
-    starts : ndarray of int, (K + 1,)
-        Block boundaries from :func:`block_partition`.
-    backend : {"numba", "numpy"}
-        Compiled copy (into row-major views of ``workspace``) or
-        ``scipy.sparse`` slicing (new arrays).
-    workspace : BlockWorkspace, optional
-        Buffers to reuse (compiled copy); the blocks returned are views of
-        them, valid until the workspace is used again.
-
-    Returns
-    -------
-    (diagonal, upper, lower) : tuple of lists of ndarray
-        ``diagonal[k]`` (s_k, s_k), ``upper[k]`` = block (k, k + 1) and
-        ``lower[k]`` = block (k + 1, k), for k < K - 1.
-
-    Raises
-    ------
-    ValueError
-        If an entry lies outside the three block diagonals (``starts`` not
-        from this matrix and order).
-    """
-    from riverice.validation import check_choice
-
-    check_choice("backend", backend, BACKENDS)
-    perm = np.asarray(perm, dtype=np.int64)
-    starts = np.asarray(starts, dtype=np.int64)
-    k_blocks = starts.size - 1
-    sizes = np.diff(starts)
-    if backend == "numba":
-        from riverice.integrators import _compiled_blocks as kernel
-
-        m = matrix.shape[0]
-        inverse = np.empty(m, dtype=np.int64)
-        inverse[perm] = np.arange(m)
-        d_off = np.concatenate([[0], np.cumsum(sizes * sizes)])
-        c_off = np.concatenate([[0], np.cumsum(sizes[:-1] * sizes[1:])])
-        work = workspace if workspace is not None else BlockWorkspace()
-        d_buf, u_buf, l_buf = work.buffers(int(d_off[-1]), int(c_off[-1]))
-        bad = kernel.scatter_blocks(matrix.indptr, matrix.indices, matrix.data, inverse,
-                                    starts, d_off, c_off, d_buf, u_buf, l_buf)
-        if bad:
-            raise ValueError(f"{bad} entries of the matrix lie outside the block-tridiagonal "
-                             "pattern of starts; starts must come from block_partition of the "
-                             "same matrix and order")
-        diag = [d_buf[d_off[k]:d_off[k + 1]].reshape(sizes[k], sizes[k])
-                for k in range(k_blocks)]
-        upper = [u_buf[c_off[k]:c_off[k + 1]].reshape(sizes[k], sizes[k + 1])
-                 for k in range(k_blocks - 1)]
-        lower = [l_buf[c_off[k]:c_off[k + 1]].reshape(sizes[k + 1], sizes[k])
-                 for k in range(k_blocks - 1)]
-        return diag, upper, lower
-    pm = matrix.tocsr()[perm][:, perm].tocsr()
-    sl = [slice(starts[k], starts[k + 1]) for k in range(k_blocks)]
-    kept = sum(pm[sl[k], sl[k]].nnz for k in range(k_blocks)) + sum(
-        pm[sl[k], sl[k + 1]].nnz + pm[sl[k + 1], sl[k]].nnz for k in range(k_blocks - 1))
-    if kept != pm.nnz:
-        raise ValueError(f"{pm.nnz - kept} entries of the matrix lie outside the "
-                         "block-tridiagonal pattern of starts; starts must come from "
-                         "block_partition of the same matrix and order")
-    diag = [pm[sl[k], sl[k]].toarray() for k in range(k_blocks)]
-    upper = [pm[sl[k], sl[k + 1]].toarray() for k in range(k_blocks - 1)]
-    lower = [pm[sl[k + 1], sl[k]].toarray() for k in range(k_blocks - 1)]
-    return diag, upper, lower
-
-
-@dataclass
-class BlockTridiagonalLU:
-    """Block LU factors of a block-tridiagonal matrix (module docstring).
-
-    Attributes
-    ----------
-    perm : ndarray of int, (m,)
-        New order of the unknowns.
-    starts : ndarray of int, (K + 1,)
-        Block boundaries in the new order.
-    factors : list
-        ``scipy.linalg.lu_factor`` of the transpose of each Schur complement
-        ``D'_k`` (solves with ``trans=1``).
-    couplings : list of ndarray
-        ``X_k = D'_k^-1 U_k``.
-    lower : list of ndarray
-        ``L_k``.
-    """
-
-    perm: np.ndarray
-    starts: np.ndarray
-    factors: list
-    couplings: list
-    lower: list
-
-    @classmethod
-    def factor(cls, matrix: sp.csr_matrix, perm: np.ndarray, starts: np.ndarray,
-               backend: str = "numba", workspace: BlockWorkspace | None = None
-               ) -> BlockTridiagonalLU:
-        """Factor ``matrix`` in the order ``perm`` with the blocks ``starts``.
-
-        Parameters
-        ----------
-        matrix : scipy.sparse.csr_matrix, (m, m)
-            The system.
-        perm, starts : ndarray of int
-            From :func:`strip_order` (or :func:`unknown_permutation` and
-            :func:`block_partition`).
-        backend : {"numba", "numpy"}
-            For :func:`dense_blocks`.
-        workspace : BlockWorkspace, optional
-            Buffers to reuse; the factors live in them until the next use.
-
-        Returns
-        -------
-        BlockTridiagonalLU
-
-        Raises
-        ------
-        numpy.linalg.LinAlgError
-            If a Schur complement is singular.
-        """
-        diag, upper, lower = dense_blocks(matrix, perm, starts, backend, workspace)
-        diag = [np.ascontiguousarray(a) for a in diag]
-        lower = [np.ascontiguousarray(a) for a in lower]
-        factors, couplings = [], []
-        # A row-major block is the column-major (LAPACK) array of its transpose: LAPACK
-        # factors D'^T in place, and the solves with D' use trans=1.
-        schur_t = diag[0].T
-        for k in range(len(diag)):
-            lu = sla.lu_factor(schur_t, overwrite_a=True, check_finite=False)
-            pivots = lu[0].diagonal()
-            if not np.all(np.isfinite(pivots)) or np.any(pivots == 0):
-                raise np.linalg.LinAlgError(f"singular diagonal block {k} of the "
-                                            "block-tridiagonal system")
-            factors.append(lu)
-            if k + 1 < len(diag):
-                # X_k = D'_k^-1 U_k (column-major, for the level-3 BLAS below)
-                x = sla.lu_solve(lu, np.asfortranarray(upper[k]), trans=1, overwrite_b=True,
-                                 check_finite=False)
-                couplings.append(x)
-                # D'_(k+1)^T = D_(k+1)^T - X_k^T L_k^T, in place
-                schur_t = sla.blas.dgemm(-1.0, x, lower[k].T, beta=1.0, c=diag[k + 1].T,
-                                         trans_a=1, overwrite_c=True)
-        return cls(np.asarray(perm, dtype=np.int64), np.asarray(starts, dtype=np.int64),
-                   factors, couplings, lower)
-
-    def solve(self, rhs: np.ndarray) -> np.ndarray:
-        """Solve for one right-hand side (old order in, old order out)."""
-        b = np.asarray(rhs, dtype=np.float64)[self.perm]
-        st = self.starts
-        k_blocks = len(self.factors)
-        z = []
-        y = b[st[0]:st[1]]
-        for k in range(k_blocks):
-            zk = sla.lu_solve(self.factors[k], y, trans=1, check_finite=False)
-            z.append(zk)
-            if k + 1 < k_blocks:
-                y = b[st[k + 1]:st[k + 2]] - self.lower[k] @ zk
-        out = np.empty_like(b)
-        out[st[k_blocks - 1]:st[k_blocks]] = z[-1]
-        for k in range(k_blocks - 2, -1, -1):
-            out[st[k]:st[k + 1]] = z[k] - self.couplings[k] @ out[st[k + 1]:st[k + 2]]
-        sol = np.empty_like(out)
-        sol[self.perm] = out
-        return sol
-
-
 def strip_order(matrix: sp.csr_matrix, position: np.ndarray, parcel: np.ndarray,
                 component: np.ndarray, pairs: tuple[np.ndarray, np.ndarray] | None = None,
                 backend: str = "numba", depth: int = 1
                 ) -> tuple[np.ndarray, np.ndarray, float, str]:
-    """The unknowns' order and blocks for :class:`BlockTridiagonalLU` (module docstring).
+    """The unknowns' order and tiles for :class:`BlockBandedLU` (module docstring).
 
     Tries the principal-axis order of the parcels and reverse Cuthill-McKee on
     the parcels' neighbour graph (``pairs``, or the pattern of the system),
@@ -677,13 +504,13 @@ def _gemm_update(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> None:
 class BlockBandedLU:
     """Block LU factors of a block-banded matrix (tiles coupled up to ``last[k]``).
 
-    The generalisation of :class:`BlockTridiagonalLU` to tiles that couple
-    with several tiles on either side (:func:`band_partition`): for each tile
-    k in turn, ``D'_k`` (the tile's Schur complement) is factored by dense LU
-    with partial pivoting, ``X_k = D'_k^-1 [U_k,k+1 .. U_k,last]`` and the
-    tiles ``k+1 .. last[k]`` are updated by ``- L_ik X_kj`` (level-3 BLAS).
-    With a block-tridiagonal partition the operations are those of
-    :class:`BlockTridiagonalLU`, in the same order (the same numbers).
+    The generalisation of the block-tridiagonal elimination (module
+    docstring) to tiles that couple with several tiles on either side
+    (:func:`band_partition`): for each tile k in turn, ``D'_k`` (the tile's
+    Schur complement) is factored by dense LU with partial pivoting,
+    ``X_k = D'_k^-1 [U_k,k+1 .. U_k,last]``, and the tiles ``k+1 .. last[k]``
+    are updated by ``- L_ik X_kj`` (level-3 BLAS).
+    With a block-tridiagonal partition (depth 1) it is that elimination.
 
     Attributes
     ----------
