@@ -98,6 +98,13 @@ size; against the free head itself they read 1.4 / 0.8 / 0.7 / 0.4 %): a
 converged QUICK run would miss the 5 % L2 target by about 0.7 %, NON_PAPER
 by about 2.7 % (7.7 %, length +6.6 % at 12.5 m), the paper's geometry would
 not (placed parcels: L2 1.0 / 1.4 %, length +0.3 / +1.0 % at 50 / 25 m).
+On the paper's geometry itself, run to rest (:data:`MEASURED`): 900 / 3600
+parcels of 50 / 25 m give L2 against eq. 47 1.90 / 0.41 %, length -2.5 / -0.08
+%; against the free head L2 1.54 % at 25 m, length -3.9 / -1.5 %. The
+shortfall against the free head, 33.0 / 12.7 m (0.66 / 0.51 l), is the
+smeared head again, so that at 25 m it cancels the free head's extra 12.0 m
+over eq. 47, as on QUICK at 25 m: the paper-size refinement is within every
+target against both references, and does not tell them apart.
 Not the cause: the stoppage's path. Releasing the 12.5 m stopped state (no
 parcel held, -P I kept) and letting it relax for 743 s moves it to L2 3.83 %,
 length +2.44 %, residual rms 0.3-1.1 %; at 25 m a relaxation from parcels
@@ -378,21 +385,29 @@ of pitfall 7 falls with dt). With the 6l x 6l window the jam comes to rest
 (numbers in :data:`MEASURED`)."""
 
 MEASURED = (
-    "paper set-up (900 parcels of 50 m, Courant 0.3, 6l x 6l window): at rest (max speed "
-    "0.49 mm/s) at t = 14736 s, 2996 steps, 3067 s wall on a shared, heavily loaded machine "
-    "(~22 min CPU); L2 1.90 %, L-inf 2.81 %, length 801.1 m against 821.8 m (-2.5 %), toe "
-    "1.605 m against 1.621 m (-1.0 %), frozen sxx/P = -1, boom load 3.62 kN/m, force residual "
-    "rms 2.7 % (largest 8.6 %) of the drag load over the jam body, 898 of 900 parcels stopped. "
-    "With the paper's 4l x 4l window (same set-up, 6 h): L2 5.1 %, length -5.6 % (776 m), toe "
-    "-2.0 %, not at rest (max 4.9 cm/s), 4339 steps, 471 s wall. 4x the parcels: not run on "
-    "the paper set-up (3600 parcels of 25 m; ~8x the cost, past the time available); on the "
-    "QUICK geometry (768 parcels of 12.5 m against 192 of 25 m): at rest at t = 2894 s, 1821 "
-    "steps, 697 s wall; L2 3.65 % (2.10 % at 25 m), L-inf 5.3 % (2.8 %), length +2.2 % "
-    "(-0.1 %), toe -1.8 % (-2.8 %), force residual rms 3.5 % (2.4 %): within the targets, but "
-    "the error against eq. 47 grows with refinement (16.7 m: L2 3.13 %, length +1.5 %): the run "
-    "converges to eq. 46 with a stress-free head (analytic.jam_free_head_eq47, 5.1 % longer than "
-    "eq. 47 here), L2 against it 3.96 / 3.24 / 2.72 % at 25 / 16.7 / 12.5 m, length -4.9 / -3.4 "
-    "/ -2.7 % (module docstring, 'Convergence with the parcel size')."
+    "paper set-up (900 parcels of 50 m, Courant 0.3, 6l x 6l window): at rest (max speed 0.49"
+    " mm/s) at t = 14736 s, 2996 steps, 3067 s wall on a shared, heavily loaded machine (~22 "
+    "min CPU); L2 1.90 %, L-inf 2.81 %, length 801.1 m against 821.8 m (-2.5 %), toe 1.605 m "
+    "against 1.621 m (-1.0 %), frozen sxx/P = -1, boom load 3.62 kN/m, force residual rms 2.7"
+    " % (largest 8.6 %) of the drag load over the jam body, 898 of 900 parcels stopped. With "
+    "the paper's 4l x 4l window (same set-up, 6 h): L2 5.1 %, length -5.6 % (776 m), toe -2.0"
+    " %, not at rest (max 4.9 cm/s), 4339 steps, 471 s wall. 4x the parcels on the paper "
+    "set-up (3600 parcels of 25 m, same method, run 2026-12-15..17 in three resumed pieces, "
+    "docs/measured/fig3_paper_4x_parcels.json): at rest (0.495 mm/s) at t = 14680 s, 6003 "
+    "steps; L2 0.41 % (1.90 % at 50 m), L-inf 1.33 % (2.81 %), length 821.1 m against 821.8 m"
+    " (-0.08 %; -2.5 % at 50 m), toe 1.615 m (-0.35 %; -1.0 %), boom load 3.61 kN/m, force "
+    "residual rms 5.1 % (largest over the body 19 %), mass change 0; against the stress-free "
+    "head (833.8 m): length -1.5 % (-3.9 % at 50 m), L2 1.54 %. CPU: 6280 s for steps "
+    "1000-4200 (block-tridiagonal solve, 1.6-2.7 s per step while the jam compacts), 914 s "
+    "for steps 4200-6003 (block-banded solve with the reused Jacobian workspace), steps "
+    "0-1000 (drift) timed in an earlier session. On the QUICK geometry (768 parcels of 12.5 m"
+    " against 192 of 25 m): at rest at t = 2894 s, 1821 steps, 697 s wall; L2 3.65 % (2.10 % "
+    "at 25 m), L-inf 5.3 % (2.8 %), length +2.2 % (-0.1 %), toe -1.8 % (-2.8 %), force "
+    "residual rms 3.5 % (2.4 %): within the targets, but the error against eq. 47 grows with "
+    "refinement (16.7 m: L2 3.13 %, length +1.5 %): the run converges to eq. 46 with a "
+    "stress-free head (analytic.jam_free_head_eq47, 5.1 % longer than eq. 47 here), L2 "
+    "against it 3.96 / 3.24 / 2.72 % at 25 / 16.7 / 12.5 m, length -4.9 / -3.4 / -2.7 % "
+    "(module docstring, 'Convergence with the parcel size')."
 )
 """Measured results of the full (paper) case, for the record (the quick report reruns QUICK)."""
 
