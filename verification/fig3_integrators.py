@@ -45,7 +45,7 @@ a metric in both modes). The explicit run is the full mode's (:func:`run_to_rest
 checkpoints and resumes it): the counter predicted 4.4e5 steps, but the
 explicit step stayed at 1.26 ms late in the run and the one made here had
 taken 5.6e5 steps (38 min of CPU) at t = 1357 s, still at 3.4 mm/s; resumed, it
-reached t = 1979 s at 1.09 mm/s (1.06e6 steps, 69 min of CPU), within 0.12 %
+reached t = 2155 s at 1.04 mm/s (1.2e6 steps, 79 min of CPU), within 0.12 %
 (profile L2) of the implicit rest state, when it was stopped: 46 of its 48 parcels
 stopped, two boom-row parcels creeping along the boom into the bank corner just
 above the stop speed; its numbers are in :data:`MEASURED`. EXPLICIT_REST's jam
@@ -457,27 +457,27 @@ EXPLICIT_REST_DELTA_MIN = 2e-5
 
 MEASURED = (
     "explicit run to rest on EXPLICIT_REST at Delta_min 2e-5 1/s (run_to_rest, resumed three "
-    "times; stopped at the session's deadline, NOT at rest): 1 059 712 steps to t = 1979 s, "
-    "largest speed 1.09 mm/s (rest: 0.5 mm/s; 3.44 mm/s at 1357 s, 2.3 mm/s at 1654 s, 1.13 "
-    "mm/s at 1780 s, then falling by only 0.03 mm/s per 100 s: at that rate rest would come "
-    "near t ~ 4000 s, ~1.6e6 more steps), 4151 s CPU (2.5-5.9 ms/step under varying load); "
-    "explicit step 4 ms while drifting, 1.25 ms from t ~ 900 s on (the counter on the "
-    "implicit trajectory predicted 4.43e5 steps to rest at 1439 s; the explicit run had taken "
-    "5.6e5 by 1357 s). What still moves: 46 of the 48 parcels are stopped; the two left are "
-    "boom-row parcels, 2-4.5 m from the frictionless boom, sliding along it towards the "
-    "bank at y = 0 at 0.8 mm/s (one of them, in the corner at y = 6.8 m, also towards the "
-    "boom at 0.7 mm/s): the explicit run broke the jam's left-right symmetry there (the "
-    "implicit rest state has these rows mirror-symmetric; the explicit run's other two boom "
-    "parcels stopped at the mirror images of the implicit ones), and a slow viscous creep "
-    "into the corner at the capped viscosity P/(2 Delta_min) keeps them just above the stop "
-    "speed. Its state at 1979 s against the implicit rest state (2e-5, at rest at 1439 s, "
-    "411 steps, 2.2-2.7 s CPU): profile L2 0.12 %, L-inf 0.17 %, length -0.18 %, toe +0.33 % "
-    "(tolerances 1 / 3 / 1 / 1 %; at 1357 s: 0.39 / 0.65 / -0.60 / -0.30 %; at 1803 s: 0.11 / "
-    "0.17 / -0.18 / +0.33 %); against eq. 47: L2 3.20 %, length -1.28 %, toe -3.38 % (implicit "
-    "at rest: 3.26 %, -1.10 %, -3.71 %). CPU: explicit 4151 s to 1979 s (not at rest), "
-    "implicit 2.7 s to rest (>1500x). Implicit at 1e-7: 421 steps, 2.3 s CPU, 2.4e7 explicit "
-    "steps counted, x 4.05 ms = 9.7e4 s CPU: estimated speed-up 4.2e4. The state at 1979 s "
-    "was pickled (run_to_rest(..., resume=...) continues it)."
+    "times; stopped at the session's deadline, NOT at rest): 1 201 021 steps to t = 2155 s, "
+    "largest speed 1.04 mm/s (rest: 0.5 mm/s; 3.44 mm/s at 1357 s, 2.3 mm/s at 1654 s, 1.13 "
+    "mm/s at 1780 s, 1.09 mm/s at 1979 s, then falling by only 0.03 mm/s per 100 s: at that "
+    "rate rest would come near t ~ 4000 s, ~1.5e6 more steps), 4752 s CPU (2.5-5.9 ms/step "
+    "under varying load); explicit step 4 ms while drifting, 1.25 ms from t ~ 900 s on (the "
+    "counter on the implicit trajectory predicted 4.43e5 steps to rest at 1439 s; the "
+    "explicit run had taken 5.6e5 by 1357 s). What still moves: 46 of the 48 parcels are "
+    "stopped; the two left are boom-row parcels, 2-4.5 m from the frictionless boom, sliding "
+    "along it towards the bank at y = 0 at 0.8 mm/s (one of them, in the corner at y = 6.8 m,"
+    " also towards the boom at 0.7 mm/s): the explicit run broke the jam's left-right "
+    "symmetry there (the implicit rest state has these rows mirror-symmetric; the explicit "
+    "run's other two boom parcels stopped at the mirror images of the implicit ones), and a "
+    "slow viscous creep into the corner at the capped viscosity P/(2 Delta_min) keeps them "
+    "just above the stop speed. Its state at 2155 s against the implicit rest state (2e-5, at"
+    " rest at 1439 s, 411 steps, 2.2-2.7 s CPU): profile L2 0.12 %, L-inf 0.17 %, length "
+    "-0.18 %, toe +0.33 % (tolerances 1 / 3 / 1 / 1 %; at 1357 s: 0.39 / 0.65 / -0.60 / -0.30"
+    " %; at 1803 s: 0.11 / 0.17 / -0.18 / +0.33 %); against eq. 47: L2 3.21 %, length -1.28 "
+    "%, toe -3.38 % (implicit at rest: 3.26 %, -1.10 %, -3.71 %). CPU: explicit 4752 s to "
+    "2155 s (not at rest), implicit 2.7 s to rest (>1700x). Implicit at 1e-7: 421 steps, 2.3 "
+    "s CPU, 2.4e7 explicit steps counted, x 4.05 ms = 9.7e4 s CPU: estimated speed-up 4.2e4. "
+    "The state at 2155 s was pickled (run_to_rest(..., resume=...) continues it)."
 )
 """Measured results of the full comparison (the explicit run to rest), for the record."""
 
