@@ -30,6 +30,7 @@ so it is timed at a medium size; the <= 3 target is the explicit step's.
 
 from __future__ import annotations
 
+import argparse
 import os
 import sys
 import time
@@ -101,25 +102,29 @@ def time_step_against_kdtree(sim: Simulation, clock, repeat: int = 3) -> tuple[f
     return best_of(one_step, repeat, clock), best_of(reference, repeat, clock)
 
 
-def _option(argv: list[str], name: str, default: str) -> tuple[str, list[str]]:
-    if name not in argv:
-        return default, argv
-    k = argv.index(name)
-    if k + 1 >= len(argv):
-        raise ValueError(f"{name} needs a value")
-    return argv[k + 1], argv[:k] + argv[k + 2:]
+def parse_args(argv: list[str]) -> argparse.Namespace:
+    """The command line (see the module docstring)."""
+    parser = argparse.ArgumentParser(
+        description="One full ice step on a jam-like state against cKDTree.query_pairs "
+                    "(target, issue 3: ratio <= 3).")
+    parser.add_argument("n_parcels", nargs="?", type=lambda v: int(float(v)), default=100_000,
+                        help="parcels in the state (default 100000; 1e5 accepted)")
+    parser.add_argument("integrator", nargs="?", default="leapfrog-rk4",
+                        help="integrator name (default leapfrog-rk4)")
+    parser.add_argument("search", nargs="?", default="linked-list",
+                        help="neighbour search name (default linked-list)")
+    parser.add_argument("--clock", choices=sorted(CLOCKS), default="wall",
+                        help="wall clock or CPU time of this process (default wall)")
+    parser.add_argument("--implicit-parcels", type=lambda v: int(float(v)), default=2000,
+                        help="parcels for the implicit-step timing (0: skip; default 2000)")
+    return parser.parse_args(argv)
 
 
 def main(argv: list[str]) -> int:
-    clock_name, argv = _option(argv, "--clock", "wall")
-    if clock_name not in CLOCKS:
-        raise ValueError(f"--clock must be one of {sorted(CLOCKS)}, got {clock_name!r}")
-    n_implicit, argv = _option(argv, "--implicit-parcels", "2000")
-    n_implicit = int(float(n_implicit))
+    args = parse_args(argv[1:])
+    clock_name, n_implicit = args.clock, args.implicit_parcels
     clock = CLOCKS[clock_name]
-    n = int(float(argv[1])) if len(argv) > 1 else 100_000
-    integrator = argv[2] if len(argv) > 2 else "leapfrog-rk4"
-    search = argv[3] if len(argv) > 3 else "linked-list"
+    n, integrator, search = args.n_parcels, args.integrator, args.search
     print(f"load average: {os.getloadavg()[0]:.2f} (1 min)")
     sim = build(n, integrator, search)
     t_step, t_ref = time_step_against_kdtree(sim, clock)

@@ -24,6 +24,7 @@ Usage: ``PYTHONPATH=. python benchmarks/bench_implicit_solve.py [--parcel-size 2
 
 from __future__ import annotations
 
+import argparse
 import importlib.util
 import os
 import pickle
@@ -117,14 +118,30 @@ def time_parts(sim: Simulation, state: SimulationState, solver: str) -> dict:
                 pairs_per_parcel=len(g) / n, held=int(prob.held.sum()), **extra)
 
 
-def main(argv: list[str]) -> int:
-    def option(name, default):
-        return argv[argv.index(name) + 1] if name in argv else default
+def parse_args(argv: list[str]) -> argparse.Namespace:
+    """The command line (see the module docstring)."""
+    parser = argparse.ArgumentParser(
+        description="The implicit step on a compacted Fig. 3 jam: block solve against SuperLU.")
+    parser.add_argument("--parcel-size", type=float, default=50.0,
+                        help="parcel size of the Fig. 3 set-up, m (default 50; 25: 4x parcels)")
+    parser.add_argument("--settle", type=int, default=3,
+                        help="implicit steps taken on the packed state before timing (default 3)")
+    parser.add_argument("--repeat", type=int, default=2,
+                        help="timing rounds; the best is kept (default 2)")
+    parser.add_argument("--state", default=None,
+                        help="a pickled SimulationState of the same case instead of the packed one")
+    args = parser.parse_args(argv)
+    for name in ("parcel_size", "settle", "repeat"):
+        value = getattr(args, name)
+        if not value > (0 if name != "settle" else -1):
+            parser.error(f"--{name.replace('_', '-')} = {value}; allowed: "
+                         f"{'>= 0' if name == 'settle' else '> 0'}")
+    return args
 
-    size = float(option("--parcel-size", "50"))
-    settle = int(option("--settle", "3"))
-    repeat = int(option("--repeat", "2"))
-    state_file = option("--state", None)
+
+def main(argv: list[str]) -> int:
+    args = parse_args(argv[1:])
+    size, settle, repeat, state_file = args.parcel_size, args.settle, args.repeat, args.state
     params = dict(fig3.PAPER, parcel_size=size)
     print(f"load average: {os.getloadavg()[0]:.2f} (1 min); parcel size {size} m")
     sim = case_simulation(params)
