@@ -59,6 +59,7 @@ exclude_patterns = [
     "generated/invariants.rst",
     "generated/verification/**",
     "verification_report",
+    "measured/**.md",
     "gallery_results",
     "snippets",
     "**.ipynb_checkpoints",

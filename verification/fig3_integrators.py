@@ -43,12 +43,11 @@ The comparison to rest is made on EXPLICIT_REST at
 the 1e-7 one (profile L2 0.11 %, L-inf 0.15 %, length 0.10 %, toe 0.02 %;
 a metric in both modes). The explicit run is the full mode's (:func:`run_to_rest`
 checkpoints and resumes it): the counter predicted 4.4e5 steps, but the
-explicit step stayed at 1.26 ms late in the run and the one made here had
-taken 5.6e5 steps (38 min of CPU) at t = 1357 s, still at 3.4 mm/s; resumed, it
-reached t = 2155 s at 1.04 mm/s (1.2e6 steps, 79 min of CPU), within 0.12 %
-(profile L2) of the implicit rest state, when it was stopped: 46 of its 48 parcels
-stopped, two boom-row parcels creeping along the boom into the bank corner just
-above the stop speed; its numbers are in :data:`MEASURED`. EXPLICIT_REST's jam
+explicit step stayed at 1.25 ms late in the run and its trajectory came to rest
+later: at t = 2301 s, after 1.32e6 steps and 88 min of CPU, the last 500 s spent by
+two boom-row parcels creeping along the boom into the bank corner just above the
+stop speed. At rest it is within 0.13 % (profile L2) of the implicit rest state;
+its numbers are in :data:`MEASURED`. EXPLICIT_REST's jam
 is shorter (125 m, 5 parcel rows) and its L2 against eq. 47 is 3.1 % (QUICK
 2.1 %): it is the comparison's configuration, not a better answer of the case.
 
@@ -57,8 +56,11 @@ counter (:class:`ExplicitStepCounter`) that evaluates the explicit scheme's
 time step on every state of its trajectory, which gives the number of
 explicit steps the run would need; times the explicit CPU time per step
 (measured on the same configuration; it does not depend on Delta_min). The
-counter is checked against explicit runs: over their first 2000 steps
-(both modes) and over the whole run to rest (full mode).
+counter is checked against explicit runs over their first 2000 steps (both
+modes; a metric, within 5 %). Over the whole run to rest (full mode; reported
+in the notes, not a metric) it fell 3.0x short on EXPLICIT_REST: the explicit
+trajectory differs from the implicit one late in the run and came to rest
+862 s later, so that the counted estimate is low rather than high.
 
 Both modes also continue the case's rest state (1e-7) with the explicit
 scheme for 200 s: a rest state of the implicit step must stay at rest under
@@ -456,28 +458,30 @@ EXPLICIT_REST_DELTA_MIN = 2e-5
 """Delta_min of the explicit/implicit comparison to rest on :data:`EXPLICIT_REST`, 1/s."""
 
 MEASURED = (
-    "explicit run to rest on EXPLICIT_REST at Delta_min 2e-5 1/s (run_to_rest, resumed three "
-    "times; stopped at the session's deadline, NOT at rest): 1 201 021 steps to t = 2155 s, "
-    "largest speed 1.04 mm/s (rest: 0.5 mm/s; 3.44 mm/s at 1357 s, 2.3 mm/s at 1654 s, 1.13 "
-    "mm/s at 1780 s, 1.09 mm/s at 1979 s, then falling by only 0.03 mm/s per 100 s: at that "
-    "rate rest would come near t ~ 4000 s, ~1.5e6 more steps), 4752 s CPU (2.5-5.9 ms/step "
-    "under varying load); explicit step 4 ms while drifting, 1.25 ms from t ~ 900 s on (the "
-    "counter on the implicit trajectory predicted 4.43e5 steps to rest at 1439 s; the "
-    "explicit run had taken 5.6e5 by 1357 s). What still moves: 46 of the 48 parcels are "
-    "stopped; the two left are boom-row parcels, 2-4.5 m from the frictionless boom, sliding "
-    "along it towards the bank at y = 0 at 0.8 mm/s (one of them, in the corner at y = 6.8 m,"
-    " also towards the boom at 0.7 mm/s): the explicit run broke the jam's left-right "
-    "symmetry there (the implicit rest state has these rows mirror-symmetric; the explicit "
-    "run's other two boom parcels stopped at the mirror images of the implicit ones), and a "
-    "slow viscous creep into the corner at the capped viscosity P/(2 Delta_min) keeps them "
-    "just above the stop speed. Its state at 2155 s against the implicit rest state (2e-5, at"
-    " rest at 1439 s, 411 steps, 2.2-2.7 s CPU): profile L2 0.12 %, L-inf 0.17 %, length "
-    "-0.18 %, toe +0.33 % (tolerances 1 / 3 / 1 / 1 %; at 1357 s: 0.39 / 0.65 / -0.60 / -0.30"
-    " %; at 1803 s: 0.11 / 0.17 / -0.18 / +0.33 %); against eq. 47: L2 3.21 %, length -1.28 "
-    "%, toe -3.38 % (implicit at rest: 3.26 %, -1.10 %, -3.71 %). CPU: explicit 4752 s to "
-    "2155 s (not at rest), implicit 2.7 s to rest (>1700x). Implicit at 1e-7: 421 steps, 2.3 "
-    "s CPU, 2.4e7 explicit steps counted, x 4.05 ms = 9.7e4 s CPU: estimated speed-up 4.2e4. "
-    "The state at 2155 s was pickled (run_to_rest(..., resume=...) continues it)."
+    "explicit run to rest on EXPLICIT_REST at Delta_min 2e-5 1/s (run_to_rest, resumed four "
+    "times over three sessions): AT REST (largest speed 0.39 mm/s, the criterion 0.5 mm/s) at"
+    " t = 2301 s after 1 317 606 steps and 5257 s of CPU (88 min; 2.5-5.9 ms/step under "
+    "varying load, 3.99 ms on average). The speed fell to 3.44 mm/s at 1357 s and 1.13 mm/s "
+    "at 1780 s, then only by 0.03 mm/s per 100 s: from about 1800 s on 46 of the 48 parcels "
+    "were stopped and two boom-row parcels, 2-4.5 m from the frictionless boom, slid along it"
+    " towards the bank at y = 0 at 0.8-1.1 mm/s, one of them into the corner (y = 6.9 -> 6.6 "
+    "m); the explicit run had broken the jam's left-right symmetry there (the implicit rest "
+    "state has these rows mirror-symmetric; the explicit run's other two boom parcels stopped"
+    " at the mirror images of the implicit ones), and the slow viscous creep at the capped "
+    "viscosity P/(2 Delta_min) kept them just above the stop speed until both fell below it. "
+    "The implicit run (same set-up and Delta_min): at rest at 1439 s, 411 steps, 2.3 s CPU. "
+    "Explicit against implicit at rest: profile L2 0.13 %, L-inf 0.17 %, length -0.18 %, toe "
+    "+0.33 % (tolerances 1 / 3 / 1 / 1 %, set before any run); against eq. 47: explicit L2 "
+    "3.21 %, length -1.28 %, toe -3.37 %; implicit 3.26 %, -1.10 %, -3.71 %. Measured "
+    "speed-up to rest: 2284x in CPU time. The explicit-step counter on the implicit "
+    "trajectory predicted 4.43e5 steps; the explicit run took 1.32e6 (3.0x as many), because "
+    "its own trajectory came to rest 862 s later and its step stayed at 1.25 ms from t ~ 900 "
+    "s on: the speed-ups estimated from the counter at Delta_min 1e-7 (2.4e7 steps counted x "
+    "3.99 ms = 9.6e4 s CPU against 2.0 s implicit, ~4.7e4 on EXPLICIT_REST; ~2.9e4 on QUICK) "
+    "are, on this evidence, low rather than high. The full mode of the case, rerun with this "
+    "rest state as its checkpoint (riverice verify fig3_integrators; the explicit run resumes"
+    " from it and is at rest at once): 23 of 23 metrics pass, report in "
+    "docs/measured/fig3_integrators_full/."
 )
 """Measured results of the full comparison (the explicit run to rest), for the record."""
 
