@@ -105,3 +105,18 @@ def test_paper_window_edge_makes_the_pair_force_jump_and_the_wider_window_does_n
 def test_jam_case_rejects_unknown_law():
     with pytest.raises(ValueError, match="law = 'hibler'; known: stoppage"):
         fig3.simulate_jam(law="hibler")
+
+
+def test_resumable_run_continues_where_the_checkpoint_left_off(tmp_path):
+    """Two pieces of 15 steps through the checkpoint equal one run of 30 steps."""
+    config = dict(QUICK, max_steps=15)
+    checkpoint = tmp_path / "state.pkl"
+    first = fig3.simulate_jam_resumable(config, checkpoint, progress=False)
+    assert checkpoint.exists() and first["resumed_from_step"] == 0
+    second = fig3.simulate_jam_resumable(config, checkpoint, progress=False)
+    assert second["resumed_from_step"] == 15 and second["cpu_time"] >= first["cpu_time"]
+    whole = fig3.simulate_jam(**dict(QUICK, max_steps=30))
+    assert np.array_equal(second["x"], whole["x"]) and np.array_equal(second["y"], whole["y"])
+    assert np.array_equal(second["thickness"], whole["thickness"])
+    with pytest.raises(ValueError, match="checkpoint_every"):
+        fig3.simulate_jam_resumable(config, checkpoint, checkpoint_every=0.0)

@@ -266,3 +266,32 @@ def test_report_survives_non_finite_case_data(tmp_path):
     case = data["cases"][0]
     assert case["data"]["run"] == {"max_speed": "nan", "length": 821.8, "steps": 3.0}
     assert case["data"]["limit"] == "inf"
+
+
+def test_refine_reaches_only_the_cases_that_take_it(tmp_path, capsys):
+    seen = {}
+
+    def plain(out, quick):
+        seen["plain"] = quick
+        return CaseResult(metrics=[Metric("e", 0, 1, "r")])
+
+    def refinable(out, quick, refine=False):
+        seen["refinable"] = (quick, refine)
+        return CaseResult(metrics=[Metric("e", 0, 1, "r")])
+
+    a, b = Case("a", "d", plain), Case("b", "d", refinable)
+    assert not a.offers_refinement and b.offers_refinement
+    results, _, _ = run_cases([a, b], tmp_path / "rep", quick=True, refine=True)
+    assert [r.status for r in results] == ["pass", "pass"]
+    assert seen == {"plain": True, "refinable": (True, True)}
+    b.run(tmp_path / "again")
+    assert seen["refinable"] == (False, False)
+
+
+def test_cli_verify_refine_says_when_no_selected_case_offers_it(tmp_path, capsys):
+    folder = write_cases(tmp_path / "verification", good=GOOD)
+    assert main(["verify", "--refine", "--cases-dir", str(folder),
+                 "--out", str(tmp_path / "rep")]) == 0
+    assert "none of the selected cases offers a refinement run" in capsys.readouterr().out
+    assert main(["verify", "--list"]) == 0
+    assert "fig3_static_jam  [--refine]" in capsys.readouterr().out

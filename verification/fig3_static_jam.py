@@ -332,6 +332,84 @@ def measure_jam(sim: Simulation, *, width: float, parcel_size: float, x_boom: fl
     )
 
 
+def simulate_jam_resumable(config: dict, checkpoint: str | Path, *,
+                           checkpoint_every: float = 300.0, progress: bool = True) -> dict:
+    """:func:`simulate_jam` with a pickled checkpoint, for runs of hours.
+
+    Parameters
+    ----------
+    config : dict
+        Arguments of :func:`simulate_jam` (e.g. ``dict(PAPER, parcel_size=25.0)``).
+    checkpoint : path
+        The state (``sim.state``) is pickled there every ``checkpoint_every`` s of
+        CPU time and at the end. If the file exists, the run continues from it
+        (it must come from the same ``config``); CPU and wall time spent so far
+        go with the state, in ``state.extra["cpu_time"]`` and ``["wall_time"]``,
+        s, and are added to the result's.
+    checkpoint_every : float
+        CPU time between checkpoints, s.
+    progress : bool
+        Show a progress bar over simulated time (stderr) with the step and dt.
+
+    Returns
+    -------
+    dict
+        The :func:`simulate_jam` result; ``resumed_from_step`` is the step the
+        run continued from (0 for a fresh run).
+    """
+    import pickle
+
+    from riverice.observers import ProgressObserver
+
+    if checkpoint_every <= 0:
+        raise ValueError(f"checkpoint_every = {checkpoint_every!r} s; allowed: > 0")
+    checkpoint = Path(checkpoint)
+    state = None
+    if checkpoint.exists():
+        with open(checkpoint, "rb") as fh:
+            state = pickle.load(fh)
+    prior_cpu = state.extra.get("cpu_time", 0.0) if state is not None else 0.0
+    prior_wall = state.extra.get("wall_time", 0.0) if state is not None else 0.0
+    cpu0, wall0 = time.process_time(), time.perf_counter()
+    last = dict(saved=cpu0)
+    box: dict = {}
+
+    def save(sim: Simulation) -> None:
+        snapshot = sim.state.copy()
+        snapshot.extra.update(cpu_time=prior_cpu + time.process_time() - cpu0,
+                              wall_time=prior_wall + time.perf_counter() - wall0)
+        tmp = checkpoint.with_name(checkpoint.name + ".tmp")
+        with open(tmp, "wb") as fh:
+            pickle.dump(snapshot, fh)
+        tmp.replace(checkpoint)  # atomic: a kill mid-write keeps the previous checkpoint
+
+    def observe(sim: Simulation) -> None:
+        box["sim"] = sim
+        now = time.process_time()
+        if now - last["saved"] >= checkpoint_every:
+            save(sim)
+            last["saved"] = now
+
+    bar = ProgressObserver(config.get("t_max", 6 * 3600.0), disable=not progress)
+
+    def show(sim: Simulation) -> None:
+        # simulate_jam builds the Simulation, so the bar starts at its first step
+        if "bar" not in box:
+            bar.start(sim)
+            box["bar"] = bar
+        bar(sim)
+
+    r = simulate_jam(**config, observers=[observe, show], initial_state=state)
+    if "sim" in box:
+        save(box["sim"])
+        if "bar" in box:
+            bar.finish(box["sim"])
+    r["cpu_time"] += prior_cpu
+    r["wall_time"] += prior_wall
+    r["resumed_from_step"] = state.step_count if state is not None else 0
+    return r
+
+
 def _plot(out_dir: Path, runs: dict, params: dict) -> Path:
     import matplotlib
 
@@ -411,6 +489,12 @@ MEASURED = (
 )
 """Measured results of the full (paper) case, for the record (the quick report reruns QUICK)."""
 
+REFINED = dict(PAPER, parcel_size=25.0)
+"""The paper's set-up with 4x the parcels (3600 of 25 m): ``riverice verify --refine``."""
+
+REFINED_CHECKPOINT = "fig3_static_jam_4x_state.pkl"
+"""Checkpoint of the :data:`REFINED` run in the case's output folder (resumed if present)."""
+
 NON_PAPER = dict(current=0.8, t_io=0.3, c_w=0.015)
 """Parameters off the paper's values for the second check against eq. 47."""
 
@@ -419,10 +503,12 @@ def run(out_dir: Path, quick: bool = False, refine: bool = False) -> CaseResult:
     """The verification case for ``riverice verify``.
 
     ``quick``: the :data:`QUICK` configuration; otherwise the paper's set-up
-    (:data:`PAPER`). ``refine``: also the paper's set-up with 4x the parcels
-    (25 m parcels; slow). The non-paper check (:data:`NON_PAPER`) and the run
-    with the paper's 4l x 4l window (pitfall 7) use the quick geometry in both
-    modes.
+    (:data:`PAPER`). ``refine`` (``riverice verify --refine``): also the
+    paper's set-up with 4x the parcels (:data:`REFINED`; about 2 h of CPU,
+    checkpointed and resumed by :func:`simulate_jam_resumable`), with the
+    case's targets as metrics and the change of the errors in the notes. The
+    non-paper check (:data:`NON_PAPER`) and the run with the paper's 4l x 4l
+    window (pitfall 7) use the quick geometry in both modes.
     """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -452,7 +538,18 @@ def run(out_dir: Path, quick: bool = False, refine: bool = False) -> CaseResult:
     ]
     runs_for_plot = dict(runs)
     if refine:
-        runs_for_plot["4x parcels"] = simulate_jam(**dict(PAPER, parcel_size=25.0))
+        fine = simulate_jam_resumable(REFINED, out_dir / REFINED_CHECKPOINT)
+        runs_for_plot["4x parcels"] = fine
+        metrics += [
+            Metric("4x the parcels (paper set-up, 25 m): L2", fine["l2"], 0.05,
+                   "issue 3 target, same as the case's"),
+            Metric("4x the parcels: jam length error", abs(fine["length_error"]), 0.05,
+                   "issue 3 target, same as the case's"),
+            Metric("4x the parcels: largest speed at the end", fine["max_speed"], 5e-4,
+                   "same rest criterion", unit="m/s"),
+            Metric("4x the parcels: relative mass change", abs(fine["mass_change"]), 1e-12,
+                   "parcel masses are constant; only round-off"),
+        ]
     fig = _plot(out_dir, runs_for_plot, base)
     notes = [f"configuration: {'QUICK' if quick else 'PAPER'} {base}",
              "rest criterion: max speed < 0.5 mm/s, else the stated time t_max",
@@ -472,6 +569,14 @@ def run(out_dir: Path, quick: bool = False, refine: bool = False) -> CaseResult:
             f"{r['boom_load'] / 1000:.2f} kN/m; against the stress-free head "
             f"(L = {r['length_free_head']:.1f} m): length {100 * r['length_error_free_head']:+.1f}"
             f" %, L2 = {100 * r['l2_vs_free_head']:.2f} %")
+    if refine:
+        notes.append(
+            f"refinement (issue 3: how the error changes with 4x the parcels, paper set-up"
+            f"{'' if not quick else '; the base run is QUICK, so compare with MEASURED'}): L2 "
+            f"{100 * main['l2']:.2f} % -> {100 * fine['l2']:.2f} %, length "
+            f"{100 * main['length_error']:+.2f} % -> {100 * fine['length_error']:+.2f} %, toe "
+            f"{100 * main['toe_error']:+.2f} % -> {100 * fine['toe_error']:+.2f} %; the 4x run "
+            f"took {fine['cpu_time']:.0f} s CPU (resumed from step {fine['resumed_from_step']})")
     data = {name: {k: v for k, v in r.items() if np.isscalar(v)} for name, r in
             list(runs_for_plot.items()) + extra}
     return CaseResult(metrics=metrics, figures=[fig], notes=notes, data=data)

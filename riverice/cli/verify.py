@@ -9,7 +9,7 @@ HELP = "Run the verification cases (verification/*.py) and write a Markdown + JS
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """Case names, --out, --quick, --list, --cases-dir."""
+    """Case names, --out, --quick, --refine, --list, --cases-dir."""
     parser.add_argument(
         "cases", nargs="*", metavar="CASE", help="cases to run (default: all); see --list"
     )
@@ -23,6 +23,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--quick",
         action="store_true",
         help="cheaper runs (coarser, shorter) with their own stated tolerances",
+    )
+    parser.add_argument(
+        "--refine",
+        action="store_true",
+        help="also the refinement runs of the cases that offer one (marked in --list; "
+        "fig3_static_jam: the paper's set-up at 4x the parcels, about 2 h of CPU, "
+        "checkpointed in the case's output folder and resumed if run again)",
     )
     parser.add_argument("--list", action="store_true", help="list the cases and exit")
     parser.add_argument(
@@ -43,6 +50,7 @@ def run(args: argparse.Namespace) -> int:
     if args.list:
         for c in cases:
             mark = "  [expected failure]" if c.expected_failure else ""
+            mark += "  [--refine]" if c.offers_refinement else ""
             print(f"{c.name}{mark}: {c.description}")
         if not cases:
             print(f"(no cases in {folder})")
@@ -50,7 +58,11 @@ def run(args: argparse.Namespace) -> int:
     if not cases:
         print(f"riverice verify: no cases found in {folder}")
         return 1
-    results, md, js = run_cases(cases, args.out, quick=args.quick, cases_dir=folder, progress=print)
+    if args.refine and not any(c.offers_refinement for c in cases):
+        print("riverice verify: --refine given, but none of the selected cases offers a "
+              "refinement run (see --list); running them without")
+    results, md, js = run_cases(cases, args.out, quick=args.quick, refine=args.refine,
+                                cases_dir=folder, progress=print)
     bad = [r.name for r in results if r.is_failure]
     print(f"report: {md} and {js}")
     if bad:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import inspect
 import math
 import time
 import traceback
@@ -248,17 +249,29 @@ class Case:
                 f"xfail_reason = '' for case {self.name!r}: an expected failure must say why"
             )
 
-    def run(self, out_dir: Path | str, quick: bool = False) -> CaseResult:
+    @property
+    def offers_refinement(self) -> bool:
+        """Whether the case body takes ``refine`` (a refinement run beyond its full mode)."""
+        try:
+            return "refine" in inspect.signature(self.function).parameters
+        except (TypeError, ValueError):
+            return False
+
+    def run(self, out_dir: Path | str, quick: bool = False, refine: bool = False) -> CaseResult:
         """Run the case into ``out_dir`` (created), time it and catch crashes.
 
         A crash becomes a result with status ``"error"`` and the traceback, so
-        one broken case does not stop the others.
+        one broken case does not stop the others. ``refine`` is passed to a case
+        body that takes it (:attr:`offers_refinement`) and ignored otherwise.
         """
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
         start = time.perf_counter()
         try:
-            result = self.function(out, quick)
+            if refine and self.offers_refinement:
+                result = self.function(out, quick, refine=True)
+            else:
+                result = self.function(out, quick)
             if not isinstance(result, CaseResult):
                 raise TypeError(
                     f"case {self.name!r} returned {type(result).__name__}, expected CaseResult"

@@ -14,6 +14,7 @@ def run_cases(
     out_dir: Path | str,
     *,
     quick: bool = False,
+    refine: bool = False,
     cases_dir: Path | None = None,
     progress: Callable[[str], None] | None = None,
 ) -> tuple[list[CaseResult], Path, Path]:
@@ -27,6 +28,9 @@ def run_cases(
         Report folder (created).
     quick : bool
         Ask each case for its cheaper run.
+    refine : bool
+        Also run the refinement of the cases that offer one
+        (:attr:`Case.offers_refinement`; long).
     cases_dir : path, optional
         Recorded in the JSON report.
     progress : callable, optional
@@ -41,7 +45,7 @@ def run_cases(
     for case in cases:
         if progress:
             progress(f"running {case.name} ...")
-        result = case.run(out / case.name, quick=quick)
+        result = case.run(out / case.name, quick=quick, refine=refine)
         results.append(result)
         if progress:
             progress(f"{case.name}: {result.status.upper()} ({result.wall_time:.1f} s)")
