@@ -601,6 +601,21 @@ def test_fig4_measure_recovers_an_eq48_jam_and_the_bank_stress_balance():
     )
 
 
+
+def test_fig4_strength_at_critical_is_the_share_of_strength_reached_before_the_stoppage():
+    """``_strength_at_critical``: thickness-weighted P_c/P over critical body parcels only."""
+    from verification.fig4_bank_friction import _strength_at_critical
+
+    pos = np.column_stack([np.arange(4.0) * 25.0, np.full(4, 10.0)])
+    p = Parcels.from_arrays(pos, 1.0, 25.0, np.array([1.0, 1.0, 2.0, 3.0]), 0.6)
+    p.pressure[:] = 1e3 * p.thickness
+    body = np.array([True, True, True, False])
+    assert np.isnan(_strength_at_critical(p, body))  # nothing critical yet
+    p.critical[:] = [False, True, True, True]
+    p.pressure_c[:] = [0.0, 0.5e3, 2e3, 0.0]  # parcel 1 at half its strength, 2 at all
+    # parcels 1 and 2 (parcel 0 not critical, parcel 3 outside the body): (0.5 + 2 * 1) / 3
+    assert _strength_at_critical(p, body) == pytest.approx(2.5 / 3.0)
+
 def _repulsive_approach(use_limit: bool):
     wall = Polyline([[-1e4, 0.0], [1e4, 0.0]])
     t = get("repulsive")(strength=10.0, cutoff=25.0, friction_coefficient=0.0)

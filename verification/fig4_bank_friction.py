@@ -134,6 +134,33 @@ tan(phi_B) (1 - sin phi) = 0.30, bank friction 29 % of its capacity; mechanism c
 = 0.156 (best fit mu 0.20), length -7.5 %. Paper-size set not measured to rest with it
 (stopped at 3151 s, 700 steps, while the jam was forming).
 
+Why the other set's bank coefficient is low (diagnosed 2026-12-17, quick geometry,
+:data:`CASE_METHOD`; short runs stopped before rest, 76-150 s CPU each, and the
+force-balance diagnostics of their partly formed jams). One factor at a time, at step 1500:
+(a) the current alone (V 0.8 m/s, phi 46 deg, tan(phi_B) 1.04; t = 4239 s, 15 mm/s): L2
+6.5 %, best-fitting mu 0.22, length -6.9 %, near the boom +5.6 %; (b) the friction angle
+alone (V 0.6 m/s, phi 40 deg, tan(phi_B) = tan 40 deg; t = 5087 s, 10 mm/s): L2 4.7 %, mu
+0.26, length -5.4 %, near the boom +6.6 %. Against: both (the other set) mu 0.20 at step
+1100 and 0.19 at rest, and neither (the paper set) 0.27 at rest. So the current carries
+most of the deficit (0.27 -> 0.22) and the friction angle a little (-> 0.26). (a) and (b)
+were not run to rest: their fitted mu changed by at most 0.01 over the last 300 steps.
+What does not set it: (c) the bank's Coulomb capacity -- at steps 800-1500, in every set,
+at most 6 of 34-123 wall contacts were at capacity, and at rest the balance needs 14 % of
+it (other set); (d) the early-stopped toe -- the toe was already too thick when it stopped
+(other set: 1.19 m next to the boom at t = 2267 s, its downstream fifth stopped at a median
+2272 s, 1.20 m at rest, eq. 48 1.09 m; (a): 1.05 m at 2630 s, stopped at 2633 s). What
+does: the profile is built before the rest state applies. The critical parcels had 97-99 %
+of their final strength (``strength_at_critical``, P_c/P, i.e. of their thickness) when
+they turned critical, so their thickness came from the plain viscous-plastic law while they
+still moved, and there the ice passes little shear to the banks: inside the bank row the
+plastic (not yet critical) parcels carry |sigma_xy| = 0.06-0.08 P at sigma_xx = -0.87 P
+(the critical ones 0.25-0.40 P, the bank row 0.13-0.20 P plastic, 0.31-0.36 P critical;
+eq. 48's balance needs 0.29-0.30 P), in all three sets at steps 1000-1400. Hibler's ellipse
+(e = 2) is the same limit in units of P for every set, and P_c/P is alike in (a), (b) and
+the other set (0.97-0.99), so why the faster current lowers the fitted mu is not
+resolved. No remedy found that is not a tuning: the rest state's coefficient tan(phi_B) K
+acts on a profile that is already built.
+
 Release of a loaded parcel (``release="load"``, the law's option: a stopped
 parcel is let go when the force holding it exceeds its own drag at rest, i.e.
 when the jam pushes it), measured 2026-12-17 on the quick geometry with
@@ -509,6 +536,7 @@ def measure(
     out.update(_bank_forces(treatment, p, banks, length_sim))
     t_h = analytic.jam_thickness_eq48(np.clip(xj, 0, None), head_thickness=t_io, **eq)
     out["l2_vs_eq48_from_t_io"] = _rel_l2(p.thickness[body], t_h[body])
+    out["strength_at_critical"] = _strength_at_critical(p, body)
     out["mu_fit"], out["l2_vs_fit"] = _fit_mu(
         xj[body], p.thickness[body], width, current, c_w, friction_angle_deg, t_io
     )
@@ -548,6 +576,24 @@ def measure(
     else:
         out["l2_vs_sph_consistent"] = float("nan")
     return out
+
+
+def _strength_at_critical(p, body: np.ndarray) -> float:
+    """How much of its strength a critical body parcel had when it turned critical.
+
+    The thickness-weighted mean of ``P_c / P`` (eq. 50's stored strength over the
+    current one) over the critical parcels of the jam body; with eq. 7 at N = N_max,
+    ``P`` is proportional to t, so this is the share of the final thickness reached
+    before the parcel turned critical (1: its thickness was built while it followed
+    the plain viscous-plastic law, not in the rest state). NaN if no body parcel is
+    critical. Dimensionless.
+    """
+    crit = body & p.critical & (p.pressure > 0)
+    if not crit.any():
+        return float("nan")
+    ratio = p.pressure_c[crit] / p.pressure[crit]
+    w = p.thickness[crit]
+    return float(np.sum(ratio * w) / np.sum(w))
 
 
 def _rel_l2(value: np.ndarray, reference: np.ndarray) -> float:
@@ -731,7 +777,9 @@ def _note(name: str, r: dict) -> str:
         f"{r.get('residual_interior_rms', float('nan')):.3f}), largest "
         f"{r.get('residual_max_body', float('nan')):.3f}, drag not balanced (held by the "
         f"stoppage) {100 * r.get('unbalanced_drag_share', float('nan')):.0f} %, bank friction "
-        f"needed {100 * r.get('friction_needed', float('nan')):.0f} % of its capacity; toe "
+        f"needed {100 * r.get('friction_needed', float('nan')):.0f} % of its capacity; "
+        f"strength at turning critical P_c/P "
+        f"{r.get('strength_at_critical', float('nan')):.3f}; toe "
         f"(downstream fifth) stopped at t = {r.get('toe_stop_time', float('nan')):.0f} s with the "
         f"jam {r.get('length_at_toe_stop', float('nan')):.0f} m long; "
         f"at rest: {r['at_rest']} (max speed "
