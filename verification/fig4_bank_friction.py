@@ -131,8 +131,18 @@ largest 1.41), drag held by the stoppage 23 %; other set at 6882 s (2114 steps, 
 CPU), L2 7.7 %, length -8.2 %, near the boom +10.0 %, best-fitting mu 0.19 against
 tan(phi_B) (1 - sin phi) = 0.30, bank friction 29 % of its capacity; mechanism check
 (K = 0.15) at 13216 s (4044 steps, 465 s CPU), L2 6.5 % against the eq. 48 form with mu
-= 0.156 (best fit mu 0.20), length -7.5 %. Paper-size set not measured to rest with it
-(stopped at 3151 s, 700 steps, while the jam was forming).
+= 0.156 (best fit mu 0.20), length -7.5 %. Paper-size paper set (:data:`PAPER`, 900
+parcels of 50 m, as the full mode runs it; measured 2026-12-17, 4842 s CPU, 5746 s wall,
+one core): not at rest at t_max = 6 h (4004 steps, 3.1 mm/s; 856 of 900 parcels stopped),
+L2 5.02 % (target 5 %), Linf 17.7 %, length -0.4 % (916 m against 920 m), near the boom
+-8.9 % (1.21 m against 1.33 m; 73 % of t_eq = 1.65 m), best-fitting mu 0.35 (L2 4.2 %;
+the jam is thinner than eq. 48 towards the boom, not thicker), bank stress ratio 0.280,
+bank friction 43 % of its capacity, force residual rms 0.51 (wall contacts 0.000,
+interior 0.57, largest 2.57), drag held by the stoppage 32 %; the toe (downstream fifth)
+stopped at a median 8833 s with the jam 617 m long; P_c/P 0.96. While it formed: L2
+5.4 % at 9714 s, 4.9 % at 12074 s, 5.0 % at 16821 s and at the end (the toe's shortfall
+near the boom -12 %, -8 %, -10 %, -9 %). It misses L2 by 0.02 %, Linf (15 %), the
+thickness near the boom (5 %) and the rest criterion.
 
 Why the other set's bank coefficient is low (diagnosed 2026-12-17, quick geometry,
 :data:`CASE_METHOD`; short runs stopped before rest, 76-150 s CPU each, and the
@@ -978,9 +988,10 @@ CASE = Case(
         "best-fitting eq. 48 form mu = 0.19 against 0.30, its banks carry less drag at rest "
         "than eq. 48's balance); mechanism check K = 0.15: L2 6.5 % vs the eq. 48 form for "
         "mu = tan(phi_B) K (target 5 %; at rest at 13216 s; vs eq. 48 itself 10.7 %, length "
-        "-7.5 %; 4.8 % before CASE_METHOD, not at rest). The paper-size set was not re-run "
-        "with CASE_METHOD to rest (about 4800 steps; a run stopped at 3151 s while the jam "
-        "was forming). "
+        "-7.5 %; 4.8 % before CASE_METHOD, not at rest). The paper-size paper set (full "
+        "mode, 900 parcels) with CASE_METHOD: not at rest at 6 h (3.1 mm/s, 4004 steps, "
+        "4842 s CPU), L2 5.02 %, Linf 17.7 %, length -0.4 %, near the boom -8.9 % (the toe "
+        "stopped when the jam was 617 of its 916 m; best-fitting mu 0.35). "
         "Before CASE_METHOD (2026-12-15, Courant 1.0, the paper's 4l x 4l window): paper "
         "set, 6 h: L2 5.8 % (before stick-slip and the Pariset-Hausser rest state 19.9 %), "
         "length -1.2 %, Linf 19.3 %, thickness near the boom -10.9 % (the toe froze while "
