@@ -150,10 +150,13 @@ force-balance diagnostics of their partly formed jams). One factor at a time, at
 (a) the current alone (V 0.8 m/s, phi 46 deg, tan(phi_B) 1.04; t = 4239 s, 15 mm/s): L2
 6.5 %, best-fitting mu 0.22, length -6.9 %, near the boom +5.6 %; (b) the friction angle
 alone (V 0.6 m/s, phi 40 deg, tan(phi_B) = tan 40 deg; t = 5087 s, 10 mm/s): L2 4.7 %, mu
-0.26, length -5.4 %, near the boom +6.6 %. Against: both (the other set) mu 0.20 at step
-1100 and 0.19 at rest, and neither (the paper set) 0.27 at rest. So the current carries
-most of the deficit (0.27 -> 0.22) and the friction angle a little (-> 0.26). (a) and (b)
-were not run to rest: their fitted mu changed by at most 0.01 over the last 300 steps.
+0.26, length -5.4 %, near the boom +6.6 %. Resumed from step 1400 to rest (about 550 s
+and 275 s CPU in all): (a) at rest at 9138 s (3015 steps), L2 6.3 %, Linf 10.7 %, length
+-6.8 %, near the boom +6.9 %, mu 0.22; (b) at rest at 6475 s (1849 steps), L2 4.7 %, Linf
+10.7 %, length -5.6 %, near the boom +7.0 %, mu 0.26 (P_c/P 0.988 in both). Against: both
+(the other set) mu 0.20 at step 1100 and 0.19 at rest, and neither (the paper set) 0.27 at
+rest. So the current carries most of the deficit (0.27 -> 0.22) and the friction angle a
+little (-> 0.26); (b) alone would pass L2 but not the length (5 %) target.
 What does not set it: (c) the bank's Coulomb capacity -- at steps 800-1500, in every set,
 at most 6 of 34-123 wall contacts were at capacity, and at rest the balance needs 14 % of
 it (other set); (d) the early-stopped toe -- the toe was already too thick when it stopped
