@@ -120,7 +120,11 @@ _ROOT = str(Path(__file__).resolve().parents[1])
 if _ROOT not in sys.path:  # the runner loads this file by path; the Fig. 3 case sits beside it
     sys.path.insert(0, _ROOT)
 
-from verification.fig3_static_jam import QUICK, simulate_jam  # noqa: E402
+from verification.fig3_static_jam import (  # noqa: E402
+    QUICK,
+    simulate_jam,
+    simulate_jam_resumable,
+)
 
 
 class ExplicitStepCounter(LeapfrogImplicit):
@@ -286,7 +290,6 @@ def run_to_rest(config: dict, delta_min: float, integrator: str = "explicit", *,
         The :func:`simulate_jam` result; ``cpu_time`` and ``wall_time`` include
         the resumed run's, s; ``resumed_from_step`` is the step it started at.
     """
-    import pickle
     import time
 
     if integrator not in ("explicit", "implicit"):
@@ -294,46 +297,25 @@ def run_to_rest(config: dict, delta_min: float, integrator: str = "explicit", *,
     courant = config.get("courant", 0.3)
     integ = (LeapfrogRK4(courant=courant) if integrator == "explicit"
              else ExplicitStepCounter(courant=courant))
-    state = None
-    if resume is not None:
-        with open(resume, "rb") as f:
-            state = pickle.load(f)
-    prior_cpu = state.extra.get("cpu_time", 0.0) if state is not None else 0.0
-    prior_wall = state.extra.get("wall_time", 0.0) if state is not None else 0.0
-    cpu0, wall0 = time.process_time(), time.perf_counter()
-    last = dict(cpu=cpu0, saved=cpu0, step=state.step_count if state is not None else 0)
+    last: dict = {}
 
-    def save(sim: Simulation) -> None:
-        s = sim.state.copy()
-        s.extra.update(cpu_time=prior_cpu + time.process_time() - cpu0,
-                       wall_time=prior_wall + time.perf_counter() - wall0)
-        tmp = Path(str(checkpoint) + ".tmp")
-        with open(tmp, "wb") as f:
-            pickle.dump(s, f)
-        tmp.replace(checkpoint)
-
-    def observe(sim: Simulation) -> None:
+    def log_progress(sim: Simulation) -> None:
         now = time.process_time()
+        if not last:  # the CPU time of a resumed run travels with its state
+            last.update(cpu=now, step=sim.step_count - 1,
+                        prior=sim.state.extra.get("cpu_time", 0.0) - now)
         if progress_every and sim.step_count % progress_every == 0:
             v = sim.parcels.velocity
             per = (now - last["cpu"]) / max(1, sim.step_count - last["step"])
             log(f"{integrator} step {sim.step_count}: t = {sim.time:.2f} s, dt = "
                 f"{sim.state.dt_previous:.3g} s, max speed {1000 * np.hypot(*v.T).max():.3f} "
-                f"mm/s, CPU {prior_cpu + now - cpu0:.0f} s ({1000 * per:.2f} ms/step)")
+                f"mm/s, CPU {last['prior'] + now:.0f} s ({1000 * per:.2f} ms/step)")
             last.update(cpu=now, step=sim.step_count)
-        if checkpoint is not None and now - last["saved"] >= checkpoint_every:
-            save(sim)
-            last["saved"] = now
 
-    box: dict = {}
-    r = simulate_jam(**dict(config, delta_min=delta_min, integrator=integ, max_steps=max_steps),
-                     observers=(observe, lambda sim: box.__setitem__("sim", sim)),
-                     initial_state=state)
-    if checkpoint is not None and "sim" in box:
-        save(box["sim"])
-    r["cpu_time"] += prior_cpu
-    r["wall_time"] += prior_wall
-    r["resumed_from_step"] = state.step_count if state is not None else 0
+    r = simulate_jam_resumable(
+        dict(config, delta_min=delta_min, integrator=integ, max_steps=max_steps),
+        checkpoint, resume=resume, checkpoint_every=checkpoint_every, progress=False,
+        observers=(log_progress,))
     if integrator == "implicit":
         r["counter"] = integ
     return r

@@ -332,24 +332,30 @@ def measure_jam(sim: Simulation, *, width: float, parcel_size: float, x_boom: fl
     )
 
 
-def simulate_jam_resumable(config: dict, checkpoint: str | Path, *,
-                           checkpoint_every: float = 300.0, progress: bool = True) -> dict:
+def simulate_jam_resumable(config: dict, checkpoint: str | Path | None, *,
+                           resume: str | Path | None = "auto", checkpoint_every: float = 300.0,
+                           progress: bool = True, observers=()) -> dict:
     """:func:`simulate_jam` with a pickled checkpoint, for runs of hours.
 
     Parameters
     ----------
     config : dict
         Arguments of :func:`simulate_jam` (e.g. ``dict(PAPER, parcel_size=25.0)``).
-    checkpoint : path
+    checkpoint : path or None
         The state (``sim.state``) is pickled there every ``checkpoint_every`` s of
-        CPU time and at the end. If the file exists, the run continues from it
-        (it must come from the same ``config``); CPU and wall time spent so far
-        go with the state, in ``state.extra["cpu_time"]`` and ``["wall_time"]``,
-        s, and are added to the result's.
+        CPU time and at the end (None: never). CPU and wall time spent so far go
+        with the state, in ``state.extra["cpu_time"]`` and ``["wall_time"]``, s.
+    resume : "auto", path or None
+        The pickled state to continue from (it must come from the same
+        ``config``): ``"auto"`` (default) the ``checkpoint`` file if it exists,
+        None a fresh run. The resumed run's CPU and wall times are added to the
+        result's.
     checkpoint_every : float
         CPU time between checkpoints, s.
     progress : bool
         Show a progress bar over simulated time (stderr) with the step and dt.
+    observers : iterable of callables
+        Further ``obs(sim)`` called after every step.
 
     Returns
     -------
@@ -363,10 +369,12 @@ def simulate_jam_resumable(config: dict, checkpoint: str | Path, *,
 
     if checkpoint_every <= 0:
         raise ValueError(f"checkpoint_every = {checkpoint_every!r} s; allowed: > 0")
-    checkpoint = Path(checkpoint)
+    checkpoint = None if checkpoint is None else Path(checkpoint)
+    if isinstance(resume, str) and resume == "auto":
+        resume = checkpoint if checkpoint is not None and checkpoint.exists() else None
     state = None
-    if checkpoint.exists():
-        with open(checkpoint, "rb") as fh:
+    if resume is not None:
+        with open(resume, "rb") as fh:
             state = pickle.load(fh)
     prior_cpu = state.extra.get("cpu_time", 0.0) if state is not None else 0.0
     prior_wall = state.extra.get("wall_time", 0.0) if state is not None else 0.0
@@ -386,7 +394,7 @@ def simulate_jam_resumable(config: dict, checkpoint: str | Path, *,
     def observe(sim: Simulation) -> None:
         box["sim"] = sim
         now = time.process_time()
-        if now - last["saved"] >= checkpoint_every:
+        if checkpoint is not None and now - last["saved"] >= checkpoint_every:
             save(sim)
             last["saved"] = now
 
@@ -399,9 +407,10 @@ def simulate_jam_resumable(config: dict, checkpoint: str | Path, *,
             box["bar"] = bar
         bar(sim)
 
-    r = simulate_jam(**config, observers=[observe, show], initial_state=state)
+    r = simulate_jam(**config, observers=[observe, show, *observers], initial_state=state)
     if "sim" in box:
-        save(box["sim"])
+        if checkpoint is not None:
+            save(box["sim"])
         if "bar" in box:
             bar.finish(box["sim"])
     r["cpu_time"] += prior_cpu
