@@ -251,16 +251,15 @@ def simulate_jam(*, length=5000.0, width=500.0, boom_from_end=500.0, current=0.6
     return out
 
 
-def force_residual(sim: Simulation, x_head: float, length: float, parcel_size: float) -> dict:
-    """Unbalanced force at the final state, relative to the drag on a parcel at rest.
+def final_state_accelerations(sim: Simulation) -> tuple:
+    """Accelerations of every parcel at the final state, m/s^2, without changing the run.
 
-    Evaluates the forces once more at the final positions (on a copy of the
-    state, so the run is not changed): ``a = a_internal + a_other + a_drag(V)``
-    (eqs. 20-21, 31-32), per parcel, divided by ``|a_drag(0)|`` = N rho C_w |V_w|^2 / M,
-    the load a parcel of the jam carries. Near 0 means the jam is in
-    equilibrium, not only held at V = 0 by the stoppage. Returns the rms and
-    the largest value over the jam body (as for the L2 error) and the largest
-    over all parcels, dimensionless.
+    Evaluates the forces once more at the final positions and velocities on a copy of
+    the state: ``a = a_internal + a_other + a_drag(V)`` (eqs. 20-21, 31-32), and the drag
+    on each parcel at rest, ``|a_drag(0)|`` = N rho C_w |V_w|^2 / M, the load a parcel of
+    the jam carries. Returns ``(problem, a, load)``: the evaluated problem (its parcels,
+    wall contacts), ``a`` (n x 2) and ``load`` (n). Shared by :func:`force_residual` and
+    the Fig. 4 case's ``force_balance``.
     """
     saved = sim.state.copy()
     try:
@@ -268,11 +267,23 @@ def force_residual(sim: Simulation, x_head: float, length: float, parcel_size: f
         p = prob.parcels
         a = prob.frozen_acceleration() + prob.drag_acceleration(p.velocity)
         load = np.hypot(*prob.drag_acceleration(np.zeros_like(p.velocity)).T)
-        rel = np.hypot(a[:, 0], a[:, 1]) / load
-        xj = p.position[:, 0] - x_head
-        body = (xj >= parcel_size) & (xj <= length - parcel_size)
     finally:
         sim.state = saved
+    return prob, a, load
+
+
+def force_residual(sim: Simulation, x_head: float, length: float, parcel_size: float) -> dict:
+    """Unbalanced force at the final state, relative to the drag on a parcel at rest.
+
+    ``|a| / |a_drag(0)|`` per parcel from :func:`final_state_accelerations` (the run is
+    not changed). Near 0 means the jam is in equilibrium, not only held at V = 0 by the
+    stoppage. Returns the rms and the largest value over the jam body (as for the L2
+    error) and the largest over all parcels, dimensionless.
+    """
+    prob, a, load = final_state_accelerations(sim)
+    rel = np.hypot(a[:, 0], a[:, 1]) / load
+    xj = prob.parcels.position[:, 0] - x_head
+    body = (xj >= parcel_size) & (xj <= length - parcel_size)
     return dict(residual_rms=float(np.sqrt(np.mean(rel[body] ** 2))),
                 residual_max_body=float(rel[body].max()), residual_max=float(rel.max()))
 

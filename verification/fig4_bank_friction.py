@@ -386,7 +386,7 @@ def force_balance(sim, x_head: float, length: float, parcel_size: float) -> dict
     """Static force balance of the final state, relative to the drag on a parcel at rest.
 
     Evaluates the forces once more at the final positions and velocities (on a
-    copy of the state, as the Fig. 3 case's ``force_residual``):
+    copy of the state: the Fig. 3 case's ``final_state_accelerations``):
     ``a = a_internal + a_other + a_drag(V)`` (eqs. 20-21, 31-32). A parcel in
     contact with a wall may also take bank friction (eq. 40) along the wall up
     to its capacity ``F_N tan(phi_B)`` (the static friction of the stick-slip
@@ -401,30 +401,26 @@ def force_balance(sim, x_head: float, length: float, parcel_size: float) -> dict
     part the stoppage holds), and the bank friction this balance needs over its
     capacity (``friction_needed``).
     """
-    saved = sim.state.copy()
-    try:
-        prob = sim.evaluate()
-        p = prob.parcels
-        a = prob.frozen_acceleration() + prob.drag_acceleration(p.velocity)
-        load = np.hypot(*prob.drag_acceleration(np.zeros_like(p.velocity)).T)
-        contact = np.zeros(p.n, dtype=bool)
-        needed = capacity = 0.0
-        if prob.wall_contacts is not None:
-            parcel, tangent, cap = prob.wall_contacts
-            for k, t, c in zip(parcel, tangent, cap, strict=True):
-                at = float(a[k] @ t)
-                use = float(np.clip(at, -c / p.mass[k], c / p.mass[k]))
-                a[k] -= use * t
-                contact[k] = True
-                needed += abs(use) * p.mass[k]
-                capacity += c
-        rel = np.hypot(a[:, 0], a[:, 1]) / load
-        xj = p.position[:, 0] - x_head
-        body = (xj >= parcel_size) & (xj <= length - parcel_size)
-        force = np.hypot(a[:, 0], a[:, 1]) * p.mass
-        drag = load * p.mass
-    finally:
-        sim.state = saved
+    from verification.fig3_static_jam import final_state_accelerations
+
+    prob, a, load = final_state_accelerations(sim)
+    p = prob.parcels
+    contact = np.zeros(p.n, dtype=bool)
+    needed = capacity = 0.0
+    if prob.wall_contacts is not None:
+        parcel, tangent, cap = prob.wall_contacts
+        for k, t, c in zip(parcel, tangent, cap, strict=True):
+            at = float(a[k] @ t)
+            use = float(np.clip(at, -c / p.mass[k], c / p.mass[k]))
+            a[k] -= use * t
+            contact[k] = True
+            needed += abs(use) * p.mass[k]
+            capacity += c
+    rel = np.hypot(a[:, 0], a[:, 1]) / load
+    xj = p.position[:, 0] - x_head
+    body = (xj >= parcel_size) & (xj <= length - parcel_size)
+    force = np.hypot(a[:, 0], a[:, 1]) * p.mass
+    drag = load * p.mass
 
     def rms(mask):
         return float(np.sqrt(np.mean(rel[mask] ** 2))) if mask.any() else float("nan")
