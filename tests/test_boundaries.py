@@ -593,6 +593,8 @@ def test_fig4_measure_recovers_an_eq48_jam_and_the_bank_stress_balance():
     )
     assert r["l2"] < 0.01
     assert abs(r["length_error"]) < size / length
+    assert r["aspect_ratio"] == pytest.approx(length / width, abs=size / width)
+    assert r["aspect_ratio"] == r["length_sim"] / width
     assert r["bank_stress_ratio"] == pytest.approx(k)
     # with that k the "SPH-consistent" prediction is eqs. 48-49 themselves
     assert r["t_eq_sph_consistent"] == pytest.approx(r["t_eq"], rel=0.02)

@@ -170,9 +170,32 @@ plastic (not yet critical) parcels carry |sigma_xy| = 0.06-0.08 P at sigma_xx = 
 (the critical ones 0.25-0.40 P, the bank row 0.13-0.20 P plastic, 0.31-0.36 P critical;
 eq. 48's balance needs 0.29-0.30 P), in all three sets at steps 1000-1400. Hibler's ellipse
 (e = 2) is the same limit in units of P for every set, and P_c/P is alike in (a), (b) and
-the other set (0.97-0.99), so why the faster current lowers the fitted mu is not
-resolved. No remedy found that is not a tuning: the rest state's coefficient tan(phi_B) K
-acts on a profile that is already built.
+the other set (0.97-0.99).
+
+It is the jam's aspect ratio, not the current (verification/fig4_aspect_ratio.py, measured
+2026-12-17, quick geometry with :data:`CASE_METHOD`, each run to rest unless stated; its
+JSON and figure in docs/measured/fig4_aspect_ratio.*). With P proportional to t and the
+drag to V^2, eq. 48 in units of t_eq and B depends on t_io / V only: V 0.8 m/s with t_io
+0.267 m, similar to the paper set, gives L2 3.7 %, mu 0.27, length -4.0 % (the paper set:
+3.7 %, 0.27, -4.3 %); scaling every dimensional threshold too (stop and rest speed, the
+critical speed and strain rate, Delta_min, x 4/3; damping time x 3/4): 4.1 %, 0.27, -4.4 %.
+The converse, V 0.6 m/s with t_io 0.15 m (similar to (a)): L2 6.2 %, mu 0.23, length -6.9 %
+(0.509 mm/s at t_max 16000 s) against (a)'s 6.3 %, 0.22, -6.8 %. What the current changes
+is the jam's length against the width: L/B (measured) 1.98 for (a), 2.53 for the paper
+set. mu_fit against L/B: 0.19 (other set, 1.76), 0.22-0.23 (1.98), 0.26 (phi 40 alone,
+2.25: L2 4.7 %), 0.26 (other set's V
+and phi with t_io 0.3 m, 2.44: L2 5.3 %, length -6.1 %), 0.27 (2.52-2.53), 0.27 (V 0.8,
+t_io 0.35 m, 3.10: L2 4.7 %). With 8 parcels across instead of 6 (18.75 m), (a) gives mu
+0.21, L2 6.6 % at L/B 2.01 (1143 s CPU): not the resolution. The short jams are thicker
+than eq. 48 all along (5-8 % from the boom to the head, against 2-4 % for the long ones).
+So on this geometry the SPH jam's bank coefficient is 0.26-0.27 (7-13 % below mu_1) for
+jams longer than about 2.25 (phi 40) to 2.5 (phi 46) widths and falls for shorter ones,
+which eq. 48's constant mu_1
+does not describe; the other set misses because its jam is 1.76 widths long. Why a short
+jam mobilises less bank friction is not resolved, and the paper-size paper set (L/B 1.84,
+10 parcels across, not at rest, toe stopped early: mu 0.35) does not follow this trend.
+No remedy found that is not a tuning: the rest state's coefficient tan(phi_B) K acts on a
+profile that is already built.
 
 Release of a loaded parcel (``release="load"``, the law's option: a stopped
 parcel is let go when the force holding it exceeds its own drag at rest, i.e.
@@ -261,12 +284,16 @@ def simulate_bank_jam(
     stop_speed=5e-4,
     kernel_truncation=2.0,
     release="never",
+    law_options=None,
 ) -> dict:
     """Run the Fig. 4 jam with the given boundary treatment and measure it (SI units).
 
     ``kernel_truncation``: half-width of the Gaussian's square window in units of l
     (2, the default = the paper's 4l x 4l window; 3 = the Fig. 3 case's 6l x 6l window,
     which the verification case uses, :data:`CASE_METHOD`).
+    ``law_options``: further keyword arguments of
+    :class:`~riverice.laws.ViscousPlasticLaw` (e.g. ``critical_speed`` in m/s and
+    ``critical_strain_rate`` in 1/s of the critical stoppage).
 
     Returns a dict of measured numbers (see module docstring) and arrays
     (final positions, thicknesses, the binned profile). ``progress``, if given,
@@ -291,6 +318,7 @@ def simulate_bank_jam(
         release=release,
         friction_angle_deg=friction_angle_deg,
         max_concentration=max_concentration,
+        **(law_options or {}),
     )
     treatment = boundary_for(
         boundary, bank_friction, **dict(dict(stick_slip=stick_slip), **(boundary_options or {}))
@@ -525,6 +553,7 @@ def measure(
         x_head=float(x_head),
         x_boom=float(x_boom),
         length_sim=float(length_sim),
+        aspect_ratio=float(length_sim / width),
         length_theory=float(length_th),
         length_error=float(length_sim / length_th - 1.0),
         t_eq=float(t_eq),
@@ -762,7 +791,8 @@ def plot_profiles(path: Path, runs: dict, title: str) -> Path:
 
 def _note(name: str, r: dict) -> str:
     return (
-        f"{name}: n = {r['n_parcels']}, L = {r['length_sim']:.1f} m (eqs. 48-49: "
+        f"{name}: n = {r['n_parcels']}, L = {r['length_sim']:.1f} m = "
+        f"{r.get('aspect_ratio', float('nan')):.2f} channel widths (eqs. 48-49: "
         f"{r['length_theory']:.1f} m, {100 * r['length_error']:+.1f} %), L2 = "
         f"{100 * r['l2']:.2f} %, Linf = {100 * r['linf']:.2f} %, near boom "
         f"{r['t_near_boom']:.3f} m vs eq. 48 {r['t_theory_near_boom']:.3f} m "
@@ -996,8 +1026,14 @@ CASE = Case(
         "length -1.2 %, Linf 19.3 %, thickness near the boom -10.9 % (the toe froze while "
         "the jam was short), max speed 1.6 mm/s (not at rest); quick geometry, 4000 s: L2 "
         "6.0-6.4 % (not at rest). Releasing stopped parcels the jam pushes beyond their own "
-        "drag (release='load') did not come to rest (18.6 mm/s at 7050 s). The case stays an "
-        "expected failure: the non-paper set and the mechanism check miss the target"
+        "drag (release='load') did not come to rest (18.6 mm/s at 7050 s). Why the non-paper "
+        "set misses (verification/fig4_aspect_ratio.py, quick geometry, to rest): not its "
+        "current but its jam's shape; runs posing the same problem at 0.6 and 0.8 m/s (t_io "
+        "/ V equal) give the same jam, and the fitted bank coefficient is 0.26-0.27 for jams "
+        "of 2.25-3.1 channel widths, 0.21-0.23 at 2.0 (also with 8 parcels across) and 0.19 "
+        "at the other set's 1.76; with more ice (2.44 widths) its V and phi give L2 5.3 %. "
+        "The case stays an expected failure: the non-paper set and the mechanism check miss "
+        "the target"
     ),
 )
 

@@ -1,0 +1,216 @@
+"""Study: what sets the bank coefficient of the SPH jam in the Fig. 4 case.
+
+The ``fig4_bank_friction`` case's other set (V 0.8 m/s, phi 40 deg) comes out short and
+thick against eq. 48 (best-fitting bank coefficient mu 0.19 against mu_1 0.30), and a run
+with the faster current alone gave mu 0.22. This script separates the current from the
+shape of the jam. It runs the case's quick geometry (150 m wide, 288 parcels of 25 m, with
+:data:`~verification.fig4_bank_friction.CASE_METHOD`, each run to rest) for:
+
+* the paper set, and the faster current V = 0.8 m/s alone;
+* V = 0.8 m/s with the ice supply scaled so that the problem is *similar* to the paper set:
+  with P proportional to t (eq. 7 at N = N_max) and the drag to V^2, eq. 48's profile in
+  units of t_eq and of B is the same when t_io / V is, so t_io = 0.2 x 0.8 / 0.6 m. Then
+  only the dimensional thresholds (the stop speed 0.5 mm/s, the critical stoppage's 1 mm/s
+  and 1e-4 1/s, Delta_min 1e-7 1/s, the zig-zag damping time) and the ice's inertia are
+  not scaled; a second run scales the thresholds too (x 0.8 / 0.6; the time 1 / that);
+* the converse: the paper's current with t_io = 0.15 m (similar to V 0.8, t_io 0.2);
+* longer jams (more ice: t_io 0.35 m at V 0.8; t_io 0.3 m with the other set's V and phi);
+* the friction angle alone (phi 40 deg, tan(phi_B) = tan 40 deg), and the other set;
+* the resolution: V 0.8 with parcels of 18.75 m (8 across the channel instead of 6).
+
+For each it reports the jam's aspect ratio L/B (jam length over channel width), the errors
+against eq. 48, the best-fitting eq. 48 coefficient mu_fit, and the share of the banks'
+Coulomb capacity the friction uses at rest. Writes ``fig4_aspect_ratio.json`` and
+``fig4_aspect_ratio.png`` (mu_fit and L2 against L/B; the thickness error along the jam)
+into the output folder; each run is kept as it finishes (``runs/NAME.json``) and is not
+repeated when the script is run again, so an interrupted study resumes::
+
+    PYTHONPATH=$PWD python verification/fig4_aspect_ratio.py [--output DIR] [--only NAME ...]
+
+About 3-10 minutes of CPU time per run (10 runs; 19 minutes for the finer one). The
+measured outcome is in the ``fig4_bank_friction`` case's docstring and in
+docs/verification.rst.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+from verification import fig4_bank_friction as f4  # noqa: E402
+
+SCALE = 0.8 / 0.6
+"""The velocity ratio of the similar pair (the faster current over the paper's)."""
+
+
+def scaled(value: float, power: int = 1) -> float:
+    """``value * SCALE**power`` to five significant digits (the values the study ran)."""
+    return float(f"{value * SCALE**power:.5g}")
+
+
+THRESHOLDS_SCALED = dict(
+    stop_speed=scaled(5e-4),
+    rest_speed=scaled(5e-4),
+    delta_min=scaled(1e-7),
+    damping_time=scaled(f4.CASE_METHOD["damping_time"], -1),
+    law_options=dict(critical_speed=scaled(1e-3), critical_strain_rate=scaled(1e-4)),
+)
+"""Every dimensional threshold of the rest state scaled with the current (SI units)."""
+
+PHI40 = dict(friction_angle_deg=40.0, bank_friction=f4.QUICK_OTHER["bank_friction"])
+
+RUNS: dict[str, tuple[str, dict]] = {
+    "paper": ("paper set (V 0.6, t_io 0.2)", {}),
+    "v08": ("V 0.8 (t_io 0.2)", dict(current=0.8)),
+    "v08_similar": ("V 0.8, t_io 0.267 (similar to the paper set)",
+                    dict(current=0.8, t_io=scaled(0.2))),
+    "v08_similar_thresholds": ("V 0.8, t_io 0.267, thresholds scaled",
+                               dict(current=0.8, t_io=scaled(0.2), **THRESHOLDS_SCALED)),
+    "v06_short": ("V 0.6, t_io 0.15 (similar to V 0.8, t_io 0.2)", dict(t_io=0.15)),
+    "v08_long": ("V 0.8, t_io 0.35", dict(current=0.8, t_io=0.35)),
+    "v08_fine": ("V 0.8 (t_io 0.2), parcels of 18.75 m (8 across)",
+                 dict(current=0.8, parcel_size=18.75)),
+    "phi40": ("phi 40 deg (V 0.6, t_io 0.2)", dict(PHI40)),
+    "other": ("other set (V 0.8, phi 40 deg, t_io 0.2)", dict(current=0.8, **PHI40)),
+    "other_long": ("other set, t_io 0.3", dict(current=0.8, t_io=0.3, **PHI40)),
+}
+"""Name -> (label, overrides of the quick paper configuration)."""
+
+KEPT = (
+    "l2", "linf", "length_error", "near_boom_error", "mu_fit", "l2_vs_fit", "max_speed",
+    "at_rest", "sim_time", "steps", "length_sim", "length_theory", "friction_mobilised",
+    "strength_at_critical", "t_eq", "wall_time",
+)
+
+
+def config(name: str) -> dict:
+    """The full :func:`~verification.fig4_bank_friction.simulate_bank_jam` arguments."""
+    return {**f4.QUICK, **f4.CASE_METHOD, **RUNS[name][1]}
+
+
+def error_along(r: dict, cfg: dict, n_bins: int = 12) -> dict:
+    """Width-averaged thickness error against eq. 48 along the jam, by distance from the
+    boom in channel widths (d / B); the parcels of the jam body only."""
+    from riverice import analytic
+
+    eq = dict(width=cfg["width"], v_water=cfg["current"], c_w=cfg["c_w"],
+              concentration=cfg["max_concentration"],
+              friction_angle_deg=cfg["friction_angle_deg"])
+    x, t = np.asarray(r["x"]), np.asarray(r["thickness"])
+    xj = x - r["x_head"]
+    size = cfg["parcel_size"]
+    body = (x < r["x_boom"]) & (xj >= size) & (xj <= r["length_sim"] - size)
+    th = analytic.jam_thickness_eq48(np.clip(xj, 0, None), **eq)
+    d = (r["x_boom"] - x[body]) / cfg["width"]
+    edges = np.linspace(0.0, d.max() + 1e-9, n_bins + 1)
+    k = np.clip(np.digitize(d, edges) - 1, 0, n_bins - 1)
+    centres, errors = [], []
+    for b in range(n_bins):
+        sel = k == b
+        if sel.any():
+            centres.append(float(d[sel].mean()))
+            errors.append(float(t[body][sel].mean() / th[body][sel].mean() - 1.0))
+    return dict(d_over_b=centres, error=errors)
+
+
+def run_one(name: str, out: Path) -> dict:
+    """Run (or load the kept result of) one configuration."""
+    path = out / "runs" / f"{name}.json"
+    if path.exists():
+        return json.loads(path.read_text())
+    cfg = config(name)
+    c0 = time.process_time()
+    r = f4.simulate_bank_jam(**cfg, progress=lambda s: print(f"[{name}] {s}", flush=True))
+    rec = {k: float(r[k]) for k in KEPT}
+    rec.update(name=name, label=RUNS[name][0], cpu_time=time.process_time() - c0,
+               aspect_ratio=r["length_sim"] / cfg["width"],
+               aspect_ratio_eq48=r["length_theory"] / cfg["width"],
+               along=error_along(r, cfg),
+               config={k: v for k, v in cfg.items() if k != "progress"})
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text(json.dumps(rec, indent=1, default=float))
+    tmp.replace(path)
+    return rec
+
+
+def plot(records: list[dict], path: Path) -> Path:
+    """mu_fit and L2 against L/B, and the error along the jam (d / B from the boom)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(1, 3, figsize=(15, 4.8))
+    colours = plt.get_cmap("tab10")
+    for i, r in enumerate(sorted(records, key=lambda r: r["aspect_ratio"])):
+        a = r["aspect_ratio"]
+        phi = r.get("config", {}).get("friction_angle_deg", 46.0)
+        fine = r.get("config", {}).get("parcel_size", 25.0) < 25.0
+        marker = "D" if fine else ("s" if phi < 46.0 else "o")
+        style = dict(color=colours(i % 10), marker=marker, ms=7)
+        label = f"{r['name']}: L/B {a:.2f}"
+        ax[0].plot(a, r["mu_fit"], ls="none", label=label, **style)
+        ax[1].plot(a, 100 * r["l2"], ls="none", **style)
+        ax[2].plot(r["along"]["d_over_b"], 100 * np.asarray(r["along"]["error"]), "-",
+                   lw=1.2, **dict(style, ms=4), label=label)
+    from riverice import analytic
+
+    for phi, ls in ((46.0, "--"), (40.0, ":")):
+        mu1, _ = analytic.pariset_hausser_coefficients(phi, 0.6)
+        ax[0].axhline(mu1, color="k", ls=ls, lw=0.8, label=f"mu_1 of eq. 48, phi {phi:g} deg")
+    ax[0].set(xlabel="jam length / channel width, L/B", ylabel="best-fitting mu of eq. 48",
+              title="Bank coefficient of the SPH jam at rest")
+    ax[0].legend(fontsize=7, loc="lower right")
+    ax[1].axhline(5.0, color="r", ls="--", lw=0.8, label="target 5 %")
+    ax[1].set(xlabel="L/B", ylabel="relative L2 vs eq. 48 (%)", title="Profile error at rest")
+    ax[1].legend(fontsize=8)
+    ax[2].axhline(0.0, color="k", lw=0.6)
+    ax[2].set(xlabel="distance from the boom / B (the head is at the right end)",
+              ylabel="t / t_48 - 1 (%)", title="Width-averaged thickness error along the jam")
+    fig.suptitle("Fig. 4 quick geometry (B = 150 m, 25 m parcels, CASE_METHOD), each run "
+                 "to rest; squares: phi 40 deg; diamond: 18.75 m parcels", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--output", type=Path, default=Path("fig4_aspect_ratio_out"),
+                        help="output folder (default: %(default)s)")
+    parser.add_argument("--only", nargs="+", choices=sorted(RUNS), metavar="NAME",
+                        help=f"run only these configurations (of: {', '.join(RUNS)})")
+    args = parser.parse_args(argv)
+    names = args.only or list(RUNS)
+    args.output.mkdir(parents=True, exist_ok=True)
+    records = []
+    for i, name in enumerate(names, 1):
+        print(f"run {i}/{len(names)}: {name} ({RUNS[name][0]})", flush=True)
+        rec = run_one(name, args.output)
+        records.append(rec)
+        print(f"  L/B {rec['aspect_ratio']:.2f}, L2 {100 * rec['l2']:.2f} %, mu_fit "
+              f"{rec['mu_fit']:.2f}, length {100 * rec['length_error']:+.1f} %, at rest "
+              f"{bool(rec['at_rest'])} (t = {rec['sim_time']:.0f} s, {rec['cpu_time']:.0f} s "
+              "CPU)", flush=True)
+    kept = sorted((args.output / "runs").glob("*.json"))
+    every = [json.loads(p.read_text()) for p in kept if p.stem in RUNS]
+    (args.output / "fig4_aspect_ratio.json").write_text(json.dumps(
+        {"units": "SI; L/B and errors dimensionless", "runs": every}, indent=1, default=float))
+    fig = plot(every, args.output / "fig4_aspect_ratio.png")
+    print(f"wrote {args.output / 'fig4_aspect_ratio.json'} and {fig}")
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())
