@@ -142,7 +142,14 @@ interior 0.57, largest 2.57), drag held by the stoppage 32 %; the toe (downstrea
 stopped at a median 8833 s with the jam 617 m long; P_c/P 0.96. While it formed: L2
 5.4 % at 9714 s, 4.9 % at 12074 s, 5.0 % at 16821 s and at the end (the toe's shortfall
 near the boom -12 %, -8 %, -10 %, -9 %). It misses L2 by 0.02 %, Linf (15 %), the
-thickness near the boom (5 %) and the rest criterion.
+thickness near the boom (5 %) and the rest criterion. Resumed from its 6 h state to
+t_max = 12 h (measured 2026-12-17: 3642 steps more, 7646 in all, 3312 s CPU more, 8154 s in
+all): still not at rest (0.96 mm/s; all 900 parcels held, the fastest being wall contacts
+moving normal to the bank at 0.5-1.3 mm/s, which the stick-slip contacts do not stop), L2
+4.96 %, Linf 17.7 %, length -0.4 %, near the boom -7.6 % (1.22 against 1.33 m), mu_fit
+0.35, bank friction 22 % of its capacity, drag held by the stoppage 42 %. Six more hours
+moved the profile by less than the targets' margins: it still misses Linf, the thickness
+near the boom and the rest criterion.
 
 Why the other set's bank coefficient is low (diagnosed 2026-12-17, quick geometry,
 :data:`CASE_METHOD`; short runs stopped before rest, 76-150 s CPU each, and the
