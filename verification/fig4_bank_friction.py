@@ -150,6 +150,13 @@ moving normal to the bank at 0.5-1.3 mm/s, which the stick-slip contacts do not 
 0.35, bank friction 22 % of its capacity, drag held by the stoppage 42 %. Six more hours
 moved the profile by less than the targets' margins: it still misses Linf, the thickness
 near the boom and the rest criterion.
+The full-size other set (:data:`OTHER` with :data:`CASE_METHOD`, t_max 3 h, as the full
+mode runs it: 750 parcels of 30 m, 10 across a 300 m channel; measured 2026-12-17, 2701 s
+CPU): at rest at 10004 s (2875 steps, 0.46 mm/s), L2 4.78 %, Linf 9.4 %, length -3.5 %,
+near the boom +6.6 % (1.53 against 1.43 m), best-fitting mu 0.23, a jam of 1.37 channel
+widths; within the L2, length and rest targets the case sets for it. The mu of 0.23 fits
+the short-jam trend below; the L2 passes because so short a jam is still on the rising
+part of eq. 48, where mu matters less.
 
 Why the other set's bank coefficient is low (diagnosed 2026-12-17, quick geometry,
 :data:`CASE_METHOD`; short runs stopped before rest, 76-150 s CPU each, and the
