@@ -135,7 +135,7 @@ def run_one(name: str, out: Path) -> dict:
                aspect_ratio=r["length_sim"] / cfg["width"],
                aspect_ratio_eq48=r["length_theory"] / cfg["width"],
                along=error_along(r, cfg),
-               config={k: v for k, v in cfg.items() if k != "progress"})
+               config=cfg)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(".tmp")
     tmp.write_text(json.dumps(rec, indent=1, default=float))
