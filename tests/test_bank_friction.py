@@ -482,6 +482,83 @@ def test_force_balance_of_the_fig4_case_measures_the_unbalanced_drag():
     assert drifting["residual_rms"] == pytest.approx(0.0, abs=1e-12)
 
 
+def _fig4():
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+    from verification import fig4_bank_friction
+
+    return fig4_bank_friction
+
+
+@pytest.mark.parametrize("phi", [40.0, 46.0])
+@pytest.mark.parametrize("aspect_ratio", [0.5, 1.76, 2.53, 6.0])
+def test_eq48_bank_share_is_the_drag_eq48s_profile_does_not_take_to_the_boom(phi, aspect_ratio):
+    """1 - boom load / drag, with the boom load C t(L)^2 from the analytic eq. 48 profile
+    (C t_eq^2 = tau B / (2 mu_1), eq. 49): the formula and the profile agree."""
+    from riverice import analytic
+
+    f4 = _fig4()
+    width = 150.0
+    eq = dict(width=width, v_water=0.8, c_w=0.02, concentration=0.6, friction_angle_deg=phi)
+    mu1, _ = analytic.pariset_hausser_coefficients(phi, 0.6)
+    length = aspect_ratio * width
+    t_l = analytic.jam_thickness_eq48(np.array([length]), **eq)[0]
+    t_eq = analytic.equilibrium_thickness_eq49(**eq)
+    expected = 1.0 - width / (2 * mu1 * length) * (t_l / t_eq) ** 2
+    assert f4.eq48_bank_share(mu1, aspect_ratio) == pytest.approx(expected, rel=1e-9)
+    assert f4.mu_from_bank_share(expected, aspect_ratio) == pytest.approx(mu1, rel=1e-7)
+
+
+def test_bank_share_limits_and_its_inverse_refuses_what_no_mu_gives():
+    f4 = _fig4()
+    assert f4.eq48_bank_share(0.0, 2.0) == 0.0
+    assert f4.eq48_bank_share(1e-6, 2.0) == pytest.approx(2e-6, rel=1e-5)  # a/2 for small a
+    assert f4.eq48_bank_share(50.0, 2.0) == pytest.approx(1.0 - 1.0 / 200.0, rel=1e-12)
+    shares = [f4.eq48_bank_share(mu, 2.0) for mu in (0.1, 0.2, 0.3, 0.5)]
+    assert shares == sorted(shares)
+    for bad in (0.0, -0.1, 1.0, float("nan")):
+        assert math.isnan(f4.mu_from_bank_share(bad, 2.0))
+
+
+def test_bank_share_summary_takes_the_forming_phase_and_the_last_step():
+    """Rows (t, vmax, extent, share, critical fraction): the median share while 25-90 %
+    of the parcels are critical, the last share, and the mu each implies at this L/B."""
+    f4 = _fig4()
+    crit = np.array([0.0, 0.1, 0.25, 0.5, 0.6, 0.9, 0.95, 1.0])
+    share = np.array([0.9, 0.8, 0.38, 0.40, 0.45, 0.41, 0.35, 0.30])
+    history = np.column_stack([np.arange(8.0), np.ones(8), np.zeros(8), share, crit])
+    out = f4._bank_share_summary(history, 1.88, 46.0, 0.6)
+    assert out["bank_share_forming"] == pytest.approx(np.median([0.38, 0.40, 0.45, 0.41]))
+    assert out["bank_share_end"] == 0.30
+    mu1, _ = __import__("riverice.analytic", fromlist=["x"]).pariset_hausser_coefficients(46.0)
+    assert out["bank_share_eq48"] == pytest.approx(f4.eq48_bank_share(mu1, 1.88))
+    assert f4.eq48_bank_share(out["mu_from_share_end"], 1.88) == pytest.approx(0.30)
+    assert out["mu_from_share_end"] < out["mu_from_share_forming"]
+    empty = f4._bank_share_summary(np.empty((0, 5)), 1.88, 46.0, 0.6)
+    assert math.isnan(empty["bank_share_forming"]) and math.isnan(empty["bank_share_end"])
+
+
+def test_bank_share_of_a_step_is_zero_off_the_banks_and_nan_without_contacts():
+    from riverice.integrators import INTEGRATORS
+
+    f4 = _fig4()
+
+    def lone(stick_slip, integrator):
+        channel = Channel.straight(2000.0, 500.0)
+        p = lattice_parcels(975.0, 1025.0, 225.0, 275.0, 50.0, 0.2, 0.6)
+        law = ViscousPlasticLaw(stoppage="pariset-hausser", release="never", delta_min=1e-7)
+        sim = Simulation(p, channel, law=law, boundary=ImageBoundary(stick_slip=stick_slip),
+                         hydrodynamics=UniformCurrent((0.6, 0.0)),
+                         integrator=INTEGRATORS.create(integrator))
+        sim.step()
+        return sim
+
+    assert f4._bank_share(lone(True, "leapfrog-implicit")) == 0.0
+    assert math.isnan(f4._bank_share(lone(False, "leapfrog-rk4")))
+
+
 # --- release of a stopped parcel the jam pushes (release="load") ---------------------------
 
 

@@ -19,11 +19,14 @@ shape of the jam. It runs the case's quick geometry (150 m wide, 288 parcels of 
 * the resolution: V 0.8 with parcels of 18.75 m (8 across the channel instead of 6).
 
 For each it reports the jam's aspect ratio L/B (jam length over channel width), the errors
-against eq. 48, the best-fitting eq. 48 coefficient mu_fit, and the share of the banks'
-Coulomb capacity the friction uses at rest. Writes ``fig4_aspect_ratio.json`` and
-``fig4_aspect_ratio.png`` (mu_fit and L2 against L/B; the thickness error along the jam)
-into the output folder; each run is kept as it finishes (``runs/NAME.json``) and is not
-repeated when the script is run again, so an interrupted study resumes::
+against eq. 48, the best-fitting eq. 48 coefficient mu_fit, the share of the banks'
+Coulomb capacity the friction uses at rest, and the share of the water drag on the ice
+that the bank friction carries while the jam forms and at the end, against eq. 48's share
+for a jam of that L/B (:func:`~verification.fig4_bank_friction.eq48_bank_share`).
+Writes ``fig4_aspect_ratio.json`` and ``fig4_aspect_ratio.png`` (mu_fit, L2 and the bank
+share against L/B; the thickness error along the jam) into the output folder; each run
+is kept as it finishes (``runs/NAME.json``) and is not repeated when the script is run
+again, so an interrupted study resumes::
 
     PYTHONPATH=$PWD python verification/fig4_aspect_ratio.py [--output DIR] [--only NAME ...]
 
@@ -88,7 +91,8 @@ RUNS: dict[str, tuple[str, dict]] = {
 KEPT = (
     "l2", "linf", "length_error", "near_boom_error", "mu_fit", "l2_vs_fit", "max_speed",
     "at_rest", "sim_time", "steps", "length_sim", "length_theory", "friction_mobilised",
-    "strength_at_critical", "t_eq", "wall_time",
+    "strength_at_critical", "t_eq", "wall_time", "bank_share_forming", "bank_share_end",
+    "bank_share_eq48", "mu_from_share_forming", "mu_from_share_end",
 )
 
 
@@ -131,6 +135,9 @@ def run_one(name: str, out: Path) -> dict:
     c0 = time.process_time()
     r = f4.simulate_bank_jam(**cfg, progress=lambda s: print(f"[{name}] {s}", flush=True))
     rec = {k: float(r[k]) for k in KEPT}
+    h = np.asarray(r["history"])
+    rec["share_history"] = dict(time=h[::10, 0].tolist(), share=h[::10, 3].tolist(),
+                                critical=h[::10, 4].tolist())
     rec.update(name=name, label=RUNS[name][0], cpu_time=time.process_time() - c0,
                aspect_ratio=r["length_sim"] / cfg["width"],
                aspect_ratio_eq48=r["length_theory"] / cfg["width"],
@@ -150,7 +157,8 @@ def plot(records: list[dict], path: Path) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(1, 3, figsize=(15, 4.8))
+    fig, axes = plt.subplots(2, 2, figsize=(13, 9))
+    ax = axes.ravel()
     colours = plt.get_cmap("tab10")
     for i, r in enumerate(sorted(records, key=lambda r: r["aspect_ratio"])):
         a = r["aspect_ratio"]
@@ -163,7 +171,19 @@ def plot(records: list[dict], path: Path) -> Path:
         ax[1].plot(a, 100 * r["l2"], ls="none", **style)
         ax[2].plot(r["along"]["d_over_b"], 100 * np.asarray(r["along"]["error"]), "-",
                    lw=1.2, **dict(style, ms=4), label=label)
+        ax[3].plot(a, r.get("bank_share_forming", np.nan), ls="none", **style)
+        ax[3].plot(a, r.get("bank_share_end", np.nan), ls="none", mfc="none",
+                   **dict(style, ms=8))
     from riverice import analytic
+
+    ratios = np.linspace(1.0, 3.5, 101)
+    for phi, ls in ((46.0, "--"), (40.0, ":")):
+        mu1, _ = analytic.pariset_hausser_coefficients(phi, 0.6)
+        ax[3].plot(ratios, [f4.eq48_bank_share(mu1, q) for q in ratios], "k", ls=ls, lw=0.8,
+                   label=f"eq. 48 (mu_1 = {mu1:.2f}, phi {phi:g} deg)")
+    ax[3].set(xlabel="L/B", ylabel="bank friction / water drag on the ice",
+              title="Bank friction's share of the drag (filled: forming, open: end)")
+    ax[3].legend(fontsize=8, loc="upper left")
 
     for phi, ls in ((46.0, "--"), (40.0, ":")):
         mu1, _ = analytic.pariset_hausser_coefficients(phi, 0.6)

@@ -202,14 +202,27 @@ and phi with t_io 0.3 m, 2.44: L2 5.3 %, length -6.1 %), 0.27 (2.52-2.53), 0.27 
 t_io 0.35 m, 3.10: L2 4.7 %). With 8 parcels across instead of 6 (18.75 m), (a) gives mu
 0.21, L2 6.6 % at L/B 2.01 (1143 s CPU): not the resolution. The short jams are thicker
 than eq. 48 all along (5-8 % from the boom to the head, against 2-4 % for the long ones).
-So on this geometry the SPH jam's bank coefficient is 0.26-0.27 (7-13 % below mu_1) for
-jams longer than about 2.25 (phi 40) to 2.5 (phi 46) widths and falls for shorter ones,
-which eq. 48's constant mu_1
-does not describe; the other set misses because its jam is 1.76 widths long. Why a short
-jam mobilises less bank friction is not resolved, and the paper-size paper set (L/B 1.84,
-10 parcels across, not at rest, toe stopped early: mu 0.35) does not follow this trend.
-No remedy found that is not a tuning: the rest state's coefficient tan(phi_B) K acts on a
-profile that is already built.
+So on this geometry the profile's best-fitting coefficient is 0.26-0.27 (7-13 % below
+mu_1) for jams longer than about 2.25 (phi 40) to 2.5 (phi 46) widths and falls for
+shorter ones, which eq. 48's constant mu_1 does not describe; the other set misses because
+its jam is 1.76 widths long.
+
+It is not the bank friction (the same study, rerun 2026-12-17 with the drag the banks
+carry recorded at every step; every other number the same to the digit): while the jam
+forms (the steps with 25-90 % of the parcels critical, median), the bank friction carries
+0.36-0.51 of the water drag on the ice, 0.90-1.05 times eq. 48's share for a jam of that
+L/B (``eq48_bank_share``), i.e. the share of an eq. 48 balance with mu = 0.25-0.31
+(``mu_from_share_forming``), with no trend in L/B: 0.27 for the other set (1.76 widths),
+0.27 at 3.10. The profile's mu_fit falls from 0.27 to 0.19 over the same range. So the
+banks of a short jam take what eq. 48 asks of them and the boom what is left, and the short
+jam is thicker than that load needs: its excess is in how thick the ice gets for the force
+it carries while it forms (its thickness is built then: P_c/P 0.99), not in a lack of
+bank friction. At the end the share is lower (0.19-0.36, mu 0.11-0.19): once the parcels
+stop, the held parcels take part of the drag (``unbalanced_drag_share``). Why the short
+jam's ice is thicker for its load is not resolved, and the paper-size paper set (L/B
+1.84, 10 parcels across, not at rest, toe stopped early: mu 0.35) does not follow the
+trend of mu_fit. No remedy found that is not a tuning: the rest state's coefficient
+tan(phi_B) K acts on a profile that is already built.
 
 Release of a loaded parcel (``release="load"``, the law's option: a stopped
 parcel is let go when the force holding it exceeds its own drag at rest, i.e.
@@ -361,7 +374,7 @@ def simulate_bank_jam(
         vmax = float(np.hypot(v[:, 0], v[:, 1]).max())
         crit = s.parcels.critical
         extent = x_boom - float(s.parcels.position[crit, 0].min()) if crit.any() else 0.0
-        history.append((s.time, vmax, extent))
+        history.append((s.time, vmax, extent, _bank_share(s), float(np.mean(crit))))
         ids = s.parcels.ids
         stopped = s.parcels.stopped
         releases[0] += int(np.sum(was_stopped[ids] & ~stopped))
@@ -402,6 +415,8 @@ def simulate_bank_jam(
     )
     res.update(force_balance(sim, res["x_head"], res["length_sim"], parcel_size))
     res.update(_toe_stop(p, stop_time, res, parcel_size, np.asarray(history)))
+    res.update(_bank_share_summary(np.asarray(history), res["aspect_ratio"],
+                                   friction_angle_deg, max_concentration))
     inside = channel.contains(p.position)
     res.update(
         boundary=boundary,
@@ -489,6 +504,77 @@ def _toe_stop(p, stop_time, res, parcel_size, history) -> dict:
     t_med = float(np.nanmedian(t_stop))
     k = int(np.argmin(np.abs(history[:, 0] - t_med)))
     return dict(toe_stop_time=t_med, length_at_toe_stop=float(history[k, 2]))
+
+
+def _bank_share(sim) -> float:
+    """Share of the water drag on the ice that the bank friction carries in the last step.
+
+    ``-sum(F_f,x) / sum(D_x)`` over all parcels: the x-components of the stick-slip
+    friction the implicit step applied at the wall contacts (N) and of the drag of
+    eqs. 31-32 at the current velocities (N); 0 when no parcel touches a wall. NaN for
+    a treatment without stick-slip contacts or with no drag. Dimensionless.
+    """
+    prob = getattr(sim, "last_problem", None)
+    if prob is None:
+        return float("nan")
+    friction = getattr(prob, "wall_friction", None)
+    if friction is None:  # stick-slip on but no parcel at a wall: no bank friction
+        if not (sim.integrator.solves_wall_friction
+                and getattr(sim.boundary, "stick_slip", False)):
+            return float("nan")
+        friction = np.zeros((sim.parcels.n, 2))
+    p = sim.parcels
+    drag = float(np.sum(p.mass * prob.drag_acceleration(p.velocity)[:, 0]))
+    return float(-np.sum(friction[:, 0]) / drag) if drag > 0 else float("nan")
+
+
+def eq48_bank_share(mu: float, aspect_ratio: float) -> float:
+    """Share of the drag on a jam of ``L / B = aspect_ratio`` that eq. 48's banks carry.
+
+    From eq. 48's width-averaged balance ``dF/dx = tau - (2 mu / B) F`` with F = 0 at the
+    head, the boom takes ``F(L) = (tau B / 2 mu)(1 - exp(-2 mu L / B))`` of the drag
+    ``tau L`` (per unit width), so the banks take ``1 - (1 - exp(-a)) / a``, a = 2 mu L / B.
+    Dimensionless.
+    """
+    a = 2.0 * mu * aspect_ratio
+    if a <= 0:
+        return 0.0
+    return float(1.0 + math.expm1(-a) / a)
+
+
+def mu_from_bank_share(share: float, aspect_ratio: float) -> float:
+    """The bank coefficient mu whose eq. 48 balance gives ``share`` (inverse of
+    :func:`eq48_bank_share`); NaN if there is none in (0, 20]."""
+    from scipy.optimize import brentq
+
+    if not (np.isfinite(share) and 0.0 < share < eq48_bank_share(20.0, aspect_ratio)):
+        return float("nan")
+    return float(brentq(lambda m: eq48_bank_share(m, aspect_ratio) - share, 1e-9, 20.0))
+
+
+def _bank_share_summary(history, aspect_ratio, friction_angle_deg, concentration) -> dict:
+    """The bank friction's share of the drag while the jam formed and at the end.
+
+    While forming: the median over the steps at which 25-90 % of the parcels were critical
+    (the jam in contact with the boom and still creeping; before that the ice is still
+    decelerating, after it the held parcels take the load). Compared with eq. 48's share
+    for the final L/B at mu_1 (:func:`eq48_bank_share`), and expressed as the mu that
+    would give it (:func:`mu_from_bank_share`). Dimensionless.
+    """
+    mu1, _ = analytic.pariset_hausser_coefficients(friction_angle_deg, concentration)
+    out = dict(bank_share_forming=float("nan"), bank_share_end=float("nan"),
+               bank_share_eq48=eq48_bank_share(mu1, aspect_ratio),
+               mu_from_share_forming=float("nan"), mu_from_share_end=float("nan"))
+    if history.ndim != 2 or history.shape[1] < 5 or not len(history):
+        return out
+    share, crit = history[:, 3], history[:, 4]
+    forming = (crit >= 0.25) & (crit <= 0.9) & np.isfinite(share)
+    if forming.any():
+        out["bank_share_forming"] = float(np.median(share[forming]))
+    out["bank_share_end"] = float(share[-1])
+    out["mu_from_share_forming"] = mu_from_bank_share(out["bank_share_forming"], aspect_ratio)
+    out["mu_from_share_end"] = mu_from_bank_share(out["bank_share_end"], aspect_ratio)
+    return out
 
 
 def measure(
@@ -831,6 +917,12 @@ def _note(name: str, r: dict) -> str:
         f"{r.get('residual_max_body', float('nan')):.3f}, drag not balanced (held by the "
         f"stoppage) {100 * r.get('unbalanced_drag_share', float('nan')):.0f} %, bank friction "
         f"needed {100 * r.get('friction_needed', float('nan')):.0f} % of its capacity; "
+        f"bank friction's share of the drag while forming "
+        f"{r.get('bank_share_forming', float('nan')):.2f} (mu "
+        f"{r.get('mu_from_share_forming', float('nan')):.2f}), at the end "
+        f"{r.get('bank_share_end', float('nan')):.2f} (mu "
+        f"{r.get('mu_from_share_end', float('nan')):.2f}), eq. 48's "
+        f"{r.get('bank_share_eq48', float('nan')):.2f}; "
         f"strength at turning critical P_c/P "
         f"{r.get('strength_at_critical', float('nan')):.3f}; toe "
         f"(downstream fifth) stopped at t = {r.get('toe_stop_time', float('nan')):.0f} s with the "
@@ -1046,6 +1138,9 @@ CASE = Case(
         "/ V equal) give the same jam, and the fitted bank coefficient is 0.26-0.27 for jams "
         "of 2.25-3.1 channel widths, 0.21-0.23 at 2.0 (also with 8 parcels across) and 0.19 "
         "at the other set's 1.76; with more ice (2.44 widths) its V and phi give L2 5.3 %. "
+        "Not a lack of bank friction: while the jams form their banks carry 0.90-1.05 "
+        "times eq. 48's share of the drag (mu 0.25-0.31 from the share, no trend in L/B), "
+        "so the short jams are thicker than their load needs. "
         "The case stays an expected failure: the non-paper set and the mechanism check miss "
         "the target"
     ),
