@@ -131,7 +131,12 @@ largest 1.41), drag held by the stoppage 23 %; other set at 6882 s (2114 steps, 
 CPU), L2 7.7 %, length -8.2 %, near the boom +10.0 %, best-fitting mu 0.19 against
 tan(phi_B) (1 - sin phi) = 0.30, bank friction 29 % of its capacity; mechanism check
 (K = 0.15) at 13216 s (4044 steps, 465 s CPU), L2 6.5 % against the eq. 48 form with mu
-= 0.156 (best fit mu 0.20), length -7.5 %. Paper-size paper set (:data:`PAPER`, 900
+= 0.156 (best fit mu 0.20), length -7.5 %; its banks carried 0.40 of the drag while it
+formed (the share of an eq. 48 balance with mu = 0.23, not 0.156) and 0.25 at the end (mu
+0.12): K acts only in the rest state, and while the jam forms its parcels follow the
+plain viscous-plastic law, whose lateral stress is not K P, so the banks' capacity then is
+not the designed one (measured 2026-12-17, the verification report's run). Paper-size
+paper set (:data:`PAPER`, 900
 parcels of 50 m, as the full mode runs it; measured 2026-12-17, 4842 s CPU, 5746 s wall,
 one core): not at rest at t_max = 6 h (4004 steps, 3.1 mm/s; 856 of 900 parcels stopped),
 L2 5.02 % (target 5 %), Linf 17.7 %, length -0.4 % (916 m against 920 m), near the boom
