@@ -16,7 +16,10 @@ shape of the jam. It runs the case's quick geometry (150 m wide, 288 parcels of 
 * the converse: the paper's current with t_io = 0.15 m (similar to V 0.8, t_io 0.2);
 * longer jams (more ice: t_io 0.35 m at V 0.8; t_io 0.3 m with the other set's V and phi);
 * the friction angle alone (phi 40 deg, tan(phi_B) = tan 40 deg), and the other set;
-* the resolution: V 0.8 with parcels of 18.75 m (8 across the channel instead of 6).
+* the resolution: V 0.8 with parcels of 18.75 m (8 across the channel instead of 6);
+* the ice's own shear strength: the paper set and the other set with the yield ellipse's
+  axis ratio e = 1.5 instead of the paper's 2 (eq. 6: a shear strength of P / 3 instead
+  of P / 4; a diagnostic, not the paper's method).
 
 For each it reports the jam's aspect ratio L/B (jam length over channel width), the errors
 against eq. 48, the best-fitting eq. 48 coefficient mu_fit, the share of the banks'
@@ -30,7 +33,7 @@ again, so an interrupted study resumes::
 
     PYTHONPATH=$PWD python verification/fig4_aspect_ratio.py [--output DIR] [--only NAME ...]
 
-About 3-10 minutes of CPU time per run (10 runs; 19 minutes for the finer one). The
+About 3-10 minutes of CPU time per run (12 runs; 19 minutes for the finer one). The
 measured outcome is in the ``fig4_bank_friction`` case's docstring and in
 docs/verification.rst.
 """
@@ -85,6 +88,10 @@ RUNS: dict[str, tuple[str, dict]] = {
     "phi40": ("phi 40 deg (V 0.6, t_io 0.2)", dict(PHI40)),
     "other": ("other set (V 0.8, phi 40 deg, t_io 0.2)", dict(current=0.8, **PHI40)),
     "other_long": ("other set, t_io 0.3", dict(current=0.8, t_io=0.3, **PHI40)),
+    "paper_e15": ("paper set, ellipse ratio e 1.5 (not the paper's 2)",
+                  dict(law_options=dict(e=1.5))),
+    "other_e15": ("other set, ellipse ratio e 1.5 (not the paper's 2)",
+                  dict(current=0.8, **PHI40, law_options=dict(e=1.5))),
 }
 """Name -> (label, overrides of the quick paper configuration)."""
 
@@ -160,12 +167,18 @@ def plot(records: list[dict], path: Path) -> Path:
     fig, axes = plt.subplots(2, 2, figsize=(13, 9))
     ax = axes.ravel()
     colours = plt.get_cmap("tab10")
-    for i, r in enumerate(sorted(records, key=lambda r: r["aspect_ratio"])):
+    n_plain = 0
+    for r in sorted(records, key=lambda r: r["aspect_ratio"]):
         a = r["aspect_ratio"]
         phi = r.get("config", {}).get("friction_angle_deg", 46.0)
         fine = r.get("config", {}).get("parcel_size", 25.0) < 25.0
-        marker = "D" if fine else ("s" if phi < 46.0 else "o")
-        style = dict(color=colours(i % 10), marker=marker, ms=7)
+        ellipse = r.get("config", {}).get("law_options", {}).get("e", 2.0)
+        marker = "D" if fine else ("^" if ellipse != 2.0 else ("s" if phi < 46.0 else "o"))
+        if ellipse != 2.0:  # the diagnostic runs: black (phi 46) and grey (phi 40)
+            colour = "k" if phi >= 46.0 else "0.55"
+        else:
+            colour, n_plain = colours(n_plain % 10), n_plain + 1
+        style = dict(color=colour, marker=marker, ms=7)
         label = f"{r['name']}: L/B {a:.2f}"
         ax[0].plot(a, r["mu_fit"], ls="none", label=label, **style)
         ax[1].plot(a, 100 * r["l2"], ls="none", **style)
@@ -189,7 +202,7 @@ def plot(records: list[dict], path: Path) -> Path:
         mu1, _ = analytic.pariset_hausser_coefficients(phi, 0.6)
         ax[0].axhline(mu1, color="k", ls=ls, lw=0.8, label=f"mu_1 of eq. 48, phi {phi:g} deg")
     ax[0].set(xlabel="jam length / channel width, L/B", ylabel="best-fitting mu of eq. 48",
-              title="Bank coefficient of the SPH jam at rest")
+              title="Coefficient that best fits the profile at rest")
     ax[0].legend(fontsize=7, loc="lower right")
     ax[1].axhline(5.0, color="r", ls="--", lw=0.8, label="target 5 %")
     ax[1].set(xlabel="L/B", ylabel="relative L2 vs eq. 48 (%)", title="Profile error at rest")
@@ -198,7 +211,8 @@ def plot(records: list[dict], path: Path) -> Path:
     ax[2].set(xlabel="distance from the boom / B (the head is at the right end)",
               ylabel="t / t_48 - 1 (%)", title="Width-averaged thickness error along the jam")
     fig.suptitle("Fig. 4 quick geometry (B = 150 m, 25 m parcels, CASE_METHOD), each run "
-                 "to rest; squares: phi 40 deg; diamond: 18.75 m parcels", fontsize=10)
+                 "to rest; squares: phi 40 deg; diamond: 18.75 m parcels; triangles: ellipse ratio "
+                 "e 1.5 instead of the paper's 2", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -226,7 +226,15 @@ bank friction. At the end the share is lower (0.19-0.36, mu 0.11-0.19): once the
 stop, the held parcels take part of the drag (``unbalanced_drag_share``). Why the short
 jam's ice is thicker for its load is not resolved, and the paper-size paper set (L/B
 1.84, 10 parcels across, not at rest, toe stopped early: mu 0.35) does not follow the
-trend of mu_fit. No remedy found that is not a tuning: the rest state's coefficient
+trend of mu_fit. What sets the forming share is the ice's own shear strength: the
+paper's yield ellipse (e = 2, eq. 6) caps a moving parcel's shear at P / 4; with e = 1.5
+(P / 3; the study's ``paper_e15`` and ``other_e15``, a diagnostic, not the paper's
+method) the banks carry the share of mu = 0.32 while forming and both sets follow eq. 48:
+paper set L2 3.4 %, length -1.3 %, near the boom -1.0 %, mu_fit 0.34; other set (1.86
+widths) L2 3.3 %, length -3.0 %, near the boom +2.9 %, mu_fit 0.30 (= mu_1), within every
+target. The case keeps the paper's e = 2; choosing e to pass would be tuning. An ellipse
+derived from the friction angle of eq. 7's P (one strength for the moving ice and eq.
+48's jam) would be a principled remedy; not done. The rest state's coefficient
 tan(phi_B) K acts on a profile that is already built.
 
 Release of a loaded parcel (``release="load"``, the law's option: a stopped
