@@ -79,3 +79,26 @@ def test_an_unknown_configuration_is_refused_by_name(capsys):
     with pytest.raises(SystemExit):
         study.main(["--only", "faster"])
     assert "faster" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("phi", [30.0, 40.0, 46.0])
+def test_the_ellipse_through_the_rest_state_holds_it_on_the_yield_curve(phi):
+    """-P along the drag and -K P across (K = 1 - sin phi) lie on Hibler's ellipse of
+    axis ratio e(phi): residual 0; the paper's e = 2 leaves the state outside it."""
+    import numpy as np
+
+    from riverice.laws.tensors import yield_ellipse_residual
+
+    e = study.ellipse_through_rest_state(phi)
+    k = 1.0 - math.sin(math.radians(phi))
+    p = np.array([1.0e4])
+    on = yield_ellipse_residual(-p, -k * p, np.zeros(1), p, e=e)
+    assert on[0] == pytest.approx(0.0, abs=1e-12)
+    assert yield_ellipse_residual(-p, -k * p, np.zeros(1), p, e=2.0)[0] > 0
+
+
+def test_the_rest_state_ellipse_runs_use_that_ellipse_for_their_friction_angle():
+    for name in ("paper_e_rest", "other_e_rest"):
+        cfg = study.config(name)
+        e = study.ellipse_through_rest_state(cfg["friction_angle_deg"])
+        assert cfg["law_options"]["e"] == pytest.approx(e, abs=5e-4), name

@@ -19,7 +19,10 @@ shape of the jam. It runs the case's quick geometry (150 m wide, 288 parcels of 
 * the resolution: V 0.8 with parcels of 18.75 m (8 across the channel instead of 6);
 * the ice's own shear strength: the paper set and the other set with the yield ellipse's
   axis ratio e = 1.5 instead of the paper's 2 (eq. 6: a shear strength of P / 3 instead
-  of P / 4; a diagnostic, not the paper's method).
+  of P / 4; a diagnostic, not the paper's method), and with the ellipse that passes
+  through the rest state (-P along the drag, -K P across, K = 1 - sin phi):
+  ``K^2 + e^2 sin^2 phi = 1``, i.e. e = sqrt((2 - sin phi) / sin phi), 1.334 for phi 46
+  deg and 1.453 for 40 deg (:func:`ellipse_through_rest_state`).
 
 For each it reports the jam's aspect ratio L/B (jam length over channel width), the errors
 against eq. 48, the best-fitting eq. 48 coefficient mu_fit, the share of the banks'
@@ -33,7 +36,7 @@ again, so an interrupted study resumes::
 
     PYTHONPATH=$PWD python verification/fig4_aspect_ratio.py [--output DIR] [--only NAME ...]
 
-About 3-10 minutes of CPU time per run (12 runs; 19 minutes for the finer one). The
+About 3-10 minutes of CPU time per run (14 runs; 19 minutes for the finer one). The
 measured outcome is in the ``fig4_bank_friction`` case's docstring and in
 docs/verification.rst.
 """
@@ -42,6 +45,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 import time
 from pathlib import Path
@@ -92,6 +96,10 @@ RUNS: dict[str, tuple[str, dict]] = {
                   dict(law_options=dict(e=1.5))),
     "other_e15": ("other set, ellipse ratio e 1.5 (not the paper's 2)",
                   dict(current=0.8, **PHI40, law_options=dict(e=1.5))),
+    "paper_e_rest": ("paper set, ellipse through the rest state (e 1.334)",
+                     dict(law_options=dict(e=1.334))),
+    "other_e_rest": ("other set, ellipse through the rest state (e 1.453)",
+                     dict(current=0.8, **PHI40, law_options=dict(e=1.453))),
 }
 """Name -> (label, overrides of the quick paper configuration)."""
 
@@ -101,6 +109,19 @@ KEPT = (
     "strength_at_critical", "t_eq", "wall_time", "bank_share_forming", "bank_share_end",
     "bank_share_eq48", "mu_from_share_forming", "mu_from_share_end",
 )
+
+
+def ellipse_through_rest_state(friction_angle_deg: float) -> float:
+    """Axis ratio e of the yield ellipse (eqs. 5-6) on which the Pariset-Hausser rest state
+    lies, dimensionless.
+
+    The rest state is -P along the drag and -K P across, K = 1 - sin(phi). Its stress
+    invariants sigma_I = -(1 + K) P / 2 and sigma_II = (1 - K) P / 2 lie on Hibler's
+    ellipse ``((sigma_I + P/2) / (P/2))^2 + (sigma_II / (P / (2 e)))^2 = 1`` when
+    ``K^2 + e^2 sin^2(phi) = 1``, i.e. e = sqrt((2 - sin phi) / sin phi).
+    """
+    s = math.sin(math.radians(friction_angle_deg))
+    return math.sqrt((2.0 - s) / s)
 
 
 def config(name: str) -> dict:
@@ -173,7 +194,12 @@ def plot(records: list[dict], path: Path) -> Path:
         phi = r.get("config", {}).get("friction_angle_deg", 46.0)
         fine = r.get("config", {}).get("parcel_size", 25.0) < 25.0
         ellipse = r.get("config", {}).get("law_options", {}).get("e", 2.0)
-        marker = "D" if fine else ("^" if ellipse != 2.0 else ("s" if phi < 46.0 else "o"))
+        if fine:
+            marker = "D"
+        elif ellipse != 2.0:
+            marker = "^" if ellipse == 1.5 else "v"
+        else:
+            marker = "s" if phi < 46.0 else "o"
         if ellipse != 2.0:  # the diagnostic runs: black (phi 46) and grey (phi 40)
             colour = "k" if phi >= 46.0 else "0.55"
         else:
@@ -211,8 +237,10 @@ def plot(records: list[dict], path: Path) -> Path:
     ax[2].set(xlabel="distance from the boom / B (the head is at the right end)",
               ylabel="t / t_48 - 1 (%)", title="Width-averaged thickness error along the jam")
     fig.suptitle("Fig. 4 quick geometry (B = 150 m, 25 m parcels, CASE_METHOD), each run "
-                 "to rest; squares: phi 40 deg; diamond: 18.75 m parcels; triangles: ellipse ratio "
-                 "e 1.5 instead of the paper's 2", fontsize=10)
+                 "to rest; squares: phi 40 deg; diamond: 18.75 m parcels;\n"
+                 "triangles: not the paper's "
+                 "ellipse (up: e 1.5, down: through the rest state; black phi 46, grey 40)",
+                 fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

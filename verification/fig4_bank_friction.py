@@ -232,10 +232,13 @@ paper's yield ellipse (e = 2, eq. 6) caps a moving parcel's shear at P / 4; with
 method) the banks carry the share of mu = 0.32 while forming and both sets follow eq. 48:
 paper set L2 3.4 %, length -1.3 %, near the boom -1.0 %, mu_fit 0.34; other set (1.86
 widths) L2 3.3 %, length -3.0 %, near the boom +2.9 %, mu_fit 0.30 (= mu_1), within every
-target. The case keeps the paper's e = 2; choosing e to pass would be tuning. An ellipse
-derived from the friction angle of eq. 7's P (one strength for the moving ice and eq.
-48's jam) would be a principled remedy; not done. The rest state's coefficient
-tan(phi_B) K acts on a profile that is already built.
+target. The case keeps the paper's e = 2; choosing e to pass would be tuning. The
+ellipse on which the rest state lies (K^2 + e^2 sin^2 phi = 1: e 1.334 at 46 deg, 1.453
+at 40 deg; ``paper_e_rest``, ``other_e_rest``) is not a remedy either: the other set
+passes (L2 3.2 %, length -2.4 %, near the boom 0.0 %, mu_fit 0.32), the paper set
+overshoots (forming share of mu 0.35, mu_fit 0.38, L2 6.0 %). The forming bank
+coefficient follows the ice's shear strength (0.27-0.29 at e = 2, 0.32 at 1.5, 0.32-0.35
+at 1.33-1.45), not tan(phi_B) K, which acts on a profile that is already built.
 
 Release of a loaded parcel (``release="load"``, the law's option: a stopped
 parcel is let go when the force holding it exceeds its own drag at rest, i.e.
