@@ -18,8 +18,8 @@ shape of the jam. It runs the case's quick geometry (150 m wide, 288 parcels of 
 * the friction angle alone (phi 40 deg, tan(phi_B) = tan 40 deg), and the other set;
 * the resolution: V 0.8 with parcels of 18.75 m (8 across the channel instead of 6);
 * the ice's own shear strength: the paper set and the other set with the yield ellipse's
-  axis ratio e = 1.5 instead of the paper's 2 (eq. 6: a shear strength of P / 3 instead
-  of P / 4; a diagnostic, not the paper's method), and with the ellipse that passes
+  axis ratio e = 1.5 or 2.5 instead of the paper's 2 (eq. 6: a shear strength of P / 3
+  or P / 5 instead of P / 4; diagnostics, not the paper's method), and with the ellipse that passes
   through the rest state (-P along the drag, -K P across, K = 1 - sin phi):
   ``K^2 + e^2 sin^2 phi = 1``, i.e. e = sqrt((2 - sin phi) / sin phi), 1.334 for phi 46
   deg and 1.453 for 40 deg (:func:`ellipse_through_rest_state`).
@@ -36,7 +36,7 @@ again, so an interrupted study resumes::
 
     PYTHONPATH=$PWD python verification/fig4_aspect_ratio.py [--output DIR] [--only NAME ...]
 
-About 3-10 minutes of CPU time per run (14 runs; 19 minutes for the finer one). The
+About 3-10 minutes of CPU time per run (16 runs; 19 minutes for the finer one). The
 measured outcome is in the ``fig4_bank_friction`` case's docstring and in
 docs/verification.rst.
 """
@@ -96,6 +96,10 @@ RUNS: dict[str, tuple[str, dict]] = {
                   dict(law_options=dict(e=1.5))),
     "other_e15": ("other set, ellipse ratio e 1.5 (not the paper's 2)",
                   dict(current=0.8, **PHI40, law_options=dict(e=1.5))),
+    "paper_e25": ("paper set, ellipse ratio e 2.5 (not the paper's 2)",
+                  dict(law_options=dict(e=2.5))),
+    "other_e25": ("other set, ellipse ratio e 2.5 (not the paper's 2)",
+                  dict(current=0.8, **PHI40, law_options=dict(e=2.5))),
     "paper_e_rest": ("paper set, ellipse through the rest state (e 1.334)",
                      dict(law_options=dict(e=1.334))),
     "other_e_rest": ("other set, ellipse through the rest state (e 1.453)",
@@ -197,7 +201,7 @@ def plot(records: list[dict], path: Path) -> Path:
         if fine:
             marker = "D"
         elif ellipse != 2.0:
-            marker = "^" if ellipse == 1.5 else "v"
+            marker = {1.5: "^", 2.5: "X"}.get(ellipse, "v")
         else:
             marker = "s" if phi < 46.0 else "o"
         if ellipse != 2.0:  # the diagnostic runs: black (phi 46) and grey (phi 40)
@@ -239,7 +243,8 @@ def plot(records: list[dict], path: Path) -> Path:
     fig.suptitle("Fig. 4 quick geometry (B = 150 m, 25 m parcels, CASE_METHOD), each run "
                  "to rest; squares: phi 40 deg; diamond: 18.75 m parcels;\n"
                  "triangles: not the paper's "
-                 "ellipse (up: e 1.5, down: through the rest state; black phi 46, grey 40)",
+                 "ellipse (up: e 1.5, down: through the rest state; crosses: e 2.5; black phi 46, "
+                 "grey 40)",
                  fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=110)

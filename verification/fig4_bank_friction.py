@@ -236,9 +236,11 @@ target. The case keeps the paper's e = 2; choosing e to pass would be tuning. Th
 ellipse on which the rest state lies (K^2 + e^2 sin^2 phi = 1: e 1.334 at 46 deg, 1.453
 at 40 deg; ``paper_e_rest``, ``other_e_rest``) is not a remedy either: the other set
 passes (L2 3.2 %, length -2.4 %, near the boom 0.0 %, mu_fit 0.32), the paper set
-overshoots (forming share of mu 0.35, mu_fit 0.38, L2 6.0 %). The forming bank
-coefficient follows the ice's shear strength (0.27-0.29 at e = 2, 0.32 at 1.5, 0.32-0.35
-at 1.33-1.45), not tan(phi_B) K, which acts on a profile that is already built.
+overshoots (forming share of mu 0.35, mu_fit 0.38, L2 6.0 %); e = 2.5 (P / 5; ``paper_e25``,
+``other_e25``) makes both worse (forming mu 0.24 and 0.25, mu_fit 0.22 and 0.14, L2 7.4 %
+and 10.7 %). The forming bank coefficient follows the ice's shear strength (0.24-0.25 at
+e = 2.5, 0.27-0.29 at 2, 0.32 at 1.5, 0.32-0.35 at 1.33-1.45), not tan(phi_B) K, which
+acts on a profile that is already built.
 
 Release of a loaded parcel (``release="load"``, the law's option: a stopped
 parcel is let go when the force holding it exceeds its own drag at rest, i.e.
