@@ -1158,7 +1158,11 @@ CASE = Case(
         "at the other set's 1.76; with more ice (2.44 widths) its V and phi give L2 5.3 %. "
         "Not a lack of bank friction: while the jams form their banks carry 0.90-1.05 "
         "times eq. 48's share of the drag (mu 0.25-0.31 from the share, no trend in L/B), "
-        "so the short jams are thicker than their load needs. "
+        "so the short jams are thicker than their load needs. That forming coefficient "
+        "follows the ice's own shear strength, the yield ellipse's e: with e = 1.5 instead "
+        "of the paper's 2 both sets pass (L2 3.4 % and 3.3 %), with 2.5 both get worse "
+        "(7.4 % and 10.7 %), and the ellipse through the rest state passes the other set "
+        "but overshoots the paper set (6.0 %); the case keeps the paper's e = 2. "
         "The case stays an expected failure: the non-paper set and the mechanism check miss "
         "the target"
     ),
