@@ -532,7 +532,9 @@ def test_bank_share_summary_takes_the_forming_phase_and_the_last_step():
     out = f4._bank_share_summary(history, 1.88, 46.0, 0.6)
     assert out["bank_share_forming"] == pytest.approx(np.median([0.38, 0.40, 0.45, 0.41]))
     assert out["bank_share_end"] == 0.30
-    mu1, _ = __import__("riverice.analytic", fromlist=["x"]).pariset_hausser_coefficients(46.0)
+    from riverice.analytic import pariset_hausser_coefficients
+
+    mu1, _ = pariset_hausser_coefficients(46.0)
     assert out["bank_share_eq48"] == pytest.approx(f4.eq48_bank_share(mu1, 1.88))
     assert f4.eq48_bank_share(out["mu_from_share_end"], 1.88) == pytest.approx(0.30)
     assert out["mu_from_share_end"] < out["mu_from_share_forming"]

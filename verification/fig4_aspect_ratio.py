@@ -19,8 +19,8 @@ shape of the jam. It runs the case's quick geometry (150 m wide, 288 parcels of 
 * the resolution: V 0.8 with parcels of 18.75 m (8 across the channel instead of 6);
 * the ice's own shear strength: the paper set and the other set with the yield ellipse's
   axis ratio e = 1.5 or 2.5 instead of the paper's 2 (eq. 6: a shear strength of P / 3
-  or P / 5 instead of P / 4; diagnostics, not the paper's method), and with the ellipse that passes
-  through the rest state (-P along the drag, -K P across, K = 1 - sin phi):
+  or P / 5 instead of P / 4; diagnostics, not the paper's method), and with the ellipse
+  that passes through the rest state (-P along the drag, -K P across, K = 1 - sin phi):
   ``K^2 + e^2 sin^2 phi = 1``, i.e. e = sqrt((2 - sin phi) / sin phi), 1.334 for phi 46
   deg and 1.453 for 40 deg (:func:`ellipse_through_rest_state`).
 
@@ -78,6 +78,19 @@ THRESHOLDS_SCALED = dict(
 
 PHI40 = dict(friction_angle_deg=40.0, bank_friction=f4.QUICK_OTHER["bank_friction"])
 
+def ellipse_through_rest_state(friction_angle_deg: float) -> float:
+    """Axis ratio e of the yield ellipse (eqs. 5-6) on which the Pariset-Hausser rest state
+    lies, dimensionless.
+
+    The rest state is -P along the drag and -K P across, K = 1 - sin(phi). Its stress
+    invariants sigma_I = -(1 + K) P / 2 and sigma_II = (1 - K) P / 2 lie on Hibler's
+    ellipse ``((sigma_I + P/2) / (P/2))^2 + (sigma_II / (P / (2 e)))^2 = 1`` when
+    ``K^2 + e^2 sin^2(phi) = 1``, i.e. e = sqrt((2 - sin phi) / sin phi).
+    """
+    s = math.sin(math.radians(friction_angle_deg))
+    return math.sqrt((2.0 - s) / s)
+
+
 RUNS: dict[str, tuple[str, dict]] = {
     "paper": ("paper set (V 0.6, t_io 0.2)", {}),
     "v08": ("V 0.8 (t_io 0.2)", dict(current=0.8)),
@@ -101,9 +114,10 @@ RUNS: dict[str, tuple[str, dict]] = {
     "other_e25": ("other set, ellipse ratio e 2.5 (not the paper's 2)",
                   dict(current=0.8, **PHI40, law_options=dict(e=2.5))),
     "paper_e_rest": ("paper set, ellipse through the rest state (e 1.334)",
-                     dict(law_options=dict(e=1.334))),
+                     dict(law_options=dict(e=round(ellipse_through_rest_state(46.0), 3)))),
     "other_e_rest": ("other set, ellipse through the rest state (e 1.453)",
-                     dict(current=0.8, **PHI40, law_options=dict(e=1.453))),
+                     dict(current=0.8, **PHI40,
+                          law_options=dict(e=round(ellipse_through_rest_state(40.0), 3)))),
 }
 """Name -> (label, overrides of the quick paper configuration)."""
 
@@ -113,19 +127,6 @@ KEPT = (
     "strength_at_critical", "t_eq", "wall_time", "bank_share_forming", "bank_share_end",
     "bank_share_eq48", "mu_from_share_forming", "mu_from_share_end",
 )
-
-
-def ellipse_through_rest_state(friction_angle_deg: float) -> float:
-    """Axis ratio e of the yield ellipse (eqs. 5-6) on which the Pariset-Hausser rest state
-    lies, dimensionless.
-
-    The rest state is -P along the drag and -K P across, K = 1 - sin(phi). Its stress
-    invariants sigma_I = -(1 + K) P / 2 and sigma_II = (1 - K) P / 2 lie on Hibler's
-    ellipse ``((sigma_I + P/2) / (P/2))^2 + (sigma_II / (P / (2 e)))^2 = 1`` when
-    ``K^2 + e^2 sin^2(phi) = 1``, i.e. e = sqrt((2 - sin phi) / sin phi).
-    """
-    s = math.sin(math.radians(friction_angle_deg))
-    return math.sqrt((2.0 - s) / s)
 
 
 def config(name: str) -> dict:
@@ -222,15 +223,12 @@ def plot(records: list[dict], path: Path) -> Path:
     ratios = np.linspace(1.0, 3.5, 101)
     for phi, ls in ((46.0, "--"), (40.0, ":")):
         mu1, _ = analytic.pariset_hausser_coefficients(phi, 0.6)
+        ax[0].axhline(mu1, color="k", ls=ls, lw=0.8, label=f"mu_1 of eq. 48, phi {phi:g} deg")
         ax[3].plot(ratios, [f4.eq48_bank_share(mu1, q) for q in ratios], "k", ls=ls, lw=0.8,
                    label=f"eq. 48 (mu_1 = {mu1:.2f}, phi {phi:g} deg)")
     ax[3].set(xlabel="L/B", ylabel="bank friction / water drag on the ice",
               title="Bank friction's share of the drag (filled: forming, open: end)")
     ax[3].legend(fontsize=8, loc="upper left")
-
-    for phi, ls in ((46.0, "--"), (40.0, ":")):
-        mu1, _ = analytic.pariset_hausser_coefficients(phi, 0.6)
-        ax[0].axhline(mu1, color="k", ls=ls, lw=0.8, label=f"mu_1 of eq. 48, phi {phi:g} deg")
     ax[0].set(xlabel="jam length / channel width, L/B", ylabel="best-fitting mu of eq. 48",
               title="Coefficient that best fits the profile at rest")
     ax[0].legend(fontsize=7, loc="lower right")
@@ -242,10 +240,8 @@ def plot(records: list[dict], path: Path) -> Path:
               ylabel="t / t_48 - 1 (%)", title="Width-averaged thickness error along the jam")
     fig.suptitle("Fig. 4 quick geometry (B = 150 m, 25 m parcels, CASE_METHOD), each run "
                  "to rest; squares: phi 40 deg; diamond: 18.75 m parcels;\n"
-                 "triangles: not the paper's "
-                 "ellipse (up: e 1.5, down: through the rest state; crosses: e 2.5; black phi 46, "
-                 "grey 40)",
-                 fontsize=9)
+                 "not the paper's ellipse (black: phi 46 deg, grey: 40 deg): triangles up e 1.5, "
+                 "crosses e 2.5, triangles down the ellipse through the rest state", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

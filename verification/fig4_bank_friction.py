@@ -583,7 +583,7 @@ def _bank_share_summary(history, aspect_ratio, friction_angle_deg, concentration
     out = dict(bank_share_forming=float("nan"), bank_share_end=float("nan"),
                bank_share_eq48=eq48_bank_share(mu1, aspect_ratio),
                mu_from_share_forming=float("nan"), mu_from_share_end=float("nan"))
-    if history.ndim != 2 or history.shape[1] < 5 or not len(history):
+    if not len(history):
         return out
     share, crit = history[:, 3], history[:, 4]
     forming = (crit >= 0.25) & (crit <= 0.9) & np.isfinite(share)
