@@ -104,6 +104,53 @@ def test_stick_slip_with_coupled_parcels_carries_the_load_of_the_chain():
     assert stick[0] and v[0] == pytest.approx(0.0, abs=1e-12)  # a wrong guess is corrected
 
 
+def _held_normal(v0, a, dt, mass, capacity, tangent, hold):
+    system = sp.identity(2, format="csc") / dt
+    rhs = np.asarray(v0, float) / dt + np.asarray(a, float)
+    return solve_stick_slip(system, rhs, np.arange(2), 1, np.array([mass]), np.array([0]),
+                            np.array([tangent], float), np.array([capacity]),
+                            hold_normal=np.array([hold]))
+
+
+@pytest.mark.parametrize("angle", [0.0, 0.4, 2.5])
+def test_a_stopped_parcel_whose_contact_sticks_is_held_normal_to_the_wall(angle):
+    t = np.array([math.cos(angle), math.sin(angle)])
+    nrm = np.array([-t[1], t[0]])
+    a = 0.2 * t + 0.05 * nrm  # within the capacity along the wall, and a push across it
+    v, f, stick = _held_normal((0, 0), a, 1.0, 1.0, 1.0, t, hold=True)
+    assert stick[0] and np.allclose(v, 0.0, atol=1e-12)  # at rest: both components
+    assert np.allclose(f[0], -0.2 * t)  # the friction is only the tangential reaction
+    v, f, _ = _held_normal((0, 0), a, 1.0, 1.0, 1.0, t, hold=False)  # not stopped: free
+    assert np.dot(v, nrm) == pytest.approx(0.05) and np.allclose(f[0], -0.2 * t)
+
+
+def test_a_stopped_parcel_that_slides_moves_along_the_wall_only():
+    t, nrm = np.array([1.0, 0.0]), np.array([0.0, 1.0])
+    v, f, stick = _held_normal((0, 0), 0.8 * t + 0.05 * nrm, 1.0, 1.0, 0.5, t, hold=True)
+    assert not stick[0]  # the load along the wall beats the capacity: it slides
+    assert v[0] == pytest.approx(0.8 - 0.5) and v[1] == pytest.approx(0.0, abs=1e-12)
+    assert f[0, 0] == pytest.approx(-0.5) and f[0, 1] == 0.0  # the hold is not friction
+    v, f, stick = _held_normal((0, 0), 0.8 * t + 0.05 * nrm, 1.0, 1.0, 0.5, t, hold=False)
+    assert not stick[0] and v[1] == pytest.approx(0.05)  # a moving parcel: free across
+
+
+@pytest.mark.parametrize(("load", "sticks"), [((0.1, -0.2), (True, True)),
+                                               ((0.1, -2.0), (True, False))])
+def test_a_stopped_parcel_in_a_corner_is_left_to_both_walls_friction(load, sticks):
+    # a bank along x and a boom along y: their tangents span the plane, so no normal
+    # row; the motion along the boom is the boom's friction's to stop or let slide
+    system = sp.identity(2, format="csc")
+    v, f, stick = solve_stick_slip(system, np.array(load), np.arange(2), 1, np.array([1.0]),
+                                   np.array([0, 0]), np.array([[1.0, 0.0], [0.0, 1.0]]),
+                                   np.array([1.0, 1.0]), hold_normal=np.array([True, True]))
+    assert tuple(stick) == sticks
+    assert v[0] == pytest.approx(0.0, abs=1e-12) and f[0, 0] == pytest.approx(-0.1)
+    if sticks[1]:
+        assert v[1] == pytest.approx(0.0, abs=1e-12) and f[0, 1] == pytest.approx(0.2)
+    else:  # slides along the boom against the full capacity
+        assert v[1] == pytest.approx(-2.0 + 1.0) and f[0, 1] == pytest.approx(1.0)
+
+
 # --- the Pariset-Hausser rest state -----------------------------------------------------
 
 
@@ -297,6 +344,66 @@ def test_small_jam_with_bank_friction_follows_eq48_not_eq47():
     assert r["l2"] < 0.10, r["l2"]  # eq. 48 (paper set-up size: see the verification case)
     assert r["l2"] < 0.5 * r["l2_vs_eq47"], (r["l2"], r["l2_vs_eq47"])
     assert r["friction_mobilised"] > 0.3  # the banks carry load
+
+
+@pytest.mark.parametrize("hold", [True, False])
+def test_stopped_wall_parcels_at_rest_along_the_bank_are_at_rest_across_it(hold):
+    """``hold_stopped_at_walls``: a stopped parcel whose bank contact sticks does not move.
+
+    Without the hold (False) a stopped wall parcel keeps a free normal velocity (its
+    stress frozen at the critical state): measured here as parcels with no velocity
+    along the bank and some across it, the creep of the paper-size Fig. 4 jam. (Whether
+    the whole jam is at rest by 4500 s is not asserted: the head's last critical,
+    unstopped parcels settle on a path that any change of the step alters.)
+    """
+    import sys
+    from pathlib import Path
+
+    from riverice.integrators import INTEGRATORS
+
+    sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+    from verification import fig4_bank_friction as f4
+
+    original = INTEGRATORS.create
+
+    def create(name, **options):
+        return original(name, hold_stopped_at_walls=hold, **options)
+
+    cfg = dict(f4.PAPER, length=1000.0, width=100.0, boom_from_end=100.0, fill_from=100.0,
+               parcel_size=25.0, t_max=4500.0)
+    INTEGRATORS.create = create
+    try:
+        captured = {}
+        original_run = Simulation.run
+
+        def run(self, *args, **kwargs):
+            captured["sim"] = self
+            return original_run(self, *args, **kwargs)
+
+        Simulation.run = run
+        try:
+            r = f4.simulate_bank_jam(**cfg)
+        finally:
+            Simulation.run = original_run
+    finally:
+        INTEGRATORS.create = original
+    p = captured["sim"].parcels
+    at_wall = p.stopped & (np.minimum(p.position[:, 1], 100.0 - p.position[:, 1]) < 25.0)
+    stuck = at_wall & (np.abs(p.velocity[:, 0]) < 1e-9)  # at rest along the bank
+    assert stuck.sum() >= 20  # the jam has formed along both banks
+    creeping = stuck & (np.abs(p.velocity[:, 1]) > 1e-6)  # but moving across it
+    if hold:
+        assert not creeping.any(), p.velocity[creeping]
+    else:  # measured at t = 6000 s: wall parcels creeping across at up to 0.6 mm/s
+        assert creeping.sum() >= 5, p.velocity[creeping]
+    assert r["outside_at_end"] == 0
+
+
+def test_hold_stopped_at_walls_must_be_a_bool():
+    from riverice.integrators.implicit import LeapfrogImplicit
+
+    with pytest.raises(ValueError, match="hold_stopped_at_walls"):
+        LeapfrogImplicit(hold_stopped_at_walls="yes")
 
 
 def test_implicit_step_with_the_rest_shear_matches_both_assemblies():

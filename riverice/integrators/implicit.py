@@ -140,7 +140,8 @@ def rest_shear_jacobian(problem: StepProblem, eta_c: np.ndarray, cos: np.ndarray
 def solve_stick_slip(system: sp.csc_matrix, rhs: np.ndarray, dof: np.ndarray, n: int,
                      mass: np.ndarray, parcel: np.ndarray, tangent: np.ndarray,
                      capacity: np.ndarray, max_iterations: int = 8,
-                     initial_stick: np.ndarray | None = None
+                     initial_stick: np.ndarray | None = None,
+                     hold_normal: np.ndarray | None = None
                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Solve ``system v = rhs + f`` with Coulomb stick-slip friction f at wall contacts.
 
@@ -155,6 +156,25 @@ def solve_stick_slip(system: sp.csc_matrix, rhs: np.ndarray, dof: np.ndarray, n:
     every contact sticking, contacts that break a condition switch (an active
     set iteration, at most ``max_iterations`` solves; ``initial_stick``, the
     contacts' state at the previous step, shortens it).
+
+    A contact marked in ``hold_normal`` belongs to a parcel stopped by the
+    critical stoppage (eq. 50). The stoppage holds that parcel normal to the
+    wall, ``n . v_k = 0`` (a row with its own multiplier, the hold's reaction,
+    which is not friction), and the friction decides only whether it stays
+    or slides along the wall. The row is there whether the contact sticks or
+    slips, so the active set iterates on the tangential rows alone, as without
+    it (a first version held the normal only while the contact stuck: adding
+    and removing the row moved the tangential load across the capacity, and
+    contacts at the edge cycled between stick and slip until
+    ``max_iterations``). Without this row a stopped wall parcel's normal
+    velocity is free
+    while its stress is frozen at the critical state, and any lateral
+    imbalance, however small, makes it creep towards or away from the bank
+    with nothing to stop it (measured on the paper-size Fig. 4 jam: every
+    parcel stopped, wall parcels creeping normal to the banks at 0.6-1.3 mm/s
+    from 6 h to 12 h, verification/fig4_bank_friction.py). A parcel with two
+    or more contacts (a corner) gets no normal row: the walls' tangents span
+    the plane, and each wall's friction governs the motion along it.
 
     Parameters
     ----------
@@ -174,6 +194,9 @@ def solve_stick_slip(system: sp.csc_matrix, rhs: np.ndarray, dof: np.ndarray, n:
         Largest number of active-set solves.
     initial_stick : ndarray of bool, (c,), optional
         First guess of which contacts stick (default: all).
+    hold_normal : ndarray of bool, (c,), optional
+        Contacts of parcels stopped by eq. 50, held normal to the wall
+        (default: none).
 
     Returns
     -------
@@ -187,6 +210,13 @@ def solve_stick_slip(system: sp.csc_matrix, rhs: np.ndarray, dof: np.ndarray, n:
     ru, rv = where[parcel], where[n + parcel]
     ok = (ru >= 0) & (rv >= 0)  # contacts of held parcels are not solved
     parcel, tangent, capacity, ru, rv = (a[ok] for a in (parcel, tangent, capacity, ru, rv))
+    held_n = (np.zeros(parcel.size, dtype=bool) if hold_normal is None
+              else np.asarray(hold_normal, dtype=bool)[ok])
+    # only a parcel with one contact: at a corner the walls' tangents span the plane,
+    # and a normal row would fix the motion along the other wall, which its friction
+    # governs (and flip that contact's slip test on round-off)
+    held_n &= np.bincount(parcel, minlength=n)[parcel] == 1
+    nrm = np.flatnonzero(held_n)  # the same rows in every iteration, stick or slip
     limit = capacity / mass[parcel]  # m/s^2
     stick = np.ones(parcel.size, dtype=bool)
     if initial_stick is not None:
@@ -204,13 +234,20 @@ def solve_stick_slip(system: sp.csc_matrix, rhs: np.ndarray, dof: np.ndarray, n:
         np.add.at(b, rv[slip], phi[slip] * tangent[slip, 1])
         rows = np.flatnonzero(stick)
         k = rows.size
-        if k:
-            c = sp.csr_matrix((np.concatenate([tangent[rows, 0], tangent[rows, 1]]),
-                               (np.concatenate([np.arange(k), np.arange(k)]),
-                                np.concatenate([ru[rows], rv[rows]]))), shape=(k, m))
+        if k or nrm.size:
+            # constraint directions: the tangents of the sticking contacts, then the
+            # normals (t rotated by 90 degrees) of the stopped parcels' contacts
+            cx = np.concatenate([tangent[rows, 0], -tangent[nrm, 1]])
+            cy = np.concatenate([tangent[rows, 1], tangent[nrm, 0]])
+            cu = np.concatenate([ru[rows], ru[nrm]])
+            cv = np.concatenate([rv[rows], rv[nrm]])
+            kk = cx.size
+            c = sp.csr_matrix((np.concatenate([cx, cy]),
+                               (np.concatenate([np.arange(kk), np.arange(kk)]),
+                                np.concatenate([cu, cv]))), shape=(kk, m))
             big = sp.bmat([[system, c.T], [c, None]], format="csc")
-            full = spla.spsolve(big, np.concatenate([b, np.zeros(k)]))
-            sol, lam = full[:m], full[m:]
+            full = spla.spsolve(big, np.concatenate([b, np.zeros(kk)]))
+            sol, lam = full[:m], full[m:m + k]
             phi[rows] = -lam
         else:
             sol = spla.spsolve(system, b)
@@ -283,6 +320,15 @@ class LeapfrogImplicit(Integrator):
         :data:`DEFAULT_BLOCK_DEPTH` (4) takes fewer operations in smaller
         BLAS calls (:class:`~riverice.integrators.block_solve.BlockBandedLU`).
         The same system is solved; answers differ by round-off.
+    hold_stopped_at_walls : bool
+        A parcel stopped by eq. 50 that presses on a wall is left to the
+        wall's static friction along the wall (the stick-slip decides whether
+        it stays or slides); with this option (default True) the stoppage
+        still holds it normal to the wall, as it holds every other stopped
+        parcel (``hold_normal`` of :func:`solve_stick_slip`; not at a corner,
+        where two walls' friction governs both directions). False leaves the
+        normal velocity free (the rule before 2026-12-17, under which the wall
+        parcels of a jam at rest could creep normal to the banks without end).
     """
 
     #: Solves the Coulomb stick-slip of wall contacts (:func:`solve_stick_slip`).
@@ -291,7 +337,8 @@ class LeapfrogImplicit(Integrator):
     def __init__(self, courant: float = 1.0, max_time_step: float = 60.0,
                  max_growth: float = 1.5, stabilise_critical: bool = False,
                  assembly: str = "auto", solver: str = "auto",
-                 blas_threads: int | None = 1, block_depth: int = DEFAULT_BLOCK_DEPTH) -> None:
+                 blas_threads: int | None = 1, block_depth: int = DEFAULT_BLOCK_DEPTH,
+                 hold_stopped_at_walls: bool = True) -> None:
         from riverice.validation import check_choice
 
         super().__init__(courant, max_time_step, max_growth)
@@ -308,6 +355,10 @@ class LeapfrogImplicit(Integrator):
                 or block_depth < 1):
             raise ValueError(f"block_depth = {block_depth!r}; must be a positive integer")
         self.block_depth = int(block_depth)
+        if not isinstance(hold_stopped_at_walls, bool | np.bool_):
+            raise ValueError(f"hold_stopped_at_walls = {hold_stopped_at_walls!r}; must be True "
+                             "or False")
+        self.hold_stopped_at_walls = bool(hold_stopped_at_walls)
         self._stick_memory: dict = {}  # contact -> stuck at the last step (a first guess only)
         #: The last solve: ``solver`` and, for the block solve, its ``blocks``
         #: (tiles), ``largest`` tile, estimated ``work`` (flop, ``band_work``),
@@ -406,7 +457,9 @@ class LeapfrogImplicit(Integrator):
             guess = np.array([self._stick_memory.get(k, True) for k in keys], dtype=bool)
             sol[idx], friction, stick = solve_stick_slip(
                 system.tocsc(), rhs[idx], idx, n, p.mass, *problem.wall_contacts,
-                initial_stick=guess)
+                initial_stick=guess,
+                hold_normal=(p.stopped[problem.wall_contacts[0]]
+                             if self.hold_stopped_at_walls else None))
             self._stick_memory = dict(zip(keys, stick.tolist(), strict=True))
             problem.wall_friction = friction
         elif idx.size:
