@@ -24,6 +24,12 @@ shape of the jam. It runs the case's quick geometry (150 m wide, 288 parcels of 
   ``K^2 + e^2 sin^2 phi = 1``, i.e. e = sqrt((2 - sin phi) / sin phi), 1.334 for phi 46
   deg and 1.453 for 40 deg (:func:`ellipse_through_rest_state`).
 
+The committed records (``docs/measured/fig4_aspect_ratio.*``) were measured on
+2026-12-17 before the stopped wall parcels were held across the bank
+(``LeapfrogImplicit(hold_stopped_at_walls=True)``, now the default): rerun, the script
+measures the current rule (the case's quick run with it: paper set L2 3.6 %, other set
+6.2 % with mu_fit 0.23, against 3.7 % and 7.7 % with 0.19 in the records).
+
 For each it reports the jam's aspect ratio L/B (jam length over channel width), the errors
 against eq. 48, the best-fitting eq. 48 coefficient mu_fit, the share of the banks'
 Coulomb capacity the friction uses at rest, and the share of the water drag on the ice

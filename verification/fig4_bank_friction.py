@@ -88,8 +88,9 @@ force of the body balancing half its drag (paper set: 0.77, 0.002, 0.43). Let go
 mm/s: the viscous shear takes the load again at a slow creep). Two consequences:
 
 * Not at rest (the paper set's 1.6-2.9 mm/s at 6 h, the quick jam's late rest):
-  the parcels still moving are the wall contacts, which the stoppage does not
-  hold (``stick_slip``). With the paper's 4l x 4l window the last of them are a
+  the parcels still moving are the wall contacts, which the stoppage did not
+  hold (``stick_slip``; since 2026-12-17 it holds them normal to the wall, see
+  "Wall parcels held across the bank" below). With the paper's 4l x 4l window the last of them are a
   clumped pair of boom parcels (0.3 m apart, l = 25 m, 17.7 m from the boom)
   moving apart normal to the boom at +-1.5 mm/s until a force jump of 1e-3 m/s^2
   at the window edge throws them back at 3.6 mm/s (a relay cycle of 11 steps,
@@ -124,44 +125,59 @@ leapfrog position update (``r += dt V^(n+1/2)``, neutral for an oscillation,
 instead of eq. 35's mean velocity) did not change the outcome (at rest at 6950
 s against 7390 s, L2 5.8 % against 4.8 %).
 
-With :data:`CASE_METHOD`, quick geometry, to rest (measured 2026-12-17; CPU time of
-each run at load 4-5): paper set at 8817 s (2847 steps, 326 s CPU), L2 3.7 %, Linf
-8.3 %, length -4.3 %, near the boom -0.7 %, force residual rms 0.34 (interior 0.42,
-largest 1.41), drag held by the stoppage 23 %; other set at 6882 s (2114 steps, 462 s
-CPU), L2 7.7 %, length -8.2 %, near the boom +10.0 %, best-fitting mu 0.19 against
-tan(phi_B) (1 - sin phi) = 0.30, bank friction 29 % of its capacity; mechanism check
-(K = 0.15) at 13216 s (4044 steps, 465 s CPU), L2 6.5 % against the eq. 48 form with mu
-= 0.156 (best fit mu 0.20), length -7.5 %; its banks carried 0.40 of the drag while it
-formed (the share of an eq. 48 balance with mu = 0.23, not 0.156) and 0.25 at the end (mu
-0.12): K acts only in the rest state, and while the jam forms its parcels follow the
-plain viscous-plastic law, whose lateral stress is not K P, so the banks' capacity then is
-not the designed one (measured 2026-12-17, the verification report's run). Paper-size
-paper set (:data:`PAPER`, 900
-parcels of 50 m, as the full mode runs it; measured 2026-12-17, 4842 s CPU, 5746 s wall,
-one core): not at rest at t_max = 6 h (4004 steps, 3.1 mm/s; 856 of 900 parcels stopped),
-L2 5.02 % (target 5 %), Linf 17.7 %, length -0.4 % (916 m against 920 m), near the boom
--8.9 % (1.21 m against 1.33 m; 73 % of t_eq = 1.65 m), best-fitting mu 0.35 (L2 4.2 %;
-the jam is thinner than eq. 48 towards the boom, not thicker), bank stress ratio 0.280,
-bank friction 43 % of its capacity, force residual rms 0.51 (wall contacts 0.000,
-interior 0.57, largest 2.57), drag held by the stoppage 32 %; the toe (downstream fifth)
-stopped at a median 8833 s with the jam 617 m long; P_c/P 0.96. While it formed: L2
-5.4 % at 9714 s, 4.9 % at 12074 s, 5.0 % at 16821 s and at the end (the toe's shortfall
-near the boom -12 %, -8 %, -10 %, -9 %). It misses L2 by 0.02 %, Linf (15 %), the
-thickness near the boom (5 %) and the rest criterion. Resumed from its 6 h state to
-t_max = 12 h (measured 2026-12-17: 3642 steps more, 7646 in all, 3312 s CPU more, 8154 s in
-all): still not at rest (0.96 mm/s; all 900 parcels held, the fastest being wall contacts
-moving normal to the bank at 0.5-1.3 mm/s, which the stick-slip contacts do not stop), L2
-4.96 %, Linf 17.7 %, length -0.4 %, near the boom -7.6 % (1.22 against 1.33 m), mu_fit
-0.35, bank friction 22 % of its capacity, drag held by the stoppage 42 %. Six more hours
-moved the profile by less than the targets' margins: it still misses Linf, the thickness
-near the boom and the rest criterion.
-The full-size other set (:data:`OTHER` with :data:`CASE_METHOD`, t_max 3 h, as the full
-mode runs it: 750 parcels of 30 m, 10 across a 300 m channel; measured 2026-12-17, 2701 s
-CPU): at rest at 10004 s (2875 steps, 0.46 mm/s), L2 4.78 %, Linf 9.4 %, length -3.5 %,
-near the boom +6.6 % (1.53 against 1.43 m), best-fitting mu 0.23, a jam of 1.37 channel
-widths; within the L2, length and rest targets the case sets for it. The mu of 0.23 fits
-the short-jam trend below; the L2 passes because so short a jam is still on the rising
-part of eq. 48, where mu matters less.
+Wall parcels held across the bank (``LeapfrogImplicit(hold_stopped_at_walls=True)``,
+the default since 2026-12-17): a stopped parcel at a bank is left to the bank's friction
+along the bank only; across it the stoppage holds it, as it holds every other stopped
+parcel. Before, its normal velocity was free while its stress was frozen at the critical
+state, and the paper-size jam's wall parcels crept across the banks at 0.6-1.3 mm/s
+from 6 h to 12 h with every parcel stopped (below). The quick runs with the hold
+(the verification report's run, 2026-12-17, 1098 s wall for the three): paper set at rest
+at 8466 s (2877 steps), L2 3.63 %, Linf 9.2 %, length -4.2 %, near the boom -0.3 %,
+best-fitting mu 0.28, forming bank share 0.50 (eq. 48's 0.48); other set at rest at 4659
+s (1475 steps), L2 6.15 %, Linf 14.3 %, length -6.7 %, near the boom +7.1 %, mu 0.23,
+forming share 0.39 (eq. 48's 0.39), 1.79 channel widths; mechanism check at rest at 8332
+s, L2 6.5 % against the eq. 48 form for mu = 0.156, best fit mu 0.22. The hold moved the
+other set from L2 7.7 % to 6.2 % (mu_fit 0.19 to 0.23) and left the paper set and the
+mechanism check where they were. The numbers below, and the aspect-ratio study's, were
+measured before the hold.
+
+With :data:`CASE_METHOD`, quick geometry, to rest (measured 2026-12-17, before the wall
+normal hold; CPU time of each run at load 4-5): paper set at 8817 s (2847 steps, 326 s
+CPU), L2 3.7 %, Linf 8.3 %, length -4.3 %, near the boom -0.7 %, force residual rms 0.34
+(interior 0.42, largest 1.41), drag held by the stoppage 23 %; other set at 6882 s (2114
+steps, 462 s CPU), L2 7.7 %, length -8.2 %, near the boom +10.0 %, best-fitting mu 0.19
+against tan(phi_B) (1 - sin phi) = 0.30, bank friction 29 % of its capacity; mechanism
+check (K = 0.15) at 13216 s (4044 steps, 465 s CPU), L2 6.5 % against the eq. 48 form
+with mu = 0.156 (best fit mu 0.20), length -7.5 %; its banks carried 0.40 of the drag
+while it formed (the share of an eq. 48 balance with mu = 0.23, not 0.156) and 0.25 at
+the end (mu 0.12): K acts only in the rest state, and while the jam forms its parcels
+follow the plain viscous-plastic law, whose lateral stress is not K P, so the banks'
+capacity then is not the designed one (measured 2026-12-17, the verification report's
+run). Paper-size paper set (:data:`PAPER`, 900 parcels of 50 m, as the full mode runs
+it; measured 2026-12-17, 4842 s CPU, 5746 s wall, one core): not at rest at t_max = 6 h
+(4004 steps, 3.1 mm/s; 856 of 900 parcels stopped), L2 5.02 % (target 5 %), Linf 17.7 %,
+length -0.4 % (916 m against 920 m), near the boom -8.9 % (1.21 m against 1.33 m; 73 %
+of t_eq = 1.65 m), best-fitting mu 0.35 (L2 4.2 %; the jam is thinner than eq. 48
+towards the boom, not thicker), bank stress ratio 0.280, bank friction 43 % of its
+capacity, force residual rms 0.51 (wall contacts 0.000, interior 0.57, largest 2.57),
+drag held by the stoppage 32 %; the toe (downstream fifth) stopped at a median 8833 s
+with the jam 617 m long; P_c/P 0.96. While it formed: L2 5.4 % at 9714 s, 4.9 % at 12074
+s, 5.0 % at 16821 s and at the end (the toe's shortfall near the boom -12 %, -8 %, -10
+%, -9 %). It misses L2 by 0.02 %, Linf (15 %), the thickness near the boom (5 %) and the
+rest criterion. Resumed from its 6 h state to t_max = 12 h (measured 2026-12-17: 3642
+steps more, 7646 in all, 3312 s CPU more, 8154 s in all): still not at rest (0.96 mm/s;
+all 900 parcels held, the fastest being wall contacts moving normal to the bank at
+0.5-1.3 mm/s, which the stick-slip contacts do not stop), L2 4.96 %, Linf 17.7 %, length
+-0.4 %, near the boom -7.6 % (1.22 against 1.33 m), mu_fit 0.35, bank friction 22 % of
+its capacity, drag held by the stoppage 42 %. Six more hours moved the profile by less
+than the targets' margins: it still misses Linf, the thickness near the boom and the
+rest criterion. The full-size other set (:data:`OTHER` with :data:`CASE_METHOD`, t_max 3
+h, as the full mode runs it: 750 parcels of 30 m, 10 across a 300 m channel; measured
+2026-12-17, 2701 s CPU): at rest at 10004 s (2875 steps, 0.46 mm/s), L2 4.78 %, Linf 9.4
+%, length -3.5 %, near the boom +6.6 % (1.53 against 1.43 m), best-fitting mu 0.23, a
+jam of 1.37 channel widths; within the L2, length and rest targets the case sets for it.
+The mu of 0.23 fits the short-jam trend below; the L2 passes because so short a jam is
+still on the rising part of eq. 48, where mu matters less.
 
 Why the other set's bank coefficient is low (diagnosed 2026-12-17, quick geometry,
 :data:`CASE_METHOD`; short runs stopped before rest, 76-150 s CPU each, and the
@@ -1133,36 +1149,32 @@ CASE = Case(
     function=run,
     expected_failure=True,
     xfail_reason=(
-        "measured 2026-12-17 with CASE_METHOD (6l x 6l window, Courant 0.3, tau 20 s), "
-        "quick geometry (B = 150 m, 288 parcels), each run to rest: paper set at rest at "
-        "8817 s, L2 3.7 % vs eq. 48, Linf 8.3 %, length -4.3 %, near the boom -0.7 % (within "
-        "every target); other set (V 0.8 m/s, phi 40 deg) at rest at 6882 s, L2 7.7 %, "
-        "length -8.2 %, near the boom +10.0 % (target 5 %: the jam is short and thick, "
-        "best-fitting eq. 48 form mu = 0.19 against 0.30, its banks carry less drag at rest "
-        "than eq. 48's balance); mechanism check K = 0.15: L2 6.5 % vs the eq. 48 form for "
-        "mu = tan(phi_B) K (target 5 %; at rest at 13216 s; vs eq. 48 itself 10.7 %, length "
-        "-7.5 %; 4.8 % before CASE_METHOD, not at rest). The paper-size paper set (full "
-        "mode, 900 parcels) with CASE_METHOD: not at rest at 6 h (3.1 mm/s, 4004 steps, "
-        "4842 s CPU), L2 5.02 %, Linf 17.7 %, length -0.4 %, near the boom -8.9 % (the toe "
-        "stopped when the jam was 617 of its 916 m; best-fitting mu 0.35). "
-        "Before CASE_METHOD (2026-12-15, Courant 1.0, the paper's 4l x 4l window): paper "
-        "set, 6 h: L2 5.8 % (before stick-slip and the Pariset-Hausser rest state 19.9 %), "
-        "length -1.2 %, Linf 19.3 %, thickness near the boom -10.9 % (the toe froze while "
-        "the jam was short), max speed 1.6 mm/s (not at rest); quick geometry, 4000 s: L2 "
-        "6.0-6.4 % (not at rest). Releasing stopped parcels the jam pushes beyond their own "
-        "drag (release='load') did not come to rest (18.6 mm/s at 7050 s). Why the non-paper "
-        "set misses (verification/fig4_aspect_ratio.py, quick geometry, to rest): not its "
-        "current but its jam's shape; runs posing the same problem at 0.6 and 0.8 m/s (t_io "
-        "/ V equal) give the same jam, and the fitted bank coefficient is 0.26-0.27 for jams "
-        "of 2.25-3.1 channel widths, 0.21-0.23 at 2.0 (also with 8 parcels across) and 0.19 "
-        "at the other set's 1.76; with more ice (2.44 widths) its V and phi give L2 5.3 %. "
+        "measured 2026-12-17 with CASE_METHOD (6l x 6l window, Courant 0.3, tau 20 s) and "
+        "the stopped wall parcels held normal to the bank (hold_stopped_at_walls), quick "
+        "geometry (B = 150 m, 288 parcels), each run to rest: paper set at rest at 8466 s, "
+        "L2 3.6 % vs eq. 48, Linf 9.2 %, length -4.2 %, near the boom -0.3 % (within every "
+        "target); other set (V 0.8 m/s, phi 40 deg) at rest at 4659 s, L2 6.2 %, length "
+        "-6.7 %, near the boom +7.1 % (target 5 %: the jam is short and thick, 1.79 channel "
+        "widths, best-fitting eq. 48 form mu = 0.23 against 0.30); mechanism check K = "
+        "0.15: L2 6.5 % vs the eq. 48 form for mu = tan(phi_B) K (target 5 %; at rest at "
+        "8332 s; best fit mu 0.22). Before the normal hold (wall parcels free to creep "
+        "across the banks): paper set 3.7 %, other set 7.7 % (length -8.2 %, mu 0.19), "
+        "mechanism check 6.5 %; the paper-size paper set (full mode, 900 parcels) never "
+        "came to rest (0.96 mm/s at 12 h, every parcel stopped, the wall parcels creeping "
+        "across the banks), L2 4.96 %, Linf 17.7 %, near the boom -7.6 %. "
+        "Why the non-paper set misses (verification/fig4_aspect_ratio.py, quick geometry, to "
+        "rest, measured before the normal hold): not its current but its jam's shape; runs "
+        "posing the same problem at 0.6 and 0.8 m/s (t_io / V equal) give the same jam, and "
+        "the fitted bank coefficient is 0.26-0.27 for jams of 2.25-3.1 channel widths, "
+        "0.21-0.23 at 2.0 (also with 8 parcels across) and 0.19 at the other set's 1.76. "
         "Not a lack of bank friction: while the jams form their banks carry 0.90-1.05 "
-        "times eq. 48's share of the drag (mu 0.25-0.31 from the share, no trend in L/B), "
+        "times eq. 48's share of the drag (mu 0.25-0.31 from the share, no trend in L/B; "
+        "with the hold: paper set 0.50 against eq. 48's 0.48, other set 0.39 against 0.39), "
         "so the short jams are thicker than their load needs. That forming coefficient "
         "follows the ice's own shear strength, the yield ellipse's e: with e = 1.5 instead "
-        "of the paper's 2 both sets pass (L2 3.4 % and 3.3 %), with 2.5 both get worse "
-        "(7.4 % and 10.7 %), and the ellipse through the rest state passes the other set "
-        "but overshoots the paper set (6.0 %); the case keeps the paper's e = 2. "
+        "of the paper's 2 both sets passed (L2 3.4 % and 3.3 %), with 2.5 both got worse "
+        "(7.4 % and 10.7 %), and the ellipse through the rest state passed the other set "
+        "but overshot the paper set (6.0 %); the case keeps the paper's e = 2. "
         "The case stays an expected failure: the non-paper set and the mechanism check miss "
         "the target"
     ),
