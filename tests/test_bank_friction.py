@@ -666,6 +666,19 @@ def test_bank_share_of_a_step_is_zero_off_the_banks_and_nan_without_contacts():
 
     assert f4._bank_share(lone(True, "leapfrog-implicit")) == 0.0
     assert math.isnan(f4._bank_share(lone(False, "leapfrog-rk4")))
+    # a parcel left the channel in the step (as fixed particles can let one through the
+    # boom): the step's arrays no longer match the parcels, so no share for it (this
+    # raised a broadcast error in the method comparison)
+    channel = Channel.straight(2000.0, 500.0)
+    p = lattice_parcels(950.0, 1050.0, 200.0, 300.0, 50.0, 0.2, 0.6)  # 4 parcels
+    law = ViscousPlasticLaw(stoppage="pariset-hausser", release="never", delta_min=1e-7)
+    sim = Simulation(p, channel, law=law, boundary=ImageBoundary(stick_slip=True),
+                     hydrodynamics=UniformCurrent((0.6, 0.0)),
+                     integrator=INTEGRATORS.create("leapfrog-implicit"))
+    sim.step()
+    assert f4._bank_share(sim) == 0.0
+    sim.state.parcels = sim.parcels.select(np.arange(sim.parcels.n) > 0)
+    assert math.isnan(f4._bank_share(sim))
 
 
 # --- release of a stopped parcel the jam pushes (release="load") ---------------------------

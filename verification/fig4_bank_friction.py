@@ -546,10 +546,12 @@ def _bank_share(sim) -> float:
     ``-sum(F_f,x) / sum(D_x)`` over all parcels: the x-components of the stick-slip
     friction the implicit step applied at the wall contacts (N) and of the drag of
     eqs. 31-32 at the current velocities (N); 0 when no parcel touches a wall. NaN for
-    a treatment without stick-slip contacts or with no drag. Dimensionless.
+    a treatment without stick-slip contacts or with no drag, and for a step after which
+    parcels left the channel (the step's arrays no longer match the parcels: fixed
+    particles can let ice through the boom). Dimensionless.
     """
     prob = getattr(sim, "last_problem", None)
-    if prob is None:
+    if prob is None or prob.water_velocity.shape[0] != sim.parcels.n:
         return float("nan")
     friction = getattr(prob, "wall_friction", None)
     if friction is None:  # stick-slip on but no parcel at a wall: no bank friction
