@@ -38,12 +38,14 @@ and fewer probe loads. ``--medium`` runs every treatment on the
 ``fig4_bank_friction`` case's quick geometry (1400 m x 150 m, 288 parcels of
 25 m) for 4000 s, long enough for the jam to form (minutes; the docs gallery
 shows its committed run, in ``verification/results/boundaries/compare_boundaries_medium``).
-Measured there (re-run after the fixed-particle fix; none of the three at rest by
-0.5 mm/s after 4000 s): images L2 6.0 % (Linf 12.1 %, length -7.6 %, near the
-boom +2.8 %), repulsive 8.4 % (Linf 32.1 %, near the boom -17.7 %, 17x the
-steps), fixed particles 5.4 % (Linf 17.1 %, length +2.1 %, but 16 % thin near the
-boom, and the banks' friction at 24 % of its Coulomb capacity against 52 % for
-the images); no parcel crossed with any of them. The fixed particles used to blow
+Measured there (re-run 2026-12-17 with the stopped wall parcels held across the
+bank, ``hold_stopped_at_walls``; none of the three at rest by 0.5 mm/s after 4000 s):
+images L2 5.8 % (Linf 17.1 %, jam 370 m against 396 m), repulsive 6.1 % (Linf 17.7 %,
+17x the steps), fixed particles 8.2 % (Linf 27.1 %, 395 m), and 11 parcels went through
+a wall with the fixed particles (none with the other two; before the hold: images 6.0
+%, repulsive 8.4 %, fixed 5.4 % with no crossing, and that run had not yet recorded
+the bank share, whose recorder later stopped the fixed-particle run when a parcel left
+through the boom). The fixed particles used to blow
 up at step 241 with the Pariset-Hausser rest state: they carried the previous
 step's stress of their parcel, outside the implicit step; they now carry its
 current stress, inside the step's Jacobian (see

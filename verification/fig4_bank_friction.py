@@ -138,8 +138,13 @@ s (1475 steps), L2 6.15 %, Linf 14.3 %, length -6.7 %, near the boom +7.1 %, mu 
 forming share 0.39 (eq. 48's 0.39), 1.79 channel widths; mechanism check at rest at 8332
 s, L2 6.5 % against the eq. 48 form for mu = 0.156, best fit mu 0.22. The hold moved the
 other set from L2 7.7 % to 6.2 % (mu_fit 0.19 to 0.23) and left the paper set and the
-mechanism check where they were. The numbers below, and the aspect-ratio study's, were
-measured before the hold.
+mechanism check where they were. The paper-size paper set with the hold (:data:`PAPER`,
+full mode, one core, 2026-12-17; measured from its state at step 5601, t = 30785 s = 8.6
+h, 5920 s CPU, the run going on): not at rest, 1.16 mm/s, 890 of 900 parcels stopped; the
+moving ones are no longer wall parcels but ten critical, unstopped parcels inside the
+jam 125-290 m from the boom, at 0.7-1.2 mm/s; L2 5.08 %, Linf 19.2 %, length +0.1 %,
+near the boom -11.0 % (1.18 m against 1.33 m), best-fitting mu 0.36. The numbers below,
+and the aspect-ratio study's, were measured before the hold.
 
 With :data:`CASE_METHOD`, quick geometry, to rest (measured 2026-12-17, before the wall
 normal hold; CPU time of each run at load 4-5): paper set at 8817 s (2847 steps, 326 s
@@ -1163,7 +1168,10 @@ CASE = Case(
         "across the banks): paper set 3.7 %, other set 7.7 % (length -8.2 %, mu 0.19), "
         "mechanism check 6.5 %; the paper-size paper set (full mode, 900 parcels) never "
         "came to rest (0.96 mm/s at 12 h, every parcel stopped, the wall parcels creeping "
-        "across the banks), L2 4.96 %, Linf 17.7 %, near the boom -7.6 %. "
+        "across the banks), L2 4.96 %, Linf 17.7 %, near the boom -7.6 %. With the hold, "
+        "at 8.6 h (the run's state at step 5601): 1.16 mm/s, 890 of 900 stopped, the moving "
+        "ones critical parcels inside the jam near the toe, L2 5.08 %, Linf 19.2 %, near "
+        "the boom -11.0 %. "
         "Why the non-paper set misses (verification/fig4_aspect_ratio.py, quick geometry, to "
         "rest, measured before the normal hold): not its current but its jam's shape; runs "
         "posing the same problem at 0.6 and 0.8 m/s (t_io / V equal) give the same jam, and "
