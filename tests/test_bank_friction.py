@@ -356,46 +356,17 @@ def test_stopped_wall_parcels_at_rest_along_the_bank_are_at_rest_across_it(hold)
     the whole jam is at rest by 4500 s is not asserted: the head's last critical,
     unstopped parcels settle on a path that any change of the step alters.)
     """
-    import sys
-    from pathlib import Path
-
-    from riverice.integrators import INTEGRATORS
-
-    sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-    from verification import fig4_bank_friction as f4
-
-    original = INTEGRATORS.create
-
-    def create(name, **options):
-        return original(name, hold_stopped_at_walls=hold, **options)
-
-    cfg = dict(f4.PAPER, length=1000.0, width=100.0, boom_from_end=100.0, fill_from=100.0,
-               parcel_size=25.0, t_max=4500.0)
-    INTEGRATORS.create = create
-    try:
-        captured = {}
-        original_run = Simulation.run
-
-        def run(self, *args, **kwargs):
-            captured["sim"] = self
-            return original_run(self, *args, **kwargs)
-
-        Simulation.run = run
-        try:
-            r = f4.simulate_bank_jam(**cfg)
-        finally:
-            Simulation.run = original_run
-    finally:
-        INTEGRATORS.create = original
-    p = captured["sim"].parcels
-    at_wall = p.stopped & (np.minimum(p.position[:, 1], 100.0 - p.position[:, 1]) < 25.0)
-    stuck = at_wall & (np.abs(p.velocity[:, 0]) < 1e-9)  # at rest along the bank
+    cfg = dict(_fig4().PAPER, length=1000.0, width=100.0, boom_from_end=100.0,
+               fill_from=100.0, parcel_size=25.0, t_max=4500.0)
+    r = _fig4().simulate_bank_jam(**cfg, integrator_options=dict(hold_stopped_at_walls=hold))
+    at_wall = r["stopped"] & (np.minimum(r["y"], 100.0 - r["y"]) < 25.0)
+    stuck = at_wall & (np.abs(r["vx"]) < 1e-9)  # at rest along the bank
     assert stuck.sum() >= 20  # the jam has formed along both banks
-    creeping = stuck & (np.abs(p.velocity[:, 1]) > 1e-6)  # but moving across it
+    creeping = stuck & (np.abs(r["vy"]) > 1e-6)  # but moving across it
     if hold:
-        assert not creeping.any(), p.velocity[creeping]
+        assert not creeping.any(), r["vy"][creeping]
     else:  # measured at t = 6000 s: wall parcels creeping across at up to 0.6 mm/s
-        assert creeping.sum() >= 5, p.velocity[creeping]
+        assert creeping.sum() >= 5, r["vy"][creeping]
     assert r["outside_at_end"] == 0
 
 

@@ -351,6 +351,7 @@ def simulate_bank_jam(
     kernel_truncation=2.0,
     release="never",
     law_options=None,
+    integrator_options=None,
 ) -> dict:
     """Run the Fig. 4 jam with the given boundary treatment and measure it (SI units).
 
@@ -360,10 +361,12 @@ def simulate_bank_jam(
     ``law_options``: further keyword arguments of
     :class:`~riverice.laws.ViscousPlasticLaw` (e.g. ``critical_speed`` in m/s and
     ``critical_strain_rate`` in 1/s of the critical stoppage).
+    ``integrator_options``: further keyword arguments of the integrator (e.g.
+    ``hold_stopped_at_walls`` of :class:`~riverice.integrators.LeapfrogImplicit`).
 
     Returns a dict of measured numbers (see module docstring) and arrays
-    (final positions, thicknesses, the binned profile). ``progress``, if given,
-    is called with a line of text every 100 steps.
+    (final positions, velocities, stopped flags and thicknesses, the binned profile).
+    ``progress``, if given, is called with a line of text every 100 steps.
     """
     from riverice.forces import ExternalForces
     from riverice.geometry.channel import Channel
@@ -394,7 +397,8 @@ def simulate_bank_jam(
         channel,
         law=law,
         kernel=Gaussian(truncation=kernel_truncation),
-        integrator=INTEGRATORS.create(integrator, courant=courant),
+        integrator=INTEGRATORS.create(integrator, courant=courant,
+                                      **(integrator_options or {})),
         boundary=treatment,
         hydrodynamics=UniformCurrent((current, 0.0)),
         forces=ExternalForces(water_drag_coefficient=c_w),
@@ -707,6 +711,9 @@ def measure(
         profile_t=np.asarray(means),
         x=p.position[:, 0].copy(),
         y=p.position[:, 1].copy(),
+        vx=p.velocity[:, 0].copy(),
+        vy=p.velocity[:, 1].copy(),
+        stopped=p.stopped.copy(),
         thickness=p.thickness.copy(),
         bank_stress_ratio=k_ratio,
         t_eq_sph_consistent=t_eq_sph,

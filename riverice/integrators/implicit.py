@@ -160,21 +160,16 @@ def solve_stick_slip(system: sp.csc_matrix, rhs: np.ndarray, dof: np.ndarray, n:
     A contact marked in ``hold_normal`` belongs to a parcel stopped by the
     critical stoppage (eq. 50). The stoppage holds that parcel normal to the
     wall, ``n . v_k = 0`` (a row with its own multiplier, the hold's reaction,
-    which is not friction), and the friction decides only whether it stays
-    or slides along the wall. The row is there whether the contact sticks or
-    slips, so the active set iterates on the tangential rows alone, as without
-    it (a first version held the normal only while the contact stuck: adding
-    and removing the row moved the tangential load across the capacity, and
-    contacts at the edge cycled between stick and slip until
-    ``max_iterations``). Without this row a stopped wall parcel's normal
-    velocity is free
-    while its stress is frozen at the critical state, and any lateral
-    imbalance, however small, makes it creep towards or away from the bank
-    with nothing to stop it (measured on the paper-size Fig. 4 jam: every
-    parcel stopped, wall parcels creeping normal to the banks at 0.6-1.3 mm/s
-    from 6 h to 12 h, verification/fig4_bank_friction.py). A parcel with two
-    or more contacts (a corner) gets no normal row: the walls' tangents span
-    the plane, and each wall's friction governs the motion along it.
+    which is not friction), and the friction decides only whether it stays or
+    slides along the wall. The row is there whether the contact sticks or
+    slips, so the active set iterates on the tangential rows alone. Without it
+    a stopped wall parcel's normal velocity is free while its stress is frozen
+    at the critical state, and any lateral imbalance makes it creep across the
+    wall with nothing to stop it (the paper-size Fig. 4 jam: 0.6-1.3 mm/s from
+    6 h to 12 h with every parcel stopped). A parcel with two or more contacts
+    (a corner) gets no normal row: the walls' tangents span the plane, and each
+    wall's friction governs the motion along it. The rejected variants are in
+    docs/theory.rst ("Bank friction at rest").
 
     Parameters
     ----------
