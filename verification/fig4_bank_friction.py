@@ -139,12 +139,14 @@ forming share 0.39 (eq. 48's 0.39), 1.79 channel widths; mechanism check at rest
 s, L2 6.5 % against the eq. 48 form for mu = 0.156, best fit mu 0.22. The hold moved the
 other set from L2 7.7 % to 6.2 % (mu_fit 0.19 to 0.23) and left the paper set and the
 mechanism check where they were. The paper-size paper set with the hold (:data:`PAPER`,
-full mode, one core, 2026-12-17; measured from its state at step 5601, t = 30785 s = 8.6
-h, 5920 s CPU, the run going on): not at rest, 1.16 mm/s, 890 of 900 parcels stopped; the
-moving ones are no longer wall parcels but ten critical, unstopped parcels inside the
-jam 125-290 m from the boom, at 0.7-1.2 mm/s; L2 5.08 %, Linf 19.2 %, length +0.1 %,
-near the boom -11.0 % (1.18 m against 1.33 m), best-fitting mu 0.36. The numbers below,
-and the aspect-ratio study's, were measured before the hold.
+full mode, one core, 2026-12-17, in resumed pieces): at rest at t = 51570 s (14.3 h,
+9171 steps, about 8600 s CPU); L2 5.03 %, Linf 18.5 %, length +0.1 %, near the boom
+-11.0 % (1.18 m against 1.33 m), best-fitting mu 0.36, drag held by the stoppage 45 %.
+Its last moving parcels were no longer wall parcels: at 8.6 h, ten critical, unstopped
+parcels inside the jam 125-290 m from the boom crept through the held jam at a
+near-constant 0.5-1.2 mm/s (the fastest slowing with a time constant of 1.7e4 s; seven
+still unstopped at 12.8 h, at 0.53-0.71 mm/s), hence :data:`FULL_T_MAX`. The numbers below were measured before the hold (the aspect-ratio study's were rerun
+with it).
 
 With :data:`CASE_METHOD`, quick geometry, to rest (measured 2026-12-17, before the wall
 normal hold; CPU time of each run at load 4-5): paper set at 8817 s (2847 steps, 326 s
@@ -212,56 +214,32 @@ eq. 48's balance needs 0.29-0.30 P), in all three sets at steps 1000-1400. Hible
 (e = 2) is the same limit in units of P for every set, and P_c/P is alike in (a), (b) and
 the other set (0.97-0.99).
 
-It is the jam's aspect ratio, not the current (verification/fig4_aspect_ratio.py, measured
-2026-12-17, quick geometry with :data:`CASE_METHOD`, each run to rest unless stated; its
-JSON and figure in docs/measured/fig4_aspect_ratio.*). With P proportional to t and the
-drag to V^2, eq. 48 in units of t_eq and B depends on t_io / V only: V 0.8 m/s with t_io
-0.267 m, similar to the paper set, gives L2 3.7 %, mu 0.27, length -4.0 % (the paper set:
-3.7 %, 0.27, -4.3 %); scaling every dimensional threshold too (stop and rest speed, the
-critical speed and strain rate, Delta_min, x 4/3; damping time x 3/4): 4.1 %, 0.27, -4.4 %.
-The converse, V 0.6 m/s with t_io 0.15 m (similar to (a)): L2 6.2 %, mu 0.23, length -6.9 %
-(0.509 mm/s at t_max 16000 s) against (a)'s 6.3 %, 0.22, -6.8 %. What the current changes
-is the jam's length against the width: L/B (measured) 1.98 for (a), 2.53 for the paper
-set. mu_fit against L/B: 0.19 (other set, 1.76), 0.22-0.23 (1.98), 0.26 (phi 40 alone,
-2.25: L2 4.7 %), 0.26 (other set's V
-and phi with t_io 0.3 m, 2.44: L2 5.3 %, length -6.1 %), 0.27 (2.52-2.53), 0.27 (V 0.8,
-t_io 0.35 m, 3.10: L2 4.7 %). With 8 parcels across instead of 6 (18.75 m), (a) gives mu
-0.21, L2 6.6 % at L/B 2.01 (1143 s CPU): not the resolution. The short jams are thicker
-than eq. 48 all along (5-8 % from the boom to the head, against 2-4 % for the long ones).
-So on this geometry the profile's best-fitting coefficient is 0.26-0.27 (7-13 % below
-mu_1) for jams longer than about 2.25 (phi 40) to 2.5 (phi 46) widths and falls for
-shorter ones, which eq. 48's constant mu_1 does not describe; the other set misses because
-its jam is 1.76 widths long.
+It is the jam's aspect ratio, not the current (verification/fig4_aspect_ratio.py, 16 runs
+on the quick geometry with :data:`CASE_METHOD`, each to rest, measured 2026-12-17 with the
+wall normal hold; records in docs/measured/fig4_aspect_ratio.*, tables and discussion in
+docs/verification.rst). Runs posing the same problem at two currents (t_io / V equal) give
+the same jam (V 0.6 m/s, t_io 0.15 m: L/B 1.98, mu_fit 0.24, L2 6.1 %; V 0.8 m/s, t_io 0.2
+m: 1.97, 0.22, 6.6 %); the one similar to the paper set matches it once the rest state's
+dimensional thresholds are scaled with the current too (L2 3.8 %, mu_fit 0.28 against the
+paper set's 3.6 %, 0.28; unscaled 4.8 %, 0.26). With the paper's ellipse the fitted
+coefficient is 0.26-0.28 for jams longer than about 2.25 channel widths and 0.22-0.24 at
+1.8-2.0 widths (8 parcels across instead of 6: 0.23, so not the resolution); the short
+jams are thicker than eq. 48 in every bin of their body. The other set misses because its
+jam is 1.79 widths long (with t_io 0.3 m, 2.43 widths: L2 5.7 %).
 
-It is not the bank friction (the same study, rerun 2026-12-17 with the drag the banks
-carry recorded at every step; every other number the same to the digit): while the jam
-forms (the steps with 25-90 % of the parcels critical, median), the bank friction carries
-0.36-0.51 of the water drag on the ice, 0.90-1.05 times eq. 48's share for a jam of that
-L/B (``eq48_bank_share``), i.e. the share of an eq. 48 balance with mu = 0.25-0.31
-(``mu_from_share_forming``), with no trend in L/B: 0.27 for the other set (1.76 widths),
-0.27 at 3.10. The profile's mu_fit falls from 0.27 to 0.19 over the same range. So the
-banks of a short jam take what eq. 48 asks of them and the boom what is left, and the short
-jam is thicker than that load needs: its excess is in how thick the ice gets for the force
-it carries while it forms (its thickness is built then: P_c/P 0.99), not in a lack of
-bank friction. At the end the share is lower (0.19-0.36, mu 0.11-0.19): once the parcels
-stop, the held parcels take part of the drag (``unbalanced_drag_share``). Why the short
-jam's ice is thicker for its load is not resolved, and the paper-size paper set (L/B
-1.84, 10 parcels across, not at rest, toe stopped early: mu 0.35) does not follow the
-trend of mu_fit. What sets the forming share is the ice's own shear strength: the
-paper's yield ellipse (e = 2, eq. 6) caps a moving parcel's shear at P / 4; with e = 1.5
-(P / 3; the study's ``paper_e15`` and ``other_e15``, a diagnostic, not the paper's
-method) the banks carry the share of mu = 0.32 while forming and both sets follow eq. 48:
-paper set L2 3.4 %, length -1.3 %, near the boom -1.0 %, mu_fit 0.34; other set (1.86
-widths) L2 3.3 %, length -3.0 %, near the boom +2.9 %, mu_fit 0.30 (= mu_1), within every
-target. The case keeps the paper's e = 2; choosing e to pass would be tuning. The
-ellipse on which the rest state lies (K^2 + e^2 sin^2 phi = 1: e 1.334 at 46 deg, 1.453
-at 40 deg; ``paper_e_rest``, ``other_e_rest``) is not a remedy either: the other set
-passes (L2 3.2 %, length -2.4 %, near the boom 0.0 %, mu_fit 0.32), the paper set
-overshoots (forming share of mu 0.35, mu_fit 0.38, L2 6.0 %); e = 2.5 (P / 5; ``paper_e25``,
-``other_e25``) makes both worse (forming mu 0.24 and 0.25, mu_fit 0.22 and 0.14, L2 7.4 %
-and 10.7 %). The forming bank coefficient follows the ice's shear strength (0.24-0.25 at
-e = 2.5, 0.27-0.29 at 2, 0.32 at 1.5, 0.32-0.35 at 1.33-1.45), not tan(phi_B) K, which
-acts on a profile that is already built.
+It is not the bank friction: while the jams form (the steps with 25-90 % of the parcels
+critical, median) the banks carry the share of the drag of an eq. 48 balance with mu =
+0.23-0.33 (``mu_from_share_forming``; 0.39 of the drag for the other set against eq. 48's
+0.39), with no trend in L/B, and at the end less (mu 0.07-0.13: the held parcels take part
+of the drag). The short jam's thickness is built while it forms (P_c/P 0.99 at turning
+critical), so its excess is in how thick the ice gets for the force it carries then; why,
+is not resolved. The paper-size paper set (L/B 1.84, 10 parcels across, mu_fit 0.36) does
+not follow the trend. What the fitted coefficient does follow is the ice's own shear
+strength, the yield ellipse of eq. 6 (``law_options=dict(e=...)``, diagnostics, not the
+paper's method): 0.15-0.21 at e = 2.5, 0.22-0.28 at the paper's 2, 0.33-0.35 at 1.5
+(paper set L2 4.8 %, other set 3.8 %: both within 5 %) and 0.33-0.39 on the ellipse
+through the rest state (e 1.334 and 1.453: the other set passes, 4.4 %, the paper set
+overshoots, 6.6 %). The case keeps the paper's e = 2; choosing e to pass would be tuning.
 
 Release of a loaded parcel (``release="load"``, the law's option: a stopped
 parcel is let go when the force holding it exceeds its own drag at rest, i.e.
@@ -276,6 +254,7 @@ t = 7050 s (2400 steps; run stopped there) against 2.0 mm/s at 7245 s with
 from __future__ import annotations
 
 import math
+import sys
 import time
 from pathlib import Path
 
@@ -319,6 +298,10 @@ def boundary_for(name: str, bank_friction: float, **options):
     return BOUNDARIES.create(name, friction_coefficient=bank_friction, **options)
 
 
+_TREATMENT_COUNTERS = ("crossings", "crossed_ids", "guard_actions", "guarded_ids")
+"""What a boundary treatment counts over a run (:func:`simulate_bank_jam` reports it)."""
+
+
 def simulate_bank_jam(
     *,
     length=5000.0,
@@ -352,6 +335,8 @@ def simulate_bank_jam(
     release="never",
     law_options=None,
     integrator_options=None,
+    checkpoint=None,
+    checkpoint_every=300.0,
 ) -> dict:
     """Run the Fig. 4 jam with the given boundary treatment and measure it (SI units).
 
@@ -364,10 +349,28 @@ def simulate_bank_jam(
     ``integrator_options``: further keyword arguments of the integrator (e.g.
     ``hold_stopped_at_walls`` of :class:`~riverice.integrators.LeapfrogImplicit`).
 
+    ``checkpoint``: a file (path) for runs of hours. The state and the run's records (the
+    history behind the toe-stop and bank-share measures, the boundary treatment's
+    crossing counters, the CPU and wall time so far) are pickled there every
+    ``checkpoint_every`` s of CPU time and at the end, atomically; a call with the same
+    arguments (``t_max``, ``max_steps`` and ``progress`` may differ) continues from it,
+    and gives the numbers of an uninterrupted run. A checkpoint written with other
+    arguments is refused (ValueError naming them); None (default): no checkpoint.
+
     Returns a dict of measured numbers (see module docstring) and arrays
-    (final positions, velocities, stopped flags and thicknesses, the binned profile).
+    (final positions, velocities, stopped flags and thicknesses, the binned profile);
+    ``resumed_from_step`` is the step a checkpointed run continued from (0: fresh).
     ``progress``, if given, is called with a line of text every 100 steps.
     """
+    import pickle
+
+    if not checkpoint_every > 0:
+        raise ValueError(f"checkpoint_every = {checkpoint_every!r} s; allowed: > 0")
+    # every argument that shapes the run (all but t_max, max_steps, progress, checkpoint*)
+    run_key = repr(sorted(
+        (k, v) for k, v in locals().items()
+        if k not in ("t_max", "max_steps", "progress", "checkpoint", "checkpoint_every",
+                     "pickle")))
     from riverice.forces import ExternalForces
     from riverice.geometry.channel import Channel
     from riverice.hydro.prescribed import UniformCurrent
@@ -433,10 +436,58 @@ def simulate_bank_jam(
             )
         return s.time > 600.0 and vmax < rest_speed
 
-    wall0 = time.perf_counter()
+    checkpoint = None if checkpoint is None else Path(checkpoint)
+    prior = dict(cpu=0.0, wall=0.0)
+    resumed_from = 0
+    if checkpoint is not None and checkpoint.exists():
+        with open(checkpoint, "rb") as fh:
+            saved = pickle.load(fh)
+        if saved.extra.get("fig4_run_key") != run_key:
+            raise ValueError(
+                f"checkpoint {checkpoint} was written by a run with other arguments "
+                f"({saved.extra.get('fig4_run_key')}), not {run_key}; delete it or pass "
+                "another checkpoint path")
+        rec = saved.extra["fig4_records"]
+        history[:] = rec["history"]
+        stop_time[:] = rec["stop_time"]
+        was_stopped[:] = rec["was_stopped"]
+        releases[0], outside_max[0] = rec["releases"], rec["outside_max"]
+        for name, value in rec["treatment"].items():
+            setattr(treatment, name, value)
+        prior.update(cpu=rec["cpu"], wall=rec["wall"])
+        sim.state = saved
+        resumed_from = sim.step_count
+    cpu0, wall0 = time.process_time(), time.perf_counter()
+    last_save = [cpu0]
+
+    def save(s) -> None:
+        snap = s.state.copy()
+        snap.extra["fig4_run_key"] = run_key
+        snap.extra["fig4_records"] = dict(
+            history=list(history), stop_time=stop_time.copy(), was_stopped=was_stopped.copy(),
+            releases=releases[0], outside_max=outside_max[0],
+            treatment={name: getattr(treatment, name) for name in _TREATMENT_COUNTERS
+                       if hasattr(treatment, name)},
+            cpu=prior["cpu"] + time.process_time() - cpu0,
+            wall=prior["wall"] + time.perf_counter() - wall0)
+        tmp = checkpoint.with_name(checkpoint.name + ".tmp")
+        with open(tmp, "wb") as fh:
+            pickle.dump(snap, fh)
+        tmp.replace(checkpoint)  # atomic: a kill mid-write keeps the previous checkpoint
+
+    def watch_and_save(s) -> bool:
+        done = watch(s)
+        if checkpoint is not None and time.process_time() - last_save[0] >= checkpoint_every:
+            save(s)
+            last_save[0] = time.process_time()
+        return done
+
     # Simulation honours the treatment's own step limit (the stiff repulsive wall)
-    sim.run(t_max, stop_when=watch, max_steps=max_steps)
-    wall = time.perf_counter() - wall0
+    sim.run(t_max, stop_when=watch_and_save, max_steps=max_steps)
+    if checkpoint is not None:
+        save(sim)
+    wall = prior["wall"] + time.perf_counter() - wall0
+    cpu = prior["cpu"] + time.process_time() - cpu0
     p = sim.parcels
     vmax = float(np.hypot(p.velocity[:, 0], p.velocity[:, 1]).max())
     res = measure(
@@ -469,6 +520,8 @@ def simulate_bank_jam(
         sim_time=float(sim.time),
         steps=int(sim.step_count),
         wall_time=wall,
+        cpu_time=cpu,
+        resumed_from_step=resumed_from,
         mass_change=float(sim.total_mass() / m0 - 1.0),
         n_parcels=int(p.n),
         outside_at_end=int(np.sum(~inside)),
@@ -1013,26 +1066,47 @@ MECHANISM_K = 0.15
 that the bank's Coulomb capacity, not the ice's shear strength, is the weaker limit)."""
 
 
+FULL_T_MAX = 18 * 3600.0
+"""The full mode's limit for the paper set, s. With :data:`CASE_METHOD` and the stopped
+wall parcels held across the banks the paper-size jam came to rest at t = 51570 s (14.3 h,
+9171 steps, about 8600 s of CPU time; measured 2026-12-17), its last parcels creeping
+through the held jam at 0.5-1.2 mm/s from 8 h on; 6 h, the limit before, ended it
+while it still moved."""
+
+
+def _long_run(out_dir: Path, name: str) -> dict:
+    """Checkpoint (``out_dir/fig4_NAME.pkl``) and stderr progress for a full-mode run."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    return dict(
+        checkpoint=out_dir / f"fig4_{name}.pkl",
+        progress=lambda line: print(f"[fig4 {name}] {line}", file=sys.stderr, flush=True),
+    )
+
+
 def run(out_dir: Path, quick: bool = False) -> CaseResult:
     """The verification case for ``riverice verify``.
 
-    Full: the paper's set (:data:`PAPER`, 6 h) and the non-paper set
-    (:data:`OTHER`, 3 h). Quick: both on the 150 m geometry (:data:`QUICK`,
-    :data:`QUICK_OTHER`). Every run uses :data:`CASE_METHOD`. Both modes add the
-    mechanism check on the quick geometry: the rest state's lateral stress ratio
-    K = :data:`MECHANISM_K` instead of 1 - sin phi, measured against the eq. 48 form with
-    ``mu = tan(phi_B) K``.
+    Full: the paper's set (:data:`PAPER`, to rest or :data:`FULL_T_MAX`) and the non-paper
+    set (:data:`OTHER`, 3 h), each checkpointed in ``out_dir`` (``fig4_paper.pkl``,
+    ``fig4_other.pkl``: an interrupted run continues where it stopped when the case is
+    run again into the same folder; a finished one is measured again at once, so delete
+    them for a fresh run, e.g. after a change of the code) and with a line of progress on stderr every 100
+    steps. Quick: both on the 150 m geometry (:data:`QUICK`, :data:`QUICK_OTHER`). Every
+    run uses :data:`CASE_METHOD`. Both modes add the mechanism check on the quick
+    geometry: the rest state's lateral stress ratio K = :data:`MECHANISM_K` instead of
+    1 - sin phi, measured against the eq. 48 form with ``mu = tan(phi_B) K``.
     """
-    main_cfg = dict(QUICK if quick else PAPER, **CASE_METHOD)
+    out_dir = Path(out_dir)
+    main_cfg = dict(QUICK if quick else dict(PAPER, t_max=FULL_T_MAX), **CASE_METHOD)
     other_cfg = dict(QUICK_OTHER if quick else dict(OTHER, t_max=3 * 3600.0), **CASE_METHOD)
-    main = simulate_bank_jam(**main_cfg)
+    main = simulate_bank_jam(**main_cfg, **({} if quick else _long_run(out_dir, "paper")))
     main["params"] = main_cfg
-    alt = simulate_bank_jam(**other_cfg)
+    alt = simulate_bank_jam(**other_cfg, **({} if quick else _long_run(out_dir, "other")))
     alt["params"] = other_cfg
     mech_cfg = dict(QUICK, lateral_stress_ratio=MECHANISM_K, **CASE_METHOD)
     mech = simulate_bank_jam(**mech_cfg)
     mech["params"] = mech_cfg
-    return evaluate(Path(out_dir), main, alt, mech, quick=quick)
+    return evaluate(out_dir, main, alt, mech, quick=quick)
 
 
 def evaluate(
@@ -1171,27 +1245,24 @@ CASE = Case(
         "-6.7 %, near the boom +7.1 % (target 5 %: the jam is short and thick, 1.79 channel "
         "widths, best-fitting eq. 48 form mu = 0.23 against 0.30); mechanism check K = "
         "0.15: L2 6.5 % vs the eq. 48 form for mu = tan(phi_B) K (target 5 %; at rest at "
-        "8332 s; best fit mu 0.22). Before the normal hold (wall parcels free to creep "
-        "across the banks): paper set 3.7 %, other set 7.7 % (length -8.2 %, mu 0.19), "
-        "mechanism check 6.5 %; the paper-size paper set (full mode, 900 parcels) never "
-        "came to rest (0.96 mm/s at 12 h, every parcel stopped, the wall parcels creeping "
-        "across the banks), L2 4.96 %, Linf 17.7 %, near the boom -7.6 %. With the hold, "
-        "at 8.6 h (the run's state at step 5601): 1.16 mm/s, 890 of 900 stopped, the moving "
-        "ones critical parcels inside the jam near the toe, L2 5.08 %, Linf 19.2 %, near "
-        "the boom -11.0 %. "
-        "Why the non-paper set misses (verification/fig4_aspect_ratio.py, quick geometry, to "
-        "rest, measured before the normal hold): not its current but its jam's shape; runs "
-        "posing the same problem at 0.6 and 0.8 m/s (t_io / V equal) give the same jam, and "
-        "the fitted bank coefficient is 0.26-0.27 for jams of 2.25-3.1 channel widths, "
-        "0.21-0.23 at 2.0 (also with 8 parcels across) and 0.19 at the other set's 1.76. "
-        "Not a lack of bank friction: while the jams form their banks carry 0.90-1.05 "
-        "times eq. 48's share of the drag (mu 0.25-0.31 from the share, no trend in L/B; "
-        "with the hold: paper set 0.50 against eq. 48's 0.48, other set 0.39 against 0.39), "
-        "so the short jams are thicker than their load needs. That forming coefficient "
-        "follows the ice's own shear strength, the yield ellipse's e: with e = 1.5 instead "
-        "of the paper's 2 both sets passed (L2 3.4 % and 3.3 %), with 2.5 both got worse "
-        "(7.4 % and 10.7 %), and the ellipse through the rest state passed the other set "
-        "but overshot the paper set (6.0 %); the case keeps the paper's e = 2. "
+        "8332 s; best fit mu 0.22). The paper-size paper set (full mode, 900 parcels) "
+        "comes to rest at 14.3 h (about 8600 s CPU; its last parcels creep through the "
+        "held jam at 0.5-1.2 mm/s from 8.6 h on), with L2 5.03 %, Linf 18.5 %, length "
+        "+0.1 %, near the boom -11.0 %: it misses L2 by 0.03 points, Linf and the "
+        "thickness near the boom. "
+        "Why the non-paper set misses (verification/fig4_aspect_ratio.py, 16 runs on the "
+        "quick geometry, to rest, with the hold): not its current but its jam's shape; "
+        "runs posing the same problem at 0.6 and 0.8 m/s (t_io / V equal) give the same "
+        "jam, and the fitted bank coefficient is 0.26-0.28 for jams of 2.25-3.1 channel "
+        "widths and 0.22-0.24 at 1.8-2.0 (also with 8 parcels across). Not a lack of bank "
+        "friction: while the jams form their banks carry the share of the drag of an eq. "
+        "48 balance with mu 0.23-0.33, with no trend in L/B (other set 0.39 of the drag "
+        "against eq. 48's 0.39), so the short jams are thicker than their load needs. The "
+        "fitted coefficient follows the ice's own shear strength, the yield ellipse's e: "
+        "with e = 1.5 instead of the paper's 2 both sets are within L2 5 % (4.8 % and "
+        "3.8 %), with 2.5 both are worse (8.6 % and 10.1 %), and the ellipse through the "
+        "rest state passes the other set but overshoots the paper set (6.6 %); the case "
+        "keeps the paper's e = 2. "
         "The case stays an expected failure: the non-paper set and the mechanism check miss "
         "the target"
     ),
