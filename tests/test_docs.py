@@ -105,3 +105,28 @@ def test_design_snippet_registers_a_kernel_that_integrates_to_one(add_kernel_sni
     h = 1e-6
     fd = (kernel.w(rr + h, l) - kernel.w(rr - h, l)) / (2 * h)
     np.testing.assert_allclose(kernel.dw_dr(rr, l), fd, rtol=1e-6)
+
+
+def test_fig4_study_tables_show_every_committed_record():
+    """The study's tables come from its records: one row per run, the numbers as measured."""
+    import json
+
+    sys.path.insert(0, str(DOCS / "_ext"))
+    import riverice_docs
+
+    records = json.loads((DOCS / riverice_docs.FIG4_STUDY).read_text())["runs"]
+    profiles, shares = riverice_docs.fig4_study_tables(records)
+    for table in (profiles, shares):
+        rows = [line for line in table.splitlines() if line.startswith("   * - ")]
+        assert len(rows) == len(records) + 1  # the header and one row per run
+    other = next(r for r in records if r["name"] == "other")
+    row = profiles[profiles.index(f"   * - {riverice_docs.rst_text(other['label'])}"):]
+    cells = [line[7:] for line in row.splitlines()[:10]]
+    assert cells[1] == f"{other['aspect_ratio']:.2f}"
+    assert cells[3] == f"{100 * other['l2']:.1f} %"
+    # the paper's ellipse first: every run with another e comes after every run without
+    order = riverice_docs._study_order(records)
+    other_e = [riverice_docs._other_ellipse(r) for r in order]
+    assert other_e == sorted(other_e) and 0 < sum(other_e) < len(other_e)
+    assert any(r["name"] == "v08_similar_thresholds" and not riverice_docs._other_ellipse(r)
+               for r in order)  # its law_options scale the thresholds, not the ellipse

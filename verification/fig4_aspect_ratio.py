@@ -25,13 +25,12 @@ shape of the jam. It runs the case's quick geometry (150 m wide, 288 parcels of 
   deg and 1.453 for 40 deg (:func:`ellipse_through_rest_state`).
 
 The committed records (``docs/measured/fig4_aspect_ratio.*``) were measured on
-2026-12-17 before the stopped wall parcels were held across the bank
-(``LeapfrogImplicit(hold_stopped_at_walls=True)``, now the default): rerun, the script
-measures the current rule (the case's quick run with it: paper set L2 3.6 %, other set
-6.2 % with mu_fit 0.23, against 3.7 % and 7.7 % with 0.19 in the records). ``v08`` and
-``v08_long`` rerun with it (2026-12-17): L/B 1.97, L2 6.6 %, mu_fit 0.22, length -7.4 %
-(records: 6.3 %, 0.22, -6.8 %) and L/B 3.08, 5.2 %, 0.27, -5.4 % (records: 4.7 %, 0.27,
--4.8 %): the fall of mu_fit with L/B stands.
+2026-12-17 with the stopped wall parcels held across the bank
+(``LeapfrogImplicit(hold_stopped_at_walls=True)``, the default; 57 CPU minutes for the 16
+runs on a quiet machine, two of them, ``v08`` and ``v08_long``, at a load of 2). The
+records measured before that change are in the repository's history (commit 13b00ae): the
+hold moved single runs by up to 1.5 points of L2 either way and left the fall of mu_fit
+with L/B. The docs build its tables from the records (docs/verification.rst).
 
 For each it reports the jam's aspect ratio L/B (jam length over channel width), the errors
 against eq. 48, the best-fitting eq. 48 coefficient mu_fit, the share of the banks'

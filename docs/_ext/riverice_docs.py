@@ -8,7 +8,9 @@ At ``builder-inited`` it writes, under ``docs/generated/`` (not in git):
   ``riverice_gallery``: the script's docstring, the figures it writes when run
   with ``--quick --output DIR``, its ``summary.md`` and its source;
 * ``invariants.rst`` -- the table of every hypothesis ``@given`` test under
-  ``tests/``, with the invariant it checks (the test's docstring) and its place.
+  ``tests/``, with the invariant it checks (the test's docstring) and its place;
+* ``fig4_study_profiles.rst``, ``fig4_study_bank_share.rst`` -- the tables of the
+  Fig. 4 aspect-ratio study, from its committed records (``docs/measured/``).
 
 A comparison script that fails or writes no figure is a build warning, hence an
 error under ``sphinx-build -W``.
@@ -589,6 +591,79 @@ class AutoModules(SphinxDirective):
 # --- wiring ---------------------------------------------------------------------
 
 
+# --- measured study tables ------------------------------------------------------------
+
+FIG4_STUDY = "measured/fig4_aspect_ratio.json"
+"""The records of ``verification/fig4_aspect_ratio.py`` (under ``docs/``)."""
+
+
+def _pct(x: float, signed: bool = False) -> str:
+    return f"{100 * x:+.1f} %" if signed else f"{100 * x:.1f} %"
+
+
+def _study_order(records: list[dict]) -> list[dict]:
+    """The paper's ellipse first (no ``e`` in ``law_options``), each group by the jam's L/B."""
+    return sorted(records, key=lambda r: (_other_ellipse(r), r["aspect_ratio"]))
+
+
+def _other_ellipse(record: dict) -> bool:
+    """Whether a study run changes the yield ellipse's axis ratio ``e`` (a diagnostic)."""
+    return "e" in (record["config"].get("law_options") or {})
+
+
+def _list_table(title: str, header: list[str], rows: list[list[str]]) -> str:
+    lines = [f".. list-table:: {title}", "   :header-rows: 1", ""]
+    for row in [header, *rows]:
+        lines.append(f"   * - {rst_text(row[0])}")
+        lines.extend(f"     - {rst_text(cell)}" for cell in row[1:])
+    return "\n".join(lines) + "\n"
+
+
+def fig4_study_tables(records: list[dict]) -> tuple[str, str]:
+    """The Fig. 4 aspect-ratio study's two tables (rst), built from its records.
+
+    Returns the profile table (errors against eq. 48, at rest) and the bank-share table
+    (the bank friction's share of the drag while the jam forms and at the end).
+    """
+    runs = _study_order(records)
+
+    def rest(r: dict) -> str:
+        if r["at_rest"]:
+            return f"{r['sim_time']:.0f} s"
+        return f"not at rest at {r['sim_time']:.0f} s ({1000 * r['max_speed']:.3f} mm/s)"
+
+    profiles = _list_table(
+        "Fig. 4 on the quick geometry (B = 150 m; 288 parcels of 25 m unless stated; "
+        "CASE_METHOD), each run to rest unless stated (generated from "
+        "docs/measured/fig4_aspect_ratio.json)",
+        ["run", "L/B at rest", "best-fitting mu", "L2 vs eq. 48", "L-inf", "length",
+         "near the boom", "bank friction / capacity", "at rest at", "CPU time"],
+        [[r["label"], f"{r['aspect_ratio']:.2f}", f"{r['mu_fit']:.2f}", _pct(r["l2"]),
+          _pct(r["linf"]), _pct(r["length_error"], True), _pct(r["near_boom_error"], True),
+          f"{r['friction_mobilised']:.2f}", rest(r), f"{r['cpu_time']:.0f} s"] for r in runs],
+    )
+    shares = _list_table(
+        "The bank friction's share of the water drag on the ice (same runs; forming: "
+        "median over the steps with 25-90 % of the parcels critical; mu: the coefficient "
+        "whose eq. 48 balance gives that share)",
+        ["run", "L/B at rest", "eq. 48's share (mu_1)", "share while forming", "mu from it",
+         "share at the end", "mu from it", "best-fitting mu of the profile"],
+        [[r["label"], f"{r['aspect_ratio']:.2f}", f"{r['bank_share_eq48']:.2f}",
+          f"{r['bank_share_forming']:.2f}", f"{r['mu_from_share_forming']:.2f}",
+          f"{r['bank_share_end']:.2f}", f"{r['mu_from_share_end']:.2f}",
+          f"{r['mu_fit']:.2f}"] for r in runs],
+    )
+    return profiles, shares
+
+
+def build_study_tables(docs: Path, generated: Path) -> None:
+    """Write ``generated/fig4_study_{profiles,bank_share}.rst`` from :data:`FIG4_STUDY`."""
+    records = json.loads((docs / FIG4_STUDY).read_text(encoding="utf-8"))["runs"]
+    profiles, shares = fig4_study_tables(records)
+    _write_if_changed(generated / "fig4_study_profiles.rst", profiles)
+    _write_if_changed(generated / "fig4_study_bank_share.rst", shares)
+
+
 def toctree(entries: list[str], empty: str) -> str:
     """A hidden-free toctree of ``entries``, or the sentence ``empty`` when there are none."""
     if not entries:
@@ -631,6 +706,7 @@ def on_builder_inited(app: Sphinx) -> None:
     _write_if_changed(
         generated / "invariants.rst", invariants_page(find_property_tests(root / "tests"))
     )
+    build_study_tables(Path(app.srcdir), generated)
 
 
 def setup(app: Sphinx) -> dict[str, object]:
