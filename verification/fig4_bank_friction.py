@@ -125,14 +125,14 @@ leapfrog position update (``r += dt V^(n+1/2)``, neutral for an oscillation,
 instead of eq. 35's mean velocity) did not change the outcome (at rest at 6950
 s against 7390 s, L2 5.8 % against 4.8 %).
 
-Wall parcels held across the bank (``LeapfrogImplicit(hold_stopped_at_walls=True)``,
-the default since 2026-12-17): a stopped parcel at a bank is left to the bank's friction
+Wall parcels held across the bank (``LeapfrogImplicit(hold_stopped_at_walls=True)``, the
+default since 2026-12-17): a stopped parcel at a bank is left to the bank's friction
 along the bank only; across it the stoppage holds it, as it holds every other stopped
 parcel. Before, its normal velocity was free while its stress was frozen at the critical
-state, and the paper-size jam's wall parcels crept across the banks at 0.6-1.3 mm/s
-from 6 h to 12 h with every parcel stopped (below). The quick runs with the hold
-(the verification report's run, 2026-12-17, 1098 s wall for the three): paper set at rest
-at 8466 s (2877 steps), L2 3.63 %, Linf 9.2 %, length -4.2 %, near the boom -0.3 %,
+state, and the paper-size jam's wall parcels crept across the banks at 0.6-1.3 mm/s from
+6 h to 12 h with every parcel stopped (below). The quick runs with the hold (the
+verification report's run, 2026-12-17, 1098 s wall for the three): paper set at rest at
+8466 s (2877 steps), L2 3.63 %, Linf 9.2 %, length -4.2 %, near the boom -0.3 %,
 best-fitting mu 0.28, forming bank share 0.50 (eq. 48's 0.48); other set at rest at 4659
 s (1475 steps), L2 6.15 %, Linf 14.3 %, length -6.7 %, near the boom +7.1 %, mu 0.23,
 forming share 0.39 (eq. 48's 0.39), 1.79 channel widths; mechanism check at rest at 8332
@@ -141,12 +141,16 @@ other set from L2 7.7 % to 6.2 % (mu_fit 0.19 to 0.23) and left the paper set an
 mechanism check where they were. The paper-size paper set with the hold (:data:`PAPER`,
 full mode, one core, 2026-12-17, in resumed pieces): at rest at t = 51570 s (14.3 h,
 9171 steps, about 8600 s CPU); L2 5.03 %, Linf 18.5 %, length +0.1 %, near the boom
--11.0 % (1.18 m against 1.33 m), best-fitting mu 0.36, drag held by the stoppage 45 %.
+-11.0 % (1.18 m against 1.33 m), best- fitting mu 0.36, drag held by the stoppage 45 %.
 Its last moving parcels were no longer wall parcels: at 8.6 h, ten critical, unstopped
 parcels inside the jam 125-290 m from the boom crept through the held jam at a
 near-constant 0.5-1.2 mm/s (the fastest slowing with a time constant of 1.7e4 s; seven
-still unstopped at 12.8 h, at 0.53-0.71 mm/s), hence :data:`FULL_T_MAX`. The numbers below were measured before the hold (the aspect-ratio study's were rerun
-with it).
+still unstopped at 12.8 h, at 0.53-0.71 mm/s), hence :data:`FULL_T_MAX`. The creep is
+the rest shear's viscosity giving way, not a lack of stiffness: from the 12.8 h state
+with delta_min 1e-8 instead of 1e-7 (the rest state's shear viscosity P / (2 e^2
+delta_min) ten times higher) the seven moved at 0.05-0.07 mm/s, a tenth, and stopped at
+the next step (a diagnostic; the case keeps the Fig. 3 case's 1e-7). The numbers below
+were measured before the hold (the aspect-ratio study's were rerun with it).
 
 With :data:`CASE_METHOD`, quick geometry, to rest (measured 2026-12-17, before the wall
 normal hold; CPU time of each run at load 4-5): paper set at 8817 s (2847 steps, 326 s
@@ -1086,15 +1090,16 @@ def _long_run(out_dir: Path, name: str) -> dict:
 def run(out_dir: Path, quick: bool = False) -> CaseResult:
     """The verification case for ``riverice verify``.
 
-    Full: the paper's set (:data:`PAPER`, to rest or :data:`FULL_T_MAX`) and the non-paper
-    set (:data:`OTHER`, 3 h), each checkpointed in ``out_dir`` (``fig4_paper.pkl``,
-    ``fig4_other.pkl``: an interrupted run continues where it stopped when the case is
-    run again into the same folder; a finished one is measured again at once, so delete
-    them for a fresh run, e.g. after a change of the code) and with a line of progress on stderr every 100
-    steps. Quick: both on the 150 m geometry (:data:`QUICK`, :data:`QUICK_OTHER`). Every
-    run uses :data:`CASE_METHOD`. Both modes add the mechanism check on the quick
-    geometry: the rest state's lateral stress ratio K = :data:`MECHANISM_K` instead of
-    1 - sin phi, measured against the eq. 48 form with ``mu = tan(phi_B) K``.
+    Full: the paper's set (:data:`PAPER`, to rest or :data:`FULL_T_MAX`) and the
+    non-paper set (:data:`OTHER`, 3 h), each checkpointed in ``out_dir``
+    (``fig4_paper.pkl``, ``fig4_other.pkl``: an interrupted run continues where it
+    stopped when the case is run again into the same folder; a finished one is measured
+    again at once, so delete them for a fresh run, e.g. after a change of the code) and
+    with a line of progress on stderr every 100 steps. Quick: both on the 150 m geometry
+    (:data:`QUICK`, :data:`QUICK_OTHER`). Every run uses :data:`CASE_METHOD`. Both modes
+    add the mechanism check on the quick geometry: the rest state's lateral stress ratio
+    K = :data:`MECHANISM_K` instead of 1 - sin phi, measured against the eq. 48 form
+    with ``mu = tan(phi_B) K``.
     """
     out_dir = Path(out_dir)
     main_cfg = dict(QUICK if quick else dict(PAPER, t_max=FULL_T_MAX), **CASE_METHOD)
