@@ -149,7 +149,10 @@ still unstopped at 12.8 h, at 0.53-0.71 mm/s), hence :data:`FULL_T_MAX`. The cre
 the rest shear's viscosity giving way, not a lack of stiffness: from the 12.8 h state
 with delta_min 1e-8 instead of 1e-7 (the rest state's shear viscosity P / (2 e^2
 delta_min) ten times higher) the seven moved at 0.05-0.07 mm/s, a tenth, and stopped at
-the next step (a diagnostic; the case keeps the Fig. 3 case's 1e-7). The numbers below
+the next step (a diagnostic; the case keeps the Fig. 3 case's 1e-7). The full-size other
+set with the hold (:data:`OTHER`, 3 h, as the full mode runs it; 1612 s CPU): at rest at
+9447 s (2722 steps), L2 4.11 %, Linf 9.0 %, length -3.2 %, near the boom +5.7 %, mu_fit
+0.25, 1.38 channel widths: within the targets the case sets for it. The numbers below
 were measured before the hold (the aspect-ratio study's were rerun with it).
 
 With :data:`CASE_METHOD`, quick geometry, to rest (measured 2026-12-17, before the wall
