@@ -124,9 +124,10 @@ def test_fig4_study_tables_show_every_committed_record():
     cells = [line[7:] for line in row.splitlines()[:10]]
     assert cells[1] == f"{other['aspect_ratio']:.2f}"
     assert cells[3] == f"{100 * other['l2']:.1f} %"
-    # the paper's ellipse first: every run with another e comes after every run without
+    # the case's method first: every diagnostic run comes after every run without
     order = riverice_docs._study_order(records)
-    other_e = [riverice_docs._other_ellipse(r) for r in order]
-    assert other_e == sorted(other_e) and 0 < sum(other_e) < len(other_e)
-    assert any(r["name"] == "v08_similar_thresholds" and not riverice_docs._other_ellipse(r)
-               for r in order)  # its law_options scale the thresholds, not the ellipse
+    flags = {r["name"]: riverice_docs._diagnostic(r) for r in order}
+    assert list(flags.values()) == sorted(flags.values())
+    assert flags["paper_e15"] and flags["other_dmin_1e-8"] and flags["other_no_boom_friction"]
+    # its law_options and Delta_min scale the thresholds with the current: a similar problem
+    assert not flags["v08_similar_thresholds"] and not flags["other"]

@@ -17,6 +17,10 @@ shape of the jam. It runs the case's quick geometry (150 m wide, 288 parcels of 
 * longer jams (more ice: t_io 0.35 m at V 0.8; t_io 0.3 m with the other set's V and phi);
 * the friction angle alone (phi 40 deg, tan(phi_B) = tan 40 deg), and the other set;
 * the resolution: V 0.8 with parcels of 18.75 m (8 across the channel instead of 6);
+* the rest state's viscosity: the other set with Delta_min 1e-8 and 1e-6 1/s (the rest
+  shear's viscosity P / (2 e^2 Delta_min) ten times higher and lower than the case's);
+* the boom's friction: the other set with the bank friction on the banks only
+  (:class:`FrictionlessBoomImages`; eq. 48's boom only holds the jam);
 * the ice's own shear strength: the paper set and the other set with the yield ellipse's
   axis ratio e = 1.5 or 2.5 instead of the paper's 2 (eq. 6: a shear strength of P / 3
   or P / 5 instead of P / 4; diagnostics, not the paper's method), and with the ellipse
@@ -25,8 +29,8 @@ shape of the jam. It runs the case's quick geometry (150 m wide, 288 parcels of 
   deg and 1.453 for 40 deg (:func:`ellipse_through_rest_state`).
 
 The committed records (``docs/measured/fig4_aspect_ratio.*``) were measured on
-2026-12-17 with the stopped wall parcels held across the bank
-(``LeapfrogImplicit(hold_stopped_at_walls=True)``, the default; 57 CPU minutes for the 16
+2026-12-17 and 18 with the stopped wall parcels held across the bank
+(``LeapfrogImplicit(hold_stopped_at_walls=True)``, the default; 74 CPU minutes for the 19
 runs on a quiet machine, two of them, ``v08`` and ``v08_long``, at a load of 2). The
 records measured before that change are in the repository's history (commit 13b00ae): the
 hold moved single runs by up to 1.5 points of L2 either way and left the fall of mu_fit
@@ -44,7 +48,8 @@ again, so an interrupted study resumes::
 
     PYTHONPATH=$PWD python verification/fig4_aspect_ratio.py [--output DIR] [--only NAME ...]
 
-About 3-10 minutes of CPU time per run (16 runs; 19 minutes for the finer one). The
+About 2-8 minutes of CPU time per run on a quiet machine (19 runs; 11 for Delta_min
+1e-6). The
 measured outcome is in the ``fig4_bank_friction`` case's docstring and in
 docs/verification.rst.
 """
@@ -64,6 +69,8 @@ ROOT = Path(__file__).resolve().parent.parent
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
+from riverice.boundaries import BOUNDARIES  # noqa: E402
+from riverice.boundaries.images import ImageBoundary  # noqa: E402
 from verification import fig4_bank_friction as f4  # noqa: E402
 
 SCALE = 0.8 / 0.6
@@ -85,6 +92,41 @@ THRESHOLDS_SCALED = dict(
 """Every dimensional threshold of the rest state scaled with the current (SI units)."""
 
 PHI40 = dict(friction_angle_deg=40.0, bank_friction=f4.QUICK_OTHER["bank_friction"])
+
+
+@BOUNDARIES.register("images-frictionless-boom")
+class FrictionlessBoomImages(ImageBoundary):
+    """The method of images with the bank friction on the banks only, not on the boom.
+
+    A diagnostic of the study (eq. 48 is one-dimensional: its boom only holds the jam),
+    not a treatment for use. The Fig. 4 case's :class:`ImageBoundary` puts tan(phi_B) on
+    every wall; this one drops the contacts on walls across the channel (tangent along y,
+    the boom of the straight channel) from the stick-slip contacts, removes their explicit
+    friction (N), and leaves parcels pressing on the boom alone to the stoppage's hold.
+    """
+
+    def forces(self, parcels, walls, internal_force, other_force, dt=None) -> np.ndarray:
+        """:meth:`ImageBoundary.forces` without the boom's friction, (n, 2), N."""
+        total = super().forces(parcels, walls, internal_force, other_force, dt)
+        kept = []
+        for parcel, tangent, capacity, friction in self.last_contacts:
+            across = np.abs(tangent[:, 0]) < 1e-6  # a wall across the channel
+            total[parcel[across]] -= friction[across]
+            kept.append((parcel[~across], tangent[~across], capacity[~across],
+                         friction[~across]))
+        self.last_contacts = kept
+        self.last_friction = total.copy()
+        return total
+
+    def friction_governed(self, parcels) -> np.ndarray | None:
+        """Parcels pressing on a bank (the boom's are held by the stoppage), or None."""
+        governed = super().friction_governed(parcels)
+        if governed is None:
+            return None
+        on_bank = np.zeros(parcels.n, dtype=bool)
+        for parcel, *_ in self.last_contacts:
+            on_bank[parcel] = True
+        return governed & on_bank
 
 def ellipse_through_rest_state(friction_angle_deg: float) -> float:
     """Axis ratio e of the yield ellipse (eqs. 5-6) on which the Pariset-Hausser rest state
@@ -126,6 +168,13 @@ RUNS: dict[str, tuple[str, dict]] = {
     "other_e_rest": ("other set, ellipse through the rest state (e 1.453)",
                      dict(current=0.8, **PHI40,
                           law_options=dict(e=round(ellipse_through_rest_state(40.0), 3)))),
+    "other_dmin_1e-8": ("other set, Delta_min 1e-8 1/s (the case's 1e-7)",
+                        dict(current=0.8, **PHI40, delta_min=1e-8)),
+    "other_dmin_1e-6": ("other set, Delta_min 1e-6 1/s (the case's 1e-7)",
+                        dict(current=0.8, **PHI40, delta_min=1e-6)),
+    "other_no_boom_friction": ("other set, no friction on the boom (banks only)",
+                               dict(current=0.8, **PHI40,
+                                    boundary="images-frictionless-boom")),
 }
 """Name -> (label, overrides of the quick paper configuration)."""
 
@@ -207,13 +256,22 @@ def plot(records: list[dict], path: Path) -> Path:
         phi = r.get("config", {}).get("friction_angle_deg", 46.0)
         fine = r.get("config", {}).get("parcel_size", 25.0) < 25.0
         ellipse = r.get("config", {}).get("law_options", {}).get("e", 2.0)
+        delta_min = r.get("config", {}).get("delta_min", f4.CASE_METHOD.get("delta_min", 1e-7))
+        boom = r.get("config", {}).get("boundary", "images") != "images"
+        # Delta_min 10x off the case's (the thresholds-scaled run's 4/3 is not a diagnostic)
+        other_dmin = abs(math.log10(delta_min / 1e-7)) > 0.5
+        diagnostic = ellipse != 2.0 or other_dmin or boom
         if fine:
             marker = "D"
         elif ellipse != 2.0:
             marker = {1.5: "^", 2.5: "X"}.get(ellipse, "v")
+        elif boom:
+            marker = "*"
+        elif diagnostic:
+            marker = "<" if delta_min < 1e-7 else ">"
         else:
             marker = "s" if phi < 46.0 else "o"
-        if ellipse != 2.0:  # the diagnostic runs: black (phi 46) and grey (phi 40)
+        if diagnostic:  # the diagnostic runs: black (phi 46) and grey (phi 40)
             colour = "k" if phi >= 46.0 else "0.55"
         else:
             colour, n_plain = colours(n_plain % 10), n_plain + 1
@@ -248,8 +306,9 @@ def plot(records: list[dict], path: Path) -> Path:
               ylabel="t / t_48 - 1 (%)", title="Width-averaged thickness error along the jam")
     fig.suptitle("Fig. 4 quick geometry (B = 150 m, 25 m parcels, CASE_METHOD), each run "
                  "to rest; squares: phi 40 deg; diamond: 18.75 m parcels;\n"
-                 "not the paper's ellipse (black: phi 46 deg, grey: 40 deg): triangles up e 1.5, "
-                 "crosses e 2.5, triangles down the ellipse through the rest state", fontsize=9)
+                 "diagnostics (black: phi 46 deg, grey: 40 deg): triangles up e 1.5, crosses e "
+                 "2.5, triangles down the ellipse through the rest state, triangles left/right "
+                 "Delta_min 1e-8/1e-6, star no boom friction", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -221,7 +221,7 @@ eq. 48's balance needs 0.29-0.30 P), in all three sets at steps 1000-1400. Hible
 (e = 2) is the same limit in units of P for every set, and P_c/P is alike in (a), (b) and
 the other set (0.97-0.99).
 
-It is the jam's aspect ratio, not the current (verification/fig4_aspect_ratio.py, 16 runs
+It is the jam's aspect ratio, not the current (verification/fig4_aspect_ratio.py, 19 runs
 on the quick geometry with :data:`CASE_METHOD`, each to rest, measured 2026-12-17 with the
 wall normal hold; records in docs/measured/fig4_aspect_ratio.*, tables and discussion in
 docs/verification.rst). Runs posing the same problem at two currents (t_io / V equal) give
@@ -236,17 +236,22 @@ jam is 1.79 widths long (with t_io 0.3 m, 2.43 widths: L2 5.7 %).
 
 It is not the bank friction: while the jams form (the steps with 25-90 % of the parcels
 critical, median) the banks carry the share of the drag of an eq. 48 balance with mu =
-0.23-0.33 (``mu_from_share_forming``; 0.39 of the drag for the other set against eq. 48's
-0.39), with no trend in L/B, and at the end less (mu 0.07-0.13: the held parcels take part
-of the drag). The short jam's thickness is built while it forms (P_c/P 0.99 at turning
-critical), so its excess is in how thick the ice gets for the force it carries then; why,
-is not resolved. The paper-size paper set (L/B 1.84, 10 parcels across, mu_fit 0.36) does
-not follow the trend. What the fitted coefficient does follow is the ice's own shear
+0.23-0.33 (``mu_from_share_forming``; 0.39 of the drag for the other set against eq.
+48's 0.39), with no trend in L/B, and at the end less (mu 0.07-0.13: the held parcels
+take part of the drag). The short jam's thickness is built while it forms (P_c/P 0.99 at
+turning critical), so its excess is in how thick the ice gets for the force it carries
+then; why, is not resolved. Not the rest state's viscosity (the other set with delta_min
+1e-8: L2 6.0 %, mu_fit 0.23; 1e-6: 6.5 %, 0.21, its last parcels still creeping at 0.501
+mm/s at 16000 s), nor the boom's friction (banks only, the study's
+``FrictionlessBoomImages``: L2 7.0 %, mu_fit 0.21, the banks' forming share 0.22 instead
+of 0.39). The paper-size paper set (L/B 1.84, 10 parcels across, mu_fit 0.36) does not
+follow the trend. What the fitted coefficient does follow is the ice's own shear
 strength, the yield ellipse of eq. 6 (``law_options=dict(e=...)``, diagnostics, not the
 paper's method): 0.15-0.21 at e = 2.5, 0.22-0.28 at the paper's 2, 0.33-0.35 at 1.5
 (paper set L2 4.8 %, other set 3.8 %: both within 5 %) and 0.33-0.39 on the ellipse
 through the rest state (e 1.334 and 1.453: the other set passes, 4.4 %, the paper set
-overshoots, 6.6 %). The case keeps the paper's e = 2; choosing e to pass would be tuning.
+overshoots, 6.6 %). The case keeps the paper's e = 2; choosing e to pass would be
+tuning.
 
 Release of a loaded parcel (``release="load"``, the law's option: a stopped
 parcel is let go when the force holding it exceeds its own drag at rest, i.e.

@@ -602,13 +602,22 @@ def _pct(x: float, signed: bool = False) -> str:
 
 
 def _study_order(records: list[dict]) -> list[dict]:
-    """The paper's ellipse first (no ``e`` in ``law_options``), each group by the jam's L/B."""
-    return sorted(records, key=lambda r: (_other_ellipse(r), r["aspect_ratio"]))
+    """The runs with the case's method first, then the diagnostics, each by the jam's L/B."""
+    return sorted(records, key=lambda r: (_diagnostic(r), r["aspect_ratio"]))
 
 
-def _other_ellipse(record: dict) -> bool:
-    """Whether a study run changes the yield ellipse's axis ratio ``e`` (a diagnostic)."""
-    return "e" in (record["config"].get("law_options") or {})
+def _diagnostic(record: dict) -> bool:
+    """Whether a study run changes the method, not the problem (a diagnostic run).
+
+    Another yield-ellipse axis ratio ``e``, a Delta_min ten times off the case's 1e-7 1/s
+    (the thresholds-scaled run's 4/3 is part of a similar problem), or another boundary
+    treatment than the case's images.
+    """
+    cfg = record["config"]
+    delta_min = cfg.get("delta_min", 1e-7)
+    return ("e" in (cfg.get("law_options") or {})
+            or not 0.3e-7 < delta_min < 3e-7
+            or cfg.get("boundary", "images") != "images")
 
 
 def _list_table(title: str, header: list[str], rows: list[list[str]]) -> str:
