@@ -102,3 +102,11 @@ def test_the_rest_state_ellipse_runs_use_that_ellipse_for_their_friction_angle()
         cfg = study.config(name)
         e = study.ellipse_through_rest_state(cfg["friction_angle_deg"])
         assert cfg["law_options"]["e"] == pytest.approx(e, abs=5e-4), name
+
+
+def test_importing_the_study_leaves_the_boundary_family_as_it_was():
+    """Its diagnostic treatment is registered only for the run that uses it."""
+    from riverice.boundaries import BOUNDARIES
+
+    assert study.FRICTIONLESS_BOOM not in BOUNDARIES
+    assert study.config("other_no_boom_friction")["boundary"] == study.FRICTIONLESS_BOOM

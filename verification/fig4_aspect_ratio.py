@@ -94,7 +94,11 @@ THRESHOLDS_SCALED = dict(
 PHI40 = dict(friction_angle_deg=40.0, bank_friction=f4.QUICK_OTHER["bank_friction"])
 
 
-@BOUNDARIES.register("images-frictionless-boom")
+FRICTIONLESS_BOOM = "images-frictionless-boom"
+"""Registry name of :class:`FrictionlessBoomImages`, registered only for a run that uses it
+(:func:`run_one`), so that importing the study leaves the boundary family as it was."""
+
+
 class FrictionlessBoomImages(ImageBoundary):
     """The method of images with the bank friction on the banks only, not on the boom.
 
@@ -174,7 +178,7 @@ RUNS: dict[str, tuple[str, dict]] = {
                         dict(current=0.8, **PHI40, delta_min=1e-6)),
     "other_no_boom_friction": ("other set, no friction on the boom (banks only)",
                                dict(current=0.8, **PHI40,
-                                    boundary="images-frictionless-boom")),
+                                    boundary=FRICTIONLESS_BOOM)),
 }
 """Name -> (label, overrides of the quick paper configuration)."""
 
@@ -222,6 +226,8 @@ def run_one(name: str, out: Path) -> dict:
     if path.exists():
         return json.loads(path.read_text())
     cfg = config(name)
+    if cfg.get("boundary") == FRICTIONLESS_BOOM and FRICTIONLESS_BOOM not in BOUNDARIES:
+        BOUNDARIES.register(FRICTIONLESS_BOOM)(FrictionlessBoomImages)
     c0 = time.process_time()
     r = f4.simulate_bank_jam(**cfg, progress=lambda s: print(f"[{name}] {s}", flush=True))
     rec = {k: float(r[k]) for k in KEPT}
