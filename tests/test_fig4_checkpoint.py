@@ -40,3 +40,35 @@ def test_a_checkpoint_of_other_arguments_is_refused_and_kept(tmp_path):
 def test_checkpoint_every_must_be_positive():
     with pytest.raises(ValueError, match="checkpoint_every = 0"):
         f4.simulate_bank_jam(**SMALL, max_steps=1, checkpoint_every=0)
+
+
+def test_the_full_mode_checkpoints_its_two_full_size_runs_and_resumes_them(tmp_path,
+                                                                            monkeypatch):
+    """``run(out_dir)`` (full): the paper and other sets checkpoint into ``out_dir`` and print
+    progress; run again into the same folder they continue; the mechanism check and the
+    quick mode do neither. (Small stand-ins for the configurations, 3 steps a run.)"""
+    calls = []
+    real = f4.simulate_bank_jam
+
+    def short(**kwargs):
+        calls.append(kwargs)
+        return real(**dict(kwargs, max_steps=3))
+
+    for name in ("PAPER", "OTHER", "QUICK", "QUICK_OTHER"):
+        monkeypatch.setattr(f4, name, dict(SMALL))
+    monkeypatch.setattr(f4, "simulate_bank_jam", short)
+    monkeypatch.setattr(f4, "evaluate", lambda out_dir, main, alt, mech, quick: (main, alt, mech))
+    main, alt, mech = f4.run(tmp_path, quick=False)
+    assert [c.get("checkpoint") for c in calls] == [tmp_path / "fig4_paper.pkl",
+                                                    tmp_path / "fig4_other.pkl", None]
+    assert callable(calls[0]["progress"]) and "progress" not in calls[2]
+    assert calls[0]["t_max"] == f4.FULL_T_MAX
+    assert (tmp_path / "fig4_paper.pkl").exists() and (tmp_path / "fig4_other.pkl").exists()
+    assert main["resumed_from_step"] == alt["resumed_from_step"] == 0
+    main, alt, _ = f4.run(tmp_path, quick=False)  # into the same folder: continued
+    assert main["resumed_from_step"] == alt["resumed_from_step"] == 3
+    assert main["steps"] == alt["steps"] == 6
+    calls.clear()
+    f4.run(tmp_path / "quick", quick=True)
+    assert all("checkpoint" not in c for c in calls)
+    assert not (tmp_path / "quick").exists() or not list((tmp_path / "quick").glob("*.pkl"))
