@@ -17,6 +17,9 @@ shape of the jam. It runs the case's quick geometry (150 m wide, 288 parcels of 
 * longer jams (more ice: t_io 0.35 m at V 0.8; t_io 0.3 m with the other set's V and phi);
 * the friction angle alone (phi 40 deg, tan(phi_B) = tan 40 deg), and the other set;
 * the resolution: V 0.8 with parcels of 18.75 m (8 across the channel instead of 6);
+* the dimensional thresholds: the other set and V 0.8 with every threshold scaled with
+  the current, and the other set with the stoppage speeds, the damping time or the
+  critical strain rate alone scaled;
 * the rest state's viscosity: the other set with Delta_min 1e-8 and 1e-6 1/s (the rest
   shear's viscosity P / (2 e^2 Delta_min) ten times higher and lower than the case's);
 * the boom's friction: the other set with the bank friction on the banks only
@@ -30,7 +33,7 @@ shape of the jam. It runs the case's quick geometry (150 m wide, 288 parcels of 
 
 The committed records (``docs/measured/fig4_aspect_ratio.*``) were measured on
 2026-12-17 and 18 with the stopped wall parcels held across the bank
-(``LeapfrogImplicit(hold_stopped_at_walls=True)``, the default; 74 CPU minutes for the 19
+(``LeapfrogImplicit(hold_stopped_at_walls=True)``, the default; 88 CPU minutes for the 24
 runs on a quiet machine, two of them, ``v08`` and ``v08_long``, at a load of 2). The
 records measured before that change are in the repository's history (commit 13b00ae): the
 hold moved single runs by up to 1.5 points of L2 either way and left the fall of mu_fit
@@ -48,7 +51,7 @@ again, so an interrupted study resumes::
 
     PYTHONPATH=$PWD python verification/fig4_aspect_ratio.py [--output DIR] [--only NAME ...]
 
-About 2-8 minutes of CPU time per run on a quiet machine (19 runs; 11 for Delta_min
+About 2-8 minutes of CPU time per run on a quiet machine (24 runs; 11 for Delta_min
 1e-6). The
 measured outcome is in the ``fig4_bank_friction`` case's docstring and in
 docs/verification.rst.
@@ -172,6 +175,20 @@ RUNS: dict[str, tuple[str, dict]] = {
     "other_e_rest": ("other set, ellipse through the rest state (e 1.453)",
                      dict(current=0.8, **PHI40,
                           law_options=dict(e=round(ellipse_through_rest_state(40.0), 3)))),
+    "other_thresholds_scaled": ("other set, thresholds scaled with its current (x 4/3)",
+                                dict(current=0.8, **PHI40, **THRESHOLDS_SCALED)),
+    "other_speeds_scaled": ("other set, stoppage speeds scaled with its current (x 4/3)",
+                            dict(current=0.8, **PHI40, stop_speed=scaled(5e-4),
+                                 rest_speed=scaled(5e-4),
+                                 law_options=dict(critical_speed=scaled(1e-3)))),
+    "other_damping_scaled": ("other set, zig-zag damping time scaled with its current (x 3/4)",
+                             dict(current=0.8, **PHI40,
+                                  damping_time=scaled(f4.CASE_METHOD["damping_time"], -1))),
+    "other_strain_rate_scaled": ("other set, critical strain rate scaled (x 4/3)",
+                                 dict(current=0.8, **PHI40,
+                                      law_options=dict(critical_strain_rate=scaled(1e-4)))),
+    "v08_thresholds_scaled": ("V 0.8 (t_io 0.2), thresholds scaled (x 4/3)",
+                              dict(current=0.8, **THRESHOLDS_SCALED)),
     "other_dmin_1e-8": ("other set, Delta_min 1e-8 1/s (the case's 1e-7)",
                         dict(current=0.8, **PHI40, delta_min=1e-8)),
     "other_dmin_1e-6": ("other set, Delta_min 1e-6 1/s (the case's 1e-7)",

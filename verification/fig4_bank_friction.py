@@ -221,7 +221,7 @@ eq. 48's balance needs 0.29-0.30 P), in all three sets at steps 1000-1400. Hible
 (e = 2) is the same limit in units of P for every set, and P_c/P is alike in (a), (b) and
 the other set (0.97-0.99).
 
-It is the jam's aspect ratio, not the current (verification/fig4_aspect_ratio.py, 19 runs
+It is the jam's aspect ratio, not the current (verification/fig4_aspect_ratio.py, 24 runs
 on the quick geometry with :data:`CASE_METHOD`, each to rest, measured 2026-12-17 with the
 wall normal hold; records in docs/measured/fig4_aspect_ratio.*, tables and discussion in
 docs/verification.rst). Runs posing the same problem at two currents (t_io / V equal) give
@@ -244,14 +244,19 @@ then; why, is not resolved. Not the rest state's viscosity (the other set with d
 1e-8: L2 6.0 %, mu_fit 0.23; 1e-6: 6.5 %, 0.21, its last parcels still creeping at 0.501
 mm/s at 16000 s), nor the boom's friction (banks only, the study's
 ``FrictionlessBoomImages``: L2 7.0 %, mu_fit 0.21, the banks' forming share 0.22 instead
-of 0.39). The paper-size paper set (L/B 1.84, 10 parcels across, mu_fit 0.36) does not
-follow the trend. What the fitted coefficient does follow is the ice's own shear
-strength, the yield ellipse of eq. 6 (``law_options=dict(e=...)``, diagnostics, not the
-paper's method): 0.15-0.21 at e = 2.5, 0.22-0.28 at the paper's 2, 0.33-0.35 at 1.5
-(paper set L2 4.8 %, other set 3.8 %: both within 5 %) and 0.33-0.39 on the ellipse
-through the rest state (e 1.334 and 1.453: the other set passes, 4.4 %, the paper set
-overshoots, 6.6 %). The case keeps the paper's e = 2; choosing e to pass would be
-tuning.
+of 0.39). The dimensional thresholds, chosen for the paper's 0.6 m/s, move it (measured
+2026-12-18): scaled with the current (x 4/3: delta_c, the stop, rest and critical
+speeds, Delta_min; damping time x 3/4) the other set gives L2 4.4 %, length -4.7 %,
+mu_fit 0.28, within its targets, and V 0.8 alone 4.5 % (6.6 % unscaled); one at a time,
+the speeds nothing (6.0 %), the damping time 4.9 %, delta_c 5.3 %. Not adopted (found on
+two runs; the V 0.6 run posing the scaled problem, t_io 0.15, stays at 6.1 %). The
+paper-size paper set (L/B 1.84, 10 parcels across, mu_fit 0.36) does not follow the
+trend. What the fitted coefficient does follow is the ice's own shear strength, the
+yield ellipse of eq. 6 (``law_options=dict(e=...)``, diagnostics, not the paper's
+method): 0.15-0.21 at e = 2.5, 0.22-0.28 at the paper's 2, 0.33-0.35 at 1.5 (paper set
+L2 4.8 %, other set 3.8 %: both within 5 %) and 0.33-0.39 on the ellipse through the
+rest state (e 1.334 and 1.453: the other set passes, 4.4 %, the paper set overshoots,
+6.6 %). The case keeps the paper's e = 2; choosing e to pass would be tuning.
 
 Release of a loaded parcel (``release="load"``, the law's option: a stopped
 parcel is let go when the force holding it exceeds its own drag at rest, i.e.
