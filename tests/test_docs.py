@@ -125,8 +125,10 @@ def test_fig4_study_tables_show_every_committed_record():
     assert cells[1] == f"{other['aspect_ratio']:.2f}"
     assert cells[3] == f"{100 * other['l2']:.1f} %"
     # the case's method first: every diagnostic run comes after every run without
-    order = riverice_docs._study_order(records)
-    flags = {r["name"]: riverice_docs._diagnostic(r) for r in order}
+    from verification.fig4_aspect_ratio import is_diagnostic
+
+    order = riverice_docs._study_order(records, is_diagnostic)
+    flags = {r["name"]: is_diagnostic(r["config"]) for r in order}
     assert list(flags.values()) == sorted(flags.values())
     assert flags["paper_e15"] and flags["other_dmin_1e-8"] and flags["other_no_boom_friction"]
     # its law_options and Delta_min scale the thresholds with the current: a similar problem

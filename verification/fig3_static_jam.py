@@ -162,6 +162,7 @@ from riverice.boundaries.images import ImageBoundary
 from riverice.forces import ExternalForces
 from riverice.geometry.channel import Channel
 from riverice.hydro.prescribed import UniformCurrent
+from riverice.io.atomic import atomic_write_bytes
 from riverice.kernels.gaussian import Gaussian
 from riverice.laws import LinearViscousLaw, ViscousPlasticLaw
 from riverice.simulation import Simulation, lattice_parcels
@@ -397,10 +398,7 @@ def simulate_jam_resumable(config: dict, checkpoint: str | Path | None, *,
         snapshot = sim.state.copy()
         snapshot.extra.update(cpu_time=prior_cpu + time.process_time() - cpu0,
                               wall_time=prior_wall + time.perf_counter() - wall0)
-        tmp = checkpoint.with_name(checkpoint.name + ".tmp")
-        with open(tmp, "wb") as fh:
-            pickle.dump(snapshot, fh)
-        tmp.replace(checkpoint)  # atomic: a kill mid-write keeps the previous checkpoint
+        atomic_write_bytes(checkpoint, pickle.dumps(snapshot))  # a kill keeps the previous one
 
     def observe(sim: Simulation) -> None:
         box["sim"] = sim

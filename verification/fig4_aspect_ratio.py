@@ -207,6 +207,19 @@ KEPT = (
 )
 
 
+def is_diagnostic(cfg: dict) -> bool:
+    """Whether a run's configuration changes the method, not the problem (a diagnostic).
+
+    Another yield-ellipse axis ratio ``e``, a Delta_min more than 3x off the case's 1e-7
+    1/s (the thresholds-scaled runs' 4/3 belongs to a similar problem), or another
+    boundary treatment than the case's images.
+    """
+    delta_min = cfg.get("delta_min", 1e-7)
+    return ("e" in (cfg.get("law_options") or {})
+            or abs(math.log10(delta_min / 1e-7)) > 0.5
+            or cfg.get("boundary", "images") != "images")
+
+
 def config(name: str) -> dict:
     """The full :func:`~verification.fig4_bank_friction.simulate_bank_jam` arguments."""
     return {**f4.QUICK, **f4.CASE_METHOD, **RUNS[name][1]}
@@ -278,12 +291,11 @@ def plot(records: list[dict], path: Path) -> Path:
         a = r["aspect_ratio"]
         phi = r.get("config", {}).get("friction_angle_deg", 46.0)
         fine = r.get("config", {}).get("parcel_size", 25.0) < 25.0
-        ellipse = r.get("config", {}).get("law_options", {}).get("e", 2.0)
-        delta_min = r.get("config", {}).get("delta_min", f4.CASE_METHOD.get("delta_min", 1e-7))
-        boom = r.get("config", {}).get("boundary", "images") != "images"
-        # Delta_min 10x off the case's (the thresholds-scaled run's 4/3 is not a diagnostic)
-        other_dmin = abs(math.log10(delta_min / 1e-7)) > 0.5
-        diagnostic = ellipse != 2.0 or other_dmin or boom
+        cfg = r.get("config", {})
+        ellipse = (cfg.get("law_options") or {}).get("e", 2.0)
+        delta_min = cfg.get("delta_min", 1e-7)
+        boom = cfg.get("boundary", "images") != "images"
+        diagnostic = is_diagnostic(cfg)
         if fine:
             marker = "D"
         elif ellipse != 2.0:

@@ -141,7 +141,7 @@ other set from L2 7.7 % to 6.2 % (mu_fit 0.19 to 0.23) and left the paper set an
 mechanism check where they were. The paper-size paper set with the hold (:data:`PAPER`,
 full mode, one core, 2026-12-17, in resumed pieces): at rest at t = 51570 s (14.3 h,
 9171 steps, about 8600 s CPU); L2 5.03 %, Linf 18.5 %, length +0.1 %, near the boom
--11.0 % (1.18 m against 1.33 m), best- fitting mu 0.36, drag held by the stoppage 45 %.
+-11.0 % (1.18 m against 1.33 m), best-fitting mu 0.36, drag held by the stoppage 45 %.
 Its last moving parcels were no longer wall parcels: at 8.6 h, ten critical, unstopped
 parcels inside the jam 125-290 m from the boom crept through the held jam at a
 near-constant 0.5-1.2 mm/s (the fastest slowing with a time constant of 1.7e4 s; seven
@@ -280,6 +280,7 @@ import numpy as np
 from riverice import analytic
 from riverice.boundaries import BOUNDARIES
 from riverice.constants import GRAVITY, RHO_ICE, RHO_WATER
+from riverice.io.atomic import atomic_write_bytes
 from riverice.verify.case import Case, CaseResult, Metric
 
 PAPER = dict(
@@ -487,10 +488,7 @@ def simulate_bank_jam(
                        if hasattr(treatment, name)},
             cpu=prior["cpu"] + time.process_time() - cpu0,
             wall=prior["wall"] + time.perf_counter() - wall0)
-        tmp = checkpoint.with_name(checkpoint.name + ".tmp")
-        with open(tmp, "wb") as fh:
-            pickle.dump(snap, fh)
-        tmp.replace(checkpoint)  # atomic: a kill mid-write keeps the previous checkpoint
+        atomic_write_bytes(checkpoint, pickle.dumps(snap))  # a kill keeps the previous one
 
     def watch_and_save(s) -> bool:
         done = watch(s)

@@ -601,23 +601,9 @@ def _pct(x: float, signed: bool = False) -> str:
     return f"{100 * x:+.1f} %" if signed else f"{100 * x:.1f} %"
 
 
-def _study_order(records: list[dict]) -> list[dict]:
+def _study_order(records: list[dict], is_diagnostic) -> list[dict]:
     """The runs with the case's method first, then the diagnostics, each by the jam's L/B."""
-    return sorted(records, key=lambda r: (_diagnostic(r), r["aspect_ratio"]))
-
-
-def _diagnostic(record: dict) -> bool:
-    """Whether a study run changes the method, not the problem (a diagnostic run).
-
-    Another yield-ellipse axis ratio ``e``, a Delta_min ten times off the case's 1e-7 1/s
-    (the thresholds-scaled run's 4/3 is part of a similar problem), or another boundary
-    treatment than the case's images.
-    """
-    cfg = record["config"]
-    delta_min = cfg.get("delta_min", 1e-7)
-    return ("e" in (cfg.get("law_options") or {})
-            or not 0.3e-7 < delta_min < 3e-7
-            or cfg.get("boundary", "images") != "images")
+    return sorted(records, key=lambda r: (is_diagnostic(r["config"]), r["aspect_ratio"]))
 
 
 def _list_table(title: str, header: list[str], rows: list[list[str]]) -> str:
@@ -628,13 +614,23 @@ def _list_table(title: str, header: list[str], rows: list[list[str]]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _fig4_study():
+    """The study script's module (its rule for which runs are diagnostics)."""
+    root = str(Path(__file__).resolve().parents[2])
+    if root not in sys.path:
+        sys.path.insert(0, root)
+    from verification import fig4_aspect_ratio
+
+    return fig4_aspect_ratio
+
+
 def fig4_study_tables(records: list[dict]) -> tuple[str, str]:
     """The Fig. 4 aspect-ratio study's two tables (rst), built from its records.
 
     Returns the profile table (errors against eq. 48, at rest) and the bank-share table
     (the bank friction's share of the drag while the jam forms and at the end).
     """
-    runs = _study_order(records)
+    runs = _study_order(records, _fig4_study().is_diagnostic)
 
     def rest(r: dict) -> str:
         if r["at_rest"]:
