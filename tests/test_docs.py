@@ -114,11 +114,28 @@ def test_fig4_study_tables_show_every_committed_record():
     sys.path.insert(0, str(DOCS / "_ext"))
     import riverice_docs
 
+    from verification.fig4_aspect_ratio import sweep_kind
+
     records = json.loads((DOCS / riverice_docs.FIG4_STUDY).read_text())["runs"]
-    profiles, shares = riverice_docs.fig4_study_tables(records)
-    for table in (profiles, shares):
+    profiles, shares, thresholds = riverice_docs.fig4_study_tables(records)
+    from verification.fig4_aspect_ratio import problem_key
+
+    sweep = [r for r in records if sweep_kind(r["config"]) is not None]
+    n_sweep = len(sweep)
+    assert 0 < n_sweep < len(records)
+    swept = {problem_key(r["config"]) for r in sweep}
+    n_bases = sum(sweep_kind(r["config"]) is None and problem_key(r["config"]) in swept
+                  for r in records)
+    assert n_bases >= 3  # the paper set, the other set, V 0.6 with t_io 0.15 at least
+    for table, n in ((profiles, len(records) - n_sweep), (shares, len(records) - n_sweep),
+                     (thresholds, n_sweep + n_bases)):
         rows = [line for line in table.splitlines() if line.startswith("   * - ")]
-        assert len(rows) == len(records) + 1  # the header and one row per run
+        assert len(rows) == n + 1  # the header and one row per run
+    x2 = next(r for r in records if r["name"] == "other_thresholds_x2")
+    row = thresholds[thresholds.index(f"   * - {riverice_docs.rst_text(x2['label'])}"):]
+    cells = [line[7:] for line in row.splitlines()[:9]]
+    assert cells[1:6] == ["2", "2", "2", "2", "2"]
+    assert cells[7] == f"{x2['mu_fit']:.2f}" and cells[8] == f"{100 * x2['l2']:.1f} %"
     other = next(r for r in records if r["name"] == "other")
     row = profiles[profiles.index(f"   * - {riverice_docs.rst_text(other['label'])}"):]
     cells = [line[7:] for line in row.splitlines()[:10]]
@@ -131,5 +148,7 @@ def test_fig4_study_tables_show_every_committed_record():
     flags = {r["name"]: is_diagnostic(r["config"]) for r in order}
     assert list(flags.values()) == sorted(flags.values())
     assert flags["paper_e15"] and flags["other_dmin_1e-8"] and flags["other_no_boom_friction"]
-    # its law_options and Delta_min scale the thresholds with the current: a similar problem
-    assert not flags["v08_similar_thresholds"] and not flags["other"]
+    # thresholds x 4/3 with Delta_min x 4/3: a run of the threshold sweep, not a diagnostic
+    assert not flags["other"] and not flags["v08_similar_thresholds"]
+    assert sweep_kind(next(r for r in records if r["name"] == "v08_similar_thresholds")
+                      ["config"])[0] == "all"

@@ -73,6 +73,7 @@ def test_kept_runs_are_reused_and_summarised(tmp_path, monkeypatch):
     summary = json.loads((tmp_path / "fig4_aspect_ratio.json").read_text())
     assert sorted(r["name"] for r in summary["runs"]) == ["paper", "v08"]
     assert (tmp_path / "fig4_aspect_ratio.png").stat().st_size > 10_000
+    assert (tmp_path / "fig4_thresholds.png").stat().st_size > 10_000
 
 
 def test_an_unknown_configuration_is_refused_by_name(capsys):
@@ -110,3 +111,38 @@ def test_importing_the_study_leaves_the_boundary_family_as_it_was():
 
     assert study.FRICTIONLESS_BOOM not in BOUNDARIES
     assert study.config("other_no_boom_friction")["boundary"] == study.FRICTIONLESS_BOOM
+
+
+def test_each_run_is_placed_in_its_threshold_sweep():
+    """Every threshold x f (the damping time / f), the damping alone, some thresholds, or
+    none (Delta_min alone is the rest viscosity's diagnostic, not a sweep)."""
+    assert study.sweep_kind(study.config("other")) is None
+    assert study.sweep_kind(study.config("other_dmin_1e-8")) is None
+    kind, factor = study.sweep_kind(study.config("other_thresholds_x2"))
+    assert kind == "all" and factor == pytest.approx(2.0)
+    assert study.sweep_kind(study.config("paper_thresholds_up"))[1] == pytest.approx(4 / 3,
+                                                                                  rel=1e-4)
+    assert study.sweep_kind(study.config("other_no_damping")) == ("damping", 0.0)
+    assert study.sweep_kind(study.config("other_damping_40")) == ("damping", 0.5)
+    assert study.sweep_kind(study.config("other_speeds_scaled"))[0] == "partial"
+    ratios = study.threshold_ratios(study.config("v06_short_thresholds_x0.5"))
+    assert all(r == pytest.approx(0.5) for r in ratios.values())
+
+
+def test_a_sweep_is_paired_with_its_problem_at_the_case_thresholds():
+    keys = {n: study.problem_key(study.config(n)) for n in study.RUNS}
+    assert keys["other"] == keys["other_thresholds_x3"] == keys["other_no_damping"]
+    assert keys["other"] != keys["paper"] != keys["v06_short"]
+    assert keys["other"] != keys["other_e15"]  # the ellipse is part of the problem posed
+
+    def record(name: str, mu: float) -> dict:
+        return dict(name=name, label=study.RUNS[name][0], config=study.config(name),
+                    mu_fit=mu, l2=0.05)
+
+    curves = study.threshold_curves([record("other", 0.23), record("other_thresholds_x2", 0.35),
+                                     record("other_thresholds_x0.5", 0.22),
+                                     record("other_no_damping", 0.22)])
+    label = study.RUNS["other"][0]
+    assert [(f, r["mu_fit"]) for f, r in curves[("all", label)]] == [
+        (0.5, 0.22), (1.0, 0.23), (2.0, 0.35)]
+    assert [f for f, _ in curves[("damping", label)]] == [0.0, 1.0]

@@ -16,10 +16,18 @@ shape of the jam. It runs the case's quick geometry (150 m wide, 288 parcels of 
 * the converse: the paper's current with t_io = 0.15 m (similar to V 0.8, t_io 0.2);
 * longer jams (more ice: t_io 0.35 m at V 0.8; t_io 0.3 m with the other set's V and phi);
 * the friction angle alone (phi 40 deg, tan(phi_B) = tan 40 deg), and the other set;
-* the resolution: V 0.8 with parcels of 18.75 m (8 across the channel instead of 6);
+* the resolution: V 0.8 with parcels of 18.75 m (8 across the channel instead of 6), and
+  the paper set with parcels of 18.75 and 37.5 m (4 across), at the case's thresholds,
+  with them scaled to keep delta_c l fixed and with them halved;
 * the dimensional thresholds: the other set and V 0.8 with every threshold scaled with
   the current, and the other set with the stoppage speeds, the damping time or the
   critical strain rate alone scaled;
+* the threshold sweep: the paper set, the other set and V 0.6 with t_io 0.15 m with every
+  threshold (the stop, rest and critical speeds, delta_c, Delta_min) x 0.25, 0.5, 4/3, 2, 3
+  and the damping time divided by the same factor, and with the zig-zag damping alone
+  off (the paper's method), at 40 s or at 15 s; and the V 0.8 runs (t_io 0.35 m, 18.75 m
+  parcels, the other set with t_io 0.3 m) with thresholds x 4/3 (:func:`sweep_kind`;
+  their own figure, ``fig4_thresholds.png``, and table);
 * the rest state's viscosity: the other set with Delta_min 1e-8 and 1e-6 1/s (the rest
   shear's viscosity P / (2 e^2 Delta_min) ten times higher and lower than the case's);
 * the boom's friction: the other set with the bank friction on the banks only
@@ -31,10 +39,10 @@ shape of the jam. It runs the case's quick geometry (150 m wide, 288 parcels of 
   ``K^2 + e^2 sin^2 phi = 1``, i.e. e = sqrt((2 - sin phi) / sin phi), 1.334 for phi 46
   deg and 1.453 for 40 deg (:func:`ellipse_through_rest_state`).
 
-The committed records (``docs/measured/fig4_aspect_ratio.*``) were measured on
-2026-12-17 and 18 with the stopped wall parcels held across the bank
-(``LeapfrogImplicit(hold_stopped_at_walls=True)``, the default; 88 CPU minutes for the 24
-runs on a quiet machine, two of them, ``v08`` and ``v08_long``, at a load of 2). The
+The committed records (``docs/measured/fig4_aspect_ratio.*``, ``fig4_thresholds.png``)
+were measured on 2026-12-17 and 18 with the stopped wall parcels held across the bank
+(``LeapfrogImplicit(hold_stopped_at_walls=True)``, the default; 200 CPU minutes for the 55
+runs on a quiet machine, a few of them at a load of 2-3). The
 records measured before that change are in the repository's history (commit 13b00ae): the
 hold moved single runs by up to 1.5 points of L2 either way and left the fall of mu_fit
 with L/B. The docs build its tables from the records (docs/verification.rst).
@@ -44,14 +52,16 @@ against eq. 48, the best-fitting eq. 48 coefficient mu_fit, the share of the ban
 Coulomb capacity the friction uses at rest, and the share of the water drag on the ice
 that the bank friction carries while the jam forms and at the end, against eq. 48's share
 for a jam of that L/B (:func:`~verification.fig4_bank_friction.eq48_bank_share`).
-Writes ``fig4_aspect_ratio.json`` and ``fig4_aspect_ratio.png`` (mu_fit, L2 and the bank
-share against L/B; the thickness error along the jam) into the output folder; each run
+Writes ``fig4_aspect_ratio.json``, ``fig4_aspect_ratio.png`` (mu_fit, L2 and the bank
+share against L/B; the thickness error along the jam; the runs at the case's thresholds)
+and ``fig4_thresholds.png`` (mu_fit and L2 against the threshold factor and the damping
+rate) into the output folder; each run
 is kept as it finishes (``runs/NAME.json``) and is not repeated when the script is run
 again, so an interrupted study resumes::
 
     PYTHONPATH=$PWD python verification/fig4_aspect_ratio.py [--output DIR] [--only NAME ...]
 
-About 2-8 minutes of CPU time per run on a quiet machine (24 runs; 11 for Delta_min
+About 1-8 minutes of CPU time per run on a quiet machine (55 runs; 11 for Delta_min
 1e-6). The
 measured outcome is in the ``fig4_bank_friction`` case's docstring and in
 docs/verification.rst.
@@ -93,6 +103,24 @@ THRESHOLDS_SCALED = dict(
     law_options=dict(critical_speed=scaled(1e-3), critical_strain_rate=scaled(1e-4)),
 )
 """Every dimensional threshold of the rest state scaled with the current (SI units)."""
+
+
+def thresholds_times(factor: float) -> dict:
+    """Every dimensional threshold of the rest state times ``factor`` (the damping time
+    divided by it), SI units: the stop and rest speeds (0.5 mm/s), Delta_min (1e-7 1/s),
+    the critical stoppage's speed (1 mm/s) and strain-rate difference delta_c (1e-4 1/s)."""
+    def times(value: float, power: int = 1) -> float:
+        return float(f"{value * factor**power:.5g}")
+
+    return dict(
+        stop_speed=times(5e-4), rest_speed=times(5e-4), delta_min=times(1e-7),
+        damping_time=times(f4.CASE_METHOD["damping_time"], -1),
+        law_options=dict(critical_speed=times(1e-3), critical_strain_rate=times(1e-4)),
+    )
+
+
+THRESHOLD_FACTORS = (0.25, 0.5, 2.0, 3.0)
+"""The factors of the threshold sweep (with 1 and 4/3, which other runs give)."""
 
 PHI40 = dict(friction_angle_deg=40.0, bank_friction=f4.QUICK_OTHER["bank_friction"])
 
@@ -189,6 +217,21 @@ RUNS: dict[str, tuple[str, dict]] = {
                                       law_options=dict(critical_strain_rate=scaled(1e-4)))),
     "v08_thresholds_scaled": ("V 0.8 (t_io 0.2), thresholds scaled (x 4/3)",
                               dict(current=0.8, **THRESHOLDS_SCALED)),
+    "v08_long_thresholds_scaled": ("V 0.8, t_io 0.35, thresholds scaled (x 4/3)",
+                                   dict(current=0.8, t_io=0.35, **THRESHOLDS_SCALED)),
+    "v08_fine_thresholds_scaled": ("V 0.8, parcels of 18.75 m, thresholds scaled (x 4/3)",
+                                   dict(current=0.8, parcel_size=18.75, **THRESHOLDS_SCALED)),
+    "other_long_thresholds_scaled": ("other set, t_io 0.3, thresholds scaled (x 4/3)",
+                                     dict(current=0.8, t_io=0.3, **PHI40, **THRESHOLDS_SCALED)),
+    "phi40_short": ("phi 40 deg, V 0.6, t_io 0.15 (similar to the other set)",
+                    dict(t_io=0.15, **PHI40)),
+    "v06_short_thresholds_up": ("V 0.6, t_io 0.15, the V 0.8 thresholds (x 4/3)",
+                                dict(t_io=0.15, **THRESHOLDS_SCALED)),
+    "v06_short_damping_up": ("V 0.6, t_io 0.15, zig-zag damping time x 3/4",
+                             dict(t_io=0.15,
+                                  damping_time=scaled(f4.CASE_METHOD["damping_time"], -1))),
+    "paper_thresholds_up": ("paper set with the V 0.8 thresholds (x 4/3)",
+                            dict(THRESHOLDS_SCALED)),
     "other_dmin_1e-8": ("other set, Delta_min 1e-8 1/s (the case's 1e-7)",
                         dict(current=0.8, **PHI40, delta_min=1e-8)),
     "other_dmin_1e-6": ("other set, Delta_min 1e-6 1/s (the case's 1e-7)",
@@ -198,6 +241,35 @@ RUNS: dict[str, tuple[str, dict]] = {
                                     boundary=FRICTIONLESS_BOOM)),
 }
 """Name -> (label, overrides of the quick paper configuration)."""
+
+_SWEEP_SETS = {
+    "paper": ("paper set", {}),
+    "v06_short": ("V 0.6, t_io 0.15", dict(t_io=0.15)),
+    "other": ("other set", dict(current=0.8, **PHI40)),
+}
+for _factor in THRESHOLD_FACTORS:
+    for _set, (_label, _cfg) in _SWEEP_SETS.items():
+        RUNS[f"{_set}_thresholds_x{_factor:g}"] = (
+            f"{_label}, every threshold x {_factor:g} (damping time / {_factor:g})",
+            dict(_cfg, **thresholds_times(_factor)))
+RUNS["paper_coarse"] = ("paper set, parcels of 37.5 m (4 across)", dict(parcel_size=37.5))
+RUNS["paper_coarse_thresholds_x0.667"] = (
+    "paper set, parcels of 37.5 m, every threshold x 2/3 (damping time x 3/2)",
+    dict(parcel_size=37.5, **thresholds_times(2.0 / 3.0)))
+RUNS["paper_coarse_thresholds_x0.5"] = (
+    "paper set, parcels of 37.5 m, every threshold x 0.5 (damping time x 2)",
+    dict(parcel_size=37.5, **thresholds_times(0.5)))
+RUNS["paper_fine_thresholds_x0.5"] = (
+    "paper set, parcels of 18.75 m, every threshold x 0.5 (damping time x 2)",
+    dict(parcel_size=18.75, **thresholds_times(0.5)))
+RUNS["paper_fine"] = ("paper set, parcels of 18.75 m (8 across)", dict(parcel_size=18.75))
+RUNS["paper_fine_thresholds_scaled"] = ("paper set, parcels of 18.75 m, thresholds x 4/3",
+                                        dict(parcel_size=18.75, **THRESHOLDS_SCALED))
+for _set, (_label, _cfg) in _SWEEP_SETS.items():
+    RUNS[f"{_set}_no_damping"] = (f"{_label}, no zig-zag damping (the paper's method)",
+                                  dict(_cfg, damping_time=math.inf))
+    RUNS[f"{_set}_damping_40"] = (f"{_label}, zig-zag damping time 40 s (the case's 20 s)",
+                                  dict(_cfg, damping_time=40.0))
 
 KEPT = (
     "l2", "linf", "length_error", "near_boom_error", "mu_fit", "l2_vs_fit", "max_speed",
@@ -218,6 +290,54 @@ def is_diagnostic(cfg: dict) -> bool:
     return ("e" in (cfg.get("law_options") or {})
             or abs(math.log10(delta_min / 1e-7)) > 0.5
             or cfg.get("boundary", "images") != "images")
+
+
+CASE_THRESHOLDS = dict(stop_speed=5e-4, rest_speed=5e-4, delta_min=1e-7,
+                       critical_speed=1e-3, critical_strain_rate=1e-4)
+"""The case's dimensional thresholds of the rest state (m/s and 1/s): the paper's stop
+speed and critical stoppage (speed, delta_c), the law's Delta_min and the run's rest
+criterion."""
+
+
+def threshold_ratios(cfg: dict) -> dict:
+    """Each rest-state threshold of a run over the case's, and the zig-zag damping rate
+    over the case's (``damping_rate``: 20 s / tau; 0 without damping), dimensionless."""
+    law = cfg.get("law_options") or {}
+    ratios = {k: (law.get(k, v) if k.startswith("critical") else cfg.get(k, v)) / v
+              for k, v in CASE_THRESHOLDS.items()}
+    ratios["damping_rate"] = (f4.CASE_METHOD["damping_time"]
+                              / cfg.get("damping_time", f4.CASE_METHOD["damping_time"]))
+    return ratios
+
+
+def sweep_kind(cfg: dict) -> tuple[str, float] | None:
+    """Which threshold sweep a run belongs to, with its factor; None for the case's
+    thresholds (or Delta_min alone changed: a diagnostic of the rest state's viscosity).
+
+    ``("all", f)``: every threshold x f and the damping time / f; ``("damping", r)``:
+    the damping rate alone x r (0: no damping); ``("partial", nan)``: some of them.
+    """
+    ratios = threshold_ratios(cfg)
+    changed = {k for k, r in ratios.items() if not math.isclose(r, 1.0, rel_tol=1e-3)}
+    if not changed or changed == {"delta_min"}:
+        return None
+    values = list(ratios.values())
+    if len(changed) == len(ratios) and all(math.isclose(v, values[0], rel_tol=1e-3)
+                                           for v in values):
+        return "all", values[0]
+    if changed == {"damping_rate"}:
+        return "damping", ratios["damping_rate"]
+    return "partial", math.nan
+
+
+def problem_key(cfg: dict) -> str:
+    """The problem a run poses, whatever its thresholds and damping (to pair a sweep's runs
+    with the run at the case's thresholds)."""
+    law = {k: v for k, v in (cfg.get("law_options") or {}).items()
+           if k not in CASE_THRESHOLDS}
+    rest = {k: v for k, v in cfg.items()
+            if k not in CASE_THRESHOLDS and k not in ("damping_time", "law_options")}
+    return json.dumps(dict(rest, law_options=law), sort_keys=True, default=float)
 
 
 def config(name: str) -> dict:
@@ -298,6 +418,8 @@ def plot(records: list[dict], path: Path) -> Path:
         diagnostic = is_diagnostic(cfg)
         if fine:
             marker = "D"
+        elif cfg.get("parcel_size", 25.0) > 25.0:
+            marker = "P"
         elif ellipse != 2.0:
             marker = {1.5: "^", 2.5: "X"}.get(ellipse, "v")
         elif boom:
@@ -332,7 +454,8 @@ def plot(records: list[dict], path: Path) -> Path:
     ax[3].legend(fontsize=8, loc="upper left")
     ax[0].set(xlabel="jam length / channel width, L/B", ylabel="best-fitting mu of eq. 48",
               title="Coefficient that best fits the profile at rest")
-    ax[0].legend(fontsize=7, loc="lower right")
+    ax[0].legend(fontsize=6.5, loc="upper left", ncol=2)
+    ax[0].set_ylim(top=ax[0].get_ylim()[1] + 0.2)  # room for the legend above the points
     ax[1].axhline(5.0, color="r", ls="--", lw=0.8, label="target 5 %")
     ax[1].set(xlabel="L/B", ylabel="relative L2 vs eq. 48 (%)", title="Profile error at rest")
     ax[1].legend(fontsize=8)
@@ -340,10 +463,84 @@ def plot(records: list[dict], path: Path) -> Path:
     ax[2].set(xlabel="distance from the boom / B (the head is at the right end)",
               ylabel="t / t_48 - 1 (%)", title="Width-averaged thickness error along the jam")
     fig.suptitle("Fig. 4 quick geometry (B = 150 m, 25 m parcels, CASE_METHOD), each run "
-                 "to rest; squares: phi 40 deg; diamond: 18.75 m parcels;\n"
+                 "to rest; squares: phi 40 deg; diamonds: 18.75 m parcels; plus: 37.5 m;\n"
                  "diagnostics (black: phi 46 deg, grey: 40 deg): triangles up e 1.5, crosses e "
                  "2.5, triangles down the ellipse through the rest state, triangles left/right "
                  "Delta_min 1e-8/1e-6, star no boom friction", fontsize=9)
+    return _save(fig, path, plt)
+
+
+def threshold_curves(records: list[dict]) -> dict:
+    """The sweeps' runs by problem: ``{(kind, problem label): [(factor, record), ...]}``
+    by factor, each with the problem's run at the case's thresholds (factor 1) when it
+    was run."""
+    base = {problem_key(r["config"]): r for r in records
+            if sweep_kind(r["config"]) is None and not is_diagnostic(r["config"])}
+    by_key: dict = {}
+    for r in records:
+        kind = sweep_kind(r["config"])
+        if kind is not None and kind[0] != "partial":
+            by_key.setdefault((kind[0], problem_key(r["config"])), []).append((kind[1], r))
+    curves = {}
+    for (kind, key), points in by_key.items():
+        if key in base:
+            points.append((1.0, base[key]))
+        label = base[key]["label"] if key in base else points[0][1]["label"]
+        curves[(kind, label)] = sorted(points, key=lambda p: p[0])
+    return curves
+
+
+def plot_thresholds(records: list[dict], path: Path) -> Path:
+    """mu_fit and L2 against the threshold factor (every threshold x f, the damping time /
+    f) and against the zig-zag damping rate alone."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from riverice import analytic
+
+    fig, axes = plt.subplots(2, 2, figsize=(13, 9))
+    colours = plt.get_cmap("tab10")
+    labels = sorted({label for _, label in threshold_curves(records)})
+    for (kind, label), points in sorted(threshold_curves(records).items()):
+        col = 0 if kind == "all" else 1
+        factor = np.array([p[0] for p in points])
+        style = dict(color=colours(labels.index(label) % 10), marker="o", ms=6)
+        axes[0, col].plot(factor, [p[1]["mu_fit"] for p in points], label=label, **style)
+        axes[1, col].plot(factor, [100 * p[1]["l2"] for p in points], label=label, **style)
+    for col in (0, 1):
+        for phi, ls in ((46.0, "--"), (40.0, ":")):
+            mu1, _ = analytic.pariset_hausser_coefficients(phi, 0.6)
+            axes[0, col].axhline(mu1, color="k", ls=ls, lw=0.8,
+                                 label=f"mu_1 of eq. 48, phi {phi:g} deg")
+        axes[1, col].axhline(5.0, color="r", ls="--", lw=0.8, label="target 5 %")
+        axes[0, col].set_ylabel("best-fitting mu of eq. 48")
+        axes[1, col].set_ylabel("relative L2 vs eq. 48 (%)")
+        for row in (0, 1):
+            axes[row, col].axvline(1.0, color="0.6", lw=0.6)
+    for row in (0, 1):
+        axes[row, 0].set_xscale("log")
+        axes[row, 0].set_xticks([0.25, 0.5, 2.0 / 3.0, 1.0, 4.0 / 3.0, 2.0, 3.0],
+                                ["0.25", "0.5", "2/3", "1", "4/3", "2", "3"])
+        axes[row, 0].minorticks_off()
+        axes[row, 0].set_xlabel("threshold factor f (stop, rest and critical speeds, delta_c, "
+                                "Delta_min x f; damping time / f)")
+        axes[row, 1].set_xlabel("zig-zag damping rate / the case's (20 s / tau; 0: none)")
+    axes[0, 0].set_title("Every threshold x f: fitted coefficient")
+    axes[0, 1].set_title("The damping alone: fitted coefficient")
+    axes[1, 0].set_title("Every threshold x f: profile error at rest")
+    axes[1, 1].set_title("The damping alone: profile error at rest")
+    axes[0, 0].legend(fontsize=7)
+    axes[1, 1].legend(fontsize=7)
+    fig.suptitle("Fig. 4 quick geometry (B = 150 m, 25 m parcels unless stated, CASE_METHOD), "
+                 "each run to rest: the rest state's thresholds and the zig-zag damping "
+                 "(f = 1: the case's)", fontsize=9)
+    return _save(fig, path, plt)
+
+
+def _save(fig, path: Path, plt) -> Path:
+    """Lay out, write (110 dpi) and close a study figure."""
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -372,8 +569,10 @@ def main(argv: list[str] | None = None) -> int:
     every = [json.loads(p.read_text()) for p in kept if p.stem in RUNS]
     (args.output / "fig4_aspect_ratio.json").write_text(json.dumps(
         {"units": "SI; L/B and errors dimensionless", "runs": every}, indent=1, default=float))
-    fig = plot(every, args.output / "fig4_aspect_ratio.png")
-    print(f"wrote {args.output / 'fig4_aspect_ratio.json'} and {fig}")
+    fig = plot([r for r in every if sweep_kind(r["config"]) is None],
+               args.output / "fig4_aspect_ratio.png")
+    sweep = plot_thresholds(every, args.output / "fig4_thresholds.png")
+    print(f"wrote {args.output / 'fig4_aspect_ratio.json'}, {fig} and {sweep}")
     return 0
 
 

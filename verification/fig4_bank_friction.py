@@ -221,18 +221,41 @@ eq. 48's balance needs 0.29-0.30 P), in all three sets at steps 1000-1400. Hible
 (e = 2) is the same limit in units of P for every set, and P_c/P is alike in (a), (b) and
 the other set (0.97-0.99).
 
-It is the jam's aspect ratio, not the current (verification/fig4_aspect_ratio.py, 24 runs
-on the quick geometry with :data:`CASE_METHOD`, each to rest, measured 2026-12-17 with the
-wall normal hold; records in docs/measured/fig4_aspect_ratio.*, tables and discussion in
+At the case's thresholds on 25 m parcels it looks like the jam's aspect ratio, not the
+current (verification/fig4_aspect_ratio.py, 55 runs on the quick geometry with
+:data:`CASE_METHOD`, each to rest, measured 2026-12-17 and 18 with the wall normal hold;
+records in docs/measured/fig4_aspect_ratio.*, tables and discussion in
 docs/verification.rst). Runs posing the same problem at two currents (t_io / V equal) give
 the same jam (V 0.6 m/s, t_io 0.15 m: L/B 1.98, mu_fit 0.24, L2 6.1 %; V 0.8 m/s, t_io 0.2
-m: 1.97, 0.22, 6.6 %); the one similar to the paper set matches it once the rest state's
-dimensional thresholds are scaled with the current too (L2 3.8 %, mu_fit 0.28 against the
-paper set's 3.6 %, 0.28; unscaled 4.8 %, 0.26). With the paper's ellipse the fitted
-coefficient is 0.26-0.28 for jams longer than about 2.25 channel widths and 0.22-0.24 at
-1.8-2.0 widths (8 parcels across instead of 6: 0.23, so not the resolution); the short
-jams are thicker than eq. 48 in every bin of their body. The other set misses because its
-jam is 1.79 widths long (with t_io 0.3 m, 2.43 widths: L2 5.7 %).
+m: 1.97, 0.22, 6.6 %), and the fitted coefficient is 0.26-0.28 for jams longer than about
+2.25 channel widths and 0.22-0.24 at 1.8-2.0 widths; the short jams are thicker than eq.
+48 in every bin of their body. The other set misses because its jam is 1.79 widths long
+(with t_io 0.3 m, 2.43 widths: L2 5.7 %).
+
+But that trend belongs to the stoppage's thresholds and the parcel size (measured
+2026-12-18). With every dimensional threshold of the rest state times f (the critical
+speed 1 mm/s and delta_c 1e-4 1/s of eq. 50, the stop and rest speeds 0.5 mm/s, Delta_min;
+the damping time divided by f), the fitted coefficient rises with f in every problem, with
+no plateau above f = 1: the paper set 0.24 / 0.28 / 0.31 / 0.37 / 0.42 at f = 0.5 / 1 /
+4/3 / 2 / 3 (0.22 at f = 0.25, still creeping at 16000 s). L2 is least where it crosses
+mu_1, at f = 4/3 (paper set 3.0 %, other set 4.4 %, V 0.6 with t_io 0.15 3.4 %). Below
+f = 1 it falls more slowly and the problems draw together whatever their L/B (mu_fit
+0.22-0.24 at f = 0.5, L2 5.9-6.3 %, the paper set's included; 0.20-0.22 at f = 0.25,
+L2 6.8-7.4 %), without levelling off. Higher thresholds catch the ice
+earlier, in a longer and less consolidated jam that the rest state then holds. The
+zig-zag damping alone moves it less (without damping, the paper's method: mu_fit
+0.22-0.25). One threshold at a time on the other set (x 4/3): the speeds change nothing
+(L2 6.0 %), the damping time gives 4.9 %, delta_c 5.3 %. The parcel size acts through
+the same thresholds (a velocity difference across a parcel is a strain rate of about
+dV / l): the paper set fits 0.24 / 0.28 / 0.33 on 18.75 / 25 / 37.5 m parcels (L2 6.3 /
+3.6 / 3.9 %), 0.27 and 0.31 with the thresholds scaled to keep delta_c l fixed (x 4/3
+and x 2/3), and 0.36 at the paper's size (50 m parcels), which is 11 % thin at the boom
+as the quick paper set is at f = 2. So the quick paper set's pass, and the passes with
+the thresholds scaled with the current (x 4/3 for the 0.8 m/s sets, the candidate of the
+first measurement), are where the thresholds stop the jam before it has consolidated;
+neither is adopted. The jam left to consolidate fits mu 0.20-0.24 with the paper's
+ellipse (f = 0.25-0.5), 17-33 % below mu_1, in every problem tried, still falling slowly
+as the thresholds are lowered.
 
 It is not the bank friction: while the jams form (the steps with 25-90 % of the parcels
 critical, median) the banks carry the share of the drag of an eq. 48 balance with mu =
@@ -240,23 +263,18 @@ critical, median) the banks carry the share of the drag of an eq. 48 balance wit
 48's 0.39), with no trend in L/B, and at the end less (mu 0.07-0.13: the held parcels
 take part of the drag). The short jam's thickness is built while it forms (P_c/P 0.99 at
 turning critical), so its excess is in how thick the ice gets for the force it carries
-then; why, is not resolved. Not the rest state's viscosity (the other set with delta_min
+then, and how far it consolidates before the stoppage catches it is the thresholds'
+(above). Not the rest state's viscosity (the other set with delta_min
 1e-8: L2 6.0 %, mu_fit 0.23; 1e-6: 6.5 %, 0.21, its last parcels still creeping at 0.501
 mm/s at 16000 s), nor the boom's friction (banks only, the study's
 ``FrictionlessBoomImages``: L2 7.0 %, mu_fit 0.21, the banks' forming share 0.22 instead
-of 0.39). The dimensional thresholds, chosen for the paper's 0.6 m/s, move it (measured
-2026-12-18): scaled with the current (x 4/3: delta_c, the stop, rest and critical
-speeds, Delta_min; damping time x 3/4) the other set gives L2 4.4 %, length -4.7 %,
-mu_fit 0.28, within its targets, and V 0.8 alone 4.5 % (6.6 % unscaled); one at a time,
-the speeds nothing (6.0 %), the damping time 4.9 %, delta_c 5.3 %. Not adopted (found on
-two runs; the V 0.6 run posing the scaled problem, t_io 0.15, stays at 6.1 %). The
-paper-size paper set (L/B 1.84, 10 parcels across, mu_fit 0.36) does not follow the
-trend. What the fitted coefficient does follow is the ice's own shear strength, the
-yield ellipse of eq. 6 (``law_options=dict(e=...)``, diagnostics, not the paper's
-method): 0.15-0.21 at e = 2.5, 0.22-0.28 at the paper's 2, 0.33-0.35 at 1.5 (paper set
-L2 4.8 %, other set 3.8 %: both within 5 %) and 0.33-0.39 on the ellipse through the
-rest state (e 1.334 and 1.453: the other set passes, 4.4 %, the paper set overshoots,
-6.6 %). The case keeps the paper's e = 2; choosing e to pass would be tuning.
+of 0.39). At e = 2 the fitted coefficient follows the thresholds in units of the
+parcel size (above). It also follows the ice's own shear strength, the yield ellipse of
+eq. 6 (``law_options=dict(e=...)``, diagnostics, not the paper's method): 0.15-0.21 at
+e = 2.5, 0.22-0.28 at the paper's 2, 0.33-0.35 at 1.5 (paper set L2 4.8 %, other set
+3.8 %: both within 5 %) and 0.33-0.39 on the ellipse through the rest state (e 1.334 and
+1.453: the other set passes, 4.4 %, the paper set overshoots, 6.6 %). The case keeps the
+paper's e = 2; choosing e to pass would be tuning.
 
 Release of a loaded parcel (``release="load"``, the law's option: a stopped
 parcel is let go when the force holding it exceeds its own drag at rest, i.e.
@@ -1266,21 +1284,23 @@ CASE = Case(
         "held jam at 0.5-1.2 mm/s from 8.6 h on), with L2 5.03 %, Linf 18.5 %, length "
         "+0.1 %, near the boom -11.0 %: it misses L2 by 0.03 points, Linf and the "
         "thickness near the boom. "
-        "Why the non-paper set misses (verification/fig4_aspect_ratio.py, 16 runs on the "
-        "quick geometry, to rest, with the hold): not its current but its jam's shape; "
-        "runs posing the same problem at 0.6 and 0.8 m/s (t_io / V equal) give the same "
-        "jam, and the fitted bank coefficient is 0.26-0.28 for jams of 2.25-3.1 channel "
-        "widths and 0.22-0.24 at 1.8-2.0 (also with 8 parcels across). Not a lack of bank "
-        "friction: while the jams form their banks carry the share of the drag of an eq. "
-        "48 balance with mu 0.23-0.33, with no trend in L/B (other set 0.39 of the drag "
-        "against eq. 48's 0.39), so the short jams are thicker than their load needs. The "
-        "fitted coefficient follows the ice's own shear strength, the yield ellipse's e: "
-        "with e = 1.5 instead of the paper's 2 both sets are within L2 5 % (4.8 % and "
-        "3.8 %), with 2.5 both are worse (8.6 % and 10.1 %), and the ellipse through the "
-        "rest state passes the other set but overshoots the paper set (6.6 %); the case "
-        "keeps the paper's e = 2. "
-        "The case stays an expected failure: the non-paper set and the mechanism check miss "
-        "the target"
+        "Why (the study verification/fig4_aspect_ratio.py, on the quick geometry, each run "
+        "to rest, with the hold): the fitted bank coefficient follows the stoppage's dimensional "
+        "thresholds in units of the parcel size. With every threshold x f (the critical "
+        "speed and delta_c of eq. 50, the stop and rest speeds, Delta_min; the damping "
+        "time / f) it rises with f, with no plateau above f = 1 (paper set 0.24 / 0.28 / "
+        "0.37 at f = 0.5 / 1 / 2), and at f = 0.5 every set is thick (L2 5.9-6.3 %, mu "
+        "0.22-0.24, the paper set's 6.1 % included); the paper set on 18.75 m parcels "
+        "misses too (L2 6.3 %, mu 0.24; on 37.5 m parcels 3.9 %, 0.33). So the quick paper "
+        "set's pass is where the paper's thresholds stop the jam on 25 m parcels, not an "
+        "answer that holds for smaller thresholds or parcels; thresholds x 4/3 pass the "
+        "three swept sets (L2 3.0-4.4 %), but that is the same kind of choice, and it is "
+        "not adopted. The fitted coefficient also follows the yield ellipse's e (1.5: both "
+        "sets within 5 %; 2.5: both worse); the case keeps the paper's e = 2 and "
+        "thresholds. The case stays an expected failure: the non-paper set and the "
+        "mechanism check miss the target, and the paper set's pass does not survive "
+        "smaller thresholds or parcels (the paper-size set, on 50 m parcels, fits mu 0.36 "
+        "and is 11 % thin at the boom, as the quick paper set is with thresholds x 2)"
     ),
 )
 

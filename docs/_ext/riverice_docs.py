@@ -9,7 +9,8 @@ At ``builder-inited`` it writes, under ``docs/generated/`` (not in git):
   with ``--quick --output DIR``, its ``summary.md`` and its source;
 * ``invariants.rst`` -- the table of every hypothesis ``@given`` test under
   ``tests/``, with the invariant it checks (the test's docstring) and its place;
-* ``fig4_study_profiles.rst``, ``fig4_study_bank_share.rst`` -- the tables of the
+* ``fig4_study_profiles.rst``, ``fig4_study_bank_share.rst``,
+  ``fig4_study_thresholds.rst`` -- the tables of the
   Fig. 4 aspect-ratio study, from its committed records (``docs/measured/``).
 
 A comparison script that fails or writes no figure is a build warning, hence an
@@ -624,13 +625,17 @@ def _fig4_study():
     return fig4_aspect_ratio
 
 
-def fig4_study_tables(records: list[dict]) -> tuple[str, str]:
-    """The Fig. 4 aspect-ratio study's two tables (rst), built from its records.
+def fig4_study_tables(records: list[dict]) -> tuple[str, str, str]:
+    """The Fig. 4 aspect-ratio study's three tables (rst), built from its records.
 
     Returns the profile table (errors against eq. 48, at rest) and the bank-share table
-    (the bank friction's share of the drag while the jam forms and at the end).
+    (the bank friction's share of the drag while the jam forms and at the end), both of
+    the runs at the case's thresholds, and the threshold table (the runs with other
+    rest-state thresholds or zig-zag damping, with the factors).
     """
-    runs = _study_order(records, _fig4_study().is_diagnostic)
+    study = _fig4_study()
+    sweep = [r for r in records if study.sweep_kind(r["config"]) is not None]
+    runs = _study_order([r for r in records if r not in sweep], study.is_diagnostic)
 
     def rest(r: dict) -> str:
         if r["at_rest"]:
@@ -658,15 +663,46 @@ def fig4_study_tables(records: list[dict]) -> tuple[str, str]:
           f"{r['bank_share_end']:.2f}", f"{r['mu_from_share_end']:.2f}",
           f"{r['mu_fit']:.2f}"] for r in runs],
     )
-    return profiles, shares
+
+    def factors(r: dict) -> list[str]:
+        ratios = study.threshold_ratios(r["config"])
+        speeds = ratios["critical_speed"], ratios["stop_speed"]
+        return [f"{v:.3g}" for v in (speeds[0], ratios["critical_strain_rate"], speeds[1],
+                                     ratios["delta_min"], ratios["damping_rate"])]
+
+    keys = {study.problem_key(r["config"]) for r in sweep}
+    bases = [r for r in runs if study.problem_key(r["config"]) in keys]
+
+    def order(r: dict) -> tuple:
+        kind = study.sweep_kind(r["config"])
+        return (study.problem_key(r["config"]), "all" if kind is None else kind[0],
+                study.threshold_ratios(r["config"])["damping_rate"])
+
+    ordered = sorted(sweep + bases, key=order)
+    thresholds = _list_table(
+        "The rest state's thresholds and the zig-zag damping (same geometry; with the "
+        "problem's run at the case's thresholds, factors 1; each factor over the case's: "
+        "the critical speed 1 mm/s, delta_c 1e-4 1/s, the stop and rest "
+        "speeds 0.5 mm/s, Delta_min 1e-7 1/s, the damping rate 1 / 20 s; 0: no damping)",
+        ["run", "critical speed x", "delta_c x", "stop speed x", "Delta_min x",
+         "damping rate x", "L/B at rest", "best-fitting mu", "L2 vs eq. 48", "L-inf",
+         "length", "near the boom", "at rest at", "CPU time"],
+        [[r["label"], *factors(r), f"{r['aspect_ratio']:.2f}", f"{r['mu_fit']:.2f}",
+          _pct(r["l2"]), _pct(r["linf"]), _pct(r["length_error"], True),
+          _pct(r["near_boom_error"], True), rest(r), f"{r['cpu_time']:.0f} s"]
+         for r in ordered],
+    )
+    return profiles, shares, thresholds
 
 
 def build_study_tables(docs: Path, generated: Path) -> None:
-    """Write ``generated/fig4_study_{profiles,bank_share}.rst`` from :data:`FIG4_STUDY`."""
+    """Write ``generated/fig4_study_{profiles,bank_share,thresholds}.rst`` from
+    :data:`FIG4_STUDY`."""
     records = json.loads((docs / FIG4_STUDY).read_text(encoding="utf-8"))["runs"]
-    profiles, shares = fig4_study_tables(records)
+    profiles, shares, thresholds = fig4_study_tables(records)
     _write_if_changed(generated / "fig4_study_profiles.rst", profiles)
     _write_if_changed(generated / "fig4_study_bank_share.rst", shares)
+    _write_if_changed(generated / "fig4_study_thresholds.rst", thresholds)
 
 
 def toctree(entries: list[str], empty: str) -> str:
