@@ -179,7 +179,8 @@ def simulate_jam(*, length=5000.0, width=500.0, boom_from_end=500.0, current=0.6
                  integrator="leapfrog-implicit", t_max=6 * 3600.0, rest_speed=5e-4,
                  damping_time=20.0, max_steps=None, release="never",
                  courant=0.3, min_image_depth=0.5, wall_standoff=0.0, fill_from=0.0,
-                 kernel_truncation=3.0, observers=(), initial_state=None) -> dict:
+                 kernel_truncation=3.0, observers=(), initial_state=None,
+                 law_options=None) -> dict:
     """Run the static-jam case and measure it against eq. 47 (SI units throughout).
 
     ``law``: "stoppage" (VP + eq. 50 freezing -P I), "paper-stoppage" (eq. 50 as
@@ -193,22 +194,26 @@ def simulate_jam(*, length=5000.0, width=500.0, boom_from_end=500.0, current=0.6
     :class:`~riverice.simulation.SimulationState` of an earlier run of the same
     set-up (e.g. a pickled checkpoint) to continue from instead of the initial
     lattice (a copy is used; the returned CPU and wall times, and ``history``,
-    cover only this call). Returns a dict of measured numbers and arrays.
+    cover only this call). ``law_options``: further keyword arguments of
+    :class:`~riverice.laws.ViscousPlasticLaw` for the stoppage laws (e.g. its
+    ``critical_speed`` in m/s, ``critical_strain_rate`` in 1/s and ``stop_speed`` in m/s;
+    a threshold study). Returns a dict of measured numbers and arrays.
     """
     x_boom = length - boom_from_end
     fill = x_boom if fill_length is None else fill_length
     channel = Channel.straight(length, width, booms_at=(x_boom,))
     parcels = lattice_parcels(fill_from, fill, 0.0, width, parcel_size, t_io, concentration)
     common = dict(friction_angle_deg=friction_angle_deg, max_concentration=max_concentration)
+    stopping = dict(common, delta_min=delta_min, release=release, **(law_options or {}))
+    if law_options and law not in ("stoppage", "plastic-stoppage", "paper-stoppage"):
+        raise ValueError(f"law_options = {law_options!r} apply to the stoppage laws only; "
+                         f"law = {law!r}")
     if law == "stoppage":
-        the_law = ViscousPlasticLaw(delta_min=delta_min, stoppage="isotropic", release=release,
-                                    **common)
+        the_law = ViscousPlasticLaw(stoppage="isotropic", **stopping)
     elif law == "plastic-stoppage":
-        the_law = ViscousPlasticLaw(delta_min=delta_min, stoppage="plastic", release=release,
-                                    **common)
+        the_law = ViscousPlasticLaw(stoppage="plastic", **stopping)
     elif law == "paper-stoppage":
-        the_law = ViscousPlasticLaw(delta_min=delta_min, stoppage="paper", release=release,
-                                    **common)
+        the_law = ViscousPlasticLaw(stoppage="paper", **stopping)
     elif law == "plain":
         the_law = ViscousPlasticLaw(delta_min=delta_min, stoppage="off", **common)
     elif law == "linear-viscous":

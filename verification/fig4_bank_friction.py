@@ -255,7 +255,9 @@ the thresholds scaled with the current (x 4/3 for the 0.8 m/s sets, the candidat
 first measurement), are where the thresholds stop the jam before it has consolidated;
 neither is adopted. The jam left to consolidate fits mu 0.20-0.24 with the paper's
 ellipse (f = 0.25-0.5), 17-33 % below mu_1, in every problem tried, still falling slowly
-as the thresholds are lowered.
+as the thresholds are lowered. The Fig. 3 jam, without bank friction and its rest shear,
+does not depend on them (L2 2.0-2.3 % against eq. 47 at f = 0.25-3 on 25 m parcels;
+verification/fig3_thresholds.py).
 
 It is not the bank friction: while the jams form (the steps with 25-90 % of the parcels
 critical, median) the banks carry the share of the drag of an eq. 48 balance with mu =
