@@ -57,11 +57,19 @@ def test_the_full_mode_checkpoints_its_two_full_size_runs_and_resumes_them(tmp_p
     for name in ("PAPER", "OTHER", "QUICK", "QUICK_OTHER"):
         monkeypatch.setattr(f4, name, dict(SMALL))
     monkeypatch.setattr(f4, "simulate_bank_jam", short)
-    monkeypatch.setattr(f4, "evaluate", lambda out_dir, main, alt, mech, quick: (main, alt, mech))
+    monkeypatch.setattr(f4, "evaluate",
+                        lambda out_dir, main, alt, mech, quick, threshold: (main, alt, mech))
     main, alt, mech = f4.run(tmp_path, quick=False)
     assert [c.get("checkpoint") for c in calls] == [tmp_path / "fig4_paper.pkl",
-                                                    tmp_path / "fig4_other.pkl", None]
+                                                    tmp_path / "fig4_other.pkl", None, None]
     assert callable(calls[0]["progress"]) and "progress" not in calls[2]
+    # the threshold check: the quick paper set with every rest-state threshold halved
+    check = calls[3]
+    assert check["law_options"] == dict(critical_speed=5e-4, critical_strain_rate=5e-5)
+    assert (check["stop_speed"], check["rest_speed"], check["delta_min"]) == (2.5e-4, 2.5e-4,
+                                                                              5e-8)
+    assert check["damping_time"] == 2 * f4.CASE_METHOD["damping_time"]
+    assert check["courant"] == f4.CASE_METHOD["courant"] and "lateral_stress_ratio" not in check
     assert calls[0]["t_max"] == f4.FULL_T_MAX
     assert (tmp_path / "fig4_paper.pkl").exists() and (tmp_path / "fig4_other.pkl").exists()
     assert main["resumed_from_step"] == alt["resumed_from_step"] == 0
@@ -72,3 +80,18 @@ def test_the_full_mode_checkpoints_its_two_full_size_runs_and_resumes_them(tmp_p
     f4.run(tmp_path / "quick", quick=True)
     assert all("checkpoint" not in c for c in calls)
     assert not (tmp_path / "quick").exists() or not list((tmp_path / "quick").glob("*.pkl"))
+
+
+def test_the_threshold_check_is_a_metric_with_its_figure_and_note(tmp_path):
+    """``evaluate`` turns the threshold-check run into an L2 metric against the same 5 %
+    target, a figure and a note (3 steps of a small run stand in for every run)."""
+    r = f4.simulate_bank_jam(**dict(SMALL, max_steps=3))
+    r["params"] = dict(SMALL)
+    result = f4.evaluate(tmp_path, r, r, r, quick=True, threshold=r)
+    check = [m for m in result.metrics if m.name.startswith("threshold check")]
+    assert len(check) == 1 and check[0].value == r["l2"] and check[0].tolerance == 0.05
+    assert f"x {f4.THRESHOLD_CHECK:g}" in check[0].name
+    assert (tmp_path / "fig4_threshold_check.png").stat().st_size > 10_000
+    assert any(note.startswith("threshold check: ") for note in result.notes)
+    without = f4.evaluate(tmp_path / "none", r, r, r, quick=True)
+    assert len(without.metrics) == len(result.metrics) - 1

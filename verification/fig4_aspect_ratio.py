@@ -105,18 +105,9 @@ THRESHOLDS_SCALED = dict(
 """Every dimensional threshold of the rest state scaled with the current (SI units)."""
 
 
-def thresholds_times(factor: float) -> dict:
-    """Every dimensional threshold of the rest state times ``factor`` (the damping time
-    divided by it), SI units: the stop and rest speeds (0.5 mm/s), Delta_min (1e-7 1/s),
-    the critical stoppage's speed (1 mm/s) and strain-rate difference delta_c (1e-4 1/s)."""
-    def times(value: float, power: int = 1) -> float:
-        return float(f"{value * factor**power:.5g}")
-
-    return dict(
-        stop_speed=times(5e-4), rest_speed=times(5e-4), delta_min=times(1e-7),
-        damping_time=times(f4.CASE_METHOD["damping_time"], -1),
-        law_options=dict(critical_speed=times(1e-3), critical_strain_rate=times(1e-4)),
-    )
+thresholds_times = f4.thresholds_times
+"""Every rest-state threshold times a factor, the damping time divided by it (the case's
+:func:`~verification.fig4_bank_friction.thresholds_times`)."""
 
 
 THRESHOLD_FACTORS = (0.25, 0.5, 2.0, 3.0)
@@ -292,11 +283,8 @@ def is_diagnostic(cfg: dict) -> bool:
             or cfg.get("boundary", "images") != "images")
 
 
-CASE_THRESHOLDS = dict(stop_speed=5e-4, rest_speed=5e-4, delta_min=1e-7,
-                       critical_speed=1e-3, critical_strain_rate=1e-4)
-"""The case's dimensional thresholds of the rest state (m/s and 1/s): the paper's stop
-speed and critical stoppage (speed, delta_c), the law's Delta_min and the run's rest
-criterion."""
+CASE_THRESHOLDS = f4.CASE_THRESHOLDS
+"""The case's dimensional thresholds of the rest state (m/s and 1/s)."""
 
 
 def threshold_ratios(cfg: dict) -> dict:

@@ -21,6 +21,12 @@ bank is held by static friction up to F_N tan(phi_B), not by the stoppage)
 and the stoppage ``"pariset-hausser"`` (rest state -P along the water drag,
 -K P across, K = 1 - sin(phi), with a shear resistance in that frame).
 
+Checks beside the two sets, on the quick geometry in both modes: the mechanism check
+(the rest state's lateral stress ratio K = :data:`MECHANISM_K`, against the eq. 48 form
+with mu = tan(phi_B) K) and the threshold check (the paper set with every rest-state
+threshold halved, :data:`THRESHOLD_CHECK`, against eq. 48 with the same target: the answer
+must not hang on the stoppage's numerical thresholds).
+
 Rest criterion: largest parcel speed below 0.5 mm/s (after 600 s) or
 ``t_max`` (default 6 h); the notes say which, and a metric holds the case to it.
 As stopped parcels are held at V = 0, "at rest" does not prove equilibrium:
@@ -1101,6 +1107,34 @@ MECHANISM_K = 0.15
 that the bank's Coulomb capacity, not the ice's shear strength, is the weaker limit)."""
 
 
+CASE_THRESHOLDS = dict(stop_speed=5e-4, rest_speed=5e-4, delta_min=1e-7,
+                       critical_speed=1e-3, critical_strain_rate=1e-4)
+"""The case's dimensional thresholds of the rest state (m/s and 1/s): the paper's stop
+speed 0.5 mm/s and critical stoppage (speed 1 mm/s, delta_c 1e-4 1/s, eq. 50), the law's
+Delta_min and the run's rest criterion."""
+
+
+def thresholds_times(factor: float) -> dict:
+    """:func:`simulate_bank_jam` arguments with every rest-state threshold of
+    :data:`CASE_THRESHOLDS` times ``factor`` and the zig-zag damping time of
+    :data:`CASE_METHOD` divided by it (SI units; five significant digits)."""
+    def times(value: float, power: int = 1) -> float:
+        return float(f"{value * factor**power:.5g}")
+
+    law = ("critical_speed", "critical_strain_rate")
+    return dict(
+        {k: times(v) for k, v in CASE_THRESHOLDS.items() if k not in law},
+        damping_time=times(CASE_METHOD["damping_time"], -1),
+        law_options={k: times(CASE_THRESHOLDS[k]) for k in law},
+    )
+
+
+THRESHOLD_CHECK = 0.5
+"""Factor of the threshold check: the quick paper set with every rest-state threshold
+halved (:func:`thresholds_times`). The answer must not hang on these numerical
+thresholds; the aspect-ratio study found that it does (docs/verification.rst)."""
+
+
 FULL_T_MAX = 18 * 3600.0
 """The full mode's limit for the paper set, s. With :data:`CASE_METHOD` and the stopped
 wall parcels held across the banks the paper-size jam came to rest at t = 51570 s (14.3 h,
@@ -1130,7 +1164,9 @@ def run(out_dir: Path, quick: bool = False) -> CaseResult:
     (:data:`QUICK`, :data:`QUICK_OTHER`). Every run uses :data:`CASE_METHOD`. Both modes
     add the mechanism check on the quick geometry: the rest state's lateral stress ratio
     K = :data:`MECHANISM_K` instead of 1 - sin phi, measured against the eq. 48 form
-    with ``mu = tan(phi_B) K``.
+    with ``mu = tan(phi_B) K``, and the threshold check on the quick geometry: the paper
+    set with every rest-state threshold times :data:`THRESHOLD_CHECK`
+    (:func:`thresholds_times`), against the same eq. 48 target.
     """
     out_dir = Path(out_dir)
     main_cfg = dict(QUICK if quick else dict(PAPER, t_max=FULL_T_MAX), **CASE_METHOD)
@@ -1142,14 +1178,20 @@ def run(out_dir: Path, quick: bool = False) -> CaseResult:
     mech_cfg = dict(QUICK, lateral_stress_ratio=MECHANISM_K, **CASE_METHOD)
     mech = simulate_bank_jam(**mech_cfg)
     mech["params"] = mech_cfg
-    return evaluate(out_dir, main, alt, mech, quick=quick)
+    thr_cfg = dict(QUICK, **CASE_METHOD)
+    thr_cfg.update(thresholds_times(THRESHOLD_CHECK))
+    thr = simulate_bank_jam(**thr_cfg)
+    thr["params"] = thr_cfg
+    return evaluate(out_dir, main, alt, mech, quick=quick, threshold=thr)
 
 
 def evaluate(
-    out_dir: Path, main: dict, alt: dict, mech: dict | None = None, quick: bool = False
+    out_dir: Path, main: dict, alt: dict, mech: dict | None = None, quick: bool = False,
+    threshold: dict | None = None,
 ) -> CaseResult:
-    """Figures, metrics and notes from the runs: paper set ``main``, other set ``alt``, and
-    the mechanism check ``mech`` (K = :data:`MECHANISM_K`)."""
+    """Figures, metrics and notes from the runs: paper set ``main``, other set ``alt``, the
+    mechanism check ``mech`` (K = :data:`MECHANISM_K`) and the threshold check
+    ``threshold`` (thresholds x :data:`THRESHOLD_CHECK`)."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     def label(r):
@@ -1258,6 +1300,28 @@ def evaluate(
             ),
         ]
         runs.append(("mechanism check", mech))
+    if threshold is not None:
+        tag = f"thresholds x {THRESHOLD_CHECK:g}"
+        figs.append(
+            plot_profiles(
+                out_dir / "fig4_threshold_check.png",
+                {tag: threshold},
+                f"Threshold check, every rest-state threshold x {THRESHOLD_CHECK:g} (damping "
+                f"time / {THRESHOLD_CHECK:g}): {label(threshold)}",
+            )
+        )
+        metrics.append(
+            Metric(
+                f"threshold check (quick paper set, every rest-state threshold x "
+                f"{THRESHOLD_CHECK:g}): L2 vs eq. 48",
+                threshold["l2"],
+                0.05,
+                "the answer must not hang on the stoppage's numerical thresholds (the "
+                "critical speed and delta_c of eq. 50, the stop and rest speeds, Delta_min, "
+                "the damping time): with half of them the same target",
+            )
+        )
+        runs.append(("threshold check", threshold))
     notes = [f"configuration: {'QUICK' if quick else 'PAPER'}"] + [_note(n, r) for n, r in runs]
     data = {name: {k: v for k, v in r.items() if np.isscalar(v)} for name, r in runs}
     result = CaseResult(metrics=metrics, figures=figs, notes=notes, data=data)
@@ -1281,7 +1345,10 @@ CASE = Case(
         "-6.7 %, near the boom +7.1 % (target 5 %: the jam is short and thick, 1.79 channel "
         "widths, best-fitting eq. 48 form mu = 0.23 against 0.30); mechanism check K = "
         "0.15: L2 6.5 % vs the eq. 48 form for mu = tan(phi_B) K (target 5 %; at rest at "
-        "8332 s; best fit mu 0.22). The paper-size paper set (full mode, 900 parcels) "
+        "8332 s; best fit mu 0.22); threshold check (the quick paper set with every "
+        "rest-state threshold x 0.5, the damping time x 2; measured 2026-12-18): at rest "
+        "at 10170 s, L2 6.1 %, length -6.5 %, near the boom +8.3 %, best fit mu 0.24 "
+        "(target 5 %). The paper-size paper set (full mode, 900 parcels) "
         "comes to rest at 14.3 h (about 8600 s CPU; its last parcels creep through the "
         "held jam at 0.5-1.2 mm/s from 8.6 h on), with L2 5.03 %, Linf 18.5 %, length "
         "+0.1 %, near the boom -11.0 %: it misses L2 by 0.03 points, Linf and the "
@@ -1299,10 +1366,11 @@ CASE = Case(
         "three swept sets (L2 3.0-4.4 %), but that is the same kind of choice, and it is "
         "not adopted. The fitted coefficient also follows the yield ellipse's e (1.5: both "
         "sets within 5 %; 2.5: both worse); the case keeps the paper's e = 2 and "
-        "thresholds. The case stays an expected failure: the non-paper set and the "
-        "mechanism check miss the target, and the paper set's pass does not survive "
-        "smaller thresholds or parcels (the paper-size set, on 50 m parcels, fits mu 0.36 "
-        "and is 11 % thin at the boom, as the quick paper set is with thresholds x 2)"
+        "thresholds. The case stays an expected failure: the non-paper set, the mechanism "
+        "check and the threshold check miss the target, and the paper set's pass does "
+        "not survive smaller thresholds or parcels (the paper-size set, on 50 m parcels, "
+        "fits mu 0.36 and is 11 % thin at the boom, as the quick paper set is with "
+        "thresholds x 2)"
     ),
 )
 
