@@ -298,6 +298,7 @@ from __future__ import annotations
 
 import math
 import sys
+import textwrap
 import time
 from pathlib import Path
 
@@ -1022,7 +1023,8 @@ def plot_profiles(path: Path, runs: dict, title: str) -> Path:
             label=f"eq. 48 form with the SPH bank stress (k = {ref['bank_stress_ratio']:.2f})",
         )
     ax.set(
-        xlabel="distance from jam head x_j (m)", ylabel="width-averaged thickness (m)", title=title
+        xlabel="distance from jam head x_j (m)", ylabel="width-averaged thickness (m)",
+        title="\n".join(textwrap.wrap(title, 85)),  # a long title on two lines, not clipped
     )
     ax.legend(fontsize=7)
     fig.tight_layout()
@@ -1307,7 +1309,7 @@ def evaluate(
                 out_dir / "fig4_threshold_check.png",
                 {tag: threshold},
                 f"Threshold check, every rest-state threshold x {THRESHOLD_CHECK:g} (damping "
-                f"time / {THRESHOLD_CHECK:g}): {label(threshold)}",
+                f"time x {1 / THRESHOLD_CHECK:g}): {label(threshold)}",
             )
         )
         metrics.append(
