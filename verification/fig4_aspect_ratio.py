@@ -61,8 +61,8 @@ again, so an interrupted study resumes::
 
     PYTHONPATH=$PWD python verification/fig4_aspect_ratio.py [--output DIR] [--only NAME ...]
 
-About 1-8 minutes of CPU time per run on a quiet machine (55 runs; 11 for Delta_min
-1e-6). The
+About 1-8 minutes of CPU time per run on a quiet machine (55 runs; up to 11 for
+Delta_min 1e-6 and for the 18.75 m parcels with halved thresholds). The
 measured outcome is in the ``fig4_bank_friction`` case's docstring and in
 docs/verification.rst.
 """
