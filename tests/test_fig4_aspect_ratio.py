@@ -127,6 +127,9 @@ def test_each_run_is_placed_in_its_threshold_sweep():
     assert study.sweep_kind(study.config("other_speeds_scaled"))[0] == "partial"
     ratios = study.threshold_ratios(study.config("v06_short_thresholds_x0.5"))
     assert all(r == pytest.approx(0.5) for r in ratios.values())
+    # Delta_min x 0.25 is a diagnostic alone, and part of the method's sweep with the others
+    assert study.is_diagnostic(study.config("other_dmin_1e-8"))
+    assert not study.is_diagnostic(study.config("paper_thresholds_x0.25"))
 
 
 def test_a_sweep_is_paired_with_its_problem_at_the_case_thresholds():

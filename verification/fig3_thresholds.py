@@ -35,6 +35,7 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 from verification import fig3_static_jam as f3  # noqa: E402
+from verification import fig4_bank_friction as f4  # noqa: E402
 
 FACTORS = (0.25, 0.5, 1.0, 2.0, 3.0)
 """The threshold factors f of the study (1: the case's thresholds)."""
@@ -51,15 +52,13 @@ KEPT = ("l2", "linf", "length_error", "toe_error", "at_rest", "max_speed", "sim_
 
 def config(factor: float, parcel_size: float | None = None) -> dict:
     """:func:`~verification.fig3_static_jam.simulate_jam` arguments for factor f (SI);
-    ``parcel_size`` in m (default: QUICK's 25 m)."""
-    def times(value: float, power: int = 1) -> float:
-        return float(f"{value * factor**power:.5g}")
-
+    ``parcel_size`` in m (default: QUICK's 25 m). The thresholds are the Fig. 4 case's
+    (:func:`~verification.fig4_bank_friction.thresholds_times`, the same values as Fig. 3's
+    defaults); ``simulate_jam`` takes the stop speed with the law's options."""
+    thresholds = f4.thresholds_times(factor)
+    law = dict(thresholds.pop("law_options"), stop_speed=thresholds.pop("stop_speed"))
     size = dict(parcel_size=parcel_size) if parcel_size is not None else {}
-    return dict(f3.QUICK, **size, t_max=16000.0, rest_speed=times(5e-4), delta_min=times(1e-7),
-                damping_time=times(20.0, -1),
-                law_options=dict(stop_speed=times(5e-4), critical_speed=times(1e-3),
-                                 critical_strain_rate=times(1e-4)))
+    return dict(f3.QUICK, **size, t_max=16000.0, **thresholds, law_options=law)
 
 
 def main(argv: list[str] | None = None) -> int:

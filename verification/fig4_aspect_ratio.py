@@ -95,19 +95,8 @@ def scaled(value: float, power: int = 1) -> float:
     return float(f"{value * SCALE**power:.5g}")
 
 
-THRESHOLDS_SCALED = dict(
-    stop_speed=scaled(5e-4),
-    rest_speed=scaled(5e-4),
-    delta_min=scaled(1e-7),
-    damping_time=scaled(f4.CASE_METHOD["damping_time"], -1),
-    law_options=dict(critical_speed=scaled(1e-3), critical_strain_rate=scaled(1e-4)),
-)
+THRESHOLDS_SCALED = f4.thresholds_times(SCALE)
 """Every dimensional threshold of the rest state scaled with the current (SI units)."""
-
-
-thresholds_times = f4.thresholds_times
-"""Every rest-state threshold times a factor, the damping time divided by it (the case's
-:func:`~verification.fig4_bank_friction.thresholds_times`)."""
 
 
 THRESHOLD_FACTORS = (0.25, 0.5, 2.0, 3.0)
@@ -242,17 +231,17 @@ for _factor in THRESHOLD_FACTORS:
     for _set, (_label, _cfg) in _SWEEP_SETS.items():
         RUNS[f"{_set}_thresholds_x{_factor:g}"] = (
             f"{_label}, every threshold x {_factor:g} (damping time / {_factor:g})",
-            dict(_cfg, **thresholds_times(_factor)))
+            dict(_cfg, **f4.thresholds_times(_factor)))
 RUNS["paper_coarse"] = ("paper set, parcels of 37.5 m (4 across)", dict(parcel_size=37.5))
 RUNS["paper_coarse_thresholds_x0.667"] = (
     "paper set, parcels of 37.5 m, every threshold x 2/3 (damping time x 3/2)",
-    dict(parcel_size=37.5, **thresholds_times(2.0 / 3.0)))
+    dict(parcel_size=37.5, **f4.thresholds_times(2.0 / 3.0)))
 RUNS["paper_coarse_thresholds_x0.5"] = (
     "paper set, parcels of 37.5 m, every threshold x 0.5 (damping time x 2)",
-    dict(parcel_size=37.5, **thresholds_times(0.5)))
+    dict(parcel_size=37.5, **f4.thresholds_times(0.5)))
 RUNS["paper_fine_thresholds_x0.5"] = (
     "paper set, parcels of 18.75 m, every threshold x 0.5 (damping time x 2)",
-    dict(parcel_size=18.75, **thresholds_times(0.5)))
+    dict(parcel_size=18.75, **f4.thresholds_times(0.5)))
 RUNS["paper_fine"] = ("paper set, parcels of 18.75 m (8 across)", dict(parcel_size=18.75))
 RUNS["paper_fine_thresholds_scaled"] = ("paper set, parcels of 18.75 m, thresholds x 4/3",
                                         dict(parcel_size=18.75, **THRESHOLDS_SCALED))
@@ -273,18 +262,14 @@ KEPT = (
 def is_diagnostic(cfg: dict) -> bool:
     """Whether a run's configuration changes the method, not the problem (a diagnostic).
 
-    Another yield-ellipse axis ratio ``e``, a Delta_min more than 3x off the case's 1e-7
-    1/s (the thresholds-scaled runs' 4/3 belongs to a similar problem), or another
-    boundary treatment than the case's images.
+    Another yield-ellipse axis ratio ``e``, Delta_min alone more than 3x off the case's
+    1e-7 1/s (in a threshold sweep, :func:`sweep_kind`, it moves with the others), or
+    another boundary treatment than the case's images.
     """
     delta_min = cfg.get("delta_min", 1e-7)
     return ("e" in (cfg.get("law_options") or {})
-            or abs(math.log10(delta_min / 1e-7)) > 0.5
+            or (abs(math.log10(delta_min / 1e-7)) > 0.5 and sweep_kind(cfg) is None)
             or cfg.get("boundary", "images") != "images")
-
-
-CASE_THRESHOLDS = f4.CASE_THRESHOLDS
-"""The case's dimensional thresholds of the rest state (m/s and 1/s)."""
 
 
 def threshold_ratios(cfg: dict) -> dict:
@@ -292,7 +277,7 @@ def threshold_ratios(cfg: dict) -> dict:
     over the case's (``damping_rate``: 20 s / tau; 0 without damping), dimensionless."""
     law = cfg.get("law_options") or {}
     ratios = {k: (law.get(k, v) if k.startswith("critical") else cfg.get(k, v)) / v
-              for k, v in CASE_THRESHOLDS.items()}
+              for k, v in f4.CASE_THRESHOLDS.items()}
     ratios["damping_rate"] = (f4.CASE_METHOD["damping_time"]
                               / cfg.get("damping_time", f4.CASE_METHOD["damping_time"]))
     return ratios
@@ -322,9 +307,9 @@ def problem_key(cfg: dict) -> str:
     """The problem a run poses, whatever its thresholds and damping (to pair a sweep's runs
     with the run at the case's thresholds)."""
     law = {k: v for k, v in (cfg.get("law_options") or {}).items()
-           if k not in CASE_THRESHOLDS}
+           if k not in f4.CASE_THRESHOLDS}
     rest = {k: v for k, v in cfg.items()
-            if k not in CASE_THRESHOLDS and k not in ("damping_time", "law_options")}
+            if k not in f4.CASE_THRESHOLDS and k not in ("damping_time", "law_options")}
     return json.dumps(dict(rest, law_options=law), sort_keys=True, default=float)
 
 

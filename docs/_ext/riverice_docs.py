@@ -666,9 +666,8 @@ def fig4_study_tables(records: list[dict]) -> tuple[str, str, str]:
 
     def factors(r: dict) -> list[str]:
         ratios = study.threshold_ratios(r["config"])
-        speeds = ratios["critical_speed"], ratios["stop_speed"]
-        return [f"{v:.3g}" for v in (speeds[0], ratios["critical_strain_rate"], speeds[1],
-                                     ratios["delta_min"], ratios["damping_rate"])]
+        return [f"{ratios[k]:.3g}" for k in ("critical_speed", "critical_strain_rate",
+                                             "stop_speed", "delta_min", "damping_rate")]
 
     keys = {study.problem_key(r["config"]) for r in sweep}
     bases = [r for r in runs if study.problem_key(r["config"]) in keys]
