@@ -48,7 +48,7 @@ def test_renumbered_mesh_is_the_same_mesh_and_rcm_restores_a_banded_numbering():
     np.testing.assert_array_equal(order, perm)
     assert shuffled.bandwidth() > 10 * mesh.bandwidth()
     rcm, order2 = shuffled.renumbered()
-    assert rcm.bandwidth() <= 3 * mesh.bandwidth()  # measured: 21 (random: hundreds)
+    assert rcm.bandwidth() <= 2 * mesh.bandwidth()  # measured: 12 (random: hundreds)
     for new, old_index in ((shuffled, perm), (rcm, perm[order2])):
         np.testing.assert_array_equal(new.nodes, mesh.nodes[old_index])
         np.testing.assert_array_equal(new.bed, mesh.bed[old_index])

@@ -261,9 +261,10 @@ class TriangleMesh:
         ----------
         order : array_like of int (n,), optional
             Node k of the new mesh is node ``order[k]`` of this one (a permutation).
-            Default: the reverse Cuthill-McKee order of the node adjacency
-            (``scipy.sparse.csgraph.reverse_cuthill_mckee``), which makes the numbering
-            banded; worth it for a mesh read from a file in an arbitrary order.
+            Default: the reverse Cuthill-McKee order of the node adjacency from a
+            pseudo-peripheral node (:func:`riverice.hydro.ordering.reverse_cuthill_mckee`),
+            which makes the numbering banded; worth it for a mesh read from a file in an
+            arbitrary order.
 
         Returns
         -------
@@ -280,13 +281,14 @@ class TriangleMesh:
         n = self.n_nodes
         if order is None:
             import scipy.sparse as sp
-            from scipy.sparse.csgraph import reverse_cuthill_mckee
+
+            from riverice.hydro.ordering import reverse_cuthill_mckee
 
             t = self.triangles
             rows = np.repeat(t, 3, axis=1).ravel()
             cols = np.tile(t, (1, 3)).ravel()
             adjacency = sp.csr_matrix((np.ones(rows.size), (rows, cols)), shape=(n, n))
-            order = reverse_cuthill_mckee(adjacency, symmetric_mode=True)
+            order = reverse_cuthill_mckee(adjacency)
         order = np.asarray(order)
         if order.shape != (n,) or not np.array_equal(np.sort(order), np.arange(n)):
             raise ValueError(f"order must be a permutation of range({n}); got shape {order.shape}")
