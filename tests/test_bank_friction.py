@@ -464,7 +464,10 @@ def test_fixed_particles_carry_the_current_stress_and_the_implicit_step_knows_it
     np.testing.assert_allclose(problem.internal_acceleration, a0, rtol=1e-10,
                                atol=1e-12 * np.abs(a0).max())
     assert np.abs(p.sxy).max() > 0  # this step's stress differs from the zeros before it
-    # and the implicit linearisation is its derivative
+    # and the implicit linearisation is its derivative (of every parcel: the held ones,
+    # which the step leaves out of its system, are let free here)
+    assert problem.held.any()
+    problem.held = np.zeros(n, dtype=bool)
     parts = integ.linear_parts(problem)
     dv = rng.normal(0, 1e-6, (n, 2))
     change = accel(p.velocity + dv) - a0

@@ -15,11 +15,13 @@ from riverice.geometry.channel import Channel
 from riverice.hydro.prescribed import UniformCurrent
 from riverice.integrators import LeapfrogImplicit, LeapfrogRK4
 from riverice.integrators import implicit as implicit_module
+from riverice.integrators.implicit import rest_shear_jacobian
 from riverice.integrators.jacobian import (
     JacobianWorkspace,
     compiled_jacobian,
     compiled_jacobian_times,
     reference_jacobian,
+    rest_shear_coefficients,
 )
 from riverice.integrators.viscosity import law_viscosities
 from riverice.laws import ElasticViscousPlasticLaw, LinearViscousLaw, ViscousPlasticLaw
@@ -147,6 +149,49 @@ def test_held_parcels_are_left_out_and_the_product_needs_no_matrix():
     product = compiled_jacobian_times(problem, zeta, eta, vel)
     expected = full.matrix @ np.concatenate([vel[:, 0], vel[:, 1]])
     np.testing.assert_allclose(product, expected, rtol=0, atol=1e-12 * np.abs(expected).max())
+
+
+@pytest.mark.parametrize("seed, copying", [(20, 0), (21, 6)])
+def test_compiled_rest_shear_equals_the_sparse_products(seed, copying):
+    """The rest state's frame shear in the compiled pass is the sparse-product term.
+
+    Random frame directions and rest viscosities on some parcels (zero on the
+    rest), oblique images, fixed particles with and without a copied stress;
+    the matrix with and without the held parcels' rows and columns, and the
+    matrix-free product.
+    """
+    problem = random_problem(seed, copying_ghosts=copying)
+    n = problem.parcels.n
+    rng = np.random.default_rng(seed)
+    zeta, eta = viscosities(problem)
+    eta_c = np.where(rng.random(n) < 0.6, rng.uniform(1e8, 1e9, n), 0.0)
+    angle = rng.uniform(0.0, np.pi, n)
+    rest = (eta_c, np.cos(angle), np.sin(angle))
+    ref = (reference_jacobian(problem, zeta, eta).matrix
+           + rest_shear_jacobian(problem, *rest)).tocsr()
+    coefficients = rest_shear_coefficients(problem, *rest)
+    new = compiled_jacobian(problem, zeta, eta, rest=coefficients)
+    scale = abs(ref).max()
+    assert abs(new.matrix - ref).max() <= 1e-12 * scale
+    # the rest shear matters: without it the matrix differs
+    assert abs(compiled_jacobian(problem, zeta, eta).matrix - ref).max() > 1e-3 * scale
+    held = problem.held
+    part = compiled_jacobian(problem, zeta, eta, skip=held, rest=coefficients)
+    free = np.flatnonzero(~np.concatenate([held, held]))
+    np.testing.assert_allclose(part.matrix.toarray()[np.ix_(free, free)],
+                               ref.toarray()[np.ix_(free, free)], rtol=0, atol=1e-12 * scale)
+    vel = rng.normal(0.0, 0.1, (n, 2))
+    product = compiled_jacobian_times(problem, zeta, eta, vel, rest=coefficients)
+    expected = ref @ np.concatenate([vel[:, 0], vel[:, 1]])
+    np.testing.assert_allclose(product, expected, rtol=0, atol=1e-12 * np.abs(expected).max())
+
+
+def test_rest_coefficients_of_the_wrong_shape_are_refused():
+    problem = random_problem(22)
+    zeta, eta = viscosities(problem)
+    n = problem.parcels.n
+    with pytest.raises(ValueError, match=r"rest coefficients must have shapes"):
+        compiled_jacobian(problem, zeta, eta, rest=(np.zeros((n, 3)), np.zeros((n - 1, 4))))
 
 
 def test_a_reused_workspace_gives_the_same_matrix():

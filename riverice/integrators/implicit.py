@@ -77,6 +77,7 @@ from riverice.integrators.jacobian import (  # noqa: F401  (internal_jacobian: f
     gradient_operators,
     internal_jacobian,
     reference_jacobian,
+    rest_shear_coefficients,
     stress_extension,
 )
 from riverice.integrators.viscosity import law_viscosities
@@ -396,25 +397,23 @@ class LeapfrogImplicit(Integrator):
             rest = None
         if compiled:
             # held parcels' rows and columns are dropped from the system: not assembled;
-            # (A + Z) u0 over all rows without the matrix (same numbers to round-off)
-            # (with a rest-state shear the system is built by sparse algebra from the
-            # whole matrix: nothing is dropped)
-            held = (problem.held if problem.held.size and problem.held.any()
-                    and rest is None else None)
+            # (A + Z) u0 over all rows without the matrix (same numbers to round-off);
+            # the frame shear of a rest state (stoppage "pariset-hausser") in the same pass
+            held = problem.held if problem.held.size and problem.held.any() else None
+            coefficients = None if rest is None else rest_shear_coefficients(problem, *rest)
             if self._jacobian_workspace is None:
                 self._jacobian_workspace = JacobianWorkspace()
             jac = compiled_jacobian(problem, zeta, eta, skip=held,
-                                    workspace=self._jacobian_workspace)
-            a_u0 = compiled_jacobian_times(problem, zeta, eta, p.velocity)
+                                    workspace=self._jacobian_workspace, rest=coefficients)
+            a_u0 = compiled_jacobian_times(problem, zeta, eta, p.velocity, rest=coefficients)
         else:
             jac = reference_jacobian(problem, zeta, eta)
             a_u0 = jac.matrix @ u0
-        if rest is not None:
-            # the frame shear of a rest state (stoppage "pariset-hausser"), by sparse
-            # products; the sum has its own pattern, so the system is built by sparse algebra
-            r_mat = rest_shear_jacobian(problem, *rest)
-            jac = VelocityJacobian((jac.matrix + r_mat).tocsr())
-            a_u0 = a_u0 + r_mat @ u0
+            if rest is not None:
+                # the frame shear of a rest state, by sparse products (the reference)
+                r_mat = rest_shear_jacobian(problem, *rest)
+                jac = VelocityJacobian((jac.matrix + r_mat).tocsr())
+                a_u0 = a_u0 + r_mat @ u0
         parts = LinearParts(jac, u0, a_u0, self)
         problem._implicit_parts = parts
         return parts

@@ -242,9 +242,48 @@ class JacobianWorkspace:
         self.values = np.zeros((0, 4))
 
 
+def rest_shear_coefficients(problem: StepProblem, eta_c: np.ndarray, cos: np.ndarray,
+                            sin: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The frame shear of a law's rest state as the compiled kernels take it.
+
+    The stress ``eta_c g (d n^T + n d^T)`` of
+    :meth:`~riverice.laws.ViscousPlasticLaw.rest_shear` (d = (cos, sin), n
+    normal to d), with
+    ``g = 2 eps_dn = -2cs du/dx + (c^2 - s^2)(du/dy + dv/dx) + 2cs dv/dy``,
+    times ``N t``: ``(Q_xx, Q_yy, Q_xy) = a g`` and ``g = b . (du/dx, du/dy,
+    dv/dx, dv/dy)``. The same term as :func:`riverice.integrators.implicit.
+    rest_shear_jacobian` builds by sparse products.
+
+    Parameters
+    ----------
+    problem : StepProblem
+        The step (N and t of the parcels).
+    eta_c : ndarray, shape (n,)
+        Shear viscosity of the rest state, Pa s (zero: none).
+    cos, sin : ndarray, shape (n,)
+        The frame direction d.
+
+    Returns
+    -------
+    a : ndarray, shape (n, 3)
+        ``N t eta_c (-2cs, 2cs, c^2 - s^2)``, Pa s m.
+    b : ndarray, shape (n, 4)
+        ``(-2cs, c^2 - s^2, c^2 - s^2, 2cs)``, dimensionless.
+    """
+    n = problem.geometry.n_real
+    c, s = np.asarray(cos, dtype=np.float64), np.asarray(sin, dtype=np.float64)
+    w = (problem.concentration_all[:n] * problem.thickness_all[:n]
+         * np.asarray(eta_c, dtype=np.float64))
+    cs2, cc_ss = 2.0 * c * s, c * c - s * s
+    a = np.column_stack([-w * cs2, w * cs2, w * cc_ss])
+    b = np.column_stack([-cs2, cc_ss, cc_ss, cs2])
+    return a, b
+
+
 def compiled_jacobian(problem: StepProblem, zeta: np.ndarray, eta: np.ndarray,
                       skip: np.ndarray | None = None,
-                      workspace: JacobianWorkspace | None = None) -> VelocityJacobian:
+                      workspace: JacobianWorkspace | None = None,
+                      rest: tuple[np.ndarray, np.ndarray] | None = None) -> VelocityJacobian:
     """``A + Z`` assembled from the pair list by the compiled kernels (one pass per stage).
 
     Parameters
@@ -258,6 +297,9 @@ def compiled_jacobian(problem: StepProblem, zeta: np.ndarray, eta: np.ndarray,
         implicit step); default none.
     workspace : JacobianWorkspace, optional
         Scratch buffers to reuse (default: fresh ones).
+    rest : tuple of ndarray, optional
+        :func:`rest_shear_coefficients`: the frame shear of a rest state,
+        included in the stress (default none).
 
     Returns
     -------
@@ -272,7 +314,7 @@ def compiled_jacobian(problem: StepProblem, zeta: np.ndarray, eta: np.ndarray,
         raise ValueError(f"skip must have shape ({n},), got {skip_mask.shape}")
     work = workspace if workspace is not None else JacobianWorkspace()
     indptr, indices, data, diagonal, work.columns, work.values = kernel.jacobian_csr(
-        *_kernel_arguments(problem, zeta, eta), skip_mask, work.columns, work.values)
+        *_kernel_arguments(problem, zeta, eta, rest), skip_mask, work.columns, work.values)
     matrix = csr_from_arrays(data, indices, indptr, 2 * n)
     return VelocityJacobian(matrix, diagonal, skip_mask if skip_mask.any() else None)
 
@@ -301,7 +343,8 @@ def csr_from_arrays(data: np.ndarray, indices: np.ndarray, indptr: np.ndarray,
 
 
 def compiled_jacobian_times(problem: StepProblem, zeta: np.ndarray, eta: np.ndarray,
-                            velocity: np.ndarray) -> np.ndarray:
+                            velocity: np.ndarray,
+                            rest: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
     """``(A + Z) [u; v]`` without forming the matrix (compiled, O(pairs)), m/s^2.
 
     Parameters
@@ -312,6 +355,8 @@ def compiled_jacobian_times(problem: StepProblem, zeta: np.ndarray, eta: np.ndar
         Bulk and shear viscosities of eq. 5, Pa s.
     velocity : ndarray, shape (n, 2)
         (u, v) of the real parcels, m/s.
+    rest : tuple of ndarray, optional
+        :func:`rest_shear_coefficients` (default none).
 
     Returns
     -------
@@ -321,13 +366,14 @@ def compiled_jacobian_times(problem: StepProblem, zeta: np.ndarray, eta: np.ndar
     from riverice.sph import _compiled_jacobian as kernel
 
     vel = np.asarray(velocity, dtype=np.float64)
-    ax, ay = kernel.jacobian_times(*_kernel_arguments(problem, zeta, eta),
+    ax, ay = kernel.jacobian_times(*_kernel_arguments(problem, zeta, eta, rest),
                                    np.ascontiguousarray(vel[:, 0]),
                                    np.ascontiguousarray(vel[:, 1]))
     return np.concatenate([ax, ay])
 
 
-def _kernel_arguments(problem: StepProblem, zeta: np.ndarray, eta: np.ndarray) -> tuple:
+def _kernel_arguments(problem: StepProblem, zeta: np.ndarray, eta: np.ndarray,
+                      rest: tuple[np.ndarray, np.ndarray] | None = None) -> tuple:
     g = problem.geometry
     n = g.n_real
     nt_ = problem.concentration_all[:n] * problem.thickness_all[:n]
@@ -338,10 +384,18 @@ def _kernel_arguments(problem: StepProblem, zeta: np.ndarray, eta: np.ndarray) -
     s_src, s_refl = problem.ghost_stress_map()
     s_refl = np.ascontiguousarray(s_refl, dtype=np.float64).reshape(-1, 2, 2)
     s_src = np.ascontiguousarray(s_src, dtype=np.int64)
+    if rest is None:  # no rows: the kernels add no rest-state shear
+        rest_a, rest_b = np.zeros((0, 3)), np.zeros((0, 4))
+    else:
+        rest_a, rest_b = (np.ascontiguousarray(a, dtype=np.float64) for a in rest)
+        if rest_a.shape != (n, 3) or rest_b.shape != (n, 4):
+            raise ValueError(f"rest coefficients must have shapes ({n}, 3) and ({n}, 4), got "
+                             f"{rest_a.shape} and {rest_b.shape}")
     return (np.asarray(g.i, dtype=np.int64), np.asarray(g.j, dtype=np.int64), g.gx, g.gy, g.w,
             np.asarray(problem.mass_all, dtype=np.float64),
             np.asarray(problem.density_all, dtype=np.float64), n, src, refl, s_src, s_refl,
-            nt_ * (zeta + eta), nt_ * (zeta - eta), nt_ * eta, float(problem.damping_rate))
+            nt_ * (zeta + eta), nt_ * (zeta - eta), nt_ * eta, rest_a, rest_b,
+            float(problem.damping_rate))
 
 
 def velocity_jacobian(problem: StepProblem, zeta: np.ndarray, eta: np.ndarray

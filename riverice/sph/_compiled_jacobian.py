@@ -90,7 +90,7 @@ def _source_map(r, n, src, refl):
 
 @njit(cache=True)
 def stress_blocks(offsets, neighbour, grad_x, grad_y, mass, density, n, src, refl,
-                  c_bulk_plus, c_bulk_minus, c_shear, skip):
+                  c_bulk_plus, c_bulk_minus, c_shear, rest_a, rest_b, skip):
     """``Q = sigma N t`` of each real parcel as blocks over the real velocities (eq. 5, eqs. 25-28).
 
     With ``(du/dx)_q = sum_r (m_r / M_q) dW_qr/dx_q (u_r - u_q)`` (eq. 25,
@@ -103,7 +103,10 @@ def stress_blocks(offsets, neighbour, grad_x, grad_y, mass, density, n, src, ref
         Q_xy = c_shear (du/dy + dv/dx)
 
     (``c_bulk_plus = N t (zeta + eta)``, ``c_bulk_minus = N t (zeta - eta)``,
-    ``c_shear = N t eta``, Pa s m). Returns ``(block_offsets, block_count,
+    ``c_shear = N t eta``, Pa s m), plus, when ``rest_a`` has n rows, the rank-one
+    frame shear of a rest state, ``(Q_xx, Q_yy, Q_xy) += rest_a[q] g`` with
+    ``g = rest_b[q] . (du/dx, du/dy, dv/dx, dv/dy)`` (:func:`rest_shear_coefficients`;
+    zero rows for parcels without it). Returns ``(block_offsets, block_count,
     block_column, block_value)``: the blocks of parcel q are rows
     ``block_offsets[q] .. block_offsets[q] + block_count[q]``; ``block_value``
     has shape (n_blocks, 6), the derivatives of (Q_xx, Q_yy, Q_xy) with
@@ -160,6 +163,7 @@ def stress_blocks(offsets, neighbour, grad_x, grad_y, mass, density, n, src, ref
         for b in range(base, base + used):
             slot[block_column[b]] = -1
     block_value = np.zeros((total, 6))
+    with_rest = rest_a.shape[0] == n
     for q in range(n):
         cp = c_bulk_plus[q]
         cm = c_bulk_minus[q]
@@ -174,6 +178,12 @@ def stress_blocks(offsets, neighbour, grad_x, grad_y, mass, density, n, src, ref
                 block_value[b, side] = cp * dudx + cm * dvdy
                 block_value[b, 2 + side] = cm * dudx + cp * dvdy
                 block_value[b, 4 + side] = cs * (dudy + dvdx)
+                if with_rest:
+                    g = (rest_b[q, 0] * dudx + rest_b[q, 1] * dudy + rest_b[q, 2] * dvdx
+                         + rest_b[q, 3] * dvdy)
+                    block_value[b, side] += rest_a[q, 0] * g
+                    block_value[b, 2 + side] += rest_a[q, 1] * g
+                    block_value[b, 4 + side] += rest_a[q, 2] * g
     return block_offsets, block_count, block_column, block_value
 
 
@@ -238,7 +248,8 @@ def _row_weights(k, offsets, neighbour, grad_x, grad_y, mass, density, n, src, r
 
 @njit(cache=True)
 def jacobian_csr(i, j, gx, gy, w, mass, density, n, src, refl, stress_src, stress_refl,
-                 c_bulk_plus, c_bulk_minus, c_shear, damping_rate, skip, out_col, out_val):
+                 c_bulk_plus, c_bulk_minus, c_shear, rest_a, rest_b, damping_rate, skip,
+                 out_col, out_val):
     """CSR arrays of the (2n, 2n) Jacobian of the internal acceleration plus the zig-zag damping.
 
     See the module docstring. ``src, refl`` map the ghosts' velocities
@@ -263,7 +274,7 @@ def jacobian_csr(i, j, gx, gy, w, mass, density, n, src, refl, stress_src, stres
     offsets, neighbour, grad_x, grad_y, weight_w = real_adjacency(i, j, gx, gy, w, n)
     b_off, b_cnt, b_col, b_val = stress_blocks(
         offsets, neighbour, grad_x, grad_y, mass, density, n, src, refl,
-        c_bulk_plus, c_bulk_minus, c_shear, skip)
+        c_bulk_plus, c_bulk_minus, c_shear, rest_a, rest_b, skip)
     max_degree = 0
     for k in range(n):
         max_degree = max(max_degree, offsets[k + 1] - offsets[k])
@@ -386,12 +397,13 @@ def jacobian_csr(i, j, gx, gy, w, mass, density, n, src, refl, stress_src, stres
 
 @njit(cache=True)
 def jacobian_times(i, j, gx, gy, w, mass, density, n, src, refl, stress_src, stress_refl,
-                   c_bulk_plus, c_bulk_minus, c_shear, damping_rate, u, v):
+                   c_bulk_plus, c_bulk_minus, c_shear, rest_a, rest_b, damping_rate, u, v):
     """``(A + Z) [u; v]`` without the matrix: the chain of eqs. 25-28, 5, 20-21 at (u, v).
 
     The same linear map as :func:`jacobian_csr` (ghosts ``v* = R v`` by
-    ``src, refl``, ``Q* = R Q R`` by ``stress_src, stress_refl``; zig-zag
-    damping), evaluated in O(pairs) passes.
+    ``src, refl``, ``Q* = R Q R`` by ``stress_src, stress_refl``; the rest
+    state's frame shear by ``rest_a, rest_b``; zig-zag damping), evaluated in
+    O(pairs) passes.
     Returns ``(a_x, a_y)`` of the real parcels, m/s^2.
     """
     nt = mass.shape[0]
@@ -427,6 +439,7 @@ def jacobian_times(i, j, gx, gy, w, mass, density, n, src, refl, stress_src, str
     qxx = np.zeros(nt)
     qyy = np.zeros(nt)
     qxy = np.zeros(nt)
+    with_rest = rest_a.shape[0] == n
     for k in range(n):
         inv = 1.0 / density[k]
         ex = dudx[k] * inv
@@ -434,6 +447,12 @@ def jacobian_times(i, j, gx, gy, w, mass, density, n, src, refl, stress_src, str
         qxx[k] = c_bulk_plus[k] * ex + c_bulk_minus[k] * ey
         qyy[k] = c_bulk_minus[k] * ex + c_bulk_plus[k] * ey
         qxy[k] = c_shear[k] * (dudy[k] + dvdx[k]) * inv
+        if with_rest:
+            g = (rest_b[k, 0] * ex + rest_b[k, 1] * dudy[k] * inv + rest_b[k, 2] * dvdx[k] * inv
+                 + rest_b[k, 3] * ey)
+            qxx[k] += rest_a[k, 0] * g
+            qyy[k] += rest_a[k, 1] * g
+            qxy[k] += rest_a[k, 2] * g
     for g in range(nt - n):
         s = stress_src[g]
         ra = stress_refl[g, 0, 0]
