@@ -16,10 +16,14 @@ import math
 import numpy as np
 import pytest
 import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from riverice.boundaries.images import ImageBoundary
 from riverice.geometry.channel import Boom, Channel
 from riverice.hydro.prescribed import UniformCurrent
+from riverice.integrators import implicit as implicit_module
 from riverice.integrators.implicit import (
     divergence_operators,
     extension_operators,
@@ -36,6 +40,20 @@ from riverice.simulation import Simulation, lattice_parcels
 # --- stick-slip ----------------------------------------------------------------------
 
 
+@pytest.fixture(params=["bordered", "schur"])
+def both_solves(request, monkeypatch):
+    """Run a test with the bordered solves and again through the Schur complement."""
+    if request.param == "schur":
+        bordered = implicit_module.solve_stick_slip
+
+        def via_schur(system, *args, **kwargs):
+            kwargs.setdefault("factor", spla.splu(sp.csc_matrix(system)))
+            return bordered(system, *args, **kwargs)
+
+        monkeypatch.setitem(globals(), "solve_stick_slip", via_schur)
+    return request.param
+
+
 def _one_parcel(v0, a, dt, mass, capacity, tangent=(1.0, 0.0)):
     """One free parcel, no coupling: (I/dt) v = v0/dt + a + friction/m."""
     system = sp.identity(2, format="csc") / dt
@@ -46,6 +64,7 @@ def _one_parcel(v0, a, dt, mass, capacity, tangent=(1.0, 0.0)):
     return v, f
 
 
+@pytest.mark.usefixtures("both_solves")
 def test_static_friction_holds_a_parcel_up_to_its_capacity():
     dt, m = 2.0, 10.0
     v, f = _one_parcel((0, 0), (0.3, 0.1), dt, m, capacity=5.0)  # needs 3 N < 5 N
@@ -55,6 +74,7 @@ def test_static_friction_holds_a_parcel_up_to_its_capacity():
     assert f[0, 1] == 0.0
 
 
+@pytest.mark.usefixtures("both_solves")
 def test_friction_beyond_capacity_slides_with_the_coulomb_force():
     dt, m = 2.0, 10.0
     v, f = _one_parcel((0, 0), (-0.8, 0), dt, m, capacity=5.0)  # needs 8 N > 5 N
@@ -62,6 +82,7 @@ def test_friction_beyond_capacity_slides_with_the_coulomb_force():
     assert v[0] == pytest.approx(dt * (-0.8 + 0.5))
 
 
+@pytest.mark.usefixtures("both_solves")
 def test_friction_stops_a_sliding_parcel_but_never_reverses_it():
     dt, m = 1.0, 10.0
     # capacity large enough to stop it within the step: it stops, and no more
@@ -73,6 +94,7 @@ def test_friction_stops_a_sliding_parcel_but_never_reverses_it():
     assert v[0] == pytest.approx(0.2 - 0.05)
 
 
+@pytest.mark.usefixtures("both_solves")
 def test_friction_acts_along_an_oblique_wall_tangent():
     t = np.array([math.cos(0.4), math.sin(0.4)])
     v, f = _one_parcel((0, 0), 0.2 * t + 0.05 * np.array([-t[1], t[0]]), 1.0, 1.0, 1.0, t)
@@ -80,6 +102,7 @@ def test_friction_acts_along_an_oblique_wall_tangent():
     assert np.allclose(f[0], -0.2 * t)
 
 
+@pytest.mark.usefixtures("both_solves")
 def test_stick_slip_with_coupled_parcels_carries_the_load_of_the_chain():
     # parcel 0 touches the wall; parcel 1 is tied to it by a stiff viscous coupling and
     # pushed along the wall: the wall must take the whole load up to its capacity
@@ -112,6 +135,7 @@ def _held_normal(v0, a, dt, mass, capacity, tangent, hold):
                             hold_normal=np.array([hold]))
 
 
+@pytest.mark.usefixtures("both_solves")
 @pytest.mark.parametrize("angle", [0.0, 0.4, 2.5])
 def test_a_stopped_parcel_whose_contact_sticks_is_held_normal_to_the_wall(angle):
     t = np.array([math.cos(angle), math.sin(angle)])
@@ -124,6 +148,7 @@ def test_a_stopped_parcel_whose_contact_sticks_is_held_normal_to_the_wall(angle)
     assert np.dot(v, nrm) == pytest.approx(0.05) and np.allclose(f[0], -0.2 * t)
 
 
+@pytest.mark.usefixtures("both_solves")
 def test_a_stopped_parcel_that_slides_moves_along_the_wall_only():
     t, nrm = np.array([1.0, 0.0]), np.array([0.0, 1.0])
     v, f, stick = _held_normal((0, 0), 0.8 * t + 0.05 * nrm, 1.0, 1.0, 0.5, t, hold=True)
@@ -134,6 +159,7 @@ def test_a_stopped_parcel_that_slides_moves_along_the_wall_only():
     assert not stick[0] and v[1] == pytest.approx(0.05)  # a moving parcel: free across
 
 
+@pytest.mark.usefixtures("both_solves")
 @pytest.mark.parametrize(("load", "sticks"), [((0.1, -0.2), (True, True)),
                                                ((0.1, -2.0), (True, False))])
 def test_a_stopped_parcel_in_a_corner_is_left_to_both_walls_friction(load, sticks):
@@ -149,6 +175,101 @@ def test_a_stopped_parcel_in_a_corner_is_left_to_both_walls_friction(load, stick
         assert v[1] == pytest.approx(0.0, abs=1e-12) and f[0, 1] == pytest.approx(0.2)
     else:  # slides along the boom against the full capacity
         assert v[1] == pytest.approx(-2.0 + 1.0) and f[0, 1] == pytest.approx(1.0)
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1), n=st.integers(1, 12), contacts=st.integers(1, 10),
+       coupling=st.floats(0.0, 50.0), load=st.floats(0.01, 20.0),
+       guess=st.sampled_from(["none", "stick", "slip", "random"]))
+def test_schur_and_bordered_stick_slip_give_the_same_answer(seed, n, contacts, coupling, load,
+                                                            guess):
+    """The Schur-complement iteration solves the bordered systems' equations.
+
+    Random non-symmetric, diagonally dominant systems (a viscous coupling of
+    random strength between random parcels), random wall tangents, capacities
+    from zero to large, some contacts held normal, random first guesses: the
+    same velocities (to round-off), the same friction and the same contacts
+    sticking. Up to two contacts per parcel (a corner), with distinct tangents.
+    """
+    rng = np.random.default_rng(seed)
+    m = 2 * n
+    a = np.zeros((m, m))
+    for _ in range(2 * n):
+        i, j = rng.integers(0, m, 2)
+        if i != j:
+            k = coupling * rng.uniform(0.1, 1.0)
+            a[i, j] += k
+            a[i, i] -= k
+    a += rng.normal(0.0, 0.05, (m, m)) * coupling  # not symmetric
+    system = np.eye(m) * rng.uniform(0.5, 2.0) - a
+    system += np.diag(np.abs(system).sum(axis=1))  # diagonally dominant: regular
+    rhs = rng.normal(0.0, load, m)
+    mass = rng.uniform(0.5, 2.0, n)
+    parcel = rng.integers(0, n, contacts)
+    # at most two contacts per parcel, 40-140 degrees apart (a corner)
+    keep = np.ones(contacts, dtype=bool)
+    angle = rng.uniform(0.0, np.pi, contacts)
+    for k in range(contacts):
+        same = np.flatnonzero(keep[:k] & (parcel[:k] == parcel[k]))
+        if same.size >= 2:
+            keep[k] = False
+        elif same.size == 1:
+            angle[k] = angle[same[0]] + rng.uniform(0.7, 2.4)
+    parcel, angle = parcel[keep], angle[keep]
+    tangent = np.column_stack([np.cos(angle), np.sin(angle)])
+    capacity = rng.choice([0.0, 0.3, 3.0, 1e3], parcel.size) * rng.uniform(0.5, 1.5, parcel.size)
+    hold = rng.random(parcel.size) < 0.4
+    initial = {"none": None, "stick": np.ones(parcel.size, dtype=bool),
+               "slip": np.zeros(parcel.size, dtype=bool),
+               "random": rng.random(parcel.size) < 0.5}[guess]
+    csc = sp.csc_matrix(system)
+    args = (csc, rhs, np.arange(m), n, mass, parcel, tangent, capacity)
+    kw = dict(initial_stick=initial, hold_normal=hold, max_iterations=20)
+    v_b, f_b, s_b = solve_stick_slip(*args, **kw)
+    v_s, f_s, s_s = solve_stick_slip(*args, **kw, factor=spla.splu(csc))
+    # round-off of the problem's own size: the free solution, the load on the parcels
+    scale = np.abs(spla.spsolve(csc, rhs)).max()
+    np.testing.assert_array_equal(s_s, s_b)
+    np.testing.assert_allclose(v_s, v_b, rtol=0, atol=1e-9 * scale)
+    np.testing.assert_allclose(f_s, f_b, rtol=0, atol=1e-9 * mass.max() * np.abs(rhs).max())
+
+
+def test_the_integrator_steps_the_same_with_either_stick_slip_solve():
+    """A drifting field against the banks: bordered and Schur (SuperLU and block) agree."""
+    from riverice.integrators import LeapfrogImplicit
+
+    out = {}
+    for name, options in (("bordered", dict(stick_slip_solve="bordered")),
+                          ("schur", dict(stick_slip_solve="schur")),  # dense LU
+                          ("auto", dict(stick_slip_solve="auto")),  # small: bordered
+                          ("schur-block", dict(solver="block-tridiagonal"))):
+        channel = Channel.straight(400.0, 100.0, booms_at=(300.0,))
+        p = lattice_parcels(150.0, 300.0, 0.0, 100.0, 12.5, 0.2, 0.6)
+        rng = np.random.default_rng(3)
+        p.velocity[:] = [0.05, 0.0] + rng.normal(0.0, 0.01, (p.n, 2))
+        law = ViscousPlasticLaw(stoppage="pariset-hausser", release="never", delta_min=1e-7)
+        sim = Simulation(p, channel, law=law,
+                         boundary=ImageBoundary(friction_coefficient=1.04, stick_slip=True),
+                         integrator=LeapfrogImplicit(**options),
+                         hydrodynamics=UniformCurrent((0.6, 0.05)))
+        contacts = 0
+        for _ in range(8):
+            sim.step()
+            contacts = max(contacts, len(sim.boundary.wall_contacts(sim.parcels)[0]))
+        out[name] = sim.parcels.velocity.copy()
+        assert contacts > 0  # the banks' friction was in the solves
+        if name == "schur-block":
+            assert sim.integrator.last_solve["solver"] == "block-tridiagonal"
+    scale = np.abs(out["bordered"]).max()
+    for name in ("schur", "auto", "schur-block"):
+        np.testing.assert_allclose(out[name], out["bordered"], rtol=0, atol=1e-10 * scale)
+
+
+def test_stick_slip_solve_must_be_one_of_the_choices():
+    from riverice.integrators import LeapfrogImplicit
+
+    with pytest.raises(ValueError, match=r"stick_slip_solve"):
+        LeapfrogImplicit(stick_slip_solve="iterative")
 
 
 # --- the Pariset-Hausser rest state -----------------------------------------------------

@@ -58,3 +58,31 @@ def test_bench_implicit_solve_parses_and_refuses(capsys):
         assert exc.value.code == 2
         err = capsys.readouterr().err
         assert argv[0] in err and argv[1] in err
+
+
+def test_bench_stick_slip_parses_and_refuses(capsys):
+    bench = _load("bench_stick_slip")
+    a = bench.parse_args(["--geometry", "paper", "--steps", "1"])
+    assert (a.geometry, a.settle, a.steps, a.repeat) == ("paper", 3, 1, 2)
+    for argv in (["--steps", "0"], ["--repeat", "0"], ["--settle", "-1"]):
+        with pytest.raises(SystemExit) as exc:
+            bench.parse_args(argv)
+        assert exc.value.code == 2
+        err = capsys.readouterr().err
+        assert argv[0] in err and argv[1] in err
+    with pytest.raises(SystemExit):
+        bench.parse_args(["--geometry", "wide"])
+
+
+def test_bench_stick_slip_runs_one_step_of_each_solve(capsys):
+    bench = _load("bench_stick_slip")
+    assert bench.main(["bench_stick_slip.py", "--settle", "1", "--steps", "1",
+                       "--repeat", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "wall contacts" in out
+    for solve in bench.SOLVES:
+        assert f"{solve:9s}:" in out
+    # the solves agree: every printed difference is round-off
+    diffs = [float(line.rsplit("differ by ", 1)[1].split()[0])
+             for line in out.splitlines() if "differ by" in line]
+    assert len(diffs) == len(bench.SOLVES) and max(diffs) < 1e-9

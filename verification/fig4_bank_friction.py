@@ -382,6 +382,7 @@ def simulate_bank_jam(
     integrator_options=None,
     checkpoint=None,
     checkpoint_every=300.0,
+    on_simulation=None,
 ) -> dict:
     """Run the Fig. 4 jam with the given boundary treatment and measure it (SI units).
 
@@ -402,6 +403,9 @@ def simulate_bank_jam(
     and gives the numbers of an uninterrupted run. A checkpoint written with other
     arguments is refused (ValueError naming them); None (default): no checkpoint.
 
+    ``on_simulation``: called with the :class:`~riverice.simulation.Simulation` once it
+    is built, before it runs (benchmarks step it further; None: nothing).
+
     Returns a dict of measured numbers (see module docstring) and arrays
     (final positions, velocities, stopped flags and thicknesses, the binned profile);
     ``resumed_from_step`` is the step a checkpointed run continued from (0: fresh).
@@ -415,7 +419,7 @@ def simulate_bank_jam(
     run_key = repr(sorted(
         (k, v) for k, v in locals().items()
         if k not in ("t_max", "max_steps", "progress", "checkpoint", "checkpoint_every",
-                     "pickle")))
+                     "on_simulation", "pickle")))
     from riverice.forces import ExternalForces
     from riverice.geometry.channel import Channel
     from riverice.hydro.prescribed import UniformCurrent
@@ -453,6 +457,8 @@ def simulate_bank_jam(
         damping_time=damping_time,
         wall_standoff=wall_standoff,
     )
+    if on_simulation is not None:
+        on_simulation(sim)
     m0 = sim.total_mass()
     history: list[tuple[float, float, float]] = []
     outside_max = [0]

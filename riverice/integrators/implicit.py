@@ -61,6 +61,7 @@ import contextlib
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
@@ -98,6 +99,11 @@ DEFAULT_BLOCK_DEPTH = 4
 #: system whose blocks would need more (a field wide against the kernel, with
 #: no long axis) goes to SuperLU.
 AUTO_BLOCK_MEMORY = 2e9
+STICK_SLIP_SOLVES = ("auto", "schur", "bordered")
+#: Largest memory (bytes) of the dense columns ``S^-1 [rhs, tangents, normals]`` of the
+#: Schur-complement stick-slip solve; a step with more wall contacts than fit uses the
+#: bordered systems.
+SCHUR_MEMORY = 1e9
 
 
 def _contact_keys(ids: np.ndarray, parcel: np.ndarray, tangent: np.ndarray) -> list[tuple]:
@@ -142,7 +148,8 @@ def solve_stick_slip(system: sp.csc_matrix, rhs: np.ndarray, dof: np.ndarray, n:
                      mass: np.ndarray, parcel: np.ndarray, tangent: np.ndarray,
                      capacity: np.ndarray, max_iterations: int = 8,
                      initial_stick: np.ndarray | None = None,
-                     hold_normal: np.ndarray | None = None
+                     hold_normal: np.ndarray | None = None,
+                     factor=None,
                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Solve ``system v = rhs + f`` with Coulomb stick-slip friction f at wall contacts.
 
@@ -172,6 +179,19 @@ def solve_stick_slip(system: sp.csc_matrix, rhs: np.ndarray, dof: np.ndarray, n:
     wall's friction governs the motion along it. The rejected variants are in
     docs/theory.rst ("Bank friction at rest").
 
+    Each iteration is a saddle-point system, ``[[S, C^T], [C, 0]] [v; lambda]
+    = [b; 0]`` with C the rows of the constraints (the sticking contacts'
+    tangents, the held normals). Without ``factor`` it is solved as it stands
+    by SuperLU, a new factorisation per iteration (the reference). With
+    ``factor`` (the step's system factored once, by
+    :meth:`LeapfrogImplicit.factorize`) it is solved through the Schur
+    complement: ``S^-1`` applied once to the right-hand side and to the
+    tangent and normal columns of every contact, after which each iteration
+    is a dense system of one row per constraint,
+    ``(C S^-1 C^T) lambda = C S^-1 b``, and ``v = S^-1 (b - C^T lambda)``.
+    The same equations, solved exactly both ways: the answers differ by
+    round-off (tested).
+
     Parameters
     ----------
     system : sparse matrix, (m, m)
@@ -193,6 +213,9 @@ def solve_stick_slip(system: sp.csc_matrix, rhs: np.ndarray, dof: np.ndarray, n:
     hold_normal : ndarray of bool, (c,), optional
         Contacts of parcels stopped by eq. 50, held normal to the wall
         (default: none).
+    factor : object with ``solve(B)``, optional
+        ``system`` factored (``B`` of shape (m,) or (m, k)); default None:
+        the bordered systems by SuperLU.
 
     Returns
     -------
@@ -222,6 +245,14 @@ def solve_stick_slip(system: sp.csc_matrix, rhs: np.ndarray, dof: np.ndarray, n:
         drive = rhs[ru] * tangent[:, 0] + rhs[rv] * tangent[:, 1]
         phi[~stick] = -np.sign(drive[~stick]) * limit[~stick]
     m = dof.size
+    if factor is not None:
+        sol = _active_set_schur(factor, rhs, ru, rv, tangent, nrm, limit, stick, phi,
+                                max_iterations)
+        friction = np.zeros((n, 2))
+        np.add.at(friction, parcel, (phi * mass[parcel])[:, None] * tangent)
+        state = np.ones(ok.size, dtype=bool)
+        state[ok] = stick
+        return sol, friction, state
     sol = None
     for _ in range(max_iterations):
         slip = ~stick
@@ -248,22 +279,91 @@ def solve_stick_slip(system: sp.csc_matrix, rhs: np.ndarray, dof: np.ndarray, n:
         else:
             sol = spla.spsolve(system, b)
         v_t = sol[ru] * tangent[:, 0] + sol[rv] * tangent[:, 1]
-        too_much = stick & (np.abs(phi) > limit)
-        reversing = ~stick & (phi * v_t > 0)
-        # a sliding contact without a direction yet: against its slip (or stuck if none)
-        unset = ~stick & (phi == 0) & (limit > 0)
-        if not too_much.any() and not reversing.any() and not unset.any():
+        if _update_active_set(stick, phi, limit, v_t):
             break
-        phi[too_much] = np.sign(phi[too_much]) * limit[too_much]
-        stick[too_much] = False
-        stick[reversing] = True
-        phi[unset] = -np.sign(v_t[unset]) * limit[unset]
-        stick[unset & (v_t == 0)] = True
     friction = np.zeros((n, 2))
     np.add.at(friction, parcel, (phi * mass[parcel])[:, None] * tangent)
     state = np.ones(ok.size, dtype=bool)
     state[ok] = stick
     return sol, friction, state
+
+
+def _update_active_set(stick: np.ndarray, phi: np.ndarray, limit: np.ndarray,
+                       v_t: np.ndarray) -> bool:
+    """One update of the stick-slip active set (eq. 40's Coulomb rule), in place.
+
+    ``stick`` (bool), ``phi`` (friction accelerations, m/s^2), ``limit`` (their
+    Coulomb bounds, m/s^2) and ``v_t`` (the solved tangential velocities, m/s)
+    per contact. A sticking contact that needs more than its bound slides at the
+    bound; a sliding one whose friction would push it along its slip sticks; a
+    sliding one without a direction yet gets one against its slip (stuck if it
+    has none). Returns True when nothing changes (the set is consistent).
+    """
+    too_much = stick & (np.abs(phi) > limit)
+    reversing = ~stick & (phi * v_t > 0)
+    unset = ~stick & (phi == 0) & (limit > 0)
+    if not too_much.any() and not reversing.any() and not unset.any():
+        return True
+    phi[too_much] = np.sign(phi[too_much]) * limit[too_much]
+    stick[too_much] = False
+    stick[reversing] = True
+    phi[unset] = -np.sign(v_t[unset]) * limit[unset]
+    stick[unset & (v_t == 0)] = True
+    return False
+
+
+def _active_set_schur(factor, rhs: np.ndarray, ru: np.ndarray, rv: np.ndarray,
+                      tangent: np.ndarray, nrm: np.ndarray, limit: np.ndarray,
+                      stick: np.ndarray, phi: np.ndarray, max_iterations: int) -> dict:
+    """The active-set iteration of :func:`solve_stick_slip` through the Schur complement.
+
+    ``phi`` (the friction accelerations, m/s^2) and ``stick`` are updated in
+    place, as the bordered iteration updates them; returns the solution of the
+    last iteration's system, m/s.
+    """
+    m = rhs.size
+    c = ru.size
+    # S^-1 of the right-hand side, of each contact's tangent column and of the held normals
+    columns = np.zeros((m, 1 + c + nrm.size))
+    columns[:, 0] = rhs
+    r = np.arange(c)
+    np.add.at(columns, (ru, 1 + r), tangent[:, 0])
+    np.add.at(columns, (rv, 1 + r), tangent[:, 1])
+    q = np.arange(nrm.size)
+    np.add.at(columns, (ru[nrm], 1 + c + q), -tangent[nrm, 1])
+    np.add.at(columns, (rv[nrm], 1 + c + q), tangent[nrm, 0])
+    solved = np.asarray(factor.solve(columns)).reshape(m, -1)
+    # their tangential (all contacts) and normal (held contacts) components, m/s
+    along = solved[ru] * tangent[:, 0, None] + solved[rv] * tangent[:, 1, None]
+    across = -solved[ru[nrm]] * tangent[nrm, 1, None] + solved[rv[nrm]] * tangent[nrm, 0, None]
+    g_t, g_n = along[:, 0], across[:, 0]
+    tt, tn = along[:, 1:1 + c], along[:, 1 + c:]
+    nt, nn = across[:, 1:1 + c], across[:, 1 + c:]
+    last = None  # (slipping contacts, their phi, sticking contacts, multipliers) of the solve
+    for _ in range(max_iterations):
+        rows = np.flatnonzero(stick)
+        s_idx = np.flatnonzero(~stick)
+        # components of S^-1 b, b = rhs + the sliding contacts' friction along their tangents
+        b_t = g_t + tt[:, s_idx] @ phi[s_idx]
+        b_n = g_n + nt[:, s_idx] @ phi[s_idx]
+        k = rows.size
+        if k or nrm.size:
+            schur = np.block([[tt[np.ix_(rows, rows)], tn[rows]], [nt[:, rows], nn]])
+            lam = np.linalg.solve(schur, np.concatenate([b_t[rows], b_n]))
+            lam_k, lam_n = lam[:k], lam[k:]
+            phi[rows] = -lam_k
+            v_t = b_t - tt[:, rows] @ lam_k - tn @ lam_n
+        else:
+            lam_k, lam_n = np.zeros(0), np.zeros(0)
+            v_t = b_t
+        last = (s_idx, phi[s_idx].copy(), rows, lam_k, lam_n)
+        if _update_active_set(stick, phi, limit, v_t):
+            break
+    if last is None:  # no iteration allowed: nothing solved (as the bordered loop)
+        return None
+    s_idx, phi_s, rows, lam_k, lam_n = last
+    return (solved[:, 0] + solved[:, 1 + s_idx] @ phi_s - solved[:, 1 + rows] @ lam_k
+            - solved[:, 1 + c:1 + c + lam_n.size] @ lam_n)
 
 
 @INTEGRATORS.register("leapfrog-implicit")
@@ -304,8 +404,9 @@ class LeapfrogImplicit(Integrator):
         :data:`AUTO_BLOCK_UNKNOWNS` unknowns whose blocks fit in
         :data:`AUTO_BLOCK_MEMORY`, else SuperLU. Both solve the same
         system exactly; their answers differ by round-off (tested). With wall
-        contacts (stick-slip friction) the bordered systems of
-        :func:`solve_stick_slip` are always solved by SuperLU.
+        contacts (stick-slip friction) the same choice factors the system for
+        the Schur-complement iterations of :func:`solve_stick_slip` (see
+        ``stick_slip_solve``).
     blas_threads : int or None
         Threads of the BLAS library during the block solve (default 1;
         None: the library's own setting).
@@ -325,6 +426,22 @@ class LeapfrogImplicit(Integrator):
         where two walls' friction governs both directions). False leaves the
         normal velocity free (the rule before 2026-12-17, under which the wall
         parcels of a jam at rest could creep normal to the banks without end).
+    stick_slip_solve : {"schur", "bordered", "auto"}
+        How :func:`solve_stick_slip` solves the active-set systems of the
+        wall contacts: ``"schur"`` (default) factors the step's system once
+        (:meth:`factorize`) and takes every iteration through the Schur
+        complement, a dense system of one row per constraint; ``"bordered"``
+        (the reference, the only rule before 2026-12-22) factors the bordered
+        system of each iteration by SuperLU; ``"auto"`` takes the Schur
+        complement only where :attr:`solver` sends the system to the block
+        solve (from :data:`AUTO_BLOCK_UNKNOWNS` unknowns on with
+        ``solver="auto"``) and the bordered systems below. The same equations;
+        the answers differ by round-off (tested). A step whose dense columns
+        would need more than :data:`SCHUR_MEMORY` uses the bordered systems.
+        Measured on the quick Fig. 4 case (2026-12-22, 500 unknowns, up to 126
+        contacts): 58 ms CPU per step with ``"schur"``, 98 ms with the bordered
+        systems; one step of the paper-size jam packed against the boom (1660
+        unknowns, 260 contacts): 0.44-0.67 s against 1.16 s.
     """
 
     #: Solves the Coulomb stick-slip of wall contacts (:func:`solve_stick_slip`).
@@ -334,7 +451,7 @@ class LeapfrogImplicit(Integrator):
                  max_growth: float = 1.5, stabilise_critical: bool = False,
                  assembly: str = "auto", solver: str = "auto",
                  blas_threads: int | None = 1, block_depth: int = DEFAULT_BLOCK_DEPTH,
-                 hold_stopped_at_walls: bool = True) -> None:
+                 hold_stopped_at_walls: bool = True, stick_slip_solve: str = "schur") -> None:
         from riverice.validation import check_choice
 
         super().__init__(courant, max_time_step, max_growth)
@@ -355,6 +472,8 @@ class LeapfrogImplicit(Integrator):
             raise ValueError(f"hold_stopped_at_walls = {hold_stopped_at_walls!r}; must be True "
                              "or False")
         self.hold_stopped_at_walls = bool(hold_stopped_at_walls)
+        self.stick_slip_solve = check_choice("stick_slip_solve", stick_slip_solve,
+                                             STICK_SLIP_SOLVES)
         self._stick_memory: dict = {}  # contact -> stuck at the last step (a first guess only)
         #: The last solve: ``solver`` and, for the block solve, its ``blocks``
         #: (tiles), ``largest`` tile, estimated ``work`` (flop, ``band_work``),
@@ -449,11 +568,18 @@ class LeapfrogImplicit(Integrator):
         if idx.size and problem.wall_contacts is not None and len(problem.wall_contacts[0]):
             keys = _contact_keys(p.ids, *problem.wall_contacts[:2])
             guess = np.array([self._stick_memory.get(k, True) for k in keys], dtype=bool)
-            sol[idx], friction, stick = solve_stick_slip(
-                system.tocsc(), rhs[idx], idx, n, p.mass, *problem.wall_contacts,
-                initial_stick=guess,
-                hold_normal=(p.stopped[problem.wall_contacts[0]]
-                             if self.hold_stopped_at_walls else None))
+            columns = 1 + 2 * len(problem.wall_contacts[0])  # S^-1 of these (at most)
+            schur = (self.stick_slip_solve == "schur" or self.stick_slip_solve == "auto"
+                     and not self._superlu_for(idx.size))
+            factor = (self.factorize(system, problem, idx)
+                      if schur and 8.0 * idx.size * columns <= SCHUR_MEMORY else None)
+            with _blas_threads(self.blas_threads):  # the dense algebra of the Schur path too
+                sol[idx], friction, stick = solve_stick_slip(
+                    system.tocsc(), rhs[idx], idx, n, p.mass, *problem.wall_contacts,
+                    initial_stick=guess,
+                    hold_normal=(p.stopped[problem.wall_contacts[0]]
+                                 if self.hold_stopped_at_walls else None),
+                    factor=factor)
             self._stick_memory = dict(zip(keys, stick.tolist(), strict=True))
             problem.wall_friction = friction
         elif idx.size:
@@ -465,6 +591,10 @@ class LeapfrogImplicit(Integrator):
             v1[g] = apply_bed_friction(v0[g], eff, problem.bed_friction[g], dt)
         return v1
 
+    def _superlu_for(self, unknowns: int) -> bool:
+        """Whether :attr:`solver` sends a system of ``unknowns`` to SuperLU."""
+        return self.solver == "superlu" or (self.solver == "auto"
+                                            and unknowns < AUTO_BLOCK_UNKNOWNS)
 
     def solve(self, system: sp.spmatrix, rhs: np.ndarray, problem: StepProblem,
               dof: np.ndarray) -> np.ndarray:
@@ -486,10 +616,42 @@ class LeapfrogImplicit(Integrator):
         ndarray, (m,)
             The new velocities on the free unknowns, m/s.
         """
-        if self.solver == "superlu" or (self.solver == "auto"
-                                        and rhs.size < AUTO_BLOCK_UNKNOWNS):
+        if self._superlu_for(rhs.size):
             self.last_solve = dict(solver="superlu")
             return spla.spsolve(system, rhs)
+        return self.factorize(system, problem, dof).solve(rhs)
+
+    def factorize(self, system: sp.spmatrix, problem: StepProblem, dof: np.ndarray):
+        """The step's system factored by :attr:`solver`, for several right-hand sides.
+
+        Parameters
+        ----------
+        system, problem, dof
+            As for :meth:`solve`.
+
+        Returns
+        -------
+        object
+            With ``solve(B)`` for ``B`` of shape (m,) or (m, k). By
+            :attr:`solver`: ``"superlu"``, SuperLU's factors
+            (``scipy.sparse.linalg.splu``); ``"block-tridiagonal"``, a
+            :class:`~riverice.integrators.block_solve.BlockBandedLU` (its
+            factors live in the integrator's workspace until its next
+            factorisation); ``"auto"``, the block factors from
+            :data:`AUTO_BLOCK_UNKNOWNS` unknowns on and a dense LU (LAPACK)
+            below, where SuperLU's solve of a hundred or more right-hand sides
+            costs more than the whole dense factorisation (measured on the quick
+            Fig. 4 jam, 500 unknowns and 225 columns: SuperLU 70-100 ms, dense
+            LU 16 ms).
+        """
+        if self.solver == "superlu":
+            self.last_solve = dict(solver="superlu")
+            return spla.splu(sp.csc_matrix(system))
+        if self.solver == "auto" and dof.size < AUTO_BLOCK_UNKNOWNS:
+            self.last_solve = dict(solver="dense")
+            with _blas_threads(self.blas_threads):
+                lu = sla.lu_factor(system.toarray(), check_finite=False)
+            return _ThreadLimited(_DenseLU(lu), self.blas_threads)
         from riverice.integrators import block_solve
 
         n = problem.parcels.n
@@ -512,7 +674,7 @@ class LeapfrogImplicit(Integrator):
         memory = 8.0 * (np.sum(sizes ** 2) + 2.0 * np.sum(sizes * widths))
         if self.solver == "auto" and memory > AUTO_BLOCK_MEMORY:
             self.last_solve = dict(solver="superlu", block_memory=float(memory))
-            return spla.spsolve(system, rhs)
+            return spla.splu(sp.csc_matrix(system))
         self.last_solve = dict(solver="block-tridiagonal", blocks=int(sizes.size),
                                largest=int(sizes.max(initial=0)), work=work, order=order,
                                depth=self.block_depth)
@@ -521,7 +683,29 @@ class LeapfrogImplicit(Integrator):
         with _blas_threads(self.blas_threads):
             lu = block_solve.BlockBandedLU.factor(matrix, perm, starts, backend,
                                                   self._workspace, last=last)
-            return lu.solve(rhs)
+        return _ThreadLimited(lu, self.blas_threads)
+
+
+class _DenseLU:
+    """``scipy.linalg.lu_factor`` factors with ``solve(B)``."""
+
+    def __init__(self, lu: tuple) -> None:
+        self.lu = lu
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        return sla.lu_solve(self.lu, rhs, check_finite=False)
+
+
+class _ThreadLimited:
+    """A factorisation whose ``solve`` runs with the BLAS limited to ``threads``."""
+
+    def __init__(self, factors, threads: int | None) -> None:
+        self.factors = factors
+        self.threads = threads
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        with _blas_threads(self.threads):
+            return self.factors.solve(rhs)
 
 
 _BLAS_CONTROLLER = None
