@@ -161,6 +161,19 @@ set with the hold (:data:`OTHER`, 3 h, as the full mode runs it; 1612 s CPU): at
 0.25, 1.38 channel widths: within the targets the case sets for it. The numbers below
 were measured before the hold (the aspect-ratio study's were rerun with it).
 
+Round-off (measured 2026-12-22): with the rest-state shear in the compiled Jacobian and
+the stick-slip solve through the Schur complement (the same equations; velocities equal
+to 1e-13 after one step) the quick paper set came to rest at 6802 s (2272 steps, 133 s
+CPU) with L2 4.32 %, Linf 9.0 %, length -4.2 %, near the boom -1.1 %, mu_fit 0.27,
+instead of 8466 s and 3.63 %; the other set at 5443 s, L2 5.96 %; the mechanism check L2
+6.85 %; the threshold check L2 7.45 % instead of 6.1 %. verification/fig4_roundoff.py
+runs the quick paper set eight times with round-off changes only (the bordered solve;
+initial lateral positions times 1 + 1e-15 z): L2 3.99-5.06 %, mu_fit 0.26-0.28, at rest at
+5784-7674 s, 6 of 8 within 5 %. The runs part at a discrete stoppage event (in lockstep,
+at step 728 a corner parcel at the boom is stopped in one run and not in the other), so
+every single-run number of this case and of its studies is resolved to about one point
+of L2 and 0.02 of mu_fit (docs/verification.rst, "round-off and the rest state").
+
 With :data:`CASE_METHOD`, quick geometry, to rest (measured 2026-12-17, before the wall
 normal hold; CPU time of each run at load 4-5): paper set at 8817 s (2847 steps, 326 s
 CPU), L2 3.7 %, Linf 8.3 %, length -4.3 %, near the boom -0.7 %, force residual rms 0.34
@@ -1102,7 +1115,8 @@ QUICK = dict(
 )
 """The quick configuration: the paper's parameters on a 150 m wide channel (288 parcels of
 25 m filling 1200 m up to the boom), until at rest or 16000 s (the jam is still forming at
-4000 s: parcels at its head at 5 cm/s; with :data:`CASE_METHOD` it came to rest at 8817 s)."""
+4000 s: parcels at its head at 5 cm/s; with :data:`CASE_METHOD` it came to rest at 6802 s,
+measured 2026-12-22; at 5784-7674 s over runs that differ by round-off only)."""
 
 QUICK_OTHER = dict(
     OTHER, length=1400.0, width=150.0, boom_from_end=100.0, fill_from=100.0, parcel_size=25.0,
@@ -1345,18 +1359,21 @@ CASE = Case(
     function=run,
     expected_failure=True,
     xfail_reason=(
-        "measured 2026-12-17 with CASE_METHOD (6l x 6l window, Courant 0.3, tau 20 s) and "
-        "the stopped wall parcels held normal to the bank (hold_stopped_at_walls), quick "
-        "geometry (B = 150 m, 288 parcels), each run to rest: paper set at rest at 8466 s, "
-        "L2 3.6 % vs eq. 48, Linf 9.2 %, length -4.2 %, near the boom -0.3 % (within every "
-        "target); other set (V 0.8 m/s, phi 40 deg) at rest at 4659 s, L2 6.2 %, length "
-        "-6.7 %, near the boom +7.1 % (target 5 %: the jam is short and thick, 1.79 channel "
-        "widths, best-fitting eq. 48 form mu = 0.23 against 0.30); mechanism check K = "
-        "0.15: L2 6.5 % vs the eq. 48 form for mu = tan(phi_B) K (target 5 %; at rest at "
-        "8332 s; best fit mu 0.22); threshold check (the quick paper set with every "
-        "rest-state threshold x 0.5, the damping time x 2; measured 2026-12-18): at rest "
-        "at 10170 s, L2 6.1 %, length -6.5 %, near the boom +8.3 %, best fit mu 0.24 "
-        "(target 5 %). The paper-size paper set (full mode, 900 parcels) "
+        "measured 2026-12-22 with CASE_METHOD (6l x 6l window, Courant 0.3, tau 20 s), "
+        "the stopped wall parcels held normal to the bank (hold_stopped_at_walls) and the "
+        "stick-slip solve through the Schur complement, quick geometry (B = 150 m, 288 "
+        "parcels), each run to rest: paper set at rest at 6802 s, L2 4.3 % vs eq. 48, "
+        "Linf 9.0 %, length -4.2 %, near the boom -1.1 % (within every target, but by "
+        "less than round-off moves it: L2 4.0-5.1 % over eight runs that differ only by "
+        "round-off, verification/fig4_roundoff.py); other set (V 0.8 m/s, phi 40 deg) at "
+        "rest at 5443 s, L2 6.0 %, length -7.0 %, near the boom +2.9 % (target 5 %: the "
+        "jam is short and thick, 1.78 channel widths, best-fitting eq. 48 form mu = 0.23 "
+        "against 0.30); mechanism check K = 0.15: L2 6.9 % vs the eq. 48 form for mu = "
+        "tan(phi_B) K (target 5 %; at rest at 8820 s; best fit mu 0.23); threshold check "
+        "(the quick paper set with every rest-state threshold x 0.5, the damping time x "
+        "2): at rest at 7939 s, L2 7.5 %, length -7.4 %, near the boom +6.8 %, best fit "
+        "mu 0.22 (target 5 %; 6.1 % in the run of 2026-12-18, which differed by round-off). "
+        "The paper-size paper set (full mode, 900 parcels; measured 2026-12-17) "
         "comes to rest at 14.3 h (about 8600 s CPU; its last parcels creep through the "
         "held jam at 0.5-1.2 mm/s from 8.6 h on), with L2 5.03 %, Linf 18.5 %, length "
         "+0.1 %, near the boom -11.0 %: it misses L2 by 0.03 points, Linf and the "
@@ -1367,7 +1384,8 @@ CASE = Case(
         "speed and delta_c of eq. 50, the stop and rest speeds, Delta_min; the damping "
         "time / f) it rises with f, with no plateau above f = 1 (paper set 0.24 / 0.28 / "
         "0.37 at f = 0.5 / 1 / 2), and at f = 0.5 every set is thick (L2 5.9-6.3 %, mu "
-        "0.22-0.24, the paper set's 6.1 % included); the paper set on 18.75 m parcels "
+        "0.22-0.24, the paper set's 6.1 % included; single runs of the study, each "
+        "resolved to about 1 point of L2 and 0.02 of mu); the paper set on 18.75 m parcels "
         "misses too (L2 6.3 %, mu 0.24; on 37.5 m parcels 3.9 %, 0.33). So the quick paper "
         "set's pass is where the paper's thresholds stop the jam on 25 m parcels, not an "
         "answer that holds for smaller thresholds or parcels; thresholds x 4/3 pass the "
@@ -1376,9 +1394,9 @@ CASE = Case(
         "sets within 5 %; 2.5: both worse); the case keeps the paper's e = 2 and "
         "thresholds. The case stays an expected failure: the non-paper set, the mechanism "
         "check and the threshold check miss the target, and the paper set's pass does "
-        "not survive smaller thresholds or parcels (the paper-size set, on 50 m parcels, "
-        "fits mu 0.36 and is 11 % thin at the boom, as the quick paper set is with "
-        "thresholds x 2)"
+        "not survive smaller thresholds or parcels, nor round-off (the paper-size set, "
+        "on 50 m parcels, fits mu 0.36 and is 11 % thin at the boom, as the quick paper "
+        "set is with thresholds x 2)"
     ),
 )
 
