@@ -724,20 +724,23 @@ class Simulation:
         observers : iterable
             Callables ``obs(sim)`` or objects with ``notify(sim)``, called after every step.
         max_steps : int, optional
-            Stop after this many steps.
+            Stop after this many steps (0: none; None, the default: no limit).
         stop_when : callable, optional
             ``stop_when(sim) -> bool`` checked after each step (e.g. a rest criterion).
         """
+        if max_steps is not None and (isinstance(max_steps, bool) or int(max_steps) != max_steps
+                                      or max_steps < 0):
+            raise ValueError(f"max_steps = {max_steps!r}; allowed: an integer >= 0 or None")
         obs = list(observers)
         taken = 0
         while self.time < until - 1e-9:
+            if max_steps is not None and taken >= max_steps:
+                break
             self.step(max_dt=until - self.time)
             taken += 1
             for o in obs:
                 (o.notify if hasattr(o, "notify") else o)(self)
             if stop_when is not None and stop_when(self):
-                break
-            if max_steps is not None and taken >= max_steps:
                 break
         return self
 

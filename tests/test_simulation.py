@@ -225,3 +225,14 @@ def test_a_prognostic_law_starts_from_the_parcels_stress(integrator):
     assert sim.step_count >= 2
     assert np.all(np.isfinite(sim.parcels.sxx))
     assert not np.allclose(sim.parcels.sxx, -5.0)  # later steps advance the EVP stress
+
+
+def test_run_takes_at_most_max_steps_and_none_for_zero():
+    sim = small()
+    sim.run(2000.0, max_steps=0)
+    assert sim.step_count == 0 and sim.time == 0.0
+    sim.run(2000.0, max_steps=3)
+    assert sim.step_count == 3
+    for bad in (-1, 2.5, True):
+        with pytest.raises(ValueError, match=r"max_steps = .*allowed: an integer >= 0"):
+            sim.run(2000.0, max_steps=bad)
