@@ -263,3 +263,25 @@ def test_format_value_special_floats():
     assert format_value(float("inf")) == "inf"
     assert format_value(-float("inf")) == "-inf"
     assert math.isnan(tomllib.loads(f"v = {format_value(float('nan'))}")["v"])
+
+
+def test_the_fig4_scenario_steps_exactly_as_the_verification_case():
+    """``riverice run fig4`` is the verified configuration: the same numbers, step by step."""
+    import numpy as np
+
+    from riverice.scenario.build import build_simulation
+    from verification import fig4_bank_friction as f4
+
+    scenario = build_simulation(load_scenario("fig4"))
+    box = []
+    f4.simulate_bank_jam(**dict(f4.PAPER, **f4.CASE_METHOD), max_steps=0,
+                         on_simulation=box.append)
+    case = box[0]
+    assert scenario.parcels.n == case.parcels.n == 900
+    np.testing.assert_array_equal(scenario.parcels.position, case.parcels.position)
+    assert scenario.law.stoppage == "pariset-hausser" and scenario.boundary.stick_slip
+    for _ in range(3):
+        scenario.step()
+        case.step()
+        assert scenario.time == case.time
+        np.testing.assert_array_equal(scenario.parcels.velocity, case.parcels.velocity)
