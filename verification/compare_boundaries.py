@@ -38,14 +38,20 @@ and fewer probe loads. ``--medium`` runs every treatment on the
 ``fig4_bank_friction`` case's quick geometry (1400 m x 150 m, 288 parcels of
 25 m) for 4000 s, long enough for the jam to form (minutes; the docs gallery
 shows its committed run, in ``verification/results/boundaries/compare_boundaries_medium``).
-Measured there (re-run 2026-12-17 with the stopped wall parcels held across the
-bank, ``hold_stopped_at_walls``; none of the three at rest by 0.5 mm/s after 4000 s):
-images L2 5.8 % (Linf 17.1 %, jam 370 m against 396 m), repulsive 6.1 % (Linf 17.7 %,
-17x the steps), fixed particles 8.2 % (Linf 27.1 %, 395 m), and 11 parcels went through
-a wall with the fixed particles (none with the other two; before the hold: images 6.0
-%, repulsive 8.4 %, fixed 5.4 % with no crossing, and that run had not yet recorded
-the bank share, whose recorder later stopped the fixed-particle run when a parcel left
-through the boom). The fixed particles used to blow
+Measured there (re-run 2026-12-22 with the stick-slip solve through the Schur
+complement; none of the three at rest by 0.5 mm/s after 4000 s except the repulsive
+wall): images L2 5.2 % (Linf 16.2 %, jam 376 m against 396 m, 21 s), repulsive 7.1 %
+(Linf 17.9 %, 17x the steps, 279 s), fixed particles 8.8 % (Linf 37.5 %, 401 m, 18 s),
+and 1 parcel went through a wall with the fixed particles (none with the other two).
+The run of 2026-12-17 (the bordered solve; round-off apart, the same method): images
+5.8 %, repulsive 6.1 % (921 s), fixed 8.2 % with 11 parcels through a wall; so single
+numbers move by about a point between runs that differ by round-off
+(docs/verification.rst, "round-off and the rest state"), while the ranking stays
+and the fixed particles still let parcels through. Before the hold of 2026-12-17:
+images 6.0 %, repulsive 8.4 %, fixed 5.4 % with no crossing, and that run had not yet
+recorded the bank share, whose recorder later stopped the fixed-particle run when a
+parcel left through the boom.
+The fixed particles used to blow
 up at step 241 with the Pariset-Hausser rest state: they carried the previous
 step's stress of their parcel, outside the implicit step; they now carry its
 current stress, inside the step's Jacobian (see
