@@ -1162,7 +1162,9 @@ FULL_T_MAX = 18 * 3600.0
 wall parcels held across the banks the paper-size jam came to rest at t = 51570 s (14.3 h,
 9171 steps, about 8600 s of CPU time; measured 2026-12-17), its last parcels creeping
 through the held jam at 0.5-1.2 mm/s from 8 h on; 6 h, the limit before, ended it
-while it still moved."""
+while it still moved. Rerun 2026-12-22 with the faster stick-slip solve (round-off apart,
+the same method): at rest at 40718 s (11.3 h, 7223 steps, 1871 s wall), the whole full
+mode in 3188 s wall."""
 
 
 def _long_run(out_dir: Path, name: str) -> dict:
@@ -1373,11 +1375,12 @@ CASE = Case(
         "(the quick paper set with every rest-state threshold x 0.5, the damping time x "
         "2): at rest at 7939 s, L2 7.5 %, length -7.4 %, near the boom +6.8 %, best fit "
         "mu 0.22 (target 5 %; 6.1 % in the run of 2026-12-18, which differed by round-off). "
-        "The paper-size paper set (full mode, 900 parcels; measured 2026-12-17) "
-        "comes to rest at 14.3 h (about 8600 s CPU; its last parcels creep through the "
-        "held jam at 0.5-1.2 mm/s from 8.6 h on), with L2 5.03 %, Linf 18.5 %, length "
-        "+0.1 %, near the boom -11.0 %: it misses L2 by 0.03 points, Linf and the "
-        "thickness near the boom. "
+        "The paper-size paper set (full mode, 900 parcels; measured 2026-12-22, report in "
+        "docs/measured/fig4_bank_friction_full) comes to rest at 11.3 h (7223 steps, "
+        "1871 s wall), with L2 5.44 %, Linf 19.2 %, length +0.4 %, near the boom -11.7 %, "
+        "mu_fit 0.36: it misses L2, Linf and the thickness near the boom (2026-12-17, "
+        "before the faster solve: 14.3 h, L2 5.03 %, near the boom -11.0 %); the "
+        "paper-size other set passes (L2 4.0 %, length -2.1 %, mu_fit 0.28). "
         "Why (the study verification/fig4_aspect_ratio.py, on the quick geometry, each run "
         "to rest, with the hold): the fitted bank coefficient follows the stoppage's dimensional "
         "thresholds in units of the parcel size. With every threshold x f (the critical "
