@@ -242,6 +242,7 @@ def test_the_integrator_steps_the_same_with_either_stick_slip_solve():
     for name, options in (("bordered", dict(stick_slip_solve="bordered")),
                           ("schur", dict(stick_slip_solve="schur")),  # dense LU
                           ("auto", dict(stick_slip_solve="auto")),  # small: bordered
+                          ("schur-superlu", dict(solver="superlu")),  # SuperLU's factors
                           ("schur-block", dict(solver="block-tridiagonal"))):
         channel = Channel.straight(400.0, 100.0, booms_at=(300.0,))
         p = lattice_parcels(150.0, 300.0, 0.0, 100.0, 12.5, 0.2, 0.6)
@@ -261,8 +262,42 @@ def test_the_integrator_steps_the_same_with_either_stick_slip_solve():
         if name == "schur-block":
             assert sim.integrator.last_solve["solver"] == "block-tridiagonal"
     scale = np.abs(out["bordered"]).max()
-    for name in ("schur", "auto", "schur-block"):
+    for name in ("schur", "auto", "schur-superlu", "schur-block"):
         np.testing.assert_allclose(out[name], out["bordered"], rtol=0, atol=1e-10 * scale)
+
+
+def test_a_step_whose_schur_columns_would_not_fit_takes_the_bordered_systems(monkeypatch):
+    """Above SCHUR_MEMORY the Schur path is not taken: no factor is passed, same answer."""
+    from riverice.integrators import LeapfrogImplicit, implicit
+
+    factors = []
+    solve = implicit.solve_stick_slip
+
+    def spy(*args, factor=None, **kwargs):
+        factors.append(factor)
+        return solve(*args, factor=factor, **kwargs)
+
+    monkeypatch.setattr(implicit, "solve_stick_slip", spy)
+    out = {}
+    default = implicit.SCHUR_MEMORY
+    for memory in (default, 0.0):
+        monkeypatch.setattr(implicit, "SCHUR_MEMORY", memory)
+        factors.clear()
+        channel = Channel.straight(400.0, 100.0, booms_at=(300.0,))
+        p = lattice_parcels(150.0, 300.0, 0.0, 100.0, 12.5, 0.2, 0.6)
+        p.velocity[:] = [0.05, 0.0]
+        sim = Simulation(p, channel, law=ViscousPlasticLaw(release="never"),
+                         boundary=ImageBoundary(friction_coefficient=1.04, stick_slip=True),
+                         integrator=LeapfrogImplicit(stick_slip_solve="schur"),
+                         hydrodynamics=UniformCurrent((0.6, 0.05)))
+        for _ in range(4):
+            sim.step()
+        assert factors  # the wall contacts were solved
+        assert all((f is None) == (memory == 0.0) for f in factors)
+        out[memory] = sim.parcels.velocity.copy()
+    scale = np.abs(out[0.0]).max()
+    assert set(out) == {default, 0.0}
+    np.testing.assert_allclose(out[default], out[0.0], rtol=0, atol=1e-10 * scale)
 
 
 def test_stick_slip_solve_must_be_one_of_the_choices():
