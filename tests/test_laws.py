@@ -25,7 +25,12 @@ from riverice.laws import (
 )
 from riverice.parcels import Parcels
 
-rate = st.floats(-1e-2, 1e-2, allow_nan=False, allow_infinity=False)
+# Velocity-gradient components, 1/s. Not subnormal: a subnormal number has fewer
+# significant bits than these tests' 1e-9 tolerances ask of the rotated gradient
+# R G R^T (5e-324 has one), so that product is not the rotation of G, and no law can be
+# frame-invariant on it (hypothesis found G = diag(0, 5e-324), whose rotation by 1 rad
+# rounds to diag(5e-324, 0)). Subnormal rates are tested on their own below.
+rate = st.floats(-1e-2, 1e-2, allow_nan=False, allow_infinity=False, allow_subnormal=False)
 angle = st.floats(0.0, 2.0 * math.pi)
 strength = st.floats(1.0, 1e5)
 
@@ -167,6 +172,17 @@ def test_frame_invariance_plastic_stress(g, theta, p):
     s = as_matrix(*plastic_stress(rates_of(grad), np.array([p])))
     s_rot = as_matrix(*plastic_stress(rates_of(r @ grad @ r.T), np.array([p])))
     np.testing.assert_allclose(s_rot, r @ s @ r.T, rtol=1e-9, atol=1e-9 * p)
+
+
+@pytest.mark.parametrize("tiny", [5e-324, 1e-315, 2.2e-308, 1e-200])
+def test_plastic_stress_of_a_tiny_rate_is_that_of_its_direction(tiny):
+    """Rate-independent down to subnormal rates (the direction is scaled before squaring)."""
+    for direction in ([0.0, 0.0, 0.0, 1.0], [1.0, 0.0, 0.0, -1.0], [0.0, 1.0, 1.0, 0.0]):
+        unit = np.array(direction).reshape(2, 2)
+        expected = plastic_stress(rates_of(unit), np.array([1.0]))
+        got = plastic_stress(rates_of(unit * tiny), np.array([1.0]))
+        np.testing.assert_allclose(np.ravel(got), np.ravel(expected), rtol=1e-12, atol=1e-15)
+        assert np.any(np.abs(np.ravel(got)) > 0.01)  # a stress on the ellipse, not zero
 
 
 @given(
