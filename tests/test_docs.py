@@ -152,3 +152,21 @@ def test_fig4_study_tables_show_every_committed_record():
     assert not flags["other"] and not flags["v08_similar_thresholds"]
     assert sweep_kind(next(r for r in records if r["name"] == "v08_similar_thresholds")
                       ["config"])[0] == "all"
+
+
+def test_fig4_roundoff_table_shows_every_committed_run_and_the_spread():
+    import json
+
+    sys.path.insert(0, str(DOCS / "_ext"))
+    import riverice_docs
+
+    record = json.loads((DOCS / riverice_docs.FIG4_ROUNDOFF).read_text())
+    table = riverice_docs.fig4_roundoff_table(record)
+    rows = [line for line in table.splitlines() if line.startswith("   * - ")]
+    assert len(rows) == len(record["runs"]) + 2  # the header, one per run, the spread
+    assert "(the case)" in table
+    n_ok = sum(r["l2"] <= 0.05 for r in record["runs"])
+    assert f"({n_ok} within L2 5 %)" in rows[-1]
+    spread = table[table.index(rows[-1]):].splitlines()
+    best, worst = (f(r["l2"] for r in record["runs"]) for f in (min, max))
+    assert spread[1] == f"     - {100 * best:.2f} % to {100 * worst:.2f} %"  # L2, best to worst

@@ -167,9 +167,9 @@ to 1e-13 after one step) the quick paper set came to rest at 6802 s (2272 steps,
 CPU) with L2 4.32 %, Linf 9.0 %, length -4.2 %, near the boom -1.1 %, mu_fit 0.27,
 instead of 8466 s and 3.63 %; the other set at 5443 s, L2 5.96 %; the mechanism check L2
 6.85 %; the threshold check L2 7.45 % instead of 6.1 %. verification/fig4_roundoff.py
-runs the quick paper set eight times with round-off changes only (the bordered solve;
-initial lateral positions times 1 + 1e-15 z): L2 3.99-5.06 %, mu_fit 0.26-0.28, at rest at
-5784-7674 s, 6 of 8 within 5 %. The runs part at a discrete stoppage event (in lockstep,
+runs the quick paper set 14 times with round-off changes only (the bordered solve;
+initial lateral positions times 1 + 1e-15 z): L2 3.87-5.06 %, mu_fit 0.26-0.28, at rest at
+5784-7875 s, 12 of 14 within 5 %. The runs part at a discrete stoppage event (in lockstep,
 at step 728 a corner parcel at the boom is stopped in one run and not in the other), so
 every single-run number of this case and of its studies is resolved to about one point
 of L2 and 0.02 of mu_fit (docs/verification.rst, "round-off and the rest state").
@@ -1116,7 +1116,7 @@ QUICK = dict(
 """The quick configuration: the paper's parameters on a 150 m wide channel (288 parcels of
 25 m filling 1200 m up to the boom), until at rest or 16000 s (the jam is still forming at
 4000 s: parcels at its head at 5 cm/s; with :data:`CASE_METHOD` it came to rest at 6802 s,
-measured 2026-12-22; at 5784-7674 s over runs that differ by round-off only)."""
+measured 2026-12-22; at 5784-7875 s over runs that differ by round-off only)."""
 
 QUICK_OTHER = dict(
     OTHER, length=1400.0, width=150.0, boom_from_end=100.0, fill_from=100.0, parcel_size=25.0,
@@ -1366,7 +1366,7 @@ CASE = Case(
         "stick-slip solve through the Schur complement, quick geometry (B = 150 m, 288 "
         "parcels), each run to rest: paper set at rest at 6802 s, L2 4.3 % vs eq. 48, "
         "Linf 9.0 %, length -4.2 %, near the boom -1.1 % (within every target, but by "
-        "less than round-off moves it: L2 4.0-5.1 % over eight runs that differ only by "
+        "less than round-off moves it: L2 3.9-5.1 % over 14 runs that differ only by "
         "round-off, verification/fig4_roundoff.py); other set (V 0.8 m/s, phi 40 deg) at "
         "rest at 5443 s, L2 6.0 %, length -7.0 %, near the boom +2.9 % (target 5 %: the "
         "jam is short and thick, 1.78 channel widths, best-fitting eq. 48 form mu = 0.23 "

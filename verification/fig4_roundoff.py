@@ -24,7 +24,8 @@ mu_1) into the output folder::
 
     PYTHONPATH=$PWD python verification/fig4_roundoff.py [--output DIR] [--seeds N]
 
-About 2-4 minutes of CPU time per run on a quiet machine. The measured outcome is in
+About 2-3 minutes of CPU time per run on a quiet machine (the committed records: the
+default 12 seeds, 14 runs, 31 CPU minutes). The measured outcome is in
 docs/verification.rst ("Round-off and the rest state").
 """
 
@@ -131,7 +132,8 @@ def plot(records: list[dict], path: Path) -> Path:
             label="|near the boom|")
     ax.axhline(5.0, color="k", ls="--", lw=1, label="target 5 %")
     ax.set_ylabel("error against eq. 48, %")
-    ax.legend(fontsize=8)
+    ax.set_ylim(0.0, 1.35 * max(6.0, 100 * max(r["l2"] for r in records)))
+    ax.legend(fontsize=8, loc="upper left", ncol=3)  # above the points
     ax = axes[1]
     ax.plot(x, [r["mu_fit"] for r in records], "o")
     ax.axhline(mu_1, color="k", ls="--", lw=1, label=rf"eq. 48's $\mu_1$ = {mu_1:.3f}")
@@ -154,7 +156,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--output", type=Path, default=Path("fig4_roundoff_out"),
                         help="output folder (default: %(default)s)")
-    parser.add_argument("--seeds", type=int, default=4,
+    parser.add_argument("--seeds", type=int, default=12,
                         help="perturbed runs besides the case and its bordered solve "
                              "(default: %(default)s)")
     args = parser.parse_args(argv)

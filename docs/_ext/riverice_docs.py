@@ -694,14 +694,61 @@ def fig4_study_tables(records: list[dict]) -> tuple[str, str, str]:
     return profiles, shares, thresholds
 
 
+FIG4_ROUNDOFF = "measured/fig4_roundoff.json"
+"""The records of ``verification/fig4_roundoff.py`` (under ``docs/``)."""
+
+
+def _roundoff_label(r: dict) -> str:
+    if r["seed"] == 0:
+        return f"{r['solve']} solve, unperturbed" + (" (the case)" if r["solve"] == "schur"
+                                                     else "")
+    return f"{r['solve']} solve, seed {r['seed']}"
+
+
+def fig4_roundoff_table(record: dict) -> str:
+    """The round-off ensemble's table (rst): one row per run, then the spread."""
+    runs = record["runs"]
+
+    def l2(x: float) -> str:  # two decimals: the target is crossed by hundredths here
+        return f"{100 * x:.2f} %"
+
+    rows = [[_roundoff_label(r), l2(r["l2"]), _pct(r["linf"]), _pct(r["length_error"], True),
+             _pct(r["near_boom_error"], True), f"{r['mu_fit']:.2f}", f"{r['sim_time']:.0f} s",
+             f"{r['steps']:.0f}", f"{r['cpu_time']:.0f} s"] for r in runs]
+    s = record["summary"]
+
+    def span(key: str, pct: bool, signed: bool = False) -> str:
+        lo, hi = s[key]["min"], s[key]["max"]
+        if key == "l2":
+            return f"{l2(lo)} to {l2(hi)}"
+        if pct:
+            return f"{_pct(lo, signed)} to {_pct(hi, signed)}"
+        return f"{lo:.2f} to {hi:.2f}" if key == "mu_fit" else f"{lo:.0f} to {hi:.0f}"
+
+    rows.append([f"spread over the {s['runs']} runs ({s['within_l2_target']} within L2 5 %)",
+                 span("l2", True), span("linf", True), span("length_error", True, True),
+                 span("near_boom_error", True, True), span("mu_fit", False),
+                 span("sim_time", False) + " s", span("steps", False), ""])
+    return _list_table(
+        "The quick Fig. 4 paper set, runs that differ by round-off only (seed K: every "
+        f"initial lateral position times 1 + {record['perturbation']:g} z; generated from "
+        "docs/measured/fig4_roundoff.json)",
+        ["run", "L2 vs eq. 48", "L-inf", "length", "near the boom", "best-fitting mu",
+         "at rest at", "steps", "CPU time"],
+        rows,
+    )
+
+
 def build_study_tables(docs: Path, generated: Path) -> None:
     """Write ``generated/fig4_study_{profiles,bank_share,thresholds}.rst`` from
-    :data:`FIG4_STUDY`."""
+    :data:`FIG4_STUDY` and ``generated/fig4_roundoff.rst`` from :data:`FIG4_ROUNDOFF`."""
     records = json.loads((docs / FIG4_STUDY).read_text(encoding="utf-8"))["runs"]
     profiles, shares, thresholds = fig4_study_tables(records)
     _write_if_changed(generated / "fig4_study_profiles.rst", profiles)
     _write_if_changed(generated / "fig4_study_bank_share.rst", shares)
     _write_if_changed(generated / "fig4_study_thresholds.rst", thresholds)
+    roundoff = json.loads((docs / FIG4_ROUNDOFF).read_text(encoding="utf-8"))
+    _write_if_changed(generated / "fig4_roundoff.rst", fig4_roundoff_table(roundoff))
 
 
 def toctree(entries: list[str], empty: str) -> str:
