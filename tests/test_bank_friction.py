@@ -185,11 +185,12 @@ def test_schur_and_bordered_stick_slip_give_the_same_answer(seed, n, contacts, c
                                                             guess):
     """The Schur-complement iteration solves the bordered systems' equations.
 
-    Random non-symmetric, diagonally dominant systems (a viscous coupling of
-    random strength between random parcels), random wall tangents, capacities
-    from zero to large, some contacts held normal, random first guesses: the
-    same velocities (to round-off), the same friction and the same contacts
-    sticking. Up to two contacts per parcel (a corner), with distinct tangents.
+    Random non-symmetric systems, strictly diagonally dominant by rows and
+    columns (a viscous coupling of random strength between random parcels),
+    random wall tangents, capacities from zero to large, some contacts held
+    normal, random first guesses: the same velocities (to round-off), the same
+    friction and the same contacts sticking. Up to two contacts per parcel (a
+    corner), with distinct tangents.
     """
     rng = np.random.default_rng(seed)
     m = 2 * n
@@ -201,8 +202,14 @@ def test_schur_and_bordered_stick_slip_give_the_same_answer(seed, n, contacts, c
             a[i, j] += k
             a[i, i] -= k
     a += rng.normal(0.0, 0.05, (m, m)) * coupling  # not symmetric
-    system = np.eye(m) * rng.uniform(0.5, 2.0) - a
-    system += np.diag(np.abs(system).sum(axis=1))  # diagonally dominant: regular
+    system = -a
+    np.fill_diagonal(system, 0.0)
+    # strictly diagonally dominant by rows and by columns, with a positive diagonal: the
+    # symmetric part is positive definite (as the step's dissipative system's is), so
+    # the system and every Schur complement C S^-1 C^T of independent constraint rows are
+    # regular (a diagonal only weakly dominant made singular systems: hypothesis found one)
+    off = np.maximum(np.abs(system).sum(axis=1), np.abs(system).sum(axis=0))
+    system += np.diag(off + rng.uniform(0.5, 2.0, m))
     rhs = rng.normal(0.0, load, m)
     mass = rng.uniform(0.5, 2.0, n)
     parcel = rng.integers(0, n, contacts)
