@@ -43,6 +43,7 @@ ROOT = Path(__file__).resolve().parent.parent
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
+from riverice.io.atomic import atomic_write_text  # noqa: E402
 from verification import fig4_bank_friction as f4  # noqa: E402
 
 PERTURBATION = 1e-15
@@ -50,6 +51,9 @@ PERTURBATION = 1e-15
 
 MEASURES = ("l2", "linf", "length_error", "near_boom_error", "mu_fit", "sim_time", "steps")
 """The kept measures (errors dimensionless, ``mu_fit`` dimensionless, ``sim_time`` s)."""
+
+L2_TARGET = 0.05
+"""The case's target for the relative L2 error against eq. 48 (issue 4), dimensionless."""
 
 KEPT = MEASURES + ("at_rest", "max_speed", "length_sim", "length_theory", "cpu_time")
 
@@ -94,9 +98,7 @@ def run_one(name: str, out: Path) -> dict:
     rec.update(name=name, solve=solve, seed=seed, cpu_time=time.process_time() - c0,
                perturbation=PERTURBATION if seed else 0.0)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(".tmp")
-    tmp.write_text(json.dumps(rec, indent=1))
-    tmp.replace(path)
+    atomic_write_text(path, json.dumps(rec, indent=1))  # a kill keeps no half record
     return rec
 
 
@@ -108,7 +110,7 @@ def summary(records: list[dict]) -> dict:
         out[m] = dict(min=float(v.min()), max=float(v.max()), mean=float(v.mean()),
                       std=float(v.std(ddof=1)) if v.size > 1 else 0.0)
     out["runs"] = len(records)
-    out["within_l2_target"] = int(sum(r["l2"] <= 0.05 for r in records))
+    out["within_l2_target"] = int(sum(r["l2"] <= L2_TARGET for r in records))
     return out
 
 
@@ -130,7 +132,7 @@ def plot(records: list[dict], path: Path) -> Path:
     ax.plot(x, [100 * r["l2"] for r in records], "o", label="L2")
     ax.plot(x, [100 * abs(r["near_boom_error"]) for r in records], "s", mfc="none",
             label="|near the boom|")
-    ax.axhline(5.0, color="k", ls="--", lw=1, label="target 5 %")
+    ax.axhline(100 * L2_TARGET, color="k", ls="--", lw=1, label=f"target {100 * L2_TARGET:g} %")
     ax.set_ylabel("error against eq. 48, %")
     ax.set_ylim(0.0, 1.35 * max(6.0, 100 * max(r["l2"] for r in records)))
     ax.legend(fontsize=8, loc="upper left", ncol=3)  # above the points

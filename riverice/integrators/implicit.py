@@ -314,7 +314,8 @@ def _update_active_set(stick: np.ndarray, phi: np.ndarray, limit: np.ndarray,
 
 def _active_set_schur(factor, rhs: np.ndarray, ru: np.ndarray, rv: np.ndarray,
                       tangent: np.ndarray, nrm: np.ndarray, limit: np.ndarray,
-                      stick: np.ndarray, phi: np.ndarray, max_iterations: int) -> dict:
+                      stick: np.ndarray, phi: np.ndarray,
+                      max_iterations: int) -> np.ndarray | None:
     """The active-set iteration of :func:`solve_stick_slip` through the Schur complement.
 
     ``phi`` (the friction accelerations, m/s^2) and ``stick`` are updated in
@@ -569,8 +570,8 @@ class LeapfrogImplicit(Integrator):
             keys = _contact_keys(p.ids, *problem.wall_contacts[:2])
             guess = np.array([self._stick_memory.get(k, True) for k in keys], dtype=bool)
             columns = 1 + 2 * len(problem.wall_contacts[0])  # S^-1 of these (at most)
-            schur = (self.stick_slip_solve == "schur" or self.stick_slip_solve == "auto"
-                     and not self._superlu_for(idx.size))
+            schur = (self.stick_slip_solve == "schur"
+                     or (self.stick_slip_solve == "auto" and not self._superlu_for(idx.size)))
             factor = (self.factorize(system, problem, idx)
                       if schur and 8.0 * idx.size * columns <= SCHUR_MEMORY else None)
             with _blas_threads(self.blas_threads):  # the dense algebra of the Schur path too

@@ -246,6 +246,10 @@ def rest_shear_coefficients(problem: StepProblem, eta_c: np.ndarray, cos: np.nda
                             sin: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The frame shear of a law's rest state as the compiled kernels take it.
 
+    The rest state is that of the critical stoppage (eq. 50, stoppage
+    ``"pariset-hausser"``); its stress enters the internal resistance of
+    eqs. 20-21, whose velocity derivative the Jacobian is, like every other stress.
+
     The stress ``eta_c g (d n^T + n d^T)`` of
     :meth:`~riverice.laws.ViscousPlasticLaw.rest_shear` (d = (cos, sin), n
     normal to d), with
