@@ -204,6 +204,22 @@ def ice_budget_figure(timeseries: Any) -> Any:
     return fig
 
 
+def save_figure(fig: Any, path: str | Path, dpi: int = 110, tight: bool = True) -> Path:
+    """Write a matplotlib figure as PNG (atomically: a kill leaves no half file) and close it.
+
+    ``tight`` lays the figure out first (``fig.tight_layout()``). Returns the path.
+    """
+    from riverice.io.atomic import atomic_path
+
+    path = Path(path)
+    if tight:
+        fig.tight_layout()
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=dpi, format="png")
+    _pyplot().close(fig)
+    return path
+
+
 def standard_figures(folder: str | Path, dpi: int = 110) -> list[Path]:
     """Draw every standard figure of an output folder into ``<folder>/figures``.
 
@@ -214,7 +230,6 @@ def standard_figures(folder: str | Path, dpi: int = 110) -> list[Path]:
     """
     import tomllib
 
-    from riverice.io.atomic import atomic_path
     from riverice.io.snapshot import read_snapshot, snapshot_files
     from riverice.io.timeseries import read_timeseries
 
@@ -229,7 +244,6 @@ def standard_figures(folder: str | Path, dpi: int = 110) -> list[Path]:
     last = snaps[-1]
     out = folder / "figures"
     out.mkdir(parents=True, exist_ok=True)
-    plt = _pyplot()
     figures = {
         "thickness.png": parcel_map(last, "thickness", scenario, "ice thickness t (m)"),
         "concentration.png": parcel_map(
@@ -242,10 +256,4 @@ def standard_figures(folder: str | Path, dpi: int = 110) -> list[Path]:
         ts = read_timeseries(folder / "timeseries.nc")
         figures["boom_load.png"] = boom_load_figure(ts)
         figures["ice_volume.png"] = ice_budget_figure(ts)
-    written = []
-    for name, fig in figures.items():
-        with atomic_path(out / name) as tmp:
-            fig.savefig(tmp, dpi=dpi, format="png")
-        plt.close(fig)
-        written.append(out / name)
-    return written
+    return [save_figure(fig, out / name, dpi, tight=False) for name, fig in figures.items()]

@@ -84,6 +84,7 @@ if str(ROOT) not in sys.path:
 
 from riverice.boundaries import BOUNDARIES  # noqa: E402
 from riverice.boundaries.images import ImageBoundary  # noqa: E402
+from riverice.plotting import save_figure  # noqa: E402
 from verification import fig4_bank_friction as f4  # noqa: E402
 
 SCALE = 0.8 / 0.6
@@ -440,7 +441,7 @@ def plot(records: list[dict], path: Path) -> Path:
                  "diagnostics (black: phi 46 deg, grey: 40 deg): triangles up e 1.5, crosses e "
                  "2.5, triangles down the ellipse through the rest state, triangles left/right "
                  "Delta_min 1e-8/1e-6, star no boom friction", fontsize=9)
-    return _save(fig, path, plt)
+    return save_figure(fig, path)
 
 
 def threshold_curves(records: list[dict]) -> dict:
@@ -509,15 +510,7 @@ def plot_thresholds(records: list[dict], path: Path) -> Path:
     fig.suptitle("Fig. 4 quick geometry (B = 150 m, 25 m parcels unless stated, CASE_METHOD), "
                  "each run to rest: the rest state's thresholds and the zig-zag damping "
                  "(f = 1: the case's)", fontsize=9)
-    return _save(fig, path, plt)
-
-
-def _save(fig, path: Path, plt) -> Path:
-    """Lay out, write (110 dpi) and close a study figure."""
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -44,6 +44,7 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 from riverice.io.atomic import atomic_write_text  # noqa: E402
+from riverice.plotting import save_figure  # noqa: E402
 from verification import fig4_bank_friction as f4  # noqa: E402
 
 PERTURBATION = 1e-15
@@ -148,10 +149,7 @@ def plot(records: list[dict], path: Path) -> Path:
         ax.set_xticks(x, names, rotation=45, ha="right", fontsize=8)
         ax.grid(alpha=0.3)
     fig.suptitle("Quick Fig. 4 paper set, runs that differ by round-off only", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
 def main(argv: list[str] | None = None) -> int:
