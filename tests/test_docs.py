@@ -170,3 +170,21 @@ def test_fig4_roundoff_table_shows_every_committed_run_and_the_spread():
     spread = table[table.index(rows[-1]):].splitlines()
     best, worst = (f(r["l2"] for r in record["runs"]) for f in (min, max))
     assert spread[1] == f"     - {100 * best:.2f} % to {100 * worst:.2f} %"  # L2, best to worst
+
+
+def test_fig4_shear_table_shows_every_committed_run_with_its_cap():
+    import json
+
+    sys.path.insert(0, str(DOCS / "_ext"))
+    import riverice_docs
+
+    record = json.loads((DOCS / riverice_docs.FIG4_SHEAR).read_text())
+    table = riverice_docs.fig4_shear_table(record)
+    rows = [line for line in table.splitlines() if line.startswith("   * - ")]
+    assert len(rows) == len(record["runs"]) + 1  # the header and one row per run
+    for run, row in zip(record["runs"], rows[1:], strict=True):
+        assert row == f"   * - {run['name']}"
+        assert run["cap"] == pytest.approx(1.0 / (2.0 * run["e"]))
+    from verification.fig4_shear_strength import RUNS
+
+    assert [r["name"] for r in record["runs"]] == list(RUNS)  # every run of the study

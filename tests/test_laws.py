@@ -245,6 +245,33 @@ def test_plastic_states_lie_on_yield_ellipse(g, p, e):
     assert abs(res_plastic) < 1e-9
 
 
+@given(g=st.lists(rate, min_size=4, max_size=4), theta=angle, p=strength,
+       e=st.floats(1.2, 4.0))
+def test_shear_in_any_frame_is_at_most_p_over_2e(g, theta, p, e):
+    """Hibler's ellipse caps the shear stress on every plane at P/(2e) (eqs. 5-6).
+
+    On the ellipse of :func:`yield_ellipse_residual` the largest shear
+    (s1 - s2)/2 is P/(2e), at s1 + s2 = -P; the shear on a plane at any angle
+    is at most (s1 - s2)/2. This is the bound on the bank coefficient of a
+    yielding jam (docs, theory: "The ice's shear strength bounds the bank
+    coefficient"): a bank carries no more shear than the ice beside it.
+    """
+    law = ViscousPlasticLaw(stoppage="off", e=e, delta_min=1e-6)
+    sxx, syy, sxy = law.stress(rates_of(np.array(g).reshape(2, 2)), np.array([p]))
+    c, s = math.cos(theta), math.sin(theta)
+    shear = (syy[0] - sxx[0]) * s * c + sxy[0] * (c * c - s * s)  # the n-t component
+    assert abs(shear) <= p / (2.0 * e) * (1.0 + 1e-12)
+
+
+def test_pure_shear_reaches_the_shear_cap():
+    """The cap P/(2e) is reached: pure shear above the cap gives -P/2 and P/(2e)."""
+    e, p = 2.0, 1000.0
+    law = ViscousPlasticLaw(stoppage="off", e=e, delta_min=1e-9)
+    sxx, syy, sxy = law.stress(rates_of(np.array([[0.0, 1e-4], [0.0, 0.0]])), np.array([p]))
+    assert sxx[0] == pytest.approx(-p / 2) and syy[0] == pytest.approx(-p / 2)
+    assert abs(sxy[0]) == pytest.approx(p / (2 * e), rel=1e-9)
+
+
 @given(
     g1=st.lists(st.floats(-1e-5, 1e-5), min_size=4, max_size=4),
     g2=st.lists(st.floats(-1e-5, 1e-5), min_size=4, max_size=4),

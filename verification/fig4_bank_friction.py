@@ -173,6 +173,10 @@ initial lateral positions times 1 + 1e-15 z): L2 3.87-5.06 %, mu_fit 0.26-0.28, 
 at step 728 a corner parcel at the boom is stopped in one run and not in the other), so
 every single-run number of this case and of its studies is resolved to about one point
 of L2 and 0.02 of mu_fit (docs/verification.rst, "round-off and the rest state").
+verification/fig4_shear_strength.py records the shear near the bank while the jam forms:
+the plain-law parcels of the wall row carry 0.14-0.17 P (the ellipse's cap P/(2e) is
+0.25 P), the held ones 0.53-0.75 P (the rest state has no shear cap), and the fitted
+coefficient ranks with the held shear (the threshold check holds the bank ice later).
 
 With :data:`CASE_METHOD`, quick geometry, to rest (measured 2026-12-17, before the wall
 normal hold; CPU time of each run at load 4-5): paper set at 8817 s (2847 steps, 326 s
@@ -396,6 +400,7 @@ def simulate_bank_jam(
     checkpoint=None,
     checkpoint_every=300.0,
     on_simulation=None,
+    observers=(),
 ) -> dict:
     """Run the Fig. 4 jam with the given boundary treatment and measure it (SI units).
 
@@ -418,6 +423,9 @@ def simulate_bank_jam(
 
     ``on_simulation``: called with the :class:`~riverice.simulation.Simulation` once it
     is built, before it runs (benchmarks step it further; None: nothing).
+    ``observers``: callables ``obs(sim)`` called after every step (studies record the
+    jam while it forms; they cannot change the run). Neither is part of a checkpoint's
+    arguments.
 
     Returns a dict of measured numbers (see module docstring) and arrays
     (final positions, velocities, stopped flags and thicknesses, the binned profile);
@@ -432,7 +440,7 @@ def simulate_bank_jam(
     run_key = repr(sorted(
         (k, v) for k, v in locals().items()
         if k not in ("t_max", "max_steps", "progress", "checkpoint", "checkpoint_every",
-                     "on_simulation", "pickle")))
+                     "on_simulation", "observers", "pickle")))
     from riverice.forces import ExternalForces
     from riverice.geometry.channel import Channel
     from riverice.hydro.prescribed import UniformCurrent
@@ -544,7 +552,7 @@ def simulate_bank_jam(
         return done
 
     # Simulation honours the treatment's own step limit (the stiff repulsive wall)
-    sim.run(t_max, stop_when=watch_and_save, max_steps=max_steps)
+    sim.run(t_max, observers=observers, stop_when=watch_and_save, max_steps=max_steps)
     if checkpoint is not None:
         save(sim)
     wall = prior["wall"] + time.perf_counter() - wall0

@@ -739,9 +739,45 @@ def fig4_roundoff_table(record: dict) -> str:
     )
 
 
+FIG4_SHEAR = "measured/fig4_shear_strength.json"
+"""The records of ``verification/fig4_shear_strength.py`` (under ``docs/``)."""
+
+
+def fig4_shear_table(record: dict) -> str:
+    """The shear-strength study's table (rst): per run, the shear over strength of the
+    wall row and the next row while the jam forms (medians), the friction used, and the
+    fitted coefficient at rest."""
+
+    def ratio(x: float) -> str:
+        return "--" if x != x else f"{x:.2f}"
+
+    rows = []
+    for r in record["runs"]:
+        f = r["forming"]
+        rows.append([
+            r["name"], f"{r['e']:g} ({r['cap']:.3f})", f"{r['mu_fit']:.2f}", _pct(r["l2"]),
+            ratio(f["row0"]["plain_ratio"]), ratio(f["row0"]["held_ratio"]),
+            _pct(f["row0"]["held_beyond_cap"]),
+            ratio(f["row1"]["plain_ratio"]), ratio(f["row1"]["held_ratio"]),
+            ratio(f["row0"]["friction_over_strength"]),
+            ratio(f["row0"].get("capacity_over_strength", float("nan"))),
+            f"{r['cpu_time']:.0f} s"])
+    return _list_table(
+        "Shear over strength, abs(sigma_xy) / P, near the bank while the quick Fig. 4 jam forms "
+        "(medians over the records with 5-95 % of the jam critical; the jam: parcels slower "
+        f"than {record['jam_speed']:g} V; generated from docs/measured/fig4_shear_strength.json)",
+        ["run", "e (cap 1/(2e))", "best-fitting mu at rest", "L2 vs eq. 48",
+         "wall row, plain law", "wall row, held", "held wall-row parcels beyond the cap",
+         "next row, plain law", "next row, held", "wall row: |F_f| / (P N t l_B)",
+         "wall row: tan(phi_B) F_N / (P N t l_B)", "CPU time"],
+        rows,
+    )
+
+
 def build_study_tables(docs: Path, generated: Path) -> None:
     """Write ``generated/fig4_study_{profiles,bank_share,thresholds}.rst`` from
-    :data:`FIG4_STUDY` and ``generated/fig4_roundoff.rst`` from :data:`FIG4_ROUNDOFF`."""
+    :data:`FIG4_STUDY`, ``generated/fig4_roundoff.rst`` from :data:`FIG4_ROUNDOFF` and
+    ``generated/fig4_shear_strength.rst`` from :data:`FIG4_SHEAR`."""
     records = json.loads((docs / FIG4_STUDY).read_text(encoding="utf-8"))["runs"]
     profiles, shares, thresholds = fig4_study_tables(records)
     _write_if_changed(generated / "fig4_study_profiles.rst", profiles)
@@ -749,6 +785,8 @@ def build_study_tables(docs: Path, generated: Path) -> None:
     _write_if_changed(generated / "fig4_study_thresholds.rst", thresholds)
     roundoff = json.loads((docs / FIG4_ROUNDOFF).read_text(encoding="utf-8"))
     _write_if_changed(generated / "fig4_roundoff.rst", fig4_roundoff_table(roundoff))
+    shear = json.loads((docs / FIG4_SHEAR).read_text(encoding="utf-8"))
+    _write_if_changed(generated / "fig4_shear_strength.rst", fig4_shear_table(shear))
 
 
 def toctree(entries: list[str], empty: str) -> str:

@@ -1,0 +1,105 @@
+"""The shear-strength study of the Fig. 4 jam (verification/fig4_shear_strength.py)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from verification import fig4_bank_friction as f4
+from verification import fig4_shear_strength as study
+
+
+def test_runs_are_the_quick_case_with_their_changes():
+    assert study.run_config("paper") == {**f4.QUICK, **f4.CASE_METHOD}
+    other = study.run_config("other")
+    assert other["current"] == 0.8 and other["friction_angle_deg"] == 40.0
+    assert other["courant"] == f4.CASE_METHOD["courant"]
+    halved = study.run_config("paper-thresholds-x0.5")
+    assert halved["damping_time"] == 2 * f4.CASE_METHOD["damping_time"]
+    assert halved["law_options"]["critical_strain_rate"] == pytest.approx(5e-5)
+    assert study.ellipse_ratio(study.run_config("paper")) == 2.0
+    assert study.ellipse_ratio(study.run_config("paper-e1.5")) == 1.5
+    with pytest.raises(ValueError, match="'paper-x'.*allowed"):
+        study.run_config("paper-x")
+
+
+def test_rows_count_parcel_sizes_from_the_nearest_bank():
+    y = np.array([0.1, 24.9, 25.0, 60.0, 75.0, 125.1, 149.9, -1.0])
+    np.testing.assert_array_equal(study.bank_rows(y, 150.0, 25.0), [0, 0, 1, 2, 3, 0, 0, 0])
+
+
+def test_shear_over_strength_and_the_recorder_counts_by_row_and_state():
+    from riverice.simulation import lattice_parcels
+
+    p = lattice_parcels(0.0, 100.0, 0.0, 150.0, 25.0, 0.2, 0.6)  # 4 x 6 parcels
+    p.pressure[:] = 1000.0
+    p.sxy[:] = 200.0  # 0.2 P, below the cap 0.25 of e = 2
+    p.sxy[0] = -260.0  # beyond it (a held parcel can be)
+    p.critical[:] = False
+    p.critical[0] = True
+    p.velocity[:] = 0.0
+    p.velocity[1] = (0.5, 0.0)  # drifting: not in the jam
+    ratio = study.shear_over_strength(p)
+    assert ratio[0] == pytest.approx(0.26) and ratio[2] == pytest.approx(0.2)
+
+    class Sim:
+        parcels, time, boundary = p, 150.0, None
+
+    rec = study.ShearRecorder(150.0, 25.0, 0.6, 2.0, interval=100.0)
+    rec(Sim)
+    assert len(rec.records) == 1
+    r = rec.records[0]
+    assert r["jam"] == p.n - 1
+    rows = study.bank_rows(p.position[:, 1], 150.0, 25.0)
+    in_jam = np.ones(p.n, bool)
+    in_jam[1] = False
+    assert r["row0"]["plain"] + r["row0"]["held"] == np.sum(in_jam & (rows == 0))
+    assert r["row0"]["held"] == (1 if rows[0] == 0 else 0)
+    assert r["row0"]["plain_at_cap"] == 0.0
+    if rows[0] == 0:
+        assert r["row0"]["held_beyond_cap"] == 1.0
+    assert np.isnan(r["row0"]["friction_over_strength"])  # no boundary forces yet
+    assert np.isnan(r["row0"]["capacity_over_strength"])
+    Sim.time = 160.0
+    rec(Sim)
+    assert len(rec.records) == 1  # the next record is due at 200 s
+    Sim.time = 200.0
+    rec(Sim)
+    assert len(rec.records) == 2
+    with pytest.raises(ValueError, match="interval"):
+        study.ShearRecorder(150.0, 25.0, 0.6, 2.0, interval=0.0)
+
+
+def _record(t, critical, wall_ratio, wall=1):
+    row = dict(plain=wall, held=0, plain_ratio=wall_ratio, held_ratio=float("nan"),
+               plain_at_cap=0.0, held_beyond_cap=float("nan"))
+    return dict(time=t, jam=10, critical=critical,
+                row0=dict(row, friction_over_strength=0.3, capacity_over_strength=0.5),
+                row1=dict(row), row2=dict(row), interior=dict(row))
+
+
+def test_forming_medians_keep_only_the_forming_records(tmp_path):
+    records = [_record(100.0, 0.0, 0.9), _record(200.0, 0.2, 0.1), _record(300.0, 0.5, 0.2),
+               _record(400.0, 0.9, 0.3), _record(500.0, 1.0, 0.9), _record(600.0, 0.5, 0.9, 0)]
+    m = study.forming_medians(records)
+    assert m["records"] == 3
+    assert m["row0"]["plain_ratio"] == pytest.approx(0.2)
+    assert m["row0"]["friction_over_strength"] == pytest.approx(0.3)
+    assert m["row0"]["capacity_over_strength"] == pytest.approx(0.5)
+    assert np.isnan(m["row0"]["held_ratio"])
+    run = dict(name="paper", cap=0.25, l2=0.043, mu_fit=0.27, records=records)
+    path = study.plot([run, dict(run, name="other")], tmp_path / "shear.png", 0.29)
+    assert path.stat().st_size > 10_000
+    json.dumps(m)
+
+
+@pytest.mark.parametrize("argv, what", [(["--runs", "paper,nope"], "--runs"),
+                                        (["--runs", ""], "--runs"),
+                                        (["--interval", "0"], "--interval")])
+def test_bad_command_lines_are_refused(argv, what, tmp_path, capsys):
+    with pytest.raises(SystemExit) as exc:
+        study.main(["--output", str(tmp_path)] + argv)
+    assert exc.value.code == 2
+    assert what in capsys.readouterr().err

@@ -1,0 +1,312 @@
+"""Study: does the ice's shear strength bound the bank coefficient of the Fig. 4 jam?
+
+Hibler's yield ellipse (eqs. 5-6, axis ratio e) lets a parcel that follows the
+viscous-plastic law carry a shear stress of at most P/(2e) on any plane (tested in
+tests/test_laws.py). A bank can take from a jam no more shear than the ice beside it
+transmits, so wherever that ice yields under the plain law the width-averaged balance
+of eq. 48, ``d(P t)/dx = tau_w - (2 mu / B) P t`` (``P t = C t^2`` of eq. 47), has a
+bank coefficient of at most about 1/(2e) (0.25 for the paper's e = 2, below
+Pariset & Hausser's mu_1 = 0.29; exactly 1/(2e) only if the ice at the bank is as
+strong as the width average and sheared at its cap). The rest state of the critical
+stoppage (``stoppage="pariset-hausser"``: -P along the drag, -K P across, and a viscous
+shear 2 upsilon_c eps_dn with upsilon_c = P/(2 e^2 Delta_min)) has no such cap: a held
+parcel can carry any shear. So a fitted coefficient above 1/(2e) means shear carried
+by held parcels, i.e. set by when the stoppage caught them.
+
+This study measures it. It runs the quick Fig. 4 geometry (150 m wide, 288 parcels of
+25 m, :data:`~verification.fig4_bank_friction.CASE_METHOD`) to rest, and every
+``interval`` seconds of simulated time records, for the parcels of the jam (slower than
+:data:`JAM_SPEED` times the current), row by row from the bank (row k: a distance to
+the nearest bank between k and k + 1 parcel sizes):
+
+* the bank-tangential shear over the strength, ``|sigma_xy| / P`` (the banks run along
+  x), its mean over the parcels following the plain law and over the held (critical)
+  ones, and the share of each that is at the cap (>= 0.95 / (2e)) or beyond it;
+* for the wall row, the bank friction used, ``sum |F_f| / sum (P N t l_B)``: the bank
+  shear over the strength of the ice that presses on the bank, and the Coulomb capacity
+  on the same scale, ``tan(phi_B) sum F_N / sum (P N t l_B)`` (eq. 40's
+  ``F_N / (P N t l_B)`` is ``sigma_N / P``).
+
+Runs (``RUNS``): the case's paper set and non-paper set, the paper set with every
+rest-state threshold halved (the case's threshold check), and the paper set with
+e = 1.5 (a diagnostic: a cap of 1/3). Writes ``fig4_shear_strength.json`` (the records,
+the end state of each run and the medians over the time the jam formed) and
+``fig4_shear_strength.png`` into the output folder; each run's record is kept in
+``runs/NAME.json`` and reused when the study is run again::
+
+    PYTHONPATH=$PWD python verification/fig4_shear_strength.py [--output DIR] [--runs A,B]
+
+About 2-7 minutes of CPU time per run. The measured outcome is in docs/verification.rst
+("The ice's shear strength bounds the bank coefficient").
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+from riverice.analytic import pariset_hausser_coefficients  # noqa: E402
+from riverice.boundaries.friction import contact_length  # noqa: E402
+from riverice.io.atomic import atomic_write_text  # noqa: E402
+from riverice.plotting import save_figure  # noqa: E402
+from verification import fig4_bank_friction as f4  # noqa: E402
+
+JAM_SPEED = 0.05
+"""A parcel belongs to the jam when it is slower than this fraction of the current
+(drifting ice moves at about the current), dimensionless."""
+
+AT_CAP = 0.95
+"""A plain-law parcel is counted at the cap when ``|sigma_xy| / P >= AT_CAP / (2e)``."""
+
+ROWS = 3
+"""Rows from the bank recorded one by one; the rest of the jam is the interior."""
+
+RUNS = {
+    "paper": {},
+    "other": dict(f4.QUICK_OTHER),
+    "paper-thresholds-x0.5": f4.thresholds_times(f4.THRESHOLD_CHECK),
+    "paper-e1.5": dict(law_options=dict(e=1.5)),
+}
+"""The study's runs: changes to the quick paper set :data:`~verification.fig4_bank_friction.QUICK`
+(with :data:`~verification.fig4_bank_friction.CASE_METHOD`)."""
+
+
+def run_config(name: str) -> dict:
+    """:func:`~verification.fig4_bank_friction.simulate_bank_jam` arguments of a run."""
+    if name not in RUNS:
+        raise ValueError(f"run {name!r}; allowed: {', '.join(RUNS)}")
+    return {**f4.QUICK, **f4.CASE_METHOD, **RUNS[name]}
+
+
+def ellipse_ratio(cfg: dict) -> float:
+    """The run's yield-ellipse axis ratio e (the law's default, 2, unless set)."""
+    return float((cfg.get("law_options") or {}).get("e", 2.0))
+
+
+def bank_rows(y: np.ndarray, width: float, parcel_size: float) -> np.ndarray:
+    """Row of each parcel counted from the nearest bank of a straight channel (0: wall row).
+
+    ``y`` lateral positions (m) in a channel of banks y = 0 and y = ``width`` (m); row k
+    holds the distances ``[k, k + 1) * parcel_size``.
+    """
+    d = np.minimum(np.asarray(y, float), width - np.asarray(y, float))
+    return np.floor(np.clip(d, 0.0, None) / parcel_size).astype(int)
+
+
+def shear_over_strength(parcels) -> np.ndarray:
+    """``|sigma_xy| / P`` of each parcel (0 where P = 0): the bank-tangential shear over
+    the ice strength of eq. 7 for banks along x, dimensionless."""
+    p = parcels.pressure
+    return np.divide(np.abs(parcels.sxy), p, out=np.zeros_like(p), where=p > 0)
+
+
+class ShearRecorder:
+    """Observer: the jam's shear over strength by row from the bank, every ``interval`` s.
+
+    Parameters
+    ----------
+    width, parcel_size : float
+        Channel width and parcel size, m.
+    current : float
+        Water speed, m/s (sets the jam's speed limit, :data:`JAM_SPEED`).
+    e : float
+        Yield-ellipse axis ratio of the run's law (the cap is 1/(2e)).
+    interval : float
+        Simulated time between records, s.
+    """
+
+    def __init__(self, width: float, parcel_size: float, current: float, e: float,
+                 interval: float = 100.0) -> None:
+        if not interval > 0:
+            raise ValueError(f"interval = {interval!r} s; allowed: > 0")
+        self.width, self.parcel_size, self.current = width, parcel_size, current
+        self.cap = 1.0 / (2.0 * e)
+        self.interval = interval
+        self.records: list[dict] = []
+        self._next = interval
+
+    def __call__(self, sim) -> None:
+        if sim.time + 1e-9 < self._next:
+            return
+        self._next = (np.floor(sim.time / self.interval) + 1.0) * self.interval
+        self.records.append(self.snapshot(sim))
+
+    def snapshot(self, sim) -> dict:
+        """One record (dimensionless ratios; ``time`` in s) of the current state."""
+        p = sim.parcels
+        speed = np.hypot(p.velocity[:, 0], p.velocity[:, 1])
+        jam = (speed < JAM_SPEED * self.current) & (p.pressure > 0)
+        rows = np.minimum(bank_rows(p.position[:, 1], self.width, self.parcel_size), ROWS)
+        ratio = shear_over_strength(p)
+        held = p.critical
+        rec: dict = dict(time=float(sim.time), jam=int(jam.sum()),
+                         critical=float(np.mean(held[jam])) if jam.any() else 0.0)
+        for k in range(ROWS + 1):
+            key = f"row{k}" if k < ROWS else "interior"
+            sel = jam & (rows == k)
+            plain, rest = sel & ~held, sel & held
+            rec[key] = dict(
+                plain=int(plain.sum()), held=int(rest.sum()),
+                plain_ratio=_mean(ratio[plain]), held_ratio=_mean(ratio[rest]),
+                plain_at_cap=_mean(ratio[plain] >= AT_CAP * self.cap),
+                held_beyond_cap=_mean(ratio[rest] > self.cap),
+            )
+        used, capacity = _wall_friction(sim, jam & (rows == 0))
+        rec["row0"].update(friction_over_strength=used, capacity_over_strength=capacity)
+        return rec
+
+
+def _mean(values: np.ndarray) -> float:
+    return float(np.mean(values)) if values.size else float("nan")
+
+
+def _wall_friction(sim, wall: np.ndarray) -> tuple[float, float]:
+    """Over the wall row of the jam: the friction used, ``sum |F_f| / sum (P N t l_B)``,
+    and the Coulomb capacity, ``tan(phi_B) sum F_N / sum (P N t l_B)`` (NaN if none)."""
+    b = sim.boundary
+    friction = getattr(b, "last_friction", None)
+    normal = getattr(b, "last_normal_force", None)
+    if friction is None or normal is None or not wall.any() or len(friction) != sim.parcels.n:
+        return float("nan"), float("nan")
+    p = sim.parcels
+    strength = np.sum((p.pressure * p.concentration * p.thickness * contact_length(p))[wall])
+    used = np.sum(np.hypot(*friction[wall].T)) / strength
+    return float(used), float(b.friction_coefficient * np.sum(normal[wall]) / strength)
+
+
+def forming_medians(records: list[dict]) -> dict:
+    """Medians over the records while the jam forms: at least one wall-row parcel in the
+    jam and between 5 and 95 % of the jam's parcels still following the plain law."""
+    forming = [r for r in records
+               if r["row0"]["plain"] + r["row0"]["held"] > 0 and 0.05 <= r["critical"] <= 0.95]
+    out: dict = dict(records=len(forming))
+    for key in [f"row{k}" for k in range(ROWS)] + ["interior"]:
+        out[key] = {m: _nanmedian([r[key][m] for r in forming])
+                    for m in ("plain_ratio", "held_ratio", "plain_at_cap", "held_beyond_cap")}
+    for m in ("friction_over_strength", "capacity_over_strength"):
+        out["row0"][m] = _nanmedian([r["row0"].get(m, float("nan")) for r in forming])
+    return out
+
+
+def _nanmedian(values: list[float]) -> float:
+    v = np.asarray(values, float)
+    v = v[np.isfinite(v)]
+    return float(np.median(v)) if v.size else float("nan")
+
+
+def run_one(name: str, out: Path, interval: float = 100.0) -> dict:
+    """Run (or load the kept record of) one run of the study."""
+    path = out / "runs" / f"{name}.json"
+    if path.exists():
+        return json.loads(path.read_text())
+    cfg = run_config(name)
+    e = ellipse_ratio(cfg)
+    recorder = ShearRecorder(cfg["width"], cfg["parcel_size"], cfg["current"], e, interval)
+    c0 = time.process_time()
+    r = f4.simulate_bank_jam(**cfg, observers=[recorder],
+                             progress=lambda s: print(f"[{name}] {s}", flush=True))
+    rec = dict(
+        name=name, e=e, cap=1.0 / (2.0 * e), cpu_time=time.process_time() - c0,
+        **{k: float(r[k]) for k in ("l2", "mu_fit", "length_error", "near_boom_error",
+                                    "sim_time", "at_rest", "bank_share_forming",
+                                    "bank_share_end")},
+        records=recorder.records,
+        forming=forming_medians(recorder.records),
+    )
+    path.parent.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(path, json.dumps(rec, indent=1))  # a kill keeps no half record
+    return rec
+
+
+def plot(runs: list[dict], path: Path, mu_1: float) -> Path:
+    """One panel per run: the wall row's and the next row's shear over strength (plain law:
+    solid; held: dashed) and the wall row's friction used (dotted) against time, with the
+    cap 1/(2e), eq. 48's mu_1 and the run's fitted coefficient at rest."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    n = len(runs)
+    cols = min(2, n)
+    rows = (n + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(6.2 * cols, 3.6 * rows), squeeze=False)
+    for ax, run in zip(axes.flat, runs, strict=False):  # spare panels are hidden below
+        t = np.array([r["time"] for r in run["records"]]) / 3600.0
+        for key, colour in (("row0", "C0"), ("row1", "C1")):
+            ax.plot(t, [r[key]["plain_ratio"] for r in run["records"]], "-", color=colour,
+                    lw=1.2, label=f"{key}, plain law")
+            ax.plot(t, [r[key]["held_ratio"] for r in run["records"]], "--", color=colour,
+                    lw=1.0, label=f"{key}, held")
+        ax.plot(t, [r["row0"]["friction_over_strength"] for r in run["records"]], ":",
+                color="C2", lw=1.2, label="wall row: |F_f| / (P N t l_B)")
+        ax.axhline(run["cap"], color="k", lw=1, label=f"cap 1/(2e) = {run['cap']:.3f}")
+        ax.axhline(mu_1, color="k", ls="--", lw=1, label=rf"$\mu_1$ = {mu_1:.3f}")
+        if t.size:
+            ax.plot([t[-1]], [run["mu_fit"]], "k*", ms=10,
+                    label=rf"fitted $\mu$ at rest = {run['mu_fit']:.2f}")
+        ax.set_title(f"{run['name']} (L2 {100 * run['l2']:.1f} %)", fontsize=9)
+        ax.set_xlabel("time, h")
+        ax.set_ylabel(r"$|\sigma_{xy}| / P$")
+        ax.set_ylim(0.0, 1.0)
+        ax.grid(alpha=0.3)
+    axes.flat[0].legend(fontsize=6.5, loc="upper right", ncol=2)
+    for ax in list(axes.flat)[n:]:
+        ax.set_visible(False)
+    fig.suptitle("Quick Fig. 4 jam: shear over strength near the bank while it forms",
+                 fontsize=10)
+    return save_figure(fig, path)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--output", type=Path, default=Path("fig4_shear_strength_out"),
+                        help="output folder (default: %(default)s)")
+    parser.add_argument("--runs", default=",".join(RUNS),
+                        help="comma-separated runs (default: %(default)s)")
+    parser.add_argument("--interval", type=float, default=100.0,
+                        help="simulated time between records, s (default: %(default)s)")
+    args = parser.parse_args(argv)
+    names = [n for n in args.runs.split(",") if n]
+    unknown = [n for n in names if n not in RUNS]
+    if unknown or not names:
+        parser.error(f"--runs = {args.runs!r}; allowed: a comma-separated list of "
+                     f"{', '.join(RUNS)}")
+    if not args.interval > 0:
+        parser.error(f"--interval = {args.interval}; allowed: > 0 s")
+    args.output.mkdir(parents=True, exist_ok=True)
+    runs = []
+    for i, name in enumerate(names, 1):
+        print(f"run {i}/{len(names)}: {name}", flush=True)
+        run = run_one(name, args.output, args.interval)
+        runs.append(run)
+        fm = run["forming"]
+        print(f"  L2 {100 * run['l2']:.2f} %, mu_fit {run['mu_fit']:.2f}, cap "
+              f"{run['cap']:.3f}; while forming ({fm['records']} records): wall row "
+              f"{fm['row0']['plain_ratio']:.3f} plain / {fm['row0']['held_ratio']:.3f} held, "
+              f"next row {fm['row1']['plain_ratio']:.3f} / {fm['row1']['held_ratio']:.3f}, "
+              f"friction used {fm['row0']['friction_over_strength']:.3f} of a capacity "
+              f"{fm['row0']['capacity_over_strength']:.3f} "
+              f"({run['cpu_time']:.0f} s CPU)", flush=True)
+    mu_1, _ = pariset_hausser_coefficients(f4.QUICK["friction_angle_deg"],
+                                           f4.QUICK["concentration"])
+    atomic_write_text(args.output / "fig4_shear_strength.json", json.dumps(
+        {"units": "ratios dimensionless; time and sim_time s; cpu_time s",
+         "jam_speed": JAM_SPEED, "at_cap": AT_CAP, "mu_1": mu_1,
+         "runs": runs}))
+    fig = plot(runs, args.output / "fig4_shear_strength.png", mu_1)
+    print(f"wrote {args.output / 'fig4_shear_strength.json'} and {fig}")
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())
