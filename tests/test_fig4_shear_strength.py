@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import inspect
 import json
 
 import numpy as np
@@ -21,6 +22,10 @@ def test_runs_are_the_quick_case_with_their_changes():
     assert halved["law_options"]["critical_strain_rate"] == pytest.approx(5e-5)
     assert study.ellipse_ratio(study.run_config("paper")) == 2.0
     assert study.ellipse_ratio(study.run_config("paper-e1.5")) == 1.5
+    assert study.run_config("paper-delta-min-1e-6")["delta_min"] == 1e-6
+    assert study.run_config("paper-delta-min-1e-8")["delta_min"] == 1e-8
+    case = inspect.signature(f4.simulate_bank_jam).parameters["delta_min"].default
+    assert study.run_config("paper").get("delta_min", case) == case == 1e-7  # between them
     with pytest.raises(ValueError, match="'paper-x'.*allowed"):
         study.run_config("paper-x")
 
@@ -89,8 +94,9 @@ def test_forming_medians_keep_only_the_forming_records(tmp_path):
     assert m["row0"]["friction_over_strength"] == pytest.approx(0.3)
     assert m["row0"]["capacity_over_strength"] == pytest.approx(0.5)
     assert np.isnan(m["row0"]["held_ratio"])
-    run = dict(name="paper", cap=0.25, l2=0.043, mu_fit=0.27, records=records)
-    path = study.plot([run, dict(run, name="other")], tmp_path / "shear.png", 0.29)
+    run = dict(name="paper", cap=0.25, l2=0.043, mu_fit=0.27, at_rest=1.0,
+               records=records)
+    path = study.plot([run, dict(run, name="other", at_rest=0.0)], tmp_path / "shear.png", 0.29)
     assert path.stat().st_size > 10_000
     json.dumps(m)
 

@@ -176,7 +176,9 @@ of L2 and 0.02 of mu_fit (docs/verification.rst, "round-off and the rest state")
 verification/fig4_shear_strength.py records the shear near the bank while the jam forms:
 the plain-law parcels of the wall row carry 0.14-0.17 P (the ellipse's cap P/(2e) is
 0.25 P), the held ones 0.53-0.75 P (the rest state has no shear cap), and the fitted
-coefficient ranks with the held shear (the threshold check holds the bank ice later).
+coefficient ranks with the plain-law shear (1.6 times it), not with the held shear: the
+rest state's Delta_min ten times higher or lower moves the held shear to 0.37 or 2.48 P and
+leaves mu_fit at 0.27.
 
 With :data:`CASE_METHOD`, quick geometry, to rest (measured 2026-12-17, before the wall
 normal hold; CPU time of each run at load 4-5): paper set at 8817 s (2847 steps, 326 s

@@ -28,16 +28,20 @@ the nearest bank between k and k + 1 parcel sizes):
   ``F_N / (P N t l_B)`` is ``sigma_N / P``).
 
 Runs (``RUNS``): the case's paper set and non-paper set, the paper set with every
-rest-state threshold halved (the case's threshold check), and the paper set with
-e = 1.5 (a diagnostic: a cap of 1/3). Writes ``fig4_shear_strength.json`` (the records,
+rest-state threshold halved (the case's threshold check), the paper set with
+e = 1.5 (a diagnostic: a cap of 1/3), and the paper set with Delta_min = 1e-6 and
+1e-8 1/s (the case's 1e-7: the rest state's shear viscosity a tenth and ten times the
+case's). Writes ``fig4_shear_strength.json`` (the records,
 the end state of each run and the medians over the time the jam formed) and
 ``fig4_shear_strength.png`` into the output folder; each run's record is kept in
 ``runs/NAME.json`` and reused when the study is run again::
 
     PYTHONPATH=$PWD python verification/fig4_shear_strength.py [--output DIR] [--runs A,B]
 
-About 2-7 minutes of CPU time per run. The measured outcome is in docs/verification.rst
-("The ice's shear strength bounds the bank coefficient").
+About 1-3 minutes of CPU time per run. The measured outcome is in docs/verification.rst
+("Moving ice is weaker in shear than held ice"): held ice does carry more than the cap,
+but the fitted coefficient follows the plain-law ice's shear, not the held ice's (the
+Delta_min runs change the held shear 7-fold and leave mu_fit unchanged).
 """
 
 from __future__ import annotations
@@ -75,6 +79,8 @@ RUNS = {
     "other": dict(f4.QUICK_OTHER),
     "paper-thresholds-x0.5": f4.thresholds_times(f4.THRESHOLD_CHECK),
     "paper-e1.5": dict(law_options=dict(e=1.5)),
+    "paper-delta-min-1e-6": dict(delta_min=1e-6),
+    "paper-delta-min-1e-8": dict(delta_min=1e-8),
 }
 """The study's runs: changes to the quick paper set :data:`~verification.fig4_bank_friction.QUICK`
 (with :data:`~verification.fig4_bank_friction.CASE_METHOD`)."""
@@ -230,7 +236,8 @@ def run_one(name: str, out: Path, interval: float = 100.0) -> dict:
 def plot(runs: list[dict], path: Path, mu_1: float) -> Path:
     """One panel per run: the wall row's and the next row's shear over strength (plain law:
     solid; held: dashed) and the wall row's friction used (dotted) against time, with the
-    cap 1/(2e), eq. 48's mu_1 and the run's fitted coefficient at rest."""
+    cap 1/(2e), eq. 48's mu_1 and the run's fitted coefficient at the end (at rest, or
+    when the run stopped)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -252,8 +259,9 @@ def plot(runs: list[dict], path: Path, mu_1: float) -> Path:
         ax.axhline(run["cap"], color="k", lw=1, label=f"cap 1/(2e) = {run['cap']:.3f}")
         ax.axhline(mu_1, color="k", ls="--", lw=1, label=rf"$\mu_1$ = {mu_1:.3f}")
         if t.size:
+            when = "at rest" if run["at_rest"] else "at the end (not at rest)"
             ax.plot([t[-1]], [run["mu_fit"]], "k*", ms=10,
-                    label=rf"fitted $\mu$ at rest = {run['mu_fit']:.2f}")
+                    label=rf"fitted $\mu$ {when} = {run['mu_fit']:.2f}")
         ax.set_title(f"{run['name']} (L2 {100 * run['l2']:.1f} %)", fontsize=9)
         ax.set_xlabel("time, h")
         ax.set_ylabel(r"$|\sigma_{xy}| / P$")

@@ -746,7 +746,7 @@ FIG4_SHEAR = "measured/fig4_shear_strength.json"
 def fig4_shear_table(record: dict) -> str:
     """The shear-strength study's table (rst): per run, the shear over strength of the
     wall row and the next row while the jam forms (medians), the friction used, and the
-    fitted coefficient at rest."""
+    fitted coefficient at the end of the run (at rest, or when the run stopped)."""
 
     def ratio(x: float) -> str:
         return "--" if x != x else f"{x:.2f}"
@@ -755,7 +755,10 @@ def fig4_shear_table(record: dict) -> str:
     for r in record["runs"]:
         f = r["forming"]
         rows.append([
-            r["name"], f"{r['e']:g} ({r['cap']:.3f})", f"{r['mu_fit']:.2f}", _pct(r["l2"]),
+            r["name"], f"{r['e']:g} ({r['cap']:.3f})",
+            (f"{r['sim_time']:.0f} s" if r["at_rest"]
+             else f"no, still moving at {r['sim_time']:.0f} s"),
+            f"{r['mu_fit']:.2f}", _pct(r["l2"]),
             ratio(f["row0"]["plain_ratio"]), ratio(f["row0"]["held_ratio"]),
             _pct(f["row0"]["held_beyond_cap"]),
             ratio(f["row1"]["plain_ratio"]), ratio(f["row1"]["held_ratio"]),
@@ -766,7 +769,7 @@ def fig4_shear_table(record: dict) -> str:
         "Shear over strength, abs(sigma_xy) / P, near the bank while the quick Fig. 4 jam forms "
         "(medians over the records with 5-95 % of the jam critical; the jam: parcels slower "
         f"than {record['jam_speed']:g} V; generated from docs/measured/fig4_shear_strength.json)",
-        ["run", "e (cap 1/(2e))", "best-fitting mu at rest", "L2 vs eq. 48",
+        ["run", "e (cap 1/(2e))", "at rest at", "best-fitting mu at the end", "L2 vs eq. 48",
          "wall row, plain law", "wall row, held", "held wall-row parcels beyond the cap",
          "next row, plain law", "next row, held", "wall row: |F_f| / (P N t l_B)",
          "wall row: tan(phi_B) F_N / (P N t l_B)", "CPU time"],
