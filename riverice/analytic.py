@@ -27,6 +27,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.optimize import brentq
 
 from riverice.constants import GRAVITY, RHO_ICE, RHO_WATER
@@ -67,7 +68,8 @@ def _relative_velocity(v0, v_water):
     return vw, u0, mag
 
 
-def free_drift_velocity(time, v0, v_water, k: float) -> np.ndarray:
+def free_drift_velocity(time: ArrayLike, v0: ArrayLike, v_water: ArrayLike,
+                        k: float) -> np.ndarray:
     """Exact velocity of a free-drifting parcel, m/s (eqs. 19 and 31-32 without ice stress).
 
     With ``u = V_w - V``, ``du/dt = -k |u| u`` keeps the direction of u and
@@ -102,7 +104,8 @@ def free_drift_velocity(time, v0, v_water, k: float) -> np.ndarray:
     return vw - u0 / denom[..., None]
 
 
-def free_drift_position(time, v0, v_water, k: float, x0=0.0) -> np.ndarray:
+def free_drift_position(time: ArrayLike, v0: ArrayLike, v_water: ArrayLike, k: float,
+                        x0: ArrayLike = 0.0) -> np.ndarray:
     """Exact position of a free-drifting parcel, m (time integral of :func:`free_drift_velocity`).
 
         x(t) = x_0 + V_w t - (u0 / |u0|) ln(1 + k |u0| t) / k,   u0 = V_w - V_0
@@ -187,7 +190,8 @@ def eq47_slope(
     )
 
 
-def jam_thickness_eq47(x_j, *, t_io: float, v_water: float, c_w: float, **params) -> np.ndarray:
+def jam_thickness_eq47(x_j: ArrayLike, *, t_io: float, v_water: float, c_w: float,
+                       **params) -> np.ndarray:
     """Static jam thickness of eq. 47, m.
 
     ``t(x_j) = (t_io^2 + a x_j)^(1/2)``, ``a`` from :func:`eq47_slope` (which
@@ -279,12 +283,12 @@ class FreeHeadJam:
     max_concentration: float
     exponent: float
 
-    def thickness(self, x_j) -> np.ndarray:
+    def thickness(self, x_j: ArrayLike) -> np.ndarray:
         """Thickness at ``x_j`` (m from the head, clipped to [0, L]), m."""
         x = np.clip(np.asarray(x_j, dtype=np.float64), 0.0, self.length)
         return np.sqrt(self.t_io**2 + self.slope * np.maximum(x - self.head_length, 0.0))
 
-    def concentration(self, x_j) -> np.ndarray:
+    def concentration(self, x_j: ArrayLike) -> np.ndarray:
         """Concentration N at ``x_j`` (m from the head, clipped to [0, L])."""
         x = np.clip(np.asarray(x_j, dtype=np.float64), 0.0, self.length)
         frac = np.minimum(x / self.head_length, 1.0)
@@ -395,7 +399,7 @@ def equilibrium_thickness_eq49(
 
 
 def jam_thickness_eq48(
-    x_j,
+    x_j: ArrayLike,
     *,
     width: float,
     v_water: float,
@@ -523,7 +527,7 @@ JAM_THEORIES: tuple[str, ...] = ("eq47", "eq48")
 
 
 def static_jam_profile(
-    x,
+    x: ArrayLike,
     *,
     boom_x: float,
     ice_per_width: float,

@@ -34,6 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from riverice.constants import GRAVITY, RHO_AIR, RHO_ICE, RHO_WATER
+from riverice.sph.pair_geometry import PairGeometry
 from riverice.validation import check_positive
 
 
@@ -334,7 +335,7 @@ class ExternalForces:
 
 
 def zigzag_damping(velocity_all: np.ndarray, mass_all: np.ndarray, density_all: np.ndarray,
-                   geometry, rate: float) -> np.ndarray:
+                   geometry: PairGeometry, rate: float) -> np.ndarray:
     """Damping of parcel-to-parcel velocity modes (reading notes, pitfall 2), m/s^2.
 
     ``a_k = rate * sum_j (m_j W_kj / M_k) (V_j - V_k)`` over the pairs (ghosts

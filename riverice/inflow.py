@@ -9,6 +9,8 @@ account of the mass and volume that left. Units: m, s, kg.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from riverice.constants import RHO_ICE, RHO_WATER
@@ -110,7 +112,8 @@ class IceInflow:
         """Ice volume ``N t dA n_slots`` of one row, m^3."""
         return self.concentration * self.thickness * self.slot_area * self.n_slots
 
-    def release(self, dt: float, velocity_at, next_id: int) -> Parcels | None:
+    def release(self, dt: float, velocity_at: Callable[[np.ndarray], np.ndarray],
+                next_id: int) -> Parcels | None:
         """Parcels entering during a step of ``dt`` s (``None`` if none).
 
         Parameters

@@ -95,3 +95,41 @@ def test_numpydoc_docstring(name):
     assert not errors, f"{name} ({result.get('file')}:{result.get('file_line')}): " + "; ".join(
         errors
     )
+
+
+def _callable_of(name: str):
+    modname, _, attr = name.rpartition(".")
+    try:
+        owner = importlib.import_module(modname)
+    except ModuleNotFoundError:  # a method: modname is module.Class
+        mod, _, cls = modname.rpartition(".")
+        owner = getattr(importlib.import_module(mod), cls)
+    obj = inspect.getattr_static(owner, attr)
+    if isinstance(obj, staticmethod | classmethod):
+        obj = obj.__func__
+    if isinstance(obj, property):
+        obj = obj.fget
+    return obj if inspect.isfunction(obj) else None
+
+
+FUNCTIONS = [n for n in OBJECTS if n not in set(_public_modules()) and _callable_of(n)]
+"""The public functions, methods and properties (plain Python: numba kernels are not
+functions to :mod:`inspect`, their types are the compiled signatures)."""
+
+
+def test_public_functions_were_found():
+    assert "riverice.analytic.jam_thickness_eq48" in FUNCTIONS
+    assert "riverice.registry.Registry.get" in FUNCTIONS
+    assert "riverice.registry.Registry" not in FUNCTIONS
+
+
+@pytest.mark.parametrize("name", FUNCTIONS)
+def test_public_functions_have_type_hints(name):
+    """Every parameter (bar self, cls, *args and **kwargs) and the return are annotated."""
+    func = _callable_of(name)
+    sig = inspect.signature(func)
+    bare = [p.name for p in sig.parameters.values()
+            if p.name not in ("self", "cls") and p.annotation is inspect.Parameter.empty
+            and p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)]
+    assert not bare, f"{name}: parameters without a type hint: {', '.join(bare)}"
+    assert sig.return_annotation is not inspect.Signature.empty, f"{name}: no return type hint"

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Callable
+from typing import Any
 
 HELP = "Run a scenario (a built-in name or a TOML file; default: the built-in 'default')."
 
@@ -35,7 +37,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
 
 
-def report_outcome(action) -> int:
+def report_outcome(action: Callable[[], tuple[Any, Any]]) -> int:
     """Run ``action()`` (returning a RunResult), print its summary; map failures to exit codes."""
     from riverice.scenario.runner import SimulationFailure, summary_text
 

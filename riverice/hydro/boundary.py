@@ -5,11 +5,13 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from riverice.validation import check_finite_array
 
 
-def as_time_function(name: str, value) -> Callable[[float], float] | None:
+def as_time_function(name: str, value: float | ArrayLike | Callable[[float], float] | None,
+                     ) -> Callable[[float], float] | None:
     """Turn boundary data into a function of time t (s).
 
     Parameters

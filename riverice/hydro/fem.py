@@ -1100,7 +1100,9 @@ class FiniteElementShallowWater(Hydrodynamics):
         w = water_storage(st["depth"], self.ice.concentration, st["layer"])
         return float(self.mesh.nodal_area @ w)
 
-    def boundary_discharge(self, eta=None, qx=None, qy=None, state=None) -> dict[str, float]:
+    def boundary_discharge(self, eta: np.ndarray | None = None, qx: np.ndarray | None = None,
+                           qy: np.ndarray | None = None, state: dict[str, np.ndarray] | None = None,
+                           ) -> dict[str, float]:
         """Discharge through the open boundaries, m^3/s: ``inflow``, ``outflow``, ``net``.
 
         Lumped (trapezoidal) boundary integral of the nodal q_l + q_i, plus the element

@@ -65,6 +65,7 @@ from __future__ import annotations
 
 import contextlib
 import math
+from collections.abc import Iterator
 
 import numpy as np
 from llvmlite import ir
@@ -80,7 +81,7 @@ CONTRACT = {"contract"}
 
 
 @contextlib.contextmanager
-def slp_vectoriser():
+def slp_vectoriser() -> Iterator[None]:
     """Compile numba functions inside the block with LLVM's SLP vectoriser enabled.
 
     Numba leaves LLVM's superword-level-parallelism vectoriser off by default

@@ -23,6 +23,7 @@ the paper's sign convention (tau_b - tau_s) is absorbed in this statement).
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from riverice.constants import GRAVITY
 
@@ -65,7 +66,8 @@ def friction_coefficients(
     return base * n_bed**1.5 * q_abs_u, base * concentration * n_ice**1.5 * rel_speed
 
 
-def unit_conveyance(depth: np.ndarray, n_bed, n_ice, concentration) -> np.ndarray:
+def unit_conveyance(depth: np.ndarray, n_bed: ArrayLike, n_ice: ArrayLike,
+                    concentration: ArrayLike) -> np.ndarray:
     """Conveyance per unit width K = H'^(5/3) / S^(2/3), m^(5/3)/(s/m^(1/3)).
 
     Uniform flow gives q = K sqrt(S_f); with no ice S^(2/3) = n_b and this is Manning's
@@ -76,7 +78,8 @@ def unit_conveyance(depth: np.ndarray, n_bed, n_ice, concentration) -> np.ndarra
     return depth ** (5.0 / 3.0) / s ** (2.0 / 3.0)
 
 
-def friction_slope(q: np.ndarray, depth: np.ndarray, n_bed, n_ice=0.0, concentration=0.0):
+def friction_slope(q: np.ndarray, depth: np.ndarray, n_bed: ArrayLike, n_ice: ArrayLike = 0.0,
+                   concentration: ArrayLike = 0.0) -> np.ndarray:
     """Friction slope S_f = (tau_b + tau_s) / (rho g H') for fixed ice (V = 0), dimensionless.
 
     ``S^(4/3) q^2 / H'^(10/3)``; Manning's ``n_b^2 q^2 / H^(10/3)`` without ice.

@@ -18,6 +18,7 @@ from collections.abc import Callable
 
 import numpy as np
 from matplotlib.path import Path
+from numpy.typing import ArrayLike
 
 from riverice.geometry.polyline import Polyline
 from riverice.hydro.mesh import TriangleMesh
@@ -124,7 +125,7 @@ def _dense_curve(centreline) -> np.ndarray:
 
 
 def channel_mesh(
-    centreline,
+    centreline: Polyline | ArrayLike | Callable[[np.ndarray], np.ndarray],
     width: float | Callable[[np.ndarray], np.ndarray],
     n_along: int,
     n_across: int,
@@ -195,11 +196,11 @@ def channel_mesh(
 
 
 def bathymetry_mesh(
-    x,
-    y,
-    z,
-    left_bank,
-    right_bank,
+    x: ArrayLike,
+    y: ArrayLike,
+    z: ArrayLike,
+    left_bank: ArrayLike,
+    right_bank: ArrayLike,
 ) -> TriangleMesh:
     """A triangulation of a gridded bathymetry clipped to the area between two banks.
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from riverice.hydro.base import Hydrodynamics
 from riverice.validation import check_positive
 
 
@@ -30,7 +31,7 @@ class SteadyResult:
 
 
 def run_to_steady(
-    model, tol: float = 1e-7, max_time: float = 1e5, check_every: int = 10
+    model: Hydrodynamics, tol: float = 1e-7, max_time: float = 1e5, check_every: int = 10
 ) -> SteadyResult:
     """Step ``model`` until its last max |dH/dt| (``model.last_rate``, m/s) is below ``tol``.
 

@@ -59,6 +59,7 @@ from __future__ import annotations
 
 import contextlib
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 import scipy.linalg as sla
@@ -144,12 +145,20 @@ def rest_shear_jacobian(problem: StepProblem, eta_c: np.ndarray, cos: np.ndarray
     return sp.vstack([dx @ q_all[0] + dy @ q_all[2], dx @ q_all[2] + dy @ q_all[1]]).tocsr()
 
 
+class Factor(Protocol):
+    """A factored system matrix: ``solve(B)`` for B of shape (m,) or (m, k)."""
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        """The solution of the factored system for the right-hand side(s) ``rhs``."""
+        ...
+
+
 def solve_stick_slip(system: sp.csc_matrix, rhs: np.ndarray, dof: np.ndarray, n: int,
                      mass: np.ndarray, parcel: np.ndarray, tangent: np.ndarray,
                      capacity: np.ndarray, max_iterations: int = 8,
                      initial_stick: np.ndarray | None = None,
                      hold_normal: np.ndarray | None = None,
-                     factor=None,
+                     factor: Factor | None = None,
                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Solve ``system v = rhs + f`` with Coulomb stick-slip friction f at wall contacts.
 
@@ -312,7 +321,7 @@ def _update_active_set(stick: np.ndarray, phi: np.ndarray, limit: np.ndarray,
     return False
 
 
-def _active_set_schur(factor, rhs: np.ndarray, ru: np.ndarray, rv: np.ndarray,
+def _active_set_schur(factor: Factor, rhs: np.ndarray, ru: np.ndarray, rv: np.ndarray,
                       tangent: np.ndarray, nrm: np.ndarray, limit: np.ndarray,
                       stick: np.ndarray, phi: np.ndarray,
                       max_iterations: int) -> np.ndarray | None:
@@ -622,7 +631,7 @@ class LeapfrogImplicit(Integrator):
             return spla.spsolve(system, rhs)
         return self.factorize(system, problem, dof).solve(rhs)
 
-    def factorize(self, system: sp.spmatrix, problem: StepProblem, dof: np.ndarray):
+    def factorize(self, system: sp.spmatrix, problem: StepProblem, dof: np.ndarray) -> Factor:
         """The step's system factored by :attr:`solver`, for several right-hand sides.
 
         Parameters

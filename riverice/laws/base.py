@@ -6,6 +6,7 @@ from abc import ABC, abstractmethod
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from riverice.parcels import Parcels
 from riverice.registry import Registry
@@ -135,7 +136,8 @@ class ConstitutiveLaw(ABC):
         return f"{type(self).__name__}({params})"
 
 
-def check_law_inputs(rates: StrainRates, pressure, parcels: Parcels | None = None) -> None:
+def check_law_inputs(rates: StrainRates, pressure: ArrayLike,
+                     parcels: Parcels | None = None) -> None:
     """Raise ValueError if the strain rates, pressure and parcels do not match in length.
 
     ``pressure`` may be a scalar (broadcast) or an array of the rates' shape;

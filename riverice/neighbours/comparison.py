@@ -9,6 +9,7 @@ search radius 2 m, circular window.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -66,7 +67,8 @@ def canonical_key(pairs: Pairs) -> np.ndarray:
     return np.sort(pairs.i.astype(np.int64) * (1 << 31) + pairs.j.astype(np.int64))
 
 
-def compare_at(n: int, variants: tuple[Variant, ...], repeats: int = 3, seed: int = 0):
+def compare_at(n: int, variants: tuple[Variant, ...], repeats: int = 3,
+               seed: int = 0) -> SizeResult:
     """Time each variant at size ``n`` (best of ``repeats``) and compare their pair sets.
 
     The pair sets are compared exactly (canonical sorted keys) against the
@@ -106,7 +108,7 @@ def run_comparison(
     sizes: tuple[int, ...] = DEFAULT_SIZES,
     repeats: int = 3,
     variants: tuple[Variant, ...] = VARIANTS,
-    progress=None,
+    progress: Callable[[SizeResult], None] | None = None,
 ) -> list[SizeResult]:
     """Time and compare every variant at every size; see :func:`compare_at`."""
     warm_up(variants)

@@ -59,7 +59,8 @@ def emit(out_i: np.ndarray, out_j: np.ndarray, k: int, i: int, j: int) -> None:
         out_j[k] = i
 
 
-def grid_shape(extent: np.ndarray, max_radius: float, n: int, max_cells_per_parcel: float = 4.0):
+def grid_shape(extent: np.ndarray, max_radius: float, n: int,
+               max_cells_per_parcel: float = 4.0) -> tuple[float, int, int]:
     """Cell size, m, and cell counts (ncx, ncy) of the search grid.
 
     The cell size is the largest radius (plus a rounding margin); when that

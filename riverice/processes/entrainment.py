@@ -39,6 +39,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from riverice.constants import GRAVITY, RHO_ICE, RHO_WATER
 from riverice.processes.base import (
@@ -50,7 +51,7 @@ from riverice.processes.base import (
 from riverice.validation import check_positive, check_range
 
 
-def critical_froude_ashton(thickness_ratio) -> np.ndarray:
+def critical_froude_ashton(thickness_ratio: ArrayLike) -> np.ndarray:
     """Ashton's (1974) critical block Froude number F_c(t/H) (module docstring).
 
     ``F_c = 2 (1 - t/H) / sqrt(5 - 3 (1 - t/H)^2)``; dimensionless; t/H in [0, 1).
@@ -60,7 +61,7 @@ def critical_froude_ashton(thickness_ratio) -> np.ndarray:
     return 2.0 * a / np.sqrt(5.0 - 3.0 * a * a)
 
 
-def critical_entrainment_velocity(thickness, depth, rho_ice: float = RHO_ICE,
+def critical_entrainment_velocity(thickness: ArrayLike, depth: ArrayLike, rho_ice: float = RHO_ICE,
                                   rho_water: float = RHO_WATER,
                                   gravity: float = GRAVITY) -> np.ndarray:
     """Approach velocity above which a floe under-turns, m/s (Ashton 1974).

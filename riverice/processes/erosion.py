@@ -34,12 +34,14 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from riverice.processes.base import PROCESSES, Process, single_layer_thickness
 from riverice.validation import check_positive
 
 
-def erosion_rate(under_ice_speed, critical_velocity: float, coefficient: float) -> np.ndarray:
+def erosion_rate(under_ice_speed: ArrayLike, critical_velocity: float,
+                 coefficient: float) -> np.ndarray:
     """Rate of thinning of the accumulation, m/s (module docstring).
 
     ``k_e max(V_u - V_e, 0)``; ``under_ice_speed`` and ``critical_velocity`` in

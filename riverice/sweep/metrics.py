@@ -14,6 +14,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from typing import Any
 
 import numpy as np
@@ -95,7 +96,7 @@ class RunMetrics:
         self(sim)
 
     @staticmethod
-    def max_boom_load(sim: Any, extra_booms=()) -> float:
+    def max_boom_load(sim: Any, extra_booms: Iterable[Any] = ()) -> float:
         """Largest recorded load per unit width of any boom bin, N/m (0 without records).
 
         ``extra_booms``: booms no longer in the channel (e.g. submerged by
@@ -109,7 +110,7 @@ class RunMetrics:
         return best
 
     def result(self, sim: Any, passed_by_processes: float = 0.0,
-               extra_booms=()) -> dict[str, Any]:
+               extra_booms: Iterable[Any] = ()) -> dict[str, Any]:
         """The metrics dictionary (SI units).
 
         ``passed_by_processes``: ice volume (m^3) let through or removed at the

@@ -5,9 +5,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 
-def relative_l2_error(computed, reference, weights=None) -> float:
+def relative_l2_error(computed: ArrayLike, reference: ArrayLike,
+                      weights: ArrayLike | None = None) -> float:
     """``||computed - reference||_2 / ||reference||_2`` (optionally weighted, e.g. by dx).
 
     Raises
@@ -26,7 +28,7 @@ def relative_l2_error(computed, reference, weights=None) -> float:
     return math.sqrt(float(np.sum(w * (a - b) ** 2))) / den
 
 
-def relative_linf_error(computed, reference) -> float:
+def relative_linf_error(computed: ArrayLike, reference: ArrayLike) -> float:
     """``max |computed - reference| / max |reference|``.
 
     Raises
