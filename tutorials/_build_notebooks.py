@@ -490,6 +490,52 @@ plt.legend(fontsize=8);
     ),
     md(
         r"""
+## How much shear can moving ice carry?
+
+On any plane, a parcel on the ellipse carries at most $P/(2e)$ of shear (0.25 P for the
+paper's $e = 2$), and only in pure shear. Ice beside a bank is sheared along the bank
+($\partial u/\partial y = \gamma$) while the jam also shortens
+($\partial u/\partial x = -c$). With eqs. 5-6 the bank-tangential shear is then
+
+$$\frac{|\sigma_{xy}|}{P} = \frac{r}{2e\sqrt{e^2 + 1 + r^2}}, \qquad r = \gamma / c,$$
+
+which reaches the cap only as $r \to \infty$: the more the ice converges, the more of
+its strength goes into pressure and the less into shear. The cell checks the formula
+against the law and plots it.
+"""
+    ),
+    code(
+        """
+r = np.logspace(-1.5, 2, 300)                  # shear rate over convergence rate
+c = 1e-3                                        # convergence, 1/s (above the cap)
+for e in (1.5, 2.0, 2.5):
+    law_e = ViscousPlasticLaw(e=e, stoppage="off")
+    rates = StrainRates(dudx=np.full_like(r, -c), dudy=r * c, dvdx=np.zeros_like(r),
+                        dvdy=np.zeros_like(r))
+    sxx, syy, sxy = law_e.stress(rates, np.full(r.size, 1000.0))
+    formula = r / (2 * e * np.sqrt(e**2 + 1 + r**2))
+    assert np.allclose(np.abs(sxy) / 1000.0, formula, rtol=1e-12, atol=0.0)
+    line, = plt.semilogx(r, np.abs(sxy) / 1000.0, label=f"e = {e}")
+    plt.axhline(1 / (2 * e), color=line.get_color(), ls=":", lw=1)
+plt.axhspan(0.14, 0.17, color="0.85", label="Fig. 4 jam (e = 2), wall row while forming")
+plt.xlabel("shear rate / convergence rate, r")
+plt.ylabel("|sigma_xy| / P")
+plt.legend(fontsize=8);
+"""
+    ),
+    md(
+        r"""
+The dotted lines are the caps. The grey band is what riverice measures on the wall row
+of the Fig. 4 jam while it forms (the plain-law parcels; verification page, "Moving ice
+is weaker in shear than held ice"): 0.14-0.17 P, 56-67 % of the cap, as if the shear rate
+there were 1.5-2 times the convergence rate. The finished jam's bank coefficient comes
+out about 1.6 times that shear, 0.22-0.27, below Pariset & Hausser's $\mu_1 = 0.29$ that
+eq. 48 assumes: in this model the bank coefficient is a property of how the ice flows
+while the jam forms, not only of the bank.
+"""
+    ),
+    md(
+        r"""
 ## What this does to a jam
 
 For the paper's verification case (section 4) riverice's analytic module gives the jam
@@ -569,6 +615,10 @@ for a slow parcel.
    answer.)
 4. In the stoppage cell, make the parcel shear ($\partial u/\partial y = 10^{-3}$).
    Which condition of eq. 50 fails, and what does the law return?
+5. Derive the shear formula above from eqs. 5-6 ($\Delta$ of eq. 6 with
+   $\dot\varepsilon_I = -c$ and $\dot\varepsilon_{II} = c\sqrt{1 + r^2}$). What $r$ would
+   the wall row need for a bank-tangential shear of 0.18 P at $e = 2$? And what is the
+   largest shear any plane carries at that $r$ (hint: ``principal_values``)?
 """
     ),
 ]
