@@ -272,6 +272,18 @@ def test_pure_shear_reaches_the_shear_cap():
     assert abs(sxy[0]) == pytest.approx(p / (2 * e), rel=1e-9)
 
 
+@given(e=st.floats(1.0, 4.0), r=st.floats(0.0, 1e3), c=st.floats(1e-6, 1e-2), p=strength)
+def test_bank_shear_under_convergence_has_its_closed_form(e, r, c, p):
+    """Shear along a bank (du/dy = r c) while the ice shortens (du/dx = -c), above the cap:
+    |sigma_xy| / P = r / (2 e sqrt(e^2 + 1 + r^2)) from eqs. 5-6 (tutorial 3), which
+    tends to the cap 1/(2e) only as r grows."""
+    law = ViscousPlasticLaw(stoppage="off", e=e, delta_min=1e-9)
+    _, _, sxy = law.stress(rates_of(np.array([[-c, r * c], [0.0, 0.0]])), np.array([p]))
+    expected = r / (2.0 * e * math.sqrt(e * e + 1.0 + r * r))
+    assert abs(sxy[0]) / p == pytest.approx(expected, rel=1e-9, abs=1e-15)
+    assert abs(sxy[0]) / p < 1.0 / (2.0 * e)
+
+
 @given(
     g1=st.lists(st.floats(-1e-5, 1e-5), min_size=4, max_size=4),
     g2=st.lists(st.floats(-1e-5, 1e-5), min_size=4, max_size=4),
