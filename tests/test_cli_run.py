@@ -1,5 +1,7 @@
 """The command line: run, resume, plot, list, and the errors a user sees."""
 
+import re
+
 import numpy as np
 import pytest
 import xarray as xr
@@ -125,6 +127,7 @@ def test_run_plot_and_resume_a_real_simulation(tiny, tmp_path, capsys):
     )
     text = capsys.readouterr().out
     assert "finished" in text and str(out.resolve()) in text and "figures/thickness.png" in text
+    assert "stopped because the step limit time.max_steps = 6 was reached at " in text
     for name in ("thickness", "concentration", "velocity", "profile", "boom_load"):
         assert (out / "figures" / f"{name}.png").stat().st_size > 1000
     with xr.open_dataset(snapshot_files(out)[-1]) as ds:
@@ -182,6 +185,25 @@ FE_SETTINGS = [
     "hydraulics.spin_up=20.0",
     "output.vtk=true",
 ]
+
+
+@pytest.mark.parametrize(
+    ("settings", "reason"),
+    [
+        ([], r"stopped because the end time 40 s was reached"),
+        (["time.rest_speed=100.0", "time.rest_after=5.0"],
+         r"stopped because the ice came to rest \(every parcel slower than 100 m/s\) at "
+         r"[0-9.]+ s, before the end time 40 s"),
+    ],
+)
+def test_summary_says_why_the_run_stopped(tiny, tmp_path, capsys, settings, reason):
+    needs_simulation()
+    out = tmp_path / "out"
+    sets = [a for kv in settings for a in ("--set", kv)]
+    assert main(["run", str(tiny), "--out", str(out), "--no-progress", "--no-figures", *sets]) == 0
+    text = capsys.readouterr().out
+    assert re.search(reason, text), text
+    assert re.search(reason, (out / "summary.txt").read_text())
 
 
 def test_finite_element_run_resumes_bit_for_bit(tiny, tmp_path):

@@ -361,6 +361,37 @@ def resume_run(
     return _finish(sim, data, folder, started, figures)
 
 
+def stop_reason(sim: Any, data: dict[str, Any]) -> str:
+    """Why a finished run stopped: the end time, the step limit or the ice at rest.
+
+    Parameters
+    ----------
+    sim : object
+        The simulation in its final state.
+    data : dict
+        The resolved scenario (its ``[time]`` table: ``end`` s, ``max_steps``,
+        ``rest_speed`` m/s and ``rest_after`` s).
+
+    Returns
+    -------
+    str
+        One line for the run's summary, e.g. ``"the ice came to rest (every parcel
+        slower than 0.0005 m/s) at 14736 s, before the end time 21600 s"``.
+    """
+    t = data["time"]
+    end, now = float(t["end"]), sim_time(sim)
+    if now >= end * (1.0 - 1e-12):
+        return f"the end time {end:.6g} s was reached"
+    max_steps = int(t.get("max_steps", 0))
+    if max_steps and sim_step(sim) >= max_steps:
+        return f"the step limit time.max_steps = {max_steps} was reached at {now:.6g} s"
+    rest_speed = float(t.get("rest_speed", 0.0))
+    if rest_speed > 0 and now > float(t.get("rest_after", 0.0)) and _at_rest(sim, rest_speed):
+        return (f"the ice came to rest (every parcel slower than {rest_speed:g} m/s) at "
+                f"{now:.6g} s, before the end time {end:.6g} s")
+    return f"stopped at {now:.6g} s, before the end time {end:.6g} s"
+
+
 def summary_text(result: RunResult, data: dict[str, Any]) -> str:
     """A short human-readable account of a finished run."""
     sim = result.simulation
@@ -370,6 +401,7 @@ def summary_text(result: RunResult, data: dict[str, Any]) -> str:
         f"riverice run of scenario {data['scenario']['name']!r} finished.",
         f"  simulated time  {result.time:.6g} s in {result.steps} steps "
         f"(last dt {sim_dt(sim):.4g} s)",
+        f"  stopped because {stop_reason(sim, data)}",
         f"  wall time       {result.wall_time:.1f} s",
         f"  parcels         {p.n}, ice volume in domain {np.sum(p.mass) / rho:.6g} m^3, "
         f"max thickness {np.max(p.thickness, initial=0.0):.4g} m",
