@@ -53,6 +53,19 @@ def test_list_shows_builtin_scenarios_and_methods(capsys):
     assert "kernels:" in out and "gaussian" in out
 
 
+def test_a_closed_pipe_is_not_an_error():
+    """``riverice list | head -1``: the reader goes away; no traceback, exit status 0."""
+    import subprocess
+    import sys
+
+    proc = subprocess.Popen([sys.executable, "-m", "riverice.cli", "list"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc.stdout.close()  # before the command has written anything (it is still starting)
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=120) == 0, err
+    assert "Traceback" not in err and "BrokenPipeError" not in err, err
+
+
 def test_malformed_toml(tmp_path, capsys):
     bad = tmp_path / "bad.toml"
     bad.write_text("[ice\nthickness = 0.2\n")
