@@ -61,7 +61,7 @@ def test_docs_build_without_warnings(tmp_path):
 
 
 OWN_PAGES = ("index", "getting_started", "tutorials", "theory", "errata", "design",
-             "verification", "comparisons", "property_tests")
+             "verification", "comparisons", "property_tests", "performance")
 
 
 def unresolved_python_references(html: str) -> list[str]:
