@@ -10,11 +10,13 @@ Pariset & Hausser's mu_1 = 0.29; exactly 1/(2e) only if the ice at the bank is a
 strong as the width average and sheared at its cap). The rest state of the critical
 stoppage (``stoppage="pariset-hausser"``: -P along the drag, -K P across, and a viscous
 shear 2 upsilon_c eps_dn with upsilon_c = P/(2 e^2 Delta_min)) has no such cap: a held
-parcel can carry any shear. So a fitted coefficient above 1/(2e) means shear carried
+parcel can carry any shear. So a fitted coefficient above 1/(2e) would mean shear carried
 by held parcels, i.e. set by when the stoppage caught them.
 
-This study measures it. It runs the quick Fig. 4 geometry (150 m wide, 288 parcels of
-25 m, :data:`~verification.fig4_bank_friction.CASE_METHOD`) to rest, and every
+This study tests that reading, and the Delta_min runs refute it: the held shear changes
+7-fold and the fitted coefficient does not. It runs the quick Fig. 4 geometry (150 m
+wide, 288 parcels of 25 m, :data:`~verification.fig4_bank_friction.CASE_METHOD`) to
+rest, and every
 ``interval`` seconds of simulated time records, for the parcels of the jam (slower than
 :data:`JAM_SPEED` times the current), row by row from the bank (row k: a distance to
 the nearest bank between k and k + 1 parcel sizes):
