@@ -77,12 +77,42 @@ def test_shear_over_strength_and_the_recorder_counts_by_row_and_state():
         study.ShearRecorder(150.0, 25.0, 0.6, 2.0, interval=0.0)
 
 
+def test_section_strengths_weigh_parcels_by_area_over_the_wall_rows_stretch():
+    from riverice.constants import RHO_ICE
+    from riverice.simulation import lattice_parcels
+
+    p = lattice_parcels(0.0, 100.0, 0.0, 150.0, 25.0, 0.2, 0.6)  # 4 x 6 parcels of 25 m
+    rows = study.bank_rows(p.position[:, 1], 150.0, 25.0)
+    wall = rows == 0
+    p.thickness[:] = 0.2
+    p.thickness[wall] = 0.4  # thicker at the banks, same mass: half the area there
+    p.pressure[:] = 1000.0 * p.thickness  # P proportional to t
+    p.sxx[:] = -0.5 * p.pressure
+    jam = np.ones(p.n, bool)
+    jam[p.position[:, 0] > 80.0] = False  # the last column is not in the jam
+    sec = study.section_strengths(p, jam, wall)
+    area = p.mass / (RHO_ICE * p.concentration * p.thickness)
+    body = jam
+    pnt = p.pressure * p.concentration * p.thickness
+    expected = np.mean(pnt[wall & jam]) / (np.sum(pnt[body] * area[body]) / np.sum(area[body]))
+    assert sec["wall_over_section"] == pytest.approx(expected)
+    # by hand: P N t is 4x larger on the wall row, which covers a third of the parcels
+    # and (at twice the thickness, same mass) half their area each: weights 1/2 and 1
+    assert sec["wall_over_section"] == pytest.approx(4.0 / ((4.0 * 0.5 * 2 + 1.0 * 4) / 5.0))
+    assert sec["longitudinal_over_strength"] == pytest.approx(0.5)
+    assert sec["thickness_wall_over_section"] == pytest.approx(0.4 / ((0.4 * 1 + 0.2 * 4) / 5))
+    none = study.section_strengths(p, jam, np.zeros(p.n, bool))
+    assert all(np.isnan(v) for v in none.values())
+
+
 def _record(t, critical, wall_ratio, wall=1):
     row = dict(plain=wall, held=0, plain_ratio=wall_ratio, held_ratio=float("nan"),
                plain_at_cap=0.0, held_beyond_cap=float("nan"))
     return dict(time=t, jam=10, critical=critical,
                 row0=dict(row, friction_over_strength=0.3, capacity_over_strength=0.5),
-                row1=dict(row), row2=dict(row), interior=dict(row))
+                row1=dict(row), row2=dict(row), interior=dict(row),
+                section=dict(wall_over_section=1.5, thickness_wall_over_section=1.2,
+                             longitudinal_over_strength=0.9))
 
 
 def test_forming_medians_keep_only_the_forming_records(tmp_path):
@@ -94,6 +124,8 @@ def test_forming_medians_keep_only_the_forming_records(tmp_path):
     assert m["row0"]["friction_over_strength"] == pytest.approx(0.3)
     assert m["row0"]["capacity_over_strength"] == pytest.approx(0.5)
     assert np.isnan(m["row0"]["held_ratio"])
+    assert m["section"]["wall_over_section"] == pytest.approx(1.5)
+    assert m["section"]["mu_balance"] == pytest.approx(0.3 * 1.5 / 0.9)
     run = dict(name="paper", cap=0.25, l2=0.043, mu_fit=0.27, at_rest=1.0,
                records=records)
     path = study.plot([run, dict(run, name="other", at_rest=0.0)], tmp_path / "shear.png", 0.29)

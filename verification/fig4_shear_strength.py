@@ -28,6 +28,10 @@ the nearest bank between k and k + 1 parcel sizes):
   shear over the strength of the ice that presses on the bank, and the Coulomb capacity
   on the same scale, ``tan(phi_B) sum F_N / sum (P N t l_B)`` (eq. 40's
   ``F_N / (P N t l_B)`` is ``sigma_N / P``).
+* for the stretch of jam beside the wall row (:func:`section_strengths`): the wall
+  row's strength ``P N t`` over the width average, the along-channel stress over the
+  strength, and from them and the friction used the bank coefficient of eq. 48's
+  balance (:func:`balance_coefficient`); the same for the run's end state.
 
 Runs (``RUNS``): the case's paper set and non-paper set, the paper set with every
 rest-state threshold halved (the case's threshold check), the paper set with
@@ -43,7 +47,9 @@ the end state of each run and the medians over the time the jam formed) and
 About 1-3 minutes of CPU time per run. The measured outcome is in docs/verification.rst
 ("Moving ice is weaker in shear than held ice"): held ice does carry more than the cap,
 but the fitted coefficient follows the plain-law ice's shear, not the held ice's (the
-Delta_min runs change the held shear 7-fold and leave mu_fit unchanged).
+Delta_min runs change the held shear 7-fold and leave mu_fit unchanged), and the banks'
+load by eq. 48's balance is 0.55-0.71 of the fitted coefficient while the jam forms and
+0.07-0.11 at rest.
 """
 
 from __future__ import annotations
@@ -140,9 +146,11 @@ class ShearRecorder:
         self.cap = 1.0 / (2.0 * e)
         self.interval = interval
         self.records: list[dict] = []
+        self.last_sim = None
         self._next = interval
 
     def __call__(self, sim) -> None:
+        self.last_sim = sim  # the run's state after its last step, for the end record
         if sim.time + 1e-9 < self._next:
             return
         self._next = (np.floor(sim.time / self.interval) + 1.0) * self.interval
@@ -170,7 +178,50 @@ class ShearRecorder:
             )
         used, capacity = _wall_friction(sim, jam & (rows == 0))
         rec["row0"].update(friction_over_strength=used, capacity_over_strength=capacity)
+        rec["section"] = section_strengths(p, jam, rows == 0)
         return rec
+
+
+def section_strengths(parcels, jam: np.ndarray, wall: np.ndarray) -> dict:
+    """How the wall row's strength compares with the jam's cross-sections, dimensionless.
+
+    Over the jam's parcels in the stretch of channel its wall row spans (``jam`` and
+    ``wall``: boolean masks), with ``P N t`` a parcel's strength as a force per unit
+    width (N/m; ``P`` of eq. 7 in Pa) and each parcel weighted by its area
+    ``m / (rho_i N t)``:
+
+    * ``wall_over_section``: the wall row's mean ``P N t`` over the area-weighted mean of
+      the whole stretch (the width average of eq. 48's ``P t``);
+    * ``thickness_wall_over_section``: the same for the thickness t;
+    * ``longitudinal_over_strength``: the area-weighted ``-sigma_xx N t`` over ``P N t``
+      (the along-channel force per width that eq. 48 balances, over its strength).
+
+    With the wall row's friction used ``f = sum |F_f| / sum (P N t l_B)``, the bank
+    coefficient of eq. 48's balance in this stretch is about
+    ``f * wall_over_section / longitudinal_over_strength``. NaN where there is no wall
+    row in the jam.
+    """
+    nan = dict(wall_over_section=float("nan"), thickness_wall_over_section=float("nan"),
+               longitudinal_over_strength=float("nan"))
+    wall = wall & jam
+    if not wall.any():
+        return nan
+    x = parcels.position[:, 0]
+    body = jam & (x >= x[wall].min()) & (x <= x[wall].max())
+    nt = parcels.concentration * parcels.thickness
+    strength = parcels.pressure * nt  # N/m
+    area = contact_length(parcels) ** 2  # m^2
+    a = area[body]
+    section = np.sum(strength[body] * a) / np.sum(a)
+    if not section > 0:
+        return nan
+    thick = np.sum(parcels.thickness[body] * a) / np.sum(a)
+    return dict(
+        wall_over_section=float(np.mean(strength[wall]) / section),
+        thickness_wall_over_section=float(np.mean(parcels.thickness[wall]) / thick),
+        longitudinal_over_strength=float(np.sum(-parcels.sxx[body] * nt[body] * a)
+                                         / np.sum(strength[body] * a)),
+    )
 
 
 def _mean(values: np.ndarray) -> float:
@@ -202,7 +253,22 @@ def forming_medians(records: list[dict]) -> dict:
                     for m in ("plain_ratio", "held_ratio", "plain_at_cap", "held_beyond_cap")}
     for m in ("friction_over_strength", "capacity_over_strength"):
         out["row0"][m] = _nanmedian([r["row0"].get(m, float("nan")) for r in forming])
+    out["section"] = {m: _nanmedian([r["section"][m] for r in forming])
+                      for m in ("wall_over_section", "thickness_wall_over_section",
+                                "longitudinal_over_strength")}
+    out["section"]["mu_balance"] = _nanmedian([balance_coefficient(r) for r in forming])
     return out
+
+
+def balance_coefficient(record: dict) -> float:
+    """The bank coefficient of eq. 48's balance in a record's stretch of jam,
+    ``f * wall_over_section / longitudinal_over_strength`` (:func:`section_strengths`):
+    the bank friction per unit length over the width-averaged along-channel force per
+    width, dimensionless (NaN where undefined)."""
+    sec = record["section"]
+    f = record["row0"]["friction_over_strength"]
+    long = sec["longitudinal_over_strength"]
+    return float(f * sec["wall_over_section"] / long) if long > 0 else float("nan")
 
 
 def _nanmedian(values: list[float]) -> float:
@@ -230,6 +296,9 @@ def run_one(name: str, out: Path, interval: float = 100.0) -> dict:
         records=recorder.records,
         forming=forming_medians(recorder.records),
     )
+    end = recorder.snapshot(recorder.last_sim)  # the state the profile was fitted to
+    rec["end"] = dict(section=end["section"], row0=end["row0"],
+                      mu_balance=balance_coefficient(end))
     path.parent.mkdir(parents=True, exist_ok=True)
     atomic_write_text(path, json.dumps(rec, indent=1))  # a kill keeps no half record
     return rec

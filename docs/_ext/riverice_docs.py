@@ -777,10 +777,40 @@ def fig4_shear_table(record: dict) -> str:
     )
 
 
+def fig4_balance_table(record: dict) -> str:
+    """The shear-strength study's balance table (rst): per run, the bank coefficient of
+    eq. 48's balance in the jam's stretch beside the wall row, while the jam forms
+    (medians) and at the end of the run, against the profile's fitted coefficient."""
+
+    def num(x: float, fmt: str = ".2f") -> str:
+        return "--" if x != x else format(x, fmt)
+
+    rows = []
+    for r in record["runs"]:
+        f, end = r["forming"]["section"], r["end"]
+        rows.append([
+            r["name"], f"{r['mu_fit']:.2f}",
+            num(r["forming"]["row0"]["friction_over_strength"], ".3f"),
+            num(f["wall_over_section"]), num(f["longitudinal_over_strength"]),
+            num(f["mu_balance"], ".3f"),
+            num(end["row0"]["friction_over_strength"], ".3f"), num(end["mu_balance"], ".3f"),
+        ])
+    return _list_table(
+        "Eq. 48's balance in the quick Fig. 4 jams: the bank friction per unit length over "
+        "the width-averaged along-channel force per width, in the stretch of jam beside its "
+        "wall row, while the jam forms (medians over the same records as above) and at the "
+        "end of the run (generated from docs/measured/fig4_shear_strength.json)",
+        ["run", "best-fitting mu at the end", "forming: wall row |F_f| / (P N t l_B)",
+         "forming: wall row P N t over the section's", "forming: -sigma_xx / P (section)",
+         "forming: balance mu", "end: wall row |F_f| / (P N t l_B)", "end: balance mu"],
+        rows,
+    )
+
+
 def build_study_tables(docs: Path, generated: Path) -> None:
     """Write ``generated/fig4_study_{profiles,bank_share,thresholds}.rst`` from
     :data:`FIG4_STUDY`, ``generated/fig4_roundoff.rst`` from :data:`FIG4_ROUNDOFF` and
-    ``generated/fig4_shear_strength.rst`` from :data:`FIG4_SHEAR`."""
+    ``generated/fig4_shear_{strength,balance}.rst`` from :data:`FIG4_SHEAR`."""
     records = json.loads((docs / FIG4_STUDY).read_text(encoding="utf-8"))["runs"]
     profiles, shares, thresholds = fig4_study_tables(records)
     _write_if_changed(generated / "fig4_study_profiles.rst", profiles)
@@ -790,6 +820,7 @@ def build_study_tables(docs: Path, generated: Path) -> None:
     _write_if_changed(generated / "fig4_roundoff.rst", fig4_roundoff_table(roundoff))
     shear = json.loads((docs / FIG4_SHEAR).read_text(encoding="utf-8"))
     _write_if_changed(generated / "fig4_shear_strength.rst", fig4_shear_table(shear))
+    _write_if_changed(generated / "fig4_shear_balance.rst", fig4_balance_table(shear))
 
 
 def toctree(entries: list[str], empty: str) -> str:
