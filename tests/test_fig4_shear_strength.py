@@ -67,9 +67,11 @@ def test_shear_over_strength_and_the_recorder_counts_by_row_and_state():
         assert r["row0"]["held_beyond_cap"] == 1.0
     assert np.isnan(r["row0"]["friction_over_strength"])  # no boundary forces yet
     assert np.isnan(r["row0"]["capacity_over_strength"])
+    assert np.isnan(r["loads"]["hold"])  # no step taken: no step forces
     Sim.time = 160.0
     rec(Sim)
     assert len(rec.records) == 1  # the next record is due at 200 s
+    assert rec.last["time"] == 160.0  # but the last step's state is kept, for the end
     Sim.time = 200.0
     rec(Sim)
     assert len(rec.records) == 2
@@ -112,7 +114,8 @@ def _record(t, critical, wall_ratio, wall=1):
                 row0=dict(row, friction_over_strength=0.3, capacity_over_strength=0.5),
                 row1=dict(row), row2=dict(row), interior=dict(row),
                 section=dict(wall_over_section=1.5, thickness_wall_over_section=1.2,
-                             longitudinal_over_strength=0.9))
+                             longitudinal_over_strength=0.9),
+                loads=dict(drag=1e6, bank=0.3, boom=0.5, hold=0.2))
 
 
 def test_forming_medians_keep_only_the_forming_records(tmp_path):
@@ -126,6 +129,7 @@ def test_forming_medians_keep_only_the_forming_records(tmp_path):
     assert np.isnan(m["row0"]["held_ratio"])
     assert m["section"]["wall_over_section"] == pytest.approx(1.5)
     assert m["section"]["mu_balance"] == pytest.approx(0.3 * 1.5 / 0.9)
+    assert m["loads"] == pytest.approx(dict(bank=0.3, boom=0.5, hold=0.2))
     run = dict(name="paper", cap=0.25, l2=0.043, mu_fit=0.27, at_rest=1.0,
                records=records)
     path = study.plot([run, dict(run, name="other", at_rest=0.0)], tmp_path / "shear.png", 0.29)
@@ -141,3 +145,16 @@ def test_bad_command_lines_are_refused(argv, what, tmp_path, capsys):
         study.main(["--output", str(tmp_path)] + argv)
     assert exc.value.code == 2
     assert what in capsys.readouterr().err
+
+
+def test_committed_loads_close_while_the_jam_forms():
+    """Banks + boom + hold account for the drag while the jam forms (the rest is its
+    deceleration): a check of :func:`load_shares`' bookkeeping on the committed runs."""
+    from pathlib import Path
+
+    record = json.loads((Path(__file__).resolve().parents[1] / "docs" / "measured"
+                         / "fig4_shear_strength.json").read_text())
+    for run in record["runs"]:
+        loads = run["forming"]["loads"]
+        assert sum(loads.values()) == pytest.approx(1.0, abs=0.05), run["name"]
+        assert run["end"]["loads"]["bank"] == pytest.approx(run["bank_share_end"], rel=1e-9)

@@ -31,7 +31,9 @@ the nearest bank between k and k + 1 parcel sizes):
 * for the stretch of jam beside the wall row (:func:`section_strengths`): the wall
   row's strength ``P N t`` over the width average, the along-channel stress over the
   strength, and from them and the friction used the bank coefficient of eq. 48's
-  balance (:func:`balance_coefficient`); the same for the run's end state.
+  balance (:func:`balance_coefficient`); the same for the run's end state;
+* who carries the drag on the ice (:func:`load_shares`): the banks, the boom and the
+  hold of the stopped parcels, as shares of the drag.
 
 Runs (``RUNS``): the case's paper set and non-paper set, the paper set with every
 rest-state threshold halved (the case's threshold check), the paper set with
@@ -47,9 +49,10 @@ the end state of each run and the medians over the time the jam formed) and
 About 1-3 minutes of CPU time per run. The measured outcome is in docs/verification.rst
 ("Moving ice is weaker in shear than held ice"): held ice does carry more than the cap,
 but the fitted coefficient follows the plain-law ice's shear, not the held ice's (the
-Delta_min runs change the held shear 7-fold and leave mu_fit unchanged), and the banks'
-load by eq. 48's balance is 0.55-0.71 of the fitted coefficient while the jam forms and
-0.07-0.11 at rest.
+Delta_min runs change the held shear 7-fold and leave mu_fit unchanged); eq. 48's
+balance beside the wall row gives 0.55-0.71 of the fitted coefficient while the jam
+forms; and the hold of stopped parcels carries almost none of the drag while it forms
+(at most 1.2 %; banks 37-51 %, boom 47-61 %), 15-26 % at rest.
 """
 
 from __future__ import annotations
@@ -146,15 +149,18 @@ class ShearRecorder:
         self.cap = 1.0 / (2.0 * e)
         self.interval = interval
         self.records: list[dict] = []
-        self.last_sim = None
+        self.last: dict | None = None
         self._next = interval
 
     def __call__(self, sim) -> None:
-        self.last_sim = sim  # the run's state after its last step, for the end record
+        # Every step: the record of the run's last step is its end state. Taken here,
+        # straight after the step, because the step's forces (the solved stick-slip
+        # friction, the hold) are what later evaluations of the state overwrite.
+        self.last = self.snapshot(sim)
         if sim.time + 1e-9 < self._next:
             return
         self._next = (np.floor(sim.time / self.interval) + 1.0) * self.interval
-        self.records.append(self.snapshot(sim))
+        self.records.append(self.last)
 
     def snapshot(self, sim) -> dict:
         """One record (dimensionless ratios; ``time`` in s) of the current state."""
@@ -179,7 +185,42 @@ class ShearRecorder:
         used, capacity = _wall_friction(sim, jam & (rows == 0))
         rec["row0"].update(friction_over_strength=used, capacity_over_strength=capacity)
         rec["section"] = section_strengths(p, jam, rows == 0)
+        rec["loads"] = load_shares(sim)
         return rec
+
+
+def load_shares(sim) -> dict:
+    """Who carries the water drag on the ice along the channel in the last step, as
+    shares of it (dimensionless; ``drag`` in N).
+
+    From the step's forces (its ``last_problem``): the drag ``D = sum m a_drag,x`` of
+    eqs. 31-32; the banks' stick-slip friction ``-sum F_f,x``; the boom and the walls'
+    normal push through the images, ``-sum m a_int,x`` over all parcels (the internal
+    forces between parcels cancel in the sum); and the hold of the stopped parcels that
+    the integrator keeps at rest (eq. 50; ``problem.held``), ``sum_held m (a_int +
+    a_other + a_drag)_x``, the force their hold must supply to keep them still. At rest
+    the three add up to about 1; while the jam moves, the rest is its deceleration.
+    NaN when the step's arrays do not match the parcels.
+    """
+    nan = dict(drag=float("nan"), bank=float("nan"), boom=float("nan"), hold=float("nan"))
+    prob = getattr(sim, "last_problem", None)
+    p = sim.parcels
+    if prob is None or prob.water_velocity.shape[0] != p.n:
+        return nan
+    m = p.mass
+    a_drag = prob.drag_acceleration(p.velocity)
+    drag = float(np.sum(m * a_drag[:, 0]))
+    if not drag > 0:
+        return nan
+    friction = prob.wall_friction if prob.wall_friction is not None else np.zeros((p.n, 2))
+    held = prob.held if prob.held.size == p.n else np.zeros(p.n, bool)
+    net = prob.internal_acceleration + prob.other_acceleration + a_drag
+    return dict(
+        drag=drag,
+        bank=float(-np.sum(friction[:, 0]) / drag),
+        boom=float(-np.sum(m * prob.internal_acceleration[:, 0]) / drag),
+        hold=float(np.sum((m * net[:, 0])[held]) / drag),
+    )
 
 
 def section_strengths(parcels, jam: np.ndarray, wall: np.ndarray) -> dict:
@@ -257,6 +298,8 @@ def forming_medians(records: list[dict]) -> dict:
                       for m in ("wall_over_section", "thickness_wall_over_section",
                                 "longitudinal_over_strength")}
     out["section"]["mu_balance"] = _nanmedian([balance_coefficient(r) for r in forming])
+    out["loads"] = {m: _nanmedian([r["loads"][m] for r in forming])
+                    for m in ("bank", "boom", "hold")}
     return out
 
 
@@ -296,8 +339,8 @@ def run_one(name: str, out: Path, interval: float = 100.0) -> dict:
         records=recorder.records,
         forming=forming_medians(recorder.records),
     )
-    end = recorder.snapshot(recorder.last_sim)  # the state the profile was fitted to
-    rec["end"] = dict(section=end["section"], row0=end["row0"],
+    end = recorder.last  # the state after the last step: the one the profile was fitted to
+    rec["end"] = dict(section=end["section"], row0=end["row0"], loads=end["loads"],
                       mu_balance=balance_coefficient(end))
     path.parent.mkdir(parents=True, exist_ok=True)
     atomic_write_text(path, json.dumps(rec, indent=1))  # a kill keeps no half record

@@ -794,15 +794,24 @@ def fig4_balance_table(record: dict) -> str:
             num(f["wall_over_section"]), num(f["longitudinal_over_strength"]),
             num(f["mu_balance"], ".3f"),
             num(end["row0"]["friction_over_strength"], ".3f"), num(end["mu_balance"], ".3f"),
+            *(_pct(r["forming"]["loads"][k]) for k in ("bank", "hold", "boom")),
+            num(sum(r["forming"]["loads"][k] for k in ("bank", "hold", "boom"))),
+            *(_pct(end["loads"][k]) for k in ("bank", "hold", "boom")),
+            num(sum(end["loads"][k] for k in ("bank", "hold", "boom"))),
         ])
     return _list_table(
         "Eq. 48's balance in the quick Fig. 4 jams: the bank friction per unit length over "
         "the width-averaged along-channel force per width, in the stretch of jam beside its "
         "wall row, while the jam forms (medians over the same records as above) and at the "
-        "end of the run (generated from docs/measured/fig4_shear_strength.json)",
+        "end of the run; and who carries the water drag on the ice: the banks' friction, the "
+        "hold of the stopped parcels (eq. 50) and the boom (generated from "
+        "docs/measured/fig4_shear_strength.json)",
         ["run", "best-fitting mu at the end", "forming: wall row |F_f| / (P N t l_B)",
          "forming: wall row P N t over the section's", "forming: -sigma_xx / P (section)",
-         "forming: balance mu", "end: wall row |F_f| / (P N t l_B)", "end: balance mu"],
+         "forming: balance mu", "end: wall row |F_f| / (P N t l_B)", "end: balance mu",
+         "forming: share of the drag on the banks", "forming: on the hold of stopped parcels",
+         "forming: on the boom", "forming: the three together", "end: on the banks",
+         "end: on the hold", "end: on the boom", "end: the three together"],
         rows,
     )
 
