@@ -80,6 +80,7 @@ def test_shear_over_strength_and_the_recorder_counts_by_row_and_state():
 
 
 def test_section_strengths_weigh_parcels_by_area_over_the_wall_rows_stretch():
+    from riverice.boundaries.friction import contact_length
     from riverice.constants import RHO_ICE
     from riverice.simulation import lattice_parcels
 
@@ -105,6 +106,17 @@ def test_section_strengths_weigh_parcels_by_area_over_the_wall_rows_stretch():
     assert sec["thickness_wall_over_section"] == pytest.approx(0.4 / ((0.4 * 1 + 0.2 * 4) / 5))
     none = study.section_strengths(p, jam, np.zeros(p.n, bool))
     assert all(np.isnan(v) for v in none.values())
+    # eq. 48's bank term: a uniform bank shear tau (N/m, each bank) over a stretch of
+    # length L against a width-averaged force F (N/m) gives mu = tau / F
+    friction = np.zeros((p.n, 2))
+    tau = 30.0
+    friction[wall, 0] = -tau * contact_length(p)[wall]  # the parcel's share of the bank
+    mu = study.balance_coefficient(p, friction, jam, wall, 150.0)
+    body = jam
+    force_per_width = np.sum((-p.sxx * p.concentration * p.thickness * area)[body]) / 150.0
+    length = 0.5 * np.sum(contact_length(p)[wall & jam])  # one bank's length in the stretch
+    assert mu == pytest.approx(tau * length / force_per_width)
+    assert np.isnan(study.balance_coefficient(p, None, jam, wall, 150.0))
 
 
 def _record(t, critical, wall_ratio, wall=1):
@@ -114,7 +126,7 @@ def _record(t, critical, wall_ratio, wall=1):
                 row0=dict(row, friction_over_strength=0.3, capacity_over_strength=0.5),
                 row1=dict(row), row2=dict(row), interior=dict(row),
                 section=dict(wall_over_section=1.5, thickness_wall_over_section=1.2,
-                             longitudinal_over_strength=0.9),
+                             longitudinal_over_strength=0.9, mu_balance=0.25),
                 loads=dict(drag=1e6, bank=0.3, boom=0.5, hold=0.2))
 
 
@@ -128,7 +140,7 @@ def test_forming_medians_keep_only_the_forming_records(tmp_path):
     assert m["row0"]["capacity_over_strength"] == pytest.approx(0.5)
     assert np.isnan(m["row0"]["held_ratio"])
     assert m["section"]["wall_over_section"] == pytest.approx(1.5)
-    assert m["section"]["mu_balance"] == pytest.approx(0.3 * 1.5 / 0.9)
+    assert m["section"]["mu_balance"] == pytest.approx(0.25)
     assert m["loads"] == pytest.approx(dict(bank=0.3, boom=0.5, hold=0.2))
     run = dict(name="paper", cap=0.25, l2=0.043, mu_fit=0.27, at_rest=1.0,
                records=records)

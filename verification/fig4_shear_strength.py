@@ -30,8 +30,9 @@ the nearest bank between k and k + 1 parcel sizes):
   ``F_N / (P N t l_B)`` is ``sigma_N / P``).
 * for the stretch of jam beside the wall row (:func:`section_strengths`): the wall
   row's strength ``P N t`` over the width average, the along-channel stress over the
-  strength, and from them and the friction used the bank coefficient of eq. 48's
-  balance (:func:`balance_coefficient`); the same for the run's end state;
+  strength, and the bank coefficient of eq. 48's balance over the stretch (the bank
+  friction over the along-channel force, both integrated; :func:`balance_coefficient`);
+  the same for the run's end state;
 * who carries the drag on the ice (:func:`load_shares`): the banks, the boom and the
   hold of the stopped parcels, as shares of the drag.
 
@@ -50,7 +51,7 @@ About 1-3 minutes of CPU time per run. The measured outcome is in docs/verificat
 ("Moving ice is weaker in shear than held ice"): held ice does carry more than the cap,
 but the fitted coefficient follows the plain-law ice's shear, not the held ice's (the
 Delta_min runs change the held shear 7-fold and leave mu_fit unchanged); eq. 48's
-balance beside the wall row gives 0.55-0.71 of the fitted coefficient while the jam
+balance beside the wall row gives 0.94-1.28 times the fitted coefficient while the jam
 forms; and the hold of stopped parcels carries almost none of the drag while it forms
 (at most 1.2 %; banks 37-51 %, boom 47-61 %), 15-26 % at rest.
 """
@@ -185,6 +186,8 @@ class ShearRecorder:
         used, capacity = _wall_friction(sim, jam & (rows == 0))
         rec["row0"].update(friction_over_strength=used, capacity_over_strength=capacity)
         rec["section"] = section_strengths(p, jam, rows == 0)
+        rec["section"]["mu_balance"] = balance_coefficient(
+            p, getattr(sim.boundary, "last_friction", None), jam, rows == 0, self.width)
         rec["loads"] = load_shares(sim)
         return rec
 
@@ -237,10 +240,8 @@ def section_strengths(parcels, jam: np.ndarray, wall: np.ndarray) -> dict:
     * ``longitudinal_over_strength``: the area-weighted ``-sigma_xx N t`` over ``P N t``
       (the along-channel force per width that eq. 48 balances, over its strength).
 
-    With the wall row's friction used ``f = sum |F_f| / sum (P N t l_B)``, the bank
-    coefficient of eq. 48's balance in this stretch is about
-    ``f * wall_over_section / longitudinal_over_strength``. NaN where there is no wall
-    row in the jam.
+    NaN where there is no wall row in the jam (eq. 48's bank coefficient over the same
+    stretch: :func:`balance_coefficient`).
     """
     nan = dict(wall_over_section=float("nan"), thickness_wall_over_section=float("nan"),
                longitudinal_over_strength=float("nan"))
@@ -297,21 +298,35 @@ def forming_medians(records: list[dict]) -> dict:
     out["section"] = {m: _nanmedian([r["section"][m] for r in forming])
                       for m in ("wall_over_section", "thickness_wall_over_section",
                                 "longitudinal_over_strength")}
-    out["section"]["mu_balance"] = _nanmedian([balance_coefficient(r) for r in forming])
+    out["section"]["mu_balance"] = _nanmedian([r["section"]["mu_balance"] for r in forming])
     out["loads"] = {m: _nanmedian([r["loads"][m] for r in forming])
                     for m in ("bank", "boom", "hold")}
     return out
 
 
-def balance_coefficient(record: dict) -> float:
-    """The bank coefficient of eq. 48's balance in a record's stretch of jam,
-    ``f * wall_over_section / longitudinal_over_strength`` (:func:`section_strengths`):
-    the bank friction per unit length over the width-averaged along-channel force per
-    width, dimensionless (NaN where undefined)."""
-    sec = record["section"]
-    f = record["row0"]["friction_over_strength"]
-    long = sec["longitudinal_over_strength"]
-    return float(f * sec["wall_over_section"] / long) if long > 0 else float("nan")
+def balance_coefficient(parcels, friction: np.ndarray | None, jam: np.ndarray,
+                        wall: np.ndarray, width: float) -> float:
+    """The bank coefficient of eq. 48's balance over the stretch of jam beside its wall
+    row, dimensionless: the bank friction along one bank over the along-channel force,
+    both integrated over the stretch,
+
+    ``mu = (sum_wall |F_f,x| / 2) / (sum_stretch (-sigma_xx) N t A / B)``,
+
+    with ``F_f`` the friction the last step applied (N, ``friction``; both banks, hence
+    the 2), ``A = m / (rho_i N t)`` each parcel's area (m^2) and ``B`` the ``width`` (m):
+    eq. 48's ``(2 mu / B) P t`` bank term integrated along x, for a constant mu. NaN
+    where there is no wall row in the jam, no friction or no compression.
+    """
+    wall = wall & jam
+    if friction is None or len(friction) != parcels.n or not wall.any():
+        return float("nan")
+    x = parcels.position[:, 0]
+    body = jam & (x >= x[wall].min()) & (x <= x[wall].max())
+    area = contact_length(parcels) ** 2
+    force = np.sum((-parcels.sxx * parcels.concentration * parcels.thickness * area)[body])
+    if not force > 0:
+        return float("nan")
+    return float(0.5 * np.sum(np.abs(friction[wall, 0])) / (force / width))
 
 
 def _nanmedian(values: list[float]) -> float:
@@ -341,7 +356,7 @@ def run_one(name: str, out: Path, interval: float = 100.0) -> dict:
     )
     end = recorder.last  # the state after the last step: the one the profile was fitted to
     rec["end"] = dict(section=end["section"], row0=end["row0"], loads=end["loads"],
-                      mu_balance=balance_coefficient(end))
+                      mu_balance=end["section"]["mu_balance"])
     path.parent.mkdir(parents=True, exist_ok=True)
     atomic_write_text(path, json.dumps(rec, indent=1))  # a kill keeps no half record
     return rec
