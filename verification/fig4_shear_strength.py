@@ -245,14 +245,12 @@ def section_strengths(parcels, jam: np.ndarray, wall: np.ndarray) -> dict:
     """
     nan = dict(wall_over_section=float("nan"), thickness_wall_over_section=float("nan"),
                longitudinal_over_strength=float("nan"))
-    wall = wall & jam
-    if not wall.any():
+    stretch = _wall_stretch(parcels, jam, wall)
+    if stretch is None:
         return nan
-    x = parcels.position[:, 0]
-    body = jam & (x >= x[wall].min()) & (x <= x[wall].max())
+    wall, body, area = stretch
     nt = parcels.concentration * parcels.thickness
     strength = parcels.pressure * nt  # N/m
-    area = contact_length(parcels) ** 2  # m^2
     a = area[body]
     section = np.sum(strength[body] * a) / np.sum(a)
     if not section > 0:
@@ -264,6 +262,18 @@ def section_strengths(parcels, jam: np.ndarray, wall: np.ndarray) -> dict:
         longitudinal_over_strength=float(np.sum(-parcels.sxx[body] * nt[body] * a)
                                          / np.sum(strength[body] * a)),
     )
+
+
+def _wall_stretch(parcels, jam: np.ndarray, wall: np.ndarray):
+    """``(wall, body, area)``: the jam's wall-row parcels, the jam's parcels in the stretch
+    of channel they span (boolean masks) and every parcel's area ``m / (rho_i N t)``, m^2;
+    None when the jam has no wall row."""
+    wall = wall & jam
+    if not wall.any():
+        return None
+    x = parcels.position[:, 0]
+    body = jam & (x >= x[wall].min()) & (x <= x[wall].max())
+    return wall, body, contact_length(parcels) ** 2
 
 
 def _mean(values: np.ndarray) -> float:
@@ -317,12 +327,10 @@ def balance_coefficient(parcels, friction: np.ndarray | None, jam: np.ndarray,
     eq. 48's ``(2 mu / B) P t`` bank term integrated along x, for a constant mu. NaN
     where there is no wall row in the jam, no friction or no compression.
     """
-    wall = wall & jam
-    if friction is None or len(friction) != parcels.n or not wall.any():
+    stretch = _wall_stretch(parcels, jam, wall)
+    if friction is None or len(friction) != parcels.n or stretch is None:
         return float("nan")
-    x = parcels.position[:, 0]
-    body = jam & (x >= x[wall].min()) & (x <= x[wall].max())
-    area = contact_length(parcels) ** 2
+    wall, body, area = stretch
     force = np.sum((-parcels.sxx * parcels.concentration * parcels.thickness * area)[body])
     if not force > 0:
         return float("nan")
