@@ -14,9 +14,10 @@ with the kernel's square-window search radius (Chebyshev metric, as the
 square window needs), on the same positions. Target (issue 3): ratio <= 3.
 
 Usage: ``PYTHONPATH=. python benchmarks/bench_ice_step.py [n_parcels] [integrator] [search]
-[--clock wall|cpu] [--implicit-parcels N]`` (defaults: 100000, leapfrog-rk4, linked-list,
-wall, 2000). ``--clock cpu`` times with :func:`time.process_time` (CPU time of this
-process), which is less disturbed by other load on a shared machine than the wall clock.
+[--clock wall|cpu] [--implicit-parcels N] [--memory [N]]`` (defaults: 100000,
+leapfrog-rk4, linked-list, wall, 2000, no memory run). ``--clock cpu`` times with
+:func:`time.process_time` (CPU time of this process), which is less disturbed by other
+load on a shared machine than the wall clock.
 
 After the step of ``integrator`` at ``n_parcels`` the script times the implicit
 step (``"leapfrog-implicit"``, the default integrator of the simulation) on the
@@ -26,14 +27,25 @@ compiled Jacobian assembly and with the sparse-product reference
 their ratio. Its sparse direct solve (2 unknowns per parcel, a two-hop stencil
 of ~290 parcels per row in this dense state) grows much faster than linearly,
 so it is timed at a medium size; the <= 3 target is the explicit step's.
+
+``--memory [N]`` adds the peak memory of two full steps at N parcels (default 1e6; each
+in a fresh process, after a warm-up step on a small state so that numba's compilation is
+not counted): the growth of the peak resident set over the built state, against the
+growth of ``cKDTree.query_pairs`` on the same positions in another fresh process. The
+step keeps eq. 18's geometry, eight numbers a pair (64 bytes), where the reference keeps
+two (16 bytes), plus the parcels' own arrays; target: ratio <= 5, i.e. the geometry and
+a quarter more (Linux only: it reads VmHWM from /proc/self/status).
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
+import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -102,6 +114,70 @@ def time_step_against_kdtree(sim: Simulation, clock, repeat: int = 3) -> tuple[f
     return best_of(one_step, repeat, clock), best_of(reference, repeat, clock)
 
 
+# Run in a fresh process (VmHWM starts at the interpreter's own peak after exec); the
+# growth of the peak over the built state is what the measured call adds.
+_MEMORY_SCRIPT = """
+import json, sys
+import numpy as np
+from benchmarks.bench_ice_step import build
+
+def status(key):
+    with open("/proc/self/status") as f:
+        for line in f:
+            if line.startswith(key + ":"):
+                return int(line.split()[1]) * 1024
+    raise RuntimeError(key + " not in /proc/self/status")
+
+what, n = sys.argv[1], int(sys.argv[2])
+if what == "step":
+    build(2000, "leapfrog-rk4", "linked-list").step()  # compile (or load the cache) first
+sim = build(n, "leapfrog-rk4", "linked-list")
+base = status("VmRSS")
+if what == "step":
+    sim.step()
+    sim.step()  # the second step builds its pairs while the first step's are released
+    pairs = len(sim.last_problem.geometry)
+else:
+    from scipy.spatial import cKDTree
+    radius = float(sim.kernel.search_radius(50.0))
+    pairs = len(cKDTree(sim.parcels.position).query_pairs(radius, p=np.inf,
+                                                          output_type="ndarray"))
+print(json.dumps({"base": base, "peak": status("VmHWM"), "pairs": pairs}))
+"""
+
+GIB = 2.0**30
+
+
+def peak_memory(what: str, n: int) -> dict:
+    """``{"base", "peak", "pairs"}`` of a fresh process doing ``what`` ("step" or "kdtree")."""
+    root = Path(__file__).resolve().parents[1]
+    env = dict(os.environ, PYTHONPATH=str(root))
+    proc = subprocess.run([sys.executable, "-c", _MEMORY_SCRIPT, what, str(n)],
+                          capture_output=True, text=True, env=env, cwd=root)
+    if proc.returncode != 0:
+        raise RuntimeError(f"the {what} memory run failed: {proc.stderr.strip()[-500:]}")
+    return json.loads(proc.stdout)
+
+
+def report_memory(n: int) -> None:
+    """Print the peak-memory growth of two full steps against cKDTree.query_pairs."""
+    print(f"\nPeak memory at {n} parcels (fresh processes; growth of the peak resident set)")
+    if not Path("/proc/self/status").exists():
+        print("  (skipped: needs Linux /proc/self/status)")
+        return
+    step, ref = peak_memory("step", n), peak_memory("kdtree", n)
+    grow_step = step["peak"] - step["base"]
+    grow_ref = ref["peak"] - ref["base"]
+    ratio = grow_step / grow_ref
+    print(f"  two full steps:      +{grow_step / GIB:.2f} GiB, {step['pairs']} pairs (with "
+          f"ghosts), {grow_step / step['pairs']:.0f} bytes a pair; "
+          f"peak {step['peak'] / GIB:.2f} GiB")
+    print(f"  cKDTree.query_pairs: +{grow_ref / GIB:.2f} GiB, {ref['pairs']} pairs, "
+          f"{grow_ref / ref['pairs']:.0f} bytes a pair")
+    print(f"  ratio step / query_pairs = {ratio:.2f} (target <= 5): "
+          f"{'PASS' if ratio <= 5 else 'MISS'}")
+
+
 def parse_args(argv: list[str]) -> argparse.Namespace:
     """The command line (see the module docstring)."""
     parser = argparse.ArgumentParser(
@@ -117,6 +193,10 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
                         help="wall clock or CPU time of this process (default wall)")
     parser.add_argument("--implicit-parcels", type=lambda v: int(float(v)), default=2000,
                         help="parcels for the implicit-step timing (0: skip; default 2000)")
+    parser.add_argument("--memory", nargs="?", type=lambda v: int(float(v)), default=0,
+                        const=1_000_000, metavar="N",
+                        help="also measure the peak memory of two steps at N parcels "
+                             "(default 1e6) against cKDTree.query_pairs (fresh processes)")
     return parser.parse_args(argv)
 
 
@@ -152,6 +232,8 @@ def main(argv: list[str]) -> int:
                   f"ratio step / query_pairs = {t_step / t_ref:.1f}")
         speedup = times["reference"][0] / times["compiled"][0]
         print(f"  implicit step, reference / compiled = {speedup:.2f}")
+    if args.memory:
+        report_memory(args.memory)
     return 0
 
 

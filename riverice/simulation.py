@@ -66,7 +66,13 @@ from riverice.kernels.base import KERNELS, Kernel
 from riverice.laws.base import LAWS, ConstitutiveLaw, StrainRates
 from riverice.neighbours.base import NEIGHBOUR_SEARCHES, NeighbourSearch
 from riverice.parcels import Parcels
-from riverice.sph import internal_acceleration, mass_density, pair_geometry, velocity_gradient
+from riverice.sph import (
+    drop_ghost_pairs,
+    internal_acceleration,
+    mass_density,
+    pair_geometry,
+    velocity_gradient,
+)
 from riverice.validation import check_positive, check_positive_array
 
 
@@ -433,6 +439,9 @@ class Simulation:
     # ------------------------------------------------------------------- step
     def evaluate(self) -> StepProblem:
         """Steps 1-9 of the module docstring: everything at t^n, nothing moved."""
+        # the previous step's problem holds its pair arrays (about 60 bytes a pair, 2.6 GB
+        # at 1e6 parcels in a jam): let them go before this step's are built
+        self.last_problem = None
         p = self.parcels
         n = p.n
         walls = self.channel.walls
@@ -446,9 +455,16 @@ class Simulation:
         l_all = np.concatenate([p.smoothing_length, gs.scalar("smoothing_length")])
         radius = self.kernel.search_radius(l_all)
         pairs = self.neighbour_search.pairs(pos_all, radius, window=self.kernel.window)
+        # ghost-ghost pairs dropped here, and the search's list let go, before the
+        # geometry's arrays are allocated: one pair list less at the memory peak
+        pair_i, pair_j = drop_ghost_pairs(np.asarray(pairs.i, dtype=np.intp),
+                                          np.asarray(pairs.j, dtype=np.intp), n)
+        del pairs
         # the registered search's contract gives 0 <= i < j < n_total: skip the O(n_pairs)
         # index checks meant for user calls
-        geom = pair_geometry(pos_all, l_all, pairs, self.kernel, n_real=n, validate=False)
+        geom = pair_geometry(pos_all, l_all, (pair_i, pair_j), self.kernel, n_real=n,
+                             validate=False)
+        del pair_i, pair_j  # the geometry holds them
         m_all = np.concatenate([p.mass, gs.scalar("mass")])
         dens = mass_density(m_all, geom)
         conc, thick = concentration_and_thickness(dens, p.single_layer_thickness,

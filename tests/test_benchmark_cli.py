@@ -29,6 +29,9 @@ def test_bench_ice_step_parses_its_documented_command_lines():
                           "--implicit-parcels", "0"])
     assert (a.n_parcels, a.integrator, a.search, a.clock, a.implicit_parcels) == (
         10_000, "leapfrog-implicit", "sorted-list", "cpu", 0)
+    assert a.memory == 0  # no memory run unless asked
+    assert bench.parse_args(["--memory"]).memory == 1_000_000
+    assert bench.parse_args(["--memory", "2e5"]).memory == 200_000
 
 
 @pytest.mark.parametrize("argv", [["--clock", "sundial"], ["many"], ["--implicit-parcels"]])

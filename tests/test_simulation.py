@@ -236,3 +236,39 @@ def test_run_takes_at_most_max_steps_and_none_for_zero():
     for bad in (-1, 2.5, True):
         with pytest.raises(ValueError, match=r"max_steps = .*allowed: an integer >= 0"):
             sim.run(2000.0, max_steps=bad)
+
+
+def test_the_previous_steps_pairs_are_released_before_the_next_search():
+    """Memory: at most one step's pair arrays are alive (the peak at 1e6 parcels halves)."""
+    import weakref
+
+    sim = small()
+    sim.step()
+    seen = []
+    search = sim.neighbour_search
+    previous = weakref.ref(sim.last_problem.geometry.w)
+
+    class Watching:
+        def __getattr__(self, name):
+            return getattr(search, name)
+
+        def pairs(self, *args, **kwargs):
+            seen.append(previous() is None)  # the last step's geometry already let go
+            return search.pairs(*args, **kwargs)
+
+    sim.neighbour_search = Watching()
+    sim.step()
+    assert seen == [True]
+    assert sim.last_problem is not None and len(sim.last_problem.geometry) > 0
+
+
+def test_drop_ghost_pairs_keeps_every_pair_with_a_real_particle():
+    from riverice.sph import drop_ghost_pairs
+
+    i = np.array([0, 1, 3, 4, 2])
+    j = np.array([3, 4, 4, 5, 5])
+    ki, kj = drop_ghost_pairs(i, j, 3)
+    assert ki.tolist() == [0, 1, 2] and kj.tolist() == [3, 4, 5]
+    real_i, real_j = i[:2], j[:2]
+    out_i, out_j = drop_ghost_pairs(real_i, real_j, 3)
+    assert out_i is real_i and out_j is real_j  # nothing to drop: no copy

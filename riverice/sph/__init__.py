@@ -42,11 +42,12 @@ from riverice.sph.internal_force import (
     internal_resistance,
 )
 from riverice.sph.interpolation import interpolate, interpolate_at_points
-from riverice.sph.pair_geometry import PairGeometry, pair_geometry
+from riverice.sph.pair_geometry import PairGeometry, drop_ghost_pairs, pair_geometry
 from riverice.sph.velocity_gradient import velocity_gradient
 
 __all__ = [
     "PairGeometry",
+    "drop_ghost_pairs",
     "internal_acceleration",
     "internal_force",
     "internal_resistance",

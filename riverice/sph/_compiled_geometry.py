@@ -72,9 +72,13 @@ def _gaussian_side(scale, square, edge, ddx, ddy, rr, lk, ek):
 
 @njit(cache=True)
 def _gaussian_combine(l, i, j, dx, dy, r, ei, ej, scale, square, edge, uniform):
-    """W_ij and grad W_ij from the exponentials ei = exp(-r^2/l_i^2), ej likewise."""
+    """W_ij and grad W_ij from the exponentials ei = exp(-r^2/l_i^2), ej likewise.
+
+    W_ij is written over ``ei`` (each entry is read before it is overwritten), which
+    saves one pair-sized array at the step's memory peak.
+    """
     p = i.shape[0]
-    w = np.empty(p)
+    w = ei
     gx = np.empty(p)
     gy = np.empty(p)
     for k in range(p):

@@ -88,6 +88,18 @@ def _as_index_arrays(pairs: Pairs | tuple[np.ndarray, np.ndarray]) -> tuple[np.n
     return i, j
 
 
+def drop_ghost_pairs(i: np.ndarray, j: np.ndarray, n_real: int) -> tuple[np.ndarray, np.ndarray]:
+    """The pairs with at least one real particle (index ``< n_real``).
+
+    Pairs between two ghosts add to no real particle's sums. Returns ``i`` and ``j``
+    themselves when there is nothing to drop, new arrays otherwise.
+    """
+    keep = (i < n_real) | (j < n_real)
+    if keep.all():
+        return i, j
+    return i[keep], j[keep]
+
+
 def pair_geometry(
     positions: np.ndarray,
     smoothing_length: np.ndarray | float,
@@ -177,9 +189,7 @@ def pair_geometry(
                 "self terms are added by the operators, pairs must have i != j"
             )
     if n_real < n_total:
-        keep = (i < n_real) | (j < n_real)
-        if not keep.all():
-            i, j = i[keep], j[keep]
+        i, j = drop_ghost_pairs(i, j, n_real)
 
     uniform = n_total == 0 or bool(l.min() == l.max())
     zero = np.zeros(n_real)
