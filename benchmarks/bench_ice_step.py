@@ -120,13 +120,7 @@ _MEMORY_SCRIPT = """
 import json, sys
 import numpy as np
 from benchmarks.bench_ice_step import build
-
-def status(key):
-    with open("/proc/self/status") as f:
-        for line in f:
-            if line.startswith(key + ":"):
-                return int(line.split()[1]) * 1024
-    raise RuntimeError(key + " not in /proc/self/status")
+from benchmarks._peak_memory import status
 
 what, n = sys.argv[1], int(sys.argv[2])
 if what == "step":

@@ -231,19 +231,11 @@ def scaling(repeats: int) -> None:
     print(f"  {'cKDTree':<16} exponent {slope:.3f} (reference)")
 
 
-# Peak resident memory from /proc/self/status (VmHWM, fresh after exec; Linux).
-# getrusage's ru_maxrss is not used: Linux carries it over from the parent
-# across fork/exec, so a child would report the benchmark's own peak.
+# Peak resident memory of a fresh process (benchmarks/_peak_memory.py).
 _MEMORY_SCRIPT = """
 import json, sys
 from riverice.neighbours import NEIGHBOUR_SEARCHES, jittered_lattice
-
-def status(key):
-    with open("/proc/self/status") as f:
-        for line in f:
-            if line.startswith(key + ":"):
-                return int(line.split()[1]) * 1024
-    raise RuntimeError(key + " not in /proc/self/status")
+from benchmarks._peak_memory import status
 
 name, params, n = sys.argv[1], json.loads(sys.argv[2]), int(sys.argv[3])
 search = NEIGHBOUR_SEARCHES.create(name, **params)

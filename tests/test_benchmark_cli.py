@@ -89,3 +89,12 @@ def test_bench_stick_slip_runs_one_step_of_each_solve(capsys):
     diffs = [float(line.rsplit("differ by ", 1)[1].split()[0])
              for line in out.splitlines() if "differ by" in line]
     assert len(diffs) == len(bench.SOLVES) and max(diffs) < 1e-9
+
+
+@pytest.mark.skipif(not Path("/proc/self/status").exists(), reason="reads /proc (Linux)")
+def test_bench_ice_step_memory_run_on_a_small_state(capsys):
+    bench = _load("bench_ice_step")
+    bench.report_memory(2000)
+    out = capsys.readouterr().out
+    assert "two full steps" in out and "bytes a pair" in out
+    assert "ratio step / query_pairs" in out
