@@ -285,3 +285,53 @@ def test_the_fig4_scenario_steps_exactly_as_the_verification_case():
         case.step()
         assert scenario.time == case.time
         np.testing.assert_array_equal(scenario.parcels.velocity, case.parcels.velocity)
+
+
+def test_outflow_x_moves_the_section_where_parcels_leave():
+    """geometry.outflow_x is where ice leaves (it used to set only the default extent)."""
+    import numpy as np
+
+    from riverice.scenario.build import build_simulation
+
+    sets = ["geometry.booms=[]", "geometry.outflow_x=400", "ice.extent=[250, 400]",
+            "hydraulics.current_u=2.0"]
+    sim = build_simulation(load_scenario("default", sets))
+    np.testing.assert_allclose(sim.channel.outflow.vertices[:, 0], 400.0)
+    np.testing.assert_allclose(np.sort(sim.channel.outflow.vertices[:, 1]), [0.0, 60.0])
+    before = sim.parcels.n
+    sim.run(120.0)
+    assert sim.state.mass_out > 0 and sim.parcels.n < before
+    assert (sim.parcels.position[:, 0] <= 400.0 + 1e-9).all()  # nothing lingers past it
+    # the default stays at the banks' downstream end
+    plain = build_simulation(load_scenario("default"))
+    np.testing.assert_allclose(plain.channel.outflow.vertices[:, 0], 600.0)
+
+
+@pytest.mark.parametrize("sets, key, words", [
+    (["geometry.outflow_x=-5", "geometry.booms=[]", "ice.extent=[-50, -10]"],
+     "geometry.outflow_x", "outside the channel"),
+    (["geometry.outflow_x=300", "ice.extent=[0, 350]", "geometry.booms=[]"],
+     "ice.extent", "past geometry.outflow_x"),
+    (["geometry.outflow_x=300"], "geometry.booms", "downstream of geometry.outflow_x"),
+])
+def test_outflow_x_errors_name_the_key(sets, key, words):
+    from riverice.scenario.build import build_simulation
+
+    with pytest.raises(ScenarioError, match=words) as exc:
+        build_simulation(load_scenario("default", sets))
+    assert exc.value.key == key
+    assert key in str(exc.value) or key == "geometry.booms"
+
+
+def test_a_bank_crossing_the_outflow_line_twice_is_refused():
+    from riverice.geometry.channel import Channel
+
+    left = [(0, 100), (200, 100), (150, 150), (300, 150)]  # doubles back over x = 175
+    right = [(0, 0), (300, 0)]
+    ch = Channel(left, right)
+    with pytest.raises(ValueError, match=r"left_bank crosses x = 175.0 m 3 times"):
+        ch.set_outflow_at(175.0)
+    with pytest.raises(ValueError, match=r"outflow x = 400.0 m is outside the channel"):
+        ch.set_outflow_at(400.0)
+    ch.set_outflow_at(250.0)
+    assert ch.outflow.vertices.tolist() == [[250.0, 150.0], [250.0, 0.0]]

@@ -198,6 +198,40 @@ class Channel:
                    name=f"boom {boom.name!r}")
         self.booms.append(boom)
 
+    def set_outflow_at(self, x: float) -> None:
+        """Move the outflow section to the straight line across the channel at ``x``, m.
+
+        Parcels crossing it leave (:class:`~riverice.inflow.IceOutflow`); by default the
+        section joins the banks' downstream ends. Each bank must cross the line
+        ``x = const`` exactly once.
+
+        Raises
+        ------
+        ValueError
+            If ``x`` is not finite, lies outside the banks' x range, or a bank
+            crosses the line there more than once (naming the bank and the points).
+        """
+        x = float(x)
+        lo = max(float(b.vertices[:, 0].min()) for b in self.banks)
+        hi = min(float(b.vertices[:, 0].max()) for b in self.banks)
+        if not (np.isfinite(x) and lo < x <= hi):
+            raise ValueError(f"outflow x = {x!r} m is outside the channel; allowed: "
+                             f"({lo}, {hi}] m, where both banks reach")
+        ends = []
+        for name, bank in (("left_bank", self.left_bank), ("right_bank", self.right_bank)):
+            v = bank.vertices
+            a, b = v[:-1], v[1:]
+            hit = np.flatnonzero((np.minimum(a[:, 0], b[:, 0]) <= x)
+                                 & (x <= np.maximum(a[:, 0], b[:, 0])) & (a[:, 0] != b[:, 0]))
+            ys = a[hit, 1] + (x - a[hit, 0]) * (b[hit, 1] - a[hit, 1]) / (b[hit, 0] - a[hit, 0])
+            ys = np.unique(ys)
+            if ys.size != 1:
+                raise ValueError(
+                    f"{name} crosses x = {x!r} m {ys.size} times (at y = {ys.tolist()} m); "
+                    "an outflow section across the channel needs one crossing per bank")
+            ends.append((x, float(ys[0])))
+        self.outflow = Polyline(np.array(ends))
+
     @property
     def banks(self) -> list[Polyline]:
         """Left and right bank."""

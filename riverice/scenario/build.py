@@ -75,9 +75,17 @@ def build_channel(data: dict[str, Any]) -> Any:
     bins = int(data["geometry"]["boom_bins"])
     booms = [Boom(b, name=f"boom{k}", n_bins=bins) for k, b in enumerate(data["geometry"]["booms"])]
     try:
-        return Channel(left, right, booms)
+        channel = Channel(left, right, booms)
     except ValueError as exc:
         raise ScenarioError(f"[geometry]: {exc}") from None
+    x_out = data["geometry"].get("outflow_x")
+    if x_out is not None and not np.isclose(x_out, float(channel.outflow.vertices[:, 0].max()),
+                                            rtol=0.0, atol=1e-9 * max(1.0, abs(x_out))):
+        try:
+            channel.set_outflow_at(x_out)
+        except ValueError as exc:
+            raise ScenarioError(f"geometry.outflow_x: {exc}", "geometry.outflow_x") from None
+    return channel
 
 
 def build_parcels(data: dict[str, Any], channel: Any) -> Any:

@@ -145,7 +145,10 @@ SCHEMA: dict[str, dict[str, Key]] = {
             "int", 10, "Bins along each boom for its load distribution (N/m per bin).", low=1
         ),
         "outflow_x": Key(
-            "float", None, "x of the outflow section where parcels leave, m (default: length)."
+            "float",
+            None,
+            "x of the straight section across the channel where parcels leave (removed and "
+            "counted), m (default: the banks' downstream end; the water's outflow stays there).",
         ),
     },
     "hydraulics": {

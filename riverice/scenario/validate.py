@@ -246,6 +246,17 @@ def _check_geometry(geo: dict[str, Any], ice: dict[str, Any]) -> None:
         x0 = min(p[0] for p in left + right) if left is not None else 0.0
         x1 = _first_boom_x(geo["booms"])
         ice["extent"] = [x0, x1 if x1 is not None else geo["outflow_x"]]
+    x_out = geo["outflow_x"]
+    for k, boom in enumerate(geo["booms"]):
+        if max(p[0] for p in boom) > x_out:
+            raise ScenarioError(
+                f"geometry.booms[{k}] reaches x = {max(p[0] for p in boom)!r} m, downstream of "
+                f"geometry.outflow_x = {x_out!r} m, where ice has already left; allowed: "
+                "booms upstream of the outflow section", "geometry.booms")
+    if ice["extent"][1] > x_out:
+        raise ScenarioError(
+            f"ice.extent = {ice['extent']!r} m reaches past geometry.outflow_x = {x_out!r} m; "
+            "allowed: the initial cover upstream of the outflow section", "ice.extent")
 
 
 def validate(
