@@ -14,6 +14,26 @@ import numpy as np
 from riverice.validation import check_finite_array, check_positive_array
 
 
+def _checked_ids(ids, n: int) -> np.ndarray:
+    """``ids`` as int64 after checking that they are ``n`` distinct integers."""
+    raw = np.asarray(ids)
+    if raw.shape != (n,):
+        raise ValueError(f"ids must have shape ({n},), got {raw.shape}")
+    if raw.dtype.kind not in "iu":
+        whole = raw.dtype.kind == "f" and bool(np.all(np.isfinite(raw) & (raw == np.round(raw))))
+        if not whole:
+            k = int(np.flatnonzero(~(np.isfinite(raw) & (raw == np.round(raw))))[0]) \
+                if raw.dtype.kind == "f" else 0
+            raise ValueError(f"ids[{k}] = {raw[k].item()!r} is not an integer; ids must be "
+                             "integers")
+    out = raw.astype(np.int64)
+    uniq, counts = np.unique(out, return_counts=True)
+    if (counts > 1).any():
+        dup = int(uniq[counts > 1][0])
+        raise ValueError(f"ids has {dup} more than once; every parcel needs its own id")
+    return out
+
+
 @dataclass
 class Parcels:
     """State of ``n`` SPH ice parcels, structure-of-arrays.
@@ -116,9 +136,10 @@ class Parcels:
         Raises
         ------
         ValueError
-            If an array has the wrong shape, a position is not finite, or a mass,
-            smoothing length or thickness is not > 0 (the message names the first
-            bad index and value).
+            If an array has the wrong shape, a position is not finite, a mass,
+            smoothing length or thickness is not > 0, a concentration is outside
+            (0, 1], or ``ids`` are not n distinct integers (the message names the
+            first bad index and value).
         """
         pos = np.array(position, dtype=np.float64, order="C")  # a copy: never alias the input
         if pos.ndim != 2 or pos.shape[1] != 2:
@@ -139,6 +160,10 @@ class Parcels:
         h = col("smoothing_length", smoothing_length, True)
         t = col("thickness", thickness, True)
         c = col("concentration", concentration, True)
+        if (c > 1.0).any():
+            k = int(np.flatnonzero(c > 1.0)[0])
+            raise ValueError(f"concentration[{k}] = {float(c[k])!r} is outside the allowed "
+                             "range (0, 1] (a fraction of the surface)")
         if velocity is None:
             vel = np.zeros((n, 2))
         else:
@@ -169,7 +194,7 @@ class Parcels:
             stopped=np.zeros(n, dtype=bool),
             critical=np.zeros(n, dtype=bool),
             grounded=np.zeros(n, dtype=bool),
-            ids=np.arange(n, dtype=np.int64) if ids is None else np.asarray(ids, np.int64).copy(),
+            ids=np.arange(n, dtype=np.int64) if ids is None else _checked_ids(ids, n),
             initial_density=dens.copy(),
             initial_smoothing_length=h.copy(),
         )

@@ -73,7 +73,7 @@ from riverice.sph import (
     pair_geometry,
     velocity_gradient,
 )
-from riverice.validation import check_positive, check_positive_array
+from riverice.validation import check_finite_array, check_positive, check_positive_array
 
 
 class SimulationError(RuntimeError):
@@ -251,6 +251,31 @@ class _GhostState:
         return out
 
 
+def _one_material_constant(name: str, given: float | None, default: float,
+                           parts: dict[str, object], unit: str) -> float:
+    """The value of material constant ``name`` that every part holding one agrees on.
+
+    ``given`` (the simulation's keyword) wins over the parts' values only if they are
+    equal; with ``given`` None the first part's value is taken (``default`` if none has
+    one). Raises ValueError naming every part and value when they differ.
+    """
+    values = {k: float(getattr(v, name)) for k, v in parts.items()
+              if v is not None and getattr(v, name, None) is not None}
+    if given is not None:
+        values = {"Simulation": float(given), **values}
+    if not values:
+        return default
+    first = next(iter(values.values()))
+    if any(not np.isclose(v, first, rtol=1e-12, atol=0.0) for v in values.values()):
+        listed = ", ".join(f"{k} {v!r}" for k, v in values.items())
+        raise ValueError(
+            f"{name} differs between the parts of the simulation: {listed}"
+            f"{' ' + unit if unit else ''}; it is one material constant, allowed: the "
+            "same value for every part (give it to each, or leave the Simulation's to "
+            "the law's)")
+    return first if given is None else float(given)
+
+
 def _resolve(registry, value, family: str, base: type):
     if isinstance(value, str):
         return registry.create(value)
@@ -295,8 +320,13 @@ class Simulation:
         Speeds above this (m/s) count as unbounded and stop the run.
     max_concentration : float, optional
         N_max; default: the law's ``max_concentration`` (0.6).
-    rho_ice : float
-        Ice density, kg/m^3.
+    rho_ice : float, optional
+        Ice density, kg/m^3; default: the law's ``rho_ice`` (917).
+
+        Both are material constants that several parts use (the law in eq. 7, the
+        boundary in eq. 40's l_B, the forces, the inflow): a part that has one
+        must have the simulation's value, or a ValueError names the parts and
+        their values.
     start_time : float
         Initial simulated time, s.
     coupling_interval : float or None
@@ -333,7 +363,7 @@ class Simulation:
         wall_standoff: float = 0.0,
         max_speed: float = 20.0,
         max_concentration: float | None = None,
-        rho_ice: float = RHO_ICE,
+        rho_ice: float | None = None,
         start_time: float = 0.0,
         coupling_interval: float | None = None,
     ) -> None:
@@ -355,6 +385,18 @@ class Simulation:
         self.inflow = inflow
         if inflow is not None and inflow.section is None:
             inflow.section = channel.inflow
+        from riverice.validation import check_range
+
+        if rho_ice is not None:
+            rho_ice = check_positive("rho_ice", rho_ice)
+        if max_concentration is not None:
+            max_concentration = check_range("max_concentration", max_concentration, 0.0, 1.0,
+                                            low_open=True)
+        parts = {"law": self.law, "boundary": self.boundary, "forces": self.forces,
+                 "inflow": inflow}
+        rho_ice = _one_material_constant("rho_ice", rho_ice, RHO_ICE, parts, "kg/m^3")
+        max_concentration = _one_material_constant("max_concentration", max_concentration, 0.6,
+                                                   parts, "")
         self.outflow = IceOutflow(channel.outflow, rho_ice) if remove_outflow else None
         damping_time = float(damping_time)
         if not damping_time > 0:  # inf is allowed: no damping
@@ -370,27 +412,52 @@ class Simulation:
         self.wall_standoff = check_positive("wall_standoff", wall_standoff, allow_zero=True)
         self.max_speed = check_positive("max_speed", max_speed)
         self.rho_ice = check_positive("rho_ice", rho_ice)
-        nmax = getattr(self.law, "max_concentration", 0.6) if max_concentration is None \
-            else max_concentration
-        from riverice.validation import check_range
-
-        self.max_concentration = check_range("max_concentration", nmax, 0.0, 1.0, low_open=True)
+        self.max_concentration = check_range("max_concentration", max_concentration, 0.0, 1.0,
+                                             low_open=True)
         self._validate_parcels(parcels)
         # Stoppage condition (2) compares with the previous step's speed; at the
         # start there is none, so it cannot hold: start from the current speed.
         fresh = ~np.isfinite(parcels.prev_speed)
         parcels.prev_speed[fresh] = np.hypot(*parcels.velocity[fresh].T)
-        self.state = SimulationState(parcels=parcels, time=float(start_time))
+        start_time = float(start_time)
+        if not np.isfinite(start_time):
+            raise ValueError(f"start_time = {start_time!r} s; allowed: a finite time")
+        self.state = SimulationState(parcels=parcels, time=start_time)
         self.hydrodynamics.time = float(start_time)
         self.last_problem: StepProblem | None = None
         self.diagnostics: dict = {}
 
     # ------------------------------------------------------------------ input
     def _validate_parcels(self, p: Parcels) -> None:
+        if not isinstance(p, Parcels):
+            raise ValueError(f"parcels = {p!r}; must be a riverice Parcels (see "
+                             "Parcels.from_arrays or lattice_parcels)")
+        n = p.n
+        for name in p.array_fields():
+            a = np.asarray(getattr(p, name))
+            want = (n, 2) if name in ("position", "velocity") else (n,)
+            if a.shape != want:
+                raise ValueError(f"parcels.{name} has shape {a.shape}, expected {want} "
+                                 f"(one row per parcel, {n} parcels)")
+        check_finite_array("parcels.position", p.position)
+        check_finite_array("parcels.velocity", p.velocity)
         check_positive_array("mass", p.mass)
         check_positive_array("thickness", p.thickness)
         check_positive_array("single_layer_thickness", p.single_layer_thickness)
         check_positive_array("smoothing_length", p.smoothing_length)
+        check_positive_array("initial_density", p.initial_density)
+        check_positive_array("initial_smoothing_length", p.initial_smoothing_length)
+        if n:  # a parcel exactly on a wall has no side: the wall cannot hold it
+            scale = max(1.0, float(np.ptp(self.channel.polygon, axis=0).max()))
+            walls = [("left bank", self.channel.left_bank), ("right bank", self.channel.right_bank)]
+            walls += [(f"boom {b.name!r}", b.line) for b in self.channel.booms]
+            for label, line in walls:
+                on = np.flatnonzero(line.project(p.position).distance <= 1e-9 * scale)
+                if on.size:
+                    k = int(on[0])
+                    raise ValueError(
+                        f"parcels.position[{k}] = {p.position[k].tolist()} lies on the {label}; "
+                        "a parcel must start off every bank and boom (on one side of it)")
         inside = self.channel.contains(p.position)
         if not inside.all():
             k = int(np.flatnonzero(~inside)[0])
@@ -557,12 +624,21 @@ class Simulation:
     def step(self, max_dt: float | None = None) -> float:
         """Advance one step (module docstring); returns dt, s.
 
+        ``max_dt`` (s, > 0) caps the step; None: the integrator's own step.
+
         Raises
         ------
+        ValueError
+            For a ``max_dt`` that is not > 0 (NaN included).
         SimulationError
             If the new state has a NaN or an unbounded speed; :attr:`state` is
             left at the last good state, which the error also carries.
         """
+        if max_dt is not None:
+            max_dt = float(max_dt)
+            if not max_dt > 0:  # NaN too
+                raise ValueError(f"max_dt = {max_dt!r} s; allowed: a time step > 0 (inf: no "
+                                 "cap) or None")
         good = self.state.copy()
         try:
             dt = self._step(max_dt)
@@ -743,11 +819,34 @@ class Simulation:
             Stop after this many steps (0: none; None, the default: no limit).
         stop_when : callable, optional
             ``stop_when(sim) -> bool`` checked after each step (e.g. a rest criterion).
+
+        Raises
+        ------
+        ValueError
+            For an ``until`` that is NaN or before the current time, an infinite
+            ``until`` with neither ``max_steps`` nor ``stop_when``, a bad
+            ``max_steps``, or observers that are not callables.
         """
         if max_steps is not None and (isinstance(max_steps, bool) or int(max_steps) != max_steps
                                       or max_steps < 0):
             raise ValueError(f"max_steps = {max_steps!r}; allowed: an integer >= 0 or None")
+        until = float(until)
+        if np.isnan(until) or until == -np.inf:
+            raise ValueError(f"until = {until!r} s; allowed: an end time >= the current "
+                             f"time {self.time!r} s (inf: no end, with max_steps or stop_when)")
+        if until < self.time - 1e-9:
+            raise ValueError(f"until = {until!r} s is before the current time {self.time!r} s; "
+                             "allowed: an end time >= the current time")
+        if until == np.inf and max_steps is None and stop_when is None:
+            raise ValueError("until = inf without max_steps or stop_when would never end; "
+                             "give a finite end time, max_steps or stop_when")
+        if isinstance(observers, (str, bytes)) or not isinstance(observers, Iterable):
+            raise ValueError(f"observers = {observers!r}; allowed: an iterable of callables")
         obs = list(observers)
+        for k, o in enumerate(obs):
+            if not (callable(o) or callable(getattr(o, "notify", None))):
+                raise ValueError(f"observers[{k}] = {o!r} is neither callable nor has "
+                                 "notify(sim)")
         taken = 0
         while self.time < until - 1e-9:
             if max_steps is not None and taken >= max_steps:
@@ -768,7 +867,21 @@ class Simulation:
 def lattice_parcels(x0: float, x1: float, y0: float, y1: float, size: float, thickness: float,
                     concentration: float, rho_ice: float = RHO_ICE,
                     velocity: tuple[float, float] = (0.0, 0.0)) -> Parcels:
-    """Square parcels of side ``size`` (m) filling [x0, x1] x [y0, y1] (eq. 43 mass, l_0 = size)."""
+    """Square parcels of side ``size`` (m) filling [x0, x1] x [y0, y1] (eq. 43 mass, l_0 = size).
+
+    Raises
+    ------
+    ValueError
+        For a ``size`` that is not > 0, or a box with ``x1 <= x0`` or ``y1 <= y0``.
+    """
+    from riverice.validation import check_range
+
+    size = check_positive("size", size)
+    for lo_name, lo, hi_name, hi in (("x0", x0, "x1", x1), ("y0", y0, "y1", y1)):
+        lo = check_range(lo_name, lo, -np.inf, np.inf, low_open=True, high_open=True)
+        if not check_range(hi_name, hi, -np.inf, np.inf, low_open=True, high_open=True) > lo:
+            raise ValueError(f"{hi_name} = {hi!r} m is not above {lo_name} = {lo!r} m; the box "
+                             f"needs {lo_name} < {hi_name}")
     nx = max(1, int(round((x1 - x0) / size)))
     ny = max(1, int(round((y1 - y0) / size)))
     dx = (x1 - x0) / nx

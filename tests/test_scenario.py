@@ -335,3 +335,15 @@ def test_a_bank_crossing_the_outflow_line_twice_is_refused():
         ch.set_outflow_at(400.0)
     ch.set_outflow_at(250.0)
     assert ch.outflow.vertices.tolist() == [[250.0, 150.0], [250.0, 0.0]]
+
+
+@pytest.mark.parametrize("setting, key", [
+    ("options.law.max_concentration=0.9", "options.law.max_concentration"),
+    ("options.simulation.rho_ice=900", "options.simulation.rho_ice"),
+])
+def test_a_shared_material_constant_is_set_once_in_ice(setting, key):
+    from riverice.scenario.build import build_simulation
+
+    with pytest.raises(ScenarioError, match=r"differs from ice\.") as exc:
+        build_simulation(load_scenario("default", [setting]))
+    assert exc.value.key == key

@@ -272,3 +272,77 @@ def test_drop_ghost_pairs_keeps_every_pair_with_a_real_particle():
     real_i, real_j = i[:2], j[:2]
     out_i, out_j = drop_ghost_pairs(real_i, real_j, 3)
     assert out_i is real_i and out_j is real_j  # nothing to drop: no copy
+
+
+def test_one_max_concentration_and_ice_density_for_every_part():
+    """N_max and rho_i are material constants: parts that disagree are refused, by name."""
+    from riverice.forces import ExternalForces
+
+    with pytest.raises(ValueError, match=r"max_concentration differs .*Simulation 0.95, law 0.6"):
+        small(law=ViscousPlasticLaw(max_concentration=0.6), max_concentration=0.95)
+    with pytest.raises(ValueError, match=r"rho_ice differs .*law 900.0, boundary 917.0"):
+        small(law=ViscousPlasticLaw(rho_ice=900.0))
+    # the law's value is the default, and one value given everywhere is accepted
+    assert small(law=ViscousPlasticLaw(max_concentration=0.7)).max_concentration == 0.7
+    sim = small(law=ViscousPlasticLaw(rho_ice=900.0), forces=ExternalForces(rho_ice=900.0),
+                boundary=ImageBoundary(friction_coefficient=0.0, min_image_depth=0.0,
+                                       rho_ice=900.0), rho_ice=900.0)
+    assert sim.rho_ice == 900.0 and sim.outflow.rho_ice == 900.0
+    with pytest.raises(ValueError, match=r"rho_ice = nan"):
+        small(rho_ice=float("nan"))
+
+
+def test_time_inputs_are_checked_by_name():
+    with pytest.raises(ValueError, match=r"start_time = nan"):
+        small(start_time=float("nan"))
+    sim = small()
+    for bad in (0.0, -1.0, float("nan")):
+        with pytest.raises(ValueError, match=r"max_dt = .*allowed: a time step > 0"):
+            sim.step(max_dt=bad)
+    assert sim.step_count == 0  # nothing happened
+    sim.run(10.0)
+    with pytest.raises(ValueError, match=r"until = 5.0 s is before the current time 10.0"):
+        sim.run(5.0)
+    with pytest.raises(ValueError, match=r"until = nan"):
+        sim.run(float("nan"))
+    with pytest.raises(ValueError, match=r"would never end"):
+        sim.run(float("inf"))
+    sim.run(float("inf"), max_steps=1)
+    assert sim.time > 10.0
+    with pytest.raises(ValueError, match=r"observers\[0\] = 3 is neither callable"):
+        sim.run(sim.time + 10.0, observers=[3])
+    with pytest.raises(ValueError, match=r"observers = .*an iterable of callables"):
+        sim.run(sim.time + 10.0, observers=print)
+
+
+def test_parcel_inputs_are_checked_by_name():
+    ch = Channel.straight(200, 40, booms_at=(150,))
+    on_boom = Parcels.from_arrays([[150.0, 20.0]], 500.0, 5.0, 0.5, 0.5)
+    with pytest.raises(ValueError, match=r"lies on the boom 'boom0'"):
+        Simulation(on_boom, ch)
+    for y, bank in ((0.0, "right"), (40.0, "left")):
+        with pytest.raises(ValueError, match=rf"lies on the {bank} bank"):
+            Simulation(Parcels.from_arrays([[100.0, y]], 500.0, 5.0, 0.5, 0.5), ch)
+    p = Parcels.from_arrays([[10.0, 10.0], [20.0, 20.0], [30.0, 30.0]], 500.0, 5.0, 0.5, 0.5)
+    p.mass = p.mass[:-1]
+    with pytest.raises(ValueError, match=r"parcels.mass has shape \(2,\), expected \(3,\)"):
+        Simulation(p, ch)
+    with pytest.raises(ValueError, match=r"parcels = None; must be a riverice Parcels"):
+        Simulation(None, ch)
+    for ids, words in (([0, 1], "ids must have shape"), ([0, 0, 1], "ids has 0 more than once"),
+                       ([0.5, 1.0, 2.0], r"ids\[0\] = 0.5 is not an integer")):
+        with pytest.raises(ValueError, match=words):
+            Parcels.from_arrays(np.zeros((3, 2)), 1.0, 1.0, 1.0, 0.5, ids=ids)
+    with pytest.raises(ValueError, match=r"concentration\[0\] = 1.3 is outside .*\(0, 1\]"):
+        Parcels.from_arrays(np.zeros((1, 2)), 1.0, 1.0, 1.0, 1.3)
+
+
+@pytest.mark.parametrize("args, words", [
+    ((0, 100, 0, 50, 0.0), r"size = 0.0 is outside the allowed range"),
+    ((0, 100, 0, 50, float("nan")), r"size = nan"),
+    ((100, 0, 0, 50, 10.0), r"x1 = 0 m is not above x0 = 100"),
+    ((0, 100, 50, 50, 10.0), r"y1 = 50 m is not above y0 = 50"),
+])
+def test_lattice_parcels_box_and_size_are_checked(args, words):
+    with pytest.raises(ValueError, match=words):
+        lattice_parcels(*args, 0.2, 0.6)

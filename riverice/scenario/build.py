@@ -67,6 +67,23 @@ def banks_of(data: dict[str, Any]) -> tuple[np.ndarray, np.ndarray]:
     return np.array([[0.0, width], [length, width]]), np.array([[0.0, 0.0], [length, 0.0]])
 
 
+#: Material constants that several parts of a simulation share: the option name, the
+#: ``[ice]`` key that sets it for every part.
+SHARED_MATERIAL = {"max_concentration": "max_concentration", "rho_ice": "density"}
+
+
+def _check_material_options(opts: dict[str, Any], ice: dict[str, Any]) -> None:
+    """Refuse an ``[options.*]`` value of a shared material constant that differs from [ice]."""
+    for family, given in opts.items():
+        for name, ice_key in SHARED_MATERIAL.items():
+            if name in given and not np.isclose(float(given[name]), float(ice[ice_key]),
+                                                rtol=1e-12, atol=0.0):
+                raise ScenarioError(
+                    f"options.{family}.{name} = {given[name]!r} differs from ice.{ice_key} = "
+                    f"{ice[ice_key]!r}; it is one material constant of every part of the "
+                    f"simulation: set ice.{ice_key} instead", f"options.{family}.{name}")
+
+
 def build_channel(data: dict[str, Any]) -> Any:
     """The :class:`~riverice.geometry.channel.Channel` of ``[geometry]``."""
     from riverice.geometry.channel import Boom, Channel
@@ -301,6 +318,7 @@ def build_simulation(scenario: Scenario) -> Any:
     data = scenario.data
     ice, methods, opts = data["ice"], data["methods"], data["options"]
     rho = ice["density"]
+    _check_material_options(opts, ice)
     channel = build_channel(data)
     parcels = build_parcels(data, channel)
     material = {
