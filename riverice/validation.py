@@ -8,6 +8,24 @@ from collections.abc import Sequence
 import numpy as np
 
 
+def _show(value: object) -> str:
+    """``repr`` of a value, numpy scalars shown as plain Python numbers (``0.5``, not
+    ``np.float64(0.5)``)."""
+    if isinstance(value, np.generic):
+        value = value.item()
+    return repr(value)
+
+
+def _as_number(name: str, value: object) -> float:
+    """``float(value)``; strings are refused (a number was meant, not its text)."""
+    if isinstance(value, (str, bytes)):
+        raise ValueError(f"{name} must be a number, got the text {value!r}")
+    try:
+        return float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number, got {_show(value)}") from None
+
+
 def check_positive(name: str, value: float, *, allow_zero: bool = False) -> float:
     """Return ``value`` as float if it is finite and > 0 (or >= 0).
 
@@ -16,14 +34,11 @@ def check_positive(name: str, value: float, *, allow_zero: bool = False) -> floa
     ValueError
         Naming ``name``, the value and the allowed range.
     """
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number, got {value!r}") from None
+    v = _as_number(name, value)
     ok = math.isfinite(v) and (v >= 0.0 if allow_zero else v > 0.0)
     if not ok:
         allowed = "[0, inf)" if allow_zero else "(0, inf)"
-        raise ValueError(f"{name} = {value!r} is outside the allowed range {allowed}")
+        raise ValueError(f"{name} = {_show(value)} is outside the allowed range {allowed}")
     return v
 
 
@@ -43,23 +58,22 @@ def check_range(
     ValueError
         Naming ``name``, the value and the interval.
     """
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number, got {value!r}") from None
+    v = _as_number(name, value)
     below = v <= low if low_open else v < low
     above = v >= high if high_open else v > high
     if math.isnan(v) or below or above:
         lb = "(" if low_open else "["
         hb = ")" if high_open else "]"
-        raise ValueError(f"{name} = {value!r} is outside the allowed range {lb}{low}, {high}{hb}")
+        raise ValueError(
+            f"{name} = {_show(value)} is outside the allowed range {lb}{low}, {high}{hb}")
     return v
 
 
 def check_choice(name: str, value: str, choices: Sequence[str]) -> str:
     """Return ``value`` if it is one of ``choices``; otherwise raise ValueError listing them."""
     if value not in choices:
-        raise ValueError(f"{name} = {value!r} is not one of {', '.join(map(repr, choices))}")
+        raise ValueError(
+            f"{name} = {_show(value)} is not one of {', '.join(map(repr, choices))}")
     return value
 
 

@@ -69,3 +69,30 @@ def test_outflow_accounts_for_removed_ice():
     mask = out.leaving(p.position, new, ch.contains(new))
     kept = out.remove(p, mask)
     assert kept.n == 1 and out.mass_out == 3.0 and out.parcels_out == 1
+
+
+def test_a_bank_listed_downstream_to_upstream_is_named():
+    left = [(0.0, 40.0), (200.0, 40.0)]
+    right = [(0.0, 0.0), (200.0, 0.0)]
+    with pytest.raises(ValueError, match=r"opposite directions; list both banks from upstream"):
+        Channel(left, right[::-1])
+
+
+@pytest.mark.parametrize("kw, words", [
+    (dict(width="60"), r"width must be a number, got the text '60'"),
+    (dict(booms_at=300), r"booms_at = 300; allowed: a sequence"),
+    (dict(booms_at=(-5,)), r"booms_at\[0\] = -5 is outside"),
+    (dict(origin=(0, 0, 0)), r"origin = \(0, 0, 0\); allowed: a point"),
+    (dict(boom_bins=2.7), r"boom_bins = 2.7; allowed: an integer >= 1"),
+    (dict(boom_bins="x"), r"boom_bins = 'x'; allowed: an integer >= 1"),
+])
+def test_straight_channel_arguments_are_checked_by_name(kw, words):
+    with pytest.raises(ValueError, match=words):
+        Channel.straight(**dict(dict(length=600.0, width=60.0), **kw))
+
+
+def test_contains_refuses_points_that_are_not_2d():
+    ch = Channel.straight(600.0, 60.0)
+    assert ch.contains([10.0, 10.0]).tolist() == [True]
+    with pytest.raises(ValueError, match=r"points has shape \(2, 3\); allowed: \(2,\) or \(n, 2\)"):
+        ch.contains(np.array([[1.0, 2.0, 3.0], [10.0, 10.0, 10.0]]))

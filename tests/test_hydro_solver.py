@@ -53,12 +53,29 @@ def test_time_step_above_the_limit_is_an_error():
     with pytest.raises(ValueError, match="above the stability limit"):
         model.step(1.5 * limit)
     assert model.steps == 0
+    with pytest.raises(ValueError, match=r"time_step = .* above the stability limit .* of the "
+                                         r"initial state.*allowed: \(0, "):
+        FiniteElementShallowWater(
+            mesh, model.eta, inflow_discharge=200.0, outflow_stage=2.0, time_step=2 * limit
+        )
     fixed = FiniteElementShallowWater(
-        mesh, model.eta, inflow_discharge=200.0, outflow_stage=2.0, time_step=2 * limit
+        mesh, model.eta, inflow_discharge=200.0, outflow_stage=2.0, time_step=0.5 * limit
     )
-    with pytest.raises(ValueError, match="above the stability limit"):
-        fixed.step()
+    fixed.step()
     model.step(0.9 * limit)  # below it: fine
+
+
+def test_per_node_inputs_of_the_wrong_shape_or_not_finite_are_named():
+    mesh, model = channel()
+    n = mesh.n_nodes
+    with pytest.raises(ValueError, match=r"initial_stage has shape \(5,\); allowed: a scalar"):
+        FiniteElementShallowWater(mesh, np.ones(5), inflow_discharge=200.0, outflow_stage=2.0)
+    with pytest.raises(ValueError, match=rf"initial_discharge has shape \({n}, 3\)"):
+        FiniteElementShallowWater(mesh, model.eta, initial_discharge=np.zeros((n, 3)),
+                                  inflow_discharge=200.0, outflow_stage=2.0)
+    with pytest.raises(ValueError, match=r"initial_discharge\[\(0, 0\)\] = nan is not finite"):
+        FiniteElementShallowWater(mesh, model.eta, initial_discharge=(np.nan, 0.0),
+                                  inflow_discharge=200.0, outflow_stage=2.0)
 
 
 @pytest.mark.parametrize("backend", ["numba", "numpy"])

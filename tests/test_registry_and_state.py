@@ -84,3 +84,10 @@ def test_from_arrays_copies_its_inputs():
     p.position[:, 1] -= 10.0
     p.velocity[:] = 1.0
     assert pos[0, 1] == 1.0 and np.all(vel == 0.0)
+
+
+def test_number_checks_refuse_text_and_show_numpy_scalars_plainly():
+    with pytest.raises(ValueError, match=r"e must be a number, got the text '2'"):
+        check_range("e", "2", 0.0, 10.0, low_open=True)
+    with pytest.raises(ValueError, match=r"^manning_bed = -0.1 is outside"):
+        check_positive("manning_bed", np.float64(-0.1))

@@ -520,3 +520,16 @@ def test_unvalidated_geometry_equals_validated(backend):
         pair_geometry(pos, l, (np.array([0, 3]), np.array([1, 3])), kernel, validate=True)
     with pytest.raises(ValueError, match=r"pair index 30 is outside"):
         pair_geometry(pos, l, (np.array([0]), np.array([30])), kernel, validate=True)
+
+
+def test_pair_geometry_refuses_bad_smoothing_lengths_and_positions():
+    pos = np.array([[0.0, 0.0], [1.0, 0.0]])
+    pairs = (np.array([0]), np.array([1]))
+    for l, words in ((-1.0, r"smoothing_length\[0\] = -1.0; must be finite and > 0"),
+                     (0.0, r"smoothing_length\[0\] = 0.0"),
+                     (np.array([1.0, np.nan]), r"smoothing_length\[1\] = nan")):
+        for backend in ("numpy", "numba"):
+            with pytest.raises(ValueError, match=words):
+                pair_geometry(pos, l, pairs, Gaussian(), backend=backend)
+    with pytest.raises(ValueError, match=r"positions\[\(1, 0\)\] = nan is not finite"):
+        pair_geometry(np.array([[0.0, 0.0], [np.nan, 0.0]]), 1.0, pairs, Gaussian())

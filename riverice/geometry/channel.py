@@ -132,6 +132,11 @@ class Channel:
         # or the inflow/outflow sections cutting a bank (errors name segments and points)
         channel_polygon([self.left_bank, self.right_bank])
         lv, rv = self.left_bank.vertices, self.right_bank.vertices
+        if np.dot(lv[-1] - lv[0], rv[-1] - rv[0]) < 0:
+            raise ValueError(
+                f"left_bank runs from {lv[0].tolist()} to {lv[-1].tolist()} and right_bank from "
+                f"{rv[0].tolist()} to {rv[-1].tolist()}: opposite directions; list both banks "
+                "from upstream to downstream")
         self.inflow = Polyline(np.vstack([lv[0], rv[0]]))
         self.outflow = Polyline(np.vstack([lv[-1], rv[-1]]))
         self._polygon = np.vstack([lv, rv[::-1]])
@@ -154,11 +159,24 @@ class Channel:
         ``booms_at`` gives x positions (m from the upstream end) of straight
         booms across the full width.
         """
-        from riverice.validation import check_positive
+        from riverice.validation import check_finite_array, check_positive
 
-        check_positive("length", length)
-        check_positive("width", width)
-        x0, y0 = origin
+        length = check_positive("length", length)
+        width = check_positive("width", width)
+        o = np.asarray(origin, dtype=np.float64)
+        if o.shape != (2,):
+            raise ValueError(f"origin = {origin!r}; allowed: a point (x, y), m")
+        check_finite_array("origin", o)
+        x0, y0 = float(o[0]), float(o[1])
+        if np.ndim(booms_at) != 1:
+            raise ValueError(f"booms_at = {booms_at!r}; allowed: a sequence of x positions, m "
+                             "(e.g. (4500.0,) for one boom)")
+        booms_at = [check_positive(f"booms_at[{k}]", xb) for k, xb in enumerate(booms_at)]
+        whole = isinstance(boom_bins, (int, np.integer)) or (
+            isinstance(boom_bins, (float, np.floating)) and float(boom_bins).is_integer())
+        if isinstance(boom_bins, bool) or not whole or boom_bins < 1:
+            raise ValueError(f"boom_bins = {boom_bins!r}; allowed: an integer >= 1")
+        boom_bins = int(boom_bins)
         left = [(x0, y0 + width), (x0 + length, y0 + width)]
         right = [(x0, y0), (x0 + length, y0)]
         booms = []
@@ -255,7 +273,10 @@ class Channel:
         give the same answers (tested).
         """
         check_choice("backend", backend, BACKENDS)
-        p = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 2)
+        p = np.ascontiguousarray(points, dtype=np.float64)
+        if p.shape[-1:] != (2,) or p.ndim > 2:
+            raise ValueError(f"points has shape {p.shape}; allowed: (2,) or (n, 2), m")
+        p = p.reshape(-1, 2)
         poly = self._polygon
         if backend != "numpy":
             from riverice.geometry._compiled_polyline import inside_polygon

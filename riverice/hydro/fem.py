@@ -103,7 +103,7 @@ from riverice.hydro.ice_layer import (
 from riverice.hydro.mesh import TriangleMesh
 from riverice.hydro.operators import MeshOperators
 from riverice.parcels import Parcels
-from riverice.validation import check_choice, check_positive, check_range
+from riverice.validation import check_choice, check_finite_array, check_positive, check_range
 
 
 class NegativeDepthError(RuntimeError):
@@ -234,6 +234,16 @@ class _CompiledArrays:
         )
 
 
+def _per_node(name: str, value, shape: tuple[int, ...]) -> np.ndarray:
+    """``value`` broadcast to ``shape`` (a copy), or a ValueError naming ``name``."""
+    a = np.asarray(value, np.float64)
+    try:
+        return np.broadcast_to(a, shape).copy()
+    except ValueError:
+        raise ValueError(f"{name} has shape {a.shape}; allowed: a scalar or shape {shape} "
+                         "(one value per mesh node)") from None
+
+
 @HYDRODYNAMICS.register("finite-element")
 class FiniteElementShallowWater(Hydrodynamics):
     """Lumped-mass leapfrog P1 finite-element shallow water with an ice layer (see module).
@@ -350,7 +360,7 @@ class FiniteElementShallowWater(Hydrodynamics):
         self.backend = check_choice("backend", backend, ("numba", "numpy"))
 
         self._setup_boundaries(inflow_discharge, outflow_stage)
-        eta = np.broadcast_to(np.asarray(initial_stage, np.float64), (n,)).copy()
+        eta = _per_node("initial_stage", initial_stage, (n,))
         depth = eta - mesh.bed
         bad = ~(np.isfinite(depth) & (depth > 0))
         if bad.any():
@@ -363,7 +373,8 @@ class FiniteElementShallowWater(Hydrodynamics):
         if initial_discharge is None:
             q = np.zeros((n, 2))
         else:
-            q = np.broadcast_to(np.asarray(initial_discharge, np.float64), (n, 2)).copy()
+            q = _per_node("initial_discharge", initial_discharge, (n, 2))
+            check_finite_array("initial_discharge", q)
         self.ice = IceCover.open_water(n) if ice_cover is None else ice_cover
         self.ice.validate(n)
         self.time = 0.0
@@ -381,6 +392,14 @@ class FiniteElementShallowWater(Hydrodynamics):
         self._apply_boundaries(self._eta, self._qx, self._qy, self.time, self._ice_state(self._eta))
         self.initial_volume = self.volume()
         self.net_inflow_volume = 0.0
+        if self.fixed_time_step is not None:
+            limit = self.stable_time_step()
+            if self.fixed_time_step > limit * (1.0 + 1e-9):
+                raise ValueError(
+                    f"time_step = {self.fixed_time_step!r} s is above the stability limit "
+                    f"{limit!r} s of the initial state (Courant number {self.courant} on the "
+                    "smallest element, plus the diffusive limit); allowed: (0, "
+                    f"{limit:.6g}] s, or None for the automatic step")
 
     # ----------------------------------------------------------------- set-up
     def _setup_boundaries(self, inflow_discharge, outflow_stage) -> None:
@@ -894,8 +913,9 @@ class FiniteElementShallowWater(Hydrodynamics):
         limit = self._limit
         dt = check_positive("dt", dt)
         if dt > limit * (1.0 + 1e-9):
+            given = "time_step" if dt == self.fixed_time_step else "time step dt"
             raise ValueError(
-                f"time step dt = {dt!r} s is above the stability limit {limit!r} s "
+                f"{given} = {dt!r} s is above the stability limit {limit!r} s "
                 f"(Courant number {self.courant} on the smallest element, plus the diffusive "
                 "limit); reduce dt"
             )

@@ -138,7 +138,8 @@ def pair_geometry(
         round-off. With ``"numba"`` the geometry of the built-in kernels is
         computed by compiled loops too (other kernels use the numpy path).
     validate : bool, default True
-        Check every pair index (inside ``[0, n_total)``, no pair ``(k, k)``).
+        Check every pair index (inside ``[0, n_total)``, no pair ``(k, k)``), that the
+        positions are finite and that every smoothing length is finite and > 0.
         These checks cost O(n_pairs) numpy passes per call; a caller whose
         pairs come straight from a :class:`~riverice.neighbours.base.NeighbourSearch`
         (whose contract gives ``0 <= i < j < n_total``), such as
@@ -175,6 +176,11 @@ def pair_geometry(
     if not 0 <= n_real <= n_total:
         raise ValueError(f"n_real = {n_real} is outside the allowed range [0, {n_total}]")
     i, j = _as_index_arrays(pairs)
+    if validate:
+        from riverice.validation import check_finite_array, check_positive_array
+
+        check_finite_array("positions", pos)
+        check_positive_array("smoothing_length", l)
     if validate and i.size:
         lo = min(int(i.min()), int(j.min()))
         hi = max(int(i.max()), int(j.max()))
