@@ -415,6 +415,9 @@ class Simulation:
         self.max_concentration = check_range("max_concentration", max_concentration, 0.0, 1.0,
                                              low_open=True)
         self._validate_parcels(parcels)
+        if inflow is not None and inflow.concentration > self.max_concentration * (1 + 1e-9):
+            raise ValueError(f"inflow.concentration = {inflow.concentration!r} is above N_max = "
+                             f"{self.max_concentration!r}; allowed: (0, N_max]")
         # Stoppage condition (2) compares with the previous step's speed; at the
         # start there is none, so it cannot hold: start from the current speed.
         fresh = ~np.isfinite(parcels.prev_speed)

@@ -175,3 +175,15 @@ def test_mesh_file_round_trip(tmp_path):
     assert np.allclose(back.bed, mesh.bed)
     for tag in ("inflow", "outflow", "wall"):
         assert np.array_equal(back.nodes_tagged(tag), mesh.nodes_tagged(tag))
+
+
+def test_float_indices_coincident_nodes_and_bed_shape_are_named():
+    nodes = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]])
+    with pytest.raises(ValueError, match=r"triangles must hold integer node indices"):
+        TriangleMesh(nodes, [[0, 1.7, 2.2], [1, 3, 2]])
+    with pytest.raises(ValueError, match=r"bed has shape \(3,\); allowed: a scalar or \(4,\)"):
+        TriangleMesh(nodes, [[0, 1, 2], [1, 3, 2]], bed=[0.0, 0.0, 0.0])
+    with pytest.raises(ValueError, match=r"nodes 3 and 4 are both at \[1.0, 1.0\] m"):
+        TriangleMesh(np.vstack([nodes, [[1.0, 1.0]]]), [[0, 1, 2], [1, 3, 2], [1, 4, 2]])
+    # whole-number floats are indices all the same
+    assert TriangleMesh(nodes, np.array([[0, 1, 2], [1, 3, 2]], float)).n_triangles == 2

@@ -347,3 +347,15 @@ def test_a_shared_material_constant_is_set_once_in_ice(setting, key):
     with pytest.raises(ScenarioError, match=r"differs from ice\.") as exc:
         build_simulation(load_scenario("default", [setting]))
     assert exc.value.key == key
+
+
+def test_initial_and_inflow_concentrations_above_n_max_name_their_key():
+    with pytest.raises(ScenarioError, match=r"ice.concentration = 0.9 is above") as exc:
+        load({"ice": {"concentration": 0.9}})
+    assert exc.value.key == "ice.concentration"
+    with pytest.raises(ScenarioError, match=r"ice.inflow_concentration = 0.9") as exc:
+        load({"ice": {"inflow_concentration": 0.9, "inflow_discharge": 1.0}})
+    assert exc.value.key == "ice.inflow_concentration"
+    # unused values are not judged: no inflow, or no initial cover
+    load({"ice": {"inflow_concentration": 0.9}})
+    load({"ice": {"concentration": 0.9, "initial_cover": False}})

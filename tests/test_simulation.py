@@ -346,3 +346,8 @@ def test_parcel_inputs_are_checked_by_name():
 def test_lattice_parcels_box_and_size_are_checked(args, words):
     with pytest.raises(ValueError, match=words):
         lattice_parcels(*args, 0.2, 0.6)
+
+
+def test_inflow_above_n_max_is_refused():
+    with pytest.raises(ValueError, match=r"inflow.concentration = 0.9 is above N_max = 0.6"):
+        small(inflow=IceInflow(1.0, 0.9, 0.2, 20.0))

@@ -132,15 +132,15 @@ class Channel:
         # or the inflow/outflow sections cutting a bank (errors name segments and points)
         channel_polygon([self.left_bank, self.right_bank])
         lv, rv = self.left_bank.vertices, self.right_bank.vertices
-        if np.dot(lv[-1] - lv[0], rv[-1] - rv[0]) < 0:
-            raise ValueError(
-                f"left_bank runs from {lv[0].tolist()} to {lv[-1].tolist()} and right_bank from "
-                f"{rv[0].tolist()} to {rv[-1].tolist()}: opposite directions; list both banks "
-                "from upstream to downstream")
         self.inflow = Polyline(np.vstack([lv[0], rv[0]]))
         self.outflow = Polyline(np.vstack([lv[-1], rv[-1]]))
         self._polygon = np.vstack([lv, rv[::-1]])
         if _polygon_self_intersects(self._polygon):
+            if not _polygon_self_intersects(np.vstack([lv, rv])):  # one bank listed backwards
+                raise ValueError(
+                    f"left_bank runs from {lv[0].tolist()} to {lv[-1].tolist()} and right_bank "
+                    f"from {rv[0].tolist()} to {rv[-1].tolist()}: opposite directions; list "
+                    "both banks from upstream to downstream")
             raise ValueError("left_bank and right_bank cross; the banks must bound one reach")
         if _signed_area(self._polygon) > 0:
             raise ValueError(

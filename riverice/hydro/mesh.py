@@ -73,7 +73,20 @@ class TriangleMesh:
         if xy.ndim != 2 or xy.shape[1] != 2 or xy.shape[0] < 3:
             raise ValueError(f"nodes must have shape (n >= 3, 2), got {xy.shape}")
         check_finite_array("nodes", xy)
-        tri = np.ascontiguousarray(triangles, dtype=np.int64)
+        uniq, counts = np.unique(xy, axis=0, return_counts=True)
+        if (counts > 1).any():
+            twin = uniq[counts > 1][0]
+            ks = np.flatnonzero((xy == twin).all(axis=1))[:2].tolist()
+            raise ValueError(f"nodes {ks[0]} and {ks[1]} are both at {twin.tolist()} m; every "
+                             "node needs its own position (a slit would join them)")
+        raw = np.asarray(triangles)
+        if raw.dtype.kind not in "iu":
+            whole = raw.dtype.kind == "f" and bool(np.all(np.isfinite(raw)
+                                                          & (raw == np.round(raw))))
+            if not whole:
+                raise ValueError(f"triangles must hold integer node indices, got dtype "
+                                 f"{raw.dtype} (e.g. {raw.ravel()[:3].tolist()})")
+        tri = np.ascontiguousarray(raw, dtype=np.int64)
         if tri.ndim != 2 or tri.shape[1] != 3 or tri.shape[0] < 1:
             raise ValueError(f"triangles must have shape (m >= 1, 3), got {tri.shape}")
         if tri.min() < 0 or tri.max() >= xy.shape[0]:
@@ -82,7 +95,12 @@ class TriangleMesh:
                 f"triangles[{bad}] = {tri[bad].tolist()} refers to a node outside "
                 f"[0, {xy.shape[0] - 1}]"
             )
-        zb = np.ascontiguousarray(np.broadcast_to(np.asarray(bed, np.float64), (xy.shape[0],)))
+        bed_arr = np.asarray(bed, np.float64)
+        try:
+            zb = np.ascontiguousarray(np.broadcast_to(bed_arr, (xy.shape[0],)))
+        except ValueError:
+            raise ValueError(f"bed has shape {bed_arr.shape}; allowed: a scalar or "
+                             f"({xy.shape[0]},), one elevation per node, m") from None
         check_finite_array("bed", zb)
         self.nodes = xy
         self.triangles = tri

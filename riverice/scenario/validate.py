@@ -315,6 +315,13 @@ def validate(
             resolved[section][key] = _convert(name, value, keys[key], base_dir, registries.get(key))
     resolved["options"] = _check_options(raw.get("options", {}), resolved["methods"], registries)
     _check_geometry(resolved["geometry"], resolved["ice"])
+    ice = resolved["ice"]
+    for key in ("concentration", "inflow_concentration"):
+        used = ice["initial_cover"] if key == "concentration" else ice["inflow_discharge"] > 0
+        if used and ice[key] > ice["max_concentration"] * (1 + 1e-9):
+            raise ScenarioError(
+                f"ice.{key} = {ice[key]!r} is above ice.max_concentration = "
+                f"{ice['max_concentration']!r}; allowed: (0, N_max]", f"ice.{key}")
     t = resolved["time"]
     if t["output_interval"] > t["end"]:
         t["output_interval"] = t["end"]
