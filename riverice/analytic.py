@@ -32,7 +32,7 @@ from scipy.optimize import brentq
 
 from riverice.constants import GRAVITY, RHO_ICE, RHO_WATER
 from riverice.laws.strength import passive_coefficient
-from riverice.validation import check_choice, check_positive, check_range
+from riverice.validation import check_choice, check_floating_ice, check_positive, check_range
 
 # --------------------------------------------------------------------- free drift
 
@@ -57,6 +57,7 @@ def free_drift_coefficient(
     """
     c_w = check_positive("c_w", c_w)
     thickness = check_positive("thickness", thickness)
+    rho_water, rho_ice, _ = check_floating_ice(rho_water, rho_ice)
     return rho_water * c_w / (rho_ice * thickness)
 
 
@@ -178,6 +179,7 @@ def eq47_slope(
     v_water = check_positive("v_water", v_water, allow_zero=True)
     c_w = check_positive("c_w", c_w)
     c = check_positive("rest_stress_factor", rest_stress_factor)
+    rho_water, rho_ice, gravity = check_floating_ice(rho_water, rho_ice, gravity)
     kp = passive_coefficient(
         check_range("friction_angle_deg", friction_angle_deg, 0, 90, low_open=True, high_open=True)
     )
@@ -209,7 +211,12 @@ def jam_thickness_eq47(x_j: ArrayLike, *, t_io: float, v_water: float, c_w: floa
     """
     t_io = check_positive("t_io", t_io)
     a = eq47_slope(v_water=v_water, c_w=c_w, **params)
-    return np.sqrt(t_io**2 + a * np.asarray(x_j, dtype=np.float64))
+    x = np.asarray(x_j, dtype=np.float64)
+    if np.any(~(x >= 0)):
+        k = int(np.flatnonzero(~(np.atleast_1d(x) >= 0))[0])
+        raise ValueError(f"x_j[{k}] = {np.atleast_1d(x)[k].item()!r} m; allowed: distances >= 0 "
+                         "from the jam head towards the boom")
+    return np.sqrt(t_io**2 + a * x)
 
 
 def jam_length_eq47(
@@ -394,6 +401,7 @@ def equilibrium_thickness_eq49(
     v_water = check_positive("v_water", v_water, allow_zero=True)
     c_w = check_positive("c_w", c_w)
     _, mu2 = pariset_hausser_coefficients(friction_angle_deg, concentration)
+    rho_water, rho_ice, gravity = check_floating_ice(rho_water, rho_ice, gravity)
     s = rho_ice / rho_water
     return math.sqrt(b * concentration * c_w * v_water**2 / (gravity * mu2 * s * (1.0 - s)))
 

@@ -69,6 +69,26 @@ def check_range(
     return v
 
 
+def check_floating_ice(rho_water: float, rho_ice: float, gravity: float = 9.81
+                       ) -> tuple[float, float, float]:
+    """``(rho_water, rho_ice, gravity)`` as floats after checking that ice floats.
+
+    Raises
+    ------
+    ValueError
+        For a density or gravity that is not finite and > 0, or ``rho_ice >= rho_water``
+        (the buoyancy factor ``1 - rho_i/rho`` of eqs. 7 and 47-49 would be <= 0).
+    """
+    rw = check_positive("rho_water", rho_water)
+    ri = check_positive("rho_ice", rho_ice)
+    g = check_positive("gravity", gravity)
+    if not ri < rw:
+        raise ValueError(f"rho_ice = {_show(rho_ice)} kg/m^3 is not below rho_water = "
+                         f"{_show(rho_water)} kg/m^3; allowed: floating ice, rho_ice < rho_water "
+                         "(the buoyancy factor 1 - rho_i/rho of eqs. 7 and 47-49)")
+    return rw, ri, g
+
+
 def check_choice(name: str, value: str, choices: Sequence[str]) -> str:
     """Return ``value`` if it is one of ``choices``; otherwise raise ValueError listing them."""
     if value not in choices:

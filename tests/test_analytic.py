@@ -248,3 +248,37 @@ def test_eq48_paper_case_and_profile():
     with pytest.raises(ValueError, match="width"):
         A.static_jam_profile(x, boom_x=4500.0, ice_per_width=540.0, v_water=0.6, c_w=0.02,
                              theory="eq48")
+
+
+def test_helpers_refuse_sinking_ice_and_impossible_inputs():
+    from riverice.integrators import courant_time_step, update_smoothing_length
+    from riverice.laws.strength import ice_strength_eq7, passive_coefficient
+    from riverice.processes.entrainment import critical_entrainment_velocity
+    from riverice.processes.static_jam import static_boom_load
+
+    sinking = r"rho_ice = 1100.0 kg/m\^3 is not below rho_water = 1000"
+    with pytest.raises(ValueError, match=sinking):
+        static_boom_load(1.0, rho_ice=1100.0, rho_water=1000.0)
+    with pytest.raises(ValueError, match=sinking):
+        A.eq47_slope(v_water=0.6, c_w=0.02, rho_ice=1100.0, rho_water=1000.0)
+    with pytest.raises(ValueError, match=r"gravity = -9.81 is outside"):
+        A.equilibrium_thickness_eq49(width=500.0, v_water=0.6, c_w=0.02, gravity=-9.81)
+    with pytest.raises(ValueError, match=r"rho_ice = -1 is outside"):
+        A.free_drift_coefficient(0.02, 0.5, rho_ice=-1)
+    with pytest.raises(ValueError, match=r"x_j\[1\] = -100.0 m; allowed: distances >= 0"):
+        A.jam_thickness_eq47([0.0, -100.0], t_io=0.2, v_water=0.6, c_w=0.02)
+    with pytest.raises(ValueError, match=r"thickness has -1.0; allowed: values >= 0"):
+        ice_strength_eq7(np.array([-1.0]), np.array([0.6]))
+    with pytest.raises(ValueError, match=r"concentration has 1.3; allowed: \[0, 1\]"):
+        ice_strength_eq7(np.array([1.0]), np.array([1.3]))
+    with pytest.raises(ValueError, match=r"friction_angle_deg = 90 is outside"):
+        passive_coefficient(90)
+    with pytest.raises(ValueError, match=r"depth has -1.0; allowed: depths > 0"):
+        critical_entrainment_velocity(0.5, -1.0)
+    one = np.ones(1)
+    with pytest.raises(ValueError, match=r"beta = -1 is outside"):
+        courant_time_step(one, one, np.ones((1, 2)), one, beta=-1)
+    with pytest.raises(ValueError, match=r"ceiling_fraction = 0.5 is below floor_fraction = 1.0"):
+        update_smoothing_length(one, one, one, 0 * one, 1.0, 1.0, 0.5)
+    with pytest.raises(ValueError, match=r"density\[0\] = 0.0; must be finite and > 0"):
+        update_smoothing_length(one, one, 0 * one, 0 * one, 1.0)

@@ -18,6 +18,7 @@ from riverice.laws.base import ConstitutiveLaw, StrainRates
 from riverice.parcels import Parcels
 from riverice.registry import Registry
 from riverice.sph.pair_geometry import PairGeometry
+from riverice.validation import check_positive
 
 
 @dataclass
@@ -157,7 +158,8 @@ def sound_speed(pressure: np.ndarray, concentration: np.ndarray, thickness: np.n
 
 def courant_time_step(smoothing_length: np.ndarray, speed: np.ndarray,
                       acceleration: np.ndarray, sound: np.ndarray, beta: float) -> float:
-    """Eq. 36: ``min_k beta min(sqrt(l_k/|a_k|), l_k/(|v_k| + c_k))``, s."""
+    """Eq. 36: ``min_k beta min(sqrt(l_k/|a_k|), l_k/(|v_k| + c_k))``, s (beta > 0)."""
+    beta = check_positive("beta", beta)
     a = np.hypot(acceleration[:, 0], acceleration[:, 1])
     with np.errstate(divide="ignore"):
         t1 = np.sqrt(smoothing_length / a)

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from riverice.validation import check_positive, check_positive_array
+
 
 def update_smoothing_length(initial_length: np.ndarray, initial_density: np.ndarray,
                             density: np.ndarray, divergence: np.ndarray, dt: float,
@@ -43,6 +45,12 @@ def update_smoothing_length(initial_length: np.ndarray, initial_density: np.ndar
         multiplies its l by sqrt(pi) every step without bound. The default
         2 l_0 lets a spreading cover double its smoothing length.
     """
+    check_positive("dt", dt, allow_zero=True)
+    check_positive("floor_fraction", floor_fraction, allow_zero=True)
+    if not ceiling_fraction >= floor_fraction:  # NaN too
+        raise ValueError(f"ceiling_fraction = {ceiling_fraction!r} is below floor_fraction = "
+                         f"{floor_fraction!r}; allowed: ceiling >= floor (inf: no ceiling)")
+    check_positive_array("density", density)
     l_star = initial_length * np.sqrt(initial_density / density)
     l_new = l_star + 0.5 * dt * l_star * divergence
     # a strongly diverging step must not make l negative

@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from riverice.constants import GRAVITY, RHO_ICE, RHO_WATER
-from riverice.validation import check_positive, check_range
+from riverice.validation import check_floating_ice, check_positive, check_range
 
 
 def passive_coefficient(friction_angle_deg: float) -> float:
@@ -23,7 +23,8 @@ def passive_coefficient(friction_angle_deg: float) -> float:
     float
         K_p, dimensionless (6.13 for phi = 46 deg).
     """
-    phi = math.radians(friction_angle_deg)
+    phi = math.radians(check_range("friction_angle_deg", friction_angle_deg, 0.0, 90.0,
+                                   high_open=True))
     return math.tan(math.pi / 4.0 + phi / 2.0) ** 2
 
 
@@ -63,6 +64,19 @@ def ice_strength_eq7(
     """
     t = np.asarray(thickness, dtype=np.float64)
     n = np.asarray(concentration, dtype=np.float64)
+    rho_water, rho_ice, gravity = check_floating_ice(rho_water, rho_ice, gravity)
+    check_range("friction_angle_deg", friction_angle_deg, 0.0, 90.0, low_open=True,
+                high_open=True)
+    max_concentration = check_range("max_concentration", max_concentration, 0.0, 1.0,
+                                    low_open=True)
+    exponent = check_positive("exponent", exponent, allow_zero=True)
+    for name, a in (("thickness", t), ("concentration", n)):
+        bad = ~(a >= 0)
+        if bad.any():
+            raise ValueError(f"{name} has {np.atleast_1d(a)[np.atleast_1d(bad)][0].item()!r}; "
+                             "allowed: values >= 0")
+    if (n > 1.0).any():
+        raise ValueError(f"concentration has {float(n.max())!r}; allowed: [0, 1]")
     kp = passive_coefficient(friction_angle_deg)
     buoyancy = 1.0 - rho_ice / rho_water
     return kp * buoyancy * rho_ice * gravity * t / 2.0 * (n / max_concentration) ** exponent

@@ -48,15 +48,21 @@ from riverice.processes.base import (
     single_layer_thickness,
     upstream_direction,
 )
-from riverice.validation import check_positive, check_range
+from riverice.validation import check_floating_ice, check_positive, check_range
 
 
 def critical_froude_ashton(thickness_ratio: ArrayLike) -> np.ndarray:
     """Ashton's (1974) critical block Froude number F_c(t/H) (module docstring).
 
     ``F_c = 2 (1 - t/H) / sqrt(5 - 3 (1 - t/H)^2)``; dimensionless; t/H in [0, 1).
+    Ratios outside [0, 1] are clipped to it: t/H >= 1 is a floe as thick as the flow
+    (F_c = 0: it cannot pass under anything), t/H <= 0 deep water (F_c = sqrt 2).
+    NaN is refused.
     """
-    r = np.clip(np.asarray(thickness_ratio, dtype=np.float64), 0.0, 1.0)
+    raw = np.asarray(thickness_ratio, dtype=np.float64)
+    if np.isnan(raw).any():
+        raise ValueError("thickness_ratio has NaN; allowed: t/H >= 0 (clipped to [0, 1])")
+    r = np.clip(raw, 0.0, 1.0)
     a = 1.0 - r
     return 2.0 * a / np.sqrt(5.0 - 3.0 * a * a)
 
@@ -71,6 +77,13 @@ def critical_entrainment_velocity(thickness: ArrayLike, depth: ArrayLike, rho_ic
     """
     t = np.asarray(thickness, dtype=np.float64)
     h = np.asarray(depth, dtype=np.float64)
+    rho_water, rho_ice, gravity = check_floating_ice(rho_water, rho_ice, gravity)
+    if np.any(~(t >= 0)):
+        raise ValueError(f"thickness has {np.atleast_1d(t)[~(np.atleast_1d(t) >= 0)][0].item()!r}; "
+                         "allowed: thicknesses >= 0, m")
+    if np.any(~(h > 0)):
+        raise ValueError(f"depth has {np.atleast_1d(h)[~(np.atleast_1d(h) > 0)][0].item()!r}; "
+                         "allowed: depths > 0 (inf: deep water), m")
     ratio = np.where(np.isfinite(h) & (h > 0), t / np.where(h > 0, h, 1.0), 0.0)
     return critical_froude_ashton(ratio) * np.sqrt(gravity * t * (1.0 - rho_ice / rho_water))
 

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 from riverice.constants import GRAVITY, RHO_ICE, RHO_WATER
 from riverice.laws.strength import passive_coefficient
-from riverice.validation import check_positive, check_range
+from riverice.validation import check_floating_ice, check_positive, check_range
 
 
 def static_boom_load(
@@ -57,5 +57,6 @@ def static_boom_load(
         check_range("friction_angle_deg", friction_angle_deg, 0, 90, low_open=True,
                     high_open=True))
     n = check_range("max_concentration", max_concentration, 0.0, 1.0, low_open=True)
+    rho_water, rho_ice, gravity = check_floating_ice(rho_water, rho_ice, gravity)
     gamma_e = (1.0 - rho_ice / rho_water) * rho_ice * gravity
     return 0.5 * kp * gamma_e * n * t * t
