@@ -208,3 +208,22 @@ def test_bad_checkpoints(tmp_path):
     bad.write_bytes(pickle.dumps({"format": 99}))
     with pytest.raises(ValueError, match="format 1"):
         load_checkpoint(bad)
+
+
+def test_unreadable_files_are_named_with_what_they_should_be(tmp_path):
+    from riverice.io.checkpoint import load_checkpoint
+    from riverice.io.snapshot import read_snapshot
+    from riverice.io.timeseries import read_timeseries
+
+    bad = tmp_path / "bad.nc"
+    bad.write_text("garbage\n")
+    with pytest.raises(ValueError, match=r"bad.nc' is not a readable riverice snapshot"):
+        read_snapshot(bad)
+    with pytest.raises(ValueError, match=r"is not a readable riverice time series"):
+        read_timeseries(bad)
+    with pytest.raises(FileNotFoundError, match=r"no snapshot file at"):
+        read_snapshot(tmp_path / "none.nc")
+    with pytest.raises(ValueError, match=r"bad.nc is not a readable riverice checkpoint"):
+        load_checkpoint(bad)
+    with pytest.raises(FileNotFoundError):
+        load_checkpoint(tmp_path / "none.pkl")

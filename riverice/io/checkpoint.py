@@ -122,8 +122,11 @@ def load_checkpoint(path: str | Path) -> dict[str, Any]:
     try:
         with open(path, "rb") as fh:
             payload = pickle.load(fh)
-    except (pickle.UnpicklingError, EOFError, AttributeError, ImportError) as exc:
-        raise ValueError(f"{path} is not a readable riverice checkpoint: {exc}") from None
+    except OSError:
+        raise  # missing or unreadable file: the caller's FileNotFoundError/PermissionError
+    except Exception as exc:  # noqa: BLE001 - any other byte stream is simply not a checkpoint
+        raise ValueError(f"{path} is not a readable riverice checkpoint "
+                         f"({type(exc).__name__}: {exc})") from None
     if not isinstance(payload, dict) or payload.get("format") != FORMAT_VERSION:
         raise ValueError(
             f"{path} is not a riverice checkpoint of format {FORMAT_VERSION} "

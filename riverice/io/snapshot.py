@@ -34,6 +34,7 @@ import xarray as xr
 import riverice
 from riverice.constants import RHO_ICE
 from riverice.io.atomic import atomic_write
+from riverice.io.reading import load_dataset
 from riverice.io.state import (
     NODE_FIELDS,
     hydro_of,
@@ -303,8 +304,7 @@ def write_snapshot(
 
 def read_snapshot(path: str | Path) -> xr.Dataset:
     """Open a snapshot with xarray and load it into memory (the file is closed again)."""
-    with xr.open_dataset(path) as ds:
-        return ds.load()
+    return load_dataset(path, "snapshot")
 
 
 def snapshot_files(folder: str | Path) -> list[Path]:

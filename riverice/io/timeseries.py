@@ -17,6 +17,7 @@ import xarray as xr
 
 import riverice
 from riverice.io.atomic import atomic_write
+from riverice.io.reading import load_dataset
 from riverice.io.state import boom_loads_of, ice_budget_of, sim_dt, sim_step, sim_time
 
 _ATTRS: dict[str, dict[str, str]] = {
@@ -125,5 +126,4 @@ class TimeSeries:
 
 def read_timeseries(path: str | Path) -> xr.Dataset:
     """Open a time-series file and load it into memory."""
-    with xr.open_dataset(path) as ds:
-        return ds.load()
+    return load_dataset(path, "time series")
