@@ -324,13 +324,25 @@ class CheckpointObserver(IntervalObserver):
         self.last_step = sim_step(sim)
 
     def act(self, sim: Any) -> None:
-        from riverice.io.checkpoint import save_checkpoint
-
         # Advance our own schedule first so the stored state is the post-checkpoint one.
         self._advance_schedule(sim_time(sim))
         self.last_step = sim_step(sim)
+        self._save(sim)
+
+    def save_now(self, sim: Any) -> Path:
+        """Write a checkpoint of the current (complete) step outside the schedule.
+
+        The schedule is left as it is, so a run resumed from this checkpoint writes its
+        periodic checkpoints and outputs at the same times as an uninterrupted run.
+        Returns the checkpoint's path.
+        """
+        return self._save(sim)
+
+    def _save(self, sim: Any) -> Path:
+        from riverice.io.checkpoint import save_checkpoint
+
         states = {str(k): o.state() for k, o in enumerate(self.observers) if hasattr(o, "state")}
-        save_checkpoint(self.folder, sim, states, self.scenario, keep=self.keep)
+        return save_checkpoint(self.folder, sim, states, self.scenario, keep=self.keep)
 
 
 def observers_state(observers: Iterable[Any]) -> dict[str, Any]:

@@ -196,3 +196,99 @@ def test_exception_inside_a_step_is_wrapped_with_step_and_time(tmp_path):
 def test_resume_without_checkpoint(tmp_path):
     with pytest.raises(FileNotFoundError, match="no checkpoint"):
         resume_run(tmp_path, progress=False)
+
+
+class _CtrlCAtStep(ToySimulation):
+    """Sends this process a SIGINT in the middle of one step, as a user's Ctrl-C would."""
+
+    def __init__(self, at_step):
+        super().__init__()
+        self.at_step = at_step
+
+    def step(self):
+        if self.step_count + 1 == self.at_step:
+            signal.raise_signal(signal.SIGINT)  # the handler only asks the loop to stop
+        super().step()
+
+
+def test_ctrl_c_stops_after_the_step_with_a_checkpoint_and_resumes_bit_for_bit(tmp_path):
+    from riverice.scenario.runner import RunInterrupted
+
+    keys = dict(end=150.0, checkpoint_interval=1000.0)  # no periodic checkpoint before it
+    folder = tmp_path / "interrupted"
+    with pytest.raises(RunInterrupted) as exc:
+        run_scenario(scenario(**keys), folder, progress=False, figures=False,
+                     build=lambda sc: _CtrlCAtStep(7))
+    assert exc.value.step == 7 and exc.value.checkpoint.is_file()
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # handler restored
+    resumed = resume_run(folder, progress=False, figures=False)
+    straight = run(tmp_path / "straight", **keys)
+    assert_same_state(resumed.simulation, straight.simulation)
+    assert_same_snapshots(tmp_path / "straight", folder)
+
+
+def test_cli_names_the_folder_and_checkpoint_after_ctrl_c(tmp_path, capsys, monkeypatch):
+    from riverice.cli.run import report_outcome
+    from riverice.scenario.runner import RunInterrupted
+
+    folder = tmp_path / "my run"
+
+    def interrupted():
+        raise RunInterrupted(folder, 7, 35.0, folder / "checkpoints" / "checkpoint_000000007.pkl")
+
+    assert report_outcome(interrupted, folder) == 130
+    err = capsys.readouterr().err
+    assert "interrupted after step 7 (t = 35 s)" in err and "checkpoint_000000007.pkl" in err
+    assert f"riverice resume '{folder}'" in err
+
+    def at_once():
+        raise KeyboardInterrupt
+
+    assert report_outcome(at_once, folder) == 130
+    assert "No checkpoint had been written yet" in capsys.readouterr().err
+
+
+def test_a_folder_holding_a_run_is_refused_or_replaced_keeping_other_files(tmp_path):
+    from riverice.scenario.runner import OutputFolderInUse
+
+    folder = tmp_path / "out"
+    run(folder)
+    mine = folder / "notes.txt"
+    mine.write_text("my own notes")
+    before = sorted(p.name for p in folder.rglob("*"))
+    with pytest.raises(OutputFolderInUse, match=r"already holds a run .*--overwrite"):
+        run(folder, end=20.0)
+    assert sorted(p.name for p in folder.rglob("*")) == before  # nothing written or removed
+    result = run_scenario(scenario(end=20.0), folder, progress=False, figures=False,
+                          build=toy_build, overwrite=True)
+    assert mine.read_text() == "my own notes"
+    assert result.time == pytest.approx(20.0, abs=5.0)
+    times = [float(read_snapshot(f)["time"].values[0]) for f in snapshot_files(folder)]
+    assert max(times) <= result.time  # no snapshot of the old, longer run is left
+
+
+def test_resume_checks_its_folder_and_limits_before_touching_anything(tmp_path):
+    stray = tmp_path / "userdata" / "sub" / ".notes.tmp"
+    stray.parent.mkdir(parents=True)
+    stray.write_text("important")
+    with pytest.raises(FileNotFoundError, match=r"no checkpoint .* not the folder of a"):
+        resume_run(tmp_path / "userdata", progress=False, figures=False)
+    assert stray.read_text() == "important"
+    with pytest.raises(FileNotFoundError, match=r"does not exist"):
+        resume_run(tmp_path / "typo", progress=False, figures=False)
+    assert not (tmp_path / "typo").exists()
+    folder = tmp_path / "out"
+    first = run(folder, end=100.0, checkpoint_interval=10.0)
+    for kwargs, words in ((dict(end=50.0), r"end = 50.0 s; allowed: a finite time after"),
+                          (dict(end=float("nan")), r"end = nan s"),
+                          (dict(max_steps=-3), r"max_steps = -3; allowed: 0 \(no limit\)"),
+                          (dict(max_steps=first.steps), r"above the checkpoint's")):
+        with pytest.raises(ValueError, match=words):
+            resume_run(folder, progress=False, figures=False, **kwargs)
+    # a damaged newest checkpoint: the one before it is used, with a warning
+    newest = sorted((folder / "checkpoints").glob("checkpoint_*.pkl"))[-1]
+    newest.write_bytes(newest.read_bytes()[:100])
+    with pytest.warns(UserWarning, match=rf"skipping unreadable checkpoint {newest.name}"):
+        more = resume_run(folder, end=150.0, progress=False, figures=False)
+    assert more.time == pytest.approx(150.0) and more.resumed_from < first.steps
+    assert "end = 150.0" in (folder / "scenario.toml").read_text()  # the record says what ran

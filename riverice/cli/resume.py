@@ -48,4 +48,4 @@ def run(args: argparse.Namespace) -> int:
         data = load_checkpoint(latest_checkpoint(result.folder / "checkpoints"))["scenario"]
         return result, data
 
-    return report_outcome(action)
+    return report_outcome(action, args.folder)

@@ -33,27 +33,56 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=None,
         help="output folder (default: output.directory, else ./riverice-output/<name>)",
     )
+    parser.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="if the output folder already holds a run, replace it (only its own files are "
+        "removed); without it such a folder is refused",
+    )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
 
 
-def report_outcome(action: Callable[[], tuple[Any, Any]]) -> int:
-    """Run ``action()`` (returning a RunResult), print its summary; map failures to exit codes."""
-    from riverice.scenario.runner import SimulationFailure, summary_text
+def report_outcome(action: Callable[[], tuple[Any, Any]], folder: Any) -> int:
+    """Run ``action()`` (returning a RunResult), print its summary; map failures to exit codes.
+
+    ``folder`` is the run's output folder, named in the messages after an interruption.
+    """
+    from riverice.scenario.runner import RunInterrupted, SimulationFailure, summary_text
 
     try:
         result, data = action()
     except SimulationFailure as exc:
         print(f"riverice: {exc}", file=sys.stderr)
         return 3
+    except RunInterrupted as exc:
+        saved = (f"a checkpoint of that step is {exc.checkpoint}" if exc.checkpoint
+                 else "no checkpoint could be written")
+        print(f"riverice: interrupted after step {exc.step} (t = {exc.time:.6g} s); {saved}. "
+              f"Continue with: riverice resume {_quoted(folder)}", file=sys.stderr)
+        return 130
     except KeyboardInterrupt:
-        print(
-            "riverice: interrupted. Continue from the last checkpoint with: riverice resume DIR",
-            file=sys.stderr,
-        )
+        print(f"riverice: interrupted. {_how_to_continue(folder)}", file=sys.stderr)
         return 130
     print(summary_text(result, data), end="")
     return 0
+
+
+def _quoted(folder: Any) -> str:
+    import shlex
+
+    return shlex.quote(str(folder))
+
+
+def _how_to_continue(folder: Any) -> str:
+    """Where a run interrupted at once can be continued from, if anywhere."""
+    from pathlib import Path
+
+    found = sorted((Path(folder) / "checkpoints").glob("checkpoint_*.pkl"))
+    if not found:
+        return "No checkpoint had been written yet; start the run again."
+    return (f"Continue from the newest checkpoint ({found[-1].name}) with: "
+            f"riverice resume {_quoted(folder)}")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -61,14 +90,20 @@ def run(args: argparse.Namespace) -> int:
     from riverice.scenario import load_scenario
     from riverice.scenario.runner import default_output_folder, run_scenario
 
+    if args.out is not None and not str(args.out).strip():
+        raise ValueError("--out is empty; give an output folder (e.g. --out results/run1)")
     scenario = load_scenario(args.scenario, args.overrides)
     folder = args.out if args.out is not None else default_output_folder(scenario)
     print(f"riverice: running scenario {scenario.name!r} ({scenario.source}) into {folder}")
 
     def action():
         result = run_scenario(
-            scenario, folder, progress=not args.no_progress, figures=not args.no_figures
+            scenario,
+            folder,
+            progress=not args.no_progress,
+            figures=not args.no_figures,
+            overwrite=args.overwrite,
         )
         return result, scenario.data
 
-    return report_outcome(action)
+    return report_outcome(action, folder)

@@ -80,14 +80,18 @@ def atomic_write_bytes(final: str | Path, data: bytes) -> Path:
     return atomic_write(final, write)
 
 
-def remove_stale_temporaries(folder: str | Path) -> list[Path]:
-    """Delete temporary files a killed writer left in ``folder`` and its subfolders.
+def remove_stale_temporaries(folder: str | Path, recursive: bool = True) -> list[Path]:
+    """Delete temporary files a killed writer left in ``folder`` (and, if ``recursive``,
+    its subfolders).
 
     Only names made by :func:`atomic_path` (``.<name>.<random>.tmp``) are removed.
     Call it only when no other process writes into the folder (e.g. on resume).
     """
     removed = []
-    for path in Path(folder).rglob(".*.tmp"):
+    folder = Path(folder)
+    if not folder.is_dir():
+        return removed
+    for path in (folder.rglob if recursive else folder.glob)(".*.tmp"):
         if path.is_file():
             path.unlink(missing_ok=True)
             removed.append(path)

@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from riverice.io.atomic import atomic_write_text, ensure_writable_dir, remove_stale_temporaries
-from riverice.io.checkpoint import latest_checkpoint, load_checkpoint
+from riverice.io.checkpoint import list_checkpoints, load_checkpoint
 from riverice.io.state import sim_dt, sim_step, sim_time
 from riverice.observers import (
     CheckpointObserver,
@@ -44,6 +44,68 @@ from riverice.observers import (
     restore_observers,
 )
 from riverice.scenario.load import RESOLVED_NAME, Scenario
+
+
+class RunInterrupted(KeyboardInterrupt):
+    """A run stopped by the user (Ctrl-C) between two steps, with a checkpoint of the last.
+
+    Attributes
+    ----------
+    folder : Path
+        The run's output folder (``riverice resume`` it).
+    step : int
+        The last complete step.
+    time : float
+        Its simulated time, s.
+    checkpoint : Path or None
+        The checkpoint written of that step (None if writing it failed).
+    """
+
+    def __init__(self, folder: Path, step: int, time: float, checkpoint: Path | None) -> None:
+        super().__init__(f"interrupted after step {step} (t = {time:.6g} s)")
+        self.folder = folder
+        self.step = step
+        self.time = time
+        self.checkpoint = checkpoint
+
+
+class _InterruptRequest:
+    """While active (main thread only), a first Ctrl-C only sets :attr:`requested`.
+
+    The loop then stops after the step in progress, so that no step is cut in half (a
+    KeyboardInterrupt inside a compiled kernel surfaces as a SystemError, and inside
+    the netCDF library's close it can hang); a second Ctrl-C interrupts at once.
+    """
+
+    def __init__(self) -> None:
+        self.requested = False
+        self._previous: Any = None
+        self._active = False
+
+    def _handler(self, signum: int, frame: Any) -> None:
+        if self.requested:  # the second Ctrl-C: the user means now
+            raise KeyboardInterrupt
+        self.requested = True
+        import sys
+
+        print("\nriverice: stopping after this step (Ctrl-C again to stop at once) ...",
+              file=sys.stderr, flush=True)
+
+    def __enter__(self) -> _InterruptRequest:
+        import signal
+        import threading
+
+        if threading.current_thread() is threading.main_thread():
+            self._previous = signal.signal(signal.SIGINT, self._handler)
+            self._active = True
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        if self._active:
+            import signal
+
+            signal.signal(signal.SIGINT, self._previous)
+            self._active = False
 
 
 class SimulationFailure(RuntimeError):
@@ -84,6 +146,8 @@ class RunResult:
         Wall-clock time of this invocation, s.
     files : dict
         Main outputs by kind.
+    resumed_from : int or None
+        The checkpoint's step if this invocation resumed a run, else None.
     """
 
     folder: Path
@@ -92,6 +156,48 @@ class RunResult:
     time: float
     wall_time: float
     files: dict[str, Any] = field(default_factory=dict)
+    resumed_from: int | None = None
+
+
+#: What a run writes into its folder (glob patterns relative to it): what ``overwrite``
+#: removes, and what marks a folder as holding a run. Nothing else there is touched.
+RUN_OUTPUTS = (RESOLVED_NAME, "summary.txt", "FAILED.txt", "timeseries.nc",
+               "snapshots/snapshot_*.nc", "snapshots/failure_*.nc", "checkpoints/checkpoint_*.pkl",
+               "vtk/*.vtu", "vtk/*.vtp", "vtk/*.pvd", "figures/*.png")
+
+
+class OutputFolderInUse(ValueError):
+    """The output folder already holds a run (``riverice run --overwrite`` replaces it)."""
+
+
+def existing_outputs(folder: str | Path) -> list[Path]:
+    """The files of an earlier run in ``folder`` (:data:`RUN_OUTPUTS`), sorted."""
+    folder = Path(folder)
+    found: set[Path] = set()
+    for pattern in RUN_OUTPUTS:
+        found.update(p for p in folder.glob(pattern) if p.is_file())
+    return sorted(found)
+
+
+def _claim_folder(folder: Path, overwrite: bool) -> None:
+    """Refuse a folder holding a run, or (``overwrite``) remove that run's files only.
+
+    A folder with nothing but a resolved scenario (a run whose set-up failed) holds no
+    results: it is taken over without asking.
+    """
+    old = existing_outputs(folder)
+    if not old:
+        return
+    results = [p for p in old if p.name not in (RESOLVED_NAME, "FAILED.txt")]
+    if results and not overwrite:
+        checkpoints = [p for p in old if p.parent.name == "checkpoints"]
+        newest = f", newest checkpoint {checkpoints[-1].name}" if checkpoints else ""
+        raise OutputFolderInUse(
+            f"output folder {str(folder)!r} already holds a run ({len(old)} files{newest}); "
+            "continue it with `riverice resume`, choose another folder with --out, or pass "
+            "--overwrite to replace it (only the run's own files are removed)")
+    for path in old:
+        path.unlink(missing_ok=True)
 
 
 def default_output_folder(scenario: Scenario) -> Path:
@@ -195,6 +301,28 @@ def _at_rest(sim: Any, rest_speed: float) -> bool:
 
 
 def _loop(sim: Any, data: dict[str, Any], folder: Path, observers: list[Any]) -> None:
+    for obs in observers:
+        getattr(obs, "start", lambda s: None)(sim)
+    interrupt = _InterruptRequest()
+    try:
+        with interrupt:
+            _steps(sim, data, folder, observers, interrupt)
+    except RunInterrupted:
+        raise  # stopped cleanly after a step, checkpointed (_interrupted)
+    except KeyboardInterrupt:
+        # A second Ctrl-C (or one before the loop): no checkpoint, the state may be
+        # half-updated; the last periodic checkpoint is complete and resume continues it.
+        for obs in observers:
+            if isinstance(obs, ProgressObserver):
+                obs.finish(sim)
+        raise
+    for obs in observers:
+        getattr(obs, "finish", lambda s: None)(sim)
+
+
+def _steps(sim: Any, data: dict[str, Any], folder: Path, observers: list[Any],
+           interrupt: _InterruptRequest) -> None:
+    """The step loop of :func:`_loop`; stops cleanly after a step when interrupted."""
     end = float(data["time"]["end"])
     max_steps = int(data["time"]["max_steps"])
     max_dt = data["time"].get("max_dt")
@@ -203,44 +331,48 @@ def _loop(sim: Any, data: dict[str, Any], folder: Path, observers: list[Any]) ->
     rest_after = float(data["time"].get("rest_after", 0.0))
     boundary_cap = getattr(getattr(sim, "boundary", None), "max_time_step", None)
     walls = getattr(getattr(sim, "channel", None), "walls", None)
-    for obs in observers:
-        getattr(obs, "start", lambda s: None)(sim)
-    try:
-        while sim_time(sim) < end * (1.0 - 1e-12) and (max_steps == 0 or sim_step(sim) < max_steps):
-            try:
-                if takes_max_dt:
-                    # the last step lands on the end time (as Simulation.run does)
-                    limit = end - sim_time(sim)
-                    if max_dt is not None:
-                        limit = min(limit, max_dt)
-                    if callable(boundary_cap) and walls is not None:
-                        # e.g. a stiff repulsive wall has its own step limit
-                        limit = min(limit, boundary_cap(sim.parcels, walls))
-                    sim.step(max_dt=limit)
-                else:
-                    sim.step()
-                for process in getattr(sim, "processes", ()):
-                    process(sim)
-            except Exception as exc:  # any failure inside a step gets a diagnosis
-                raise _fail(sim, data, folder, f"{type(exc).__name__}: {exc}") from exc
-            problem = finite_state_problem(sim) or _bank_problem(sim, data)
-            if problem is None and not (np.isfinite(sim_time(sim)) and sim_dt(sim) != 0.0):
-                problem = f"the simulated time became {sim_time(sim)!r} (dt = {sim_dt(sim)!r} s)"
-            if problem:
-                raise _fail(sim, data, folder, problem)
-            for obs in observers:
-                obs(sim)
-            if rest_speed > 0 and sim_time(sim) > rest_after and _at_rest(sim, rest_speed):
-                break
-    except KeyboardInterrupt:
-        # No checkpoint here: an interrupt inside a step leaves a half-updated state.
-        # The last periodic checkpoint is complete; resume continues from it.
+    while sim_time(sim) < end * (1.0 - 1e-12) and (max_steps == 0 or sim_step(sim) < max_steps):
+        try:
+            if takes_max_dt:
+                # the last step lands on the end time (as Simulation.run does)
+                limit = end - sim_time(sim)
+                if max_dt is not None:
+                    limit = min(limit, max_dt)
+                if callable(boundary_cap) and walls is not None:
+                    # e.g. a stiff repulsive wall has its own step limit
+                    limit = min(limit, boundary_cap(sim.parcels, walls))
+                sim.step(max_dt=limit)
+            else:
+                sim.step()
+            for process in getattr(sim, "processes", ()):
+                process(sim)
+        except Exception as exc:  # any failure inside a step gets a diagnosis
+            if isinstance(exc.__context__, KeyboardInterrupt):
+                # Ctrl-C inside a compiled kernel surfaces as a SystemError
+                raise KeyboardInterrupt from exc
+            raise _fail(sim, data, folder, f"{type(exc).__name__}: {exc}") from exc
+        problem = finite_state_problem(sim) or _bank_problem(sim, data)
+        if problem is None and not (np.isfinite(sim_time(sim)) and sim_dt(sim) != 0.0):
+            problem = f"the simulated time became {sim_time(sim)!r} (dt = {sim_dt(sim)!r} s)"
+        if problem:
+            raise _fail(sim, data, folder, problem)
         for obs in observers:
-            if isinstance(obs, ProgressObserver):
-                obs.finish(sim)
-        raise
+            obs(sim)
+        if interrupt.requested:
+            raise _interrupted(sim, folder, observers)
+        if rest_speed > 0 and sim_time(sim) > rest_after and _at_rest(sim, rest_speed):
+            break
+
+
+def _interrupted(sim: Any, folder: Path, observers: list[Any]) -> RunInterrupted:
+    """Checkpoint the step just completed and describe the interruption."""
+    checkpoint = None
     for obs in observers:
-        getattr(obs, "finish", lambda s: None)(sim)
+        if isinstance(obs, CheckpointObserver):
+            checkpoint = obs.save_now(sim)
+        if isinstance(obs, ProgressObserver):
+            obs.finish(sim)
+    return RunInterrupted(folder, sim_step(sim), sim_time(sim), checkpoint)
 
 
 def run_loop(sim: Any, data: dict[str, Any], folder: str | Path, observers: list[Any]) -> None:
@@ -259,7 +391,8 @@ def run_loop(sim: Any, data: dict[str, Any], folder: str | Path, observers: list
 
 
 def _finish(
-    sim: Any, data: dict[str, Any], folder: Path, started: float, figures: bool
+    sim: Any, data: dict[str, Any], folder: Path, started: float, figures: bool,
+    resumed_from: int | None = None,
 ) -> RunResult:
     files: dict[str, Any] = {
         "scenario": folder / RESOLVED_NAME,
@@ -272,7 +405,8 @@ def _finish(
 
         files["figures"] = standard_figures(folder)
     result = RunResult(
-        folder, sim, sim_step(sim), sim_time(sim), wallclock.perf_counter() - started, files
+        folder, sim, sim_step(sim), sim_time(sim), wallclock.perf_counter() - started, files,
+        resumed_from,
     )
     atomic_write_text(folder / "summary.txt", summary_text(result, data))
     (folder / "FAILED.txt").unlink(missing_ok=True)
@@ -287,6 +421,7 @@ def run_scenario(
     figures: bool = True,
     build: Callable[[Scenario], Any] | None = None,
     stream: Any = None,
+    overwrite: bool = False,
 ) -> RunResult:
     """Run ``scenario`` and write its outputs into ``folder``.
 
@@ -304,18 +439,27 @@ def run_scenario(
         ``build(scenario) -> simulation``; default :func:`build_simulation`.
     stream : file-like, optional
         Where the progress bar goes (default stderr).
+    overwrite : bool
+        If ``folder`` already holds a run, remove that run's files (:data:`RUN_OUTPUTS`;
+        nothing else in the folder) instead of refusing.
 
     Raises
     ------
     PermissionError
         If the output folder cannot be written (checked before anything runs).
+    OutputFolderInUse
+        If the folder already holds a run and ``overwrite`` is false (before anything
+        is written: two runs' files are never mixed).
     SimulationFailure
         If the run fails; a last snapshot and ``FAILED.txt`` are written first.
     """
     started = wallclock.perf_counter()
     folder = ensure_writable_dir(folder if folder is not None else default_output_folder(scenario))
+    if not overwrite:
+        _claim_folder(folder, overwrite=False)  # refuse before the (possibly long) set-up
+    sim = (build or build_simulation)(scenario)  # a scenario that cannot be built writes nothing
+    _claim_folder(folder, overwrite)
     scenario.write(folder / RESOLVED_NAME)
-    sim = (build or build_simulation)(scenario)
     observers = make_observers(scenario.data, folder, progress, stream)
     _loop(sim, scenario.data, folder, observers)
     return _finish(sim, scenario.data, folder, started, figures)
@@ -344,21 +488,62 @@ def resume_run(
     Raises
     ------
     FileNotFoundError
-        If the folder has no checkpoint.
+        If the folder does not exist or has no checkpoint (nothing is created or
+        removed then).
+    ValueError
+        If every checkpoint is unreadable (an unreadable newest one is skipped for the
+        one before it, with a warning), or ``end`` / ``max_steps`` would not let the
+        run go on (``end`` not after the checkpoint's time, ``max_steps`` not above
+        its step count; 0 = no limit).
     """
+    import warnings
+
     started = wallclock.perf_counter()
+    folder = Path(folder).expanduser()
+    if not folder.is_dir():
+        raise FileNotFoundError(f"run folder {str(folder)!r} does not exist")
+    checkpoints = list_checkpoints(folder / "checkpoints") if (folder / "checkpoints").is_dir() \
+        else []
+    if not checkpoints:
+        raise FileNotFoundError(
+            f"no checkpoint (checkpoints/checkpoint_*.pkl) in {str(folder)!r}: not the folder "
+            "of a `riverice run`, or the run was stopped before its first checkpoint")
     folder = ensure_writable_dir(folder, "run folder")
-    remove_stale_temporaries(folder)  # left by a run killed while writing
-    payload = load_checkpoint(latest_checkpoint(folder / "checkpoints"))
+    for sub in (folder, *(folder / d for d in ("snapshots", "checkpoints", "vtk", "figures"))):
+        remove_stale_temporaries(sub, recursive=False)  # left by a run killed while writing
+    payload = None
+    for path in reversed(checkpoints):
+        try:
+            payload = load_checkpoint(path)
+            break
+        except ValueError as exc:
+            warnings.warn(f"skipping unreadable checkpoint {path.name}: {exc}", stacklevel=2)
+    if payload is None:
+        raise ValueError(f"no readable checkpoint in {str(folder / 'checkpoints')!r} "
+                         f"({len(checkpoints)} found, all unreadable)")
     sim, data = payload["simulation"], payload["scenario"]
+    now, steps = sim_time(sim), sim_step(sim)
     if end is not None:
-        data["time"]["end"] = float(end)
+        end = float(end)
+        if not (np.isfinite(end) and end > now):
+            raise ValueError(f"end = {end!r} s; allowed: a finite time after the checkpoint's "
+                             f"t = {now:.6g} s")
+        data["time"]["end"] = end
     if max_steps is not None:
+        if isinstance(max_steps, bool) or int(max_steps) != max_steps or max_steps < 0 or (
+                0 < max_steps <= steps):
+            raise ValueError(f"max_steps = {max_steps!r}; allowed: 0 (no limit) or an integer "
+                             f"above the checkpoint's {steps} steps")
         data["time"]["max_steps"] = int(max_steps)
+    if end is not None or max_steps is not None:  # the folder's record says what ran
+        changed = " and ".join(k for k, v in (("time.end", end), ("time.max_steps", max_steps))
+                               if v is not None)
+        Scenario(data, source=f"an earlier run, resumed from {path.name} with {changed} "
+                 "changed").write(folder / RESOLVED_NAME)
     observers = make_observers(data, folder, progress, stream)
     restore_observers(observers, payload["observers"])
     _loop(sim, data, folder, observers)
-    return _finish(sim, data, folder, started, figures)
+    return _finish(sim, data, folder, started, figures, resumed_from=steps)
 
 
 def stop_reason(sim: Any, data: dict[str, Any]) -> str:
@@ -397,14 +582,35 @@ def summary_text(result: RunResult, data: dict[str, Any]) -> str:
     sim = result.simulation
     p = sim.parcels
     rho = float(data["ice"]["density"])
+    resumed = result.resumed_from
     lines = [
-        f"riverice run of scenario {data['scenario']['name']!r} finished.",
+        f"riverice run of scenario {data['scenario']['name']!r} "
+        + (f"(resumed from step {resumed}) " if resumed is not None else "") + "finished.",
         f"  simulated time  {result.time:.6g} s in {result.steps} steps "
         f"(last dt {sim_dt(sim):.4g} s)",
         f"  stopped because {stop_reason(sim, data)}",
-        f"  wall time       {result.wall_time:.1f} s",
+        f"  wall time       {result.wall_time:.1f} s"
+        + (" (this resume only)" if resumed is not None else ""),
         f"  parcels         {p.n}, ice volume in domain {np.sum(p.mass) / rho:.6g} m^3, "
         f"max thickness {np.max(p.thickness, initial=0.0):.4g} m",
+    ]
+    state = getattr(sim, "state", None)
+    mass_out = float(getattr(state, "mass_out", 0.0))
+    if mass_out > 0:
+        lines.append(f"  ice out         {mass_out / rho:.6g} m^3 left the channel (removed "
+                     "at the outflow section or a bank)")
+    crossings = int(getattr(state, "boom_crossings", 0))
+    escapes = int(getattr(state, "bank_escapes", 0))
+    treatment = type(getattr(sim, "boundary", None)).__name__
+    for count, what in ((crossings, "parcels went through a boom {} times, although a boom "
+                                    "holds all ice"),
+                        (escapes, "{} parcels left the channel through a bank (removed, "
+                                  "counted in the ice out)")):
+        if count:
+            lines.append(f"  WARNING         {what.format(count)}: the boundary treatment "
+                         f"{treatment} let them cross (lower time.courant, or use "
+                         'methods.boundary = "images")')
+    lines += [
         f"  output folder   {result.folder.resolve()}",
     ]
     f = result.files
