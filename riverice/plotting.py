@@ -223,37 +223,51 @@ def save_figure(fig: Any, path: str | Path, dpi: int = 110, tight: bool = True) 
 def standard_figures(folder: str | Path, dpi: int = 110) -> list[Path]:
     """Draw every standard figure of an output folder into ``<folder>/figures``.
 
+    The maps and the profile need snapshots, the boom-load and ice-volume figures the
+    time series; what is missing is skipped with a warning saying which figures.
+
     Raises
     ------
     FileNotFoundError
-        If the folder holds no snapshot.
+        If the folder does not exist, or holds neither snapshots nor a time series.
     """
     import tomllib
+    import warnings
 
     from riverice.io.snapshot import read_snapshot, snapshot_files
     from riverice.io.timeseries import read_timeseries
 
     folder = Path(folder)
+    if not folder.is_dir():
+        raise FileNotFoundError(f"folder {str(folder)!r} does not exist")
     files = snapshot_files(folder)
-    if not files:
-        raise FileNotFoundError(f"no snapshots (snapshots/snapshot_*.nc) in {str(folder)!r}")
+    has_series = (folder / "timeseries.nc").is_file()
+    if not files and not has_series:
+        raise FileNotFoundError(f"no snapshots (snapshots/snapshot_*.nc) and no timeseries.nc "
+                                f"in {str(folder)!r}: nothing to draw")
     scenario = None
     if (folder / "scenario.toml").is_file():
         scenario = tomllib.loads((folder / "scenario.toml").read_text("utf-8"))
-    snaps = [read_snapshot(f) for f in files]
-    last = snaps[-1]
     out = folder / "figures"
     out.mkdir(parents=True, exist_ok=True)
-    figures = {
-        "thickness.png": parcel_map(last, "thickness", scenario, "ice thickness t (m)"),
-        "concentration.png": parcel_map(
+    figures = {}
+    if files:
+        snaps = [read_snapshot(f) for f in files]
+        last = snaps[-1]
+        figures["thickness.png"] = parcel_map(last, "thickness", scenario, "ice thickness t (m)")
+        figures["concentration.png"] = parcel_map(
             last, "concentration", scenario, "concentration N", cmap="Blues"
-        ),
-        "velocity.png": velocity_map(last, scenario),
-        "profile.png": profile_figure(snaps),
-    }
-    if (folder / "timeseries.nc").is_file():
+        )
+        figures["velocity.png"] = velocity_map(last, scenario)
+        figures["profile.png"] = profile_figure(snaps)
+    else:
+        warnings.warn(f"no snapshots in {str(folder)!r} (output.snapshots = false?): no "
+                      "thickness, concentration, velocity or profile figure", stacklevel=2)
+    if has_series:
         ts = read_timeseries(folder / "timeseries.nc")
         figures["boom_load.png"] = boom_load_figure(ts)
         figures["ice_volume.png"] = ice_budget_figure(ts)
+    else:
+        warnings.warn(f"no timeseries.nc in {str(folder)!r}: no boom-load or ice-volume "
+                      "figure", stacklevel=2)
     return [save_figure(fig, out / name, dpi, tight=False) for name, fig in figures.items()]

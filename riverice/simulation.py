@@ -121,6 +121,13 @@ class SimulationState:
         Ice volume accumulated at the inflow but not yet released, m^3.
     water_lag : float
         Ice time not yet handed to the hydrodynamics (coupling interval), s.
+    boom_crossings : int
+        Parcel moves that went through a boom line (a boom holds all ice, so this
+        stays 0 unless the boundary treatment lets ice through: pitfall of the
+        repulsive and fixed-particle walls, section 3.3).
+    bank_escapes : int
+        Parcels removed because they left the channel through a bank (not through
+        the outflow section); their mass is in ``mass_out``.
     """
 
     parcels: Parcels
@@ -131,6 +138,8 @@ class SimulationState:
     mass_out: float = 0.0
     inflow_pending_volume: float = 0.0
     water_lag: float = 0.0
+    boom_crossings: int = 0
+    bank_escapes: int = 0
     extra: dict = field(default_factory=dict)
 
     def copy(self) -> SimulationState:
@@ -676,14 +685,22 @@ class Simulation:
             walls = self.channel.walls
             self.boundary.constrain(p, old, walls)
             self._stand_off(problem, old)
+            for boom in self.channel.booms:  # a boom holds all ice: count what went through
+                crossed = int(np.count_nonzero(boom.line.crosses(old, p.position)))
+                if crossed:
+                    self.state.boom_crossings = self.state.boom_crossings + crossed
             div = problem.rates.divergence
             p.smoothing_length = update_smoothing_length(
                 p.initial_smoothing_length, p.initial_density, p.density, div, dt,
                 self.smoothing_floor, self.smoothing_ceiling)
         p = s.parcels
         if self.outflow is not None and p.n:
-            leaving = self.outflow.leaving(old, p.position, self.channel.contains(p.position))
+            inside = self.channel.contains(p.position)
+            leaving = self.outflow.leaving(old, p.position, inside)
             if leaving.any():
+                # outside the channel without crossing the outflow section: through a bank
+                escaped = ~inside & ~self.outflow.section.crosses(old, p.position)
+                s.bank_escapes = s.bank_escapes + int(np.count_nonzero(escaped))
                 s.mass_out += float(p.mass[leaving].sum())
                 p = self.outflow.remove(p, leaving)
                 s.parcels = p

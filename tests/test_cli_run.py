@@ -333,3 +333,58 @@ def test_processes_are_built_applied_and_checkpointed(tiny, tmp_path):
     names = [type(p).__name__ for p in sim.processes]
     assert names == ["Entrainment", "BoomLimit"]
     assert sim.processes[0].boom_distance == 2.0 and sim.processes[1].design_load == 5000.0
+
+
+def test_a_second_run_into_the_same_folder_is_refused_unless_overwrite(tiny, tmp_path, capsys):
+    out = tmp_path / "out"
+    args = ["run", str(tiny), "--out", str(out), "--no-progress", "--no-figures"]
+    assert main(args) == 0
+    capsys.readouterr()
+    assert main(args + ["--set", "ice.thickness=0.5"]) == 1
+    err = capsys.readouterr().err
+    assert "already holds a run" in err and "riverice resume" in err and "--overwrite" in err
+    assert "\nthickness = 0.2\n" in (out / "scenario.toml").read_text()  # the first run's
+    assert main(args + ["--set", "ice.thickness=0.5", "--overwrite"]) == 0
+    assert "\nthickness = 0.5\n" in (out / "scenario.toml").read_text()
+
+
+def test_an_empty_out_is_refused(tiny, capsys):
+    assert main(["run", str(tiny), "--out", "", "--no-progress"]) == 1
+    assert "--out is empty" in capsys.readouterr().err
+
+
+def test_file_system_errors_are_messages_not_tracebacks(tiny, tmp_path, capsys, monkeypatch):
+    def full_disk(*args, **kwargs):
+        raise OSError(28, "No space left on device", str(tmp_path / "out" / "x.pkl"))
+
+    monkeypatch.setattr("riverice.scenario.runner.run_scenario", full_disk)
+    assert main(["run", str(tiny), "--out", str(tmp_path / "out"), "--no-progress"]) == 1
+    assert "error: [Errno 28] No space left on device" in capsys.readouterr().err
+
+
+def test_a_run_without_snapshots_still_draws_its_time_series(tiny, tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["run", str(tiny), "--out", str(out), "--no-progress",
+                 "--set", "output.snapshots=false"]) == 0
+    captured = capsys.readouterr()
+    assert "warning: no snapshots" in captured.err and "finished" in captured.out
+    assert sorted(p.name for p in (out / "figures").glob("*.png")) == ["boom_load.png",
+                                                                      "ice_volume.png"]
+    assert (out / "summary.txt").is_file()
+    assert main(["plot", str(tmp_path / "nowhere")]) == 1
+    assert "does not exist" in capsys.readouterr().err
+
+
+def test_ice_let_through_a_boom_or_a_bank_is_counted_and_warned(tmp_path, capsys):
+    """Fixed particles at a large Courant number let ice through: measured, not hidden."""
+    out = tmp_path / "leaky"
+    assert main(["run", "--out", str(out), "--no-progress", "--no-figures",
+                 "--set", "time.end=600", "--set", "time.courant=10",
+                 "--set", "methods.boundary=fixed"]) == 0
+    text = capsys.readouterr().out
+    assert re.search(r"ice out +\d+(\.\d+)? m\^3 left the channel", text)
+    assert re.search(r"WARNING +parcels went through a boom \d+ times", text)
+    assert "FixedParticleBoundary let them cross" in text
+    assert main(["run", "--out", str(tmp_path / "tight"), "--no-progress", "--no-figures",
+                 "--set", "time.end=600"]) == 0
+    assert "WARNING" not in capsys.readouterr().out  # the paper's images hold it

@@ -359,3 +359,11 @@ def test_initial_and_inflow_concentrations_above_n_max_name_their_key():
     # unused values are not judged: no inflow, or no initial cover
     load({"ice": {"inflow_concentration": 0.9}})
     load({"ice": {"concentration": 0.9, "initial_cover": False}})
+
+
+def test_a_relative_path_on_the_command_line_is_relative_to_the_current_directory(
+        tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(ScenarioFileNotFoundError) as exc:
+        load_scenario("default", ["hydraulics.bathymetry=nofile.csv"], registries=NO_REGISTRIES)
+    assert str(tmp_path / "nofile.csv") in str(exc.value)  # not the built-in scenario folder

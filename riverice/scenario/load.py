@@ -75,10 +75,21 @@ def parse_override(item: str) -> tuple[list[str], Any]:
 
 
 def apply_overrides(raw: dict[str, Any], overrides: list[str] | tuple[str, ...]) -> dict[str, Any]:
-    """Return a copy of ``raw`` with each ``KEY=VALUE`` override applied (validated later)."""
+    """Return a copy of ``raw`` with each ``KEY=VALUE`` override applied (validated later).
+
+    A relative file path given here (a key of type ``path``, e.g.
+    ``hydraulics.bathymetry=reach.csv``) is taken relative to the current directory,
+    where the user typed it, not to the scenario file's folder.
+    """
+    from riverice.scenario.schema import SCHEMA
+
     out = copy.deepcopy(raw)
     for item in overrides:
         path, value = parse_override(item)
+        spec = SCHEMA.get(path[0], {}).get(path[-1]) if len(path) == 2 else None
+        if spec is not None and spec.kind == "path" and isinstance(value, str) and value:
+            given = Path(value).expanduser()
+            value = str(given if given.is_absolute() else Path.cwd() / given)
         table = out
         for part in path[:-1]:
             nxt = table.setdefault(part, {})
