@@ -388,3 +388,20 @@ def test_ice_let_through_a_boom_or_a_bank_is_counted_and_warned(tmp_path, capsys
     assert main(["run", "--out", str(tmp_path / "tight"), "--no-progress", "--no-figures",
                  "--set", "time.end=600"]) == 0
     assert "WARNING" not in capsys.readouterr().out  # the paper's images hold it
+
+
+def test_small_command_line_mistakes_get_plain_messages(tmp_path, capsys):
+    folder = tmp_path / "a_folder"
+    folder.mkdir()
+    assert main(["run", str(folder)]) == 1
+    assert "is a folder, not a scenario file" in capsys.readouterr().err
+    afile = tmp_path / "afile"
+    afile.write_text("x")
+    assert main(["run", "--out", str(afile), "--no-progress"]) == 1
+    assert "is a file, not a folder" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exc:
+        main(["--version"])
+    assert exc.value.code == 0 and capsys.readouterr().out.startswith("riverice ")
+    with pytest.raises(SystemExit):
+        main(["compare-searches", "--max-n", "2.5"])
+    assert "a whole number >= 1, e.g. 3e5" in capsys.readouterr().err

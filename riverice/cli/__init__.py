@@ -32,9 +32,17 @@ def _command_module(name: str):
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with every registered subcommand."""
+    import riverice
+
     parser = argparse.ArgumentParser(
-        prog="riverice", description="SPH simulation of river ice dynamics (SI units)."
+        prog="riverice",
+        description="SPH simulation of river ice dynamics (SI units).",
+        epilog="exit status: 0 success; 1 bad input or a file that cannot be read or "
+        "written; 2 bad command line; 3 the simulation failed (FAILED.txt in the output "
+        "folder); 4 a sweep member failed; 130 interrupted (Ctrl-C)",
     )
+    parser.add_argument("--version", action="version",
+                        version=f"riverice {getattr(riverice, '__version__', 'unknown')}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name in COMMANDS:
         mod = _command_module(name)
@@ -71,6 +79,9 @@ def main(argv: list[str] | None = None) -> int:
     except (ValueError, OSError) as exc:  # bad input, or a file that cannot be read/written
         print(f"riverice {args.command}: error: {exc}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt:  # before a run started (imports, set-up): nothing to keep
+        print(f"riverice {args.command}: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -11,6 +11,17 @@ HELP = (
 )
 
 
+def _count(text: str) -> int:
+    """A whole number >= 1 written as ``300000`` or ``3e5`` (argparse type)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not (value >= 1 and value.is_integer()):
+        raise argparse.ArgumentTypeError(f"{text!r}; allowed: a whole number >= 1, e.g. 3e5")
+    return int(value)
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """--full, --quick, --max-n, --repeats, --out (alias --output)."""
     parser.add_argument("--full", action="store_true", help="also time N = 1e6 (slower)")
@@ -18,9 +29,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--quick", action="store_true", help="N = 1e3 .. 3e4 only (a few seconds; docs gallery)"
     )
     parser.add_argument(
-        "--max-n", type=int, default=None, help="largest N to time (default: 3e5, 1e6 with --full)"
+        "--max-n", type=_count, default=None,
+        help="largest N to time, e.g. 3e5 (default: 3e5, 1e6 with --full)"
     )
-    parser.add_argument("--repeats", type=int, default=3, help="repeats per timing (best taken)")
+    parser.add_argument("--repeats", type=_count, default=3,
+                        help="repeats per timing (best taken)")
     parser.add_argument(
         "--out",
         "--output",
@@ -33,6 +46,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the comparison; 1 if any method's pair set differs, else 0."""
+    from riverice.io.atomic import ensure_writable_dir
     from riverice.neighbours.comparison import (
         DEFAULT_SIZES,
         FULL_SIZES,
@@ -42,21 +56,19 @@ def run(args: argparse.Namespace) -> int:
         plot_times,
         run_comparison,
     )
-    from riverice.validation import check_positive
 
     if args.full and args.quick:
         raise ValueError("--full and --quick exclude each other; choose one")
     sizes = FULL_SIZES if args.full else QUICK_SIZES if args.quick else DEFAULT_SIZES
     if args.max_n is not None:
-        check_positive("max_n", args.max_n)
         sizes = tuple(n for n in FULL_SIZES if n <= args.max_n) or (int(args.max_n),)
-    repeats = int(check_positive("repeats", args.repeats))
+    repeats = args.repeats
+    out = ensure_writable_dir(Path(args.out))  # before the timing, not after it
     print("Neighbour searches, jittered lattice (spacing 1 m, jitter ±0.25 m), radius 2 m")
     print(f"N = {', '.join(map(str, sizes))}; time = best of {repeats}\n")
     results = run_comparison(sizes, repeats, progress=lambda r: print(f"  N = {r.n} done"))
     print()
     print(format_table(results))
-    out = Path(args.out)
     png = plot_times(results, out / "neighbour_search_times.png")
     table = [{"n": r.n, "pairs": r.pairs, "seconds": r.times, "agree": r.agree} for r in results]
     (out / "neighbour_search_times.json").write_text(json.dumps(table, indent=2) + "\n")

@@ -42,11 +42,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Discover, select and run the cases; 1 if any case failed or crashed, else 0."""
+    import sys
+
     from riverice.verify import discover_cases, exit_status, find_cases_dir, run_cases
     from riverice.verify.discovery import select_cases
 
     folder = find_cases_dir(args.cases_dir)
-    cases = select_cases(discover_cases(folder), args.cases)
+    names = list(dict.fromkeys(args.cases))  # a case named twice runs once
+    cases = select_cases(discover_cases(folder), names)
     if args.list:
         for c in cases:
             mark = "  [expected failure]" if c.expected_failure else ""
@@ -56,11 +59,11 @@ def run(args: argparse.Namespace) -> int:
             print(f"(no cases in {folder})")
         return 0
     if not cases:
-        print(f"riverice verify: no cases found in {folder}")
+        print(f"riverice verify: no cases found in {folder}", file=sys.stderr)
         return 1
     if args.refine and not any(c.offers_refinement for c in cases):
         print("riverice verify: --refine given, but none of the selected cases offers a "
-              "refinement run (see --list); running them without")
+              "refinement run (see --list); running them without", file=sys.stderr)
     results, md, js = run_cases(cases, args.out, quick=args.quick, refine=args.refine,
                                 cases_dir=folder, progress=print)
     bad = [r.name for r in results if r.is_failure]

@@ -14,24 +14,27 @@ from collections.abc import Callable, Iterator
 from pathlib import Path
 
 
-def ensure_writable_dir(path: str | Path, what: str = "output folder") -> Path:
+def ensure_writable_dir(path: str | Path, what: str = "output folder",
+                        hint: str = "Choose another folder with --out DIR.") -> Path:
     """Create ``path`` (and parents) if needed and check that files can be written in it.
 
     Raises
     ------
     PermissionError
         Naming the folder and the reason, if it cannot be created or written
-        (for example because a parent is a regular file, or permissions forbid it).
+        (for example because it or a parent is a regular file, or permissions forbid
+        it); ``hint`` ends the message.
     """
     path = Path(path).expanduser()
+    if path.exists() and not path.is_dir():
+        raise PermissionError(f"{what} {str(path)!r} is a file, not a folder. {hint}")
     try:
         path.mkdir(parents=True, exist_ok=True)
         with tempfile.NamedTemporaryFile(dir=path, prefix=".write-test-", delete=True):
             pass
     except OSError as exc:
         raise PermissionError(
-            f"{what} {str(path)!r} is not writable: {exc.strerror or exc}. "
-            "Choose another folder with --out DIR."
+            f"{what} {str(path)!r} is not writable: {exc.strerror or exc}. {hint}"
         ) from None
     return path
 

@@ -195,6 +195,9 @@ def load_scenario(
             raise ScenarioError(f"scenario file {path} is not UTF-8 text: {exc}") from None
         raw = parse_toml(text, f"scenario file {path}")
         return from_dict(raw, overrides, path.resolve().parent, str(path.resolve()), registries)
+    if path.is_dir() and str(source) not in builtin_names():
+        raise ScenarioError(f"{path} is a folder, not a scenario file (a TOML file or a "
+                            "built-in name: see `riverice list`)")
     if path.suffix == ".toml" or len(path.parts) > 1:
         raise ScenarioFileNotFoundError(f"scenario file {path} does not exist")
     text = builtin_text(str(source))

@@ -409,7 +409,9 @@ def _finish(
         resumed_from,
     )
     atomic_write_text(folder / "summary.txt", summary_text(result, data))
-    (folder / "FAILED.txt").unlink(missing_ok=True)
+    (folder / "FAILED.txt").unlink(missing_ok=True)  # a failed attempt that a resume got past
+    for old in (folder / "snapshots").glob("failure_*.nc"):
+        old.unlink(missing_ok=True)
     return result
 
 
@@ -508,7 +510,8 @@ def resume_run(
         raise FileNotFoundError(
             f"no checkpoint (checkpoints/checkpoint_*.pkl) in {str(folder)!r}: not the folder "
             "of a `riverice run`, or the run was stopped before its first checkpoint")
-    folder = ensure_writable_dir(folder, "run folder")
+    folder = ensure_writable_dir(folder, "run folder", hint="Resume needs to write its "
+                                 "outputs there: copy the folder somewhere writable first.")
     for sub in (folder, *(folder / d for d in ("snapshots", "checkpoints", "vtk", "figures"))):
         remove_stale_temporaries(sub, recursive=False)  # left by a run killed while writing
     payload = None
