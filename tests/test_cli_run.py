@@ -1,6 +1,7 @@
 """The command line: run, resume, plot, list, and the errors a user sees."""
 
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -106,8 +107,9 @@ def test_missing_bathymetry_file(tiny, capsys):
     )
     assert code == 1
     err = capsys.readouterr().err
-    assert "hydraulics.bathymetry = 'missing.npz': file not found" in err
-    assert str(tiny.parent / "missing.npz") in err
+    assert "hydraulics.bathymetry = " in err and "missing.npz': file not found" in err
+    # typed on the command line: relative to the current directory, not to the file's
+    assert str(Path.cwd() / "missing.npz") in err and str(tiny.parent / "missing.npz") not in err
 
 
 def test_unknown_scenario_name(capsys):

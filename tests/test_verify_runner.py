@@ -292,6 +292,6 @@ def test_cli_verify_refine_says_when_no_selected_case_offers_it(tmp_path, capsys
     folder = write_cases(tmp_path / "verification", good=GOOD)
     assert main(["verify", "--refine", "--cases-dir", str(folder),
                  "--out", str(tmp_path / "rep")]) == 0
-    assert "none of the selected cases offers a refinement run" in capsys.readouterr().out
+    assert "none of the selected cases offers a refinement run" in capsys.readouterr().err
     assert main(["verify", "--list"]) == 0
     assert "fig3_static_jam  [--refine]" in capsys.readouterr().out
