@@ -182,10 +182,188 @@ def test_cli_sweep(toy, tmp_path, capsys):
     rows = list(csv.DictReader(open(out / "summary.csv")))
     assert [r["member"] for r in rows] == ["current_u=0.5", "current_u=0.7"]
     assert all(r["status"] == "complete" for r in rows)
+
+
+def test_cli_sweep_member_failure_exits_4(toy, tmp_path, capsys, monkeypatch):
+    """A member that fails while running is listed and the exit status is 4."""
+    from riverice.cli import main
+    from riverice.sweep import members as member_kinds
+
+    class FailsFast(StaticJamMember):
+        def __call__(self, member, folder):
+            if member.as_dict()["hydraulics.current_u"] == 0.7:
+                raise FloatingPointError("injected failure")
+            return super().__call__(member, folder)
+
+    monkeypatch.setitem(member_kinds.MEMBER_KINDS, "static-jam", FailsFast)
+    out = tmp_path / "bad"
     code = main(["sweep", str(toy), "--member", "static-jam", "--threads", "--vary",
-                 "ice.thickness=0.2,-1", "--out", str(out / "bad")])
-    assert code == 4
-    assert "failed" in capsys.readouterr().err
+                 "hydraulics.current_u=0.5,0.7", "--out", str(out)])
+    captured = capsys.readouterr()
+    assert code == 4, captured
+    assert "1 of 2 member(s) failed" in captured.err
+    assert "failed   current_u=0.7: FloatingPointError: injected failure" in captured.out
+    rows = list(csv.DictReader(open(out / "summary.csv")))
+    assert [r["status"] for r in rows] == ["complete", "failed"]
+
+
+@pytest.mark.parametrize("vary, key", [("ice.thicknes=0.2,0.3", "'ice.thicknes'"),
+                                       ("ice.thickness=0.2,-1", "ice.thickness = -1")])
+def test_cli_sweep_validates_every_member_before_running(toy, tmp_path, capsys, vary, key):
+    """A bad key or value in a member's scenario: status 1 naming it, nothing run or written
+    (was: every member sent to the cluster and failed, status 4)."""
+    from riverice.cli import main
+
+    out = tmp_path / "out"
+    code = main(["sweep", str(toy), "--member", "static-jam", "--threads", "--vary", vary,
+                 "--out", str(out)])
+    captured = capsys.readouterr()
+    assert code == 1, captured
+    assert captured.err.startswith("riverice sweep: error: sweep member ")
+    assert key in captured.err
+    assert captured.out == ""  # refused before the banner
+    assert not out.exists()
+
+
+def test_cli_sweep_rejects_workers_below_one_before_printing(toy, tmp_path, capsys):
+    from riverice.cli import main
+
+    code = main(["sweep", str(toy), "--member", "static-jam", "--workers", "0", "--vary",
+                 "ice.thickness=0.2", "--out", str(tmp_path / "out")])
+    captured = capsys.readouterr()
+    assert code == 1
+    assert captured.out == ""
+    assert "--workers 0: must be an integer >= 1" in captured.err
+    assert not (tmp_path / "out").exists()
+
+
+def test_cli_sweep_banner_says_what_runs(toy, tmp_path, capsys):
+    """--threads: threads in this process; else worker processes (the re-run skips every
+    member, so no process cluster is started here)."""
+    from riverice.cli import main
+
+    args = ["sweep", str(toy), "--member", "static-jam", "--vary", "ice.thickness=0.2",
+            "--out", str(tmp_path / "out")]
+    assert main([*args, "--threads", "--workers", "2"]) == 0
+    assert "on a local cluster of 2 thread(s) in this process into" in capsys.readouterr().out
+    assert main([*args, "--workers", "3"]) == 0
+    out = capsys.readouterr().out
+    assert "on a local cluster of 3 worker process(es) into" in out
+    assert "skipped  thickness=0.2" in out
+
+
+def _snapshot(folder):
+    """Every file under ``folder`` with its bytes."""
+    return {p.relative_to(folder): p.read_bytes() for p in sorted(folder.rglob("*"))
+            if p.is_file()}
+
+
+def test_cli_rerun_with_other_settings_is_refused_then_overwritten(toy, tmp_path, capsys):
+    """Re-running into a sweep folder with other --set values: refused (status 1, naming the
+    folder and what differs) with nothing rewritten; --overwrite replaces the members; an
+    identical re-run and an extended sweep still skip the finished members."""
+    from riverice.cli import main
+
+    out = tmp_path / "sw"
+    common = ["sweep", str(toy), "--member", "static-jam", "--threads", "--out", str(out)]
+    base = [*common, "--vary", "ice.thickness=0.2,0.3"]
+    assert main([*base, "--set", "time.end=100"]) == 0
+    capsys.readouterr()
+    before = _snapshot(out)
+    first = list(csv.DictReader(open(out / "summary.csv")))
+
+    code = main([*base, "--set", "time.end=200", "--set", "ice.inflow_discharge=5"])
+    captured = capsys.readouterr()
+    assert code == 1, captured
+    err = captured.err
+    assert f"sweep folder {str(out)!r}" in err
+    assert "thickness=0.2, thickness=0.3" in err
+    assert "scenario.time.end: 100.0 -> 200.0" in err
+    assert "scenario.ice.inflow_discharge: 0.0 -> 5.0" in err
+    assert "--out" in err and "--overwrite" in err
+    assert captured.out == ""
+    assert _snapshot(out) == before  # sweep.json, summary and members untouched
+
+    code = main([*base, "--set", "time.end=200", "--set", "ice.inflow_discharge=5",
+                 "--overwrite"])
+    captured = capsys.readouterr()
+    assert code == 0, captured
+    assert "replacing the outputs of 2 member(s)" in captured.out
+    rows = list(csv.DictReader(open(out / "summary.csv")))
+    assert [r["status"] for r in rows] == ["complete", "complete"]
+    assert float(rows[0]["ice_per_width"]) > float(first[0]["ice_per_width"])  # the inflow
+    plan = json.loads((out / "sweep.json").read_text())
+    assert plan["overrides"] == ["time.end=200", "ice.inflow_discharge=5"]
+    record = json.loads((out / "thickness=0.2" / "MEMBER.json").read_text())
+    assert record["settings"]["scenario"]["time"]["end"] == 200.0
+
+    # the same settings again, spelled differently (200.0), and one value more
+    code = main([*common, "--vary", "ice.thickness=0.2,0.3,0.4",
+                 "--set", "time.end=200.0", "--set", "ice.inflow_discharge=5"])
+    captured = capsys.readouterr()
+    assert code == 0, captured
+    assert [r["status"] for r in csv.DictReader(open(out / "summary.csv"))] == [
+        "skipped", "skipped", "complete"]
+
+
+def test_rerun_check_on_folders_without_member_records(toy, tmp_path):
+    """Folders of an older version (no MEMBER.json): the sweep.json plan is compared; for a
+    scenario member its resolved scenario.toml, even where sweep.json was already
+    rewritten with the new settings (as the old version did)."""
+    from riverice.scenario import load_scenario
+    from riverice.sweep import ScenarioMember, SweepFolderConflict, folder_conflicts
+
+    out = tmp_path / "sw"
+    members = sweep_members([parse_vary("ice.thickness=0.2,0.3")])
+    run_sweep(members, StaticJamMember(toy, ["time.end=100"]), out, processes=False,
+              plan={"overrides": ["time.end=100"]})
+    for m in members:
+        (out / m.name / "MEMBER.json").unlink()
+    assert folder_conflicts(out, members, StaticJamMember(toy, ["time.end=100"]),
+                            {"overrides": ["time.end=100"]}) == []
+    plan_text = (out / "sweep.json").read_text()
+    with pytest.raises(SweepFolderConflict, match="overrides: \\['time.end=100'\\] -> "
+                       "\\['time.end=200'\\]") as info:
+        run_sweep(members, StaticJamMember(toy, ["time.end=200"]), out, processes=False,
+                  plan={"overrides": ["time.end=200"]})
+    assert [c.name for c in info.value.conflicts] == [m.name for m in members]
+    assert (out / "sweep.json").read_text() == plan_text  # not rewritten before the check
+
+    # a finished scenario member of the old version: scenario.toml + COMPLETE.json
+    legacy = tmp_path / "legacy"
+    member = members[0]
+    folder = legacy / member.name
+    folder.mkdir(parents=True)
+    load_scenario(toy, ["time.end=100", *member.overrides]).write(folder / "scenario.toml")
+    run_member(lambda m, f: {"max_boom_load": 1.0}, member, folder)
+    new = ScenarioMember(toy, ["time.end=200"])
+    plan = {"overrides": ["time.end=200"]}
+    (legacy / "sweep.json").write_text(json.dumps(
+        {"function": f"riverice.sweep.members.{new!r}", "members": [], **plan}))
+    conflicts = folder_conflicts(legacy, [member], new, plan)
+    assert [c.name for c in conflicts] == [member.name]
+    assert "scenario.time.end: 100.0 -> 200.0" in conflicts[0].differences
+    assert folder_conflicts(legacy, [member], ScenarioMember(toy, ["time.end=100"]),
+                            plan) == []
+
+
+def test_overwrite_replaces_only_the_members_that_differ(toy, tmp_path):
+    out = tmp_path / "sw"
+    members = sweep_members([parse_vary("ice.thickness=0.2,0.3")])
+    run_sweep(members, StaticJamMember(toy), out, processes=False)
+    keep = out / members[0].name / COMPLETE_MARKER
+    stamp = keep.stat().st_mtime_ns
+    # the second member's folder holds outputs of another scenario
+    record = out / members[1].name / "MEMBER.json"
+    data = json.loads(record.read_text())
+    data["settings"]["scenario"]["ice"]["density"] = 900.0
+    record.write_text(json.dumps(data))
+    with pytest.raises(ValueError, match="scenario.ice.density: 900.0 -> 917.0"):
+        run_sweep(members, StaticJamMember(toy), out, processes=False)
+    result = run_sweep(members, StaticJamMember(toy), out, processes=False, overwrite=True)
+    assert [r.status for r in result.results] == ["skipped", "complete"]
+    assert keep.stat().st_mtime_ns == stamp
+    assert json.loads(record.read_text())["settings"]["scenario"]["ice"]["density"] == 917.0
 
 
 SMALL_RUN = """
@@ -327,3 +505,32 @@ def test_member_failure_inside_the_loop_is_diagnosed_in_its_folder(tmp_path):
         "SimulationFailure")
     rows = list(csv.DictReader(open(result.summary_csv)))
     assert rows[0]["status"] == "failed" and "run failed at step 3" in rows[0]["error"]
+
+
+class _NoSettings:
+    """A member function without ``settings`` and with the default repr (an address)."""
+
+    def __call__(self, member, folder):
+        (folder / "out.txt").write_text(repr(member.parameters))
+        return {"max_boom_load": 1.0}
+
+
+def test_rerun_of_a_member_function_without_settings(tmp_path):
+    """Without ``settings`` the sweep.json plan decides: a new instance of the same class
+    (another address in its repr, also in a sweep.json of an older version) is the same
+    sweep and its finished members are skipped; another plan is refused."""
+    from riverice.sweep import SweepFolderConflict
+
+    out = tmp_path / "sw"
+    members = sweep_members([parse_vary("a.b=1,2")])
+    run_sweep(members, _NoSettings(), out, processes=False, plan={"kind": "x"})
+    again = run_sweep(members, _NoSettings(), out, processes=False, plan={"kind": "x"})
+    assert [r.status for r in again.results] == ["skipped", "skipped"]
+    plan = json.loads((out / "sweep.json").read_text())
+    assert " at 0x" not in plan["function"]
+    plan["function"] = plan["function"].replace(" object>", " object at 0x7f00deadbeef>")
+    (out / "sweep.json").write_text(json.dumps(plan))  # as an older version wrote it
+    again = run_sweep(members, _NoSettings(), out, processes=False, plan={"kind": "x"})
+    assert [r.status for r in again.results] == ["skipped", "skipped"]
+    with pytest.raises(SweepFolderConflict, match="kind: 'x' -> 'y'"):
+        run_sweep(members, _NoSettings(), out, processes=False, plan={"kind": "y"})

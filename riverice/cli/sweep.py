@@ -4,7 +4,13 @@ Runs every combination of the ``--vary`` values (cartesian product) on Dask: a
 local cluster of ``--workers`` processes by default, or the scheduler at
 ``--scheduler`` (``tcp://host:8786``). One folder per member under ``--out``; a
 summary table ``summary.csv`` and plot ``summary.png``; failed members are
-listed with their error; re-running skips the members already complete.
+listed with their error.
+
+Every member's scenario is validated before anything runs (a bad key or value
+exits with status 1, naming it). Re-running into the same ``--out`` skips the
+members already complete, but only those that would run exactly what ran there
+before; if a member's outputs were made with other settings the sweep is refused
+(status 1, saying what differs) unless ``--overwrite`` replaces them.
 """
 
 from __future__ import annotations
@@ -16,7 +22,7 @@ HELP = "Run a parameter sweep of a scenario on Dask (every combination of --vary
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """SCENARIO, --vary, --set, --member, --scheduler, --workers, --threads, --out."""
+    """SCENARIO, --vary, --set, --member, --scheduler, --workers, --threads, --out, --overwrite."""
     from riverice.sweep.members import MEMBER_KINDS
 
     parser.add_argument("scenario", help="built-in scenario name or path to a TOML file")
@@ -43,32 +49,76 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         "processes (quick looks; members must release the GIL to overlap)")
     parser.add_argument("--out", metavar="DIR", default=None,
                         help="sweep folder (default: ./riverice-sweep/<scenario name>)")
+    parser.add_argument("--overwrite", action="store_true",
+                        help="replace the outputs of members that the sweep folder holds from "
+                        "a run with other settings (without it such a sweep is refused); "
+                        "finished members with the same settings are still skipped")
+
+
+def _where(args: argparse.Namespace) -> str:
+    """Where the members run, as the banner says it."""
+    if args.scheduler:
+        return f"the Dask scheduler at {args.scheduler}"
+    n = 1 if args.workers is None else args.workers
+    if args.threads:
+        return f"a local cluster of {n} thread(s) in this process"
+    return f"a local cluster of {n} worker process(es)"
 
 
 def run(args: argparse.Namespace) -> int:
-    """Plan, run and summarise the sweep; exit 0 if every member succeeded, 4 otherwise."""
+    """Check every input, plan, run and summarise the sweep.
+
+    Exit status 0 if every member succeeded, 4 if some failed; bad input (an
+    invalid member scenario, ``--workers`` < 1, a sweep folder holding outputs of
+    other settings without ``--overwrite``) raises ValueError (status 1) before
+    anything is printed, run or written.
+    """
     from pathlib import Path
 
-    from riverice.scenario import load_scenario
-    from riverice.sweep import parse_vary, run_sweep, sweep_members
+    from riverice.scenario import ScenarioError, load_scenario
+    from riverice.sweep import (
+        SweepFolderConflict,
+        folder_conflicts,
+        parse_vary,
+        run_sweep,
+        sweep_members,
+    )
     from riverice.sweep.members import MEMBER_KINDS
 
+    if args.workers is not None and args.workers < 1:
+        raise ValueError(f"--workers {args.workers}: must be an integer >= 1 "
+                         "(the number of workers of the local cluster)")
     scenario = load_scenario(args.scenario, args.overrides)  # fail early on a bad scenario
     members = sweep_members([parse_vary(v) for v in args.vary])
+    for m in members:  # as each member loads it (riverice.sweep.members), before any runs
+        try:
+            load_scenario(args.scenario, [*args.overrides, *m.overrides])
+        except ScenarioError as exc:
+            raise type(exc)(f"sweep member {m.name}: {exc}", exc.key) from None
     out = Path(args.out) if args.out else Path("riverice-sweep") / scenario.name
     function = MEMBER_KINDS[args.member](args.scenario, args.overrides)
-    where = args.scheduler or f"a local cluster of {args.workers or 1} worker(s)"
-    print(f"riverice: sweep of {scenario.name!r}: {len(members)} member(s) on {where} into {out}")
+    plan = {"scenario": args.scenario, "vary": args.vary, "overrides": args.overrides,
+            "member": args.member}
+    conflicts = folder_conflicts(out, members, function, plan)
+    if conflicts and not args.overwrite:
+        raise SweepFolderConflict(
+            out, conflicts,
+            "Choose another --out, or pass --overwrite to replace the outputs of these "
+            "members (finished members with unchanged settings are kept).")
+    print(f"riverice: sweep of {scenario.name!r}: {len(members)} member(s) on {_where(args)} "
+          f"into {out}")
+    if conflicts:
+        names = ", ".join(c.name for c in conflicts)
+        print(f"riverice: --overwrite: replacing the outputs of {len(conflicts)} member(s) made "
+              f"with other settings: {names}")
 
     def progress(res) -> None:
         extra = f": {res.error}" if res.error else ""
         print(f"  {res.status:8s} {res.member.name}{extra}", flush=True)
 
     result = run_sweep(members, function, out, scheduler=args.scheduler, workers=args.workers,
-                       processes=not args.threads,
-                       plan={"scenario": args.scenario, "vary": args.vary,
-                             "overrides": args.overrides, "member": args.member},
-                       on_result=progress)
+                       processes=not args.threads, plan=plan, on_result=progress,
+                       overwrite=args.overwrite)
     print(f"riverice: summary in {result.summary_csv} and {result.summary_png}")
     if result.failed:
         print(f"riverice: {len(result.failed)} of {len(members)} member(s) failed "

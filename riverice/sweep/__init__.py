@@ -6,7 +6,7 @@
 
 * :mod:`riverice.sweep.plan` -- ``--vary`` parsing, members (cartesian product), names;
 * :mod:`riverice.sweep.engine` -- running members on a Dask cluster, completion markers,
-  skip-on-rerun, failures kept as data;
+  skip-on-rerun (only of members whose settings are unchanged), failures kept as data;
 * :mod:`riverice.sweep.summary` -- the summary table (CSV) and plot (PNG);
 * :mod:`riverice.sweep.members` -- ready-made member functions;
 * :mod:`riverice.sweep.metrics` -- the standard metrics observer.
@@ -15,9 +15,14 @@
 from riverice.sweep.engine import (
     COMPLETE_MARKER,
     FAILED_MARKER,
+    MEMBER_RECORD,
     STANDARD_METRICS,
+    MemberConflict,
     MemberResult,
+    SweepFolderConflict,
     SweepResult,
+    folder_conflicts,
+    member_settings,
     read_marker,
     run_member,
     run_sweep,
@@ -37,14 +42,19 @@ __all__ = [
     "COMPLETE_MARKER",
     "FAILED_MARKER",
     "KEY_ALIASES",
+    "MEMBER_RECORD",
     "STANDARD_METRICS",
+    "MemberConflict",
     "MemberResult",
     "RunMetrics",
     "ScenarioMember",
     "StaticJamMember",
+    "SweepFolderConflict",
     "SweepMember",
     "SweepResult",
     "canonical_key",
+    "folder_conflicts",
+    "member_settings",
     "parse_vary",
     "read_marker",
     "run_member",

@@ -78,6 +78,20 @@ class StaticJamMember:
         return (f"StaticJamMember(source={self.source!r}, overrides={self.overrides!r}, "
                 f"design_load={self.design_load!r})")
 
+    def settings(self, member: SweepMember) -> dict[str, Any]:
+        """What ``member`` runs: the design load and the member's resolved scenario.
+
+        A sweep re-run skips a finished member only if these are unchanged
+        (:func:`riverice.sweep.engine.folder_conflicts`).
+
+        Raises
+        ------
+        ScenarioError
+            If the member's scenario is invalid (the error names the key).
+        """
+        sc = _load(self.source, self.overrides, member)
+        return {"member": "static-jam", "design_load": self.design_load, "scenario": sc.data}
+
     def __call__(self, member: SweepMember, folder: Path) -> dict[str, Any]:
         """Run the member (see the class notes); return its metrics (SI units)."""
         from riverice.analytic import jam_length_eq48
@@ -147,6 +161,45 @@ class ScenarioMember:
     def __repr__(self) -> str:
         return f"ScenarioMember(source={self.source!r}, overrides={self.overrides!r})"
 
+    def settings(self, member: SweepMember) -> dict[str, Any]:
+        """What ``member`` runs: the member's resolved scenario and the metrics function.
+
+        A sweep re-run skips (or continues) a member only if these are unchanged
+        (:func:`riverice.sweep.engine.folder_conflicts`).
+
+        Raises
+        ------
+        ScenarioError
+            If the member's scenario is invalid (the error names the key).
+        """
+        sc = _load(self.source, self.overrides, member)
+        return {"member": "run", "metrics": self._metrics_name(), "scenario": sc.data}
+
+    def _metrics_name(self) -> str | None:
+        fn = self.metrics
+        if fn is None:
+            return None
+        return f"{getattr(fn, '__module__', '?')}.{getattr(fn, '__qualname__', repr(fn))}"
+
+    def settings_in(self, member: SweepMember, folder: Path) -> dict[str, Any] | None:
+        """The settings of the run in ``folder``, read from its resolved ``scenario.toml``.
+
+        For member folders without a sweep record (made by an older version); the
+        metrics function is taken to be this one's. None if the folder has no
+        readable resolved scenario.
+        """
+        from riverice.scenario import ScenarioError, load_scenario
+        from riverice.scenario.load import RESOLVED_NAME
+
+        path = Path(folder) / RESOLVED_NAME
+        if not path.is_file():
+            return None
+        try:
+            data = load_scenario(path).data
+        except (ScenarioError, OSError):
+            return None
+        return {"member": "run", "metrics": self._metrics_name(), "scenario": data}
+
     def __call__(self, member: SweepMember, folder: Path) -> dict[str, Any]:
         """Run the member; return its metrics (SI units).
 
@@ -188,7 +241,9 @@ class ScenarioMember:
                 procs.append(recorder)
                 return sim
 
-            result = run_scenario(sc, folder, progress=False, build=build)
+            # the sweep has checked that the folder's settings match this member's (a
+            # failed attempt's files, without a checkpoint, are replaced)
+            result = run_scenario(sc, folder, progress=False, build=build, overwrite=True)
             sim = result.simulation
         fn = self.metrics or simulation_metrics
         metrics = dict(fn(sim, sc, recorder))
