@@ -79,3 +79,22 @@ def test_failure_inside_the_loop_is_diagnosed(tmp_path, monkeypatch):
     assert (tmp_path / "bad" / FAILED_MARKER).is_file()
     results = json.loads((tmp_path / "bad" / "results.json").read_text())
     assert results["error"].startswith("SimulationFailure: run failed at step 2")
+
+
+def test_a_rerun_with_other_hours_is_refused_not_skipped(tmp_path):
+    """The member says what it runs (settings): a finished member is skipped only if unchanged."""
+    from riverice.sweep import SweepFolderConflict, run_sweep, sweep_members
+    from riverice.sweep.plan import parse_vary
+
+    members = sweep_members([parse_vary("processes.entrainment=false")])
+    fn = boom_study.BoomStudyMember(HOURS, figures=False, **TINY)
+    assert fn.settings(members[0])["hours"] == HOURS
+    out = tmp_path / "study"
+    first = run_sweep(members, fn, out, processes=False, summary=False)
+    assert [r.status for r in first.results] == ["complete"]
+    again = run_sweep(members, boom_study.BoomStudyMember(HOURS, figures=False, **TINY), out,
+                      processes=False, summary=False)
+    assert [r.status for r in again.results] == ["skipped"]
+    with pytest.raises(SweepFolderConflict, match="hours"):
+        run_sweep(members, boom_study.BoomStudyMember(2 * HOURS, figures=False, **TINY), out,
+                  processes=False, summary=False)

@@ -694,6 +694,15 @@ class BoomStudyMember:
         self.figures = bool(figures)
         self.build_kw = build_kw
 
+    def settings(self, member) -> dict:
+        """What ``member`` runs (the sweep skips a finished member only if unchanged):
+        the simulated hours, its overrides and the build options; the wall-time limit
+        and the figures do not change the results and are left out."""
+        plain = (int, float, str, bool, type(None))
+        build = {k: v if isinstance(v, plain) else repr(v) for k, v in self.build_kw.items()}
+        return {"member": "boom-study", "hours": self.hours,
+                "overrides": list(member.overrides), "build": build}
+
     def __call__(self, member, folder):
         folder = Path(folder)
         resume = any((folder / "checkpoints").glob("checkpoint_*.pkl"))

@@ -539,8 +539,8 @@ class MethodsTable(SphinxDirective):
         from riverice.cli.list import families
 
         rows = [".. list-table::", "   :header-rows: 1", "", "   * - family", "     - registered"]
-        for family, names in families().items():
-            shown = ", ".join(f"``{n}``" for n in names) if names else "(none yet)"
+        for family, names in families(notes=True).items():
+            shown = ", ".join(_as_literal(n) for n in names) if names else "(none yet)"
             rows += [f"   * - {family}", f"     - {shown}"]
         return self._parse(rows)
 
@@ -548,6 +548,12 @@ class MethodsTable(SphinxDirective):
         container = nodes.container()
         self.state.nested_parse(StringList(rows, source="riverice-methods"), 0, container)
         return container.children
+
+
+def _as_literal(entry: str) -> str:
+    """``name`` as a literal, its note (``"function (Python API only)"``) as text."""
+    name, _, note = entry.partition(" (")
+    return f"``{name}``" + (f" ({note}" if note else "")
 
 
 class AutoModules(SphinxDirective):
