@@ -461,8 +461,17 @@ def jam_length_eq48(
     ``int_0^L t dx = (2 t_eq / c)(artanh u_L - u_L)``, evaluated in the
     overflow-free form ``artanh u = ln(1 + u) + c L / 2``. It is set equal to
     ``ice_per_width / N`` and solved for L (bracketed root).
+
+    Raises
+    ------
+    ValueError
+        For ``v_water <= 0`` (no current, no jam: the length would be unbounded) and
+        the checks of :func:`equilibrium_thickness_eq49`.
     """
     vol = check_positive("ice_per_width", ice_per_width) / concentration
+    if not v_water > 0:
+        raise ValueError(f"v_water = {v_water!r} m/s; allowed: a current > 0 (without one "
+                         "the ice is not pushed into a jam and eq. 48 has no finite length)")
     mu1, _ = pariset_hausser_coefficients(friction_angle_deg, concentration)
     c = 2.0 * mu1 / check_positive("width", width)
     t_eq = equilibrium_thickness_eq49(

@@ -282,3 +282,8 @@ def test_helpers_refuse_sinking_ice_and_impossible_inputs():
         update_smoothing_length(one, one, one, 0 * one, 1.0, 1.0, 0.5)
     with pytest.raises(ValueError, match=r"density\[0\] = 0.0; must be finite and > 0"):
         update_smoothing_length(one, one, 0 * one, 0 * one, 1.0)
+
+
+def test_eq48_length_needs_a_current():
+    with pytest.raises(ValueError, match=r"v_water = 0.0 m/s; allowed: a current > 0"):
+        A.jam_length_eq48(540.0, width=500.0, v_water=0.0, c_w=0.02)
