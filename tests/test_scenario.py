@@ -339,7 +339,7 @@ def test_a_bank_crossing_the_outflow_line_twice_is_refused():
 
 @pytest.mark.parametrize("setting, key", [
     ("options.law.max_concentration=0.9", "options.law.max_concentration"),
-    ("options.simulation.rho_ice=900", "options.simulation.rho_ice"),
+    ("options.law.rho_ice=900", "options.law.rho_ice"),
 ])
 def test_a_shared_material_constant_is_set_once_in_ice(setting, key):
     from riverice.scenario.build import build_simulation
@@ -367,3 +367,18 @@ def test_a_relative_path_on_the_command_line_is_relative_to_the_current_director
     with pytest.raises(ScenarioFileNotFoundError) as exc:
         load_scenario("default", ["hydraulics.bathymetry=nofile.csv"], registries=NO_REGISTRIES)
     assert str(tmp_path / "nofile.csv") in str(exc.value)  # not the built-in scenario folder
+
+
+@pytest.mark.parametrize("setting, where", [
+    ("options.simulation.rho_ice=900", "ice.density"),
+    ("options.simulation.parcels=1", r"the \[ice\] section \(initial cover\)"),
+    ("options.simulation.kernel='gaussian'", "methods.kernel"),
+])
+def test_simulation_options_set_by_other_keys_point_there(setting, where):
+    with pytest.raises(ScenarioError, match=rf"is set by {where}; set it there") as exc:
+        load_scenario("default", [setting])
+    assert exc.value.key == setting.split("=")[0]
+    with pytest.raises(ScenarioError) as exc:
+        load_scenario("default", ["options.simulation.foo=1"])
+    listed = str(exc.value)
+    assert "damping_time" in listed and "parcels" not in listed and "kernel" not in listed

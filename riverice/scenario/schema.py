@@ -301,6 +301,26 @@ OPTION_TARGETS: dict[str, tuple[str, str]] = {
     "boom_limit": ("riverice.processes.boom_limit", "BoomLimit"),
 }
 
+#: Constructor arguments of an ``[options.<family>]`` target that the scenario builder
+#: sets from other keys: family -> argument -> where to set it instead.
+OPTION_SET_ELSEWHERE: dict[str, dict[str, str]] = {
+    "simulation": {
+        "parcels": "the [ice] section (initial cover)",
+        "channel": "the [geometry] section",
+        "kernel": "methods.kernel",
+        "neighbour_search": "methods.neighbour_search",
+        "law": "methods.law",
+        "boundary": "methods.boundary",
+        "hydrodynamics": "methods.hydrodynamics",
+        "integrator": "methods.integrator",
+        "forces": "ice.drag_coefficient",
+        "inflow": "the ice.inflow_* keys",
+        "max_concentration": "ice.max_concentration",
+        "rho_ice": "ice.density",
+        "coupling_interval": "hydraulics.coupling_interval",
+    },
+}
+
 
 def defaults() -> dict[str, dict[str, Any]]:
     """The scenario with every key at its default (``None`` = not set; TOML files omit those)."""

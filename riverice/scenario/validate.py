@@ -21,6 +21,7 @@ from riverice.scenario.errors import ScenarioError, ScenarioFileNotFoundError
 from riverice.scenario.schema import (
     METHOD_FAMILIES,
     OPEN_SECTIONS,
+    OPTION_SET_ELSEWHERE,
     OPTION_TARGETS,
     SCHEMA,
     Key,
@@ -194,8 +195,14 @@ def _check_options(
             params = inspect.signature(cls).parameters
             takes_any = any(p.kind is inspect.Parameter.VAR_KEYWORD for p in params.values())
             kinds = (inspect.Parameter.POSITIONAL_OR_KEYWORD, inspect.Parameter.KEYWORD_ONLY)
-            named = [n for n, p in params.items() if p.kind in kinds]
+            elsewhere = OPTION_SET_ELSEWHERE.get(family, {})
+            named = [n for n, p in params.items() if p.kind in kinds and n not in elsewhere]
             for key in table:
+                if key in elsewhere:
+                    raise ScenarioError(
+                        f"options.{family}.{key} is set by {elsewhere[key]}; set it there",
+                        f"options.{family}.{key}",
+                    )
                 if not takes_any and key not in named:
                     label = methods.get(family, family)
                     raise ScenarioError(
