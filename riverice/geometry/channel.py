@@ -266,7 +266,12 @@ class Channel:
         return self._polygon.copy()
 
     def contains(self, points: np.ndarray, backend: str = "auto") -> np.ndarray:
-        """Whether each point (m) lies strictly inside the water surface (even-odd rule).
+        """Whether each point (m) lies inside the water surface (even-odd rule).
+
+        A point exactly on the outline may count as inside or outside (the rule is
+        half-open: on a straight reach the right bank y = 0 and the inflow line count as
+        inside, the left bank and the outflow line as outside); a Simulation refuses
+        parcels that start on a bank or boom for that reason.
 
         ``backend``: ``"numpy"`` (the reference below), ``"numba"`` or ``"auto"``
         (the compiled loop of :mod:`riverice.geometry._compiled_polyline`); both
