@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
-from hypothesis import given, settings
+from hypothesis import given
 from hypothesis import strategies as st
 
 from riverice.boundaries.images import ImageBoundary
@@ -177,7 +177,6 @@ def test_a_stopped_parcel_in_a_corner_is_left_to_both_walls_friction(load, stick
         assert v[1] == pytest.approx(-2.0 + 1.0) and f[0, 1] == pytest.approx(1.0)
 
 
-@settings(max_examples=60, deadline=None)
 @given(seed=st.integers(0, 2**31 - 1), n=st.integers(1, 12), contacts=st.integers(1, 10),
        coupling=st.floats(0.0, 50.0), load=st.floats(0.01, 20.0),
        guess=st.sampled_from(["none", "stick", "slip", "random"]))

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 import scipy.sparse as sp
-from hypothesis import given, settings
+from hypothesis import given
 from hypothesis import strategies as st
 
 from riverice.hydro.generators import rectangle_mesh
@@ -45,7 +45,6 @@ def test_components_are_numbered_one_after_the_other():
         assert p[-1] - p[0] == len(comp) - 1
 
 
-@settings(max_examples=25, deadline=None)
 @given(na=st.integers(2, 30), nc=st.integers(1, 8), seed=st.integers(0, 2**31 - 1))
 def test_a_shuffled_strip_mesh_is_numbered_across_its_short_side(na, nc, seed):
     """A structured strip: the numbering's bandwidth is within twice the generator's."""

@@ -10,7 +10,7 @@ round-off), and the same crossing and inside/outside answers.
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import given
 from hypothesis import strategies as st
 
 from riverice.geometry.channel import Channel
@@ -28,7 +28,6 @@ def random_polyline(rng: np.random.Generator, n_segments: int) -> Polyline:
     return Polyline(v)
 
 
-@settings(max_examples=60, deadline=None)
 @given(seed=seeds, n_segments=st.integers(1, 40), n_points=st.integers(0, 200))
 def test_project_backends_agree(seed, n_segments, n_points):
     rng = np.random.default_rng(seed)
@@ -45,7 +44,6 @@ def test_project_backends_agree(seed, n_segments, n_points):
                                    atol=1e-12, err_msg=name)
 
 
-@settings(max_examples=60, deadline=None)
 @given(seed=seeds, n_segments=st.integers(1, 40), n_moves=st.integers(0, 300),
        reach=st.floats(0.1, 80.0))
 def test_crosses_backends_agree(seed, n_segments, n_moves, reach):
@@ -71,7 +69,6 @@ def test_crosses_known_answers():
         assert line.crosses(a, b, backend=backend).tolist() == expected
 
 
-@settings(max_examples=40, deadline=None)
 @given(seed=seeds, n_stations=st.integers(2, 60), n_points=st.integers(0, 300))
 def test_contains_backends_agree(seed, n_stations, n_points):
     rng = np.random.default_rng(seed)

@@ -64,12 +64,13 @@ the SPH jam is tan(phi_B) K (= mu_1 when tan(phi_B) = tan(phi): 1.04 against
 tan 46 deg = 1.036). What then sets the SPH jam's bank coefficient is the
 weaker of that capacity and the ice's own shear strength (parcels shearing
 faster than delta_c are not critical; Hibler's ellipse caps their shear near
-P/4): measured on the quick geometry, K = 0.6 still fits mu = 0.29, K = 0.15
-fits mu = 0.21 (capacity 0.16). For the paper's parameters both limits are
-close to mu_1 = 0.29, which is why the jam follows eq. 48; the mechanism
-check (K = 0.15 against the eq. 48 form for mu = tan(phi_B) K,
-``l2_vs_designed``) tests the friction limit alone, and ``mu_fit`` reports
-the best-fitting coefficient of every run. Stopped parcels are held at rest
+P/4): measured on the quick geometry before the wall normal hold (2026-12-17),
+K = 0.6 still fit mu = 0.29 and K = 0.15 fit mu = 0.21 (capacity 0.16); with the
+hold (the report of 2026-12-22) K = 0.15 fits mu = 0.23, and the mechanism check
+(K = 0.15 against the eq. 48 form for mu = tan(phi_B) K = 0.156, ``l2_vs_designed``)
+misses its 5 %: 6.9 %. For the paper's parameters both limits are close to
+mu_1 = 0.29, which is why the jam follows eq. 48; ``mu_fit`` reports the
+best-fitting coefficient of every run. Stopped parcels are held at rest
 (the paper's 0.5 mm/s, ``stop_speed``), except the bank contacts; with no
 parcel held (``stop_speed=1e-12``) the quick jam came out a little closer
 (L2 5.3 % against 6.0 %) but the paper-size jam kept parcels moving at up
