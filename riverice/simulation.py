@@ -128,6 +128,10 @@ class SimulationState:
     bank_escapes : int
         Parcels removed because they left the channel through a bank (not through
         the outflow section); their mass is in ``mass_out``.
+    rejected_steps : int
+        Steps taken again with half the time step because the new velocities were
+        not finite or faster than ``max_speed`` (see :class:`Simulation`,
+        ``max_step_halvings``).
     """
 
     parcels: Parcels
@@ -140,6 +144,7 @@ class SimulationState:
     water_lag: float = 0.0
     boom_crossings: int = 0
     bank_escapes: int = 0
+    rejected_steps: int = 0
     extra: dict = field(default_factory=dict)
 
     def copy(self) -> SimulationState:
@@ -326,7 +331,20 @@ class Simulation:
         default: the image treatment's own remedy, images at least l/2 behind
         the wall, is used instead; 0.5 with exact images is the alternative).
     max_speed : float
-        Speeds above this (m/s) count as unbounded and stop the run.
+        Speeds above this (m/s) count as unbounded: the step is taken again with
+        half the time step (``max_step_halvings``), and the run stops with
+        :class:`SimulationError` if that does not help. The check is made on the
+        moved parcels, before any leaves at the outflow or through a bank.
+    max_step_halvings : int
+        How many times a step whose new velocities are not finite or exceed
+        ``max_speed`` is taken again from the same state with half the time step
+        (>= 0; 0: none, the run stops at once). The linearly implicit step is stable
+        only below a step that the Courant and viscous limits do not always see: a
+        16-parcel jam on fixed boundary particles with the Pariset-Hausser rest
+        shear and stick-slip bank friction solved to 146 m/s at dt = 19.8 s and to
+        0.05 m/s at 9.9 s (tests/test_bank_friction.py). Each retry is counted in
+        ``state.rejected_steps``; the step after it grows back by at most the
+        integrator's ``max_growth``.
     max_concentration : float, optional
         N_max; default: the law's ``max_concentration`` (0.6).
     rho_ice : float, optional
@@ -371,6 +389,7 @@ class Simulation:
         smoothing_ceiling: float = 2.0,
         wall_standoff: float = 0.0,
         max_speed: float = 20.0,
+        max_step_halvings: int = 3,
         max_concentration: float | None = None,
         rho_ice: float | None = None,
         start_time: float = 0.0,
@@ -420,6 +439,11 @@ class Simulation:
                              f"smoothing_floor = {smoothing_floor!r}")
         self.wall_standoff = check_positive("wall_standoff", wall_standoff, allow_zero=True)
         self.max_speed = check_positive("max_speed", max_speed)
+        if isinstance(max_step_halvings, bool) or not isinstance(
+                max_step_halvings, (int, np.integer)) or max_step_halvings < 0:
+            raise ValueError(f"max_step_halvings = {max_step_halvings!r}; allowed: an integer "
+                             ">= 0 (0: a failed step stops the run at once)")
+        self.max_step_halvings = int(max_step_halvings)
         self.rho_ice = check_positive("rho_ice", rho_ice)
         self.max_concentration = check_range("max_concentration", max_concentration, 0.0, 1.0,
                                              low_open=True)
@@ -653,7 +677,7 @@ class Simulation:
                                  "cap) or None")
         good = self.state.copy()
         try:
-            dt = self._step(max_dt)
+            dt = self._step(max_dt, good)
         except (FloatingPointError, np.linalg.LinAlgError) as exc:
             self.state = good
             raise SimulationError(f"step {good.step_count + 1}: numerical failure: {exc}",
@@ -661,7 +685,7 @@ class Simulation:
         self._check(good)
         return dt
 
-    def _step(self, max_dt: float | None) -> float:
+    def _step(self, max_dt: float | None, good: SimulationState) -> float:
         s = self.state
         if self.parcels.n == 0:  # empty channel: only the inflow and the clock move
             dt = self.integrator.max_time_step if max_dt is None else min(
@@ -678,7 +702,8 @@ class Simulation:
             if not np.isfinite(dt) or dt <= 0:
                 raise FloatingPointError(f"time step {dt!r} is not finite and > 0")
             self._record_boom_loads(problem)
-            old = self.integrator.advance(problem, dt)
+            old, problem, dt = self._move(problem, dt, good)
+            p = problem.parcels
             if problem.wall_contacts is not None and hasattr(self.boundary, "last_friction"):
                 # the friction the integrator's stick-slip applied, for diagnostics
                 self.boundary.last_friction = problem.wall_friction.copy()
@@ -803,18 +828,51 @@ class Simulation:
             arc = boom.line.project(p.position[touched]).arclength
             boom.record(self.time, arc, -force_on_ice[touched])
 
-    def _check(self, good: SimulationState) -> None:
-        p = self.parcels
-        step = self.state.step_count
+    def _move(self, problem: StepProblem, dt: float, good: SimulationState
+              ) -> tuple[np.ndarray, StepProblem, float]:
+        """The integrator's move (eq. 35), taken again with dt/2 while it is unbounded.
+
+        Returns the old positions, the step's problem (re-evaluated after a retry)
+        and the time step taken, s. Raises :class:`SimulationError` (via
+        :meth:`_fail`) if the last allowed retry is still unbounded.
+        """
+        s = self.state
+        start = s.parcels.copy()
+        memory = self.integrator.memory()
+        for halving in range(self.max_step_halvings + 1):
+            old = self.integrator.advance(problem, dt)
+            bad = self._unbounded(problem.parcels)
+            if bad is None:
+                return old, problem, dt
+            if halving == self.max_step_halvings:
+                break
+            s.rejected_steps = s.rejected_steps + 1
+            dt *= 0.5
+            s.parcels = start.copy()
+            self.integrator.restore_memory(memory)
+            problem = self.evaluate()
+        k, quantity, what = bad
+        if self.max_step_halvings:
+            what += f" (also after {self.max_step_halvings} halvings of the step, dt = {dt:.3g} s)"
+        self._fail(good, good.step_count + 1, k, quantity, what)
+        raise AssertionError("unreachable")  # _fail raises
+
+    def _unbounded(self, p: Parcels) -> tuple[int, str, str] | None:
+        """(parcel, quantity, what) of the first non-finite or too fast parcel, or None."""
         for name, arr in (("velocity", p.velocity), ("position", p.position)):
             bad = ~np.isfinite(arr).all(axis=1)
             if bad.any():
-                self._fail(good, step, int(np.flatnonzero(bad)[0]), name, "is not finite")
+                return int(np.flatnonzero(bad)[0]), name, "is not finite"
         speed = np.hypot(p.velocity[:, 0], p.velocity[:, 1])
         if np.any(speed > self.max_speed):
             k = int(np.argmax(speed))
-            self._fail(good, step, k, "speed",
-                       f"= {speed[k]:.3g} m/s exceeds max_speed = {self.max_speed} m/s")
+            return k, "speed", f"= {speed[k]:.3g} m/s exceeds max_speed = {self.max_speed} m/s"
+        return None
+
+    def _check(self, good: SimulationState) -> None:
+        bad = self._unbounded(self.parcels)
+        if bad is not None:
+            self._fail(good, self.state.step_count, *bad)
 
     def _fail(self, good: SimulationState, step: int, k: int, quantity: str, what: str) -> None:
         pid = int(self.parcels.ids[k])

@@ -654,6 +654,14 @@ def test_small_fig4_jam_with_fixed_particles_and_the_rest_shear_stays_stable():
     current stress in the implicit step the largest speed over these 60 steps is
     0.74 m/s (a one-step transient at step 48; bound here 2 m/s, a tenth of the
     simulator's max_speed), and the jam is at rest by step 300 (0.2 mm/s).
+
+    On 2026-12-24, on a new machine, the same run (whose trajectory differs between the
+    Schur and bordered stick-slip solves by round-off that grows from step 18) solved to
+    146 m/s at step 31 (dt = 19.8 s; 0.05 m/s at dt/2), and the parcels left through
+    the banks unseen before the speed check. The check now comes before any parcel
+    leaves, and the step is taken again with half the time step (Simulation
+    max_step_halvings): one retry in these 60 steps, top speed 0.38 m/s, and 0.1 mm/s
+    at step 300.
     """
     from riverice.boundaries.fixed import FixedParticleBoundary
     from riverice.forces import ExternalForces
@@ -676,6 +684,8 @@ def test_small_fig4_jam_with_fixed_particles_and_the_rest_shear_stays_stable():
         critical_seen |= bool(sim.parcels.critical.any())
     assert critical_seen  # the rest shear was active next to the fixed particles
     assert top < 2.0, top
+    assert sim.state.bank_escapes == 0 and sim.parcels.n == 16
+    assert sim.state.rejected_steps <= 3, sim.state.rejected_steps
 
 
 def test_explicit_time_step_resolves_the_rest_state_shear_viscosity():

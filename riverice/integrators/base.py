@@ -241,6 +241,18 @@ class Integrator(ABC):
         p.velocity = v_new
         return old
 
+    def memory(self) -> object:
+        """What the integrator carries from step to step besides the parcels (None: nothing).
+
+        The simulator saves it before a step and gives it back to
+        :meth:`restore_memory` when it takes the step again with a smaller time step.
+        """
+        return None
+
+    def restore_memory(self, memory: object) -> None:
+        """Put back what :meth:`memory` returned before a rejected step (base: nothing)."""
+        del memory  # the base integrator remembers nothing between steps
+
     def __repr__(self) -> str:
         params = ", ".join(f"{k}={v!r}" for k, v in vars(self).items() if not k.startswith("_"))
         return f"{type(self).__name__}({params})"

@@ -601,6 +601,14 @@ class LeapfrogImplicit(Integrator):
             v1[g] = apply_bed_friction(v0[g], eff, problem.bed_friction[g], dt)
         return v1
 
+    def memory(self) -> dict:
+        """The contacts' stick states of the last step (the active set's first guess)."""
+        return dict(self._stick_memory)
+
+    def restore_memory(self, memory: dict) -> None:
+        """Put back the stick states saved by :meth:`memory`."""
+        self._stick_memory = dict(memory)
+
     def _superlu_for(self, unknowns: int) -> bool:
         """Whether :attr:`solver` sends a system of ``unknowns`` to SuperLU."""
         return self.solver == "superlu" or (self.solver == "auto"

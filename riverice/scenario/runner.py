@@ -613,6 +613,11 @@ def summary_text(result: RunResult, data: dict[str, Any]) -> str:
             lines.append(f"  WARNING         {what.format(count)}: the boundary treatment "
                          f"{treatment} let them cross (lower time.courant, or use "
                          'methods.boundary = "images")')
+    rejected = int(getattr(state, "rejected_steps", 0))
+    if rejected:
+        lines.append(f"  note            {rejected} step(s) taken again with half the time step "
+                     "(unbounded velocities at the first try; options.simulation."
+                     "max_step_halvings)")
     lines += [
         f"  output folder   {result.folder.resolve()}",
     ]
