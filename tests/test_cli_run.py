@@ -407,3 +407,15 @@ def test_small_command_line_mistakes_get_plain_messages(tmp_path, capsys):
     with pytest.raises(SystemExit):
         main(["compare-searches", "--max-n", "2.5"])
     assert "a whole number >= 1, e.g. 3e5" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("argv, voice", [(["run", "default", "extra"], "riverice run"),
+                                         (["list", "--bogus"], "riverice list"),
+                                         (["--bogus"], "riverice")])
+def test_an_unknown_argument_is_refused_with_the_subcommands_usage(argv, voice, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(argv)
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert f"{voice}: error: unrecognized arguments: {argv[-1]}" in err
+    assert err.startswith(f"usage: {voice} ")
