@@ -107,6 +107,11 @@ class IntervalObserver(Observer):
 class ProgressObserver(Observer):
     """A tqdm progress bar over simulated time, with wall time, dt, step and parcel count.
 
+    The estimate of the time left is the wall time per simulated second measured
+    from the end of the run's first step (which carries numba's compilation on a
+    cold cache, tens of seconds) to now, times the simulated time left; until a
+    second step has finished it reads ``eta ?``.
+
     Parameters
     ----------
     end_time : float
@@ -124,6 +129,8 @@ class ProgressObserver(Observer):
         self._bar: Any = None
         self._shown = 0.0
         self._last_refresh = 0.0
+        self._warm: tuple[float, float, int] | None = None  # (wall, sim time, step) after step 1
+        self._start_step = 0
 
     def start(self, sim: Any) -> None:
         from tqdm.auto import tqdm
@@ -137,10 +144,24 @@ class ProgressObserver(Observer):
             file=self.stream or sys.stderr,
             disable=self.disable,
             dynamic_ncols=True,
-            bar_format="{l_bar}{bar}| {n:.0f}/{total:.0f} s simulated [{elapsed} wall, "
-            "eta {remaining}{postfix}]",
+            bar_format="{l_bar}{bar}| {n:.0f}/{total:.0f} s simulated [{elapsed} wall"
+            "{postfix}]",
         )
+        self._warm = None
+        self._start_step = sim_step(sim)
         self._update(sim, force=True)
+
+    def remaining(self, sim: Any, now: float) -> float | None:
+        """Wall time left, s, from the pace since the first step (None: not known yet)."""
+        step, t = sim_step(sim), sim_time(sim)
+        if self._warm is None:
+            if step > getattr(self, "_start_step", 0):
+                self._warm = (now, t, step)
+            return None
+        wall0, t0, step0 = self._warm
+        if step <= step0 or t <= t0:
+            return None
+        return max(self.end_time - t, 0.0) * (now - wall0) / (t - t0)
 
     def _update(self, sim: Any, force: bool = False) -> None:
         if self._bar is None:
@@ -150,8 +171,11 @@ class ProgressObserver(Observer):
             return
         self._last_refresh = now
         t = min(sim_time(sim), self.end_time)
+        left = self.remaining(sim, now)
+        eta = "?" if left is None else self._bar.format_interval(left)
         self._bar.set_postfix_str(
-            f"step {sim_step(sim)}, dt {sim_dt(sim):.3g} s, {sim.parcels.n} parcels", refresh=False
+            f"eta {eta}, step {sim_step(sim)}, dt {sim_dt(sim):.3g} s, {sim.parcels.n} parcels",
+            refresh=False,
         )
         self._bar.update(t - self._shown)
         self._shown = t
