@@ -279,10 +279,10 @@ def test_resume_checks_its_folder_and_limits_before_touching_anything(tmp_path):
     assert not (tmp_path / "typo").exists()
     folder = tmp_path / "out"
     first = run(folder, end=100.0, checkpoint_interval=10.0)
-    for kwargs, words in ((dict(end=50.0), r"end = 50.0 s; allowed: a finite time after"),
+    for kwargs, words in ((dict(end=50.0), r"end = 50.0 s; allowed: a finite time not before"),
                           (dict(end=float("nan")), r"end = nan s"),
                           (dict(max_steps=-3), r"max_steps = -3; allowed: 0 \(no limit\)"),
-                          (dict(max_steps=first.steps), r"above the checkpoint's")):
+                          (dict(max_steps=first.steps - 1), r"not below the checkpoint's")):
         with pytest.raises(ValueError, match=words):
             resume_run(folder, progress=False, figures=False, **kwargs)
     # a damaged newest checkpoint: the one before it is used, with a warning

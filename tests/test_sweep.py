@@ -459,6 +459,24 @@ def test_scenario_member_resumes_from_its_checkpoint(tmp_path):
     np.testing.assert_array_equal(a.parcels.position, b.parcels.position)
 
 
+def test_a_finished_member_without_its_marker_is_finished_again(tmp_path):
+    """A member whose run reached its end but was killed before COMPLETE.json (or whose
+    metrics raised) is taken up from its final checkpoint without a step, not refused."""
+    pytest.importorskip("riverice.simulation")
+    from riverice.sweep import ScenarioMember
+
+    path = tmp_path / "small.toml"
+    path.write_text(SMALL_RUN.replace("checkpoint_interval = 240.0", "checkpoint_interval = 60.0"))
+    member = sweep_members([parse_vary("processes.entrainment=true")])[0]
+    folder = tmp_path / "member"
+    folder.mkdir()
+    first = ScenarioMember(path)(member, folder)
+    again = ScenarioMember(path)(member, folder)  # the runner's folder, no marker of the sweep
+    assert again["resumed_from_step"] > 0
+    for key in ("max_boom_load", "max_thickness", "passed_ice_volume", "retained"):
+        assert repr(again[key]) == repr(first[key]), key
+
+
 class _FailsAtStep:
     """A process that raises inside the runner's loop at a given step."""
 

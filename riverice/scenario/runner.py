@@ -528,15 +528,17 @@ def resume_run(
     now, steps = sim_time(sim), sim_step(sim)
     if end is not None:
         end = float(end)
-        if not (np.isfinite(end) and end > now):
-            raise ValueError(f"end = {end!r} s; allowed: a finite time after the checkpoint's "
-                             f"t = {now:.6g} s")
+        if not (np.isfinite(end) and end >= now * (1.0 - 1e-12)):
+            # equal: a run that reached its end (a sweep member killed before its
+            # COMPLETE.json) is finished again without a step
+            raise ValueError(f"end = {end!r} s; allowed: a finite time not before the "
+                             f"checkpoint's t = {now:.6g} s")
         data["time"]["end"] = end
     if max_steps is not None:
         if isinstance(max_steps, bool) or int(max_steps) != max_steps or max_steps < 0 or (
-                0 < max_steps <= steps):
+                0 < max_steps < steps):
             raise ValueError(f"max_steps = {max_steps!r}; allowed: 0 (no limit) or an integer "
-                             f"above the checkpoint's {steps} steps")
+                             f"not below the checkpoint's {steps} steps")
         data["time"]["max_steps"] = int(max_steps)
     if end is not None or max_steps is not None:  # the folder's record says what ran
         changed = " and ".join(k for k, v in (("time.end", end), ("time.max_steps", max_steps))
