@@ -320,7 +320,30 @@ def test_outflow_x_errors_name_the_key(sets, key, words):
     with pytest.raises(ScenarioError, match=words) as exc:
         build_simulation(load_scenario("default", sets))
     assert exc.value.key == key
-    assert key in str(exc.value) or key == "geometry.booms"
+    assert key in str(exc.value)
+
+
+@pytest.mark.parametrize("sets, outflow", [
+    # a bend whose outer bank bulges past its end (x = 1300 m against the end's 1200 m)
+    (["geometry.left_bank=[[0,200],[900,200],[1000,400],[1000,800]]",
+      "geometry.right_bank=[[0,0],[1100,0],[1300,300],[1200,800]]",
+      "geometry.booms=[]", "ice.extent=[100,600]"], [[1000.0, 800.0], [1200.0, 800.0]]),
+    # a reach that runs towards -x, with a boom "downstream" at x = 300 m
+    (["geometry.left_bank=[[1000,0],[0,0]]", "geometry.right_bank=[[1000,200],[0,200]]",
+      "geometry.booms=[[[300,0],[300,200]]]", "ice.extent=[500,900]",
+      "hydraulics.current_u=-0.5"], [[0.0, 0.0], [0.0, 200.0]]),
+])
+def test_custom_banks_keep_their_own_outflow_section_without_outflow_x(sets, outflow):
+    """outflow_x unset: the section stays across the banks' last points (it used to be
+    moved to the banks' largest x, refusing the bend and putting the -x reach's outflow on
+    its inflow line)."""
+    import numpy as np
+
+    from riverice.scenario.build import build_simulation
+
+    sim = build_simulation(load_scenario("default", sets))
+    np.testing.assert_allclose(sim.channel.outflow.vertices, outflow)
+    assert sim.parcels.n > 0
 
 
 def test_a_bank_crossing_the_outflow_line_twice_is_refused():

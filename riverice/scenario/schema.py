@@ -148,7 +148,8 @@ SCHEMA: dict[str, dict[str, Key]] = {
             "float",
             None,
             "x of the straight section across the channel where parcels leave (removed and "
-            "counted), m (default: the banks' downstream end; the water's outflow stays there).",
+            "counted), m, for ice flowing towards +x (default: the section across the banks' "
+            "last points, wherever they run; the water's outflow stays there).",
         ),
     },
     "hydraulics": {

@@ -247,13 +247,21 @@ def _check_geometry(geo: dict[str, Any], ice: dict[str, Any]) -> None:
     else:
         xs = [p[0] for p in left + right]
         geo["length"] = max(xs) - min(xs)  # the x extent of the banks
-    if geo.get("outflow_x") is None:
-        geo["outflow_x"] = max(p[0] for p in (left + right)) if left is not None else geo["length"]
+    explicit_outflow = geo.get("outflow_x") is not None
+    if not explicit_outflow:
+        # where the Channel puts its outflow section by itself: across the banks' last
+        # points (custom banks may bulge past them or run towards -x; nothing is moved)
+        geo["outflow_x"] = (max(left[-1][0], right[-1][0]) if left is not None
+                            else geo["length"])
     if ice.get("extent") is None:
         x0 = min(p[0] for p in left + right) if left is not None else 0.0
         x1 = _first_boom_x(geo["booms"])
         ice["extent"] = [x0, x1 if x1 is not None else geo["outflow_x"]]
     x_out = geo["outflow_x"]
+    # "downstream" is +x for the straight channel and for a section set at x; custom banks
+    # without outflow_x may run any way (the Simulation still refuses parcels off the ice)
+    if not (explicit_outflow or left is None):
+        return
     for k, boom in enumerate(geo["booms"]):
         if max(p[0] for p in boom) > x_out:
             raise ScenarioError(
