@@ -127,7 +127,8 @@ class SimulationState:
         repulsive and fixed-particle walls, section 3.3).
     bank_escapes : int
         Parcels removed because they left the channel through a bank (not through
-        the outflow section); their mass is in ``mass_out``.
+        the outflow section or back through the inflow line); their mass is in
+        ``mass_out``, with that of all ice removed.
     rejected_steps : int
         Steps taken again with half the time step because the new velocities were
         not finite or faster than ``max_speed`` (see :class:`Simulation`,
@@ -369,6 +370,10 @@ class Simulation:
         Parcels outside the banks, non-positive mass or thickness, initial N
         above N_max, unknown method names (listing the known ones).
     """
+
+    #: the default of ``max_step_halvings``, also for simulations pickled in checkpoints
+    #: written before it existed (2026-12-24), which have no instance attribute
+    max_step_halvings: int = 3
 
     def __init__(
         self,
@@ -676,13 +681,21 @@ class Simulation:
                 raise ValueError(f"max_dt = {max_dt!r} s; allowed: a time step > 0 (inf: no "
                                  "cap) or None")
         good = self.state.copy()
+        memory = self.integrator.memory()
         try:
-            dt = self._step(max_dt, good)
-        except (FloatingPointError, np.linalg.LinAlgError) as exc:
-            self.state = good
-            raise SimulationError(f"step {good.step_count + 1}: numerical failure: {exc}",
-                                  good.step_count + 1, -1, -1, "solver", good.copy()) from exc
-        self._check(good)
+            try:
+                dt = self._step(max_dt, good)
+            except (FloatingPointError, np.linalg.LinAlgError) as exc:
+                self.state = good
+                raise SimulationError(f"step {good.step_count + 1}: numerical failure: {exc}",
+                                      good.step_count + 1, -1, -1, "solver", good.copy()
+                                      ) from exc
+            self._check(good)
+        except SimulationError:
+            # the last good state and what the integrator remembered of it, so that a
+            # caller who catches the error and steps again starts where it was
+            self.integrator.restore_memory(memory)
+            raise
         return dt
 
     def _step(self, max_dt: float | None, good: SimulationState) -> float:
@@ -723,8 +736,10 @@ class Simulation:
             inside = self.channel.contains(p.position)
             leaving = self.outflow.leaving(old, p.position, inside)
             if leaving.any():
-                # outside the channel without crossing the outflow section: through a bank
-                escaped = ~inside & ~self.outflow.section.crosses(old, p.position)
+                # outside the channel without crossing the outflow section or the inflow
+                # line (ice pushed back upstream leaves there): through a bank
+                escaped = (~inside & ~self.outflow.section.crosses(old, p.position)
+                           & ~self.channel.inflow.crosses(old, p.position))
                 s.bank_escapes = s.bank_escapes + int(np.count_nonzero(escaped))
                 s.mass_out += float(p.mass[leaving].sum())
                 p = self.outflow.remove(p, leaving)
@@ -837,7 +852,6 @@ class Simulation:
         :meth:`_fail`) if the last allowed retry is still unbounded.
         """
         s = self.state
-        start = s.parcels.copy()
         memory = self.integrator.memory()
         for halving in range(self.max_step_halvings + 1):
             old = self.integrator.advance(problem, dt)
@@ -848,7 +862,9 @@ class Simulation:
                 break
             s.rejected_steps = s.rejected_steps + 1
             dt *= 0.5
-            s.parcels = start.copy()
+            # from the state before evaluate(), which advances a prognostic stress
+            # (the elastic-viscous-plastic law) in the parcels
+            s.parcels = good.parcels.copy()
             self.integrator.restore_memory(memory)
             problem = self.evaluate()
         k, quantity, what = bad

@@ -81,3 +81,44 @@ def test_the_error_names_the_halvings_when_they_do_not_help():
 def test_max_step_halvings_must_be_a_count(bad):
     with pytest.raises(ValueError, match=r"max_step_halvings = .*allowed: an integer >= 0"):
         _sim(max_step_halvings=bad)
+
+
+@pytest.mark.parametrize("law", ["viscous-plastic", "elastic-viscous-plastic"])
+def test_a_retried_step_is_the_step_taken_at_the_smaller_dt_from_the_same_state(law):
+    """The retry starts from the state before evaluate(): a prognostic stress (EVP) is
+    advanced once, not once per attempt."""
+    retried = _sim(law=law)
+    direct = Simulation(retried.parcels.copy(), retried.channel, law=law,
+                        hydrodynamics=UniformCurrent((0.5, 0.0)),
+                        integrator=LeapfrogImplicit(max_time_step=6.0))
+    for _ in range(3):
+        dt = retried.step(max_dt=6.0)
+        assert direct.step(max_dt=dt) == dt
+    assert retried.state.rejected_steps >= 3  # 6 -> 0.75 s, then dt grows back by max_growth
+    for name in ("position", "velocity", "sxx", "syy", "sxy", "smoothing_length"):
+        np.testing.assert_array_equal(getattr(retried.parcels, name),
+                                      getattr(direct.parcels, name), err_msg=name)
+
+
+def test_a_failed_step_gives_back_the_integrators_memory():
+    sim = _sim(max_step_halvings=1)
+    with pytest.raises(SimulationError):
+        sim.step(max_dt=6.0)
+    assert sim.integrator.taken == 0  # as before the step, for a caller who steps again
+    assert sim.step(max_dt=1.0) == pytest.approx(1.0) and sim.integrator.taken == 1
+
+
+def test_a_simulation_from_an_older_checkpoint_steps_with_the_default_halvings():
+    sim = _sim()
+    del sim.max_step_halvings  # pickled before the attribute existed
+    assert sim.max_step_halvings == 3
+    assert sim.step(max_dt=6.0) == pytest.approx(0.75)
+
+
+def test_ice_pushed_back_through_the_inflow_line_is_not_a_bank_escape():
+    channel = Channel.straight(400.0, 50.0)
+    parcels = lattice_parcels(10.0, 60.0, 0.0, 50.0, 25.0, 0.2, 0.4)
+    sim = Simulation(parcels, channel, hydrodynamics=UniformCurrent((-2.0, 0.0)))
+    sim.run(120.0)
+    assert sim.parcels.n < parcels.n and sim.state.mass_out > 0  # it left upstream
+    assert sim.state.bank_escapes == 0

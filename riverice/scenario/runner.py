@@ -603,7 +603,7 @@ def summary_text(result: RunResult, data: dict[str, Any]) -> str:
     mass_out = float(getattr(state, "mass_out", 0.0))
     if mass_out > 0:
         lines.append(f"  ice out         {mass_out / rho:.6g} m^3 left the channel (removed "
-                     "at the outflow section or a bank)")
+                     "at the outflow section, back through the inflow line, or at a bank)")
     crossings = int(getattr(state, "boom_crossings", 0))
     escapes = int(getattr(state, "bank_escapes", 0))
     treatment = type(getattr(sim, "boundary", None)).__name__
@@ -612,9 +612,10 @@ def summary_text(result: RunResult, data: dict[str, Any]) -> str:
                         (escapes, "{} parcels left the channel through a bank (removed, "
                                   "counted in the ice out)")):
         if count:
+            remedy = ("lower time.courant" if treatment == "ImageBoundary"
+                      else 'lower time.courant, or use methods.boundary = "images"')
             lines.append(f"  WARNING         {what.format(count)}: the boundary treatment "
-                         f"{treatment} let them cross (lower time.courant, or use "
-                         'methods.boundary = "images")')
+                         f"{treatment} let them cross ({remedy})")
     rejected = int(getattr(state, "rejected_steps", 0))
     if rejected:
         lines.append(f"  note            {rejected} step(s) taken again with half the time step "
