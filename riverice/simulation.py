@@ -47,6 +47,7 @@ Order of operations in :meth:`Simulation.step` (state at t^n, velocities at t^(n
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field, replace
 
@@ -291,9 +292,18 @@ def _one_material_constant(name: str, given: float | None, default: float,
     return first if given is None else float(given)
 
 
-def _resolve(registry, value, family: str, base: type):
+def _resolve(registry, value, family: str, base: type, **material: float | None):
+    """The part ``value`` (a registered name or an instance of ``base``).
+
+    A part made here from its name gets the Simulation's material constants
+    (``material``: rho_ice, max_concentration; None: not given) that its
+    constructor takes, so that ``Simulation(..., rho_ice=900)`` holds with the
+    default parts; an instance the user built is taken as it is.
+    """
     if isinstance(value, str):
-        return registry.create(value)
+        takes = inspect.signature(registry.get(value)).parameters
+        return registry.create(value, **{k: v for k, v in material.items()
+                                         if v is not None and k in takes})
     if isinstance(value, base):
         return value
     known = ", ".join(registry.available())
@@ -352,9 +362,10 @@ class Simulation:
         Ice density, kg/m^3; default: the law's ``rho_ice`` (917).
 
         Both are material constants that several parts use (the law in eq. 7, the
-        boundary in eq. 40's l_B, the forces, the inflow): a part that has one
-        must have the simulation's value, or a ValueError names the parts and
-        their values.
+        boundary in eq. 40's l_B, the forces, the inflow). The parts the
+        simulation makes itself (given by name, or the default forces) are made
+        with these values; a part passed as an instance must have the
+        simulation's value, or a ValueError names the parts and their values.
     start_time : float
         Initial simulated time, s.
     coupling_interval : float or None
@@ -409,15 +420,6 @@ class Simulation:
         self.kernel = _resolve(KERNELS, kernel, "kernel", Kernel)
         self.neighbour_search = _resolve(NEIGHBOUR_SEARCHES, neighbour_search,
                                          "neighbour_search", NeighbourSearch)
-        self.law = _resolve(LAWS, law, "law", ConstitutiveLaw)
-        self.boundary = _resolve(BOUNDARIES, boundary, "boundary", BoundaryTreatment)
-        self.hydrodynamics = _resolve(HYDRODYNAMICS, hydrodynamics, "hydrodynamics",
-                                      Hydrodynamics)
-        self.integrator = _resolve(INTEGRATORS, integrator, "integrator", Integrator)
-        self.forces = forces if forces is not None else ExternalForces()
-        self.inflow = inflow
-        if inflow is not None and inflow.section is None:
-            inflow.section = channel.inflow
         from riverice.validation import check_range
 
         if rho_ice is not None:
@@ -425,6 +427,17 @@ class Simulation:
         if max_concentration is not None:
             max_concentration = check_range("max_concentration", max_concentration, 0.0, 1.0,
                                             low_open=True)
+        material = dict(rho_ice=rho_ice, max_concentration=max_concentration)
+        self.law = _resolve(LAWS, law, "law", ConstitutiveLaw, **material)
+        self.boundary = _resolve(BOUNDARIES, boundary, "boundary", BoundaryTreatment, **material)
+        self.hydrodynamics = _resolve(HYDRODYNAMICS, hydrodynamics, "hydrodynamics",
+                                      Hydrodynamics)
+        self.integrator = _resolve(INTEGRATORS, integrator, "integrator", Integrator)
+        self.forces = (forces if forces is not None
+                       else ExternalForces(**({} if rho_ice is None else {"rho_ice": rho_ice})))
+        self.inflow = inflow
+        if inflow is not None and inflow.section is None:
+            inflow.section = channel.inflow
         parts = {"law": self.law, "boundary": self.boundary, "forces": self.forces,
                  "inflow": inflow}
         rho_ice = _one_material_constant("rho_ice", rho_ice, RHO_ICE, parts, "kg/m^3")

@@ -292,6 +292,18 @@ def test_one_max_concentration_and_ice_density_for_every_part():
         small(rho_ice=float("nan"))
 
 
+def test_the_simulations_material_constants_reach_the_parts_it_makes_itself():
+    """Parts given by name (or left to their default) are made with the Simulation's
+    rho_ice and N_max; only parts the user built are held to agree."""
+    sim = small(boundary="images", rho_ice=900.0, max_concentration=0.7)
+    assert sim.rho_ice == 900.0 and sim.max_concentration == 0.7
+    assert sim.law.rho_ice == 900.0 and sim.law.max_concentration == 0.7
+    assert sim.boundary.rho_ice == 900.0 and sim.forces.rho_ice == 900.0
+    assert sim.outflow.rho_ice == 900.0
+    by_name = small(law="viscous-plastic", boundary="fixed", rho_ice=900.0)
+    assert by_name.law.rho_ice == 900.0 and by_name.boundary.rho_ice == 900.0
+
+
 def test_time_inputs_are_checked_by_name():
     with pytest.raises(ValueError, match=r"start_time = nan"):
         small(start_time=float("nan"))
