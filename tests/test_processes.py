@@ -121,6 +121,16 @@ def test_entrainment_thicker_floes_survive():
     assert sim.state.parcels.n == 1
 
 
+def test_entrainment_over_dry_ground_is_none_and_does_not_stop_the_run():
+    """Depth <= 0 under a parcel (a dry bank of a user current): nothing to pass under."""
+    boom = FakeBoom(Polyline(np.array([[4500.0, 0.0], [4500.0, 500.0]])))
+    pos = [[4480.0, 250.0], [4480.0, 450.0]]
+    sim = fake_sim(pos, np.zeros((2, 2)), Current(3.0, h=np.array([5.0, 0.0])), booms=[boom])
+    Entrainment(at_leading_edge=False)(sim)
+    left = sim.state.parcels
+    assert left.n == 1 and left.position[0, 1] == 450.0  # the wet one went under the boom
+
+
 def test_entrainment_at_leading_edge_uses_pairs():
     # parcel 0 arrested with a moving neighbour upstream (parcel 1, smaller x): leading edge
     pos = np.array([[2000.0, 250.0], [1950.0, 250.0], [2050.0, 250.0]])

@@ -160,8 +160,13 @@ class Entrainment(Process):
         water = sim.hydrodynamics.sample(p.position, sim.time)
         vw = np.hypot(np.asarray(water.u), np.asarray(water.v))
         at_boom, edge = self.candidates(sim, vw)
-        vc = critical_entrainment_velocity(single_layer_thickness(p), water.depth,
-                                           rho_ice=sim.rho_ice)
+        # no water under the parcel (a dry bank of a FunctionCurrent, depth <= 0): there is
+        # nothing to pass under, so it is never entrained (V_c = inf there)
+        depth = np.broadcast_to(np.asarray(water.depth, dtype=np.float64), (p.n,))
+        wet = depth > 0
+        vc = np.full(p.n, np.inf)
+        vc[wet] = critical_entrainment_velocity(single_layer_thickness(p)[wet], depth[wet],
+                                                rho_ice=sim.rho_ice)
         fast = vw > vc
         boom_hit, edge_hit = at_boom & fast, edge & fast & ~at_boom
         if boom_hit.any():
