@@ -292,3 +292,23 @@ def test_resume_checks_its_folder_and_limits_before_touching_anything(tmp_path):
         more = resume_run(folder, end=150.0, progress=False, figures=False)
     assert more.time == pytest.approx(150.0) and more.resumed_from < first.steps
     assert "end = 150.0" in (folder / "scenario.toml").read_text()  # the record says what ran
+
+
+def test_a_scenario_that_cannot_be_built_leaves_the_folder_as_it_was(tmp_path):
+    """The folder check before the set-up removes nothing: the record of an earlier failed
+    set-up (scenario.toml, FAILED.txt) stays until a run really starts."""
+    folder = tmp_path / "out"
+    folder.mkdir()
+    (folder / "scenario.toml").write_text("# the earlier attempt\n")
+    (folder / "FAILED.txt").write_text("the earlier failure\n")
+
+    def broken(_scenario):
+        raise ValueError("cannot build")
+
+    with pytest.raises(ValueError, match="cannot build"):
+        run(folder, build=broken)
+    assert (folder / "scenario.toml").read_text() == "# the earlier attempt\n"
+    assert (folder / "FAILED.txt").read_text() == "the earlier failure\n"
+    run(folder)  # a run that starts takes the folder over
+    assert "earlier" not in (folder / "scenario.toml").read_text()
+    assert not (folder / "FAILED.txt").exists()

@@ -179,11 +179,12 @@ def existing_outputs(folder: str | Path) -> list[Path]:
     return sorted(found)
 
 
-def _claim_folder(folder: Path, overwrite: bool) -> None:
+def _claim_folder(folder: Path, overwrite: bool, check_only: bool = False) -> None:
     """Refuse a folder holding a run, or (``overwrite``) remove that run's files only.
 
     A folder with nothing but a resolved scenario (a run whose set-up failed) holds no
-    results: it is taken over without asking.
+    results: it is taken over without asking. ``check_only``: refuse, but remove
+    nothing (the check before the set-up, which may still fail).
     """
     old = existing_outputs(folder)
     if not old:
@@ -196,6 +197,8 @@ def _claim_folder(folder: Path, overwrite: bool) -> None:
             f"output folder {str(folder)!r} already holds a run ({len(old)} files{newest}); "
             "continue it with `riverice resume`, choose another folder with --out, or pass "
             "--overwrite to replace it (only the run's own files are removed)")
+    if check_only:
+        return
     for path in old:
         path.unlink(missing_ok=True)
 
@@ -458,7 +461,8 @@ def run_scenario(
     started = wallclock.perf_counter()
     folder = ensure_writable_dir(folder if folder is not None else default_output_folder(scenario))
     if not overwrite:
-        _claim_folder(folder, overwrite=False)  # refuse before the (possibly long) set-up
+        # refuse before the (possibly long) set-up, removing nothing yet
+        _claim_folder(folder, overwrite=False, check_only=True)
     sim = (build or build_simulation)(scenario)  # a scenario that cannot be built writes nothing
     _claim_folder(folder, overwrite)
     scenario.write(folder / RESOLVED_NAME)
