@@ -227,6 +227,17 @@ def test_ctrl_c_stops_after_the_step_with_a_checkpoint_and_resumes_bit_for_bit(t
     assert_same_snapshots(tmp_path / "straight", folder)
 
 
+def test_ctrl_c_in_the_last_step_lets_the_run_finish(tmp_path):
+    """Nothing is left to resume: the run ends as it would have, with its outputs."""
+    keys = dict(end=150.0, checkpoint_interval=1000.0)
+    straight = run(tmp_path / "straight", **keys)
+    last = run_scenario(scenario(**keys), tmp_path / "last", progress=False, figures=False,
+                        build=lambda sc: _CtrlCAtStep(straight.steps))
+    assert last.steps == straight.steps and last.time == pytest.approx(150.0)
+    assert (tmp_path / "last" / "summary.txt").is_file()
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
 def test_cli_names_the_folder_and_checkpoint_after_ctrl_c(tmp_path, capsys, monkeypatch):
     from riverice.cli.run import report_outcome
     from riverice.scenario.runner import RunInterrupted

@@ -361,7 +361,9 @@ def _steps(sim: Any, data: dict[str, Any], folder: Path, observers: list[Any],
             raise _fail(sim, data, folder, problem)
         for obs in observers:
             obs(sim)
-        if interrupt.requested:
+        finished = (sim_time(sim) >= end * (1.0 - 1e-12)
+                    or (max_steps and sim_step(sim) >= max_steps))
+        if interrupt.requested and not finished:  # at the last step: finish as usual
             raise _interrupted(sim, folder, observers)
         if rest_speed > 0 and sim_time(sim) > rest_after and _at_rest(sim, rest_speed):
             break
