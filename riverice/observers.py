@@ -152,7 +152,20 @@ class ProgressObserver(Observer):
         self._update(sim, force=True)
 
     def remaining(self, sim: Any, now: float) -> float | None:
-        """Wall time left, s, from the pace since the first step (None: not known yet)."""
+        """Wall time left, s, from the pace since the first step.
+
+        Parameters
+        ----------
+        sim : simulation
+            The running simulation (its ``time`` and step count).
+        now : float
+            The wall clock, s (``time.monotonic``).
+
+        Returns
+        -------
+        float or None
+            Seconds of wall time left; None until a step after the first has finished.
+        """
         step, t = sim_step(sim), sim_time(sim)
         if self._warm is None:
             if step > getattr(self, "_start_step", 0):

@@ -560,7 +560,7 @@ class Simulation:
     # ------------------------------------------------------------------- step
     def evaluate(self) -> StepProblem:
         """Steps 1-9 of the module docstring: everything at t^n, nothing moved."""
-        # the previous step's problem holds its pair arrays (about 60 bytes a pair, 2.6 GB
+        # the previous step's problem holds its pair arrays (64 bytes a pair, 2.6 GB
         # at 1e6 parcels in a jam): let them go before this step's are built
         self.last_problem = None
         p = self.parcels

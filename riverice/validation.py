@@ -73,6 +73,17 @@ def check_floating_ice(rho_water: float, rho_ice: float, gravity: float = 9.81
                        ) -> tuple[float, float, float]:
     """``(rho_water, rho_ice, gravity)`` as floats after checking that ice floats.
 
+    Parameters
+    ----------
+    rho_water, rho_ice : float
+        Densities of water and ice, kg/m^3.
+    gravity : float
+        Gravitational acceleration, m/s^2.
+
+    Returns
+    -------
+    (rho_water, rho_ice, gravity) : tuple of float
+
     Raises
     ------
     ValueError

@@ -32,7 +32,11 @@ def test_a_resumed_run_measures_from_its_own_first_step():
     bar.finish(_sim(600.0, 50))
 
 
-def test_the_bar_shows_the_estimate():
+def test_the_bar_shows_the_estimate(monkeypatch):
+    """The drawn bar carries the estimate: after step 1 (500 s of compilation, left out),
+    90 s of wall per 10 s simulated; at step 3, 70 s simulated left -> 630 s = 10:30."""
+    clock = iter([0.0, 500.0, 590.0, 680.0, 680.0, 680.0])
+    monkeypatch.setattr("riverice.observers.wallclock.monotonic", lambda: next(clock))
     out = io.StringIO()
     bar = ProgressObserver(100.0, stream=out)
     sim = _sim(0.0, 0)
@@ -40,6 +44,6 @@ def test_the_bar_shows_the_estimate():
     for step in range(1, 4):
         sim.time, sim.step_count = 10.0 * step, step
         bar._update(sim, force=True)
+    bar._bar.refresh()
+    assert "eta 10:30, step 3, dt 10 s, 5 parcels]" in out.getvalue()
     bar.finish(sim)
-    text = out.getvalue()
-    assert "eta 00:00, step 3, dt 10 s, 5 parcels]" in text

@@ -38,8 +38,9 @@ def build_parser() -> argparse.ArgumentParser:
         prog="riverice",
         description="SPH simulation of river ice dynamics (SI units).",
         epilog="exit status: 0 success; 1 bad input or a file that cannot be read or "
-        "written; 2 bad command line; 3 the simulation failed (FAILED.txt in the output "
-        "folder); 4 a sweep member failed; 130 interrupted (Ctrl-C)",
+        "written, or a check that did not pass (verify: a case failed; compare-searches: "
+        "the pair sets differ); 2 bad command line; 3 the simulation failed (FAILED.txt in "
+        "the output folder); 4 a sweep member failed; 130 interrupted (Ctrl-C)",
     )
     parser.add_argument("--version", action="version",
                         version=f"riverice {getattr(riverice, '__version__', 'unknown')}")

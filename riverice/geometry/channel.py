@@ -221,7 +221,13 @@ class Channel:
 
         Parcels crossing it leave (:class:`~riverice.inflow.IceOutflow`); by default the
         section joins the banks' downstream ends. Each bank must cross the line
-        ``x = const`` exactly once.
+        ``x = const`` exactly once (a bank that runs along the line for a while
+        counts as two crossings, at the two ends of that stretch).
+
+        Parameters
+        ----------
+        x : float
+            Position of the new section along the x axis, m.
 
         Raises
         ------

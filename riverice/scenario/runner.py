@@ -171,7 +171,18 @@ class OutputFolderInUse(ValueError):
 
 
 def existing_outputs(folder: str | Path) -> list[Path]:
-    """The files of an earlier run in ``folder`` (:data:`RUN_OUTPUTS`), sorted."""
+    """The files of an earlier run in ``folder`` (:data:`RUN_OUTPUTS`), sorted.
+
+    Parameters
+    ----------
+    folder : str or Path
+        An output folder (it need not exist).
+
+    Returns
+    -------
+    list of Path
+        The run's own files found there; nothing else in the folder is listed.
+    """
     folder = Path(folder)
     found: set[Path] = set()
     for pattern in RUN_OUTPUTS:

@@ -91,8 +91,20 @@ def _as_index_arrays(pairs: Pairs | tuple[np.ndarray, np.ndarray]) -> tuple[np.n
 def drop_ghost_pairs(i: np.ndarray, j: np.ndarray, n_real: int) -> tuple[np.ndarray, np.ndarray]:
     """The pairs with at least one real particle (index ``< n_real``).
 
-    Pairs between two ghosts add to no real particle's sums. Returns ``i`` and ``j``
-    themselves when there is nothing to drop, new arrays otherwise.
+    Pairs between two ghosts add to no real particle's sums.
+
+    Parameters
+    ----------
+    i, j : ndarray of int, (pairs,)
+        The pair list over real particles followed by ghosts.
+    n_real : int
+        Number of real particles (ghosts are numbered from ``n_real``).
+
+    Returns
+    -------
+    (i, j) : tuple of ndarray
+        ``i`` and ``j`` themselves when there is nothing to drop (no copy), new
+        arrays otherwise.
     """
     keep = (i < n_real) | (j < n_real)
     if keep.all():
