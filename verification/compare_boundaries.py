@@ -38,11 +38,17 @@ and fewer probe loads. ``--medium`` runs every treatment on the
 ``fig4_bank_friction`` case's quick geometry (1400 m x 150 m, 288 parcels of
 25 m) for 4000 s, long enough for the jam to form (minutes; the docs gallery
 shows its committed run, in ``verification/results/boundaries/compare_boundaries_medium``).
-Measured there (re-run 2026-12-22 with the stick-slip solve through the Schur
-complement; none of the three at rest by 0.5 mm/s after 4000 s except the repulsive
-wall): images L2 5.2 % (Linf 16.2 %, jam 376 m against 396 m, 21 s), repulsive 7.1 %
-(Linf 17.9 %, 17x the steps, 279 s), fixed particles 8.8 % (Linf 37.5 %, 401 m, 18 s),
-and 1 parcel went through a wall with the fixed particles (none with the other two).
+Measured there (re-run 2026-12-24, after the simulator began to retry an unbounded step
+at half the time step and to check speeds before parcels leave; none of the three at rest
+by 0.5 mm/s after 4000 s): images L2 4.7 % (Linf 14.5 %, jam 375 m against 396 m, 6 s),
+repulsive 8.1 % (Linf 28.6 %, 18x the steps, 66 s), fixed particles 17.9 % (Linf 51.8 %,
+387 m, 4 s) with 24 parcels through a wall, 20 of them removed as bank escapes, and 2
+steps retried at dt/2 (none crossed or retried with the other two). The fixed particles'
+numbers move most between runs that differ by round-off: a run earlier the same day,
+whose retry restarted from the state after ``evaluate()`` (which had already updated the
+parcels' stoppage state once), gave 11.2 % with 14 parcels removed and 1 retry; the
+run of 2026-12-22 (before the retry existed): images 5.2 %, repulsive 7.1 % (279 s),
+fixed 8.8 % with 1 parcel through a wall.
 The run of 2026-12-17 (the bordered solve; round-off apart, the same method): images
 5.8 %, repulsive 6.1 % (921 s), fixed 8.2 % with 11 parcels through a wall; so single
 numbers move by about a point between runs that differ by round-off
@@ -85,6 +91,8 @@ COLUMNS = [
     ("bank_friction_per_length", "bank friction (N/m)", "{:.0f}"),
     ("wall_time", "run time (s)", "{:.0f}"),
     ("steps", "steps", "{}"),
+    ("rejected_steps", "steps retried at dt/2", "{}"),
+    ("bank_escapes", "parcels removed (left through a bank)", "{}"),
     ("at_rest", "at rest", "{}"),
 ]
 

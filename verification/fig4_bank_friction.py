@@ -591,6 +591,8 @@ def simulate_bank_jam(
         max_speed=vmax,
         sim_time=float(sim.time),
         steps=int(sim.step_count),
+        rejected_steps=int(getattr(sim.state, "rejected_steps", 0)),
+        bank_escapes=int(getattr(sim.state, "bank_escapes", 0)),
         wall_time=wall,
         cpu_time=cpu,
         resumed_from_step=resumed_from,
