@@ -20,6 +20,11 @@ from typing import Any
 
 import numpy as np
 
+#: the files :func:`standard_figures` writes into ``<folder>/figures`` (and the only
+#: ones there that ``riverice run --overwrite`` removes)
+STANDARD_FIGURES = ("thickness.png", "concentration.png", "velocity.png", "profile.png",
+                    "boom_load.png", "ice_volume.png")
+
 
 def _pyplot():
     import matplotlib

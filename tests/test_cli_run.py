@@ -419,3 +419,12 @@ def test_an_unknown_argument_is_refused_with_the_subcommands_usage(argv, voice, 
     err = capsys.readouterr().err
     assert f"{voice}: error: unrecognized arguments: {argv[-1]}" in err
     assert err.startswith(f"usage: {voice} ")
+
+
+def test_the_figure_list_is_what_plot_draws(tiny, tmp_path):
+    from riverice.plotting import STANDARD_FIGURES
+
+    out = tmp_path / "out"
+    assert main(["run", str(tiny), "--out", str(out), "--no-progress"]) == 0
+    drawn = sorted(p.name for p in (out / "figures").glob("*.png"))
+    assert drawn == sorted(STANDARD_FIGURES)

@@ -266,6 +266,11 @@ def test_a_folder_holding_a_run_is_refused_or_replaced_keeping_other_files(tmp_p
     run(folder)
     mine = folder / "notes.txt"
     mine.write_text("my own notes")
+    (folder / "figures").mkdir(exist_ok=True)
+    my_figure = folder / "figures" / "my_sketch.png"
+    my_figure.write_bytes(b"not the run's")
+    old_figure = folder / "figures" / "thickness.png"
+    old_figure.write_bytes(b"the old run's")
     before = sorted(p.name for p in folder.rglob("*"))
     with pytest.raises(OutputFolderInUse, match=r"already holds a run .*--overwrite"):
         run(folder, end=20.0)
@@ -273,6 +278,8 @@ def test_a_folder_holding_a_run_is_refused_or_replaced_keeping_other_files(tmp_p
     result = run_scenario(scenario(end=20.0), folder, progress=False, figures=False,
                           build=toy_build, overwrite=True)
     assert mine.read_text() == "my own notes"
+    assert my_figure.read_bytes() == b"not the run's"  # only the run's own figures go
+    assert not old_figure.exists()
     assert result.time == pytest.approx(20.0, abs=5.0)
     times = [float(read_snapshot(f)["time"].values[0]) for f in snapshot_files(folder)]
     assert max(times) <= result.time  # no snapshot of the old, longer run is left

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-HELP = "Draw the standard figures (thickness, concentration, velocity, profile, boom load)."
+HELP = ("Draw the standard figures (thickness, concentration, velocity, profile, boom load, "
+        "ice volume).")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -43,6 +43,7 @@ from riverice.observers import (
     finite_state_problem,
     restore_observers,
 )
+from riverice.plotting import STANDARD_FIGURES
 from riverice.scenario.load import RESOLVED_NAME, Scenario
 
 
@@ -163,7 +164,8 @@ class RunResult:
 #: removes, and what marks a folder as holding a run. Nothing else there is touched.
 RUN_OUTPUTS = (RESOLVED_NAME, "summary.txt", "FAILED.txt", "timeseries.nc",
                "snapshots/snapshot_*.nc", "snapshots/failure_*.nc", "checkpoints/checkpoint_*.pkl",
-               "vtk/*.vtu", "vtk/*.vtp", "vtk/*.pvd", "figures/*.png")
+               "vtk/*.vtu", "vtk/*.vtp", "vtk/*.pvd",
+               *(f"figures/{name}" for name in STANDARD_FIGURES))
 
 
 class OutputFolderInUse(ValueError):
