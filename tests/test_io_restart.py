@@ -309,7 +309,9 @@ def test_resume_checks_its_folder_and_limits_before_touching_anything(tmp_path):
     with pytest.warns(UserWarning, match=rf"skipping unreadable checkpoint {newest.name}"):
         more = resume_run(folder, end=150.0, progress=False, figures=False)
     assert more.time == pytest.approx(150.0) and more.resumed_from < first.steps
-    assert "end = 150.0" in (folder / "scenario.toml").read_text()  # the record says what ran
+    record = (folder / "scenario.toml").read_text()
+    assert "end = 150.0" in record  # the record says what ran, and that it is not exact
+    assert "Not an exact record" in record and "Re-run exactly" not in record
 
 
 def test_a_scenario_that_cannot_be_built_leaves_the_folder_as_it_was(tmp_path):

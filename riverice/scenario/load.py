@@ -112,11 +112,15 @@ class Scenario:
         Where it came from: a file path or ``"builtin:<name>"``.
     overrides : list of str
         The ``--set`` overrides applied on top of the source.
+    rerun : str
+        How to reproduce the run from the written file, for its header (default: a
+        plain ``riverice run`` of it reproduces it exactly).
     """
 
     data: dict[str, Any]
     source: str = ""
     overrides: list[str] = field(default_factory=list)
+    rerun: str = "Re-run exactly with: riverice run <this file>"
 
     @property
     def name(self) -> str:
@@ -139,7 +143,7 @@ class Scenario:
             "Resolved riverice scenario: every key with its value, defaults filled in.\n"
             f"source: {self.source or '(dictionary)'}\n"
             + (f"overrides: {' '.join(self.overrides)}\n" if self.overrides else "")
-            + "Re-run exactly with: riverice run <this file>"
+            + self.rerun
         )
         return toml_writer.dumps(self.data, header=header)
 

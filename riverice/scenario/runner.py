@@ -563,7 +563,11 @@ def resume_run(
         changed = " and ".join(k for k, v in (("time.end", end), ("time.max_steps", max_steps))
                                if v is not None)
         Scenario(data, source=f"an earlier run, resumed from {path.name} with {changed} "
-                 "changed").write(folder / RESOLVED_NAME)
+                 "changed",
+                 rerun="Not an exact record: a run of this file from the start may differ "
+                 "slightly from the resumed run\n(the first run's last step was shortened to "
+                 "land on its own end time, say); riverice resume continues it").write(
+                     folder / RESOLVED_NAME)
     observers = make_observers(data, folder, progress, stream)
     restore_observers(observers, payload["observers"])
     _loop(sim, data, folder, observers)
