@@ -428,3 +428,10 @@ def test_the_figure_list_is_what_plot_draws(tiny, tmp_path):
     assert main(["run", str(tiny), "--out", str(out), "--no-progress"]) == 0
     drawn = sorted(p.name for p in (out / "figures").glob("*.png"))
     assert drawn == sorted(STANDARD_FIGURES)
+
+
+def test_snapshot_files_of_a_missing_folder_is_an_error(tmp_path):
+    with pytest.raises(FileNotFoundError, match=r"output folder .*nowhere.* does not exist"):
+        snapshot_files(tmp_path / "nowhere")
+    (tmp_path / "empty").mkdir()
+    assert snapshot_files(tmp_path / "empty") == []

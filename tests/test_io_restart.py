@@ -332,3 +332,18 @@ def test_a_scenario_that_cannot_be_built_leaves_the_folder_as_it_was(tmp_path):
     run(folder)  # a run that starts takes the folder over
     assert "earlier" not in (folder / "scenario.toml").read_text()
     assert not (folder / "FAILED.txt").exists()
+
+
+def test_resuming_a_finished_run_without_a_new_end_does_nothing(tmp_path, capsys):
+    from riverice.cli import main
+    from riverice.scenario.runner import RunAlreadyFinished
+
+    folder = tmp_path / "done"
+    first = run(folder, end=100.0, checkpoint_interval=10.0)
+    summary = (folder / "summary.txt").read_text()
+    with pytest.raises(RunAlreadyFinished, match=r"already reached its time.end = 100 s .*--end"):
+        resume_run(folder, progress=False, figures=False)
+    assert (folder / "summary.txt").read_text() == summary  # nothing rewritten
+    assert resume_run(folder, end=100.0, progress=False, figures=False).steps == first.steps
+    assert main(["resume", str(folder), "--no-progress", "--no-figures"]) == 0
+    assert "nothing to resume; pass --end" in capsys.readouterr().out

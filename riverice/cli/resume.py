@@ -30,10 +30,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Resume and print the summary."""
-    from riverice.cli.run import report_outcome
-    from riverice.scenario.runner import resume_run
+    from pathlib import Path
 
-    print(f"riverice: resuming the run in {args.folder}")
+    from riverice.cli.run import report_outcome
+    from riverice.scenario.runner import RunAlreadyFinished, resume_run
+
+    if Path(args.folder).is_dir():
+        print(f"riverice: resuming the run in {args.folder}")
 
     def action():
         result = resume_run(
@@ -48,4 +51,8 @@ def run(args: argparse.Namespace) -> int:
         data = load_checkpoint(latest_checkpoint(result.folder / "checkpoints"))["scenario"]
         return result, data
 
-    return report_outcome(action, args.folder)
+    try:
+        return report_outcome(action, args.folder)
+    except RunAlreadyFinished as exc:  # not a failure: nothing was asked that is not done
+        print(f"riverice resume: {exc}")
+        return 0

@@ -308,5 +308,24 @@ def read_snapshot(path: str | Path) -> xr.Dataset:
 
 
 def snapshot_files(folder: str | Path) -> list[Path]:
-    """Snapshot files of an output folder, in step order."""
-    return sorted((Path(folder) / "snapshots").glob("snapshot_*.nc"))
+    """Snapshot files of an output folder, in step order.
+
+    Parameters
+    ----------
+    folder : str or Path
+        A run's output folder (``riverice run --out``).
+
+    Returns
+    -------
+    list of Path
+        ``snapshots/snapshot_*.nc`` in step order; empty if the run wrote none.
+
+    Raises
+    ------
+    FileNotFoundError
+        If ``folder`` does not exist (a mistyped path would otherwise give an empty list).
+    """
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise FileNotFoundError(f"output folder {str(folder)!r} does not exist")
+    return sorted((folder / "snapshots").glob("snapshot_*.nc"))

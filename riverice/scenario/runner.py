@@ -168,6 +168,10 @@ RUN_OUTPUTS = (RESOLVED_NAME, "summary.txt", "FAILED.txt", "timeseries.nc",
                *(f"figures/{name}" for name in STANDARD_FIGURES))
 
 
+class RunAlreadyFinished(ValueError):
+    """``resume`` without a new end or step limit on a run that already reached its own."""
+
+
 class OutputFolderInUse(ValueError):
     """The output folder already holds a run (``riverice run --overwrite`` replaces it)."""
 
@@ -559,6 +563,15 @@ def resume_run(
             raise ValueError(f"max_steps = {max_steps!r}; allowed: 0 (no limit) or an integer "
                              f"not below the checkpoint's {steps} steps")
         data["time"]["max_steps"] = int(max_steps)
+    if end is None and max_steps is None:
+        t_end, limit = float(data["time"]["end"]), int(data["time"]["max_steps"])
+        if now >= t_end * (1.0 - 1e-12) or (limit and steps >= limit):
+            what = (f"time.end = {t_end:.6g} s" if now >= t_end * (1.0 - 1e-12)
+                    else f"time.max_steps = {limit}")
+            raise RunAlreadyFinished(
+                f"the run in {str(folder)!r} already reached its {what} (step {steps}, "
+                f"t = {now:.6g} s): nothing to resume; pass --end SECONDS (or --max-steps N) "
+                "to extend it")
     if end is not None or max_steps is not None:  # the folder's record says what ran
         changed = " and ".join(k for k, v in (("time.end", end), ("time.max_steps", max_steps))
                                if v is not None)
