@@ -308,11 +308,12 @@ def test_outflow_x_moves_the_section_where_parcels_leave():
 
 
 @pytest.mark.parametrize("sets, key, words", [
-    (["geometry.outflow_x=-5", "geometry.booms=[]", "ice.extent=[-50, -10]"],
+    (["geometry.outflow_x=700", "geometry.booms=[]", "ice.extent=[0, 300]"],
      "geometry.outflow_x", "outside the channel"),
     (["geometry.outflow_x=300", "ice.extent=[0, 350]", "geometry.booms=[]"],
      "ice.extent", "past geometry.outflow_x"),
     (["geometry.outflow_x=300"], "geometry.booms", "downstream of geometry.outflow_x"),
+    (["ice.extent=[-50, 100]"], "ice.extent", "starts upstream of the channel"),
 ])
 def test_outflow_x_errors_name_the_key(sets, key, words):
     from riverice.scenario.build import build_simulation

@@ -257,6 +257,12 @@ def _check_geometry(geo: dict[str, Any], ice: dict[str, Any]) -> None:
         x0 = min(p[0] for p in left + right) if left is not None else 0.0
         x1 = _first_boom_x(geo["booms"])
         ice["extent"] = [x0, x1 if x1 is not None else geo["outflow_x"]]
+    x_min = min(p[0] for p in left + right) if left is not None else 0.0
+    if ice["extent"][0] < x_min:
+        raise ScenarioError(
+            f"ice.extent = {ice['extent']!r} m starts upstream of the channel, which begins at "
+            f"x = {x_min!r} m; allowed: a start >= {x_min!r} m (the cover would be cut there "
+            "without a word)", "ice.extent")
     x_out = geo["outflow_x"]
     # "downstream" is +x for the straight channel and for a section set at x; custom banks
     # without outflow_x may run any way (the Simulation still refuses parcels off the ice)
