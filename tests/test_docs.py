@@ -193,3 +193,14 @@ def test_fig4_shear_table_shows_every_committed_run_with_its_cap():
     assert rows[1:] == [f"   * - {r['name']}" for r in record["runs"]]
     for run in record["runs"]:  # the end coefficient is the end record's own
         assert run["end"]["mu_balance"] == run["end"]["section"]["mu_balance"]
+
+
+def test_the_run_from_python_snippet_runs(capsys, tmp_path, monkeypatch):
+    """docs/snippets/run_from_python.py, included in getting_started.rst, runs as shown."""
+    import tempfile
+
+    monkeypatch.setattr(tempfile, "mkdtemp", lambda **kw: str(tmp_path / "run"))
+    runpy.run_path(str(DOCS / "snippets" / "run_from_python.py"))
+    out = capsys.readouterr().out
+    assert "steps to t = 300 s" in out and f"outputs in {tmp_path / 'run'}" in out
+    assert (tmp_path / "run" / "timeseries.nc").is_file()

@@ -627,7 +627,8 @@ def summary_text(result: RunResult, data: dict[str, Any]) -> str:
     lines = [
         f"riverice run of scenario {data['scenario']['name']!r} "
         + (f"(resumed from step {resumed}) " if resumed is not None else "") + "finished.",
-        f"  simulated time  {result.time:.6g} s in {result.steps} steps "
+        f"  simulated time  {result.time:.6g} s in {result.steps} "
+        f"step{'' if result.steps == 1 else 's'} "
         f"(last dt {sim_dt(sim):.4g} s)",
         f"  stopped because {stop_reason(sim, data)}",
         f"  wall time       {result.wall_time:.1f} s"
