@@ -212,7 +212,8 @@ def _claim_folder(folder: Path, overwrite: bool, check_only: bool = False) -> No
         newest = f", newest checkpoint {checkpoints[-1].name}" if checkpoints else ""
         raise OutputFolderInUse(
             f"output folder {str(folder)!r} already holds a run ({len(old)} files{newest}); "
-            "continue it with `riverice resume`, choose another folder with --out, or pass "
+            f"continue it with `riverice resume '{folder}'`, choose another folder with --out, "
+            "or pass "
             "--overwrite to replace it (only the run's own files are removed)")
     if check_only:
         return
