@@ -68,7 +68,8 @@ P/4): measured on the quick geometry before the wall normal hold (2026-12-17),
 K = 0.6 still fit mu = 0.29 and K = 0.15 fit mu = 0.21 (capacity 0.16); with the
 hold (the report of 2026-12-22) K = 0.15 fits mu = 0.23, and the mechanism check
 (K = 0.15 against the eq. 48 form for mu = tan(phi_B) K = 0.156, ``l2_vs_designed``)
-misses its 5 %: 6.9 %. For the paper's parameters both limits are close to
+misses its 5 %: 6.9 % (6.5 % on 2026-12-24, round-off apart). For the paper's
+parameters both limits are close to
 mu_1 = 0.29, which is why the jam follows eq. 48; ``mu_fit`` reports the
 best-fitting coefficient of every run. Stopped parcels are held at rest
 (the paper's 0.5 mm/s, ``stop_speed``), except the bank contacts; with no
