@@ -461,6 +461,29 @@ def test_boom_must_be_anchored_between_the_banks():
         check_boom(Polyline([[300, 0], [320, 50], [340, 0]]), banks)
 
 
+def test_a_boom_short_of_its_banks_is_closed_onto_them():
+    """Ends within the anchor tolerance are moved onto the banks: no gap for the ice.
+
+    The reconstructed section 5 boom stopped 0.165 m short of each bank, and a parcel
+    (a point) went round its end and out of the reach (found 2026-12-24).
+    """
+    from riverice.geometry.channel import Boom, Channel
+    from riverice.hydro.prescribed import UniformCurrent
+    from riverice.simulation import Simulation, lattice_parcels
+
+    ch = Channel.straight(400.0, 40.0)
+    ch.add_boom(Boom([[300.0, 0.4], [310.0, 20.0], [300.0, 39.7]], name="short"))
+    v = ch.booms[0].line.vertices
+    np.testing.assert_allclose(v[[0, -1]], [[300.0, 0.0], [300.0, 40.0]])
+    np.testing.assert_allclose(v[1], [310.0, 20.0])  # the interior is left alone
+    # ice pressed against it, hugging the banks, stays upstream of it
+    p = lattice_parcels(200.0, 290.0, 0.0, 40.0, 10.0, 0.3, 0.6)
+    sim = Simulation(p, ch, hydrodynamics=UniformCurrent((1.0, 0.0)))
+    sim.run(1200.0)
+    assert sim.state.mass_out == 0.0 and sim.state.boom_crossings == 0
+    assert (sim.parcels.position[:, 0] < 310.0).all()
+
+
 @pytest.mark.parametrize("name", ["images", "repulsive", "fixed"])
 def test_friction_coefficient_outside_zero_to_infinity_is_rejected(name):
     for bad in (-0.1, float("nan"), float("inf")):

@@ -188,6 +188,9 @@ class Channel:
     def add_boom(self, boom: Boom) -> None:
         """Add a boom after checking that it lies inside the channel, anchored on both banks.
 
+        An end that stops short of its bank (by at most :data:`BOOM_ANCHOR_TOLERANCE`) is
+        moved onto the bank, at its nearest point: no ice passes between a boom and a bank.
+
         Raises
         ------
         ValueError
@@ -214,6 +217,17 @@ class Channel:
             raise ValueError(f"boom {boom.name!r} leaves the channel between its vertices")
         check_boom(boom.line, self.banks, tolerance=BOOM_ANCHOR_TOLERANCE,
                    name=f"boom {boom.name!r}")
+        # close the gap: an end up to BOOM_ANCHOR_TOLERANCE short of its bank is moved onto
+        # the bank (a parcel is a point, and went round the end of the section 5 boom
+        # through a 0.165 m gap, 2026-12-24)
+        v = v.copy()
+        for end in (0, -1):
+            feet = [bank.project(v[end:end + 1] if end == 0 else v[-1:]) for bank in self.banks]
+            nearest = min(feet, key=lambda f: float(f.distance[0]))
+            if float(nearest.distance[0]) > 0.0:
+                v[end] = nearest.foot[0]
+        if not np.array_equal(v, boom.line.vertices):
+            boom.line = Polyline(v)
         self.booms.append(boom)
 
     def set_outflow_at(self, x: float) -> None:
