@@ -190,7 +190,9 @@ def test_missing_bathymetry_file(tmp_path):
     assert isinstance(e.value, FileNotFoundError)
     assert str(tmp_path / "reach.xyz") in str(e.value)
     (tmp_path / "reach.xyz").write_text("0 0 0\n")
-    s = load_scenario(str(path), registries=NO_REGISTRIES)
+    with pytest.warns(UserWarning, match=r"bathymetry = 'reach.xyz' has no effect with "
+                                         r"methods.hydrodynamics = 'uniform'"):
+        s = load_scenario(str(path), registries=NO_REGISTRIES)
     assert s["hydraulics"]["bathymetry"] == str((tmp_path / "reach.xyz").resolve())
 
 

@@ -184,6 +184,26 @@ def test_cli_sweep(toy, tmp_path, capsys):
     assert all(r["status"] == "complete" for r in rows)
 
 
+def test_cli_sweep_of_a_key_the_hydrodynamics_ignores_is_refused(toy, tmp_path, capsys):
+    """flow.discharge on a uniform current: every member would be the same run."""
+    from riverice.cli import main
+
+    out = tmp_path / "noop"
+    code = main(["sweep", "default", "--threads", "--vary", "flow.discharge=400,566",
+                 "--out", str(out)])
+    assert code == 1 and not out.exists()
+    err = capsys.readouterr().err
+    assert "--vary hydraulics.discharge" in err and "does not read it" in err
+
+
+def test_a_hydraulics_key_the_method_ignores_is_warned_about():
+    from riverice.scenario import load_scenario
+
+    with pytest.warns(UserWarning, match=r"hydraulics.discharge = 400 has no effect with "
+                                         r"methods.hydrodynamics = 'uniform'"):
+        load_scenario("default", ["hydraulics.discharge=400"])
+
+
 def test_cli_sweep_member_failure_exits_4(toy, tmp_path, capsys, monkeypatch):
     """A member that fails while running is listed and the exit status is 4."""
     from riverice.cli import main

@@ -73,9 +73,11 @@ def run(args: argparse.Namespace) -> int:
     other settings without ``--overwrite``) raises ValueError (status 1) before
     anything is printed, run or written.
     """
+    import warnings
     from pathlib import Path
 
     from riverice.scenario import ScenarioError, load_scenario
+    from riverice.scenario.schema import unused_hydraulics_keys
     from riverice.sweep import (
         SweepFolderConflict,
         folder_conflicts,
@@ -88,13 +90,28 @@ def run(args: argparse.Namespace) -> int:
     if args.workers is not None and args.workers < 1:
         raise ValueError(f"--workers {args.workers}: must be an integer >= 1 "
                          "(the number of workers of the local cluster)")
-    scenario = load_scenario(args.scenario, args.overrides)  # fail early on a bad scenario
+    runs = args.member == "run"  # the static-jam quick look reads the keys its own way
+    with warnings.catch_warnings():
+        if not runs:  # (the current or the discharge, whatever the hydrodynamics)
+            warnings.simplefilter("ignore")
+        scenario = load_scenario(args.scenario, args.overrides)  # fail early on a bad one
     members = sweep_members([parse_vary(v) for v in args.vary])
     for m in members:  # as each member loads it (riverice.sweep.members), before any runs
         try:
-            load_scenario(args.scenario, [*args.overrides, *m.overrides])
+            with warnings.catch_warnings():  # the varied keys are checked just below
+                warnings.simplefilter("ignore")
+                member_scenario = load_scenario(args.scenario, [*args.overrides, *m.overrides])
         except ScenarioError as exc:
             raise type(exc)(f"sweep member {m.name}: {exc}", exc.key) from None
+        method = member_scenario["methods"]["hydrodynamics"]
+        varied = [k.split(".", 1)[1] for k, _ in m.parameters
+                  if runs and k.startswith("hydraulics.")]
+        for key, reader in unused_hydraulics_keys(method, varied).items():
+            raise ScenarioError(
+                f"--vary hydraulics.{key}: scenario {scenario.name!r} uses methods."
+                f"hydrodynamics = {method!r}, which does not read it (only {reader!r} does), "
+                "so every member would be the same run; vary a key it reads, or set "
+                f"methods.hydrodynamics={reader} with --set", f"hydraulics.{key}")
     out = Path(args.out) if args.out else Path("riverice-sweep") / scenario.name
     function = MEMBER_KINDS[args.member](args.scenario, args.overrides)
     plan = {"scenario": args.scenario, "vary": args.vary, "overrides": args.overrides,

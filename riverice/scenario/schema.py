@@ -44,6 +44,7 @@ Sections
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Any
 
@@ -338,3 +339,37 @@ def _copy(value: Any) -> Any:
     if isinstance(value, dict):
         return {k: _copy(v) for k, v in value.items()}
     return value
+
+
+#: The [hydraulics] keys each hydrodynamics of a scenario file reads (riverice.scenario.build);
+#: the other keys of the section are read by every method (``depth``, ``coupling_interval``).
+HYDRAULICS_READ_ONLY_BY: dict[str, tuple[str, ...]] = {
+    "uniform": ("current_u", "current_v", "surface_slope"),
+    "finite-element": ("bathymetry", "bed_elevation", "bed_slope", "discharge",
+                       "downstream_stage", "manning_bed", "manning_ice", "mesh_spacing",
+                       "spin_up"),
+}
+
+
+def unused_hydraulics_keys(hydrodynamics: str, keys: Iterable[str]) -> dict[str, str]:
+    """The ``keys`` of [hydraulics] that ``hydrodynamics`` does not read, with the reader.
+
+    Parameters
+    ----------
+    hydrodynamics : str
+        ``methods.hydrodynamics`` of the scenario.
+    keys : iterable of str
+        Keys of the [hydraulics] section (without the section name).
+
+    Returns
+    -------
+    dict
+        ``{key: name of the method that reads it}`` for every key read only by another
+        method; empty if all are read.
+    """
+    out = {}
+    for key in keys:
+        for method, read in HYDRAULICS_READ_ONLY_BY.items():
+            if key in read and method != hydrodynamics:
+                out[key] = method
+    return out

@@ -14,6 +14,7 @@ import difflib
 import importlib
 import inspect
 import math
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -26,6 +27,7 @@ from riverice.scenario.schema import (
     SCHEMA,
     Key,
     defaults,
+    unused_hydraulics_keys,
 )
 
 
@@ -335,6 +337,13 @@ def validate(
             name = f"{section}.{key}"
             resolved[section][key] = _convert(name, value, keys[key], base_dir, registries.get(key))
     resolved["options"] = _check_options(raw.get("options", {}), resolved["methods"], registries)
+    method = resolved["methods"]["hydrodynamics"]
+    given = {k for k, v in raw.get("hydraulics", {}).items()  # a resolved file has them all
+             if resolved["hydraulics"][k] != SCHEMA["hydraulics"][k].default}
+    for key, reader in unused_hydraulics_keys(method, given).items():
+        warnings.warn(f"hydraulics.{key} = {raw['hydraulics'][key]!r} has no effect with "
+                      f"methods.hydrodynamics = {method!r} (only {reader!r} reads it)",
+                      stacklevel=2)
     _check_geometry(resolved["geometry"], resolved["ice"])
     ice = resolved["ice"]
     for key in ("concentration", "inflow_concentration"):

@@ -27,10 +27,17 @@ import numpy as np
 from riverice.sweep.plan import SweepMember
 
 
-def _load(source: str | Path, base: Sequence[str], member: SweepMember):
+def _load(source: str | Path, base: Sequence[str], member: SweepMember, quiet: bool = False):
+    """The member's scenario; ``quiet``: without the warning about [hydraulics] keys that
+    its hydrodynamics does not read (the static-jam quick look reads them its own way)."""
+    import warnings
+
     from riverice.scenario import load_scenario
 
-    return load_scenario(source, [*base, *member.overrides])
+    with warnings.catch_warnings():
+        if quiet:
+            warnings.simplefilter("ignore")
+        return load_scenario(source, [*base, *member.overrides])
 
 
 def _mean_width(left, right) -> float:
@@ -89,7 +96,7 @@ class StaticJamMember:
         ScenarioError
             If the member's scenario is invalid (the error names the key).
         """
-        sc = _load(self.source, self.overrides, member)
+        sc = _load(self.source, self.overrides, member, quiet=True)
         return {"member": "static-jam", "design_load": self.design_load, "scenario": sc.data}
 
     def __call__(self, member: SweepMember, folder: Path) -> dict[str, Any]:
@@ -97,7 +104,7 @@ class StaticJamMember:
         from riverice.analytic import jam_length_eq48
         from riverice.processes.static_jam import static_boom_load
 
-        sc = _load(self.source, self.overrides, member)
+        sc = _load(self.source, self.overrides, member, quiet=True)
         geo, hyd, ice, t = sc["geometry"], sc["hydraulics"], sc["ice"], sc["time"]
         if geo.get("left_bank") is not None and geo.get("right_bank") is not None:
             width = _mean_width(geo["left_bank"], geo["right_bank"])
