@@ -98,3 +98,16 @@ def test_a_rerun_with_other_hours_is_refused_not_skipped(tmp_path):
     with pytest.raises(SweepFolderConflict, match="hours"):
         run_sweep(members, boom_study.BoomStudyMember(2 * HOURS, figures=False, **TINY), out,
                   processes=False, summary=False)
+
+
+def test_the_section_5_boom_reaches_both_banks():
+    """The reconstructed boom stopped 0.165 m short of each bank; a parcel went round its
+    end and left the reach (2026-12-24). The channel now closes such a gap."""
+    from riverice.scenario import load_scenario
+    from riverice.scenario.build import build_channel
+
+    channel = build_channel(load_scenario("missouri").data)
+    (boom,) = channel.booms
+    for end in boom.line.vertices[[0, -1]]:
+        gap = min(float(b.project(end[None]).distance[0]) for b in channel.banks)
+        assert gap < 1e-9, gap
