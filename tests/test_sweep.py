@@ -184,6 +184,27 @@ def test_cli_sweep(toy, tmp_path, capsys):
     assert all(r["status"] == "complete" for r in rows)
 
 
+def test_cli_static_jam_sweep_judges_retained_against_a_design_load(toy, tmp_path, capsys):
+    from riverice.cli import main
+
+    common = ["sweep", str(toy), "--member", "static-jam", "--threads", "--vary",
+              "hydraulics.current_u=0.5,0.7"]
+    assert main([*common, "--out", str(tmp_path / "any")]) == 0
+    assert "no --design-load: 'retained' says only" in capsys.readouterr().out
+    rows = list(csv.DictReader(open(tmp_path / "any" / "summary.csv")))
+    loads = [float(r["max_boom_load"]) for r in rows]
+    assert [r["retained"] for r in rows] == ["True", "True"]
+    # a design load between the two members' static loads: only the lighter one is held
+    limit = 0.5 * (loads[0] + loads[1])
+    assert main([*common, "--design-load", str(limit), "--out", str(tmp_path / "held")]) == 0
+    rows = list(csv.DictReader(open(tmp_path / "held" / "summary.csv")))
+    assert [r["retained"] for r in rows] == [str(x <= limit) for x in loads]
+    assert sorted(r["retained"] for r in rows) == ["False", "True"]
+    assert main(["sweep", str(toy), "--design-load", "100", "--threads", "--vary",
+                 "hydraulics.current_u=0.5", "--out", str(tmp_path / "x")]) == 1
+    assert "--design-load is for --member static-jam" in capsys.readouterr().err
+
+
 def test_cli_sweep_of_a_key_the_hydrodynamics_ignores_is_refused(toy, tmp_path, capsys):
     """flow.discharge on a uniform current: every member would be the same run."""
     from riverice.cli import main

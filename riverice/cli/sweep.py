@@ -40,6 +40,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="what each member runs: 'run' = the full simulation, 'static-jam' = the 1-D "
         "static jam quick look (default: %(default)s)",
     )
+    parser.add_argument(
+        "--design-load", type=float, default=None, metavar="N_PER_M",
+        help="with --member static-jam: the boom's design load, N/m; a member is "
+        "'retained' if its static boom load is at most this and the jam fits upstream of "
+        "the boom (default: none, a 100 %% effective boom: 'retained' then only says the "
+        "jam fits; a full run takes its design load from processes.boom_limit)",
+    )
     parser.add_argument("--scheduler", metavar="ADDRESS", default=None,
                         help="Dask scheduler address (default: a local cluster)")
     parser.add_argument("--workers", type=int, default=None, metavar="N",
@@ -90,6 +97,13 @@ def run(args: argparse.Namespace) -> int:
     if args.workers is not None and args.workers < 1:
         raise ValueError(f"--workers {args.workers}: must be an integer >= 1 "
                          "(the number of workers of the local cluster)")
+    if args.design_load is not None:
+        if args.member != "static-jam":
+            raise ValueError("--design-load is for --member static-jam; a full run takes its "
+                             "boom's design load from the scenario (processes.boom_limit)")
+        if not args.design_load > 0:
+            raise ValueError(f"--design-load {args.design_load!r}: allowed: a load > 0, N/m "
+                             "(leave it out for a 100 % effective boom)")
     runs = args.member == "run"  # the static-jam quick look reads the keys its own way
     with warnings.catch_warnings():
         if not runs:  # (the current or the discharge, whatever the hydrodynamics)
@@ -113,7 +127,8 @@ def run(args: argparse.Namespace) -> int:
                 "so every member would be the same run; vary a key it reads, or set "
                 f"methods.hydrodynamics={reader} with --set", f"hydraulics.{key}")
     out = Path(args.out) if args.out else Path("riverice-sweep") / scenario.name
-    function = MEMBER_KINDS[args.member](args.scenario, args.overrides)
+    design = {} if args.design_load is None else {"design_load": args.design_load}
+    function = MEMBER_KINDS[args.member](args.scenario, args.overrides, **design)
     plan = {"scenario": args.scenario, "vary": args.vary, "overrides": args.overrides,
             "member": args.member}
     conflicts = folder_conflicts(out, members, function, plan)
@@ -124,6 +139,9 @@ def run(args: argparse.Namespace) -> int:
             "members (finished members with unchanged settings are kept).")
     print(f"riverice: sweep of {scenario.name!r}: {len(members)} member(s) on {_where(args)} "
           f"into {out}")
+    if args.member == "static-jam" and args.design_load is None:
+        print("riverice: no --design-load: 'retained' says only that the static jam fits "
+              "upstream of the boom (a 100 % effective boom)")
     if conflicts:
         names = ", ".join(c.name for c in conflicts)
         print(f"riverice: --overwrite: replacing the outputs of {len(conflicts)} member(s) made "
