@@ -111,3 +111,24 @@ def test_the_section_5_boom_reaches_both_banks():
     for end in boom.line.vertices[[0, -1]]:
         gap = min(float(b.project(end[None]).distance[0]) for b in channel.banks)
         assert gap < 1e-9, gap
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["base", "--hours", "-1"], "argument --hours: '-1'; allowed: simulated hours > 0"),
+    (["base", "--spacing", "-5"], "argument --spacing: '-5'; allowed: a mesh spacing > 0"),
+    (["feasibility", "--discharges", "abc"], "'abc' is not a number; allowed: discharges"),
+    (["feasibility", "--boom-limits", "0,-5"], "'-5'; allowed: design loads >= 0, N/m"),
+    (["compare"], "compare needs --reference"),
+])
+def test_bad_study_arguments_get_one_line(argv, words, capsys):
+    with pytest.raises(SystemExit) as exc:
+        boom_study.main(argv)
+    assert exc.value.code == 2 and words in capsys.readouterr().err
+
+
+def test_bad_study_input_found_later_is_one_line_too(tmp_path, capsys):
+    assert boom_study.main(["evidence", "--out", str(tmp_path)]) == 1
+    assert "no feasibility sweep members" in capsys.readouterr().err
+    assert boom_study.main(["base", "--hours", "0.01", "--set", "ice.thicknes=0.3",
+                            "--out", str(tmp_path / "b")]) == 1
+    assert "unknown key 'ice.thicknes'" in capsys.readouterr().err

@@ -722,21 +722,57 @@ class BoomStudyMember:
         return m
 
 
+def _number(kind: type, low: float, low_open: bool, what: str):
+    """An argparse type: a ``kind`` number above ``low`` (or at it, if not ``low_open``)."""
+    def parse(text: str):
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a number; allowed: {what}"
+                                             ) from None
+        if not (value > low if low_open else value >= low) or value != value:
+            raise argparse.ArgumentTypeError(f"{text!r}; allowed: {what}")
+        return value
+    return parse
+
+
+def _number_list(low: float, low_open: bool, what: str):
+    """An argparse type: comma-separated numbers, each checked as :func:`_number`."""
+    one = _number(float, low, low_open, what)
+
+    def parse(text: str) -> str:
+        items = [t.strip() for t in text.split(",")]
+        if not all(items):
+            raise argparse.ArgumentTypeError(f"{text!r}: an empty value; allowed: {what}, "
+                                             "separated by commas")
+        for item in items:
+            one(item)
+        return ",".join(items)
+    return parse
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("case", choices=["base", "feasibility", "compare", "evidence"])
-    ap.add_argument("--hours", type=float, default=14.0)
-    ap.add_argument("--parcel-size", type=float, default=50.0)
-    ap.add_argument("--spacing", type=float, default=50.0)
-    ap.add_argument("--n-across", type=int, default=8)
-    ap.add_argument("--spin-up-hours", type=float, default=4.0)
+    ap.add_argument("--hours", type=_number(float, 0.0, True, "simulated hours > 0"),
+                    default=14.0)
+    ap.add_argument("--parcel-size", type=_number(float, 0.0, True, "a size > 0, m"),
+                    default=50.0)
+    ap.add_argument("--spacing", type=_number(float, 0.0, True, "a mesh spacing > 0, m"),
+                    default=50.0)
+    ap.add_argument("--n-across", type=_number(int, 1, False, "an integer >= 1"), default=8)
+    ap.add_argument("--spin-up-hours", type=_number(float, 0.0, False, "hours >= 0"),
+                    default=4.0)
     ap.add_argument("--profile", action="store_true")
     ap.add_argument("--profile-from", type=float, default=0.0,
                     help="with --profile: profile only after this many simulated hours")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--boom-limits", default="0",
+                    type=_number_list(0.0, False, "design loads >= 0, N/m"),
                     help="comma-separated design loads of the boom, N/m (0 = 100 %% effective)")
-    ap.add_argument("--discharges", default="566,850", help="comma-separated, m^3/s")
+    ap.add_argument("--discharges", default="566,850",
+                    type=_number_list(0.0, True, "discharges > 0, m^3/s"),
+                    help="comma-separated, m^3/s")
     ap.add_argument("--max-wall", type=float, default=math.inf,
                     help="stop a run after this many wall-clock seconds (results still written)")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
@@ -748,7 +784,21 @@ def main(argv=None) -> int:
     ap.add_argument("--reference", type=Path,
                     help="compare: the reference run's folder (--out is the other run)")
     args = ap.parse_args(argv)
+    if args.case == "compare" and args.reference is None:
+        ap.error("compare needs --reference (the reference run's folder; --out is the other)")
+    try:
+        return _run(args)
+    except (ValueError, OSError) as exc:  # bad input or files: one line, not a traceback
+        print(f"boom_study.py {args.case}: error: {exc}", file=sys.stderr)
+        return 1
+
+
+def _run(args: argparse.Namespace) -> int:
+    """The case of :func:`main` with its checked arguments."""
     if args.case == "evidence":
+        if not any(Path(args.out).glob("discharge=*/checkpoints")):
+            raise ValueError(f"no feasibility sweep members (discharge=*/checkpoints) in "
+                             f"{str(args.out)!r}; give the --out of a `feasibility` run")
         print(json.dumps(_clean(feasibility_evidence(args.out)), indent=2))
         return 0
     if args.case == "compare":
