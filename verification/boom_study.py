@@ -35,6 +35,7 @@ import math
 import os
 import sys
 import time
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -722,6 +723,43 @@ class BoomStudyMember:
         return m
 
 
+def verdict(res: dict[str, Any], overrides: Sequence[str] = ()) -> str:
+    """The base run's answer in words: did the boom hold the ice, and at what load.
+
+    Parameters
+    ----------
+    res : dict
+        :func:`run_case`'s result (``metrics``, loads in N/m, masses in kg).
+    overrides : sequence of str
+        The ``--set`` overrides of the run (to say which boom was assumed).
+
+    Returns
+    -------
+    str
+        A few lines for the terminal.
+    """
+    m = res.get("metrics", {})
+    hours = res.get("simulated_time_s", float("nan")) / 3600.0
+    limit = next((o.split("=", 1)[1] for o in overrides
+                  if o.startswith("processes.boom_limit=")), "0")
+    boom = ("a 100 % effective boom (holds any load; processes.boom_limit = 0)"
+            if float(limit) == 0 else f"a boom failing above {float(limit):g} N/m")
+    passed = float(m.get("passed_ice_volume", float("nan")))
+    held = ("the boom held all the ice" if m.get("retained")
+            else f"{passed:.4g} m^3 of ice passed the boom or left the reach")
+    return "\n".join([
+        f"answer after {hours:.3g} simulated hours, with {boom} on the reconstructed reach:",
+        f"  {held};",
+        f"  largest boom load {res.get('max_boom_load_bin_N_per_m', float('nan')) / 1e3:.3g}"
+        f" kN/m (one of the boom's bins), mean across the boom at the end "
+        f"{res.get('final_mean_boom_load_N_per_m', float('nan')) / 1e3:.3g} kN/m, "
+        f"against {res.get('static_load_at_toe_N_per_m', float('nan')) / 1e3:.3g} kN/m "
+        "from static jam theory at the toe;",
+        f"  thickest ice {float(m.get('max_thickness', float('nan'))):.3g} m, water stage "
+        f"raised by up to {float(m.get('stage_rise', float('nan'))):.3g} m.",
+    ])
+
+
 def _number(kind: type, low: float, low_open: bool, what: str):
     """An argparse type: a ``kind`` number above ``low`` (or at it, if not ``low_open``)."""
     def parse(text: str):
@@ -813,6 +851,7 @@ def _run(args: argparse.Namespace) -> int:
                        overrides=args.set, resume=args.resume, **kw)
         print(json.dumps(_clean({k: v for k, v in res.items() if k != "process_events"}),
                          indent=2))
+        print(verdict(res, args.set))
         return 0 if not res["error"] else 3
     from riverice.sweep import parse_vary, run_sweep, sweep_members
 
