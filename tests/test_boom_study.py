@@ -140,7 +140,7 @@ def test_the_base_run_states_its_answer_in_words():
            "metrics": {"retained": False, "passed_ice_volume": 424.3, "max_thickness": 4.27,
                        "stage_rise": 1.09}}
     text = boom_study.verdict(res, ["processes.boom_limit=25000"])
-    assert "after 2 simulated hours, with a boom failing above 2.5e+04 N/m" in text
+    assert "after 2 simulated hours, with a boom failing above 25000 N/m" in text
     assert "424.3 m^3 of ice passed the boom" in text
     assert "largest boom load 30.9 kN/m" in text and "at the end 20.7 kN/m" in text
     res["metrics"]["retained"] = True
