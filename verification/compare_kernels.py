@@ -141,17 +141,23 @@ def main(argv: list[str] | None = None) -> int:
 
         lines += [
             f"Smoothing length l = {ratio:g} h; errors at the finest spacing "
-            f"h = {spacing[-1]:.1f} m, orders from the two finest spacings.",
+            f"h = {spacing[-1]:.1f} m; observed orders fitted (least squares in log-log) over "
+            f"all {len(spacing)} spacings, marked *not monotone* where the error does not "
+            "fall at every refinement (a floor, or a cancellation at one spacing: read the "
+            "figure, not the number).",
             "",
             "| kernel | field error | observed order | gradient error | observed order |",
             "|---|---|---|---|---|",
         ]
         for name, errs in results.items():
-            order = np.log(errs[-2] / errs[-1]) / np.log(spacing[-2] / spacing[-1])
-            lines.append(
-                f"| `{name}` | {errs[-1, 0]:.2e} | {order[0]:.2f} "
-                f"| {errs[-1, 1]:.2e} | {order[1]:.2f} |"
-            )
+            cells = []
+            for col in (0, 1):
+                # error ~ h^p: p is the slope of log(error) against log(h)
+                order = np.polyfit(np.log(spacing), np.log(errs[:, col]), 1)[0]
+                falls = bool(np.all(np.diff(errs[:, col]) < 0))  # spacing decreasing
+                cells.append(f"{errs[-1, col]:.2e} | {order:.2f}"
+                             + ("" if falls else " (not monotone)"))
+            lines.append(f"| `{name}` | {cells[0]} | {cells[1]} |")
         lines.append("")
     summary = "\n".join(lines)
     (args.output / "summary.md").write_text(summary)
