@@ -341,9 +341,29 @@ def test_resuming_a_finished_run_without_a_new_end_does_nothing(tmp_path, capsys
     folder = tmp_path / "done"
     first = run(folder, end=100.0, checkpoint_interval=10.0)
     summary = (folder / "summary.txt").read_text()
-    with pytest.raises(RunAlreadyFinished, match=r"already reached its time.end = 100 s .*--end"):
+    with pytest.raises(RunAlreadyFinished, match=r"already reached its time.end = 100 s: nothing "
+                                                 r"to resume; pass --end"):
         resume_run(folder, progress=False, figures=False)
     assert (folder / "summary.txt").read_text() == summary  # nothing rewritten
     assert resume_run(folder, end=100.0, progress=False, figures=False).steps == first.steps
     assert main(["resume", str(folder), "--no-progress", "--no-figures"]) == 0
     assert "nothing to resume; pass --end" in capsys.readouterr().out
+
+
+def test_raising_one_limit_while_the_other_still_stops_the_run_is_refused(tmp_path):
+    from riverice.scenario.runner import RunAlreadyFinished
+
+    folder = tmp_path / "capped"
+    first = run(folder, end=100.0, checkpoint_interval=10.0, max_steps=6)
+    assert first.steps == 6
+    summary = (folder / "summary.txt").read_text()
+    with pytest.raises(RunAlreadyFinished, match=r"time.max_steps = 6 is still reached; pass "
+                                                 r"--max-steps"):
+        resume_run(folder, end=500.0, progress=False, figures=False)
+    assert (folder / "summary.txt").read_text() == summary
+    # the same limits again (as a sweep member passes them) finish it again; raising the
+    # one that stopped it continues
+    assert resume_run(folder, end=100.0, max_steps=6, progress=False,
+                      figures=False).steps == 6
+    more = resume_run(folder, max_steps=9, progress=False, figures=False)
+    assert more.steps == 9

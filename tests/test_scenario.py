@@ -336,7 +336,7 @@ def test_outflow_x_errors_name_the_key(sets, key, words):
       "geometry.booms=[[[300,0],[300,200]]]", "ice.extent=[500,900]",
       "hydraulics.current_u=-0.5"], [[0.0, 0.0], [0.0, 200.0]]),
 ])
-def test_custom_banks_keep_their_own_outflow_section_without_outflow_x(sets, outflow):
+def test_custom_banks_keep_their_own_outflow_section_without_outflow_x(sets, outflow, tmp_path):
     """outflow_x unset: the section stays across the banks' last points (it used to be
     moved to the banks' largest x, refusing the bend and putting the -x reach's outflow on
     its inflow line)."""
@@ -344,9 +344,14 @@ def test_custom_banks_keep_their_own_outflow_section_without_outflow_x(sets, out
 
     from riverice.scenario.build import build_simulation
 
-    sim = build_simulation(load_scenario("default", sets))
+    scenario = load_scenario("default", sets)
+    sim = build_simulation(scenario)
     np.testing.assert_allclose(sim.channel.outflow.vertices, outflow)
     assert sim.parcels.n > 0
+    # the resolved file re-runs as it stands (it used to record outflow_x as if set)
+    again = load_scenario(str(scenario.write(tmp_path / "scenario.toml")))
+    assert again.data == scenario.data
+    np.testing.assert_allclose(build_simulation(again).channel.outflow.vertices, outflow)
 
 
 def test_a_bank_crossing_the_outflow_line_twice_is_refused():

@@ -518,9 +518,14 @@ def resume_run(
         removed then).
     ValueError
         If every checkpoint is unreadable (an unreadable newest one is skipped for the
-        one before it, with a warning), or ``end`` / ``max_steps`` would not let the
-        run go on (``end`` not after the checkpoint's time, ``max_steps`` not above
-        its step count; 0 = no limit).
+        one before it, with a warning), or ``end`` / ``max_steps`` lie before the
+        checkpoint (``end`` before its time, ``max_steps`` below its step count; 0 = no
+        limit). Values equal to the checkpoint's finish the run again without a step
+        (a sweep member killed before its completion marker).
+    RunAlreadyFinished
+        A ValueError: the run already reached its end time or step limit and neither
+        was raised, or one was raised while the other still stops the run at once
+        (nothing is written).
     """
     import warnings
 
@@ -550,6 +555,7 @@ def resume_run(
                          f"({len(checkpoints)} found, all unreadable)")
     sim, data = payload["simulation"], payload["scenario"]
     now, steps = sim_time(sim), sim_step(sim)
+    before = (float(data["time"]["end"]), int(data["time"]["max_steps"]))  # the run's limits
     if end is not None:
         end = float(end)
         if not (np.isfinite(end) and end >= now * (1.0 - 1e-12)):
@@ -564,15 +570,26 @@ def resume_run(
             raise ValueError(f"max_steps = {max_steps!r}; allowed: 0 (no limit) or an integer "
                              f"not below the checkpoint's {steps} steps")
         data["time"]["max_steps"] = int(max_steps)
-    if end is None and max_steps is None:
-        t_end, limit = float(data["time"]["end"]), int(data["time"]["max_steps"])
-        if now >= t_end * (1.0 - 1e-12) or (limit and steps >= limit):
-            what = (f"time.end = {t_end:.6g} s" if now >= t_end * (1.0 - 1e-12)
-                    else f"time.max_steps = {limit}")
+    t_end, limit = float(data["time"]["end"]), int(data["time"]["max_steps"])
+    at_end = now >= t_end * (1.0 - 1e-12)
+    at_limit = bool(limit) and steps >= limit
+    # a limit raised above the run's own (the same values, as a sweep member passes them,
+    # only finish the run again)
+    extending = (end is not None and end > before[0]) or (
+        max_steps is not None and before[1] != 0 and (max_steps == 0 or max_steps > before[1]))
+    if at_end or at_limit:
+        what = " and ".join(w for w, hit in ((f"time.end = {t_end:.6g} s", at_end),
+                                              (f"time.max_steps = {limit}", at_limit)) if hit)
+        where = f"the run in {str(folder)!r} (step {steps}, t = {now:.6g} s)"
+        if end is None and max_steps is None:
             raise RunAlreadyFinished(
-                f"the run in {str(folder)!r} already reached its {what} (step {steps}, "
-                f"t = {now:.6g} s): nothing to resume; pass --end SECONDS (or --max-steps N) "
-                "to extend it")
+                f"{where} already reached its {what}: nothing to resume; pass --end SECONDS "
+                "(or --max-steps N) to extend it")
+        if extending:  # one limit raised, but the other still stops the run at once
+            raise RunAlreadyFinished(
+                f"{where} would stop again at once: its {what} is still reached; pass "
+                + ("--max-steps N (or 0: no limit)" if at_limit else "--end SECONDS")
+                + " as well")
     if end is not None or max_steps is not None:  # the folder's record says what ran
         changed = " and ".join(k for k, v in (("time.end", end), ("time.max_steps", max_steps))
                                if v is not None)

@@ -250,26 +250,27 @@ def _check_geometry(geo: dict[str, Any], ice: dict[str, Any]) -> None:
         xs = [p[0] for p in left + right]
         geo["length"] = max(xs) - min(xs)  # the x extent of the banks
     explicit_outflow = geo.get("outflow_x") is not None
-    if not explicit_outflow:
-        # where the Channel puts its outflow section by itself: across the banks' last
-        # points (custom banks may bulge past them or run towards -x; nothing is moved)
-        geo["outflow_x"] = (max(left[-1][0], right[-1][0]) if left is not None
-                            else geo["length"])
+    if left is None and not explicit_outflow:
+        geo["outflow_x"] = geo["length"]  # the straight channel's own outflow section
+    # custom banks without outflow_x keep it unset in the resolved scenario: the Channel
+    # puts the section across the banks' last points (they may bulge past them or run
+    # towards -x), and a re-run of the resolved file must not read it as set at an x
+    x_out = (geo["outflow_x"] if geo.get("outflow_x") is not None
+             else max(left[-1][0], right[-1][0]))
     if ice.get("extent") is None:
         x0 = min(p[0] for p in left + right) if left is not None else 0.0
         x1 = _first_boom_x(geo["booms"])
-        ice["extent"] = [x0, x1 if x1 is not None else geo["outflow_x"]]
+        ice["extent"] = [x0, x1 if x1 is not None else x_out]
+    # "downstream" is +x for the straight channel and for a section set at x; custom banks
+    # without outflow_x may run any way (the Simulation still refuses parcels off the ice)
+    if not (explicit_outflow or left is None):
+        return
     x_min = min(p[0] for p in left + right) if left is not None else 0.0
     if ice["extent"][0] < x_min:
         raise ScenarioError(
             f"ice.extent = {ice['extent']!r} m starts upstream of the channel, which begins at "
             f"x = {x_min!r} m; allowed: a start >= {x_min!r} m (the cover would be cut there "
             "without a word)", "ice.extent")
-    x_out = geo["outflow_x"]
-    # "downstream" is +x for the straight channel and for a section set at x; custom banks
-    # without outflow_x may run any way (the Simulation still refuses parcels off the ice)
-    if not (explicit_outflow or left is None):
-        return
     for k, boom in enumerate(geo["booms"]):
         if max(p[0] for p in boom) > x_out:
             raise ScenarioError(
