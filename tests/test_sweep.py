@@ -215,6 +215,11 @@ def test_cli_sweep_of_a_key_the_hydrodynamics_ignores_is_refused(toy, tmp_path, 
     assert code == 1 and not out.exists()
     err = capsys.readouterr().err
     assert "--vary hydraulics.discharge" in err and "does not read it" in err
+    # with the hydrodynamics varied too, the finite-element members read it: the sweep runs
+    code = main(["sweep", "default", "--threads", "--vary",
+                 "methods.hydrodynamics=uniform,finite-element", "--vary",
+                 "flow.discharge=400,566", "--set", "time.end=1", "--out", str(out)])
+    assert code == 0 and "does not read it" not in capsys.readouterr().err
 
 
 def test_a_hydraulics_key_the_method_ignores_is_warned_about():

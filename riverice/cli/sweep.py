@@ -110,6 +110,7 @@ def run(args: argparse.Namespace) -> int:
             warnings.simplefilter("ignore")
         scenario = load_scenario(args.scenario, args.overrides)  # fail early on a bad one
     members = sweep_members([parse_vary(v) for v in args.vary])
+    ignored: dict[str, tuple[bool, str | None, str]] = {}
     for m in members:  # as each member loads it (riverice.sweep.members), before any runs
         try:
             with warnings.catch_warnings():  # the varied keys are checked just below
@@ -120,7 +121,12 @@ def run(args: argparse.Namespace) -> int:
         method = member_scenario["methods"]["hydrodynamics"]
         varied = [k.split(".", 1)[1] for k, _ in m.parameters
                   if runs and k.startswith("hydraulics.")]
-        for key, reader in unused_hydraulics_keys(method, varied).items():
+        unused = unused_hydraulics_keys(method, varied)
+        for key in varied:  # keys that no member's hydrodynamics reads, with a reader
+            ignored[key] = (ignored.get(key, True) and key in unused, unused.get(key),
+                            method)
+    for key, (nobody, reader, method) in ignored.items():
+        if nobody:
             raise ScenarioError(
                 f"--vary hydraulics.{key}: scenario {scenario.name!r} uses methods."
                 f"hydrodynamics = {method!r}, which does not read it (only {reader!r} does), "
