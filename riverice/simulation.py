@@ -32,6 +32,10 @@ Order of operations in :meth:`Simulation.step` (state at t^n, velocities at t^(n
     the wall friction governs (``BoundaryTreatment.friction_governed``) and,
     under a law that ``releases_on_load``, those it releases because the hold
     would carry more than their own drag (``ConstitutiveLaw.release_loaded``);
+    the moved parcels are checked at once (NaN or faster than ``max_speed``), and
+    an unbounded move is taken again from the step's start with half the time
+    step, up to ``max_step_halvings`` times (``state.rejected_steps``), before the
+    run stops with :class:`SimulationError`;
 11. constraints: the boundary treatment's crossing guard, then the wall
     stand-off (pitfall 4: no parcel nearer a wall than half its nearest
     neighbour distance, so it cannot sit on its own image);
@@ -40,8 +44,11 @@ Order of operations in :meth:`Simulation.step` (state at t^n, velocities at t^(n
     then inflow (new rows at free-drift velocity);
 14. boom loads recorded; the hydrodynamics advanced by the time gained since the
     last coupling, every step or once per ``coupling_interval``; time and step count;
-15. stability check (NaN or unbounded velocity: :class:`SimulationError`
-    naming step, parcel and quantity, with the last good state kept);
+15. stability check again (NaN or unbounded velocity, now of the inflow's parcels too:
+    :class:`SimulationError` naming step, parcel and quantity, with the last good
+    state kept; the inflow's pending volume and a water model already advanced are
+    not rolled back, so a caller who steps again after this late failure continues
+    from a slightly different state);
 16. observers notified.
 """
 
@@ -685,8 +692,10 @@ class Simulation:
         ValueError
             For a ``max_dt`` that is not > 0 (NaN included).
         SimulationError
-            If the new state has a NaN or an unbounded speed; :attr:`state` is
-            left at the last good state, which the error also carries.
+            If the new state has a NaN or an unbounded speed also after
+            ``max_step_halvings`` retries at half the time step (the returned dt
+            is the one taken); :attr:`state` is left at the last good state, which
+            the error also carries.
         """
         if max_dt is not None:
             max_dt = float(max_dt)
@@ -705,8 +714,9 @@ class Simulation:
                                       ) from exc
             self._check(good)
         except SimulationError:
-            # the last good state and what the integrator remembered of it, so that a
-            # caller who catches the error and steps again starts where it was
+            # the last good state and what the integrator remembered of it (the inflow's
+            # pending volume and an advanced water model are not rolled back: step 15 of
+            # the module docstring)
             self.integrator.restore_memory(memory)
             raise
         return dt

@@ -137,12 +137,16 @@ def test_bad_study_input_found_later_is_one_line_too(tmp_path, capsys):
 def test_the_base_run_states_its_answer_in_words():
     res = {"simulated_time_s": 7200.0, "max_boom_load_bin_N_per_m": 30882.0,
            "final_mean_boom_load_N_per_m": 20671.0, "static_load_at_toe_N_per_m": 16495.0,
+           "what_ran": {"processes": {"boom_limit": 25000.0}}, "error": "",
            "metrics": {"retained": False, "passed_ice_volume": 424.3, "max_thickness": 4.27,
                        "stage_rise": 1.09}}
-    text = boom_study.verdict(res, ["processes.boom_limit=25000"])
+    text = boom_study.verdict(res)
     assert "after 2 simulated hours, with a boom failing above 25000 N/m" in text
     assert "424.3 m^3 of ice passed the boom" in text
-    assert "largest boom load 30.9 kN/m" in text and "at the end 20.7 kN/m" in text
+    assert "largest boom load 30.9 kN/m" in text and "late in the run 20.7 kN/m" in text
     res["metrics"]["retained"] = True
+    res["what_ran"]["processes"]["boom_limit"] = 0.0
     assert "the boom held all the ice" in boom_study.verdict(res)
     assert "100 % effective boom" in boom_study.verdict(res)
+    res["error"] = "FloatingPointError: boom"
+    assert boom_study.verdict(res).startswith("no answer: the run failed after 2 simulated")

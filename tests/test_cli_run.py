@@ -411,13 +411,15 @@ def test_small_command_line_mistakes_get_plain_messages(tmp_path, capsys):
 
 @pytest.mark.parametrize("argv, voice", [(["run", "default", "extra"], "riverice run"),
                                          (["list", "--bogus"], "riverice list"),
-                                         (["--bogus"], "riverice")])
+                                         (["--bogus"], "riverice"),
+                                         (["--bogus", "list"], "riverice")])
 def test_an_unknown_argument_is_refused_with_the_subcommands_usage(argv, voice, capsys):
     with pytest.raises(SystemExit) as exc:
         main(argv)
     assert exc.value.code == 2
     err = capsys.readouterr().err
-    assert f"{voice}: error: unrecognized arguments: {argv[-1]}" in err
+    assert f"{voice}: error: unrecognized arguments: --bogus" in err or (
+        f"{voice}: error: unrecognized arguments: {argv[-1]}" in err)
     assert err.startswith(f"usage: {voice} ")
 
 

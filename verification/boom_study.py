@@ -35,7 +35,6 @@ import math
 import os
 import sys
 import time
-from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -723,15 +722,14 @@ class BoomStudyMember:
         return m
 
 
-def verdict(res: dict[str, Any], overrides: Sequence[str] = ()) -> str:
+def verdict(res: dict[str, Any]) -> str:
     """The base run's answer in words: did the boom hold the ice, and at what load.
 
     Parameters
     ----------
     res : dict
-        :func:`run_case`'s result (``metrics``, loads in N/m, masses in kg).
-    overrides : sequence of str
-        The ``--set`` overrides of the run (to say which boom was assumed).
+        :func:`run_case`'s result (``metrics``, loads in N/m, masses in kg, the run's
+        processes in ``what_ran``, and ``error``).
 
     Returns
     -------
@@ -740,10 +738,11 @@ def verdict(res: dict[str, Any], overrides: Sequence[str] = ()) -> str:
     """
     m = res.get("metrics", {})
     hours = res.get("simulated_time_s", float("nan")) / 3600.0
-    limit = next((o.split("=", 1)[1] for o in overrides
-                  if o.startswith("processes.boom_limit=")), "0")
+    if res.get("error"):
+        return f"no answer: the run failed after {hours:.3g} simulated hours: {res['error']}"
+    limit = float(res.get("what_ran", {}).get("processes", {}).get("boom_limit", 0.0) or 0.0)
     boom = ("a 100 % effective boom (holds any load; processes.boom_limit = 0)"
-            if float(limit) == 0 else f"a boom failing above {float(limit):g} N/m")
+            if limit == 0 else f"a boom failing above {limit:g} N/m")
     passed = float(m.get("passed_ice_volume", float("nan")))
     held = ("the boom held all the ice" if m.get("retained")
             else f"{passed:.4g} m^3 of ice passed the boom or left the reach")
@@ -751,7 +750,7 @@ def verdict(res: dict[str, Any], overrides: Sequence[str] = ()) -> str:
         f"answer after {hours:.3g} simulated hours, with {boom} on the reconstructed reach:",
         f"  {held};",
         f"  largest boom load {res.get('max_boom_load_bin_N_per_m', float('nan')) / 1e3:.3g}"
-        f" kN/m (one of the boom's bins), mean across the boom at the end "
+        f" kN/m (one of the boom's bins), mean across the boom late in the run "
         f"{res.get('final_mean_boom_load_N_per_m', float('nan')) / 1e3:.3g} kN/m, "
         f"against {res.get('static_load_at_toe_N_per_m', float('nan')) / 1e3:.3g} kN/m "
         "from static jam theory at the toe;",
@@ -851,7 +850,7 @@ def _run(args: argparse.Namespace) -> int:
                        overrides=args.set, resume=args.resume, **kw)
         print(json.dumps(_clean({k: v for k, v in res.items() if k != "process_events"}),
                          indent=2))
-        print(verdict(res, args.set))
+        print(verdict(res))
         return 0 if not res["error"] else 3
     from riverice.sweep import parse_vary, run_sweep, sweep_members
 

@@ -65,8 +65,13 @@ def main(argv: list[str] | None = None) -> int:
     warnings.showwarning = _show_warning
     parser = build_parser()
     args, extra = parser.parse_known_args(argv)
-    if extra:  # in the voice of the subcommand, whose usage says what it takes
-        getattr(args, "_parser", parser).error(f"unrecognized arguments: {' '.join(extra)}")
+    if extra:  # in the voice of the part they were given to, whose usage says what it takes
+        given = [*(sys.argv[1:] if argv is None else argv)]  # (`list` is our subcommand)
+        command = getattr(args, "command", None)
+        before = (command in given and extra[0] in given
+                  and given.index(extra[0]) < given.index(command))
+        target = parser if before else getattr(args, "_parser", parser)
+        target.error(f"unrecognized arguments: {' '.join(extra)}")
     if not getattr(args, "_run", None):
         parser.print_help()
         return 2

@@ -367,7 +367,9 @@ def unused_hydraulics_keys(hydrodynamics: str, keys: Iterable[str]) -> dict[str,
         ``{key: name of the method that reads it}`` for every key read only by another
         method; empty if all are read.
     """
-    out = {}
+    out: dict[str, str] = {}
+    if hydrodynamics not in HYDRAULICS_READ_ONLY_BY:  # a method of the user's: unknown
+        return out
     for key in keys:
         for method, read in HYDRAULICS_READ_ONLY_BY.items():
             if key in read and method != hydrodynamics:
