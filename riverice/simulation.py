@@ -137,6 +137,10 @@ class SimulationState:
         Parcels removed because they left the channel through a bank (not through
         the outflow section or back through the inflow line); their mass is in
         ``mass_out``, with that of all ice removed.
+    mass_out_banks, mass_out_upstream : float
+        The parts of ``mass_out`` that left through a bank and back through the
+        inflow line, kg (the rest left at the outflow section, or was removed by a
+        process such as entrainment, which keeps its own account).
     rejected_steps : int
         Steps taken again with half the time step because the new velocities were
         not finite or faster than ``max_speed`` (see :class:`Simulation`,
@@ -153,6 +157,8 @@ class SimulationState:
     water_lag: float = 0.0
     boom_crossings: int = 0
     bank_escapes: int = 0
+    mass_out_banks: float = 0.0
+    mass_out_upstream: float = 0.0
     rejected_steps: int = 0
     extra: dict = field(default_factory=dict)
 
@@ -761,9 +767,12 @@ class Simulation:
             if leaving.any():
                 # outside the channel without crossing the outflow section or the inflow
                 # line (ice pushed back upstream leaves there): through a bank
-                escaped = (~inside & ~self.outflow.section.crosses(old, p.position)
-                           & ~self.channel.inflow.crosses(old, p.position))
+                upstream = ~inside & self.channel.inflow.crosses(old, p.position)
+                escaped = ~inside & ~self.outflow.section.crosses(old, p.position) & ~upstream
                 s.bank_escapes = s.bank_escapes + int(np.count_nonzero(escaped))
+                s.mass_out_banks = s.mass_out_banks + float(p.mass[leaving & escaped].sum())
+                s.mass_out_upstream = s.mass_out_upstream + float(
+                    p.mass[leaving & upstream].sum())
                 s.mass_out += float(p.mass[leaving].sum())
                 p = self.outflow.remove(p, leaving)
                 s.parcels = p

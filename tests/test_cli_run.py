@@ -384,7 +384,8 @@ def test_ice_let_through_a_boom_or_a_bank_is_counted_and_warned(tmp_path, capsys
                  "--set", "time.end=600", "--set", "time.courant=10",
                  "--set", "methods.boundary=fixed"]) == 0
     text = capsys.readouterr().out
-    assert re.search(r"ice out +\d+(\.\d+)? m\^3 left the channel", text)
+    assert re.search(r"ice out +\d+(\.\d+)? m\^3 left the channel \(.*\d+(\.\d+)? through "
+                     r"a bank", text)
     assert re.search(r"WARNING +parcels went through a boom \d+ times", text)
     assert "FixedParticleBoundary let them cross" in text
     assert main(["run", "--out", str(tmp_path / "tight"), "--no-progress", "--no-figures",

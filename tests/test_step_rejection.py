@@ -121,4 +121,5 @@ def test_ice_pushed_back_through_the_inflow_line_is_not_a_bank_escape():
     sim = Simulation(parcels, channel, hydrodynamics=UniformCurrent((-2.0, 0.0)))
     sim.run(120.0)
     assert sim.parcels.n < parcels.n and sim.state.mass_out > 0  # it left upstream
-    assert sim.state.bank_escapes == 0
+    assert sim.state.bank_escapes == 0 and sim.state.mass_out_banks == 0.0
+    assert sim.state.mass_out_upstream == sim.state.mass_out

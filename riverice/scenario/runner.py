@@ -657,8 +657,18 @@ def summary_text(result: RunResult, data: dict[str, Any]) -> str:
     state = getattr(sim, "state", None)
     mass_out = float(getattr(state, "mass_out", 0.0))
     if mass_out > 0:
-        lines.append(f"  ice out         {mass_out / rho:.6g} m^3 left the channel (removed "
-                     "at the outflow section, back through the inflow line, or at a bank)")
+        parts = {"through a bank": float(getattr(state, "mass_out_banks", 0.0)),
+                 "back through the inflow line": float(getattr(state, "mass_out_upstream",
+                                                               0.0))}
+        for proc in getattr(sim, "processes", ()):  # entrainment and the like
+            removed = float(getattr(proc, "removed_mass", 0.0) or 0.0)
+            if removed > 0:
+                parts[f"removed by {getattr(proc, 'name', type(proc).__name__)}"] = removed
+        at_outflow = mass_out - sum(parts.values())
+        parts = {"at the outflow section": at_outflow, **parts}
+        shown = ", ".join(f"{m / rho:.6g} {where}" for where, m in parts.items()
+                          if m > 1e-9 * mass_out)
+        lines.append(f"  ice out         {mass_out / rho:.6g} m^3 left the channel ({shown})")
     crossings = int(getattr(state, "boom_crossings", 0))
     escapes = int(getattr(state, "bank_escapes", 0))
     treatment = type(getattr(sim, "boundary", None)).__name__
