@@ -404,6 +404,8 @@ def test_a_relative_path_on_the_command_line_is_relative_to_the_current_director
     ("options.simulation.rho_ice=900", "ice.density"),
     ("options.simulation.parcels=1", r"the \[ice\] section \(initial cover\)"),
     ("options.simulation.kernel='gaussian'", "methods.kernel"),
+    ("options.hydrodynamics.velocity=[2.0, 0.0]",
+     "hydraulics.current_u and hydraulics.current_v"),
 ])
 def test_simulation_options_set_by_other_keys_point_there(setting, where):
     with pytest.raises(ScenarioError, match=rf"is set by {where}; set it there") as exc:

@@ -321,6 +321,20 @@ OPTION_SET_ELSEWHERE: dict[str, dict[str, str]] = {
         "rho_ice": "ice.density",
         "coupling_interval": "hydraulics.coupling_interval",
     },
+    # the water model's parameters the builder derives from [hydraulics] (an option here
+    # used to replace them silently: hydraulics.current_u then had no effect)
+    "hydrodynamics": {
+        "velocity": "hydraulics.current_u and hydraulics.current_v",
+        "surface_slope": "hydraulics.surface_slope",
+        "depth": "hydraulics.depth",
+        "initial_stage": "hydraulics.downstream_stage (or depth)",
+        "outflow_stage": "hydraulics.downstream_stage (or depth)",
+        "inflow_discharge": "hydraulics.discharge",
+        "initial_discharge": "hydraulics.discharge",
+        "manning_bed": "hydraulics.manning_bed",
+        "manning_ice": "hydraulics.manning_ice",
+        "max_concentration": "ice.max_concentration",
+    },
 }
 
 
