@@ -38,11 +38,19 @@ class Registry(Generic[T]):
         self._classes: dict[str, type[T]] = {}
 
     def register(self, name: str) -> Callable[[type[T]], type[T]]:
-        """Return a class decorator that registers the class under ``name``."""
+        """Return a class decorator that registers the class under ``name``.
+
+        A name taken by another class is refused, except by a new definition of the
+        same class (same module and qualified name: a notebook cell run again), which
+        replaces the old one.
+        """
         key = name.lower()
 
         def decorator(cls: type[T]) -> type[T]:
-            if key in self._classes and self._classes[key] is not cls:
+            old = self._classes.get(key)
+            redefined = old is not None and (old.__module__, old.__qualname__) == (
+                cls.__module__, cls.__qualname__)
+            if old is not None and old is not cls and not redefined:
                 raise ValueError(
                     f"{self.family} name {name!r} is already registered to "
                     f"{self._classes[key].__qualname__}"

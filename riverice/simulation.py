@@ -55,6 +55,7 @@ Order of operations in :meth:`Simulation.step` (state at t^n, velocities at t^(n
 from __future__ import annotations
 
 import inspect
+import warnings
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field, replace
 
@@ -380,7 +381,9 @@ class Simulation:
         with these values; a part passed as an instance must have the
         simulation's value, or a ValueError names the parts and their values.
     start_time : float
-        Initial simulated time, s.
+        Initial simulated time, s. The hydrodynamics' clock is set to it (a water
+        model spun up to another time is warned about: its hydrograph or stage
+        series would restart from ``start_time``).
     coupling_interval : float or None
         Ice-water coupling interval, s. ``None`` (default) advances the water after
         every ice step; otherwise the water is advanced once the ice has gained at
@@ -446,6 +449,22 @@ class Simulation:
         self.hydrodynamics = _resolve(HYDRODYNAMICS, hydrodynamics, "hydrodynamics",
                                       Hydrodynamics)
         self.integrator = _resolve(INTEGRATORS, integrator, "integrator", Integrator)
+        if forces is not None and not isinstance(forces, ExternalForces):
+            raise ValueError(f"forces = {forces!r}; allowed: an ExternalForces instance or None "
+                             "(the default forces)")
+        if inflow is not None and not isinstance(inflow, IceInflow):
+            raise ValueError(f"inflow = {inflow!r}; allowed: an IceInflow instance or None "
+                             "(no inflow)")
+        if not isinstance(remove_outflow, (bool, np.bool_)):
+            raise ValueError(f"remove_outflow = {remove_outflow!r}; allowed: True or False")
+        if type(self.law).viscosities is ConstitutiveLaw.viscosities:
+            warnings.warn(
+                f"law {type(self.law).__name__} does not define viscosities(): the "
+                "integrators use them (leapfrog-implicit for its implicit viscous step, "
+                "leapfrog-rk4 for its viscous time-step limit), and without them the stress "
+                "is stepped as if it had no viscosity, which is unstable unless the steps are "
+                "small (define viscosities(): docs/design.rst, 'A new constitutive law')",
+                stacklevel=2)
         self.forces = (forces if forces is not None
                        else ExternalForces(**({} if rho_ice is None else {"rho_ice": rho_ice})))
         self.inflow = inflow
@@ -457,7 +476,11 @@ class Simulation:
         max_concentration = _one_material_constant("max_concentration", max_concentration, 0.6,
                                                    parts, "")
         self.outflow = IceOutflow(channel.outflow, rho_ice) if remove_outflow else None
-        damping_time = float(damping_time)
+        try:
+            damping_time = float(damping_time)
+        except (TypeError, ValueError):
+            raise ValueError(f"damping_time = {damping_time!r}; allowed: a time in (0, inf] s "
+                             "(inf: no damping)") from None
         if not damping_time > 0:  # inf is allowed: no damping
             raise ValueError(
                 f"damping_time = {damping_time!r} is outside the allowed range (0, inf]"
@@ -490,6 +513,13 @@ class Simulation:
         if not np.isfinite(start_time):
             raise ValueError(f"start_time = {start_time!r} s; allowed: a finite time")
         self.state = SimulationState(parcels=parcels, time=start_time)
+        water_time = getattr(self.hydrodynamics, "time", 0.0)
+        if water_time not in (0.0, start_time):
+            warnings.warn(
+                f"hydrodynamics.time = {water_time:g} s is set to start_time = {start_time:g} s "
+                "(the ice and the water share one clock, and time-dependent boundary "
+                "conditions follow it); pass start_time to keep the water's clock",
+                stacklevel=2)
         self.hydrodynamics.time = float(start_time)
         self.last_problem: StepProblem | None = None
         self.diagnostics: dict = {}
@@ -998,11 +1028,20 @@ def lattice_parcels(x0: float, x1: float, y0: float, y1: float, size: float, thi
     Raises
     ------
     ValueError
-        For a ``size`` that is not > 0, or a box with ``x1 <= x0`` or ``y1 <= y0``.
+        For a ``size``, ``thickness`` or ``rho_ice`` that is not > 0, a
+        ``concentration`` outside (0, 1], a ``velocity`` that is not one (u, v) pair,
+        or a box with ``x1 <= x0`` or ``y1 <= y0``.
     """
     from riverice.validation import check_range
 
     size = check_positive("size", size)
+    thickness = check_positive("thickness", thickness)
+    concentration = check_range("concentration", concentration, 0.0, 1.0, low_open=True)
+    rho_ice = check_positive("rho_ice", rho_ice)
+    velocity = np.asarray(velocity, dtype=np.float64)
+    if velocity.shape != (2,) or not np.isfinite(velocity).all():
+        raise ValueError(f"velocity = {velocity.tolist()!r}; allowed: one finite (u, v) pair, "
+                         "m/s")
     for lo_name, lo, hi_name, hi in (("x0", x0, "x1", x1), ("y0", y0, "y1", y1)):
         lo = check_range(lo_name, lo, -np.inf, np.inf, low_open=True, high_open=True)
         if not check_range(hi_name, hi, -np.inf, np.inf, low_open=True, high_open=True) > lo:
@@ -1018,7 +1057,7 @@ def lattice_parcels(x0: float, x1: float, y0: float, y1: float, size: float, thi
     pos = np.column_stack([gx.ravel(), gy.ravel()])
     area = dx * dy
     mass = rho_ice * concentration * thickness * area
-    vel = np.tile(np.asarray(velocity, dtype=np.float64), (pos.shape[0], 1))
+    vel = np.tile(velocity, (pos.shape[0], 1))
     p = Parcels.from_arrays(pos, mass, np.sqrt(area), thickness, concentration, velocity=vel)
     p.density[:] = rho_ice * concentration * thickness
     p.initial_density[:] = p.density

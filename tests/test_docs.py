@@ -204,3 +204,42 @@ def test_the_run_from_python_snippet_runs(capsys, tmp_path, monkeypatch):
     out = capsys.readouterr().out
     assert "steps to t = 300 s" in out and f"outputs in {tmp_path / 'run'}" in out
     assert (tmp_path / "run" / "timeseries.nc").is_file()
+
+
+def test_the_add_law_snippet_runs_and_its_law_is_picked_up(capsys):
+    """docs/snippets/add_law.py (design page) runs, registers its law, and defines the
+    viscosities the integrators need (no warning)."""
+    import warnings
+
+    from riverice.laws import LAWS
+
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            runpy.run_path(str(DOCS / "snippets" / "add_law.py"), run_name="__main__")
+        assert "pressure-viscous" in LAWS.available()
+        assert "steps, 80 parcels" in capsys.readouterr().out
+    finally:
+        LAWS._classes.pop("pressure-viscous", None)
+
+
+def test_a_law_without_viscosities_is_warned_about():
+    import numpy as np
+
+    from riverice.geometry.channel import Channel
+    from riverice.laws.base import ConstitutiveLaw
+    from riverice.simulation import Simulation, lattice_parcels
+
+    class Bare(ConstitutiveLaw):
+        max_concentration, rho_ice = 0.6, 917.0
+
+        def ice_strength(self, thickness, concentration):
+            return np.zeros_like(thickness)
+
+        def stress(self, rates, pressure, parcels=None, *, dt=None):
+            z = np.zeros_like(pressure)
+            return z, z, z
+
+    with pytest.warns(UserWarning, match=r"law Bare does not define viscosities\(\)"):
+        Simulation(lattice_parcels(10.0, 50.0, 0.0, 20.0, 10.0, 0.2, 0.6),
+                   Channel.straight(100.0, 20.0), law=Bare())

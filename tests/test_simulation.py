@@ -363,3 +363,38 @@ def test_lattice_parcels_box_and_size_are_checked(args, words):
 def test_inflow_above_n_max_is_refused():
     with pytest.raises(ValueError, match=r"inflow.concentration = 0.9 is above N_max = 0.6"):
         small(inflow=IceInflow(1.0, 0.9, 0.2, 20.0))
+
+
+@pytest.mark.parametrize("kw, words", [
+    (dict(concentration=0.0), r"concentration = 0.0"),
+    (dict(thickness=-0.2), r"thickness = -0.2"),
+    (dict(velocity=0.5), r"velocity = 0.5; allowed: one finite \(u, v\) pair"),
+])
+def test_lattice_parcels_name_the_bad_argument(kw, words):
+    args = dict(x0=0.0, x1=100.0, y0=0.0, y1=50.0, size=10.0, thickness=0.2,
+                concentration=0.6)
+    args.update(kw)
+    with pytest.raises(ValueError, match=words):
+        lattice_parcels(**args)
+
+
+@pytest.mark.parametrize("kw, words", [
+    (dict(forces="default"), r"forces = 'default'; allowed: an ExternalForces instance"),
+    (dict(inflow=2.0), r"inflow = 2.0; allowed: an IceInflow instance"),
+    (dict(remove_outflow="no"), r"remove_outflow = 'no'; allowed: True or False"),
+    (dict(damping_time=None), r"damping_time = None; allowed: a time in \(0, inf\]"),
+])
+def test_simulation_parts_of_the_wrong_kind_are_refused_by_name(kw, words):
+    with pytest.raises(ValueError, match=words):
+        small(**kw)
+
+
+def test_a_water_model_spun_up_to_another_time_is_warned_about():
+    water = UniformCurrent((0.6, 0.0))
+    water.time = 900.0
+    with pytest.warns(UserWarning, match=r"hydrodynamics.time = 900 s is set to start_time = "
+                                         r"0 s"):
+        sim = small(hydrodynamics=water)
+    assert sim.hydrodynamics.time == 0.0
+    water.time = 900.0
+    assert small(hydrodynamics=water, start_time=900.0).time == 900.0  # no warning needed
