@@ -398,3 +398,42 @@ def test_a_water_model_spun_up_to_another_time_is_warned_about():
     assert sim.hydrodynamics.time == 0.0
     water.time = 900.0
     assert small(hydrodynamics=water, start_time=900.0).time == 900.0  # no warning needed
+
+
+class _Plugin:
+    """A neighbour search from outside riverice wrapping the linked list, spoilt on demand."""
+
+    @staticmethod
+    def make(spoil):
+        from riverice.neighbours import get as get_search
+        from riverice.neighbours.base import NeighbourSearch, Pairs
+
+        inner = get_search("linked-list")()
+
+        class PluginSearch(NeighbourSearch):
+            def pairs(self, positions, radius, window="circle"):
+                p = inner.pairs(positions, radius, window=window)
+                return Pairs(*spoil(np.asarray(p.i), np.asarray(p.j)))
+
+        return PluginSearch()
+
+
+@pytest.mark.parametrize("spoil, words", [
+    (lambda i, j: (np.concatenate([i, i[:3]]), np.concatenate([j, j[:3]])),
+     "a pair more than once"),
+    (lambda i, j: (np.concatenate([i, [0]]), np.concatenate([j, [0]])),
+     r"pair \d+ = \(0, 0\) with i >= j"),
+    (lambda i, j: (j, i), r"pair 0 = .* with i >= j"),
+    (lambda i, j: (np.concatenate([i, [0]]), np.concatenate([j, [10**6]])),
+     r"an index outside"),
+])
+def test_a_plugin_search_that_breaks_the_contract_is_named_on_the_first_step(spoil, words):
+    sim = small(neighbour_search=_Plugin.make(spoil))
+    with pytest.raises(ValueError, match=rf"neighbour search PluginSearch returned {words}"):
+        sim.step()
+
+
+def test_a_plugin_search_that_keeps_the_contract_runs():
+    sim = small(neighbour_search=_Plugin.make(lambda i, j: (i, j)))
+    sim.step()
+    assert sim.step_count == 1
