@@ -80,7 +80,6 @@ def run(args: argparse.Namespace) -> int:
     other settings without ``--overwrite``) raises ValueError (status 1) before
     anything is printed, run or written.
     """
-    import warnings
     from pathlib import Path
 
     from riverice.scenario import ScenarioError, load_scenario
@@ -105,17 +104,16 @@ def run(args: argparse.Namespace) -> int:
             raise ValueError(f"--design-load {args.design_load!r}: allowed: a load > 0, N/m "
                              "(leave it out for a 100 % effective boom)")
     runs = args.member == "run"  # the static-jam quick look reads the keys its own way
-    with warnings.catch_warnings():
-        if not runs:  # (the current or the discharge, whatever the hydrodynamics)
-            warnings.simplefilter("ignore")
-        scenario = load_scenario(args.scenario, args.overrides)  # fail early on a bad one
+    # (the static-jam quick look reads the current or the discharge, whatever the
+    # hydrodynamics); fail early on a bad scenario
+    scenario = load_scenario(args.scenario, args.overrides, warn_unused=runs)
     members = sweep_members([parse_vary(v) for v in args.vary])
     ignored: dict[str, tuple[bool, str | None, str]] = {}
     for m in members:  # as each member loads it (riverice.sweep.members), before any runs
         try:
-            with warnings.catch_warnings():  # the varied keys are checked just below
-                warnings.simplefilter("ignore")
-                member_scenario = load_scenario(args.scenario, [*args.overrides, *m.overrides])
+            # (the varied keys are checked just below)
+            member_scenario = load_scenario(args.scenario, [*args.overrides, *m.overrides],
+                                            warn_unused=False)
         except ScenarioError as exc:
             raise type(exc)(f"sweep member {m.name}: {exc}", exc.key) from None
         method = member_scenario["methods"]["hydrodynamics"]

@@ -160,16 +160,19 @@ def from_dict(
     base_dir: Path | None = None,
     source: str = "",
     registries: dict[str, Any] | None = None,
+    warn_unused: bool = True,
 ) -> Scenario:
-    """Validate a scenario given as a dictionary (sections of keys)."""
+    """Validate a scenario given as a dictionary (sections of keys); see :func:`load_scenario`."""
     merged = apply_overrides(raw, overrides)
-    return Scenario(validate(merged, base_dir, registries), source, list(overrides))
+    return Scenario(validate(merged, base_dir, registries, warn_unused), source,
+                    list(overrides))
 
 
 def load_scenario(
     source: str | Path | None = None,
     overrides: list[str] | tuple[str, ...] = (),
     registries: dict[str, Any] | None = None,
+    warn_unused: bool = True,
 ) -> Scenario:
     """Load, override and validate a scenario.
 
@@ -182,6 +185,11 @@ def load_scenario(
         ``KEY=VALUE`` items (``"ice.thickness=0.3"``) applied before validation.
     registries : dict, optional
         Passed to :func:`~riverice.scenario.validate.validate`.
+    warn_unused : bool
+        Warn about [hydraulics] keys that the scenario's hydrodynamics does not read
+        (default True; False for a reader that uses them its own way, such as the
+        static-jam sweep member: a flag, because ``warnings.catch_warnings`` is not
+        safe in the threads of a sweep).
 
     Raises
     ------
@@ -198,7 +206,8 @@ def load_scenario(
         except UnicodeDecodeError as exc:
             raise ScenarioError(f"scenario file {path} is not UTF-8 text: {exc}") from None
         raw = parse_toml(text, f"scenario file {path}")
-        return from_dict(raw, overrides, path.resolve().parent, str(path.resolve()), registries)
+        return from_dict(raw, overrides, path.resolve().parent, str(path.resolve()), registries,
+                         warn_unused)
     if path.is_dir() and str(source) not in builtin_names():
         raise ScenarioError(f"{path} is a folder, not a scenario file (a TOML file or a "
                             "built-in name: see `riverice list`)")
@@ -207,4 +216,4 @@ def load_scenario(
     text = builtin_text(str(source))
     raw = parse_toml(text, f"built-in scenario {source!r}")
     folder = Path(str(resources.files("riverice.scenario") / "builtin"))
-    return from_dict(raw, overrides, folder, f"builtin:{source}", registries)
+    return from_dict(raw, overrides, folder, f"builtin:{source}", registries, warn_unused)

@@ -287,6 +287,7 @@ def validate(
     raw: dict[str, Any],
     base_dir: Path | None = None,
     registries: dict[str, Any] | None = None,
+    warn_unused: bool = True,
 ) -> dict[str, Any]:
     """Check a scenario dictionary and return it resolved, with every default filled in.
 
@@ -341,7 +342,7 @@ def validate(
     method = resolved["methods"]["hydrodynamics"]
     given = {k for k, v in raw.get("hydraulics", {}).items()  # a resolved file has them all
              if resolved["hydraulics"][k] != SCHEMA["hydraulics"][k].default}
-    for key, reader in unused_hydraulics_keys(method, given).items():
+    for key, reader in (unused_hydraulics_keys(method, given) if warn_unused else {}).items():
         warnings.warn(f"hydraulics.{key} = {raw['hydraulics'][key]!r} has no effect with "
                       f"methods.hydrodynamics = {method!r} (only {reader!r} reads it)",
                       stacklevel=2)

@@ -30,14 +30,9 @@ from riverice.sweep.plan import SweepMember
 def _load(source: str | Path, base: Sequence[str], member: SweepMember, quiet: bool = False):
     """The member's scenario; ``quiet``: without the warning about [hydraulics] keys that
     its hydrodynamics does not read (the static-jam quick look reads them its own way)."""
-    import warnings
-
     from riverice.scenario import load_scenario
 
-    with warnings.catch_warnings():
-        if quiet:
-            warnings.simplefilter("ignore")
-        return load_scenario(source, [*base, *member.overrides])
+    return load_scenario(source, [*base, *member.overrides], warn_unused=not quiet)
 
 
 def _mean_width(left, right) -> float:
