@@ -166,8 +166,7 @@ def profile_figure(snapshots: list[Any]) -> Any:
         axes[0].set_ylabel("water surface eta (m)")
         axes[0].set_title("water-surface profile on the centreline")
         etas = [s["profile_eta"].values for s in snapshots if "profile_eta" in s]
-        if all(np.ptp(e) == 0 for e in etas) and np.ptp(np.concatenate(
-                [e.ravel() for e in etas])) == 0:
+        if np.ptp(np.concatenate([e.ravel() for e in etas])) == 0:
             axes[0].text(0.5, 0.7, "a level surface at every time (the hydrodynamics "
                          "prescribe no slope)", transform=axes[0].transAxes, ha="center",
                          va="center", color="0.3")

@@ -73,7 +73,7 @@ from riverice.integrators.base import INTEGRATORS, Integrator, StepProblem, soun
 from riverice.integrators.smoothing import update_smoothing_length
 from riverice.kernels.base import KERNELS, Kernel
 from riverice.laws.base import LAWS, ConstitutiveLaw, StrainRates
-from riverice.neighbours.base import NEIGHBOUR_SEARCHES, NeighbourSearch
+from riverice.neighbours.base import NEIGHBOUR_SEARCHES, NeighbourSearch, check_search_output
 from riverice.parcels import Parcels
 from riverice.sph import (
     drop_ghost_pairs,
@@ -304,51 +304,6 @@ def _one_material_constant(name: str, given: float | None, default: float,
             "same value for every part (give it to each, or leave the Simulation's to "
             "the law's)")
     return first if given is None else float(given)
-
-
-def check_search_output(search: NeighbourSearch, i: np.ndarray, j: np.ndarray,
-                        positions: np.ndarray, radius: np.ndarray) -> None:
-    """Raise ValueError, naming the search, unless its pairs keep the search contract.
-
-    The contract (:class:`~riverice.neighbours.base.NeighbourSearch`): indices in
-    ``[0, n)``, ``i < j``, each pair once, and every pair within the larger of the
-    two particles' radii (m; the square window's corners reach ``sqrt 2`` times it).
-
-    Parameters
-    ----------
-    search : NeighbourSearch
-        The search that returned the pairs (for the message).
-    i, j : ndarray of int, (pairs,)
-        Its pair list.
-    positions : ndarray, (n, 2)
-        The positions it searched, m.
-    radius : ndarray, (n,)
-        Their search radii, m.
-    """
-    name = type(search).__name__
-    i, j = np.asarray(i, dtype=np.intp), np.asarray(j, dtype=np.intp)
-    n = positions.shape[0]
-    radius = np.broadcast_to(np.asarray(radius, dtype=np.float64), (n,))
-    what = None
-    if i.shape != j.shape or i.ndim != 1:
-        what = f"pair arrays of shapes {i.shape} and {j.shape}"
-    elif i.size and (min(i.min(), j.min()) < 0 or max(i.max(), j.max()) >= n):
-        what = f"an index outside [0, {n})"
-    elif np.any(i >= j):
-        k = int(np.flatnonzero(i >= j)[0])
-        what = f"pair {k} = ({int(i[k])}, {int(j[k])}) with i >= j (a self-pair or reversed)"
-    elif np.unique(i * np.int64(n) + j).size != i.size:
-        what = "a pair more than once"
-    else:
-        d = np.hypot(*(positions[i] - positions[j]).T)
-        reach = np.sqrt(2.0) * np.maximum(radius[i], radius[j]) * (1 + 1e-9)
-        if np.any(d > reach):
-            k = int(np.flatnonzero(d > reach)[0])
-            what = f"pair ({int(i[k])}, {int(j[k])}) {d[k]:.6g} m apart, beyond its radius"
-    if what is not None:
-        raise ValueError(f"neighbour search {name} returned {what}; allowed: the contract of "
-                         "NeighbourSearch.pairs (0 <= i < j < n, each pair once, within the "
-                         "search radius)")
 
 
 def _resolve(registry, value, family: str, base: type, **material: float | None):
@@ -793,7 +748,7 @@ class Simulation:
         memory = self.integrator.memory()
         try:
             try:
-                dt = self._step(max_dt, good)
+                dt = self._step(max_dt, good, memory)
             except (FloatingPointError, np.linalg.LinAlgError) as exc:
                 self.state = good
                 raise SimulationError(f"step {good.step_count + 1}: numerical failure: {exc}",
@@ -808,7 +763,7 @@ class Simulation:
             raise
         return dt
 
-    def _step(self, max_dt: float | None, good: SimulationState) -> float:
+    def _step(self, max_dt: float | None, good: SimulationState, memory: object) -> float:
         s = self.state
         if self.parcels.n == 0:  # empty channel: only the inflow and the clock move
             dt = self.integrator.max_time_step if max_dt is None else min(
@@ -825,7 +780,7 @@ class Simulation:
             if not np.isfinite(dt) or dt <= 0:
                 raise FloatingPointError(f"time step {dt!r} is not finite and > 0")
             self._record_boom_loads(problem)
-            old, problem, dt = self._move(problem, dt, good)
+            old, problem, dt = self._move(problem, dt, good, memory)
             p = problem.parcels
             if problem.wall_contacts is not None and hasattr(self.boundary, "last_friction"):
                 # the friction the integrator's stick-slip applied, for diagnostics
@@ -956,16 +911,17 @@ class Simulation:
             arc = boom.line.project(p.position[touched]).arclength
             boom.record(self.time, arc, -force_on_ice[touched])
 
-    def _move(self, problem: StepProblem, dt: float, good: SimulationState
+    def _move(self, problem: StepProblem, dt: float, good: SimulationState, memory: object
               ) -> tuple[np.ndarray, StepProblem, float]:
         """The integrator's move (eq. 35), taken again with dt/2 while it is unbounded.
 
         Returns the old positions, the step's problem (re-evaluated after a retry)
-        and the time step taken, s. Raises :class:`SimulationError` (via
-        :meth:`_fail`) if the last allowed retry is still unbounded.
+        and the time step taken, s. ``memory`` is the integrator's memory before the
+        step (:meth:`Integrator.memory`), given back before each retry. Raises
+        :class:`SimulationError` (via :meth:`_fail`) if the last allowed retry is still
+        unbounded.
         """
         s = self.state
-        memory = self.integrator.memory()
         for halving in range(self.max_step_halvings + 1):
             old = self.integrator.advance(problem, dt)
             bad = self._unbounded(problem.parcels)

@@ -108,7 +108,7 @@ def run(args: argparse.Namespace) -> int:
     # hydrodynamics); fail early on a bad scenario
     scenario = load_scenario(args.scenario, args.overrides, warn_unused=runs)
     members = sweep_members([parse_vary(v) for v in args.vary])
-    ignored: dict[str, tuple[bool, str | None, str]] = {}
+    read_by_some: dict[str, bool] = {}  # varied [hydraulics] key -> a member's model reads it
     for m in members:  # as each member loads it (riverice.sweep.members), before any runs
         try:
             # (the varied keys are checked just below)
@@ -120,16 +120,16 @@ def run(args: argparse.Namespace) -> int:
         varied = [k.split(".", 1)[1] for k, _ in m.parameters
                   if runs and k.startswith("hydraulics.")]
         unused = unused_hydraulics_keys(method, varied)
-        for key in varied:  # keys that no member's hydrodynamics reads, with a reader
-            ignored[key] = (ignored.get(key, True) and key in unused, unused.get(key),
-                            method)
-    for key, (nobody, reader, method) in ignored.items():
-        if nobody:
-            raise ScenarioError(
-                f"--vary hydraulics.{key}: scenario {scenario.name!r} uses methods."
-                f"hydrodynamics = {method!r}, which does not read it (only {reader!r} does), "
-                "so every member would be the same run; vary a key it reads, or set "
-                f"methods.hydrodynamics={reader} with --set", f"hydraulics.{key}")
+        for key in varied:
+            read_by_some[key] = read_by_some.get(key, False) or key not in unused
+    for key in (k for k, read in read_by_some.items() if not read):
+        method = scenario["methods"]["hydrodynamics"]
+        reader = unused_hydraulics_keys(method, [key]).get(key, "another method")
+        raise ScenarioError(
+            f"--vary hydraulics.{key}: scenario {scenario.name!r} uses methods."
+            f"hydrodynamics = {method!r}, which does not read it (only {reader!r} does), "
+            "so every member would be the same run; vary a key it reads, or set "
+            f"methods.hydrodynamics={reader} with --set", f"hydraulics.{key}")
     out = Path(args.out) if args.out else Path("riverice-sweep") / scenario.name
     design = {} if args.design_load is None else {"design_load": args.design_load}
     function = MEMBER_KINDS[args.member](args.scenario, args.overrides, **design)

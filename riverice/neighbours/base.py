@@ -71,6 +71,51 @@ class NeighbourSearch(ABC):
 NEIGHBOUR_SEARCHES: Registry[NeighbourSearch] = Registry("neighbour search")
 
 
+def check_search_output(search: NeighbourSearch, i: np.ndarray, j: np.ndarray,
+                        positions: np.ndarray, radius: np.ndarray) -> None:
+    """Raise ValueError, naming the search, unless its pairs keep the search contract.
+
+    The contract (:class:`~riverice.neighbours.base.NeighbourSearch`): indices in
+    ``[0, n)``, ``i < j``, each pair once, and every pair within the larger of the
+    two particles' radii (m; the square window's corners reach ``sqrt 2`` times it).
+
+    Parameters
+    ----------
+    search : NeighbourSearch
+        The search that returned the pairs (for the message).
+    i, j : ndarray of int, (pairs,)
+        Its pair list.
+    positions : ndarray, (n, 2)
+        The positions it searched, m.
+    radius : ndarray, (n,)
+        Their search radii, m.
+    """
+    name = type(search).__name__
+    i, j = np.asarray(i, dtype=np.intp), np.asarray(j, dtype=np.intp)
+    n = positions.shape[0]
+    radius = np.broadcast_to(np.asarray(radius, dtype=np.float64), (n,))
+    what = None
+    if i.shape != j.shape or i.ndim != 1:
+        what = f"pair arrays of shapes {i.shape} and {j.shape}"
+    elif i.size and (min(i.min(), j.min()) < 0 or max(i.max(), j.max()) >= n):
+        what = f"an index outside [0, {n})"
+    elif np.any(i >= j):
+        k = int(np.flatnonzero(i >= j)[0])
+        what = f"pair {k} = ({int(i[k])}, {int(j[k])}) with i >= j (a self-pair or reversed)"
+    elif np.unique(i * np.int64(n) + j).size != i.size:
+        what = "a pair more than once"
+    else:
+        d = np.hypot(*(positions[i] - positions[j]).T)
+        reach = np.sqrt(2.0) * np.maximum(radius[i], radius[j]) * (1 + 1e-9)
+        if np.any(d > reach):
+            k = int(np.flatnonzero(d > reach)[0])
+            what = f"pair ({int(i[k])}, {int(j[k])}) {d[k]:.6g} m apart, beyond its radius"
+    if what is not None:
+        raise ValueError(f"neighbour search {name} returned {what}; allowed: the contract of "
+                         "NeighbourSearch.pairs (0 <= i < j < n, each pair once, within the "
+                         "search radius)")
+
+
 def empty_pairs() -> Pairs:
     """A :class:`Pairs` holding no pair (int64 arrays of length 0)."""
     return Pairs(np.empty(0, dtype=np.int64), np.empty(0, dtype=np.int64))
