@@ -32,7 +32,12 @@ NOT_IN_SCENARIOS: dict[tuple[str, str], str] = {
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """No options."""
+    """--plugin."""
+    parser.add_argument(
+        "--plugin", dest="plugins", action="append", default=[], metavar="FILE_OR_MODULE",
+        help="import a plug-in (a .py file relative to here, or a module name) first, so "
+        "that its methods are listed too (repeatable)",
+    )
 
 
 def families(notes: bool = False) -> dict[str, list[str]]:
@@ -83,7 +88,12 @@ def scenarios() -> dict[str, str]:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Print the built-in scenarios, then each family and its methods."""
+    """Print the built-in scenarios, then each family and its methods (plug-ins imported)."""
+    from pathlib import Path
+
+    from riverice.scenario.plugins import import_plugins
+
+    import_plugins(getattr(args, "plugins", []), Path.cwd(), name="--plugin")
     print("built-in scenarios (riverice run NAME):")
     for name, description in scenarios().items():
         print(f"  {name:<16} {description}")

@@ -1,4 +1,4 @@
-"""``riverice run [SCENARIO] [--set KEY=VALUE ...] [--out DIR]``: run a scenario."""
+"""``riverice run [SCENARIO] [--set KEY=VALUE ...] [--plugin FILE] [--out DIR]``: run a scenario."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ HELP = "Run a scenario (a built-in name or a TOML file; default: the built-in 'd
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """SCENARIO, --set, --out, --no-progress, --no-figures."""
+    """SCENARIO, --set, --plugin, --out, --overwrite, --no-progress, --no-figures."""
     parser.add_argument(
         "scenario",
         nargs="?",
@@ -26,6 +26,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=[],
         metavar="KEY=VALUE",
         help="override a scenario key, e.g. --set ice.thickness=0.3 (repeatable)",
+    )
+    parser.add_argument(
+        "--plugin",
+        dest="plugins",
+        action="append",
+        default=[],
+        metavar="FILE_OR_MODULE",
+        help="import a plug-in (a .py file relative to here, or a module name) that "
+        "registers methods the scenario names; added to scenario.plugins (repeatable)",
     )
     parser.add_argument(
         "--out",
@@ -92,7 +101,7 @@ def run(args: argparse.Namespace) -> int:
 
     if args.out is not None and not str(args.out).strip():
         raise ValueError("--out is empty; give an output folder (e.g. --out results/run1)")
-    scenario = load_scenario(args.scenario, args.overrides)
+    scenario = load_scenario(args.scenario, args.overrides, plugins=args.plugins)
     folder = args.out if args.out is not None else default_output_folder(scenario)
     print(f"riverice: running scenario {scenario.name!r} ({scenario.source}) into {folder}")
 

@@ -124,6 +124,12 @@ def load_checkpoint(path: str | Path) -> dict[str, Any]:
             payload = pickle.load(fh)
     except OSError:
         raise  # missing or unreadable file: the caller's FileNotFoundError/PermissionError
+    except ModuleNotFoundError as exc:  # it holds an object of a module not imported here
+        hint = (" (a plug-in of the run: import it first, or name it in the run's "
+                "scenario.plugins)" if exc.name and not exc.name.startswith("riverice.")
+                else "")
+        raise ValueError(f"{path} needs the module {exc.name!r}, which cannot be imported "
+                         f"here{hint}") from None
     except Exception as exc:  # noqa: BLE001 - any other byte stream is simply not a checkpoint
         raise ValueError(f"{path} is not a readable riverice checkpoint "
                          f"({type(exc).__name__}: {exc})") from None

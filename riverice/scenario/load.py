@@ -12,6 +12,7 @@ from typing import Any
 
 from riverice.scenario import toml_writer
 from riverice.scenario.errors import ScenarioError, ScenarioFileNotFoundError
+from riverice.scenario.plugins import is_file_entry
 from riverice.scenario.validate import validate
 
 #: Name of the resolved scenario file written beside a run's output.
@@ -74,11 +75,18 @@ def parse_override(item: str) -> tuple[list[str], Any]:
     return path, value
 
 
+def _from_here(name: str) -> str:
+    """A file name typed on the command line, made absolute against the current folder."""
+    given = Path(name).expanduser()
+    return str(given if given.is_absolute() else Path.cwd() / given)
+
+
 def apply_overrides(raw: dict[str, Any], overrides: list[str] | tuple[str, ...]) -> dict[str, Any]:
     """Return a copy of ``raw`` with each ``KEY=VALUE`` override applied (validated later).
 
     A relative file path given here (a key of type ``path``, e.g.
-    ``hydraulics.bathymetry=reach.csv``) is taken relative to the current directory,
+    ``hydraulics.bathymetry=reach.csv``, or a plug-in file in ``scenario.plugins``) is
+    taken relative to the current directory,
     where the user typed it, not to the scenario file's folder.
     """
     from riverice.scenario.schema import SCHEMA
@@ -88,8 +96,10 @@ def apply_overrides(raw: dict[str, Any], overrides: list[str] | tuple[str, ...])
         path, value = parse_override(item)
         spec = SCHEMA.get(path[0], {}).get(path[-1]) if len(path) == 2 else None
         if spec is not None and spec.kind == "path" and isinstance(value, str) and value:
-            given = Path(value).expanduser()
-            value = str(given if given.is_absolute() else Path.cwd() / given)
+            value = _from_here(value)
+        if spec is not None and spec.kind == "modules" and isinstance(value, list):
+            value = [_from_here(v) if isinstance(v, str) and is_file_entry(v) else v
+                     for v in value]
         table = out
         for part in path[:-1]:
             nxt = table.setdefault(part, {})
@@ -161,9 +171,22 @@ def from_dict(
     source: str = "",
     registries: dict[str, Any] | None = None,
     warn_unused: bool = True,
+    plugins: list[str] | tuple[str, ...] = (),
 ) -> Scenario:
     """Validate a scenario given as a dictionary (sections of keys); see :func:`load_scenario`."""
     merged = apply_overrides(raw, overrides)
+    if plugins:
+        section = merged.setdefault("scenario", {})
+        if not isinstance(section, dict):
+            raise ScenarioError(f"'scenario' must be a table ([scenario]) of keys, got "
+                                f"{section!r}", "scenario")
+        own = section.get("plugins", [])
+        if not isinstance(own, list):
+            raise ScenarioError(f"scenario.plugins = {own!r} is not allowed; allowed: a list "
+                                "of .py files (relative to the scenario) or module names",
+                                "scenario.plugins")
+        extra = [_from_here(p) if is_file_entry(p) else p for p in plugins]
+        section["plugins"] = [*own, *(p for p in extra if p not in own)]
     return Scenario(validate(merged, base_dir, registries, warn_unused), source,
                     list(overrides))
 
@@ -173,6 +196,7 @@ def load_scenario(
     overrides: list[str] | tuple[str, ...] = (),
     registries: dict[str, Any] | None = None,
     warn_unused: bool = True,
+    plugins: list[str] | tuple[str, ...] = (),
 ) -> Scenario:
     """Load, override and validate a scenario.
 
@@ -190,6 +214,10 @@ def load_scenario(
         (default True; False for a reader that uses them its own way, such as the
         static-jam sweep member: a flag, because ``warnings.catch_warnings`` is not
         safe in the threads of a sweep).
+    plugins : sequence of str
+        Plug-ins added to ``scenario.plugins`` (``riverice run --plugin``): ``.py`` files
+        relative to the current folder, or module names. They are imported before the
+        methods are looked up and recorded in the resolved scenario.
 
     Raises
     ------
@@ -207,7 +235,7 @@ def load_scenario(
             raise ScenarioError(f"scenario file {path} is not UTF-8 text: {exc}") from None
         raw = parse_toml(text, f"scenario file {path}")
         return from_dict(raw, overrides, path.resolve().parent, str(path.resolve()), registries,
-                         warn_unused)
+                         warn_unused, plugins)
     if path.is_dir() and str(source) not in builtin_names():
         raise ScenarioError(f"{path} is a folder, not a scenario file (a TOML file or a "
                             "built-in name: see `riverice list`)")
@@ -216,4 +244,5 @@ def load_scenario(
     text = builtin_text(str(source))
     raw = parse_toml(text, f"built-in scenario {source!r}")
     folder = Path(str(resources.files("riverice.scenario") / "builtin"))
-    return from_dict(raw, overrides, folder, f"builtin:{source}", registries, warn_unused)
+    return from_dict(raw, overrides, folder, f"builtin:{source}", registries, warn_unused,
+                     plugins)

@@ -491,6 +491,31 @@ def run_scenario(
     return _finish(sim, scenario.data, folder, started, figures)
 
 
+def import_recorded_plugins(folder: Path) -> list[str]:
+    """Import the plug-ins (``scenario.plugins``) recorded in a run folder's scenario.toml.
+
+    A folder without that file, or a file that cannot be read, imports nothing (the
+    checkpoint then says which module it is missing). Returns the entries imported.
+
+    Raises
+    ------
+    ScenarioError
+        A recorded plug-in that cannot be imported (moved or broken since the run).
+    """
+    import tomllib
+
+    from riverice.scenario.plugins import import_plugins
+
+    try:
+        recorded = tomllib.loads((folder / RESOLVED_NAME).read_text("utf-8"))
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+        return []
+    entries = recorded.get("scenario", {}).get("plugins", [])
+    if not isinstance(entries, list) or not entries:
+        return []
+    return import_plugins(entries, folder, name=f"scenario.plugins in {folder / RESOLVED_NAME}")
+
+
 def resume_run(
     folder: str | Path,
     *,
@@ -543,6 +568,7 @@ def resume_run(
                                  "outputs there: copy the folder somewhere writable first.")
     for sub in (folder, *(folder / d for d in ("snapshots", "checkpoints", "vtk", "figures"))):
         remove_stale_temporaries(sub, recursive=False)  # left by a run killed while writing
+    import_recorded_plugins(folder)  # before the checkpoint: it may hold their objects
     payload = None
     for path in reversed(checkpoints):
         try:

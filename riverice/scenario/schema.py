@@ -11,7 +11,8 @@ Units are SI: m, s, m/s, m^3/s, kg/m^3.
 Sections
 --------
 ``[scenario]``
-    name and description (free text).
+    name and description (free text), and the plug-in modules whose methods
+    ``[methods]`` may name (``plugins``).
 ``[geometry]``
     a straight channel (``length`` x ``width``) or two bank polylines, the ice
     booms (``booms``: a list of polylines, each holding all ice) and an optional
@@ -111,6 +112,7 @@ class Key:
             "polyline": "a list of at least two [x, y] points",
             "polylines": "a list of polylines, each a list of at least two [x, y] points",
             "pair": "two numbers [a, b] with a < b",
+            "modules": "a list of .py files (relative to the scenario) or module names",
         }[self.kind]
 
 
@@ -127,6 +129,12 @@ SCHEMA: dict[str, dict[str, Key]] = {
     "scenario": {
         "name": Key("str", "scenario", "Short name; the default output folder is named after it."),
         "description": Key("str", "", "Free text shown by `riverice list`."),
+        "plugins": Key(
+            "modules",
+            [],
+            "Plug-in methods: .py files (relative to the scenario) or module names, imported "
+            "before [methods] is read (each registers its classes by name).",
+        ),
     },
     "geometry": {
         "length": _pos("Channel length along x for a straight channel, m.", 5000.0),

@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from riverice.scenario.errors import ScenarioError, ScenarioFileNotFoundError
+from riverice.scenario.plugins import import_plugins
 from riverice.scenario.schema import (
     METHOD_FAMILIES,
     OPEN_SECTIONS,
@@ -155,6 +156,10 @@ def _convert(name: str, value: Any, spec: Key, base_dir: Path | None, registry: 
         if not isinstance(value, list):
             raise _type_error(name, value, spec)
         return [_polyline(f"{name}[{k}]", v, spec) for k, v in enumerate(value)]
+    if kind == "modules":
+        if not isinstance(value, list):
+            raise _type_error(name, value, spec)
+        return import_plugins(value, base_dir, name)
     if kind == "pair":
         if not (isinstance(value, list) and len(value) == 2):
             raise _type_error(name, value, spec)
@@ -331,12 +336,18 @@ def validate(
                 f"'{section}' must be a table ([{section}]) of keys, got {body!r}", section
             )
     resolved = defaults()
+    plugins = raw.get("scenario", {}).get("plugins")
+    if plugins is not None:  # first: they register the methods that [methods] may name
+        resolved["scenario"]["plugins"] = _convert(
+            "scenario.plugins", plugins, SCHEMA["scenario"]["plugins"], base_dir, None)
     for section, keys in SCHEMA.items():
         body = raw.get(section, {})
         for key, value in body.items():
             if key not in keys:
                 raise _unknown_key(section, key)
             name = f"{section}.{key}"
+            if name == "scenario.plugins":
+                continue
             resolved[section][key] = _convert(name, value, keys[key], base_dir, registries.get(key))
     resolved["options"] = _check_options(raw.get("options", {}), resolved["methods"], registries)
     method = resolved["methods"]["hydrodynamics"]
