@@ -72,7 +72,9 @@ from riverice.inflow import IceInflow, IceOutflow, free_drift_velocity
 from riverice.integrators.base import INTEGRATORS, Integrator, StepProblem, sound_speed
 from riverice.integrators.smoothing import update_smoothing_length
 from riverice.kernels.base import KERNELS, Kernel
+from riverice.kernels.contract import check_kernel
 from riverice.laws.base import LAWS, ConstitutiveLaw, StrainRates
+from riverice.laws.contract import checked_output
 from riverice.neighbours.base import NEIGHBOUR_SEARCHES, NeighbourSearch, check_search_output
 from riverice.parcels import Parcels
 from riverice.sph import (
@@ -434,6 +436,8 @@ class Simulation:
             coupling_interval = check_positive("coupling_interval", coupling_interval)
         self.coupling_interval = coupling_interval
         self.kernel = _resolve(KERNELS, kernel, "kernel", Kernel)
+        if not type(self.kernel).__module__.startswith("riverice."):
+            check_kernel(self.kernel)  # a plug-in: the built-in kernels have their tests
         self.neighbour_search = _resolve(NEIGHBOUR_SEARCHES, neighbour_search,
                                          "neighbour_search", NeighbourSearch)
         from riverice.validation import check_range
@@ -647,8 +651,8 @@ class Simulation:
         src = np.where(src >= 0, src, 0)  # with R = 0 a fixed particle's v is 0 in any map
         vel_all = np.vstack([p.velocity, gs.velocity()])
         rates: StrainRates = velocity_gradient(vel_all, m_all, dens_all, geom)
-        pressure = self.law.ice_strength(thick, conc)
-        p.pressure = np.asarray(pressure, dtype=np.float64)
+        (p.pressure,) = checked_output(self.law, "ice_strength",
+                                       self.law.ice_strength(thick, conc), n, 1)
         water = self.hydrodynamics.sample(p.position, self.time)
         vw = np.column_stack([water.u, water.v])
         extra = {}
@@ -660,7 +664,9 @@ class Simulation:
             # taken yet, so the stress is its initial condition, held in the parcels.
             sxx, syy, sxy = p.sxx.copy(), p.syy.copy(), p.sxy.copy()
         else:
-            sxx, syy, sxy = self.law.stress(rates, p.pressure, p, dt=dt_hint, **extra)
+            sxx, syy, sxy = checked_output(
+                self.law, "stress", self.law.stress(rates, p.pressure, p, dt=dt_hint, **extra),
+                n, 3)
         p.sxx, p.syy, p.sxy = (np.asarray(a, dtype=np.float64) for a in (sxx, syy, sxy))
         gxx, gyy, gxy = gs.stress()
         a_int = internal_acceleration(

@@ -59,9 +59,13 @@ def law_viscosities(law: ConstitutiveLaw, rates: StrainRates, pressure: np.ndarr
     n = np.asarray(pressure).shape[0]
     if hasattr(law, "viscosities"):
         kwargs = {"dt": dt} if dt is not None and _takes_dt(law.viscosities) else {}
-        zeta, eta = law.viscosities(rates, pressure, None if include_critical else parcels,
-                                    **kwargs)
-        return np.asarray(zeta, float), np.asarray(eta, float)
+        from riverice.laws.contract import checked_output
+
+        zeta, eta = checked_output(
+            law, "viscosities",
+            law.viscosities(rates, pressure, None if include_critical else parcels, **kwargs),
+            n, 2)
+        return zeta, eta
     name = getattr(law, "registry_name", "")
     if name == "viscous-plastic":
         from riverice.laws.viscous_plastic import hibler_viscosities
