@@ -195,6 +195,108 @@ def channel_mesh(
     return TriangleMesh(nodes, _structured_triangles(na, nc), zb, _structured_tags(na, nc, closed))
 
 
+def _bank_parameter(bank: np.ndarray, u_vertices: np.ndarray | None) -> np.ndarray:
+    """The parameter u in [0, 1] of each vertex: given, or the bank's arclength fraction."""
+    if u_vertices is not None:
+        return u_vertices
+    cum = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(bank, axis=0).T))])
+    return cum / cum[-1]
+
+
+def _stations(vertex_u: np.ndarray, n: int) -> np.ndarray:
+    """About ``n`` + 1 stations in [0, 1], with a station at every bank vertex's parameter.
+
+    The vertices are the break points (so that the mesh's walls pass through the banks'
+    corners instead of cutting them); break points closer than half a cell to the
+    previous one are dropped (no sliver cells: the time step follows the smallest
+    element), and each interval between them is cut into equal cells about 1/n long.
+    """
+    cell = 1.0 / n
+    kept = [0.0]
+    for b in np.unique(np.clip(vertex_u, 0.0, 1.0)):
+        if b - kept[-1] >= 0.5 * cell and 1.0 - b >= 0.5 * cell:
+            kept.append(float(b))
+    kept.append(1.0)
+    pieces = [np.linspace(a, b, max(1, round((b - a) / cell)) + 1)[:-1]
+              for a, b in zip(kept[:-1], kept[1:], strict=True)]
+    return np.concatenate([*pieces, [1.0]])
+
+
+def bank_mesh(
+    left_bank: Polyline | ArrayLike,
+    right_bank: Polyline | ArrayLike,
+    n_along: int,
+    n_across: int,
+    bed: float | Callable[[np.ndarray, np.ndarray], np.ndarray] = 0.0,
+    *,
+    refine: int = 0,
+) -> TriangleMesh:
+    """A structured triangulation of the reach between two bank lines, which it follows.
+
+    About ``n_along + 1`` stations are placed on each bank and joined by straight sections
+    cut into ``n_across`` equal cells, so that the mesh's walls run along the banks: every
+    bank vertex is a station (unless it is within half a cell of another, whose chord then
+    cuts it), and the cells between them are about equally long. Where the
+    banks have as many vertices as each other, vertex k of one bank is paired with
+    vertex k of the other (the user's cross-sections) and the stations are equally
+    spaced along the midline of the pairs; otherwise each bank is divided by its own
+    arclength. The upstream section (first vertices) is tagged inflow, the downstream
+    one outflow, the banks wall. Unlike :func:`channel_mesh` (a constant or given width
+    around a centreline), a reach that widens, narrows or bends is covered as its banks
+    draw it.
+
+    Parameters
+    ----------
+    left_bank, right_bank : Polyline or array_like (k, 2)
+        Bank lines, both from upstream to downstream, the left bank on the left looking
+        downstream, m.
+    n_along, n_across : int
+        Cells along (about; the bank vertices may add or take one or two) and across.
+    bed : float or callable
+        Bed elevation, m: constant, or ``bed(s, n)`` with s the arclength of the
+        stations' midline, m, and n the signed offset from the midpoint of the section,
+        positive to the left, m.
+    refine : int
+        Double both resolutions this many times.
+
+    Raises
+    ------
+    ValueError
+        If the banks cross or the sections overlap (a bend too sharp for the number of
+        cells along), which shows up as an inverted triangle.
+    """
+    na, nc = _resolution("n_along", n_along, refine), _resolution("n_across", n_across, refine)
+    lb = left_bank.vertices if isinstance(left_bank, Polyline) else Polyline(left_bank).vertices
+    rb = right_bank.vertices if isinstance(right_bank, Polyline) else Polyline(right_bank).vertices
+    paired = None
+    if lb.shape == rb.shape:
+        mid = 0.5 * (lb + rb)
+        cum = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(mid, axis=0).T))])
+        if cum[-1] > 0 and np.all(np.diff(cum) > 0):
+            paired = cum / cum[-1]
+    params = [_bank_parameter(bank, paired) for bank in (lb, rb)]
+    u = _stations(np.concatenate(params), na)
+    na = u.size - 1
+    sides = []
+    for bank, ub in zip((lb, rb), params, strict=True):
+        sides.append(np.column_stack([np.interp(u, ub, bank[:, 0]),
+                                      np.interp(u, ub, bank[:, 1])]))
+    left, right = sides
+    frac = np.linspace(0.0, 1.0, nc + 1)
+    # node (i, j): j = 0 on the right bank, j = nc on the left bank (as channel_mesh)
+    xy = right[:, None, :] + (left - right)[:, None, :] * frac[None, :, None]
+    nodes = xy.reshape(-1, 2)
+    if callable(bed):
+        centre = 0.5 * (left + right)
+        s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(centre, axis=0).T))])
+        width = np.hypot(*(left - right).T)
+        off = width[:, None] * (frac[None, :] - 0.5)
+        zb = np.asarray(bed(np.repeat(s, nc + 1), off.ravel()), dtype=np.float64)
+    else:
+        zb = float(bed)
+    return TriangleMesh(nodes, _structured_triangles(na, nc), zb, _structured_tags(na, nc, False))
+
+
 def bathymetry_mesh(
     x: ArrayLike,
     y: ArrayLike,

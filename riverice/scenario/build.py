@@ -207,14 +207,41 @@ def build_hydrodynamics(data: dict[str, Any]) -> Any:
 
 
 def _mean_width(left: np.ndarray, right: np.ndarray, geo: dict[str, Any]) -> float:
+    """Mean width of the channel, m: of the paired bank vertices, else of its two ends."""
     if left.shape == right.shape:
         return float(np.mean(np.hypot(*(left - right).T)))
-    return float(geo["width"])
+    return 0.5 * (float(np.hypot(*(left[0] - right[0])))
+                  + float(np.hypot(*(left[-1] - right[-1]))))
+
+
+def _check_covers_banks(mesh: Any, left: np.ndarray, right: np.ndarray, x: np.ndarray,
+                        y: np.ndarray, source: str) -> None:
+    """Refuse a bathymetry mesh that leaves the channel uncovered by more than two cells.
+
+    The mesh keeps the grid cells inside the banks, so a strip up to one cell wide along
+    them is outside it by construction; a grid that does not reach a bank leaves more.
+    """
+    from riverice.hydro.coverage import bank_gap
+
+    cell = float(np.hypot(np.max(np.diff(x)), np.max(np.diff(y))))
+    gap, where = bank_gap(mesh, left, right, step=0.5 * cell)
+    if gap > 2.0 * cell:
+        raise ScenarioError(
+            f"hydraulics.bathymetry = {source!r}: the grid does not cover the channel: the "
+            f"bank at ({where[0]:.6g}, {where[1]:.6g}) m is {gap:.4g} m outside the mesh of "
+            f"its wet cells (grid cells up to {cell:.4g} m across; ice there would take the "
+            "water of the nearest node); allowed: a grid spanning the banks (x "
+            f"{min(left[:, 0].min(), right[:, 0].min()):.6g}..."
+            f"{max(left[:, 0].max(), right[:, 0].max()):.6g} m, y "
+            f"{min(left[:, 1].min(), right[:, 1].min()):.6g}..."
+            f"{max(left[:, 1].max(), right[:, 1].max()):.6g} m; the grid's: x "
+            f"{x.min():.6g}...{x.max():.6g}, y {y.min():.6g}...{y.max():.6g})",
+            "hydraulics.bathymetry")
 
 
 def _finite_element(data: dict[str, Any], options: dict[str, Any]) -> Any:
     from riverice.hydro import HYDRODYNAMICS
-    from riverice.hydro.generators import bathymetry_mesh, channel_mesh
+    from riverice.hydro.generators import bank_mesh, bathymetry_mesh
 
     hyd, geo = data["hydraulics"], data["geometry"]
     if not hyd["discharge"] > 0:
@@ -228,25 +255,33 @@ def _finite_element(data: dict[str, Any], options: dict[str, Any]) -> Any:
         x, y, z = read_bathymetry(hyd["bathymetry"])
         mesh = bathymetry_mesh(x, y, z, left, right)
         bed_out = float(np.min(z))
+        _check_covers_banks(mesh, left, right, x, y, hyd["bathymetry"])
     else:
-        centre = (
-            0.5 * (left + right)
-            if left.shape == right.shape
-            else np.array([0.5 * (left[0] + right[0]), 0.5 * (left[-1] + right[-1])])
-        )
-        widths = np.hypot(*(left - right).T) if left.shape == right.shape else None
-        width = float(np.mean(widths)) if widths is not None else float(geo["width"])
+        # the mesh follows the banks (a reach that narrows, widens or bends is covered as
+        # drawn; a mesh of the mean width around the midline left a narrowing reach's
+        # banks up to a quarter of the width outside the water and put water beyond them)
+        if left.shape == right.shape:
+            centre = 0.5 * (left + right)
+            width = float(np.mean(np.hypot(*(left - right).T)))
+        else:
+            centre = np.array([0.5 * (left[0] + right[0]), 0.5 * (left[-1] + right[-1])])
+            width = 0.5 * (float(np.hypot(*(left[0] - right[0])))
+                           + float(np.hypot(*(left[-1] - right[-1]))))
         length = float(np.sum(np.hypot(*np.diff(centre, axis=0).T)))
         spacing = hyd["mesh_spacing"]
         z0, slope = hyd["bed_elevation"], hyd["bed_slope"]
-        mesh = channel_mesh(
-            centre,
-            width,
-            max(2, round(length / spacing)),
-            max(2, round(width / spacing)),
-            bed=(lambda s, n: z0 - slope * s) if slope else z0,
-        )
-        bed_out = z0 - slope * length
+        try:
+            mesh = bank_mesh(left, right, max(2, round(length / spacing)),
+                             max(2, round(width / spacing)),
+                             bed=(lambda s, n: z0 - slope * s) if slope else z0)
+        except ValueError as exc:
+            raise ScenarioError(
+                f"hydraulics.mesh_spacing = {spacing!r} m: the mesh between the banks "
+                f"cannot be built ({exc}); allowed: banks that do not cross, and a spacing "
+                "along a bend no larger than its inner radius", "hydraulics.mesh_spacing"
+            ) from None
+        bed_out = float(np.mean(np.broadcast_to(mesh.bed, (mesh.n_nodes,))[
+            mesh.nodes_tagged("outflow")]))  # z0 - slope * (the midline's length)
     stage = hyd.get("downstream_stage")
     if stage is None:
         stage = bed_out + hyd["depth"]
