@@ -167,7 +167,9 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "surface_slope": Key(
             "float", 0.0, "Prescribed water-surface slope d(eta)/dx (dimensionless, eqs. 33-34)."
         ),
-        "depth": _pos("Prescribed water depth, m (for grounding).", 10.0),
+        "depth": _pos("Water depth, m: of the prescribed current (for grounding); with the "
+                      "finite-element model, the outflow depth when downstream_stage is not "
+                      "set (no effect when it is); the static-jam sweep member's depth.", 10.0),
         "bathymetry": Key(
             "path", "", "Bathymetry file for the finite-element model (relative to the scenario)."
         ),
