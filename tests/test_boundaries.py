@@ -472,8 +472,10 @@ def test_a_boom_short_of_its_banks_is_closed_onto_them():
     from riverice.simulation import Simulation, lattice_parcels
 
     ch = Channel.straight(400.0, 40.0)
-    ch.add_boom(Boom([[300.0, 0.4], [310.0, 20.0], [300.0, 39.7]], name="short"))
-    v = ch.booms[0].line.vertices
+    boom = Boom([[300.0, 0.4], [310.0, 20.0], [300.0, 39.7]], name="short")
+    ch.add_boom(boom)
+    assert ch.booms[0] is boom  # the caller's object, in which the loads are recorded
+    v = boom.line.vertices
     np.testing.assert_allclose(v[[0, -1]], [[300.0, 0.0], [300.0, 40.0]])
     np.testing.assert_allclose(v[1], [310.0, 20.0])  # the interior is left alone
     # ice pressed against it, hugging the banks, stays upstream of it

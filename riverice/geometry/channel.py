@@ -190,6 +190,8 @@ class Channel:
 
         An end that stops short of its bank (by at most :data:`BOOM_ANCHOR_TOLERANCE`) is
         moved onto the bank, at its nearest point: no ice passes between a boom and a bank.
+        The boom added is ``boom`` itself (its ``line`` then replaced by the moved one),
+        so that the loads a run records reach the caller's object.
 
         Raises
         ------
@@ -227,7 +229,13 @@ class Channel:
             if float(nearest.distance[0]) > 0.0:
                 v[end] = nearest.foot[0]
         if not np.array_equal(v, boom.line.vertices):
-            boom.line = Polyline(v)
+            snapped = Polyline(v)
+            if not self.contains(0.5 * (v[:-1] + v[1:])).all():
+                raise ValueError(f"boom {boom.name!r} leaves the channel between its vertices "
+                                 "once its ends are moved onto the banks")
+            check_boom(snapped, self.banks, tolerance=BOOM_ANCHOR_TOLERANCE,
+                       name=f"boom {boom.name!r}")
+            boom.line = snapped  # the caller's Boom: its load history is recorded in it
         self.booms.append(boom)
 
     def set_outflow_at(self, x: float) -> None:
