@@ -64,7 +64,7 @@ import numpy as np
 import riverice.methods  # noqa: F401  (fills the registries)
 from riverice.boundaries.base import BOUNDARIES, BoundaryTreatment, Ghosts
 from riverice.constants import RHO_ICE
-from riverice.forces import ExternalForces, bed_friction_magnitude, zigzag_damping
+from riverice.forces import ExternalForces, bed_friction_magnitude, grounded, zigzag_damping
 from riverice.geometry.channel import Channel
 from riverice.geometry.checks import check_parcels_inside
 from riverice.hydro.base import HYDRODYNAMICS, Hydrodynamics
@@ -449,6 +449,11 @@ class Simulation:
                                             low_open=True)
         material = dict(rho_ice=rho_ice, max_concentration=max_concentration)
         self.law = _resolve(LAWS, law, "law", ConstitutiveLaw, **material)
+        # not given: the law's (as documented), for the parts made here as well
+        for key in material:
+            if material[key] is None and getattr(self.law, key, None) is not None:
+                material[key] = float(getattr(self.law, key))
+        rho_ice = material["rho_ice"]
         self.boundary = _resolve(BOUNDARIES, boundary, "boundary", BoundaryTreatment, **material)
         self.hydrodynamics = _resolve(HYDRODYNAMICS, hydrodynamics, "hydrodynamics",
                                       Hydrodynamics)
@@ -694,7 +699,9 @@ class Simulation:
             bed = bed_friction_magnitude(conc, thick, water.depth,
                                          self.forces.bed_friction_coefficient,
                                          self.rho_ice, self.forces.rho_water, self.forces.g) / dens
-        p.grounded = bed > 0
+        # grounding is the draft reaching the bed, with or without bed friction (the
+        # water model's eqs. 12-13 read the flag: with the coefficient 0 it stayed False)
+        p.grounded = grounded(thick, water.depth, self.rho_ice, self.forces.rho_water)
         held = p.stopped.copy()
         governed = self.boundary.friction_governed(p)
         if governed is not None:  # stick-slip at the walls: friction, not the hold
@@ -985,7 +992,9 @@ class Simulation:
         observers : iterable
             Callables ``obs(sim)`` or objects with ``notify(sim)``, called after every step.
         max_steps : int, optional
-            Stop after this many steps (0: none; None, the default: no limit).
+            Stop after this many steps of this call (0: take no step; None, the default:
+            no limit). Unlike ``time.max_steps`` of a scenario, a total in which 0 means no
+            limit.
         stop_when : callable, optional
             ``stop_when(sim) -> bool`` checked after each step (e.g. a rest criterion).
 

@@ -105,3 +105,42 @@ def test_a_bathymetry_grid_covering_half_the_channel_is_refused(tmp_path):
                                             "cover the channel") as caught:
         build_hydrodynamics(scenario.data)
     assert "y -5...30" in str(caught.value)
+
+
+def test_a_downstream_stage_below_the_bed_is_refused_before_the_run():
+    scenario = load_scenario("default", [*FE, "hydraulics.bed_elevation=100",
+                                         "hydraulics.downstream_stage=2.7"])  # a depth
+    with pytest.raises(ScenarioError, match=r"hydraulics.downstream_stage = 2.7 m is not above "
+                                            r"the bed at the outflow section \(100\.\.100 m\)"):
+        build_hydrodynamics(scenario.data)
+
+
+def test_an_outflow_stage_from_the_depth_is_said():
+    scenario = load_scenario("default", [*FE, "hydraulics.bed_elevation=100",
+                                         "hydraulics.depth=3"])
+    with pytest.warns(UserWarning, match=r"downstream_stage is not set: the outflow stage is "
+                                         r"the outflow bed 100 m \+ hydraulics.depth 3 m = 103 m"):
+        model = build_hydrodynamics(scenario.data)
+    np.testing.assert_allclose(model.eta, 103.0)
+
+
+def test_a_failed_spin_up_names_the_key(monkeypatch):
+    from riverice.hydro.fem import FiniteElementShallowWater, NegativeDepthError
+
+    def dries(self, until):
+        raise NegativeDepthError(7, 12.0, -0.1, 99.9, 100.0, (5.0, 6.0))
+
+    monkeypatch.setattr(FiniteElementShallowWater, "run", dries)
+    scenario = load_scenario("default", [*FE, "hydraulics.downstream_stage=3",
+                                         "hydraulics.spin_up=600"])
+    with pytest.raises(ScenarioError, match=r"hydraulics.spin_up = 600.0 s: the open-water "
+                                            r"spin-up failed \(depth at node 7"):
+        build_hydrodynamics(scenario.data)
+
+
+def test_a_finite_element_key_under_the_prescribed_current_says_how_to_use_it():
+    with pytest.warns(UserWarning, match=r"hydraulics.discharge = 600 has no effect with "
+                                         r"methods.hydrodynamics = 'uniform' \(only "
+                                         r"'finite-element' reads it: set methods.hydrodynamics "
+                                         r"= 'finite-element' to use it\)"):
+        load_scenario("default", ["hydraulics.discharge=600"])

@@ -437,3 +437,11 @@ def test_a_plugin_search_that_keeps_the_contract_runs():
     sim = small(neighbour_search=_Plugin.make(lambda i, j: (i, j)))
     sim.step()
     assert sim.step_count == 1
+
+
+def test_the_laws_density_is_the_default_of_the_parts_made_here():
+    """``rho_ice`` not given: the law's, for the boundary and forces the simulation makes."""
+    ch = Channel.straight(300.0, 40.0, booms_at=(250.0,))
+    sim = Simulation(lattice_parcels(50.0, 150.0, 0.0, 40.0, 10.0, 0.2, 0.6, rho_ice=900.0), ch,
+                     law=ViscousPlasticLaw(rho_ice=900.0), hydrodynamics=UniformCurrent((0.6, 0)))
+    assert sim.rho_ice == sim.boundary.rho_ice == sim.forces.rho_ice == 900.0

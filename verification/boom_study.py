@@ -326,7 +326,7 @@ def run_case(params: reach.ReachParameters | None, hours: float, out: Path, *,
         ice = data["ice"]
         kw = dict(parcel_size=ice["parcel_size"], t_io=ice["inflow_thickness"],
                   inflow_concentration=ice["inflow_concentration"],
-                  bank_friction=ice["bank_friction"],
+                  bank_friction=ice["bank_friction"], bed_friction=ice["bed_friction"],
                   coupling_interval=data["hydraulics"]["coupling_interval"])
         kw.update(build_kw)
         sim, hydro, info = build(params, timer=timer, **kw)

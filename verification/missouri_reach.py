@@ -345,7 +345,8 @@ def scenario_toml(p: ReachParameters | None = None, stations: int = 46) -> str:
 
 [scenario]
 name = "missouri"
-description = "Paper section 5: ice run against a boom at RM 16, reconstructed Missouri-like reach."
+description = "Paper section 5: ice run against a boom at RM 16, reconstructed Missouri-like \
+reach (~30 min)."
 
 [geometry]
 left_bank = {poly(left)}
@@ -367,13 +368,15 @@ depth = {dc * (1.0 - (1.0 - p.bank_depth_ratio) / 3.0):.3f}
 thickness = 0.3
 concentration = 0.6
 parcel_size = 50.0
-# The paper starts ice-free; the schema cannot say "no initial cover" (extent needs
-# a < b), so the initial cover is a 1 m strip at the inflow (negligible beside the run).
+# The paper starts ice-free; the study's runs start from a 1 m strip at the inflow
+# (negligible beside the run; ice.initial_cover = false would start with none).
 extent = [0.0, 1.0]
 max_concentration = 0.6
 friction_angle = 46.0
 drag_coefficient = 0.02
 bank_friction = 1.04
+# grounded ice on the bed: the paper gives no value; the study takes the banks' (eq. 37)
+bed_friction = 1.04
 inflow_discharge = {p.ice_discharge:g}
 inflow_concentration = 0.6
 inflow_thickness = 0.3

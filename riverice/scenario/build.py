@@ -285,6 +285,21 @@ def _finite_element(data: dict[str, Any], options: dict[str, Any]) -> Any:
     stage = hyd.get("downstream_stage")
     if stage is None:
         stage = bed_out + hyd["depth"]
+        warnings.warn(
+            f"hydraulics.downstream_stage is not set: the outflow stage is the outflow bed "
+            f"{bed_out:.6g} m + hydraulics.depth {hyd['depth']:.6g} m = {stage:.6g} m "
+            "(set downstream_stage, a water-surface elevation in m, to choose it)",
+            stacklevel=2)
+    outflow_bed = np.broadcast_to(mesh.bed, (mesh.n_nodes,))[mesh.nodes_tagged("outflow")]
+    if outflow_bed.size and not stage > float(outflow_bed.max()):
+        given = hyd.get("downstream_stage") is not None
+        raise ScenarioError(
+            (f"hydraulics.downstream_stage = {stage!r} m" if given else
+             f"the outflow stage {stage:.6g} m (bed + hydraulics.depth)")
+            + f" is not above the bed at the outflow section ({float(outflow_bed.min()):.6g}"
+            f"..{float(outflow_bed.max()):.6g} m); allowed: a water-surface elevation above "
+            "it (a stage, not a depth; the model does not wet and dry)",
+            "hydraulics.downstream_stage")
     initial = stage
     if hyd["bed_slope"]:
         # start near the steady M1/M2 profile: the level pool below the downstream stage and
@@ -321,7 +336,16 @@ def _finite_element(data: dict[str, Any], options: dict[str, Any]) -> Any:
     except (TypeError, ValueError) as exc:
         raise ScenarioError(f"finite-element hydrodynamics: {exc}") from None
     if hyd["spin_up"] > 0:
-        model.run(model.time + hyd["spin_up"])
+        from riverice.hydro.fem import NegativeDepthError
+
+        try:
+            model.run(model.time + hyd["spin_up"])
+        except NegativeDepthError as exc:
+            raise ScenarioError(
+                f"hydraulics.spin_up = {hyd['spin_up']!r} s: the open-water spin-up failed "
+                f"({exc}); check the discharge, stage and bed: a stage near the bed, a bed "
+                "above the stage upstream or a supercritical flow dries a node",
+                "hydraulics.spin_up") from None
         model.time = 0.0
     return model
 
@@ -379,7 +403,8 @@ def build_simulation(scenario: Scenario) -> Any:
         opts.get("integrator", {}),
     )
     hydro = build_hydrodynamics(data)
-    forces = ExternalForces(water_drag_coefficient=ice["drag_coefficient"], rho_ice=rho)
+    forces = ExternalForces(water_drag_coefficient=ice["drag_coefficient"], rho_ice=rho,
+                            bed_friction_coefficient=ice["bed_friction"])
     inflow = None
     if ice["inflow_discharge"] > 0:
         inflow = IceInflow(

@@ -535,6 +535,12 @@ def resume_run(
         New end time, s (default: the scenario's ``time.end``).
     max_steps : int, optional
         New limit on the total step count (default: the scenario's ``time.max_steps``).
+    progress : bool
+        Show a progress bar (with the time left) on ``stream``.
+    figures : bool
+        Draw the PNG figures at the end.
+    stream : file-like, optional
+        Where the progress bar is written (default: standard error).
 
     Raises
     ------
@@ -662,6 +668,60 @@ def stop_reason(sim: Any, data: dict[str, Any]) -> str:
     return f"stopped at {now:.6g} s, before the end time {end:.6g} s"
 
 
+def _boom_lines(sim: Any) -> list[str]:
+    """The load on each boom (N/m per bin), and the processes' events (a boom submerged)."""
+    channel = getattr(sim, "channel", None)
+    booms = list(getattr(channel, "booms", []))
+    events = []
+    for proc in getattr(sim, "processes", ()):
+        booms += [b for b, _ in getattr(proc, "submerged_booms", []) if b not in booms]
+        events += list(getattr(proc, "events", []))
+    lines = []
+    for boom in booms:
+        times, loads = boom.load_series()
+        if not times.size:
+            continue
+        peak = np.unravel_index(int(np.argmax(loads)), loads.shape)
+        lines.append(f"  boom load       {boom.name!r}: at its last record (t = {times[-1]:.6g} "
+                     f"s) the largest bin takes {loads[-1].max() / 1e3:.4g} kN/m (mean over "
+                     f"the boom {loads[-1].mean() / 1e3:.4g} kN/m); the most in the run "
+                     f"{loads[peak] / 1e3:.4g} kN/m at t = {times[peak[0]]:.6g} s")
+    for event in sorted(events, key=lambda e: float(e.get("time", 0.0))):
+        load = event.get("load")
+        lines.append(f"  event           t = {float(event['time']):.6g} s: {event['what']}"
+                     + (f" (load {float(load) / 1e3:.4g} kN/m)" if load is not None else ""))
+    return lines
+
+
+def _ice_warnings(sim: Any, data: dict[str, Any]) -> list[str]:
+    """What the final state says about the set-up: grounded ice without bed friction,
+    a jam that reaches back to the inflow section (the reach too short for it)."""
+    p, lines = sim.parcels, []
+    grounded = np.asarray(getattr(p, "grounded", np.zeros(p.n, bool)), bool)
+    forces = getattr(sim, "forces", None)
+    if grounded.any() and float(getattr(forces, "bed_friction_coefficient", 0.0)) == 0.0:
+        lines.append(f"  note            {int(grounded.sum())} parcel(s) grounded (their draft "
+                     "reaches the bed), but ice.bed_friction = 0: no bed friction holds "
+                     "them (eq. 37)")
+    channel = getattr(sim, "channel", None)
+    inflow_line = getattr(channel, "inflow", None)
+    if inflow_line is not None and p.n and getattr(sim, "inflow", None) is not None:
+        near = np.flatnonzero(inflow_line.project(p.position).distance
+                              < 2.0 * p.smoothing_length)
+        if near.size:
+            water = sim.hydrodynamics.sample(p.position[near], sim.time)
+            speed = float(np.median(np.hypot(*p.velocity[near].T)))
+            current = float(np.median(np.hypot(water.u, water.v)))
+            if speed < 0.25 * current:
+                lines.append(
+                    f"  WARNING         the jam reaches the inflow section: the ice there "
+                    f"moves at {speed:.3g} m/s in a {current:.3g} m/s current (median of "
+                    f"{near.size} parcel(s) within two smoothing lengths of it), and the "
+                    "inflow is pushed into the jam; the reach is too short for it (a longer "
+                    "reach, or less ice)")
+    return lines
+
+
 def summary_text(result: RunResult, data: dict[str, Any]) -> str:
     """A short human-readable account of a finished run."""
     sim = result.simulation
@@ -695,6 +755,8 @@ def summary_text(result: RunResult, data: dict[str, Any]) -> str:
         shown = ", ".join(f"{m / rho:.6g} {where}" for where, m in parts.items()
                           if m > 1e-9 * mass_out)
         lines.append(f"  ice out         {mass_out / rho:.6g} m^3 left the channel ({shown})")
+    lines += _boom_lines(sim)
+    lines += _ice_warnings(sim, data)
     crossings = int(getattr(state, "boom_crossings", 0))
     escapes = int(getattr(state, "bank_escapes", 0))
     treatment = type(getattr(sim, "boundary", None)).__name__

@@ -3,8 +3,8 @@
 A scenario is a TOML document with the sections below. Every key has a
 default, so an empty file is a valid scenario (the Fig. 3 channel with a
 coarse parcel size); a scenario file only states what differs. The schema is
-data (:data:`SCHEMA`), so that validation, ``riverice list``, the resolved
-scenario writer and the documentation all read the same table.
+data (:data:`SCHEMA`), so that validation, the resolved scenario writer and the
+documentation's table of keys (docs/scenario_keys.rst) all read the same table.
 
 Units are SI: m, s, m/s, m^3/s, kg/m^3.
 
@@ -174,12 +174,14 @@ SCHEMA: dict[str, dict[str, Key]] = {
             "path", "", "Bathymetry file for the finite-element model (relative to the scenario)."
         ),
         "bed_elevation": Key("float", 0.0, "Flat bed elevation when no bathymetry file, m."),
-        "bed_slope": _nonneg("Bed slope along x (drop per metre) without a bathymetry file.", 0.0),
+        "bed_slope": _nonneg("Bed slope along the channel (drop per metre of its midline) "
+                             "without a bathymetry file.", 0.0),
         "discharge": _nonneg("Upstream water discharge, m^3/s (finite-element model).", 0.0),
         "downstream_stage": Key(
             "float", None, "Downstream water-surface elevation, m (finite-element model)."
         ),
-        "manning_bed": _pos("Manning coefficient of the bed, s/m^(1/3).", 0.03),
+        "manning_bed": Key("float", 0.03, "Manning coefficient of the bed, s/m^(1/3) (not "
+                           "Strickler's k = 1/n).", low=0.0, low_open=True, high=1.0),
         "manning_ice": Key(
             "float",
             0.03,
@@ -235,8 +237,14 @@ SCHEMA: dict[str, dict[str, Key]] = {
             high_open=True,
         ),
         "drag_coefficient": _nonneg("Water drag coefficient C_w (eqs. 31-32; paper: 0.02).", 0.02),
-        "bank_friction": _nonneg(
-            "Bank friction coefficient tan(phi_B) of eq. 40 (0 = frictionless; paper: 1.04).", 0.0
+        "bank_friction": Key(
+            "float", 0.0, "Bank friction coefficient tan(phi_B) of eq. 40 (a coefficient, not "
+            "an angle; 0 = frictionless; paper: 1.04).", low=0.0, high=10.0,
+        ),
+        "bed_friction": Key(
+            "float", 0.0, "Bed friction coefficient tan(phi_b) of eq. 37 on grounded ice (a "
+            "coefficient, not an angle; 0 = none; the paper gives no value: the section 5 "
+            "study takes 1.04, as the banks').", low=0.0, high=10.0,
         ),
         "density": _pos("Ice density rho_i, kg/m^3.", 917.0),
         "inflow_discharge": _nonneg("Upstream ice inflow, m^3/s of ice (0 = none).", 0.0),

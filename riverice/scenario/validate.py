@@ -305,6 +305,8 @@ def validate(
     registries : dict, optional
         Registry per method family (default: :func:`default_registries`); ``None``
         for a family means its names are not checked.
+    warn_unused : bool
+        Warn about [hydraulics] keys the scenario's hydrodynamics does not read.
 
     Returns
     -------
@@ -355,7 +357,8 @@ def validate(
              if resolved["hydraulics"][k] != SCHEMA["hydraulics"][k].default}
     for key, reader in (unused_hydraulics_keys(method, given) if warn_unused else {}).items():
         warnings.warn(f"hydraulics.{key} = {raw['hydraulics'][key]!r} has no effect with "
-                      f"methods.hydrodynamics = {method!r} (only {reader!r} reads it)",
+                      f"methods.hydrodynamics = {method!r} (only {reader!r} reads it: set "
+                      f"methods.hydrodynamics = {reader!r} to use it)",
                       stacklevel=2)
     _check_geometry(resolved["geometry"], resolved["ice"])
     ice = resolved["ice"]

@@ -1,0 +1,84 @@
+"""The run summary gives the boom's load, the processes' events and what the end state warns of."""
+
+import re
+
+import numpy as np
+import pytest
+
+from riverice.scenario import load_scenario
+from riverice.scenario.runner import run_scenario, summary_text
+
+TINY = """
+[scenario]
+name = "tiny"
+[geometry]
+length = 200.0
+width = 40.0
+booms = [[[120.0, 0.0], [120.0, 40.0]]]
+[ice]
+parcel_size = 10.0
+extent = [0.0, 110.0]
+inflow_discharge = {inflow}
+[methods]
+neighbour_search = "linked-list"
+[time]
+end = {end}
+output_interval = 300.0
+checkpoint_interval = 300.0
+"""
+
+
+def run(tmp_path, name, overrides=(), inflow=0.0, end=600.0):
+    path = tmp_path / f"{name}.toml"
+    path.write_text(TINY.format(inflow=inflow, end=end))
+    scenario = load_scenario(path, list(overrides))
+    result = run_scenario(scenario, tmp_path / name, progress=False, figures=False)
+    return result, summary_text(result, scenario.data)
+
+
+def test_the_summary_states_the_boom_load_the_run_recorded(tmp_path):
+    result, text = run(tmp_path, "load")
+    times, loads = result.simulation.channel.booms[0].load_series()
+    found = re.search(r"boom load +'boom0': at its last record \(t = ([\d.]+) s\) the largest "
+                      r"bin takes ([\d.]+) kN/m \(mean over the boom ([\d.]+) kN/m\); the most "
+                      r"in the run ([\d.]+) kN/m at t = ([\d.]+) s", text)
+    assert found, text
+    last, largest, mean, peak, when = map(float, found.groups())
+    assert last == pytest.approx(times[-1], rel=1e-5)
+    assert largest == pytest.approx(loads[-1].max() / 1e3, rel=1e-3)
+    assert mean == pytest.approx(loads[-1].mean() / 1e3, rel=1e-3)
+    assert peak == pytest.approx(loads.max() / 1e3, rel=1e-3) and peak > 0
+    assert when == pytest.approx(times[np.argmax(loads.max(axis=1))], rel=1e-5)
+    assert "WARNING" not in text and "note " not in text
+
+
+def test_a_submerged_boom_is_an_event_of_the_summary(tmp_path):
+    result, text = run(tmp_path, "limit", ["processes.boom_limit=100"])
+    (proc,) = [p for p in result.simulation.processes if hasattr(p, "submerged_booms")]
+    t = proc.events[0]["time"]
+    assert re.search(rf"event +t = {t:.6g} s: boom 'boom0' submerged \(load [\d.]+ kN/m\)",
+                     text), text
+    assert "boom load       'boom0'" in text  # its record up to then
+
+
+def test_grounded_ice_without_bed_friction_is_noted_and_flagged(tmp_path):
+    """The flag is the draft reaching the bed, with or without the friction (eqs. 12-13 read
+    it); the note says that no friction holds the grounded ice."""
+    result, text = run(tmp_path, "shallow", ["hydraulics.depth=0.25"])
+    p = result.simulation.parcels
+    expected = 917.0 * p.thickness > 1000.0 * 0.25
+    assert expected.any()
+    np.testing.assert_array_equal(p.grounded, expected)
+    assert f"{int(expected.sum())} parcel(s) grounded" in text
+    assert "ice.bed_friction = 0" in text
+    held, text = run(tmp_path, "held", ["hydraulics.depth=0.25", "ice.bed_friction=1.04"])
+    assert held.simulation.parcels.grounded.any()
+    assert "parcel(s) grounded" not in text
+
+
+def test_a_jam_that_reaches_the_inflow_is_warned_about(tmp_path):
+    _, text = run(tmp_path, "short", inflow=3.0)
+    assert re.search(r"WARNING +the jam reaches the inflow section: the ice there moves at "
+                     r"[\d.]+ m/s in a 0.6 m/s current", text), text
+    _, text = run(tmp_path, "long", inflow=0.3, end=300.0)
+    assert "inflow section" not in text
