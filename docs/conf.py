@@ -57,6 +57,7 @@ exclude_patterns = [
     "generated/gallery/*/*",
     "generated/*_toc.rst",
     "generated/invariants.rst",
+    "generated/scenario_keys.rst",
     "generated/fig4_study_*.rst",
     "generated/verification/**",
     "verification_report",

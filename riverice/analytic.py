@@ -174,7 +174,7 @@ def eq47_slope(
     ``c`` (``rest_stress_factor``) is the rest stress in units of the ice
     strength, ``sigma_xx = -c P``: c = 1 is eq. 47 (the plastic rest stress);
     c = 1/2 is what Hibler's law with a viscosity cap relaxes to
-    (``-P/2``, PAPER_NOTES pitfall 1), giving ``t^2 = t_io^2 + 4 rho C_w V^2 x/K``.
+    (``-P/2``, docs/theory.rst, "The factor of P"), giving ``t^2 = t_io^2 + 4 rho C_w V^2 x/K``.
     """
     v_water = check_positive("v_water", v_water, allow_zero=True)
     c_w = check_positive("c_w", c_w)

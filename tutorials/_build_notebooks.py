@@ -1000,8 +1000,9 @@ paper, where in addition the jam is thick and partly grounded.
    shrink, and at what rate?
 3. Raise the downstream depth until the flow is nearly level (a lake). What does the
    ice do then, and why?
-4. Give the ice cover a seepage coefficient (`seepage_coefficient=1.6`, eq. 9) and a
-   concentration of 0.6 instead of a solid sheet. Which terms of eqs. 8--11 now carry
+4. Let water seep through the ice (build the model with `seepage_coefficient=1.6`, eq. 9's
+   lambda in m/s, instead of the 0.0 above) and give the cover a concentration of 0.6
+   instead of a solid sheet. Which terms of eqs. 8--11 now carry
    water, and how does the upstream level change?
 """
     ),
@@ -1425,7 +1426,7 @@ plt.legend();
 7. In the bank-friction branch of `jam_simulation`, freeze $-P\\,\\mathbf I$ instead
    (`stoppage="isotropic"`), then separately turn the static friction off
    (`stick_slip=False`). Which theory does each jam follow now, and why?
-7. Run a paper-size case yourself, `riverice verify --quick fig3_static_jam` (a few
+8. Run a paper-size case yourself, `riverice verify --quick fig3_static_jam` (a few
    minutes), and compare its profile with the lines of the first figure. Where does
    the simulated jam depart from theory?
 """
@@ -1719,7 +1720,8 @@ this slow channel).
 
 `PYTHONPATH=. python verification/boom_study.py base --hours 2 --out OUT` runs the
 paper's base run on the reconstructed reach (bend, bar, parabolic section, 11 km):
-tens of minutes. The feasibility question is a **sweep** over discharges, run on Dask
+seconds (the 14-hour run of the Boom-study page, about two minutes; 2026-12-24). The
+feasibility question is a **sweep** over discharges, run on Dask
 by `riverice sweep` or its Python API `riverice.sweep`. Each member gets its folder and
 a completion marker (a rerun skips finished members), and the sweep writes a summary
 table. With the `static-jam` member -- the one-dimensional jam of eqs. 48--49 on the

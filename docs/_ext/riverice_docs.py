@@ -9,6 +9,8 @@ At ``builder-inited`` it writes, under ``docs/generated/`` (not in git):
   with ``--quick --output DIR``, its ``summary.md`` and its source;
 * ``invariants.rst`` -- the table of every hypothesis ``@given`` test under
   ``tests/``, with the invariant it checks (the test's docstring) and its place;
+* ``scenario_keys.rst`` -- every scenario key with its default, range and meaning,
+  from the schema;
 * ``fig4_study_profiles.rst``, ``fig4_study_bank_share.rst``,
   ``fig4_study_thresholds.rst`` -- the tables of the
   Fig. 4 aspect-ratio study, from its committed records (``docs/measured/``).
@@ -880,7 +882,30 @@ def on_builder_inited(app: Sphinx) -> None:
     _write_if_changed(
         generated / "invariants.rst", invariants_page(find_property_tests(root / "tests"))
     )
+    _write_if_changed(generated / "scenario_keys.rst", scenario_keys_page())
     build_study_tables(Path(app.srcdir), generated)
+
+
+def scenario_keys_page() -> str:
+    """One table per scenario section: every key, its default, what is allowed and its meaning.
+
+    Read from :data:`riverice.scenario.schema.SCHEMA`, the table validation uses, so the
+    page cannot drift from what a scenario accepts.
+    """
+    from riverice.scenario.schema import SCHEMA
+    from riverice.scenario.toml_writer import format_value
+
+    parts = []
+    for section, keys in SCHEMA.items():
+        rows = []
+        for name, key in keys.items():
+            default = "(derived)" if key.default is None else format_value(key.default)
+            if len(default) > 60:
+                default = default[:57] + "..."
+            rows.append([name, default, key.allowed(), key.doc])
+        parts.append(_list_table(f"[{section}]", ["key", "default", "allowed", "meaning"],
+                                 rows))
+    return "\n".join(parts)
 
 
 def setup(app: Sphinx) -> dict[str, object]:

@@ -20,7 +20,8 @@ difference ``s_D = sxx - syy`` and ``sxy``, the law reads
 
 i.e. each part relaxes to Hibler's stress with the time scale 2T (trace) or
 2T/e^2 (deviator), whatever zeta is: that is what lets an explicit momentum
-step use a time step independent of the viscosity cap (PAPER_NOTES pitfall 5).
+step use a time step independent of the viscosity cap (the explicit viscous limit
+is milliseconds: docs/theory.rst, "Time stepping").
 The relaxation terms are integrated backward-Euler over the step dt (the
 semi-implicit treatment of Hunke & Dukowicz 1997), which is stable
 for any dt / T and tends to Hibler's stress as dt / T grows.

@@ -60,7 +60,8 @@ def ice_strength_eq7(
     ndarray
         P, Pa. With the factor 1/2 of eq. 7 and the -P/2 of eq. 5 this P is
         the isotropic compressive strength: Hibler's law gives sigma = -P I at
-        yield under isotropic compression (see ``docs``/PAPER_NOTES).
+        yield under isotropic compression (see docs/errata.rst and docs/theory.rst,
+        "The factor of P").
     """
     t = np.asarray(thickness, dtype=np.float64)
     n = np.asarray(concentration, dtype=np.float64)

@@ -7,7 +7,7 @@ here is Hibler's (1979) one written as a floor on Delta:
 ``zeta = P / (2 max(Delta, Delta_min))``, ``eta = zeta / e^2``. Hibler's
 ``zeta_max = 2.5e8 s * P`` is the same as ``Delta_min = 2e-9 1/s``. Below the
 cap the law is linear viscous, and it relaxes to ``sigma = -(P/2) I`` as the
-strain rates vanish (PAPER_NOTES pitfall 1). The default ``Delta_min =
+strain rates vanish (docs/theory.rst, "The factor of P"). The default ``Delta_min =
 1e-4 1/s`` equals the paper's stoppage threshold delta_c, so the law is plastic
 wherever the stoppage of eq. 50 does not take over; it keeps the explicit
 viscous time step (``dt ~ l^2 M Delta_min / P``, pitfall 5) usable. Lower it
@@ -31,7 +31,7 @@ What is frozen is the design choice (``stoppage``):
     The stress the (capped) law gives at that moment, as literally specified.
     With a cap, that stress lies inside the yield ellipse (near ``-P/2`` at
     small strain rates), so a jam held by it settles short of eq. 47
-    (PAPER_NOTES pitfall 1).
+    (docs/theory.rst, "The factor of P").
 ``"plastic"``
     The plastic stress for the current strain-rate direction: eq. 5 with the
     uncapped ``zeta = P/(2 Delta)``, which lies on the yield ellipse. Where the
