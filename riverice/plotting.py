@@ -152,10 +152,11 @@ def profile_figure(snapshots: list[Any]) -> Any:
     colours = plt.cm.viridis(np.linspace(0, 1, max(len(pick), 1)))
     for s, colour in zip(pick, colours, strict=True):
         t = float(s["time"].values.ravel()[0])
-        x = s["profile_x"].values
+        # along the channel (older snapshots: along x)
+        x = s["profile_s"].values if "profile_s" in s else s["profile_x"].values
         ax_ice = axes[-1]
         ax_ice.plot(
-            s["ice_profile_x"].values,
+            s["ice_profile_s"].values if "ice_profile_s" in s else s["ice_profile_x"].values,
             s["ice_profile_volume_per_area"].values.ravel(),
             color=colour,
             label=f"t = {t:.0f} s",
@@ -171,7 +172,7 @@ def profile_figure(snapshots: list[Any]) -> Any:
                          "prescribe no slope)", transform=axes[0].transAxes, ha="center",
                          va="center", color="0.3")
     axes[-1].set_ylabel("ice volume per area N t (m)")
-    axes[-1].set_xlabel("x along the channel (m)")
+    axes[-1].set_xlabel("distance along the channel from the inflow section (m)")
     axes[-1].legend(fontsize="small")
     return fig
 

@@ -144,3 +144,24 @@ def test_a_finite_element_key_under_the_prescribed_current_says_how_to_use_it():
                                          r"'finite-element' reads it: set methods.hydrodynamics "
                                          r"= 'finite-element' to use it\)"):
         load_scenario("default", ["hydraulics.discharge=600"])
+
+
+def test_a_mesh_too_coarse_across_or_very_large_is_warned_about(monkeypatch):
+    import riverice.hydro.generators as generators
+
+    coarse = load_scenario("default", [*FE, "hydraulics.downstream_stage=3",
+                                       "hydraulics.mesh_spacing=40"])  # 60 m wide
+    with pytest.warns(UserWarning, match=r"mesh_spacing = 40.0 m gives 2 cells across the 60 m "
+                                         r"channel \(at least 3"):
+        build_hydrodynamics(coarse.data)
+    built = []
+    monkeypatch.setattr(generators, "bank_mesh",
+                        lambda *a, **k: built.append(a[2:4]) or (_ for _ in ()).throw(
+                            ValueError("stop here")))
+    fine = load_scenario("default", [*FE, "hydraulics.downstream_stage=3",
+                                     "hydraulics.mesh_spacing=0.05"])
+    with pytest.warns(UserWarning, match=r"a mesh of about 1.44e\+07 nodes \(12000 x 1200 "
+                                         r"cells\).*about 45 GB"), \
+            pytest.raises(ScenarioError, match="stop here"):
+        build_hydrodynamics(fine.data)
+    assert built == [(12000, 1200)]  # warned before it was built

@@ -227,3 +227,36 @@ def test_unreadable_files_are_named_with_what_they_should_be(tmp_path):
         load_checkpoint(bad)
     with pytest.raises(FileNotFoundError):
         load_checkpoint(tmp_path / "none.pkl")
+
+
+def test_the_ice_profile_follows_a_bend_past_ninety_degrees():
+    """A uniform cover N t in a 135-degree bend reads N t in every strip along the channel
+    (binned along x, the bend folded back on itself and the profile spiked), and the
+    strips hold all the ice."""
+    from riverice.io.snapshot import channel_strips, ice_profile_bins, ice_volume_profile
+    from riverice.scenario import load_scenario
+    from riverice.scenario.build import build_channel, build_parcels
+
+    def arc(r):
+        a = np.linspace(0.0, np.radians(135.0), 28)
+        return [[float(1000 + r * np.sin(t)), float(600 - r * np.cos(t))] for t in a]
+
+    left, right = [[0.0, 100.0], *arc(500.0)], [[0.0, 0.0], *arc(600.0)]
+    scenario = load_scenario("default", [
+        f"geometry.left_bank={left}", f"geometry.right_bank={right}",
+        f"geometry.booms=[[{right[-1]}, {left[-1]}]]", "ice.parcel_size=10",
+        "ice.extent=[0, 1300]"])
+    geometry = scenario["geometry"]
+    parcels = build_parcels(scenario.data, build_channel(scenario.data))
+    n = ice_profile_bins(geometry, 200, 10.0)
+    centres, per_area = ice_volume_profile(parcels, geometry, n)
+    nt = 0.6 * 0.2
+    strips = channel_strips(geometry, n)
+    assert np.nansum(per_area * strips["area"]) == pytest.approx(parcels.mass.sum() / 917.0,
+                                                                 rel=1e-12)
+    straight = centres < 990.0
+    bend = (centres > 1010.0) & (centres < 1250.0)  # covered: x <= 1300 on both banks
+    assert straight.sum() > 20 and bend.sum() > 5
+    np.testing.assert_allclose(per_area[straight], nt, rtol=0.03)
+    np.testing.assert_allclose(per_area[bend], nt, rtol=0.10)
+    assert np.all(np.diff(centres) > 0) and centres[-1] > 1000.0 + 550.0 * np.radians(130)

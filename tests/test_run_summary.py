@@ -82,3 +82,23 @@ def test_a_jam_that_reaches_the_inflow_is_warned_about(tmp_path):
                      r"[\d.]+ m/s in a 0.6 m/s current", text), text
     _, text = run(tmp_path, "long", inflow=0.3, end=300.0)
     assert "inflow section" not in text
+
+
+def test_an_inflow_faster_than_the_current_can_carry_is_warned_about(tmp_path):
+    from riverice.scenario.build import build_simulation
+
+    with pytest.warns(UserWarning, match=r"ice.inflow_discharge = 20.0 m\^3/s needs the ice to "
+                                         r"enter at 2.78 m/s .* but the current there is 0.6 "
+                                         r"m/s"):
+        build_simulation(load_scenario("default", ["ice.inflow_discharge=20"]))
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        build_simulation(load_scenario("default", ["ice.inflow_discharge=2"]))  # 0.28 m/s
+
+
+def test_a_friction_angle_in_radians_is_warned_about():
+    with pytest.warns(UserWarning, match=r"ice.friction_angle = 0.8 degrees .* not radians "
+                                         r"\(0.8 rad = 45.8 degrees\)"):
+        load_scenario("default", ["ice.friction_angle=0.8"])

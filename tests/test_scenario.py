@@ -415,3 +415,10 @@ def test_simulation_options_set_by_other_keys_point_there(setting, where):
         load_scenario("default", ["options.simulation.foo=1"])
     listed = str(exc.value)
     assert "damping_time" in listed and "parcels" not in listed and "kernel" not in listed
+
+
+def test_a_set_override_takes_the_sweeps_aliases():
+    scenario = load_scenario("default", ["flow.discharge=600", "bed.manning=0.04",
+                                         "methods.hydrodynamics=finite-element"])
+    assert scenario["hydraulics"]["discharge"] == 600.0
+    assert scenario["hydraulics"]["manning_bed"] == 0.04

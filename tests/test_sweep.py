@@ -598,3 +598,28 @@ def test_rerun_of_a_member_function_without_settings(tmp_path):
     assert [r.status for r in again.results] == ["skipped", "skipped"]
     with pytest.raises(SweepFolderConflict, match="kind: 'x' -> 'y'"):
         run_sweep(members, _NoSettings(), out, processes=False, plan={"kind": "y"})
+
+
+def test_the_static_jam_member_takes_a_finite_element_reachs_own_depth(toy, tmp_path):
+    """Without hydraulics.depth a finite-element reach's depth is Manning's normal depth
+    (or the stage over a flat bed), not the default 10 m; the text file says which."""
+    from riverice.scenario import load_scenario
+    from riverice.sweep.members import member_depth
+
+    fe = ["hydraulics.depth=10", "hydraulics.discharge=600", "hydraulics.bed_slope=2e-4",
+          "hydraulics.manning_bed=0.03"]
+    data = load_scenario(toy, fe, warn_unused=False).data
+    normal = (0.03 * (600 / 500) / 2e-4 ** 0.5) ** 0.6
+    assert member_depth(data, 500.0) == pytest.approx((normal, "Manning's normal depth of "
+                                                      "hydraulics.discharge on "
+                                                      "hydraulics.bed_slope"))
+    flat = load_scenario(toy, ["hydraulics.discharge=600", "hydraulics.bed_elevation=100",
+                               "hydraulics.downstream_stage=102.5"], warn_unused=False).data
+    assert member_depth(flat, 500.0)[0] == pytest.approx(2.5)
+    given = load_scenario(toy, [*fe, "hydraulics.depth=3"], warn_unused=False).data
+    assert member_depth(given, 500.0) == (3.0, "hydraulics.depth")
+    member = SweepMember(0, (("hydraulics.current_u", 0.6),))
+    metrics = StaticJamMember(toy, fe)(member, tmp_path)
+    assert metrics["depth"] == pytest.approx(normal)
+    assert metrics["mean_velocity"] == pytest.approx(600 / (500 * normal))
+    assert "depth from: Manning's normal depth" in (tmp_path / "static_jam.txt").read_text()

@@ -6,11 +6,13 @@ One file per output time, ``snapshots/snapshot_<step>.nc``, holding
   ``y``, ``u``, ``v``, ``mass``, ``thickness``, ``concentration``, ``density``,
   ``smoothing_length``, ``sxx``, ``syy``, ``sxy``, ``pressure``, ``stopped``,
   ``critical``, ``grounded``, ``parcel_id``;
-* dimension ``profile``: along-channel profiles on the centreline
-  (``profile_x``, water-surface elevation ``profile_eta``, current
-  ``profile_current_u``/``_v``); dimension ``ice_profile``: the ice volume per
-  unit area ``ice_profile_volume_per_area`` = width-averaged N t, in bins of
-  at least two parcel sizes (``ice_profile_x``);
+* dimension ``profile``: along-channel profiles on the midline of the channel's
+  sections (``profile_s``, the distance along it from the inflow section, and the
+  points' ``profile_x``/``profile_y``; water-surface elevation ``profile_eta``,
+  current ``profile_current_u``/``_v``); dimension ``ice_profile``: the ice volume
+  per unit area ``ice_profile_volume_per_area`` = width-averaged N t, in strips
+  across the channel at least two parcel sizes long (``ice_profile_s``, and the
+  x of their centres ``ice_profile_x``): a bend is followed as its banks draw it;
 * when the water model has a triangle mesh: a UGRID-1.0 mesh topology
   variable ``mesh`` with ``mesh_node_x``/``mesh_node_y`` and
   ``mesh_face_nodes``, and node fields (depth, surface elevation, discharge,
@@ -106,7 +108,11 @@ def _parcel_array(parcels: Any, source: Any) -> np.ndarray:
 
 
 def channel_outline(geometry: dict[str, Any] | None) -> tuple[float, float, Any]:
-    """(x_min, x_max, width(x)) of the channel described by a scenario's ``[geometry]``."""
+    """(x_min, x_max, width(x)) of the channel described by a scenario's ``[geometry]``.
+
+    Kept for readers of old snapshots; the profiles are along the channel
+    (:func:`channel_strips`), not along x.
+    """
     if not geometry:
         return 0.0, 1.0, lambda x: np.ones_like(np.asarray(x, float))
     left, right = geometry.get("left_bank"), geometry.get("right_bank")
@@ -123,19 +129,61 @@ def channel_outline(geometry: dict[str, Any] | None) -> tuple[float, float, Any]
     return float(x0), float(x1), width
 
 
-def centreline(geometry: dict[str, Any] | None, n: int) -> np.ndarray:
-    """``n`` points along the channel centreline, shape (n, 2), m."""
-    x0, x1, _ = channel_outline(geometry)
-    x = np.linspace(x0, x1, n)
-    if geometry and geometry.get("left_bank") is not None:
-        lb, rb = np.asarray(geometry["left_bank"], float), np.asarray(geometry["right_bank"], float)
-        lb, rb = lb[np.argsort(lb[:, 0])], rb[np.argsort(rb[:, 0])]
-        y = 0.5 * (np.interp(x, lb[:, 0], lb[:, 1]) + np.interp(x, rb[:, 0], rb[:, 1]))
-    elif geometry:
-        y = np.full(n, 0.5 * float(geometry["width"]))
+def _banks(geometry: dict[str, Any] | None) -> tuple[np.ndarray, np.ndarray]:
+    """The left and right banks of a scenario's ``[geometry]``, (k, 2) each, m."""
+    if not geometry:
+        return np.array([[0.0, 1.0], [1.0, 1.0]]), np.array([[0.0, 0.0], [1.0, 0.0]])
+    if geometry.get("left_bank") is None or geometry.get("right_bank") is None:
+        length, width = float(geometry["length"]), float(geometry["width"])
+        return (np.array([[0.0, width], [length, width]]),
+                np.array([[0.0, 0.0], [length, 0.0]]))
+    return np.asarray(geometry["left_bank"], float), np.asarray(geometry["right_bank"], float)
+
+
+def channel_strips(geometry: dict[str, Any] | None, n: int) -> dict[str, np.ndarray]:
+    """The channel cut into about ``n`` strips across it, from the inflow section down.
+
+    (More where fewer would turn a strip inside out across a sharp bend.)
+
+    The strips are the cells of :func:`riverice.hydro.generators.bank_mesh` with one cell
+    across: sections between stations on the two banks (one at every bank vertex), so
+    that a bend, a widening or a narrowing is followed as the banks draw it. For a
+    straight channel the sections are the lines x = const, equally spaced.
+
+    Returns
+    -------
+    dict
+        ``s`` (k + 1,): distance along the midline of the sections' midpoints, from
+        the inflow section, m; ``midpoints`` (k + 1, 2), m; ``centres`` (k,): s of the
+        strips' centres, m; ``area`` (k,): the strips' areas, m^2; ``mesh``: the strips
+        as a :class:`~riverice.hydro.mesh.TriangleMesh` whose triangle t lies in strip
+        ``t % k``.
+    """
+    from riverice.hydro.generators import bank_mesh
+
+    left, right = _banks(geometry)
+    n = max(1, int(n))
+    for _ in range(6):
+        try:  # a strip across a sharp bend can turn inside out: then finer strips
+            mesh = bank_mesh(left, right, n, 1)
+            break
+        except ValueError:
+            n *= 2
     else:
-        y = np.zeros(n)
-    return np.column_stack([x, y])
+        mesh = bank_mesh(left, right, n, 1)  # raises, naming the inverted triangle
+    nodes = mesh.nodes.reshape(-1, 2, 2)  # station i: (right, left)
+    mid = nodes.mean(axis=1)
+    s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(mid, axis=0).T))])
+    k = mid.shape[0] - 1
+    strip = np.arange(mesh.n_triangles) % k
+    area = np.bincount(strip, weights=mesh.area, minlength=k)
+    return {"s": s, "midpoints": mid, "centres": 0.5 * (s[:-1] + s[1:]), "area": area,
+            "mesh": mesh}
+
+
+def centreline(geometry: dict[str, Any] | None, n: int) -> np.ndarray:
+    """About ``n`` points along the channel's midline, shape (k, 2), m (:func:`channel_strips`)."""
+    return channel_strips(geometry, max(1, n - 1))["midpoints"]
 
 
 def ice_profile_bins(geometry: dict[str, Any] | None, n: int, parcel_size: float | None) -> int:
@@ -143,26 +191,36 @@ def ice_profile_bins(geometry: dict[str, Any] | None, n: int, parcel_size: float
     parcel sizes (narrower bins alias the parcel lattice into a zig-zag)."""
     if not parcel_size:
         return n
-    x0, x1, _ = channel_outline(geometry)
-    return int(max(2, min(n, round((x1 - x0) / (2.0 * parcel_size)))))
+    length = float(channel_strips(geometry, 256)["s"][-1])
+    return int(max(2, min(n, round(length / (2.0 * parcel_size)))))
 
 
 def ice_volume_profile(
     parcels: Any, geometry: dict[str, Any] | None, n: int, rho_ice: float = RHO_ICE
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Width-averaged ice volume per unit area (N t, m) in ``n`` bins along x.
+    """Width-averaged ice volume per unit area (N t, m) in about ``n`` strips along the channel.
 
-    Each parcel's ice volume ``m / rho_i`` (eq. 43) is binned by x and divided
-    by the bin area ``dx * width(x)``. Under a jam at N = N_max this is
-    ``N_max * t``. Returns (bin centres, values).
+    Each parcel's ice volume ``m / rho_i`` (eq. 43) is summed over the strip of
+    :func:`channel_strips` that holds it and divided by the strip's area. Under a jam
+    at N = N_max this is ``N_max * t``. A parcel outside the channel (on a bank, in a
+    gap of round-off) is counted in the strip of its nearest section. Returns (the
+    strips' centres as distance along the channel from the inflow section, m; values).
     """
-    x0, x1, width = channel_outline(geometry)
-    edges = np.linspace(x0, x1, n + 1)
-    centres = 0.5 * (edges[:-1] + edges[1:])
-    vol, _ = np.histogram(parcels.position[:, 0], bins=edges, weights=parcels.mass / rho_ice)
-    area = np.diff(edges) * width(centres)
+    from riverice.hydro.coupling import PointSampler
+
+    strips = channel_strips(geometry, n)
+    k = strips["centres"].size
+    pos = np.asarray(parcels.position, dtype=np.float64).reshape(-1, 2)
+    tri = PointSampler(strips["mesh"]).locate(pos)
+    where = np.where(tri >= 0, tri % k, -1)
+    if np.any(where < 0):
+        from riverice.geometry.polyline import Polyline
+
+        mid = Polyline(strips["midpoints"]).project(pos[where < 0]).arclength
+        where[where < 0] = np.clip(np.searchsorted(strips["s"], mid) - 1, 0, k - 1)
+    vol = np.bincount(where, weights=np.asarray(parcels.mass) / rho_ice, minlength=k)
     with np.errstate(invalid="ignore", divide="ignore"):
-        return centres, np.where(area > 0, vol / area, np.nan)
+        return strips["centres"], np.where(strips["area"] > 0, vol / strips["area"], np.nan)
 
 
 def snapshot_dataset(
@@ -191,9 +249,11 @@ def snapshot_dataset(
     ice = (scenario or {}).get("ice", {})
     rho_i = float(ice.get("density", RHO_ICE))
     n_ice = ice_profile_bins(geometry, n_prof, ice.get("parcel_size"))
-    xi, vpa = ice_volume_profile(parcels, geometry, n_ice, rho_i)
-    x0, x1, _ = channel_outline(geometry)
-    xc = np.linspace(x0, x1, n_prof)
+    si, vpa = ice_volume_profile(parcels, geometry, n_ice, rho_i)
+    ends = channel_strips(geometry, n_ice)["midpoints"]
+    ice_xy = 0.5 * (ends[:-1] + ends[1:])
+    profile = channel_strips(geometry, max(1, n_prof - 1))
+    pts, sc = profile["midpoints"], profile["s"]
     data_vars["ice_profile_volume_per_area"] = (
         ("time", "ice_profile"),
         vpa[np.newaxis, :],
@@ -209,19 +269,23 @@ def snapshot_dataset(
                 "long_name": "simulated time since the start of the run",
             },
         ),
-        "profile_x": ("profile", xc, {"units": "m", "long_name": "x of the profile points"}),
+        "profile_s": ("profile", sc, {"units": "m", "long_name": "distance along the "
+                                      "channel's midline from the inflow section"}),
+        "profile_x": ("profile", pts[:, 0], {"units": "m",
+                                             "long_name": "x of the profile points"}),
+        "profile_y": ("profile", pts[:, 1], {"units": "m",
+                                             "long_name": "y of the profile points"}),
+        "ice_profile_s": ("ice_profile", si, {"units": "m", "long_name": "distance along the "
+                                              "channel's midline of the ice-profile strips' "
+                                              "centres, from the inflow section"}),
         "ice_profile_x": (
             "ice_profile",
-            xi,
-            {"units": "m", "long_name": "x of the ice-profile bin centres"},
+            ice_xy[:, 0],
+            {"units": "m", "long_name": "x of the ice-profile strips' centres"},
         ),
     }
     hydro = hydro_of(sim)
     if hydro is not None:
-        pts = centreline(geometry, n_prof)
-        pts[:, 0] = xc
-        if geometry and geometry.get("left_bank") is None:
-            pts[:, 1] = 0.5 * float(geometry["width"])
         sample = hydro.sample(pts, time)
         data_vars["profile_eta"] = (
             ("time", "profile"),

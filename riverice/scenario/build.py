@@ -270,9 +270,22 @@ def _finite_element(data: dict[str, Any], options: dict[str, Any]) -> Any:
         length = float(np.sum(np.hypot(*np.diff(centre, axis=0).T)))
         spacing = hyd["mesh_spacing"]
         z0, slope = hyd["bed_elevation"], hyd["bed_slope"]
+        along, across = max(2, round(length / spacing)), max(2, round(width / spacing))
+        if round(width / spacing) < 3:
+            warnings.warn(
+                f"hydraulics.mesh_spacing = {spacing!r} m gives {across} cells across the "
+                f"{width:.4g} m channel (at least 3 resolve a cross-section's current; "
+                f"a spacing of {width / 3:.3g} m or less does)", stacklevel=2)
+        nodes = (along + 1) * (across + 1)
+        if nodes > 1_000_000:
+            warnings.warn(
+                f"hydraulics.mesh_spacing = {spacing!r} m makes a mesh of about {nodes:.3g} "
+                f"nodes ({along} x {across} cells): building it and each water step take "
+                "long (a 1e5-node step takes about 7 ms on 2 cores), and it needs about "
+                f"{nodes * 3.1e-6:.2g} GB (3.1 kB a node, measured at 9e5 nodes)",
+                stacklevel=2)
         try:
-            mesh = bank_mesh(left, right, max(2, round(length / spacing)),
-                             max(2, round(width / spacing)),
+            mesh = bank_mesh(left, right, along, across,
                              bed=(lambda s, n: z0 - slope * s) if slope else z0)
         except ValueError as exc:
             raise ScenarioError(
@@ -428,12 +441,39 @@ def build_simulation(scenario: Scenario) -> Any:
         coupling_interval=data["hydraulics"]["coupling_interval"],
     )
     kwargs.update(opts.get("simulation", {}))
+    if inflow is not None:
+        _warn_if_inflow_packs(ice, channel, hydro)
     try:
         sim = Simulation(parcels, channel, **kwargs)
     except ValueError as exc:
         raise ScenarioError(f"the scenario does not make a valid simulation: {exc}") from None
     sim.processes = build_processes(data)
     return sim
+
+
+def _warn_if_inflow_packs(ice: dict[str, Any], channel: Any, hydro: Any) -> None:
+    """Warn when the inflow asks the ice to enter faster than the current carries it.
+
+    The ice enters across the inflow section at concentration N and thickness t; a
+    discharge Q_i needs the speed Q_i / (B N t), and entering slower the new ice packs
+    at the section beyond N (found by an audit: 100 m^3/s became N 0.6, t 1.5 m).
+    """
+    section = channel.inflow.vertices
+    width = float(np.hypot(*(section[1] - section[0])))
+    needed = ice["inflow_discharge"] / (width * ice["inflow_concentration"]
+                                        * ice["inflow_thickness"])
+    points = section[0] + (section[1] - section[0]) * np.linspace(0.1, 0.9, 9)[:, None]
+    water = hydro.sample(points, getattr(hydro, "time", 0.0))
+    normal = np.array([-(section[1] - section[0])[1], (section[1] - section[0])[0]]) / width
+    current = float(np.mean(np.abs(water.u * normal[0] + water.v * normal[1])))
+    if needed > current:
+        warnings.warn(
+            f"ice.inflow_discharge = {ice['inflow_discharge']!r} m^3/s needs the ice to enter "
+            f"at {needed:.3g} m/s (N = {ice['inflow_concentration']!r}, t = "
+            f"{ice['inflow_thickness']!r} m across the {width:.4g} m inflow section), but the "
+            f"current there is {current:.3g} m/s: the new ice will pack at the section beyond "
+            "that concentration and thickness (a larger inflow_thickness or "
+            "inflow_concentration, or a smaller discharge)", stacklevel=3)
 
 
 def build_processes(data: dict[str, Any]) -> list[Any]:

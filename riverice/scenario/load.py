@@ -58,12 +58,16 @@ def parse_override(item: str) -> tuple[list[str], Any]:
 
     The value is read as a TOML value (``0.3``, ``true``, ``[1, 2]``, ``"text"``);
     anything that is not valid TOML is taken as a plain string, so that
-    ``methods.kernel=gaussian`` works without quotes.
+    ``methods.kernel=gaussian`` works without quotes. An alias of
+    :data:`~riverice.scenario.schema.KEY_ALIASES` (``flow.discharge``) names its key.
     """
     if "=" not in item:
         raise ScenarioError(f"--set {item!r}: expected KEY=VALUE, e.g. ice.thickness=0.3")
+    from riverice.scenario.schema import KEY_ALIASES
+
     key, text = item.split("=", 1)
-    path = [p.strip() for p in key.strip().split(".")]
+    key = KEY_ALIASES.get(key.strip(), key.strip())  # flow.discharge = hydraulics.discharge
+    path = [p.strip() for p in key.split(".")]
     if len(path) < 2 or not all(path):
         raise ScenarioError(
             f"--set {item!r}: KEY must be section.key (e.g. ice.thickness), got {key!r}"

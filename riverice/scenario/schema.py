@@ -49,6 +49,14 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Any
 
+#: Short spellings accepted by ``--set`` and ``--vary`` and the scenario key each stands for.
+KEY_ALIASES: dict[str, str] = {
+    "flow.discharge": "hydraulics.discharge",
+    "flow.downstream_stage": "hydraulics.downstream_stage",
+    "ice.manning": "hydraulics.manning_ice",
+    "bed.manning": "hydraulics.manning_bed",
+}
+
 #: Families whose method is chosen by name in ``[methods]``: key -> (module, registry attribute).
 METHOD_FAMILIES: dict[str, tuple[str, str]] = {
     "kernel": ("riverice.kernels", "KERNELS"),

@@ -362,6 +362,12 @@ def validate(
                       stacklevel=2)
     _check_geometry(resolved["geometry"], resolved["ice"])
     ice = resolved["ice"]
+    if ice["friction_angle"] < 5.0:
+        warnings.warn(
+            f"ice.friction_angle = {ice['friction_angle']!r} degrees is far below ice "
+            "rubble's 30-55 (Table I: 46); the key is in degrees, not radians "
+            f"({ice['friction_angle']!r} rad = {math.degrees(ice['friction_angle']):.3g} "
+            "degrees)", stacklevel=2)
     for key in ("concentration", "inflow_concentration"):
         used = ice["initial_cover"] if key == "concentration" else ice["inflow_discharge"] > 0
         if used and ice[key] > ice["max_concentration"] * (1 + 1e-9):

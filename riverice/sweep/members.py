@@ -45,6 +45,44 @@ def _mean_width(left, right) -> float:
     return area / length
 
 
+def member_depth(data: dict[str, Any], width: float) -> tuple[float, str]:
+    """The water depth the static jam is put in, m, and where it comes from.
+
+    ``hydraulics.depth`` for the prescribed current, or when the scenario sets it (to
+    another value than its default); for
+    the finite-element model without it, Manning's normal depth of the discharge on the
+    bed slope (``(n_b q / sqrt(S))^(3/5)``, q = Q / B), else on a flat bed the downstream
+    stage over the bed. (The default depth, 10 m, under a finite-element reach of a few
+    metres made the current a quarter of the true one.)
+    """
+    from riverice.scenario.schema import SCHEMA
+
+    hyd = data["hydraulics"]
+    depth = float(hyd["depth"])
+    given = depth != SCHEMA["hydraulics"]["depth"].default
+    if data["methods"]["hydrodynamics"] != "finite-element" or given or hyd["bathymetry"]:
+        return depth, "hydraulics.depth"
+    if hyd["bed_slope"] > 0 and hyd["discharge"] > 0:
+        q = float(hyd["discharge"]) / width
+        normal = (float(hyd["manning_bed"]) * q / math.sqrt(float(hyd["bed_slope"]))) ** 0.6
+        return normal, "Manning's normal depth of hydraulics.discharge on hydraulics.bed_slope"
+    stage = hyd.get("downstream_stage")
+    if stage is not None and stage > hyd["bed_elevation"]:
+        return float(stage) - float(hyd["bed_elevation"]), \
+            "hydraulics.downstream_stage - hydraulics.bed_elevation"
+    return depth, "hydraulics.depth"
+
+
+def _initial_ice_per_width(data: dict[str, Any], width: float) -> float:
+    """The initial cover's ice volume per unit width, m^3/m (the parcels a run starts with)."""
+    from riverice.scenario.build import build_channel, build_parcels
+
+    if not data["ice"]["initial_cover"]:
+        return 0.0
+    parcels = build_parcels(data, build_channel(data))
+    return float(np.sum(parcels.mass)) / float(data["ice"]["density"]) / width
+
+
 class StaticJamMember:
     """One member = the static jam of eqs. 48-49 for the member's scenario.
 
@@ -59,11 +97,12 @@ class StaticJamMember:
     -----
     From the validated scenario: width B (``geometry.width``, or for a scenario
     with bank polylines the water-surface area over the mean bank length); mean current
-    ``V = discharge / (B h)`` when ``hydraulics.discharge > 0`` (h =
-    ``hydraulics.depth``), else ``hydraulics.current_u``; the ice volume per unit
-    width brought to the boom in ``time.end``: initial cover ``N t (x_b - x_a)``
-    plus ``inflow_discharge * end / B``; C_w, phi and N_max from ``ice``. The
-    result: toe thickness and length (:func:`riverice.analytic.jam_length_eq48`),
+    ``V = discharge / (B h)`` when ``hydraulics.discharge > 0`` (h from
+    :func:`member_depth`, written to ``static_jam.txt`` with its source), else
+    ``hydraulics.current_u``; the ice volume per unit width brought to the boom in
+    ``time.end``: the initial cover's parcels over B plus ``inflow_discharge * end / B``;
+    C_w, phi and N_max from ``ice``. The result: toe thickness and length
+    (:func:`riverice.analytic.jam_length_eq48`),
     the boom load per unit width ``1/2 K_p (1 - s) rho_i g N_max t_toe^2``
     (static jam theory, no bank friction on the last element), ``retained`` when
     that load is at most ``design_load`` (N/m; infinite = 100 % effective boom)
@@ -105,15 +144,14 @@ class StaticJamMember:
             width = _mean_width(geo["left_bank"], geo["right_bank"])
         else:
             width = float(geo["width"])
-        depth = float(hyd["depth"])
+        depth, depth_from = member_depth(sc.data, width)
         if hyd["discharge"] > 0:
             velocity = float(hyd["discharge"]) / (width * depth)
         else:
             velocity = float(hyd["current_u"])
         booms = geo["booms"] or [[[geo["length"], 0.0]]]
         boom_x = float(np.min(np.asarray(booms[0], dtype=float)[:, 0]))
-        extent = ice["extent"] or [0.0, boom_x]
-        initial = ice["concentration"] * ice["thickness"] * max(0.0, extent[1] - extent[0])
+        initial = _initial_ice_per_width(sc.data, width)
         supplied = ice["inflow_discharge"] * t["end"] / width
         per_width = initial + supplied
         if per_width <= 0:
@@ -133,9 +171,10 @@ class StaticJamMember:
             "retained": retained,
             "jam_length": length,
             "mean_velocity": velocity,
+            "depth": depth,
             "ice_per_width": per_width,
         }
-        lines = [f"{k} = {v!r}" for k, v in metrics.items()]
+        lines = [f"{k} = {v!r}" for k, v in metrics.items()] + [f"depth from: {depth_from}"]
         (Path(folder) / "static_jam.txt").write_text(
             "Static jam, eqs. 48-49 (SI units)\n" + "\n".join(lines) + "\n", "utf-8")
         return metrics

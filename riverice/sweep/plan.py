@@ -20,13 +20,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
-#: Short spellings accepted by ``--vary`` and the scenario key each stands for.
-KEY_ALIASES: dict[str, str] = {
-    "flow.discharge": "hydraulics.discharge",
-    "flow.downstream_stage": "hydraulics.downstream_stage",
-    "ice.manning": "hydraulics.manning_ice",
-    "bed.manning": "hydraulics.manning_bed",
-}
+from riverice.scenario.schema import KEY_ALIASES  # noqa: F401  (re-exported)
 
 _UNSAFE = re.compile(r"[^A-Za-z0-9._=+-]+")
 
