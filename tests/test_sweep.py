@@ -6,6 +6,7 @@ import csv
 import json
 import pickle
 
+import numpy as np
 import pytest
 
 from riverice.analytic import jam_length_eq48
@@ -623,3 +624,19 @@ def test_the_static_jam_member_takes_a_finite_element_reachs_own_depth(toy, tmp_
     assert metrics["depth"] == pytest.approx(normal)
     assert metrics["mean_velocity"] == pytest.approx(600 / (500 * normal))
     assert "depth from: Manning's normal depth" in (tmp_path / "static_jam.txt").read_text()
+
+
+def test_the_stage_rise_averages_the_last_tenth_of_the_run():
+    """One sample at the end would report a wave crest (the inflow's rows make decimetre
+    waves) as a rise; the average over the last tenth of the run does not."""
+    from riverice.sweep.metrics import RunMetrics
+
+    recorder = RunMetrics()
+    t = np.linspace(0.0, 1012.5, 4051)  # ends on a crest of a 50 s wave
+    recorder._stages = [(float(a), 1.0 + 0.1 * np.sin(2 * np.pi * a / 50.0)) for a in t]
+    recorder.final_stage = recorder._stages[-1][1]
+    assert recorder.final_stage == pytest.approx(1.1)
+    assert recorder.late_stage() == pytest.approx(1.0, abs=0.005)
+    ramp = RunMetrics()
+    ramp._stages = [(float(a), 2.0 + 1e-3 * a) for a in t]  # a steady rise: its late mean
+    assert ramp.late_stage() == pytest.approx(2.0 + 1e-3 * (1012.5 - 0.05 * 1012.5), rel=1e-9)

@@ -6,8 +6,10 @@
 * ``max_boom_load``: the largest load per unit width in any bin of any boom, N/m
   (the booms' own records, :class:`riverice.geometry.channel.Boom`);
 * ``max_thickness``: the largest parcel thickness seen, m;
-* ``stage_rise``: water-surface elevation at the upstream probe at the end
-  minus its value at the start (ice-free initial state), m;
+* ``stage_rise``: water-surface elevation at the upstream probe, averaged over the
+  last tenth of the run (in time), minus its value at the start (ice-free initial
+  state), m; the average, because the inflow's rows of new parcels make waves of a
+  decimetre that one sample at the end would report as a rise;
 * ``retained``: no ice passed the boom line (no parcel went from upstream to
   downstream of the first boom, and no ice was let through by a process).
 """
@@ -42,6 +44,7 @@ class RunMetrics:
         self.probe = None if probe is None else np.asarray(probe, np.float64).reshape(1, 2)
         self.initial_stage = float("nan")
         self.final_stage = float("nan")
+        self._stages: list[tuple[float, float]] = []  # (t, eta) after each step
         self.max_thickness = 0.0
         self.passed_volume = 0.0
         self._started = False
@@ -90,6 +93,20 @@ class RunMetrics:
                 self.passed_volume += float(np.sum(p.mass[k])) / sim.rho_ice
         self._ids, self._side = ids, side
         self.final_stage = self._stage(sim)
+        self._stages.append((float(sim.time), self.final_stage))
+
+    def late_stage(self, fraction: float = 0.1) -> float:
+        """Time average of the probe's stage over the last ``fraction`` of the run, m."""
+        stages = getattr(self, "_stages", [])  # (an older pickled recorder has none)
+        if len(stages) < 2:
+            return self.final_stage
+        t, eta = np.array(stages).T
+        start = t[-1] - fraction * (t[-1] - t[0])
+        late = t >= start
+        if late.sum() < 2:
+            return float(eta[-1])
+        tl, el = t[late], eta[late]
+        return float(np.sum(0.5 * (el[1:] + el[:-1]) * np.diff(tl)) / (tl[-1] - tl[0]))
 
     def notify(self, sim: Any) -> None:
         """Observer protocol alias of ``__call__``."""
@@ -120,7 +137,7 @@ class RunMetrics:
         return {
             "max_boom_load": self.max_boom_load(sim, extra_booms),
             "max_thickness": self.max_thickness,
-            "stage_rise": self.final_stage - self.initial_stage,
+            "stage_rise": self.late_stage() - self.initial_stage,
             "retained": bool(passed <= 0.0),
             "passed_ice_volume": passed,
         }
