@@ -145,8 +145,11 @@ SCHEMA: dict[str, dict[str, Key]] = {
         ),
     },
     "geometry": {
-        "length": _pos("Channel length along x for a straight channel, m.", 5000.0),
-        "width": _pos("Channel width along y for a straight channel, m.", 500.0),
+        "length": _pos("Channel length along x for a straight channel, m (with bank "
+                       "polylines: their x extent, derived).", 5000.0),
+        "width": _pos("Channel width along y for a straight channel, m (with bank "
+                      "polylines: their mean width, area over mean bank length, derived).",
+                      500.0),
         "left_bank": Key(
             "polyline", None, "Left bank (y large) as [[x, y], ...], m; overrides length/width."
         ),

@@ -18,6 +18,8 @@ import warnings
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from riverice.scenario.errors import ScenarioError, ScenarioFileNotFoundError
 from riverice.scenario.plugins import import_plugins
 from riverice.scenario.schema import (
@@ -254,6 +256,13 @@ def _check_geometry(geo: dict[str, Any], ice: dict[str, Any]) -> None:
     else:
         xs = [p[0] for p in left + right]
         geo["length"] = max(xs) - min(xs)  # the x extent of the banks
+        # the mean width, area over mean bank length (not the straight channel's default,
+        # which the resolved file showed beside the banks as if it were used)
+        lv, rv = np.asarray(left, dtype=float), np.asarray(right, dtype=float)
+        x, y = np.vstack([lv, rv[::-1]]).T
+        area = 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
+        mean_length = 0.5 * sum(float(np.hypot(*np.diff(v, axis=0).T).sum()) for v in (lv, rv))
+        geo["width"] = area / mean_length
     explicit_outflow = geo.get("outflow_x") is not None
     if left is None and not explicit_outflow:
         geo["outflow_x"] = geo["length"]  # the straight channel's own outflow section
