@@ -67,6 +67,7 @@ from riverice.constants import RHO_ICE
 from riverice.forces import ExternalForces, bed_friction_magnitude, grounded, zigzag_damping
 from riverice.geometry.channel import Channel
 from riverice.geometry.checks import check_parcels_inside
+from riverice.geometry.polyline import Polyline
 from riverice.hydro.base import HYDRODYNAMICS, Hydrodynamics
 from riverice.inflow import IceInflow, IceOutflow, free_drift_velocity
 from riverice.integrators.base import INTEGRATORS, Integrator, StepProblem, sound_speed
@@ -281,6 +282,19 @@ class _GhostState:
             for a, name in zip(out, ("sxx", "syy", "sxy"), strict=True):
                 a[self.copy] = getattr(p, name)[self.copy_src]
         return out
+
+
+def _extended(line: Polyline, relative: float = 1e-6) -> Polyline:
+    """``line`` with its end segments lengthened by ``relative`` of its length (at least
+    1e-6 m) at both ends, for crossing tests that must not tie at its end points."""
+    v = np.array(line.vertices, dtype=np.float64, copy=True)
+    eps = max(relative * float(line.length), 1e-6)
+    for end, inner in ((0, 1), (-1, -2)):
+        d = v[end] - v[inner]
+        norm = float(np.hypot(*d))
+        if norm > 0:
+            v[end] = v[end] + eps * d / norm
+    return Polyline(v)
 
 
 def _one_material_constant(name: str, given: float | None, default: float,
@@ -910,7 +924,12 @@ class Simulation:
             if ghosts.n == 0:
                 boom.record(self.time, np.zeros(0), np.zeros((0, 2)))
                 continue
-            across = boom.line.crosses(p.position[src], ghosts.position)
+            # images across the boom, corner images included: the segment from a parcel
+            # to its corner image passes through the boom's end on the bank, where the
+            # crossing test was decided by round-off (bin loads near the banks differed by
+            # 8 % between neighbour searches whose states agreed to 1e-11 m); the boom is
+            # extended a hair past its ends for the test
+            across = _extended(boom.line).crosses(p.position[src], ghosts.position)
             gmask = np.zeros(g.n_total, dtype=bool)
             gmask[n:][across] = True
             sel = gmask[g.i] | gmask[g.j]

@@ -445,3 +445,36 @@ def test_the_laws_density_is_the_default_of_the_parts_made_here():
     sim = Simulation(lattice_parcels(50.0, 150.0, 0.0, 40.0, 10.0, 0.2, 0.6, rho_ice=900.0), ch,
                      law=ViscousPlasticLaw(rho_ice=900.0), hydrodynamics=UniformCurrent((0.6, 0)))
     assert sim.rho_ice == sim.boundary.rho_ice == sim.forces.rho_ice == 900.0
+
+
+def test_boom_loads_do_not_depend_on_the_neighbour_search():
+    """The ice state agrees to round-off across searches, and so must the boom's loads: the
+    corner images at the boom's ends on the banks were counted or not by round-off (the
+    segment to them passes through the boom's end), 5e-4 of the load here and 8 % in a
+    bin of the Fig. 3 case."""
+    loads, positions = {}, {}
+    for search in ("heapsort", "linked-list", "kdtree"):
+        ch = Channel.straight(200.0, 40.0, booms_at=(120.0,))
+        sim = Simulation(lattice_parcels(40.0, 110.0, 0.0, 40.0, 5.0, 0.2, 0.6), ch,
+                         neighbour_search=search, hydrodynamics=UniformCurrent((0.6, 0.0)))
+        sim.run(300.0)
+        positions[search] = sim.parcels.position
+        loads[search] = sim.channel.booms[0].load_series()[1]
+    ref = loads["heapsort"]
+    assert ref.max() > 0
+    for search in ("linked-list", "kdtree"):
+        assert np.abs(positions[search] - positions["heapsort"]).max() < 1e-6
+        assert np.abs(loads[search] - ref).max() < 1e-7 * ref.max(), search
+
+
+def test_the_explicit_integrator_says_when_its_viscous_limit_holds_the_step():
+    from riverice.integrators.leapfrog_rk4 import LeapfrogRK4
+
+    with pytest.warns(UserWarning, match="viscous_coefficient = 1.0 is above 0.5"):
+        LeapfrogRK4(viscous_coefficient=1.0)
+    ch = Channel.straight(300.0, 40.0, booms_at=(250.0,))
+    sim = Simulation(lattice_parcels(50.0, 240.0, 0.0, 40.0, 10.0, 0.2, 0.6), ch,
+                     integrator="leapfrog-rk4", hydrodynamics=UniformCurrent((0.6, 0)))
+    with pytest.warns(UserWarning, match=r"leapfrog-rk4: the explicit viscous limit holds the "
+                                         r"time step at .* s, where eq. 36 alone would allow"):
+        sim.run(1.0)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
 from riverice.forces import apply_bed_friction
@@ -24,7 +26,7 @@ class LeapfrogRK4(Integrator):
     The time step is eq. 36 (``a`` including the drag at V^(n-1/2)) and, since
     the viscous stress is explicit, the viscous limit
     :func:`~riverice.integrators.viscosity.viscous_time_step` (milliseconds
-    for Delta_min = 1e-4 1/s; reading notes pitfall 5), with the shear
+    for Delta_min = 1e-4 1/s: docs/theory.rst, "Time stepping"), with the shear
     viscosity of a law's rest state added (``rest_shear``: the
     ``"pariset-hausser"`` stoppage's eta_c, whose parcels the law reports with
     zero viscosity; measured on the quick Fig. 4 jam at step 236 with 12
@@ -39,10 +41,21 @@ class LeapfrogRK4(Integrator):
         C of the viscous limit.
     """
 
+    #: The explicit step's viscous limit is said once, when it holds the step this many
+    #: times below eq. 36's.
+    slow_factor = 100.0
+
     def __init__(self, courant: float = 1.0, max_time_step: float = 60.0,
                  max_growth: float = 1.5, viscous_coefficient: float = 0.1) -> None:
         super().__init__(courant, max_time_step, max_growth)
         self.viscous_coefficient = check_positive("viscous_coefficient", viscous_coefficient)
+        if self.viscous_coefficient > 0.5:
+            warnings.warn(
+                f"viscous_coefficient = {viscous_coefficient!r} is above 0.5: the explicit "
+                "viscous limit dt < C l^2 / nu is then too long for the explicit stress to "
+                "stay stable (C = 0.1 was found stable), and nothing else limits it",
+                stacklevel=2)
+        self._said_slow = False
 
     def time_step(self, problem: StepProblem) -> float:
         """Min of eq. 36 and the explicit viscous limit, s."""
@@ -66,6 +79,14 @@ class LeapfrogRK4(Integrator):
                                  p.smoothing_length, self.viscous_coefficient)
         if problem.damping_rate > 0:
             dt_v = min(dt_v, 1.0 / problem.damping_rate)
+        if dt_v * self.slow_factor < dt and not getattr(self, "_said_slow", True):
+            self._said_slow = True
+            warnings.warn(
+                f"leapfrog-rk4: the explicit viscous limit holds the time step at {dt_v:.3g} s, "
+                f"where eq. 36 alone would allow {dt:.3g} s ({dt / dt_v:.3g} times as many "
+                "steps); a lower viscosity cap (the law's delta_min higher) shortens it, and "
+                "methods.integrator = 'leapfrog-implicit' is not limited by it",
+                stacklevel=2)
         return self.limit(min(dt, dt_v), problem)
 
     def new_velocity(self, problem: StepProblem, dt: float) -> np.ndarray:

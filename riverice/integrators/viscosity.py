@@ -106,8 +106,8 @@ def viscous_time_step(zeta: np.ndarray, eta: np.ndarray, concentration: np.ndarr
     """Explicit viscous limit ``C min_k l_k^2 M_k / ((zeta + eta) N t)_k``, s.
 
     The momentum diffusivity of eq. 5 in eq. 1 is ``nu = (zeta + eta) N t / M``
-    (m^2/s); an explicit step is stable for ``dt < C l^2 / nu`` (reading notes,
-    pitfall 5: ``dt ~ C l^2 M Delta_min / P``). C = 0.1 was found stable for
+    (m^2/s); an explicit step is stable for ``dt < C l^2 / nu`` (so ``dt ~ C l^2 M
+    Delta_min / P``: milliseconds, docs/theory.rst, "Time stepping"). C = 0.1 was found stable for
     the Gaussian kernel with l = parcel spacing.
     """
     nu = (zeta + eta) * concentration * thickness / density
