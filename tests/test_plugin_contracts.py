@@ -133,3 +133,14 @@ def test_a_law_returning_a_constant_strength_runs():
     sim.run(30.0)
     assert sim.step_count > 0
     np.testing.assert_array_equal(sim.parcels.pressure, 1000.0)
+
+
+class RaisesInW(CubicSpline):
+    def w(self, r, l):
+        raise RuntimeError("boom in w")
+
+
+def test_a_kernel_that_raises_is_named_with_what_it_raised():
+    with pytest.raises(ValueError, match=r"kernel RaisesInW w raised RuntimeError: boom in w "
+                                         r"\(called with arrays of shapes \(241,\), \(241,\)\)"):
+        check_kernel(RaisesInW())

@@ -422,3 +422,31 @@ def test_a_set_override_takes_the_sweeps_aliases():
                                          "methods.hydrodynamics=finite-element"])
     assert scenario["hydraulics"]["discharge"] == 600.0
     assert scenario["hydraulics"]["manning_bed"] == 0.04
+
+
+@pytest.mark.parametrize("override, words", [
+    ("options.law.delta_min=true", "options.law.delta_min = true is a boolean; allowed: a "
+                                   "number, as its default 0.0001 (ViscousPlasticLaw)"),
+    ("options.law.friction_angle_deg=30", "options.law.friction_angle_deg is set by "
+                                          "ice.friction_angle"),
+    ("options.integrator.courant=1.0", "options.integrator.courant is set by time.courant"),
+    ("options.boundary.friction_coefficient=0.5", "is set by ice.bank_friction"),
+])
+def test_options_that_are_booleans_or_set_elsewhere_are_refused(override, words):
+    with pytest.raises(ScenarioError) as caught:
+        load_scenario("default", [override])
+    assert words in str(caught.value)
+
+
+def test_a_method_swapped_under_another_methods_options_says_how_to_empty_them():
+    with pytest.raises(ScenarioError, match=r"takes no options\. \(a table written for another "
+                                            r"method is emptied with --set 'options.kernel=\{\}'"):
+        load_scenario("fig3", ["methods.kernel=cubic_spline"])
+    scenario = load_scenario("fig3", ["methods.kernel=cubic_spline", "options.kernel={}"])
+    assert scenario["options"]["kernel"] == {}
+
+
+def test_boom_bins_narrower_than_the_parcels_are_warned_about():
+    with pytest.warns(UserWarning, match=r"geometry.boom_bins = 10 cuts boom 0 \(60 m\) into "
+                                         r"bins of 6 m, narrower than ice.parcel_size = 10.0 m"):
+        load_scenario("default", ["geometry.boom_bins=10"])

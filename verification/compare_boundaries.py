@@ -347,7 +347,9 @@ def main(argv: list[str] | None = None) -> int:
         action="store_true",
         help="the fig4 case's quick geometry (1400 m x 150 m, 25 m parcels), 4000 s each",
     )
-    parser.add_argument("--output", type=Path, default=Path("out/compare_boundaries"))
+    parser.add_argument("--output", type=Path, default=Path("out/compare_boundaries"),
+                        help="folder for the figures and the tables (default: "
+                        "out/compare_boundaries, relative to the current folder)")
     parser.add_argument(
         "--repulsive-t-max",
         type=float,

@@ -10,8 +10,15 @@ each as an L2 norm relative to the field's:
 * the gradient ``df/dx`` in the difference form of eqs. 25-28
   (``1/M_k sum_j m_j (f_j - f_k) dW_kj/dx``), with ``M`` from eq. 18.
 
-The slope of the error against ``h`` on the finest two resolutions is the observed
-order. What the figure teaches: at a fixed ratio ``l / h`` the field converges at second
+The observed order is the least-squares slope of the error against ``h`` in log-log
+over all the spacings (marked *not monotone* where the error does not fall at every
+refinement: read the table's errors then, not the slope). A constant factor on a kernel
+cancels in both estimates (``M`` of eq. 18 carries it too), so this comparison cannot see
+a kernel's normalisation (``gaussian_circle`` and ``gaussian_renormalised`` give the same
+rows), which the simulation does see: eq. 18's ``M`` sets ``N`` and the ice strength
+(docs/theory.rst gives the Gaussian windows' sums over the parcel lattice).
+
+What the figure teaches: at a fixed ratio ``l / h`` the field converges at second
 order (the smoothing error, proportional to ``l^2``), but the gradient error stops
 falling at a floor set by ``l / h`` and by the kernel -- the discretisation error of the
 sum does not vanish when ``l`` and ``h`` shrink together. Kernels that are cut off
@@ -106,7 +113,9 @@ def main(argv: list[str] | None = None) -> int:
     """Run the comparison, write the figure and ``summary.md``; return the exit status."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer resolutions (docs build)")
-    parser.add_argument("--output", type=Path, default=Path("out/compare_kernels"))
+    parser.add_argument("--output", type=Path, default=Path("out/compare_kernels"),
+                        help="folder for the figure and the tables (default: "
+                        "out/compare_kernels, relative to the current folder)")
     args = parser.parse_args(argv)
     args.output.mkdir(parents=True, exist_ok=True)
 

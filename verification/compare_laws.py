@@ -286,7 +286,9 @@ def main(argv: list[str] | None = None) -> int:
     """Draw both figures and write ``summary.md``; return the exit status."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer points (docs build)")
-    parser.add_argument("--output", type=Path, default=Path("out/compare_laws"))
+    parser.add_argument("--output", type=Path, default=Path("out/compare_laws"),
+                        help="folder for the figures and the tables (default: "
+                        "out/compare_laws, relative to the current folder)")
     args = parser.parse_args(argv)
     args.output.mkdir(parents=True, exist_ok=True)
 

@@ -1371,7 +1371,7 @@ CASE = Case(
     description="Static jam at a boom with bank friction (Fig. 4, section 4, eq. 40) against "
     "eqs. 48-49 (Pariset & Hausser): width-averaged thickness profile, L2/Linf over "
     "the jam body, thickness reached near the boom and t_eq, jam length, crossings; "
-    "a non-paper set (B 300 m, V 0.8 m/s, phi 40 deg).",
+    "a non-paper set (V 0.8 m/s, phi 40 deg; B 150 m in quick mode, 300 m in full).",
     function=run,
     expected_failure=True,
     xfail_reason=(

@@ -352,6 +352,8 @@ reach (~30 min)."
 left_bank = {poly(left)}
 right_bank = {poly(right)}
 booms = [{poly(boom)}]
+# bins no narrower than the 50 m parcels (the rows across keep that spacing in a jam)
+boom_bins = 6
 
 [hydraulics]
 discharge = {p.discharge:g}

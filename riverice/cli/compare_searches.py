@@ -22,18 +22,30 @@ def _count(text: str) -> int:
     return int(value)
 
 
+def _repeats(text: str) -> int:
+    """A number of repeats, a whole number >= 1 (argparse type)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{text!r}; allowed: a whole number >= 1, e.g. 3")
+    return value
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """--full, --quick, --max-n, --repeats, --out (alias --output)."""
     parser.add_argument("--full", action="store_true", help="also time N = 1e6 (slower)")
     parser.add_argument(
-        "--quick", action="store_true", help="N = 1e3 .. 3e4 only (a few seconds; docs gallery)"
+        "--quick", action="store_true",
+        help="N = 1e3 .. 3e4 only, a few seconds (--max-n still sets the largest N)"
     )
     parser.add_argument(
         "--max-n", type=_count, default=None,
         help="largest N to time, e.g. 3e5 (default: 3e5, 1e6 with --full)"
     )
-    parser.add_argument("--repeats", type=_count, default=3,
-                        help="repeats per timing (best taken)")
+    parser.add_argument("--repeats", type=_repeats, default=3,
+                        help="repeats per timing, a whole number >= 1 (best taken; default 3)")
     parser.add_argument(
         "--out",
         "--output",

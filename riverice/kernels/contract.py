@@ -26,10 +26,33 @@ DERIVATIVE_TOLERANCE = 1e-4
 
 
 def _fail(kernel: Kernel, what: str) -> ValueError:
-    return ValueError(f"kernel {type(kernel).__name__} {what}; allowed: the contract of "
+    named = kernel.kernel if isinstance(kernel, _Calling) else kernel
+    return ValueError(f"kernel {type(named).__name__} {what}; allowed: the contract of "
                       "riverice.kernels.base.Kernel (arrays shaped like r, W zero beyond "
                       "support * l, integral of W over the plane 1 - truncation_error(), "
                       "dw_dr the derivative of w)")
+
+
+class _Calling:
+    """Calls a kernel's methods, turning any exception they raise into one naming them."""
+
+    def __init__(self, kernel: Kernel) -> None:
+        self.kernel = kernel
+
+    def __getattr__(self, method: str):
+        bound = getattr(self.kernel, method)
+        if not callable(bound):
+            return bound
+
+        def call(*args):
+            try:
+                return bound(*args)
+            except Exception as exc:  # noqa: BLE001 - a plug-in may raise anything
+                shapes = ", ".join(str(np.shape(a)) for a in args)
+                raise _fail(self.kernel, f"{method} raised {type(exc).__name__}: {exc} (called "
+                                         f"with arrays of shapes {shapes})") from exc
+
+        return call
 
 
 def _array(kernel: Kernel, method: str, value: object, shape: tuple[int, ...]) -> np.ndarray:
@@ -86,6 +109,7 @@ def check_kernel(kernel: Kernel) -> None:
         For the first broken rule, naming the kernel's class and the rule.
     """
     support = getattr(kernel, "support", None)
+    kernel = _Calling(kernel)  # type: ignore[assignment]
     if not isinstance(support, int | float) or not (math.isfinite(support) and support > 0):
         raise _fail(kernel, f"has support = {support!r} (in units of l)")
     if kernel.window not in ("circle", "square"):

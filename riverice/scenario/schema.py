@@ -350,6 +350,11 @@ OPTION_SET_ELSEWHERE: dict[str, dict[str, str]] = {
         "rho_ice": "ice.density",
         "coupling_interval": "hydraulics.coupling_interval",
     },
+    # the parts' parameters that [ice] and [time] set (an option here replaced them
+    # silently, and the resolved file still showed the [ice] value)
+    "law": {"friction_angle_deg": "ice.friction_angle"},
+    "boundary": {"friction_coefficient": "ice.bank_friction"},
+    "integrator": {"courant": "time.courant"},
     # the water model's parameters the builder derives from [hydraulics] (an option here
     # used to replace them silently: hydraulics.current_u then had no effect)
     "hydrodynamics": {

@@ -214,12 +214,22 @@ def _check_options(
                     )
                 if not takes_any and key not in named:
                     label = methods.get(family, family)
+                    emptied = ("" if family in OPTION_TARGETS else
+                               f" (a table written for another method is emptied with "
+                               f"--set 'options.{family}={{}}')")
                     raise ScenarioError(
                         f"unknown key 'options.{family}.{key}': {cls.__name__} "
                         f"({label!r}) takes {', '.join(named) or 'no options'}."
-                        f"{_suggest(key, named)}",
+                        f"{_suggest(key, named)}{emptied}",
                         f"options.{family}.{key}",
                     )
+                default = params[key].default if key in params else inspect.Parameter.empty
+                if (isinstance(table[key], bool) and isinstance(default, int | float)
+                        and not isinstance(default, bool)):
+                    raise ScenarioError(
+                        f"options.{family}.{key} = {str(table[key]).lower()} is a boolean; "
+                        f"allowed: a number, as its default {default!r} "
+                        f"({cls.__name__})", f"options.{family}.{key}")
         out[family] = dict(table)
     return out
 
@@ -371,6 +381,19 @@ def validate(
                       stacklevel=2)
     _check_geometry(resolved["geometry"], resolved["ice"])
     ice = resolved["ice"]
+    geo = resolved["geometry"]
+    for k, boom in enumerate(geo["booms"]):
+        length = float(np.sum(np.hypot(*np.diff(np.asarray(boom, dtype=float), axis=0).T)))
+        if length / geo["boom_bins"] < ice["parcel_size"]:
+            warnings.warn(
+                f"geometry.boom_bins = {geo['boom_bins']} cuts boom {k} ({length:.4g} m) into "
+                f"bins of {length / geo['boom_bins']:.3g} m, narrower than ice.parcel_size = "
+                f"{ice['parcel_size']!r} m: where a jam keeps its rows across the channel "
+                "about a parcel size apart (as the default scenario's does), some bins "
+                "catch no parcel and the largest bin reads up to twice the line load "
+                f"(boom_bins = {max(1, int(length // ice['parcel_size']))} gives a parcel "
+                "size a bin)",
+                stacklevel=2)
     if ice["friction_angle"] < 5.0:
         warnings.warn(
             f"ice.friction_angle = {ice['friction_angle']!r} degrees is far below ice "
