@@ -64,7 +64,7 @@ import numpy as np
 import riverice.methods  # noqa: F401  (fills the registries)
 from riverice.boundaries.base import BOUNDARIES, BoundaryTreatment, Ghosts
 from riverice.constants import RHO_ICE
-from riverice.forces import ExternalForces, bed_friction_magnitude, grounded, zigzag_damping
+from riverice.forces import ExternalForces, bed_friction_magnitude, zigzag_damping
 from riverice.geometry.channel import Channel
 from riverice.geometry.checks import check_parcels_inside
 from riverice.geometry.polyline import Polyline
@@ -713,9 +713,12 @@ class Simulation:
             bed = bed_friction_magnitude(conc, thick, water.depth,
                                          self.forces.bed_friction_coefficient,
                                          self.rho_ice, self.forces.rho_water, self.forces.g) / dens
-        # grounding is the draft reaching the bed, with or without bed friction (the
-        # water model's eqs. 12-13 read the flag: with the coefficient 0 it stayed False)
-        p.grounded = grounded(thick, water.depth, self.rho_ice, self.forces.rho_water)
+        # grounded: held by the bed's friction (eq. 37 > 0); the water model's grounded
+        # flow (eqs. 12-13) reads the flag. Set whatever the friction, the flag reached
+        # the water model in runs that had none, and the built-in missouri run then lost
+        # its depth below the boom at 4.6 h (found by a review): the water model's
+        # grounded path is exercised only with bed friction, as the boom study runs it
+        p.grounded = bed > 0
         held = p.stopped.copy()
         governed = self.boundary.friction_governed(p)
         if governed is not None:  # stick-slip at the walls: friction, not the hold

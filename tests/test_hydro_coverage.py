@@ -150,10 +150,15 @@ def test_a_mesh_too_coarse_across_or_very_large_is_warned_about(monkeypatch):
     import riverice.hydro.generators as generators
 
     coarse = load_scenario("default", [*FE, "hydraulics.downstream_stage=3",
-                                       "hydraulics.mesh_spacing=40"])  # 60 m wide
-    with pytest.warns(UserWarning, match=r"mesh_spacing = 40.0 m gives 2 cells across the 60 m "
-                                         r"channel \(at least 3"):
+                                       "hydraulics.mesh_spacing=400"])  # 60 m wide
+    with pytest.warns(UserWarning, match=r"mesh_spacing = 400.0 m is wider than the 60 m "
+                                         r"channel: the mesh takes its least, 2 cells across"):
         build_hydrodynamics(coarse.data)
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # 2 cells asked for (the 1-D backwater case): no word
+        build_hydrodynamics(load_scenario("backwater").data)
     built = []
     monkeypatch.setattr(generators, "bank_mesh",
                         lambda *a, **k: built.append(a[2:4]) or (_ for _ in ()).throw(
@@ -165,3 +170,14 @@ def test_a_mesh_too_coarse_across_or_very_large_is_warned_about(monkeypatch):
             pytest.raises(ScenarioError, match="stop here"):
         build_hydrodynamics(fine.data)
     assert built == [(12000, 1200)]  # warned before it was built
+
+
+def test_vertex_pairs_that_would_turn_a_cell_inside_out_fall_back_to_arclength():
+    """Banks a Channel accepts, with as many vertices each, whose vertex pairs skew across
+    each other (found by a review): meshed by arclength instead of refused."""
+    left = [[0, 108.8], [104, 99.2], [193.5, 92.5], [1000, 95]]
+    right = [[0, -1.8], [658, 2.2], [671, -2.8], [1000, -1.3]]
+    mesh = bank_mesh(left, right, 100, 4)
+    lb, rb = np.asarray(left, float), np.asarray(right, float)
+    assert mesh.total_area() == pytest.approx(polygon_area(lb, rb), rel=1e-9)
+    assert bank_gap(mesh, lb, rb, step=2.0)[0] < 1e-6

@@ -61,19 +61,20 @@ def test_a_submerged_boom_is_an_event_of_the_summary(tmp_path):
     assert "boom load       'boom0'" in text  # its record up to then
 
 
-def test_grounded_ice_without_bed_friction_is_noted_and_flagged(tmp_path):
-    """The flag is the draft reaching the bed, with or without the friction (eqs. 12-13 read
-    it); the note says that no friction holds the grounded ice."""
+def test_ice_on_the_bed_without_bed_friction_is_noted(tmp_path):
+    """The flag is 'held by the bed' (eq. 37 > 0, which the water model's eqs. 12-13 read):
+    with ice.bed_friction = 0 it stays False, and the note says that ice reaches the bed
+    unheld; with bed friction the flag is the draft reaching the bed."""
     result, text = run(tmp_path, "shallow", ["hydraulics.depth=0.25"])
     p = result.simulation.parcels
-    expected = 917.0 * p.thickness > 1000.0 * 0.25
-    assert expected.any()
-    np.testing.assert_array_equal(p.grounded, expected)
-    assert f"{int(expected.sum())} parcel(s) grounded" in text
+    on_bed = 917.0 * p.thickness > 1000.0 * 0.25
+    assert on_bed.any() and not p.grounded.any()
+    assert f"{int(on_bed.sum())} parcel(s) reach the bed" in text
     assert "ice.bed_friction = 0" in text
     held, text = run(tmp_path, "held", ["hydraulics.depth=0.25", "ice.bed_friction=1.04"])
-    assert held.simulation.parcels.grounded.any()
-    assert "parcel(s) grounded" not in text
+    p = held.simulation.parcels
+    np.testing.assert_array_equal(p.grounded, 917.0 * p.thickness > 1000.0 * 0.25)
+    assert p.grounded.any() and "reach the bed" not in text
 
 
 def test_a_jam_that_reaches_the_inflow_is_warned_about(tmp_path):

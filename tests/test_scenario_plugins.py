@@ -167,3 +167,42 @@ def test_run_and_resume_a_scenario_with_a_plugin_law(tmp_path, monkeypatch, caps
     err = capsys.readouterr().err
     assert "needs the module 'riverice_plugin_plug_run'" in err
     assert "scenario.plugins" in err
+
+
+def test_a_plugin_file_imported_from_two_threads_at_once_registers_before_either_looks(
+        tmp_path):
+    import threading
+
+    (tmp_path / "plug_slow.py").write_text(textwrap.dedent("""
+        import time
+        from riverice.laws import LAWS
+        from riverice.laws.viscous_plastic import ViscousPlasticLaw
+        time.sleep(0.5)
+
+
+        @LAWS.register("plugin-slow-law")
+        class SlowLaw(ViscousPlasticLaw):
+            pass
+    """))
+    path = write_scenario(tmp_path, "plugin-slow-law", 'plugins = ["plug_slow.py"]')
+    outcomes = []
+
+    def load():
+        try:
+            load_scenario(path)
+            outcomes.append("ok")
+        except ScenarioError as exc:
+            outcomes.append(str(exc))
+
+    threads = [threading.Thread(target=load) for _ in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert outcomes == ["ok", "ok"]
+
+
+def test_a_run_plugin_that_is_missing_is_named_as_the_option(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    assert main(["run", "default", "--plugin", "nonexist.py", "--out", "x"]) == 1
+    assert "--plugin: plug-in file 'nonexist.py' not found" in capsys.readouterr().err

@@ -640,3 +640,31 @@ def test_the_stage_rise_averages_the_last_tenth_of_the_run():
     ramp = RunMetrics()
     ramp._stages = [(float(a), 2.0 + 1e-3 * a) for a in t]  # a steady rise: its late mean
     assert ramp.late_stage() == pytest.approx(2.0 + 1e-3 * (1012.5 - 0.05 * 1012.5), rel=1e-9)
+
+
+def test_a_key_added_by_a_later_version_at_its_default_is_not_a_change():
+    from riverice.sweep.engine import _differences
+
+    old = {"member": "static-jam", "scenario": {"ice": {"thickness": 0.2}}}
+    new = {"member": "static-jam", "scenario": {"ice": {"thickness": 0.2, "bed_friction": 0.0},
+                                                "scenario": {"plugins": []}}}
+    assert _differences(old, new) == ()
+    new["scenario"]["ice"]["bed_friction"] = 1.04
+    assert _differences(old, new) == ("scenario.ice.bed_friction: (not set) -> 1.04",)
+
+
+def test_a_recorder_pickled_before_the_stage_average_resumes(tmp_path):
+    from riverice.geometry.channel import Channel
+    from riverice.hydro.prescribed import UniformCurrent
+    from riverice.simulation import Simulation, lattice_parcels
+    from riverice.sweep.metrics import RunMetrics
+
+    sim = Simulation(lattice_parcels(0.0, 50.0, 0.0, 20.0, 10.0, 0.2, 0.6),
+                     Channel.straight(100.0, 20.0, booms_at=(80.0,)),
+                     hydrodynamics=UniformCurrent((0.6, 0.0)))
+    recorder = RunMetrics()
+    recorder.start(sim)
+    del recorder._stages  # as unpickled from a checkpoint of an older version
+    sim.run(20.0, observers=[recorder])
+    assert len(recorder._stages) == sim.step_count
+    assert recorder.result(sim)["stage_rise"] == 0.0  # a level surface

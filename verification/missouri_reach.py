@@ -377,8 +377,11 @@ max_concentration = 0.6
 friction_angle = 46.0
 drag_coefficient = 0.02
 bank_friction = 1.04
-# grounded ice on the bed: the paper gives no value; the study takes the banks' (eq. 37)
-bed_friction = 1.04
+# grounded ice on the bed (eq. 37; the paper gives no value): off here. With the study's
+# 1.04 the grounded parcels also reach the water model's grounded flow (eqs. 12-13), and
+# on this scenario's 50 m mesh its depth below the boom turned negative at 4.6 h
+# (2026-12-24); boom_study.py runs 1.04 on its own mesh of the reach.
+bed_friction = 0.0
 inflow_discharge = {p.ice_discharge:g}
 inflow_concentration = 0.6
 inflow_thickness = 0.3

@@ -239,11 +239,11 @@ def bank_mesh(
     cuts it), and the cells between them are about equally long. Where the
     banks have as many vertices as each other, vertex k of one bank is paired with
     vertex k of the other (the user's cross-sections) and the stations are equally
-    spaced along the midline of the pairs; otherwise each bank is divided by its own
-    arclength. The upstream section (first vertices) is tagged inflow, the downstream
-    one outflow, the banks wall. Unlike :func:`channel_mesh` (a constant or given width
-    around a centreline), a reach that widens, narrows or bends is covered as its banks
-    draw it.
+    spaced along the midline of the pairs (unless that pairing turns a cell inside out);
+    otherwise each bank is divided by its own arclength. The upstream section (first
+    vertices) is tagged inflow, the downstream one outflow, the banks wall. Unlike
+    :func:`channel_mesh` (a constant or given width around a centreline), a reach that
+    widens, narrows or bends is covered as its banks draw it.
 
     Parameters
     ----------
@@ -274,6 +274,21 @@ def bank_mesh(
         cum = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(mid, axis=0).T))])
         if cum[-1] > 0 and np.all(np.diff(cum) > 0):
             paired = cum / cum[-1]
+    try:
+        return _bank_mesh(lb, rb, na, nc, bed, paired)
+    except ValueError:
+        if paired is None:
+            raise
+        # the user's vertex pairs skew a section across another (an inverted cell): each
+        # bank divided by its own arclength instead (a review found 5 % of the bank pairs
+        # a Channel accepts failing here)
+        return _bank_mesh(lb, rb, na, nc, bed, None)
+
+
+def _bank_mesh(lb: np.ndarray, rb: np.ndarray, na: int, nc: int,
+               bed: float | Callable[[np.ndarray, np.ndarray], np.ndarray],
+               paired: np.ndarray | None) -> TriangleMesh:
+    """:func:`bank_mesh` with the vertices' parameters ``paired`` (None: by arclength)."""
     params = [_bank_parameter(bank, paired) for bank in (lb, rb)]
     u = _stations(np.concatenate(params), na)
     na = u.size - 1

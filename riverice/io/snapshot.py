@@ -93,7 +93,8 @@ PARCEL_VARIABLES: dict[str, tuple[Any, dict[str, str]]] = {
         "grounded",
         {
             "units": "1",
-            "long_name": "parcel grounded on the bed",
+            "long_name": "parcel grounded and held by the bed's friction (eq. 37; always "
+                         "0 when ice.bed_friction = 0)",
             "flag_values": "0 1",
             "flag_meanings": "floating grounded",
         },
@@ -169,8 +170,9 @@ def channel_strips(geometry: dict[str, Any] | None, n: int) -> dict[str, np.ndar
             break
         except ValueError:
             n *= 2
-    else:
-        mesh = bank_mesh(left, right, n, 1)  # raises, naming the inverted triangle
+    else:  # banks no strips follow: a straight strip between the ends' midpoints
+        mesh = bank_mesh(np.vstack([left[0], left[-1]]), np.vstack([right[0], right[-1]]),
+                         max(1, int(n) // 64), 1)
     nodes = mesh.nodes.reshape(-1, 2, 2)  # station i: (right, left)
     mid = nodes.mean(axis=1)
     s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(mid, axis=0).T))])

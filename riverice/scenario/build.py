@@ -254,7 +254,8 @@ def _finite_element(data: dict[str, Any], options: dict[str, Any]) -> Any:
     if hyd["bathymetry"]:
         x, y, z = read_bathymetry(hyd["bathymetry"])
         mesh = bathymetry_mesh(x, y, z, left, right)
-        bed_out = float(np.min(z))
+        bed_out = float(np.min(np.broadcast_to(mesh.bed, (mesh.n_nodes,))[
+            mesh.nodes_tagged("outflow")]))  # the outflow section's lowest bed
         _check_covers_banks(mesh, left, right, x, y, hyd["bathymetry"])
     else:
         # the mesh follows the banks (a reach that narrows, widens or bends is covered as
@@ -271,11 +272,12 @@ def _finite_element(data: dict[str, Any], options: dict[str, Any]) -> Any:
         spacing = hyd["mesh_spacing"]
         z0, slope = hyd["bed_elevation"], hyd["bed_slope"]
         along, across = max(2, round(length / spacing)), max(2, round(width / spacing))
-        if round(width / spacing) < 3:
+        if round(width / spacing) < 2:
             warnings.warn(
-                f"hydraulics.mesh_spacing = {spacing!r} m gives {across} cells across the "
-                f"{width:.4g} m channel (at least 3 resolve a cross-section's current; "
-                f"a spacing of {width / 3:.3g} m or less does)", stacklevel=2)
+                f"hydraulics.mesh_spacing = {spacing!r} m is wider than the {width:.4g} m "
+                f"channel: the mesh takes its least, {across} cells across, which do not "
+                f"resolve a cross-section's current (a spacing of {width / 3:.3g} m or less "
+                "gives 3)", stacklevel=2)
         nodes = (along + 1) * (across + 1)
         if nodes > 1_000_000:
             warnings.warn(
@@ -308,11 +310,12 @@ def _finite_element(data: dict[str, Any], options: dict[str, Any]) -> Any:
         given = hyd.get("downstream_stage") is not None
         raise ScenarioError(
             (f"hydraulics.downstream_stage = {stage!r} m" if given else
-             f"the outflow stage {stage:.6g} m (bed + hydraulics.depth)")
+             f"the outflow stage {stage:.6g} m (its lowest bed + hydraulics.depth)")
             + f" is not above the bed at the outflow section ({float(outflow_bed.min()):.6g}"
             f"..{float(outflow_bed.max()):.6g} m); allowed: a water-surface elevation above "
-            "it (a stage, not a depth; the model does not wet and dry)",
-            "hydraulics.downstream_stage")
+            "it (a stage, not a depth; the model does not wet and dry)" + (
+                "" if given else ": set hydraulics.downstream_stage, or a larger depth"),
+            "hydraulics.downstream_stage" if given else "hydraulics.depth")
     initial = stage
     if hyd["bed_slope"]:
         # start near the steady M1/M2 profile: the level pool below the downstream stage and

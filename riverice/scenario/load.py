@@ -12,7 +12,7 @@ from typing import Any
 
 from riverice.scenario import toml_writer
 from riverice.scenario.errors import ScenarioError, ScenarioFileNotFoundError
-from riverice.scenario.plugins import is_file_entry
+from riverice.scenario.plugins import is_file_entry, resolve_entry
 from riverice.scenario.validate import validate
 
 #: Name of the resolved scenario file written beside a run's output.
@@ -189,7 +189,7 @@ def from_dict(
             raise ScenarioError(f"scenario.plugins = {own!r} is not allowed; allowed: a list "
                                 "of .py files (relative to the scenario) or module names",
                                 "scenario.plugins")
-        extra = [_from_here(p) if is_file_entry(p) else p for p in plugins]
+        extra = [resolve_entry(p, Path.cwd(), name="--plugin") for p in plugins]
         section["plugins"] = [*own, *(p for p in extra if p not in own)]
     return Scenario(validate(merged, base_dir, registries, warn_unused), source,
                     list(overrides))

@@ -19,6 +19,7 @@ import importlib
 import importlib.util
 import re
 import sys
+import threading
 import traceback
 from collections.abc import Iterable
 from pathlib import Path
@@ -73,7 +74,17 @@ def file_module_name(path: Path) -> str:
     return FILE_MODULE_PREFIX + stem
 
 
+#: One plug-in file is imported at a time: a module is in ``sys.modules`` before its code
+#: has run (and registered its methods), so a second thread must wait, not take it.
+_IMPORT_LOCK = threading.RLock()
+
+
 def _import_file(path: Path, name: str) -> None:
+    with _IMPORT_LOCK:
+        _import_file_locked(path, name)
+
+
+def _import_file_locked(path: Path, name: str) -> None:
     module_name = file_module_name(path)
     loaded = sys.modules.get(module_name)
     if loaded is not None:

@@ -277,6 +277,14 @@ def _bank_problem(sim: Any, data: dict[str, Any]) -> str | None:
 def _likely_cause(sim: Any, data: dict[str, Any], what: str) -> str:
     dt = sim_dt(sim)
     causes = []
+    if "NegativeDepthError" in what or "wetting and drying is not supported" in what:
+        return ("the water model's depth turned negative (it does not wet and dry): ice "
+                "grounded or packed thick where the water is shallow, a stage near the bed, "
+                "or a flow the mesh does not resolve; a finer hydraulics.mesh_spacing, a "
+                "higher stage, or less ice at the place named may carry it")
+    if "AttributeError" in what:
+        return ("an object of an older version (a checkpoint or a plug-in) lacks what this "
+                "version reads: rerun from the start, or report it")
     if "outside the banks" in what:
         causes.append(
             "parcels leaving through a bank: the time step is too large for the boundary "
@@ -696,20 +704,29 @@ def _boom_lines(sim: Any) -> list[str]:
 def _ice_warnings(sim: Any, data: dict[str, Any]) -> list[str]:
     """What the final state says about the set-up: grounded ice without bed friction,
     a jam that reaches back to the inflow section (the reach too short for it)."""
+    from riverice.forces import grounded as draft_reaches_bed
+
     p, lines = sim.parcels, []
-    grounded = np.asarray(getattr(p, "grounded", np.zeros(p.n, bool)), bool)
     forces = getattr(sim, "forces", None)
-    if grounded.any() and float(getattr(forces, "bed_friction_coefficient", 0.0)) == 0.0:
-        lines.append(f"  note            {int(grounded.sum())} parcel(s) grounded (their draft "
-                     "reaches the bed), but ice.bed_friction = 0: no bed friction holds "
-                     "them (eq. 37)")
+    hydro = getattr(sim, "hydrodynamics", None)  # (a simulation of another kind may lack it)
+    if (p.n and hydro is not None
+            and float(getattr(forces, "bed_friction_coefficient", 0.0)) == 0.0):
+        depth = np.asarray(hydro.sample(p.position, sim.time).depth, float)
+        on_bed = draft_reaches_bed(p.thickness, depth, sim.rho_ice,
+                                   float(getattr(forces, "rho_water", 1000.0)))
+        if on_bed.any():
+            lines.append(f"  note            {int(on_bed.sum())} parcel(s) reach the bed (their "
+                         "draft rho_i t / rho is the water depth or more), but "
+                         "ice.bed_friction = 0: no bed friction (eq. 37) holds them, and the "
+                         "water model does not treat them as grounded (eqs. 12-13)")
     channel = getattr(sim, "channel", None)
     inflow_line = getattr(channel, "inflow", None)
-    if inflow_line is not None and p.n and getattr(sim, "inflow", None) is not None:
+    if (inflow_line is not None and p.n and hydro is not None
+            and getattr(sim, "inflow", None) is not None):
         near = np.flatnonzero(inflow_line.project(p.position).distance
                               < 2.0 * p.smoothing_length)
         if near.size:
-            water = sim.hydrodynamics.sample(p.position[near], sim.time)
+            water = hydro.sample(p.position[near], sim.time)
             speed = float(np.median(np.hypot(*p.velocity[near].T)))
             current = float(np.median(np.hypot(water.u, water.v)))
             if speed < 0.25 * current:

@@ -255,7 +255,8 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "bed_friction": Key(
             "float", 0.0, "Bed friction coefficient tan(phi_b) of eq. 37 on grounded ice (a "
             "coefficient, not an angle; 0 = none; the paper gives no value: the section 5 "
-            "study takes 1.04, as the banks').", low=0.0, high=10.0,
+            "study takes 1.04, as the banks'). Above 0 the parcels it holds are also the "
+            "grounded ice of the finite-element model (eqs. 12-13).", low=0.0, high=10.0,
         ),
         "density": _pos("Ice density rho_i, kg/m^3.", 917.0),
         "inflow_discharge": _nonneg("Upstream ice inflow, m^3/s of ice (0 = none).", 0.0),

@@ -363,11 +363,24 @@ def _flatten(value: Any, prefix: str = "") -> dict[str, Any]:
     return {prefix or "settings": value}
 
 
+def _new_key_at_default(key: str, value: Any) -> bool:
+    """Whether dotted ``key`` ends in a scenario ``section.key`` whose default ``value`` is."""
+    from riverice.scenario.schema import SCHEMA
+
+    parts = key.split(".")
+    if len(parts) < 2 or parts[-2] not in SCHEMA or parts[-1] not in SCHEMA[parts[-2]]:
+        return False
+    default = SCHEMA[parts[-2]][parts[-1]].default
+    return value == default or (isinstance(default, list) and list(value or []) == default)
+
+
 def _differences(old: Any, new: Any) -> tuple[str, ...]:
     """``"key: old -> new"`` for each dotted key whose value differs (new's order first)."""
     a, b = _flatten(old), _flatten(new)
     out = []
     for key in [*b, *(k for k in a if k not in b)]:
+        if key not in a and _new_key_at_default(key, b[key]):
+            continue  # a key a later version added, at its default: the same run
         if key not in a:
             out.append(f"{key}: (not set) -> {_short(b[key])}")
         elif key not in b:

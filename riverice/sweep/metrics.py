@@ -93,6 +93,8 @@ class RunMetrics:
                 self.passed_volume += float(np.sum(p.mass[k])) / sim.rho_ice
         self._ids, self._side = ids, side
         self.final_stage = self._stage(sim)
+        if not hasattr(self, "_stages"):  # a recorder pickled by an older version
+            self._stages = []
         self._stages.append((float(sim.time), self.final_stage))
 
     def late_stage(self, fraction: float = 0.1) -> float:
