@@ -688,6 +688,7 @@ class Simulation:
                 n, 3)
         p.sxx, p.syy, p.sxy = (np.asarray(a, dtype=np.float64) for a in (sxx, syy, sxy))
         gxx, gyy, gxy = gs.stress()
+        ghost_stress = (gxx, gyy, gxy)
         a_int = internal_acceleration(
             np.concatenate([p.sxx, gxx]), np.concatenate([p.syy, gyy]),
             np.concatenate([p.sxy, gxy]), conc_all, thick_all, m_all, dens_all, geom)
@@ -741,6 +742,7 @@ class Simulation:
             damping_rate=rate, held=held, dt_previous=self.state.dt_previous,
         )
         problem.ghosts = ghosts
+        problem.ghost_stress = ghost_stress  # as the step used them (the boom loads read them)
         if gs.copy.any():  # fixed particles carrying their parcel's stress: its own map
             problem.ghost_stress_source = gs.stress_source_all
             problem.ghost_stress_reflection = gs.stress_map_all
@@ -919,11 +921,17 @@ class Simulation:
         n = p.n
         ghosts: Ghosts = problem.ghosts
         src = problem.ghost_source
-        stress_all = [np.concatenate([s, gs]) for s, gs in zip(
-            (p.sxx, p.syy, p.sxy),
-            _mirror_stress(problem.ghost_reflection, p.sxx[src], p.syy[src], p.sxy[src]),
-            strict=True)]
-        for boom in self.channel.booms:
+        used = getattr(problem, "ghost_stress", None)  # the ghosts' stress the step used
+        if used is None:  # (a problem of an older version)
+            used = _mirror_stress(problem.ghost_reflection, p.sxx[src], p.syy[src], p.sxy[src])
+        stress_all = [np.concatenate([s, gs]) for s, gs in zip((p.sxx, p.syy, p.sxy), used,
+                                                               strict=True)]
+        fixed = np.asarray(ghosts.source) < 0
+        walls = [*self.channel.banks, *(b.line for b in self.channel.booms)]
+        nearest = (np.argmin(np.stack([w.project(ghosts.position[fixed]).distance
+                                       for w in walls]), axis=0)
+                   if fixed.any() else np.zeros(0, dtype=np.intp))
+        for k_boom, boom in enumerate(self.channel.booms):
             if ghosts.n == 0:
                 boom.record(self.time, np.zeros(0), np.zeros((0, 2)))
                 continue
@@ -931,8 +939,11 @@ class Simulation:
             # to its corner image passes through the boom's end on the bank, where the
             # crossing test was decided by round-off (bin loads near the banks differed by
             # 8 % between neighbour searches whose states agreed to 1e-11 m); the boom is
-            # extended a hair past its ends for the test
-            across = _extended(boom.line).crosses(p.position[src], ghosts.position)
+            # extended a hair past its ends for the test. Fixed particles (source -1) are
+            # the boom's when it is the wall nearest to them (they are nobody's image).
+            across = _extended(boom.line).crosses(p.position[np.maximum(src, 0)],
+                                                  ghosts.position)
+            across[fixed] = nearest == len(self.channel.banks) + k_boom
             gmask = np.zeros(g.n_total, dtype=bool)
             gmask[n:][across] = True
             sel = gmask[g.i] | gmask[g.j]

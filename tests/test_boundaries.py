@@ -727,3 +727,26 @@ def test_image_frames_follow_moved_parcels():
     assert boundary.ghosts(p, [bottom]).source.tolist() == [0]
     p.position[:] = [[50.0, 30.0], [50.0, 1.0]]  # moved in place
     assert boundary.ghosts(p, [bottom]).source.tolist() == [1]
+
+
+def test_fixed_particle_boom_loads_use_the_steps_stress_and_not_the_parcel_order():
+    """Fixed particles are nobody's image: they were taken for the boom's by the segment
+    from parcel 0 and given zero stress, so the load was about half the force the step
+    applied and changed with the parcels' order (found by a review)."""
+    from riverice.geometry.channel import Channel
+    from riverice.hydro.prescribed import UniformCurrent
+    from riverice.simulation import Simulation, lattice_parcels
+
+    def run(reverse):
+        p = lattice_parcels(40.0, 110.0, 0.0, 40.0, 5.0, 0.2, 0.6)
+        if reverse:
+            p = p.select(np.arange(p.n)[::-1])
+        sim = Simulation(p, Channel.straight(200.0, 40.0, booms_at=(120.0,)), boundary="fixed",
+                         hydrodynamics=UniformCurrent((0.6, 0.0)))
+        sim.run(150.0)
+        return sim, sim.channel.booms[0].load_series()[1]
+
+    _, forward = run(False)
+    _, backward = run(True)
+    assert forward.max() > 0
+    np.testing.assert_allclose(backward, forward, rtol=0, atol=1e-9 * forward.max())

@@ -18,6 +18,7 @@ from riverice.io import (
     read_snapshot,
     read_timeseries,
     save_checkpoint,
+    snapshot_files,
     write_snapshot,
 )
 from riverice.io.vtk import write_pvd, write_vtp, write_vtu
@@ -260,3 +261,26 @@ def test_the_ice_profile_follows_a_bend_past_ninety_degrees():
     np.testing.assert_allclose(per_area[straight], nt, rtol=0.03)
     np.testing.assert_allclose(per_area[bend], nt, rtol=0.10)
     assert np.all(np.diff(centres) > 0) and centres[-1] > 1000.0 + 550.0 * np.radians(130)
+
+
+def test_banks_no_strips_follow_give_a_run_without_profiles(tmp_path):
+    """A sharp turn a Channel accepts but no strips across follow (found by a review):
+    the run finishes, its snapshots carry empty profiles, and a warning says why."""
+    from riverice.scenario import load_scenario
+    from riverice.scenario.runner import run_scenario
+
+    left = [[24.639, 54.777], [137.118, 14.316], [274.78, -19.22], [385.947, -80.51],
+            [367.606, -159.348]]
+    right = [[-24.639, -54.777], [114.3, -127.405], [267.622, -68.111], [352.038, -103.814],
+             [311.264, -126.56]]
+    scenario = load_scenario("default", [f"geometry.left_bank={left}",
+                                         f"geometry.right_bank={right}", "geometry.booms=[]",
+                                         "time.end=30", "hydraulics.current_u=0.5"])
+    import riverice.io.snapshot as snapshot
+
+    snapshot._said_no_profile = False
+    with pytest.warns(UserWarning, match="carry no along-channel profiles"):
+        result = run_scenario(scenario, tmp_path / "sharp", progress=False)
+    assert result.time == pytest.approx(30.0)
+    last = read_snapshot(snapshot_files(tmp_path / "sharp")[-1])
+    assert last.sizes["ice_profile"] == 0 and last.sizes["profile"] == 0

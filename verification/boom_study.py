@@ -250,8 +250,11 @@ def study_scenario(hours: float, overrides=()) -> Any:
     """
     from riverice.scenario import load_scenario
 
+    # the study's bed friction (an assumption: the paper gives none) on its own mesh; the
+    # built-in scenario keeps it off (see missouri.toml)
     return load_scenario("missouri", [f"time.end={hours * HOUR!r}", "ice.initial_cover=false",
-                                      "output.figures=false", *overrides])
+                                      "output.figures=false", "ice.bed_friction=1.04",
+                                      *overrides])
 
 
 def _params_of(data) -> reach.ReachParameters:

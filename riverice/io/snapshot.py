@@ -108,6 +108,20 @@ def _parcel_array(parcels: Any, source: Any) -> np.ndarray:
     return arr.astype(np.int8) if arr.dtype == bool else arr
 
 
+_said_no_profile = False
+
+
+def _warn_no_profile(exc: Exception) -> None:
+    """Say once per process that the channel's profiles cannot be drawn, and why."""
+    global _said_no_profile
+    if not _said_no_profile:
+        _said_no_profile = True
+        import warnings
+
+        warnings.warn(f"the snapshots carry no along-channel profiles: the banks cannot be cut "
+                      f"into strips across the channel ({exc})", stacklevel=3)
+
+
 def channel_outline(geometry: dict[str, Any] | None) -> tuple[float, float, Any]:
     """(x_min, x_max, width(x)) of the channel described by a scenario's ``[geometry]``.
 
@@ -250,12 +264,17 @@ def snapshot_dataset(
     n_prof = int((scenario or {}).get("output", {}).get("profile_points", 200))
     ice = (scenario or {}).get("ice", {})
     rho_i = float(ice.get("density", RHO_ICE))
-    n_ice = ice_profile_bins(geometry, n_prof, ice.get("parcel_size"))
-    si, vpa = ice_volume_profile(parcels, geometry, n_ice, rho_i)
-    ends = channel_strips(geometry, n_ice)["midpoints"]
-    ice_xy = 0.5 * (ends[:-1] + ends[1:])
-    profile = channel_strips(geometry, max(1, n_prof - 1))
-    pts, sc = profile["midpoints"], profile["s"]
+    try:
+        n_ice = ice_profile_bins(geometry, n_prof, ice.get("parcel_size"))
+        si, vpa = ice_volume_profile(parcels, geometry, n_ice, rho_i)
+        ends = channel_strips(geometry, n_ice)["midpoints"]
+        ice_xy = 0.5 * (ends[:-1] + ends[1:])
+        profile = channel_strips(geometry, max(1, n_prof - 1))
+        pts, sc = profile["midpoints"], profile["s"]
+    except ValueError as exc:  # banks no strips across follow: no profile, not a failed run
+        _warn_no_profile(exc)
+        si, vpa, ice_xy = np.zeros(0), np.zeros(0), np.zeros((0, 2))
+        pts, sc = np.zeros((0, 2)), np.zeros(0)
     data_vars["ice_profile_volume_per_area"] = (
         ("time", "ice_profile"),
         vpa[np.newaxis, :],
@@ -287,7 +306,7 @@ def snapshot_dataset(
         ),
     }
     hydro = hydro_of(sim)
-    if hydro is not None:
+    if hydro is not None and len(pts):
         sample = hydro.sample(pts, time)
         data_vars["profile_eta"] = (
             ("time", "profile"),

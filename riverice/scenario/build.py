@@ -272,7 +272,7 @@ def _finite_element(data: dict[str, Any], options: dict[str, Any]) -> Any:
         spacing = hyd["mesh_spacing"]
         z0, slope = hyd["bed_elevation"], hyd["bed_slope"]
         along, across = max(2, round(length / spacing)), max(2, round(width / spacing))
-        if round(width / spacing) < 2:
+        if spacing > width:
             warnings.warn(
                 f"hydraulics.mesh_spacing = {spacing!r} m is wider than the {width:.4g} m "
                 f"channel: the mesh takes its least, {across} cells across, which do not "

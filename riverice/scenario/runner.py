@@ -283,8 +283,9 @@ def _likely_cause(sim: Any, data: dict[str, Any], what: str) -> str:
                 "or a flow the mesh does not resolve; a finer hydraulics.mesh_spacing, a "
                 "higher stage, or less ice at the place named may carry it")
     if "AttributeError" in what:
-        return ("an object of an older version (a checkpoint or a plug-in) lacks what this "
-                "version reads: rerun from the start, or report it")
+        return ("an object lacks an attribute this version reads: if the run was resumed "
+                "from a checkpoint of an older version, rerun it from the start; otherwise a "
+                "plug-in's or riverice's own bug (the message names the attribute)")
     if "outside the banks" in what:
         causes.append(
             "parcels leaving through a bank: the time step is too large for the boundary "
