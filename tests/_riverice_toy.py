@@ -151,3 +151,26 @@ NO_REGISTRIES = {
 def toy_build(scenario, **kw):
     """build(scenario) -> ToySimulation for the runner."""
     return ToySimulation(**kw)
+
+
+#: A small scenario of the coupled simulator (seconds to run), for the CLI, runner and
+#: plug-in tests; tests vary it with overrides.
+TINY_SCENARIO = """
+[scenario]
+name = "tiny"
+[geometry]
+length = 200.0
+width = 40.0
+booms = [[[160.0, 0.0], [160.0, 40.0]]]
+[ice]
+parcel_size = 10.0
+extent = [0.0, 160.0]
+[methods]
+neighbour_search = "linked-list"
+[time]
+end = 40.0
+output_interval = 20.0
+checkpoint_interval = 10.0
+[output]
+profile_points = 20
+"""

@@ -6,29 +6,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 import xarray as xr
+from _riverice_toy import TINY_SCENARIO as TINY
 
 from riverice.cli import main
 from riverice.io import read_snapshot, snapshot_files
-
-TINY = """
-[scenario]
-name = "tiny"
-[geometry]
-length = 200.0
-width = 40.0
-booms = [[[160.0, 0.0], [160.0, 40.0]]]
-[ice]
-parcel_size = 10.0
-extent = [0.0, 160.0]
-[methods]
-neighbour_search = "linked-list"
-[time]
-end = 40.0
-output_interval = 20.0
-checkpoint_interval = 10.0
-[output]
-profile_points = 20
-"""
 
 
 def needs_simulation():

@@ -4,34 +4,20 @@ import re
 
 import numpy as np
 import pytest
+from _riverice_toy import TINY_SCENARIO
 
 from riverice.scenario import load_scenario
 from riverice.scenario.runner import run_scenario, summary_text
 
-TINY = """
-[scenario]
-name = "tiny"
-[geometry]
-length = 200.0
-width = 40.0
-booms = [[[120.0, 0.0], [120.0, 40.0]]]
-[ice]
-parcel_size = 10.0
-extent = [0.0, 110.0]
-inflow_discharge = {inflow}
-[methods]
-neighbour_search = "linked-list"
-[time]
-end = {end}
-output_interval = 300.0
-checkpoint_interval = 300.0
-"""
-
 
 def run(tmp_path, name, overrides=(), inflow=0.0, end=600.0):
+    """The tiny scenario with its boom at 120 m and ice up to 110 m, run for ``end`` s."""
     path = tmp_path / f"{name}.toml"
-    path.write_text(TINY.format(inflow=inflow, end=end))
-    scenario = load_scenario(path, list(overrides))
+    path.write_text(TINY_SCENARIO)
+    scenario = load_scenario(path, ["geometry.booms=[[[120.0, 0.0], [120.0, 40.0]]]",
+                                    "ice.extent=[0.0, 110.0]", f"ice.inflow_discharge={inflow}",
+                                    f"time.end={end}", "time.output_interval=300.0",
+                                    "time.checkpoint_interval=300.0", *overrides])
     result = run_scenario(scenario, tmp_path / name, progress=False, figures=False)
     return result, summary_text(result, scenario.data)
 

@@ -4,32 +4,11 @@ import textwrap
 from pathlib import Path
 
 import pytest
+from _riverice_toy import TINY_SCENARIO
 
 from riverice.cli import main
 from riverice.scenario import ScenarioError, load_scenario
 from riverice.scenario.errors import ScenarioFileNotFoundError
-
-TINY = """
-[scenario]
-name = "tiny"
-{plugins}
-[geometry]
-length = 200.0
-width = 40.0
-booms = [[[160.0, 0.0], [160.0, 40.0]]]
-[ice]
-parcel_size = 10.0
-extent = [0.0, 160.0]
-[methods]
-law = "{law}"
-neighbour_search = "linked-list"
-[time]
-end = 20.0
-output_interval = 10.0
-checkpoint_interval = 10.0
-[output]
-profile_points = 20
-"""
 
 
 def write_plugin(folder: Path, stem: str, law: str) -> Path:
@@ -49,8 +28,10 @@ def write_plugin(folder: Path, stem: str, law: str) -> Path:
 
 
 def write_scenario(folder: Path, law: str, plugins: str = "") -> Path:
+    """The tiny scenario with ``methods.law = law`` and ``plugins`` in its [scenario]."""
     path = folder / "scenario.toml"
-    path.write_text(TINY.format(law=law, plugins=plugins))
+    text = TINY_SCENARIO.replace('name = "tiny"\n', f'name = "tiny"\n{plugins}\n', 1)
+    path.write_text(text.replace("[methods]\n", f'[methods]\nlaw = "{law}"\n', 1))
     return path
 
 

@@ -35,16 +35,6 @@ def _load(source: str | Path, base: Sequence[str], member: SweepMember, quiet: b
     return load_scenario(source, [*base, *member.overrides], warn_unused=not quiet)
 
 
-def _mean_width(left, right) -> float:
-    """Mean width of the reach between two bank polylines, m: area / mean bank length."""
-    lv, rv = np.asarray(left, dtype=float), np.asarray(right, dtype=float)
-    poly = np.vstack([lv, rv[::-1]])
-    x, y = poly[:, 0], poly[:, 1]
-    area = 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
-    length = 0.5 * sum(float(np.hypot(*np.diff(v, axis=0).T).sum()) for v in (lv, rv))
-    return area / length
-
-
 def member_depth(data: dict[str, Any], width: float) -> tuple[float, str]:
     """The water depth the static jam is put in, m, and where it comes from.
 
@@ -140,10 +130,7 @@ class StaticJamMember:
 
         sc = _load(self.source, self.overrides, member, quiet=True)
         geo, hyd, ice, t = sc["geometry"], sc["hydraulics"], sc["ice"], sc["time"]
-        if geo.get("left_bank") is not None and geo.get("right_bank") is not None:
-            width = _mean_width(geo["left_bank"], geo["right_bank"])
-        else:
-            width = float(geo["width"])
+        width = float(geo["width"])  # resolved: the banks' mean width when they are given
         depth, depth_from = member_depth(sc.data, width)
         if hyd["discharge"] > 0:
             velocity = float(hyd["discharge"]) / (width * depth)
